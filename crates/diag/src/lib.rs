@@ -198,6 +198,24 @@ impl fmt::Display for Diagnostics {
 
 impl std::error::Error for Diagnostics {}
 
+/// Levenshtein edit distance between two strings (over Unicode scalar values); used for
+/// "did you mean" suggestions.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        cur[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
 /// The text of the line containing `offset` (without its line terminator).
 fn line_at(source: &str, offset: usize) -> Option<&str> {
     if source.is_empty() || offset > source.len() {
@@ -223,6 +241,13 @@ mod tests {
             r,
             "f.xml:2:3: error: unknown element <b>\n  |\n2 |   <b x=\"1\"/>\n  |   ^\n  = help: try <c>\n"
         );
+    }
+
+    #[test]
+    fn edit_distance_basics() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("abc", "abc"), 0);
     }
 
     #[test]

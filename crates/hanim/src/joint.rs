@@ -2,6 +2,7 @@
 
 use crate::tables::{JOINTS, JOINT_COUNT};
 use crate::JointInfo;
+use diag::edit_distance;
 use std::collections::HashMap;
 use std::fmt;
 use std::sync::OnceLock;
@@ -132,22 +133,6 @@ impl fmt::Display for JointId {
     }
 }
 
-/// Levenshtein distance over bytes (names are ASCII).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, &ca) in a.iter().enumerate() {
-        cur[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,12 +174,5 @@ mod tests {
         assert_eq!(JointId::ROOT.mirror(), JointId::ROOT);
         assert_eq!(JointId::ROOT.parent(), None);
         assert_eq!(l.parent().unwrap().name(), "l_acromioclavicular");
-    }
-
-    #[test]
-    fn edit_distance_basics() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("abc", "abc"), 0);
     }
 }

@@ -36,7 +36,10 @@ impl fmt::Display for SkeletonError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SkeletonError::ParentAfterChild { joint, parent } => {
-                write!(f, "joint {joint} names parent #{parent}, which does not come before it")
+                write!(
+                    f,
+                    "joint {joint} names parent #{parent}, which does not come before it"
+                )
             }
             SkeletonError::DuplicateJoint(n) => write!(f, "joint {n} appears twice"),
             SkeletonError::TooManyJoints => write!(f, "more than 65534 joints"),

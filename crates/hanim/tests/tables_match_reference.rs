@@ -8,7 +8,9 @@ use std::path::PathBuf;
 fn reference_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("GEBAAR_REFERENCE")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference"));
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference")
+        });
     if dir.join("hanim_names_from_X3DUOM4.0.tsv").is_file() {
         Some(dir)
     } else {
@@ -40,12 +42,19 @@ fn tables_match_reference() {
                 let row = &JOINTS[j];
                 assert_eq!(row.name, name);
                 assert_eq!(row.loa, loa, "{name}");
-                let p = if row.parent == u16::MAX { "" } else { JOINTS[row.parent as usize].name };
+                let p = if row.parent == u16::MAX {
+                    ""
+                } else {
+                    JOINTS[row.parent as usize].name
+                };
                 assert_eq!(p, parent, "{name}");
                 for a in &aliases {
                     assert!(row.aliases.contains(a), "{name} lacks alias {a}");
                 }
-                let given: Vec<f32> = default.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                let given: Vec<f32> = default
+                    .split_whitespace()
+                    .map(|x| x.parse().unwrap())
+                    .collect();
                 if given.is_empty() {
                     assert_eq!(row.centre_source, CentreSource::Derived, "{name}");
                 } else {
@@ -111,7 +120,10 @@ fn derived_centres_are_plausible() {
             continue;
         }
         let p = JOINTS[j.parent as usize].centre;
-        let d: f32 = (0..3).map(|k| (j.centre[k] - p[k]).powi(2)).sum::<f32>().sqrt();
+        let d: f32 = (0..3)
+            .map(|k| (j.centre[k] - p[k]).powi(2))
+            .sum::<f32>()
+            .sqrt();
         // No bone is longer than a thigh (about 43 cm).
         assert!(d < 0.45, "{} is {d} m from its parent", j.name);
         // Left joints are left of the midline, right joints right of it.

@@ -1,0 +1,171 @@
+//! The interface notation: the animation queue as a tree.
+
+use diag::{Diagnostic, Span};
+use hanim::{JointId, Quat, Vec3};
+
+/// A parsed script: its libraries of named actions, which one plays, and what the parser
+/// noticed.  Durations are in seconds; notation-specific notions (tempo, speed words) are
+/// resolved by the parser.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Score {
+    /// Name of the source (a path), for messages.
+    pub source_name: String,
+    /// The notation it was written in (`NotationParser::name`).
+    pub notation: &'static str,
+    /// The avatar the script was written for, when it says (SignSTEP `<world url>`).
+    pub world: Option<String>,
+    pub libraries: Vec<Library>,
+    /// `(library index, action index)` of the action that plays.
+    pub start: (usize, usize),
+    /// Warnings found while parsing.
+    pub warnings: Vec<Diagnostic>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Library {
+    pub name: Option<String>,
+    pub actions: Vec<NamedAction>,
+    pub span: Span,
+}
+
+/// A named, reusable piece of animation (a sign).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedAction {
+    pub name: Option<String>,
+    pub body: Node,
+    pub span: Span,
+}
+
+/// One node of the animation queue.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Node {
+    /// Children run one after another.
+    Seq(Block),
+    /// Children start together; the block ends when its longest child ends.
+    Par(Block),
+    Action(Action),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Block {
+    pub children: Vec<Node>,
+    pub span: Span,
+}
+
+/// The smallest unit of animation: one joint doing one thing for a time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Action {
+    /// The joint acted on; `None` only for a whole-body [`ActionKind::Hold`] (a pause).
+    pub joint: Option<JointId>,
+    pub kind: ActionKind,
+    /// Seconds, finite and positive.
+    pub duration: f32,
+    /// Where the action is written, for messages (limit warnings name this line).
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ActionKind {
+    Turn(Turn),
+    /// Displace the joint centre by this vector (metres, parent's axes), relative to where
+    /// it is.
+    Trans {
+        displacement: Vec3,
+    },
+    /// Keep still (the joint, or everything when `joint` is `None`) for the duration.
+    Hold,
+}
+
+/// A rotation about `axis` (unit, in the parent joint's axes) by `angle` radians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Turn {
+    pub axis: Vec3,
+    pub angle: f32,
+    pub mode: TurnMode,
+}
+
+impl Turn {
+    pub fn quat(&self) -> Quat {
+        Quat::from_axis_angle(self.axis, self.angle)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TurnMode {
+    /// Applied on top of the joint's current rotation: `q_new = q_turn · q_current`.
+    Relative,
+    /// Sets the joint's rotation (from the neutral pose) to the turn.
+    Absolute,
+}
+
+impl Action {
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            ActionKind::Turn(_) => "turn",
+            ActionKind::Trans { .. } => "trans",
+            ActionKind::Hold => "hold",
+        }
+    }
+}
+
+impl Score {
+    /// The body of the action that plays.
+    pub fn played(&self) -> &NamedAction {
+        &self.libraries[self.start.0].actions[self.start.1]
+    }
+
+    /// Finds an action by name, optionally only in the named library.
+    pub fn find_action(&self, action: &str, library: Option<&str>) -> Option<(usize, usize)> {
+        self.libraries.iter().enumerate().find_map(|(li, lib)| {
+            if library.is_some() && lib.name.as_deref() != library {
+                return None;
+            }
+            lib.actions
+                .iter()
+                .position(|a| a.name.as_deref() == Some(action))
+                .map(|ai| (li, ai))
+        })
+    }
+
+    /// Names of all actions, as `library/action` (or just `action`).
+    pub fn action_names(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for lib in &self.libraries {
+            for a in &lib.actions {
+                let name = a.name.as_deref().unwrap_or("(unnamed)");
+                out.push(match &lib.name {
+                    Some(l) => format!("{l}/{name}"),
+                    None => name.to_string(),
+                });
+            }
+        }
+        out
+    }
+}
+
+impl Node {
+    pub fn span(&self) -> Span {
+        match self {
+            Node::Seq(b) | Node::Par(b) => b.span,
+            Node::Action(a) => a.span,
+        }
+    }
+
+    /// Visits every action below this node in document order.
+    pub fn for_each_action<'a>(&'a self, f: &mut impl FnMut(&'a Action)) {
+        match self {
+            Node::Seq(b) | Node::Par(b) => b.children.iter().for_each(|c| c.for_each_action(f)),
+            Node::Action(a) => f(a),
+        }
+    }
+
+    /// Depth of nesting (an action alone is 1).
+    pub fn depth(&self) -> usize {
+        match self {
+            Node::Seq(b) | Node::Par(b) => {
+                1 + b.children.iter().map(Node::depth).max().unwrap_or(0)
+            }
+            Node::Action(_) => 1,
+        }
+    }
+}

@@ -1,0 +1,254 @@
+//! Scheduling (thesis §4.3): the global clock, local clocks of nested blocks, per-joint
+//! tracks, the joint-limit tracker and the articulation check.
+
+use crate::limits::LimitTable;
+use crate::timeline::{Op, Scheduled, Segment, Timeline, Track};
+use diag::{Diagnostic, Diagnostics};
+use hanim::{JointId, Quat, Skeleton, Vec3};
+use notation::{Action, ActionKind, Node, Score, TurnMode};
+
+/// Deepest block nesting the animator accepts (parsers have their own, smaller limits).
+pub const MAX_NESTING: usize = 1024;
+
+/// How to compile.
+#[derive(Clone, Debug)]
+pub struct CompileOptions<'a> {
+    /// Joint limits to enforce; `None` disables the tracker.
+    pub limits: Option<&'a LimitTable>,
+    /// Which action of the score to play, `(library, action)`; default: the score's start.
+    pub action: Option<(usize, usize)>,
+}
+
+impl Default for CompileOptions<'_> {
+    fn default() -> Self {
+        CompileOptions {
+            limits: None,
+            action: None,
+        }
+    }
+}
+
+struct Pending<'s> {
+    action: &'s Action,
+    start: f32,
+}
+
+/// Compiles the score's played action against `skeleton` into a [`Timeline`].
+///
+/// Timing: `seq` children run one after another on the block's local clock; `par`
+/// children start together and the block ends when its longest child ends.  Actions on a
+/// joint the skeleton lacks produce one articulation warning per joint (naming the
+/// skeleton's level of articulation) and move nothing.  With limits, every action's
+/// resulting rotation is checked in document order; a rotation past a limit is clamped to
+/// it with a warning naming the joint, the limit and the script line.
+pub fn compile(
+    score: &Score,
+    skeleton: &Skeleton,
+    options: &CompileOptions<'_>,
+) -> Result<Timeline, Diagnostics> {
+    let (li, ai) = options.action.unwrap_or(score.start);
+    let body = score
+        .libraries
+        .get(li)
+        .and_then(|l| l.actions.get(ai))
+        .map(|a| &a.body)
+        .ok_or_else(|| Diagnostics::from(Diagnostic::error(None, "no such action in the score")))?;
+
+    let mut pending = Vec::new();
+    let duration = schedule(body, 0.0, 0, &mut pending)?;
+
+    let mut warnings = Vec::new();
+    let mut missing_reported = vec![false; hanim::tables::JOINT_COUNT];
+    let mut by_joint: Vec<Vec<usize>> = vec![Vec::new(); skeleton.len()];
+    let mut out_schedule = Vec::with_capacity(pending.len());
+    for (i, p) in pending.iter().enumerate() {
+        let a = p.action;
+        let end = p.start + a.duration;
+        let index = a.joint.and_then(|j| skeleton.index_of(j));
+        if let (Some(j), None) = (a.joint, index) {
+            if !std::mem::replace(&mut missing_reported[j.index()], true) {
+                warnings.push(articulation_warning(j, a, skeleton));
+            }
+        }
+        out_schedule.push(Scheduled {
+            joint: a.joint,
+            kind: a.kind_name(),
+            start: p.start,
+            end,
+            span: a.span,
+            articulated: a.joint.is_none() || index.is_some(),
+        });
+        if let (Some(ix), false) = (index, matches!(a.kind, ActionKind::Hold)) {
+            by_joint[ix].push(i);
+        }
+    }
+    out_schedule.sort_by(|a, b| {
+        a.start
+            .total_cmp(&b.start)
+            .then(a.span.line.cmp(&b.span.line))
+            .then(a.span.offset.cmp(&b.span.offset))
+    });
+
+    let mut tracks = Vec::new();
+    let mut segments = Vec::with_capacity(pending.len());
+    for (joint, list) in by_joint.iter().enumerate() {
+        if list.is_empty() {
+            continue;
+        }
+        let first = segments.len();
+        let mut rot = Quat::IDENTITY;
+        let mut trans = Vec3::ZERO;
+        let mut max_end = f32::NEG_INFINITY;
+        let id = skeleton.joint_ids()[joint];
+        let limit = id.and_then(|id| options.limits.and_then(|l| l.get(id)));
+        for &i in list {
+            let p = &pending[i];
+            let a = p.action;
+            let mut op = match a.kind {
+                ActionKind::Turn(t) => match t.mode {
+                    TurnMode::Relative => Op::Relative {
+                        axis: t.axis,
+                        angle: t.angle,
+                    },
+                    TurnMode::Absolute => Op::Absolute { target: t.quat() },
+                },
+                ActionKind::Trans { displacement } => Op::Trans { displacement },
+                ActionKind::Hold => unreachable!("holds are not put on tracks"),
+            };
+            let before = rot;
+            match op {
+                Op::Relative { axis, angle } => {
+                    rot = (Quat::from_axis_angle(axis, angle) * rot).normalize()
+                }
+                Op::Absolute { target } => rot = target,
+                Op::Trans { displacement } => trans += displacement,
+            }
+            // The animation tracker: check the joint's rotation after this action.
+            if let (Some(limit), Op::Relative { .. } | Op::Absolute { .. }) = (limit, op) {
+                if let Some((clamped, v)) = limit.clamp(rot) {
+                    let name = skeleton.name(joint);
+                    let axis = ["x", "y", "z"][v.axis];
+                    let side = if v.value > v.bound { "upper" } else { "lower" };
+                    warnings.push(
+                        Diagnostic::warning(
+                            a.span,
+                            format!(
+                                "{name} turned past its {side} limit about {axis}: {:.3} rad ({:.1}°) where the limit is {:.3} rad ({:.1}°); clamped to the limit",
+                                v.value,
+                                v.value.to_degrees(),
+                                v.bound,
+                                v.bound.to_degrees()
+                            ),
+                        )
+                        .with_help(format!(
+                            "{name} may rotate {} (rotation vector, radians, parent axes x y z)",
+                            fmt_limit(limit)
+                        )),
+                    );
+                    rot = clamped;
+                    op = match op {
+                        Op::Relative { .. } => {
+                            let (axis, angle) =
+                                (clamped * before.inverse()).normalize().to_axis_angle();
+                            Op::Relative { axis, angle }
+                        }
+                        _ => Op::Absolute { target: clamped },
+                    };
+                }
+            }
+            max_end = max_end.max(p.start + a.duration);
+            segments.push(Segment {
+                start: p.start,
+                end: p.start + a.duration,
+                inv_duration: 1.0 / a.duration,
+                op,
+                max_end_before: max_end,
+                min_start_after: f32::INFINITY,
+                rotation_after: rot,
+                translation_after: trans,
+            });
+        }
+        let mut min_start = f32::INFINITY;
+        for s in segments[first..].iter_mut().rev() {
+            min_start = min_start.min(s.start);
+            s.min_start_after = min_start;
+        }
+        tracks.push(Track {
+            joint: joint as u32,
+            segments: first as u32..segments.len() as u32,
+        });
+    }
+
+    Ok(Timeline {
+        duration,
+        joints: skeleton.len(),
+        schedule: out_schedule,
+        tracks,
+        segments,
+        warnings,
+    })
+}
+
+/// Places `node` starting at `start` on its block's local clock; returns when it ends.
+fn schedule<'s>(
+    node: &'s Node,
+    start: f32,
+    depth: usize,
+    out: &mut Vec<Pending<'s>>,
+) -> Result<f32, Diagnostics> {
+    if depth > MAX_NESTING {
+        return Err(Diagnostic::error(
+            node.span(),
+            format!("blocks nested more than {MAX_NESTING} deep"),
+        )
+        .into());
+    }
+    Ok(match node {
+        Node::Seq(b) => {
+            let mut t = start;
+            for c in &b.children {
+                t = schedule(c, t, depth + 1, out)?;
+            }
+            t
+        }
+        Node::Par(b) => {
+            let mut end = start;
+            for c in &b.children {
+                end = end.max(schedule(c, start, depth + 1, out)?);
+            }
+            end
+        }
+        Node::Action(a) => {
+            out.push(Pending { action: a, start });
+            start + a.duration
+        }
+    })
+}
+
+fn articulation_warning(j: JointId, a: &Action, skeleton: &Skeleton) -> Diagnostic {
+    let mut d = Diagnostic::warning(
+        a.span,
+        format!(
+            "the avatar has no joint {} (H-Anim LOA {}); the avatar's level of articulation is {}, so actions on this joint are ignored",
+            j.name(),
+            j.loa(),
+            skeleton.loa()
+        ),
+    );
+    if let Some(p) =
+        std::iter::successors(j.parent(), |p| p.parent()).find(|p| skeleton.index_of(*p).is_some())
+    {
+        d.help.push(format!(
+            "its nearest ancestor in the avatar is {}",
+            p.name()
+        ));
+    }
+    d
+}
+
+fn fmt_limit(l: &crate::limits::JointLimit) -> String {
+    format!(
+        "x {:.3}..{:.3}, y {:.3}..{:.3}, z {:.3}..{:.3}",
+        l.lower.x, l.upper.x, l.lower.y, l.upper.y, l.lower.z, l.upper.z
+    )
+}

@@ -1,0 +1,263 @@
+//! Joint rotation limits and clamping.
+//!
+//! A limit bounds a joint's rotation *vector* (the axis times the angle of its local
+//! rotation, in the parent's axes: the logarithm of the quaternion), one interval per axis,
+//! like H-Anim's `llimit`/`ulimit`.  For a rotation about a single axis the component is
+//! simply the angle about that axis; combined rotations are bounded without any Euler
+//! decomposition, so no gimbal lock can occur.
+//!
+//! The anatomical table ([`LimitTable::anatomical`]) is documented in `docs/joint-limits.md`
+//! with its sources.  Following the thesis (§5.1.5), ranges are relaxed rather than tight:
+//! they stop impossible rotations (a head turned 360°, a knee bent forward) without getting
+//! in the way of transcription.
+
+use hanim::tables::JOINT_COUNT;
+use hanim::{JointId, Quat, Side, Vec3};
+
+/// Lower and upper bounds of a joint's rotation vector, radians per parent axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimit {
+    pub lower: Vec3,
+    pub upper: Vec3,
+}
+
+/// What clamping found: which axis was out of range, by how much, and the bound used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Violation {
+    pub axis: usize,
+    pub value: f32,
+    pub bound: f32,
+}
+
+impl JointLimit {
+    pub const fn new(lower: [f32; 3], upper: [f32; 3]) -> Self {
+        JointLimit {
+            lower: Vec3::from_array(lower),
+            upper: Vec3::from_array(upper),
+        }
+    }
+
+    /// The same limit for the joint on the other side of the body: mirroring in the
+    /// x = 0 plane keeps the x component of a rotation vector and negates y and z.
+    pub fn mirrored(self) -> Self {
+        JointLimit {
+            lower: Vec3::new(self.lower.x, -self.upper.y, -self.upper.z),
+            upper: Vec3::new(self.upper.x, -self.lower.y, -self.lower.z),
+        }
+    }
+
+    /// Clamps `q` into the limit.  Returns the clamped rotation and the worst violation, or
+    /// `None` when `q` is within the limit (a small tolerance absorbs rounding).
+    pub fn clamp(&self, q: Quat) -> Option<(Quat, Violation)> {
+        const TOLERANCE: f32 = 1e-3;
+        let v = q.to_scaled_axis();
+        let clamped = v.clamp(self.lower, self.upper);
+        let excess = (v - clamped).abs();
+        let axis = if excess.x >= excess.y && excess.x >= excess.z {
+            0
+        } else if excess.y >= excess.z {
+            1
+        } else {
+            2
+        };
+        if excess[axis] <= TOLERANCE {
+            return None;
+        }
+        let bound = clamped[axis];
+        Some((
+            Quat::from_scaled_axis(clamped).normalize(),
+            Violation {
+                axis,
+                value: v[axis],
+                bound,
+            },
+        ))
+    }
+}
+
+/// Per-joint limits for the H-Anim joints; joints without an entry are free.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitTable {
+    limits: Vec<Option<JointLimit>>,
+}
+
+impl Default for LimitTable {
+    fn default() -> Self {
+        LimitTable::anatomical()
+    }
+}
+
+const DEG: f32 = std::f32::consts::PI / 180.0;
+
+/// Left-side (and central) anatomical limits in degrees, `[lower xyz], [upper xyz]`, in
+/// H-Anim axes (x to the humanoid's left, y up, z forward).  Sources and derivations:
+/// `docs/joint-limits.md`.  Right-side joints use the mirror image.
+#[rustfmt::skip]
+const ANATOMICAL: &[(&str, [f32; 3], [f32; 3])] = &[
+    // Spine: each vertebra a share of the whole column's range; relaxed.
+    ("sacroiliac", [-60.0, -60.0, -45.0], [60.0, 60.0, 45.0]),
+    ("vl5", [-45.0, -30.0, -30.0], [45.0, 30.0, 30.0]),
+    ("vl4", [-30.0, -20.0, -20.0], [30.0, 20.0, 20.0]),
+    ("vl3", [-30.0, -20.0, -20.0], [30.0, 20.0, 20.0]),
+    ("vl2", [-30.0, -20.0, -20.0], [30.0, 20.0, 20.0]),
+    ("vl1", [-30.0, -20.0, -20.0], [30.0, 20.0, 20.0]),
+    ("vt12", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt11", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt10", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt9", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt8", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt7", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt6", [-20.0, -60.0, -20.0], [20.0, 60.0, 20.0]),
+    ("vt5", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt4", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt3", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt2", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("vt1", [-40.0, -60.0, -40.0], [40.0, 60.0, 40.0]),
+    // Neck: the cervical column together flexes ~50°, extends ~60°, rotates ~80°, bends ~45°.
+    ("vc7", [-30.0, -30.0, -25.0], [30.0, 30.0, 25.0]),
+    ("vc6", [-30.0, -30.0, -25.0], [30.0, 30.0, 25.0]),
+    ("vc5", [-30.0, -30.0, -25.0], [30.0, 30.0, 25.0]),
+    ("vc4", [-50.0, -60.0, -40.0], [60.0, 60.0, 40.0]),
+    ("vc3", [-30.0, -30.0, -25.0], [30.0, 30.0, 25.0]),
+    ("vc2", [-50.0, -60.0, -40.0], [60.0, 60.0, 40.0]),
+    ("vc1", [-30.0, -45.0, -25.0], [30.0, 45.0, 25.0]),
+    // Head on the neck (thesis §5.1.5: never more than 90° each way about the vertical).
+    ("skullbase", [-60.0, -90.0, -45.0], [60.0, 90.0, 45.0]),
+    // Face.
+    ("temporomandibular", [-3.0, -10.0, -10.0], [35.0, 10.0, 10.0]),
+    ("l_eyeball_joint", [-35.0, -45.0, -10.0], [35.0, 45.0, 10.0]),
+    ("l_eyelid_joint", [-30.0, -5.0, -5.0], [80.0, 5.0, 5.0]),
+    ("l_eyebrow_joint", [-20.0, -10.0, -20.0], [20.0, 10.0, 20.0]),
+    // Shoulder girdle.
+    ("l_sternoclavicular", [-30.0, -30.0, -15.0], [30.0, 30.0, 45.0]),
+    ("l_acromioclavicular", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    // Shoulder: flexion (arm forward) is -x up to 180°, extension +x 60°; abduction +z
+    // 180°, adduction -z 45° (across the body); rotation about the arm ±90°.
+    ("l_shoulder", [-180.0, -100.0, -45.0], [60.0, 100.0, 180.0]),
+    // Elbow: flexion -x up to 150°, a little hyperextension; forearm pronation/supination
+    // about y (H-Anim has no radioulnar joint); the relaxed z range lets a bent elbow
+    // swing (thesis §5.1.5, figure 5.1.9).
+    ("l_elbow", [-150.0, -90.0, -30.0], [10.0, 90.0, 30.0]),
+    // Wrist: palm faces the thigh (-x for the left hand) in the neutral pose, so flexion is
+    // -z (80°), extension +z (70°); radial deviation -x (20°), ulnar +x (35°); twist ±90°.
+    ("l_radiocarpal", [-35.0, -90.0, -80.0], [35.0, 90.0, 70.0]),
+    ("l_midcarpal_1", [-20.0, -20.0, -20.0], [20.0, 20.0, 20.0]),
+    ("l_midcarpal_2", [-10.0, -10.0, -10.0], [10.0, 10.0, 10.0]),
+    ("l_midcarpal_3", [-10.0, -10.0, -10.0], [10.0, 10.0, 10.0]),
+    ("l_midcarpal_4_5", [-15.0, -15.0, -15.0], [15.0, 15.0, 15.0]),
+    // Thumb: carpometacarpal is a saddle joint with a wide range; relaxed.
+    ("l_carpometacarpal_1", [-70.0, -70.0, -70.0], [70.0, 70.0, 70.0]),
+    ("l_metacarpophalangeal_1", [-40.0, -30.0, -80.0], [40.0, 30.0, 20.0]),
+    ("l_carpal_interphalangeal_1", [-15.0, -15.0, -90.0], [15.0, 15.0, 20.0]),
+    // Fingers: flexion toward the palm is -z.  Metacarpals barely move (4th, 5th a little);
+    // MCP flexes 90° and extends 45°, spreads ±25° about x; PIP flexes 110°; DIP 90°.
+    ("l_carpometacarpal_2", [-5.0, -5.0, -10.0], [5.0, 5.0, 5.0]),
+    ("l_metacarpophalangeal_2", [-25.0, -20.0, -90.0], [25.0, 20.0, 45.0]),
+    ("l_carpal_proximal_interphalangeal_2", [-10.0, -10.0, -110.0], [10.0, 10.0, 5.0]),
+    ("l_carpal_distal_interphalangeal_2", [-10.0, -10.0, -90.0], [10.0, 10.0, 15.0]),
+    ("l_carpometacarpal_3", [-5.0, -5.0, -10.0], [5.0, 5.0, 5.0]),
+    ("l_metacarpophalangeal_3", [-25.0, -20.0, -90.0], [25.0, 20.0, 45.0]),
+    ("l_carpal_proximal_interphalangeal_3", [-10.0, -10.0, -110.0], [10.0, 10.0, 5.0]),
+    ("l_carpal_distal_interphalangeal_3", [-10.0, -10.0, -90.0], [10.0, 10.0, 15.0]),
+    ("l_carpometacarpal_4", [-10.0, -10.0, -20.0], [10.0, 10.0, 5.0]),
+    ("l_metacarpophalangeal_4", [-25.0, -20.0, -90.0], [25.0, 20.0, 45.0]),
+    ("l_carpal_proximal_interphalangeal_4", [-10.0, -10.0, -110.0], [10.0, 10.0, 5.0]),
+    ("l_carpal_distal_interphalangeal_4", [-10.0, -10.0, -90.0], [10.0, 10.0, 15.0]),
+    ("l_carpometacarpal_5", [-15.0, -15.0, -30.0], [15.0, 15.0, 5.0]),
+    ("l_metacarpophalangeal_5", [-30.0, -20.0, -90.0], [30.0, 20.0, 45.0]),
+    ("l_carpal_proximal_interphalangeal_5", [-10.0, -10.0, -110.0], [10.0, 10.0, 5.0]),
+    ("l_carpal_distal_interphalangeal_5", [-10.0, -10.0, -90.0], [10.0, 10.0, 15.0]),
+    // Legs: hip flexion (thigh forward) -x 125°, extension +x 30°; abduction +z 45°,
+    // adduction -z 30°; rotation ±45°.  Knee flexion brings the shank back: +x up to 150°.
+    ("l_hip", [-125.0, -45.0, -30.0], [30.0, 45.0, 45.0]),
+    ("l_knee", [-5.0, -30.0, -5.0], [150.0, 30.0, 5.0]),
+    // Ankle: dorsiflexion (toes up) -x 20°, plantar flexion +x 50°; inversion/eversion.
+    ("l_talocrural", [-20.0, -30.0, -35.0], [50.0, 30.0, 35.0]),
+    ("l_talocalcaneonavicular", [-10.0, -20.0, -25.0], [10.0, 20.0, 25.0]),
+    ("l_tarsometatarsal_2", [-20.0, -10.0, -10.0], [20.0, 10.0, 10.0]),
+    ("l_metatarsophalangeal_2", [-70.0, -10.0, -10.0], [40.0, 10.0, 10.0]),
+];
+
+impl LimitTable {
+    /// No limits at all.
+    pub fn unlimited() -> Self {
+        LimitTable {
+            limits: vec![None; JOINT_COUNT],
+        }
+    }
+
+    /// The built-in anatomical table (see `docs/joint-limits.md`).
+    pub fn anatomical() -> Self {
+        let mut t = LimitTable::unlimited();
+        for &(name, lo, hi) in ANATOMICAL {
+            let id = JointId::from_name(name).expect("limit table names are H-Anim names");
+            let limit = JointLimit::new(lo.map(|d| d * DEG), hi.map(|d| d * DEG));
+            t.set(id, Some(limit));
+            if id.side() == Side::Left {
+                t.set(id.mirror(), Some(limit.mirrored()));
+            }
+        }
+        t
+    }
+
+    pub fn get(&self, joint: JointId) -> Option<&JointLimit> {
+        self.limits[joint.index()].as_ref()
+    }
+
+    pub fn set(&mut self, joint: JointId, limit: Option<JointLimit>) {
+        self.limits[joint.index()] = limit;
+    }
+
+    /// Number of joints with a limit.
+    pub fn len(&self) -> usize {
+        self.limits.iter().filter(|l| l.is_some()).count()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirrored_limits_swap_y_and_z() {
+        let l = JointLimit::new([-1.0, -2.0, -3.0], [4.0, 5.0, 6.0]);
+        let m = l.mirrored();
+        assert_eq!(m.lower, Vec3::new(-1.0, -5.0, -6.0));
+        assert_eq!(m.upper, Vec3::new(4.0, 2.0, 3.0));
+        assert_eq!(m.mirrored(), l);
+    }
+
+    #[test]
+    fn clamp_single_axis() {
+        let l = JointLimit::new([-1.0, -0.5, -0.5], [1.0, 0.5, 0.5]);
+        assert!(l.clamp(Quat::from_rotation_x(0.9)).is_none());
+        let (q, v) = l.clamp(Quat::from_rotation_x(1.5)).unwrap();
+        assert!(q.angle_between(Quat::from_rotation_x(1.0)) < 1e-5);
+        assert_eq!(v.axis, 0);
+        assert!((v.value - 1.5).abs() < 1e-5);
+        assert!((v.bound - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn table_covers_both_sides() {
+        let t = LimitTable::anatomical();
+        let l = *t.get(JointId::from_name("l_elbow").unwrap()).unwrap();
+        let r = *t.get(JointId::from_name("r_elbow").unwrap()).unwrap();
+        assert_eq!(r, l.mirrored());
+        assert!(t.get(JointId::ROOT).is_none());
+        // Every finger joint is limited.
+        for f in ["r_index1", "r_index2", "r_index3", "l_pinky3", "l_thumb2"] {
+            assert!(t.get(JointId::from_name(f).unwrap()).is_some(), "{f}");
+        }
+        // The ranges contain the neutral pose.
+        for j in JointId::all() {
+            if let Some(l) = t.get(j) {
+                assert!(l.clamp(Quat::IDENTITY).is_none(), "{j}");
+            }
+        }
+    }
+}

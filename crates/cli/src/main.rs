@@ -1,0 +1,468 @@
+//! The `gebaar` command: wires notation parsers, the animator and (later) avatars and
+//! renderers together.  No animation logic lives here.
+
+use animator::{compile, CompileOptions, LimitTable, Timeline};
+use clap::{Args, Parser, Subcommand};
+use diag::Diagnostic;
+use hanim::Skeleton;
+use notation::{NotationParser, Score};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Largest script file read, in bytes.
+const MAX_SCRIPT_BYTES: u64 = 256 << 20;
+
+#[derive(Parser)]
+#[command(
+    name = "gebaar",
+    version,
+    about = "Gebaar: a generic signing-avatar animator (sign-language notation in, H-Anim animation out)",
+    long_about = "Gebaar turns sign-language notation (SignSTEP) into animation of an H-Anim humanoid.\n\n\
+        Diagnostics are printed as FILE:LINE:COL: error|warning: message, followed by the source line.\n\
+        Exit status: 0 success, 1 the input has errors (or cannot be read), 2 bad command line."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse and compile a script; print its warnings and errors.
+    ///
+    /// Every action of every library is compiled, so joint-limit warnings are found in all
+    /// of them.  Exit 0 when there are no errors, 1 when there are.
+    Check(CheckArgs),
+    /// Print the schedule: when each action starts and ends.
+    ///
+    /// JSON (--json): {"duration": s, "action": name, "actions": [{"joint": name|null,
+    /// "kind": "turn"|"trans"|"hold", "start": s, "end": s, "line": n}, ...]}, joints by
+    /// canonical H-Anim 2.0 name, sorted by start then line.  "joint" is null only for a
+    /// whole-body hold.
+    Timeline(ScriptArgs),
+    /// Print sampled local joint rotations and translations.
+    ///
+    /// JSON (--json): {"fps": N, "duration": s, "frames": [{"t": s, "joints": {name:
+    /// {"rotation": [x, y, z, w], "translation": [x, y, z]}}}, ...]}, listing every joint
+    /// the script moves.  Rotations are unit quaternions in the parent joint's axes,
+    /// relative to the neutral pose; translations are metres from the neutral place.
+    /// Frame i is at i/fps seconds, up to the first frame at or after the end.
+    Poses(PosesArgs),
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// The script (SignSTEP .signstep.xml).
+    script: PathBuf,
+}
+
+#[derive(Args)]
+struct ScriptArgs {
+    /// The script (SignSTEP .signstep.xml).
+    script: PathBuf,
+    /// Play this named action instead of the script's start action.
+    #[arg(long)]
+    action: Option<String>,
+    /// With --action: look only in this library.
+    #[arg(long, requires = "action")]
+    library: Option<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct PosesArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Frames per second (0 < N <= 1000).
+    #[arg(long, value_parser = parse_fps)]
+    fps: f32,
+}
+
+fn parse_fps(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 && v <= 1000.0 {
+        Ok(v)
+    } else {
+        Err(format!("fps must be more than 0 and at most 1000, not {s}"))
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(a) => check(&a),
+        Command::Timeline(a) => timeline(&a),
+        Command::Poses(a) => poses(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(Failure) => ExitCode::from(1),
+    }
+}
+
+/// The input had errors; they have been printed.
+struct Failure;
+
+/// A script file read and parsed, kept with its text for rendering diagnostics.
+struct Loaded {
+    name: String,
+    text: String,
+    score: Score,
+}
+
+fn display_name(path: &Path) -> String {
+    path.display().to_string()
+}
+
+fn read_text(path: &Path) -> Result<String, Diagnostic> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    if meta.is_dir() {
+        return Err(Diagnostic::error(None, "is a directory, not a script"));
+    }
+    if meta.len() > MAX_SCRIPT_BYTES {
+        return Err(Diagnostic::error(
+            None,
+            format!(
+                "file is {} bytes, more than the limit of {MAX_SCRIPT_BYTES} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        return Err(Diagnostic::error(
+            diag::Span::new(0, 1, 1),
+            "the file is UTF-16; SignSTEP scripts are read as UTF-8 (save the file as UTF-8)",
+        ));
+    }
+    match String::from_utf8(bytes) {
+        Ok(mut s) => {
+            if s.starts_with('\u{feff}') {
+                s.drain(..3);
+            }
+            Ok(s)
+        }
+        Err(e) => {
+            let valid = e.utf8_error().valid_up_to();
+            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
+            let span = diag::LineTracker::new(prefix).span(valid);
+            Err(Diagnostic::error(
+                span,
+                format!(
+                    "the file is not valid UTF-8 (byte {valid}); SignSTEP scripts must be UTF-8"
+                ),
+            ))
+        }
+    }
+}
+
+fn print_diagnostics<'a>(
+    out: &mut dyn Write,
+    name: &str,
+    text: &str,
+    diags: impl IntoIterator<Item = &'a Diagnostic>,
+) {
+    for d in diags {
+        let _ = write!(out, "{}", d.render(name, text));
+    }
+}
+
+fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> {
+    let name = display_name(path);
+    let text = match read_text(path) {
+        Ok(t) => t,
+        Err(d) => {
+            print_diagnostics(out, &name, "", [&d]);
+            return Err(Failure);
+        }
+    };
+    let parser: &dyn NotationParser = match notation::detect(Some(path), &text) {
+        Some(p) => p,
+        None => {
+            let known: Vec<&str> = notation::parsers().iter().map(|p| p.name()).collect();
+            let d = Diagnostic::error(
+                None,
+                format!(
+                    "cannot tell which notation this is; known notations: {}",
+                    known.join(", ")
+                ),
+            )
+            .with_help("a SignSTEP script's root element is <signstep>");
+            print_diagnostics(out, &name, &text, [&d]);
+            return Err(Failure);
+        }
+    };
+    match parser.parse(&name, &text) {
+        Ok(score) => Ok(Loaded { name, text, score }),
+        Err(diags) => {
+            print_diagnostics(out, &name, &text, diags.iter());
+            Err(Failure)
+        }
+    }
+}
+
+fn check(args: &CheckArgs) -> Result<ExitCode, Failure> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let loaded = load(&args.script, &mut out)?;
+    let score = &loaded.score;
+    print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
+    let skeleton = Skeleton::loa4();
+    let limits = LimitTable::anatomical();
+    let mut warnings: Vec<Diagnostic> = Vec::new();
+    let mut actions = 0;
+    for (li, lib) in score.libraries.iter().enumerate() {
+        for ai in 0..lib.actions.len() {
+            actions += 1;
+            let opts = CompileOptions {
+                limits: Some(&limits),
+                action: Some((li, ai)),
+            };
+            match compile(score, &skeleton, &opts) {
+                Ok(tl) => {
+                    for w in tl.warnings() {
+                        if !warnings.contains(w) {
+                            warnings.push(w.clone());
+                        }
+                    }
+                }
+                Err(errs) => {
+                    print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
+                    return Err(Failure);
+                }
+            }
+        }
+    }
+    print_diagnostics(&mut out, &loaded.name, &loaded.text, warnings.iter());
+    let n_warn = warnings.len() + score.warnings.len();
+    let tl = compile(
+        score,
+        &skeleton,
+        &CompileOptions {
+            limits: Some(&limits),
+            action: None,
+        },
+    )
+    .map_err(|_| Failure)?;
+    let _ = writeln!(
+        out,
+        "{}: ok: {} action{}, plays `{}` ({:.3} s), {} warning{}",
+        loaded.name,
+        actions,
+        if actions == 1 { "" } else { "s" },
+        played_name(score, score.start),
+        tl.duration(),
+        n_warn,
+        if n_warn == 1 { "" } else { "s" }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {
+    let lib = &score.libraries[li];
+    let a = lib.actions[ai].name.as_deref().unwrap_or("(unnamed)");
+    match &lib.name {
+        Some(l) => format!("{l}/{a}"),
+        None => a.to_string(),
+    }
+}
+
+/// Loads, picks the action and compiles against the canonical LOA-4 skeleton; warnings go
+/// to standard error so that standard output stays clean for JSON.
+fn compile_script(
+    args: &ScriptArgs,
+) -> Result<(Loaded, (usize, usize), Skeleton, Timeline), Failure> {
+    let stderr = std::io::stderr();
+    let mut err = stderr.lock();
+    let loaded = load(&args.script, &mut err)?;
+    let score = &loaded.score;
+    print_diagnostics(&mut err, &loaded.name, &loaded.text, score.warnings.iter());
+    let action = match &args.action {
+        None => score.start,
+        Some(a) => match score.find_action(a, args.library.as_deref()) {
+            Some(found) => found,
+            None => {
+                let d =
+                    Diagnostic::error(None, format!("no action named `{a}`")).with_help(format!(
+                        "actions in this script: {}",
+                        score.action_names().join(", ")
+                    ));
+                print_diagnostics(&mut err, &loaded.name, &loaded.text, [&d]);
+                return Err(Failure);
+            }
+        },
+    };
+    let skeleton = Skeleton::loa4();
+    let limits = LimitTable::anatomical();
+    let opts = CompileOptions {
+        limits: Some(&limits),
+        action: Some(action),
+    };
+    match compile(score, &skeleton, &opts) {
+        Ok(tl) => {
+            print_diagnostics(&mut err, &loaded.name, &loaded.text, tl.warnings().iter());
+            Ok((loaded, action, skeleton, tl))
+        }
+        Err(errs) => {
+            print_diagnostics(&mut err, &loaded.name, &loaded.text, errs.iter());
+            Err(Failure)
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct TimelineJson<'a> {
+    duration: f32,
+    action: String,
+    actions: Vec<ActionJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct ActionJson<'a> {
+    joint: Option<&'a str>,
+    kind: &'a str,
+    start: f32,
+    end: f32,
+    line: u32,
+}
+
+fn timeline(args: &ScriptArgs) -> Result<ExitCode, Failure> {
+    let (loaded, action, _skeleton, tl) = compile_script(args)?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        let json = TimelineJson {
+            duration: tl.duration(),
+            action: played_name(&loaded.score, action),
+            actions: tl
+                .schedule()
+                .iter()
+                .map(|s| ActionJson {
+                    joint: s.joint.map(|j| j.name()),
+                    kind: s.kind,
+                    start: s.start,
+                    end: s.end,
+                    line: s.span.line,
+                })
+                .collect(),
+        };
+        write_json(&mut out, &json)?;
+    } else {
+        let _ = writeln!(
+            out,
+            "{} plays `{}` for {:.3} s",
+            loaded.name,
+            played_name(&loaded.score, action),
+            tl.duration()
+        );
+        let _ = writeln!(
+            out,
+            "{:>9} {:>9}  {:<6} {:<40} line",
+            "start", "end", "kind", "joint"
+        );
+        for s in tl.schedule() {
+            let joint = s.joint.map_or("(whole body)", |j| j.name());
+            let _ = writeln!(
+                out,
+                "{:>9.3} {:>9.3}  {:<6} {:<40} {}",
+                s.start, s.end, s.kind, joint, s.span.line
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct PosesJson<'a> {
+    fps: f32,
+    duration: f32,
+    frames: Vec<FrameJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct FrameJson<'a> {
+    t: f32,
+    joints: BTreeMap<&'a str, JointJson>,
+}
+
+#[derive(Serialize)]
+struct JointJson {
+    rotation: [f32; 4],
+    translation: [f32; 3],
+}
+
+fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
+    let (_loaded, _action, skeleton, tl) = compile_script(&args.script)?;
+    let moved: Vec<usize> = tl.moved_joints().collect();
+    let mut pose = skeleton.neutral_pose();
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    if args.script.json {
+        let mut frames = Vec::new();
+        for t in tl.frame_times(args.fps) {
+            tl.sample(t, &mut pose);
+            let joints = moved
+                .iter()
+                .map(|&j| {
+                    let r = pose.rotations[j];
+                    (
+                        skeleton.name(j),
+                        JointJson {
+                            rotation: r.to_array(),
+                            translation: pose.translations[j].to_array(),
+                        },
+                    )
+                })
+                .collect();
+            frames.push(FrameJson { t, joints });
+        }
+        write_json(
+            &mut out,
+            &PosesJson {
+                fps: args.fps,
+                duration: tl.duration(),
+                frames,
+            },
+        )?;
+    } else {
+        for t in tl.frame_times(args.fps) {
+            tl.sample(t, &mut pose);
+            let _ = writeln!(out, "t = {t:.4}");
+            for &j in &moved {
+                let r = pose.rotations[j];
+                let tr = pose.translations[j];
+                let _ = writeln!(
+                    out,
+                    "  {:<40} rotation [{:+.5} {:+.5} {:+.5} {:+.5}]  translation [{:+.4} {:+.4} {:+.4}]",
+                    skeleton.name(j),
+                    r.x,
+                    r.y,
+                    r.z,
+                    r.w,
+                    tr.x,
+                    tr.y,
+                    tr.z
+                );
+            }
+        }
+    }
+    let _ = out.flush();
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_json(out: &mut dyn Write, value: &impl Serialize) -> Result<(), Failure> {
+    let mut w = std::io::BufWriter::new(out);
+    serde_json::to_writer(&mut w, value).map_err(|e| {
+        eprintln!("error: cannot write output: {e}");
+        Failure
+    })?;
+    let _ = writeln!(w);
+    w.flush().map_err(|_| Failure)
+}

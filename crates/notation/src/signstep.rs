@@ -1,0 +1,1210 @@
+//! The SignSTEP notation (Fourie 2006, §4.2 and Appendix A), parsed with a streaming XML
+//! reader: no document tree is kept, only the [`Score`] being built.
+//!
+//! Semantics where the thesis is silent are documented in `docs/signstep.md`.
+
+use crate::score::{Action, ActionKind, Block, Library, NamedAction, Node, Score, Turn, TurnMode};
+use crate::NotationParser;
+use diag::{Diagnostic, Diagnostics, LineTracker, Span};
+use hanim::{JointId, Vec3};
+use quick_xml::events::attributes::Attribute;
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::Reader;
+
+/// The SignSTEP parser.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SignStep;
+
+/// Resource limits of the parser; the defaults are generous for real scripts and keep
+/// hostile ones from exhausting memory or the stack.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// Largest accepted input, in bytes.
+    pub max_bytes: usize,
+    /// Deepest element nesting (`signstep` itself is depth 1).
+    pub max_depth: usize,
+    /// Most actions (`turn`, `trans`, `hold`) in one file.
+    pub max_actions: usize,
+    /// Most diagnostics reported before giving up.
+    pub max_diagnostics: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_bytes: 256 << 20,
+            max_depth: 128,
+            max_actions: 5_000_000,
+            max_diagnostics: 100,
+        }
+    }
+}
+
+/// Largest accepted `|angle|`: one full revolution.  No joint turns further in one action.
+pub const MAX_ANGLE: f32 = std::f32::consts::TAU;
+/// Largest accepted translation distance in metres.
+pub const MAX_DISTANCE: f32 = 10.0;
+/// Longest accepted action, in seconds.
+pub const MAX_DURATION: f32 = 3600.0;
+/// Seconds per beat accepted by `set_tempo`.
+pub const TEMPO_RANGE: (f32, f32) = (0.001, 60.0);
+
+/// Beats per `<speed value>` word.
+pub fn speed_beats(word: &str) -> Option<f32> {
+    Some(match word {
+        "very_fast" => 0.25,
+        "fast" => 0.5,
+        "intermedia" => 1.0,
+        "slow" => 2.0,
+        "very_slow" => 4.0,
+        _ => return None,
+    })
+}
+
+impl NotationParser for SignStep {
+    fn name(&self) -> &'static str {
+        "signstep"
+    }
+
+    fn extensions(&self) -> &'static [&'static str] {
+        &[".signstep.xml", ".signstep", ".step.xml"]
+    }
+
+    fn recognises(&self, text: &str) -> bool {
+        // The root element is <signstep>; look past the prolog and comments.
+        let head = &text[..text.len().min(4096)];
+        let mut rest = head.trim_start_matches('\u{feff}');
+        loop {
+            rest = rest.trim_start();
+            if let Some(r) = rest.strip_prefix("<?") {
+                match r.find("?>") {
+                    Some(e) => rest = &r[e + 2..],
+                    None => return false,
+                }
+            } else if let Some(r) = rest.strip_prefix("<!--") {
+                match r.find("-->") {
+                    Some(e) => rest = &r[e + 3..],
+                    None => return false,
+                }
+            } else if let Some(r) = rest.strip_prefix("<!DOCTYPE") {
+                match r.find('>') {
+                    Some(e) => rest = &r[e + 1..],
+                    None => return false,
+                }
+            } else {
+                return rest.starts_with("<signstep")
+                    && rest[9..].starts_with(|c: char| c.is_whitespace() || c == '>' || c == '/');
+            }
+        }
+    }
+
+    fn parse(&self, source_name: &str, text: &str) -> Result<Score, Diagnostics> {
+        parse_with_limits(source_name, text, Limits::default())
+    }
+}
+
+/// Parses SignSTEP with explicit resource limits.
+pub fn parse_with_limits(
+    source_name: &str,
+    text: &str,
+    limits: Limits,
+) -> Result<Score, Diagnostics> {
+    if text.len() > limits.max_bytes {
+        return Err(Diagnostic::error(
+            Span::new(0, 1, 1),
+            format!(
+                "file is {} bytes, more than the limit of {} bytes for a SignSTEP script",
+                text.len(),
+                limits.max_bytes
+            ),
+        )
+        .into());
+    }
+    let mut p = Parser::new(source_name, text, limits);
+    p.run();
+    p.finish()
+}
+
+/// What an open element is building.
+enum Frame {
+    Signstep {
+        seen_library: bool,
+        seen_head: bool,
+    },
+    Head {
+        world: bool,
+        start: bool,
+    },
+    Library(Library, f32),
+    Action {
+        name: Option<String>,
+        span: Span,
+        body: Option<Node>,
+        tempo: f32,
+        any_child: bool,
+    },
+    Block {
+        par: bool,
+        children: Vec<Node>,
+        span: Span,
+        tempo: f32,
+        any_child: bool,
+    },
+    Leaf(LeafBuilder),
+    /// An element whose content is already reported as wrong; its children are skipped.
+    Skip,
+    /// `speed`, `time`, `rotation`, `dir`, `world`, `start`, `set_tempo`: must be empty.
+    Empty(&'static str),
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum LeafKind {
+    Turn,
+    Trans,
+    Hold,
+}
+
+impl LeafKind {
+    fn tag(self) -> &'static str {
+        match self {
+            LeafKind::Turn => "turn",
+            LeafKind::Trans => "trans",
+            LeafKind::Hold => "hold",
+        }
+    }
+}
+
+struct LeafBuilder {
+    kind: LeafKind,
+    span: Span,
+    joint: Option<JointId>,
+    joint_ok: bool,
+    mode: TurnMode,
+    duration: Option<f32>,
+    timing_seen: bool,
+    /// (axis, amount) from `rotation` or `dir`.
+    motion: Option<(Vec3, f32)>,
+    motion_seen: bool,
+    tempo: f32,
+}
+
+struct Parser<'a> {
+    source_name: &'a str,
+    text: &'a str,
+    limits: Limits,
+    lines: LineTracker<'a>,
+    stack: Vec<Frame>,
+    libraries: Vec<Library>,
+    world: Option<String>,
+    start: Option<(String, Option<String>, Span)>,
+    head_tempo: f32,
+    errors: Vec<Diagnostic>,
+    warnings: Vec<Diagnostic>,
+    actions: usize,
+    fatal: bool,
+    root_seen: bool,
+}
+
+impl<'a> Parser<'a> {
+    fn new(source_name: &'a str, text: &'a str, limits: Limits) -> Self {
+        Parser {
+            source_name,
+            text,
+            limits,
+            lines: LineTracker::new(text),
+            stack: Vec::new(),
+            libraries: Vec::new(),
+            world: None,
+            start: None,
+            head_tempo: 1.0,
+            errors: Vec::new(),
+            warnings: Vec::new(),
+            actions: 0,
+            fatal: false,
+            root_seen: false,
+        }
+    }
+
+    fn span(&mut self, offset: usize) -> Span {
+        self.lines.span(offset)
+    }
+
+    fn error(&mut self, span: Span, msg: impl Into<String>) -> &mut Diagnostic {
+        self.errors.push(Diagnostic::error(span, msg));
+        if self.errors.len() >= self.limits.max_diagnostics {
+            self.fatal = true;
+        }
+        self.errors.last_mut().unwrap()
+    }
+
+    fn warn(&mut self, span: Span, msg: impl Into<String>) {
+        if self.warnings.len() < self.limits.max_diagnostics {
+            self.warnings.push(Diagnostic::warning(span, msg));
+        }
+    }
+
+    fn run(&mut self) {
+        let mut reader = Reader::from_str(self.text);
+        let cfg = reader.config_mut();
+        cfg.check_end_names = true;
+        cfg.check_comments = true;
+        cfg.expand_empty_elements = false;
+        loop {
+            if self.fatal {
+                return;
+            }
+            let before = reader.buffer_position() as usize;
+            let event = match reader.read_event() {
+                Ok(e) => e,
+                Err(e) => {
+                    let at = (reader.error_position() as usize).min(self.text.len());
+                    let span = self.span(at);
+                    self.error(span, format!("malformed XML: {e}"));
+                    self.fatal = true;
+                    return;
+                }
+            };
+            match event {
+                Event::Start(e) => self.open(&e, before, false),
+                Event::Empty(e) => {
+                    self.open(&e, before, true);
+                }
+                Event::End(_) => {
+                    let span = self.span(before);
+                    self.close(span);
+                }
+                Event::Text(t) => {
+                    if !t.bytes().all(|b| b.is_ascii_whitespace()) {
+                        let skip = t.bytes().take_while(|b| b.is_ascii_whitespace()).count();
+                        let span = self.span(before + skip);
+                        self.unexpected_text(span);
+                    }
+                }
+                Event::CData(_) | Event::GeneralRef(_) => {
+                    let span = self.span(before);
+                    self.unexpected_text(span);
+                }
+                Event::DocType(d) => {
+                    if memchr::memmem::find(d.as_bytes(), b"<!ENTITY").is_some() {
+                        let span = self.span(before);
+                        self.warn(
+                            span,
+                            "entity declarations in the DOCTYPE are ignored; only the five \
+                             predefined XML entities and character references are understood",
+                        );
+                    }
+                }
+                Event::Decl(_) | Event::PI(_) | Event::Comment(_) => {}
+                Event::Eof => {
+                    if !self.stack.is_empty() {
+                        let span = self.span(self.text.len());
+                        self.error(span, "unexpected end of file: elements are still open");
+                    } else if !self.root_seen {
+                        let span = self.span(self.text.len());
+                        self.error(span, "no <signstep> element: this is not a SignSTEP script");
+                    }
+                    return;
+                }
+            }
+        }
+    }
+
+    fn unexpected_text(&mut self, span: Span) {
+        if matches!(self.stack.last(), Some(Frame::Skip)) {
+            return;
+        }
+        self.error(
+            span,
+            "unexpected text: SignSTEP elements hold only other elements",
+        );
+    }
+
+    fn current_tempo(&self) -> f32 {
+        for f in self.stack.iter().rev() {
+            match f {
+                Frame::Block { tempo, .. }
+                | Frame::Action { tempo, .. }
+                | Frame::Library(_, tempo) => return *tempo,
+                _ => {}
+            }
+        }
+        self.head_tempo
+    }
+
+    fn open(&mut self, e: &BytesStart<'_>, offset: usize, empty: bool) {
+        let span = self.span(offset);
+        if self.stack.len() >= self.limits.max_depth {
+            self.error(
+                span,
+                format!("elements nested more than {} deep", self.limits.max_depth),
+            );
+            self.fatal = true;
+            return;
+        }
+        let name_bytes = e.name();
+        let name = name_bytes.as_ref().to_string();
+        let attrs = self.attributes(e, offset, &name);
+        if matches!(name.as_str(), "seq" | "par" | "turn" | "trans" | "hold") {
+            if let Some(Frame::Action { any_child, .. } | Frame::Block { any_child, .. }) =
+                self.stack.last_mut()
+            {
+                *any_child = true;
+            }
+        }
+        let frame = self.open_frame(&name, span, &attrs);
+        if empty {
+            self.stack.push(frame);
+            self.close(span);
+        } else {
+            self.stack.push(frame);
+        }
+    }
+
+    /// Reads the attributes of an element, reporting malformed or duplicate ones.
+    fn attributes(&mut self, e: &BytesStart<'_>, tag_offset: usize, tag: &str) -> Vec<Attr> {
+        let mut out = Vec::new();
+        let base = self.text.as_ptr() as usize;
+        for a in e.attributes().with_checks(true) {
+            match a {
+                Ok(a) => {
+                    let off = attr_offset(base, self.text.len(), &a).unwrap_or(tag_offset);
+                    let span = self.span(off);
+                    let key = a.key.as_ref().to_string();
+                    match a.normalized_value(quick_xml::XmlVersion::Implicit1_0) {
+                        Ok(v) => out.push(Attr {
+                            key,
+                            value: v.into_owned(),
+                            span,
+                        }),
+                        Err(err) => {
+                            self.error(
+                                span,
+                                format!("bad value of attribute `{key}` on <{tag}>: {err}"),
+                            );
+                        }
+                    }
+                }
+                Err(err) => {
+                    let span = self.span(tag_offset);
+                    self.error(span, format!("malformed attribute on <{tag}>: {err}"));
+                }
+            }
+        }
+        out
+    }
+
+    /// Checks attributes against the allowed set; returns false if any was unknown.
+    fn check_attrs(&mut self, tag: &str, attrs: &[Attr], allowed: &[&str]) {
+        for a in attrs {
+            if a.key.starts_with("xmlns") || a.key.starts_with("xml:") {
+                continue;
+            }
+            if !allowed.contains(&a.key.as_str()) {
+                let expected = if allowed.is_empty() {
+                    format!("<{tag}> takes no attributes")
+                } else {
+                    format!("<{tag}> takes {}", list(allowed))
+                };
+                let span = a.span;
+                self.error(span, format!("unknown attribute `{}` on <{tag}>", a.key))
+                    .help
+                    .push(expected);
+            }
+        }
+    }
+
+    fn required<'b>(
+        &mut self,
+        tag: &str,
+        span: Span,
+        attrs: &'b [Attr],
+        key: &str,
+    ) -> Option<&'b Attr> {
+        let found = attrs.iter().find(|a| a.key == key);
+        if found.is_none() {
+            self.error(span, format!("<{tag}> needs a `{key}` attribute"));
+        }
+        found
+    }
+
+    fn open_frame(&mut self, name: &str, span: Span, attrs: &[Attr]) -> Frame {
+        let parent_ok = |p: Option<&Frame>, allowed: fn(&Frame) -> bool| p.is_some_and(allowed);
+        if let Some(Frame::Empty(tag)) = self.stack.last() {
+            let tag = *tag;
+            self.error(span, format!("<{tag}> must be empty, but holds <{name}>"));
+            return Frame::Skip;
+        }
+        let parent = self.stack.last();
+        // Where may each element stand?
+        let (ok, expected): (bool, &str) = match name {
+            "signstep" => (
+                parent.is_none() && !self.root_seen,
+                "only as the root element",
+            ),
+            "head" => (
+                parent_ok(parent, |f| {
+                    matches!(
+                        f,
+                        Frame::Signstep {
+                            seen_head: false,
+                            seen_library: false
+                        }
+                    )
+                }),
+                "once, first inside <signstep>",
+            ),
+            "library" => (
+                parent_ok(parent, |f| matches!(f, Frame::Signstep { .. })),
+                "inside <signstep>",
+            ),
+            "world" | "start" => (
+                parent_ok(parent, |f| matches!(f, Frame::Head { .. })),
+                "inside <head>",
+            ),
+            "set_tempo" => (
+                parent_ok(parent, |f| {
+                    matches!(
+                        f,
+                        Frame::Head { .. }
+                            | Frame::Library(..)
+                            | Frame::Action { .. }
+                            | Frame::Block { .. }
+                    )
+                }),
+                "inside <head>, <library>, <action>, <seq> or <par>",
+            ),
+            "action" => (
+                parent_ok(parent, |f| matches!(f, Frame::Library(..))),
+                "inside <library>",
+            ),
+            "seq" | "par" | "turn" | "trans" | "hold" => (
+                parent_ok(parent, |f| {
+                    matches!(f, Frame::Action { .. } | Frame::Block { .. })
+                }),
+                "inside <action>, <seq> or <par>",
+            ),
+            "speed" | "time" => (
+                parent_ok(parent, |f| matches!(f, Frame::Leaf(_))),
+                "inside <turn>, <trans> or <hold>",
+            ),
+            "rotation" => (
+                parent_ok(parent, |f| {
+                    matches!(
+                        f,
+                        Frame::Leaf(LeafBuilder {
+                            kind: LeafKind::Turn,
+                            ..
+                        })
+                    )
+                }),
+                "inside <turn>",
+            ),
+            "dir" => (
+                parent_ok(parent, |f| {
+                    matches!(
+                        f,
+                        Frame::Leaf(LeafBuilder {
+                            kind: LeafKind::Trans,
+                            ..
+                        })
+                    )
+                }),
+                "inside <trans>",
+            ),
+            _ => {
+                let d = self.error(span, format!("unknown element <{name}>"));
+                let near = nearest(name, ELEMENTS);
+                if let Some(n) = near {
+                    d.help.push(format!("did you mean <{n}>?"));
+                }
+                d.help
+                    .push(format!("SignSTEP elements are {}", list(ELEMENTS)));
+                return Frame::Skip;
+            }
+        };
+        if matches!(parent, Some(Frame::Skip)) {
+            return Frame::Skip;
+        }
+        if !ok {
+            let where_ = match parent {
+                None => "at the top level".to_string(),
+                Some(_) => "here".to_string(),
+            };
+            self.error(span, format!("<{name}> is not allowed {where_}"))
+                .help
+                .push(format!("<{name}> may stand {expected}"));
+            return Frame::Skip;
+        }
+        match name {
+            "signstep" => {
+                self.root_seen = true;
+                self.check_attrs(name, attrs, &["version"]);
+                Frame::Signstep {
+                    seen_library: false,
+                    seen_head: false,
+                }
+            }
+            "head" => {
+                if let Some(Frame::Signstep { seen_head, .. }) = self.stack.last_mut() {
+                    *seen_head = true;
+                }
+                self.check_attrs(name, attrs, &[]);
+                Frame::Head {
+                    world: false,
+                    start: false,
+                }
+            }
+            "world" => {
+                self.check_attrs(name, attrs, &["url"]);
+                if let Some(Frame::Head { world, .. }) = self.stack.last_mut() {
+                    if std::mem::replace(world, true) {
+                        self.error(span, "<head> has more than one <world>");
+                    }
+                }
+                if let Some(a) = self.required(name, span, attrs, "url") {
+                    self.world = Some(a.value.clone());
+                }
+                Frame::Empty("world")
+            }
+            "start" => {
+                self.check_attrs(name, attrs, &["action", "library"]);
+                if let Some(Frame::Head { start, .. }) = self.stack.last_mut() {
+                    if std::mem::replace(start, true) {
+                        self.error(span, "<head> has more than one <start>");
+                    }
+                }
+                if let Some(a) = self.required(name, span, attrs, "action") {
+                    let action = a.value.clone();
+                    let library = attrs
+                        .iter()
+                        .find(|a| a.key == "library")
+                        .map(|a| a.value.clone());
+                    self.start = Some((action, library, span));
+                }
+                Frame::Empty("start")
+            }
+            "set_tempo" => {
+                self.check_attrs(name, attrs, &["value"]);
+                if let Some(a) = self.required(name, span, attrs, "value") {
+                    let (value, vspan) = (a.value.clone(), a.span);
+                    if let Some(t) = self.number(&value, vspan, "tempo (seconds per beat)") {
+                        if !(TEMPO_RANGE.0..=TEMPO_RANGE.1).contains(&t) {
+                            self.error(
+                                vspan,
+                                format!(
+                                    "tempo {t} seconds per beat is out of range; expected {} to {}",
+                                    TEMPO_RANGE.0, TEMPO_RANGE.1
+                                ),
+                            );
+                        } else {
+                            self.set_tempo(t);
+                        }
+                    }
+                }
+                Frame::Empty("set_tempo")
+            }
+            "library" => {
+                if let Some(Frame::Signstep { seen_library, .. }) = self.stack.last_mut() {
+                    *seen_library = true;
+                }
+                self.check_attrs(name, attrs, &["name"]);
+                let lname = attrs
+                    .iter()
+                    .find(|a| a.key == "name")
+                    .map(|a| a.value.clone());
+                let tempo = self.head_tempo;
+                Frame::Library(
+                    Library {
+                        name: lname,
+                        actions: Vec::new(),
+                        span,
+                    },
+                    tempo,
+                )
+            }
+            "action" => {
+                self.check_attrs(name, attrs, &["name"]);
+                let aname = attrs
+                    .iter()
+                    .find(|a| a.key == "name")
+                    .map(|a| a.value.clone());
+                let tempo = self.current_tempo();
+                Frame::Action {
+                    name: aname,
+                    span,
+                    body: None,
+                    tempo,
+                    any_child: false,
+                }
+            }
+            "seq" | "par" => {
+                self.check_attrs(name, attrs, &[]);
+                let tempo = self.current_tempo();
+                Frame::Block {
+                    par: name == "par",
+                    children: Vec::new(),
+                    span,
+                    tempo,
+                    any_child: false,
+                }
+            }
+            "turn" | "trans" | "hold" => {
+                let kind = match name {
+                    "turn" => LeafKind::Turn,
+                    "trans" => LeafKind::Trans,
+                    _ => LeafKind::Hold,
+                };
+                let allowed: &[&str] = if kind == LeafKind::Turn {
+                    &["part", "mode"]
+                } else {
+                    &["part"]
+                };
+                self.check_attrs(name, attrs, allowed);
+                self.actions += 1;
+                if self.actions > self.limits.max_actions {
+                    self.error(
+                        span,
+                        format!(
+                            "more than {} actions in one script",
+                            self.limits.max_actions
+                        ),
+                    );
+                    self.fatal = true;
+                }
+                let mut joint = None;
+                let mut joint_ok = true;
+                match attrs.iter().find(|a| a.key == "part") {
+                    Some(a) => match JointId::from_name(&a.value) {
+                        Some(j) => joint = Some(j),
+                        None => {
+                            joint_ok = false;
+                            let (v, s) = (a.value.clone(), a.span);
+                            let d = self.error(s, format!("unknown joint `{v}`"));
+                            let near = JointId::suggest(&v, 3);
+                            if !near.is_empty() {
+                                d.help.push(format!("did you mean {}?", list(&near)));
+                            }
+                            d.help.push(
+                                "joint names are H-Anim 2.0 names (l_radiocarpal) or H-Anim 1.x aliases (l_wrist)"
+                                    .to_string(),
+                            );
+                        }
+                    },
+                    None if kind == LeafKind::Hold => {}
+                    None => {
+                        // The DTD's default; say so rather than guess silently.
+                        joint = JointId::from_name("l_shoulder");
+                        self.warn(
+                            span,
+                            format!("<{name}> has no `part`; the SignSTEP DTD default l_shoulder is used"),
+                        );
+                    }
+                }
+                let mut mode = TurnMode::Relative;
+                if let Some(a) = attrs.iter().find(|a| a.key == "mode") {
+                    match a.value.as_str() {
+                        "relative" => {}
+                        "absolute" => mode = TurnMode::Absolute,
+                        other => {
+                            let (o, s) = (other.to_string(), a.span);
+                            self.error(
+                                s,
+                                format!(
+                                    "unknown turn mode `{o}`; expected `relative` or `absolute`"
+                                ),
+                            );
+                        }
+                    }
+                }
+                let tempo = self.current_tempo();
+                Frame::Leaf(LeafBuilder {
+                    kind,
+                    span,
+                    joint,
+                    joint_ok,
+                    mode,
+                    duration: None,
+                    timing_seen: false,
+                    motion: None,
+                    motion_seen: false,
+                    tempo,
+                })
+            }
+            "speed" | "time" => {
+                let dur = if name == "speed" {
+                    self.check_attrs(name, attrs, &["value"]);
+                    self.required(name, span, attrs, "value")
+                        .cloned()
+                        .and_then(|a| match speed_beats(&a.value) {
+                            Some(b) => Some(b * self.current_leaf_tempo()),
+                            None => {
+                                let d = self.error(a.span, format!("unknown speed `{}`", a.value));
+                                d.help.push(format!("expected one of {}", list(SPEEDS)));
+                                if let Some(n) = nearest(&a.value, SPEEDS) {
+                                    d.help.push(format!("did you mean `{n}`?"));
+                                }
+                                None
+                            }
+                        })
+                } else {
+                    self.check_attrs(name, attrs, &["value", "unit"]);
+                    let value = self.required(name, span, attrs, "value").cloned();
+                    let unit = self.required(name, span, attrs, "unit").cloned();
+                    match (value, unit) {
+                        (Some(v), Some(u)) => {
+                            let scale = match u.value.as_str() {
+                                "second" => Some(1.0),
+                                "minute" => Some(60.0),
+                                "beat" => Some(self.current_leaf_tempo()),
+                                other => {
+                                    let o = other.to_string();
+                                    self.error(u.span, format!("unknown time unit `{o}`; expected `second`, `minute` or `beat`"));
+                                    None
+                                }
+                            };
+                            let n = self.number(&v.value, v.span, "time value");
+                            match (scale, n) {
+                                (Some(s), Some(n)) => Some((n * s, v.span)),
+                                _ => None,
+                            }
+                            .and_then(|(d, s)| self.check_duration(d, s))
+                        }
+                        _ => None,
+                    }
+                };
+                let mut dup = false;
+                if let Some(Frame::Leaf(l)) = self.stack.last_mut() {
+                    dup = std::mem::replace(&mut l.timing_seen, true);
+                    if !dup {
+                        l.duration = dur;
+                    }
+                }
+                if dup {
+                    self.error(span, "an action takes one <speed> or <time>, not two");
+                }
+                Frame::Empty(if name == "speed" { "speed" } else { "time" })
+            }
+            "rotation" | "dir" => {
+                let amount_key = if name == "rotation" {
+                    "angle"
+                } else {
+                    "distance"
+                };
+                self.check_attrs(name, attrs, &["axis", amount_key]);
+                let axis = self.required(name, span, attrs, "axis").cloned();
+                let amount = self.required(name, span, attrs, amount_key).cloned();
+                let mut motion = None;
+                if let (Some(ax), Some(am)) = (axis, amount) {
+                    let axis = self.axis(&ax.value, ax.span);
+                    let what = if name == "rotation" {
+                        "angle (radians)"
+                    } else {
+                        "distance (metres)"
+                    };
+                    let n = self.number(&am.value, am.span, what);
+                    if let Some(n) = n {
+                        let (max, unit) = if name == "rotation" {
+                            (MAX_ANGLE, "radians")
+                        } else {
+                            (MAX_DISTANCE, "metres")
+                        };
+                        if n.abs() > max {
+                            self.error(
+                                am.span,
+                                format!("{amount_key} {n} {unit} is absurd; at most {max} {unit} is accepted"),
+                            );
+                        } else if let Some(a) = axis {
+                            motion = Some((a, n));
+                        }
+                    }
+                }
+                let mut dup = false;
+                if let Some(Frame::Leaf(l)) = self.stack.last_mut() {
+                    dup = std::mem::replace(&mut l.motion_seen, true);
+                    if !dup {
+                        l.motion = motion;
+                    }
+                }
+                if dup {
+                    self.error(span, format!("an action takes one <{name}>, not two"));
+                }
+                Frame::Empty(if name == "rotation" {
+                    "rotation"
+                } else {
+                    "dir"
+                })
+            }
+            _ => unreachable!("element names are matched above"),
+        }
+    }
+
+    fn current_leaf_tempo(&self) -> f32 {
+        match self.stack.last() {
+            Some(Frame::Leaf(l)) => l.tempo,
+            _ => self.current_tempo(),
+        }
+    }
+
+    fn set_tempo(&mut self, t: f32) {
+        match self.stack.last_mut() {
+            Some(Frame::Head { .. }) => self.head_tempo = t,
+            Some(
+                Frame::Block { tempo, .. } | Frame::Action { tempo, .. } | Frame::Library(_, tempo),
+            ) => *tempo = t,
+            _ => {}
+        }
+    }
+
+    fn check_duration(&mut self, d: f32, span: Span) -> Option<f32> {
+        if !(d > 0.0) {
+            self.error(span, format!("duration must be positive, not {d} seconds"));
+            None
+        } else if d > MAX_DURATION {
+            self.error(
+                span,
+                format!(
+                    "duration {d} seconds is absurd; at most {MAX_DURATION} seconds is accepted"
+                ),
+            );
+            None
+        } else {
+            Some(d)
+        }
+    }
+
+    fn number(&mut self, s: &str, span: Span, what: &str) -> Option<f32> {
+        match s.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && (v as f32).is_finite() => Some(v as f32),
+            Ok(_) => {
+                self.error(span, format!("{what} must be a finite number, not `{s}`"));
+                None
+            }
+            Err(_) => {
+                self.error(
+                    span,
+                    format!("expected a number for the {what}, found `{s}`"),
+                );
+                None
+            }
+        }
+    }
+
+    fn axis(&mut self, s: &str, span: Span) -> Option<Vec3> {
+        let t = s.trim();
+        let named = match t {
+            "x" | "X" | "+x" => Some(Vec3::X),
+            "y" | "Y" | "+y" => Some(Vec3::Y),
+            "z" | "Z" | "+z" => Some(Vec3::Z),
+            "-x" | "-X" => Some(Vec3::NEG_X),
+            "-y" | "-Y" => Some(Vec3::NEG_Y),
+            "-z" | "-Z" => Some(Vec3::NEG_Z),
+            _ => None,
+        };
+        if named.is_some() {
+            return named;
+        }
+        let parts: Vec<&str> = t
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|p| !p.is_empty())
+            .collect();
+        if parts.len() != 3 {
+            self.error(
+                span,
+                format!("expected an axis `x y z` (three numbers) or `x`, `y`, `z`; found `{s}`"),
+            );
+            return None;
+        }
+        let mut v = [0f32; 3];
+        for (i, p) in parts.iter().enumerate() {
+            match p.parse::<f32>() {
+                Ok(n) if n.is_finite() => v[i] = n,
+                _ => {
+                    self.error(span, format!("axis component `{p}` is not a finite number"));
+                    return None;
+                }
+            }
+        }
+        let v = Vec3::from(v);
+        let len = v.length();
+        if !(len > 1e-6) || !len.is_finite() {
+            self.error(
+                span,
+                format!("axis `{s}` has zero length; an axis needs a direction"),
+            );
+            return None;
+        }
+        Some(v / len)
+    }
+
+    fn close(&mut self, span: Span) {
+        let Some(frame) = self.stack.pop() else {
+            return;
+        };
+        match frame {
+            Frame::Skip | Frame::Empty(_) | Frame::Head { .. } => {}
+            Frame::Signstep { seen_library, .. } => {
+                if !seen_library {
+                    self.error(
+                        span,
+                        "<signstep> has no <library>; a script needs at least one",
+                    );
+                }
+            }
+            Frame::Library(lib, _) => {
+                if lib.actions.is_empty() {
+                    let s = lib.span;
+                    self.error(s, "empty <library>: it holds no <action>");
+                }
+                self.libraries.push(lib);
+            }
+            Frame::Action {
+                name,
+                span: aspan,
+                body,
+                any_child,
+                ..
+            } => match body {
+                Some(body) => {
+                    if let Some(Frame::Library(lib, _)) = self.stack.last_mut() {
+                        if let Some(n) = &name {
+                            if let Some(prev) =
+                                lib.actions.iter().find(|a| a.name.as_ref() == Some(n))
+                            {
+                                let line = prev.span.line;
+                                let n = n.clone();
+                                self.error(aspan, format!("action `{n}` is defined twice in this library (first at line {line})"));
+                                return;
+                            }
+                        }
+                        lib.actions.push(NamedAction {
+                            name,
+                            body,
+                            span: aspan,
+                        });
+                    }
+                }
+                None if !any_child => {
+                    self.error(
+                        aspan,
+                        "empty <action>: expected one <seq>, <par>, <turn>, <trans> or <hold>",
+                    );
+                }
+                None => {} // its child was wrong and is reported already
+            },
+            Frame::Block {
+                par,
+                children,
+                span: bspan,
+                any_child,
+                ..
+            } => {
+                if children.is_empty() {
+                    if !any_child {
+                        let tag = if par { "par" } else { "seq" };
+                        self.error(
+                            bspan,
+                            format!("empty <{tag}>: it needs at least one action"),
+                        );
+                    }
+                    return;
+                }
+                let block = Block {
+                    children,
+                    span: bspan,
+                };
+                self.attach(if par {
+                    Node::Par(block)
+                } else {
+                    Node::Seq(block)
+                });
+            }
+            Frame::Leaf(l) => {
+                let tag = l.kind.tag();
+                if !l.timing_seen {
+                    self.error(l.span, format!("<{tag}> needs a <speed> or <time> child"));
+                }
+                if l.kind != LeafKind::Hold && !l.motion_seen {
+                    let m = if l.kind == LeafKind::Turn {
+                        "<rotation>"
+                    } else {
+                        "<dir>"
+                    };
+                    self.error(l.span, format!("<{tag}> needs a {m} child"));
+                }
+                let (Some(duration), true) = (l.duration, l.joint_ok) else {
+                    return;
+                };
+                let kind = match (l.kind, l.motion) {
+                    (LeafKind::Turn, Some((axis, angle))) => ActionKind::Turn(Turn {
+                        axis,
+                        angle,
+                        mode: l.mode,
+                    }),
+                    (LeafKind::Trans, Some((axis, d))) => ActionKind::Trans {
+                        displacement: axis * d,
+                    },
+                    (LeafKind::Hold, _) => ActionKind::Hold,
+                    _ => return,
+                };
+                self.attach(Node::Action(Action {
+                    joint: l.joint,
+                    kind,
+                    duration,
+                    span: l.span,
+                }));
+            }
+        }
+    }
+
+    /// Gives a finished node to the enclosing action or block.
+    fn attach(&mut self, node: Node) {
+        match self.stack.last_mut() {
+            Some(Frame::Block { children, .. }) => children.push(node),
+            Some(Frame::Action { body, span, .. }) => {
+                if body.is_some() {
+                    let s = node.span();
+                    let line = span.line;
+                    self.error(
+                        s,
+                        format!(
+                            "an <action> holds exactly one child (the action starting at line {line} has one already); wrap several in <seq> or <par>"
+                        ),
+                    );
+                } else {
+                    *body = Some(node);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn finish(mut self) -> Result<Score, Diagnostics> {
+        let mut start = None;
+        if self.errors.is_empty() {
+            match self.start.take() {
+                Some((action, library, span)) => {
+                    let found = self.libraries.iter().enumerate().find_map(|(li, lib)| {
+                        if library.is_some() && lib.name != library {
+                            return None;
+                        }
+                        lib.actions
+                            .iter()
+                            .position(|a| a.name.as_deref() == Some(&action))
+                            .map(|ai| (li, ai))
+                    });
+                    match found {
+                        Some(f) => start = Some(f),
+                        None => {
+                            let names: Vec<String> = self
+                                .libraries
+                                .iter()
+                                .flat_map(|l| l.actions.iter().filter_map(|a| a.name.clone()))
+                                .collect();
+                            let within = library
+                                .map(|l| format!(" in library `{l}`"))
+                                .unwrap_or_default();
+                            let d = self.error(
+                                span,
+                                format!(
+                                    "<start> names action `{action}`{within}, which does not exist"
+                                ),
+                            );
+                            if !names.is_empty() {
+                                let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+                                d.help
+                                    .push(format!("actions in this script: {}", list(&refs)));
+                            }
+                        }
+                    }
+                }
+                None => {
+                    if self
+                        .libraries
+                        .first()
+                        .is_some_and(|l| !l.actions.is_empty())
+                    {
+                        start = Some((0, 0));
+                    } else {
+                        self.error(Span::new(0, 1, 1), "the script has no action to play");
+                    }
+                }
+            }
+        }
+        match (start, self.errors.is_empty()) {
+            (Some(start), true) => Ok(Score {
+                source_name: self.source_name.to_string(),
+                notation: "signstep",
+                world: self.world,
+                libraries: self.libraries,
+                start,
+                warnings: self.warnings,
+            }),
+            _ => {
+                let mut all = self.errors;
+                if all.len() >= self.limits.max_diagnostics {
+                    all.push(Diagnostic::error(None, "too many errors; stopped"));
+                }
+                all.extend(self.warnings);
+                Err(Diagnostics(all))
+            }
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Attr {
+    key: String,
+    value: String,
+    span: Span,
+}
+
+const ELEMENTS: &[&str] = &[
+    "signstep",
+    "head",
+    "world",
+    "start",
+    "set_tempo",
+    "library",
+    "action",
+    "seq",
+    "par",
+    "turn",
+    "trans",
+    "hold",
+    "speed",
+    "time",
+    "rotation",
+    "dir",
+];
+const SPEEDS: &[&str] = &["very_fast", "fast", "intermedia", "slow", "very_slow"];
+
+/// Byte offset of an attribute inside the source, when it borrows from it.
+fn attr_offset(base: usize, len: usize, a: &Attribute<'_>) -> Option<usize> {
+    let p = a.key.as_ref().as_ptr() as usize;
+    (p >= base && p < base + len).then(|| p - base)
+}
+
+fn list(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => format!("`{one}`"),
+        _ => {
+            let (last, rest) = items.split_last().unwrap();
+            let rest: Vec<String> = rest.iter().map(|s| format!("`{s}`")).collect();
+            format!("{} or `{last}`", rest.join(", "))
+        }
+    }
+}
+
+/// The candidate nearest to `word` when it is close enough to be a likely typo.
+fn nearest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = diag::edit_distance(word, c);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.filter(|(d, _)| *d <= 2.max(word.len() / 3))
+        .map(|(_, c)| c)
+}
