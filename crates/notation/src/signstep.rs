@@ -135,7 +135,7 @@ enum Frame {
         world: bool,
         start: bool,
     },
-    Library(Library, f32),
+    Library(Library, f32, bool),
     Action {
         name: Option<String>,
         span: Span,
@@ -324,7 +324,7 @@ impl<'a> Parser<'a> {
             match f {
                 Frame::Block { tempo, .. }
                 | Frame::Action { tempo, .. }
-                | Frame::Library(_, tempo) => return *tempo,
+                | Frame::Library(_, tempo, _) => return *tempo,
                 _ => {}
             }
         }
@@ -344,6 +344,11 @@ impl<'a> Parser<'a> {
         let name_bytes = e.name();
         let name = name_bytes.as_ref().to_string();
         let attrs = self.attributes(e, offset, &name);
+        if name == "action" {
+            if let Some(Frame::Library(_, _, any)) = self.stack.last_mut() {
+                *any = true;
+            }
+        }
         if matches!(name.as_str(), "seq" | "par" | "turn" | "trans" | "hold") {
             if let Some(Frame::Action { any_child, .. } | Frame::Block { any_child, .. }) =
                 self.stack.last_mut()
@@ -368,19 +373,30 @@ impl<'a> Parser<'a> {
             match a {
                 Ok(a) => {
                     let off = attr_offset(base, self.text.len(), &a).unwrap_or(tag_offset);
-                    let span = self.span(off);
                     let key = a.key.as_ref().to_string();
+                    let voff = value_offset(self.text, off + key.len()).unwrap_or(off);
+                    let key_span = self.span(off);
+                    let span = self.span(voff);
                     match a.normalized_value(quick_xml::XmlVersion::Implicit1_0) {
                         Ok(v) => out.push(Attr {
                             key,
                             value: v.into_owned(),
+                            key_span,
                             span,
+                            bad: false,
                         }),
                         Err(err) => {
                             self.error(
                                 span,
                                 format!("bad value of attribute `{key}` on <{tag}>: {err}"),
                             );
+                            out.push(Attr {
+                                key,
+                                value: String::new(),
+                                key_span,
+                                span,
+                                bad: true,
+                            });
                         }
                     }
                 }
@@ -405,7 +421,7 @@ impl<'a> Parser<'a> {
                 } else {
                     format!("<{tag}> takes {}", list(allowed))
                 };
-                let span = a.span;
+                let span = a.key_span;
                 self.error(span, format!("unknown attribute `{}` on <{tag}>", a.key))
                     .help
                     .push(expected);
@@ -424,7 +440,7 @@ impl<'a> Parser<'a> {
         if found.is_none() {
             self.error(span, format!("<{tag}> needs a `{key}` attribute"));
         }
-        found
+        found.filter(|a| !a.bad)
     }
 
     fn open_frame(&mut self, name: &str, span: Span, attrs: &[Attr]) -> Frame {
@@ -432,6 +448,14 @@ impl<'a> Parser<'a> {
         if let Some(Frame::Empty(tag)) = self.stack.last() {
             let tag = *tag;
             self.error(span, format!("<{tag}> must be empty, but holds <{name}>"));
+            return Frame::Skip;
+        }
+        if self.stack.is_empty() && !self.root_seen && name != "signstep" {
+            self.error(
+                span,
+                format!("this is not a SignSTEP script: the root element is <{name}>, expected <signstep>"),
+            );
+            self.fatal = true;
             return Frame::Skip;
         }
         let parent = self.stack.last();
@@ -620,6 +644,7 @@ impl<'a> Parser<'a> {
                         span,
                     },
                     tempo,
+                    false,
                 )
             }
             "action" => {
@@ -674,6 +699,7 @@ impl<'a> Parser<'a> {
                 let mut joint = None;
                 let mut joint_ok = true;
                 match attrs.iter().find(|a| a.key == "part") {
+                    Some(a) if a.bad => joint_ok = false,
                     Some(a) => match JointId::from_name(&a.value) {
                         Some(j) => joint = Some(j),
                         None => {
@@ -849,7 +875,9 @@ impl<'a> Parser<'a> {
         match self.stack.last_mut() {
             Some(Frame::Head { .. }) => self.head_tempo = t,
             Some(
-                Frame::Block { tempo, .. } | Frame::Action { tempo, .. } | Frame::Library(_, tempo),
+                Frame::Block { tempo, .. }
+                | Frame::Action { tempo, .. }
+                | Frame::Library(_, tempo, _),
             ) => *tempo = t,
             _ => {}
         }
@@ -950,8 +978,8 @@ impl<'a> Parser<'a> {
                     );
                 }
             }
-            Frame::Library(lib, _) => {
-                if lib.actions.is_empty() {
+            Frame::Library(lib, _, any_action) => {
+                if lib.actions.is_empty() && !any_action {
                     let s = lib.span;
                     self.error(s, "empty <library>: it holds no <action>");
                 }
@@ -965,7 +993,7 @@ impl<'a> Parser<'a> {
                 ..
             } => match body {
                 Some(body) => {
-                    if let Some(Frame::Library(lib, _)) = self.stack.last_mut() {
+                    if let Some(Frame::Library(lib, _, _)) = self.stack.last_mut() {
                         if let Some(n) = &name {
                             if let Some(prev) =
                                 lib.actions.iter().find(|a| a.name.as_ref() == Some(n))
@@ -1155,7 +1183,12 @@ impl<'a> Parser<'a> {
 struct Attr {
     key: String,
     value: String,
+    /// Where the attribute's name is.
+    key_span: Span,
+    /// Where its value begins (after the quote).
     span: Span,
+    /// The value could not be read (already reported); treat as present but unusable.
+    bad: bool,
 }
 
 const ELEMENTS: &[&str] = &[
@@ -1177,6 +1210,21 @@ const ELEMENTS: &[&str] = &[
     "dir",
 ];
 const SPEEDS: &[&str] = &["very_fast", "fast", "intermedia", "slow", "very_slow"];
+
+/// Byte offset of the first character of an attribute value, given the offset just past
+/// its name: skips `=`, whitespace and the opening quote.
+fn value_offset(text: &str, after_key: usize) -> Option<usize> {
+    let rest = text.as_bytes().get(after_key..)?;
+    let mut i = 0;
+    while i < rest.len() && rest.len() - i > 0 && i < 64 {
+        match rest[i] {
+            b' ' | b'\t' | b'\r' | b'\n' | b'=' => i += 1,
+            b'"' | b'\'' => return Some(after_key + i + 1),
+            _ => return None,
+        }
+    }
+    None
+}
 
 /// Byte offset of an attribute inside the source, when it borrows from it.
 fn attr_offset(base: usize, len: usize, a: &Attribute<'_>) -> Option<usize> {

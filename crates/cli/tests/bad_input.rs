@@ -1,0 +1,116 @@
+//! The bad-input corpus in `tests/bad-input/`: each `NAME.signstep.xml` has a
+//! `NAME.expected` listing what `gebaar check` must print.  A line that starts with
+//! `LINE:COL:` must appear as `FILE:LINE:COL: ...` at the start of an output line; any
+//! other line must appear somewhere.  Every case must exit with status 1, never panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn corpus() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/bad-input")
+}
+
+fn gebaar() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gebaar"))
+}
+
+#[test]
+fn every_bad_input_fails_with_its_expected_message() {
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(corpus())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().ends_with(".signstep.xml"))
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 30, "corpus has only {} cases", cases.len());
+    let mut failures = Vec::new();
+    for case in &cases {
+        let name = case.to_string_lossy().to_string();
+        let expected_path = PathBuf::from(name.replace(".signstep.xml", ".expected"));
+        let expected = std::fs::read_to_string(&expected_path)
+            .unwrap_or_else(|_| panic!("{} has no .expected file", case.display()));
+        let out = gebaar().arg("check").arg(case).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        if out.status.code() != Some(1) {
+            failures.push(format!(
+                "{}: exit status {:?}\n{stdout}",
+                case.display(),
+                out.status.code()
+            ));
+            continue;
+        }
+        for line in expected.lines().filter(|l| !l.trim().is_empty()) {
+            let positional = line.split(':').take(2).all(|p| p.parse::<u32>().is_ok());
+            let found = if positional {
+                let want = format!("{}:{line}", case.display());
+                stdout.lines().any(|l| l.starts_with(&want))
+            } else {
+                stdout.contains(line)
+            };
+            if !found {
+                failures.push(format!(
+                    "{}: expected `{line}` in\n{stdout}",
+                    case.display()
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+fn temp_file(name: &str, contents: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gebaar-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, contents).unwrap();
+    p
+}
+
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    let depth = 100_000;
+    let mut s = String::from("<signstep><library><action>");
+    s.push_str(&"<seq>".repeat(depth));
+    s.push_str(
+        r#"<turn part="l_elbow"><rotation axis="x" angle="0.1"/><speed value="fast"/></turn>"#,
+    );
+    s.push_str(&"</seq>".repeat(depth));
+    s.push_str("</action></library></signstep>");
+    let p = temp_file("deep.signstep.xml", s.as_bytes());
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains(":1:") && stdout.contains("nested more than 128 deep"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn missing_file_is_reported() {
+    let out = gebaar()
+        .args(["check", "/nonexistent/x.signstep.xml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        s.starts_with("/nonexistent/x.signstep.xml: error: cannot read"),
+        "{s}"
+    );
+}
+
+#[test]
+fn many_errors_are_capped() {
+    let mut s = String::from("<signstep><library><action><seq>\n");
+    for _ in 0..10_000 {
+        s.push_str("<turn part=\"nope\"><rotation axis=\"x\" angle=\"1\"/><speed value=\"fast\"/></turn>\n");
+    }
+    s.push_str("</seq></action></library></signstep>\n");
+    let p = temp_file("many.signstep.xml", s.as_bytes());
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(stdout.matches(": error: unknown joint").count(), 100);
+    assert!(stdout.contains("too many errors; stopped"));
+}

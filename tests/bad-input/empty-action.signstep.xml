@@ -1,0 +1,6 @@
+<signstep>
+  <library name="t">
+    <action name="a">
+    </action>
+  </library>
+</signstep>

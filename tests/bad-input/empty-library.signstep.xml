@@ -1,0 +1,3 @@
+<signstep>
+  <library name="empty"/>
+</signstep>

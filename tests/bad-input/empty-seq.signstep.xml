@@ -1,0 +1,7 @@
+<signstep>
+  <library name="t">
+    <action name="a">
+      <seq></seq>
+    </action>
+  </library>
+</signstep>

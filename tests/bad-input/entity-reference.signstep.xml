@@ -1,0 +1,8 @@
+<!DOCTYPE signstep [ <!ENTITY lol "lol"> ]>
+<signstep>
+  <library name="t">
+    <action name="a">
+      <turn part="&lol;"><rotation axis="1 0 0" angle="0.5"/><speed value="fast"/></turn>
+    </action>
+  </library>
+</signstep>

@@ -1,0 +1,3 @@
+<signstep>
+  <head/>
+</signstep>

@@ -1,0 +1,3 @@
+<sigml>
+  <hns_sign/>
+</sigml>

@@ -1,0 +1,7 @@
+<signstep>
+  <library name="t">
+    <action name="a">
+      <turn part="l_elbow"><rotation axis="x" angle="ninety"/><speed value="fast"/></turn>
+    </action>
+  </library>
+</signstep>

@@ -1,0 +1,8 @@
+<signstep>
+  <library name="t">
+    <action name="a">
+      hello
+      <turn part="l_elbow"><rotation axis="1 0 0" angle="0.5"/><speed value="fast"/></turn>
+    </action>
+  </library>
+</signstep>
