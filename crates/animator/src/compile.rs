@@ -156,6 +156,32 @@ pub fn compile(
                     };
                 }
             }
+            // A relative turn may pass outside the limit on its way even when it ends inside
+            // (the thesis's head turned 360°): check the path, and take the short way round.
+            if let (Some(limit), Op::Relative { axis, angle }) = (limit, op) {
+                let steps = (angle.abs() / 0.25).ceil() as usize;
+                let outside = (1..steps).find_map(|k| {
+                    let q = Quat::from_axis_angle(axis, angle * k as f32 / steps as f32) * before;
+                    limit.clamp(q).map(|(_, v)| v)
+                });
+                if let Some(v) = outside {
+                    let name = skeleton.name(joint);
+                    let ax = ["x", "y", "z"][v.axis];
+                    let mut delta = (rot * before.inverse()).normalize();
+                    if delta.w < 0.0 {
+                        delta = -delta;
+                    }
+                    let (axis, angle) = delta.to_axis_angle();
+                    warnings.push(Diagnostic::warning(
+                        a.span,
+                        format!(
+                            "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
+                            v.value, v.bound, angle
+                        ),
+                    ));
+                    op = Op::Relative { axis, angle };
+                }
+            }
             max_end = max_end.max(p.start + a.duration);
             segments.push(Segment {
                 start: p.start,

@@ -50,6 +50,9 @@ impl JointLimit {
     /// `None` when `q` is within the limit (a small tolerance absorbs rounding).
     pub fn clamp(&self, q: Quat) -> Option<(Quat, Violation)> {
         const TOLERANCE: f32 = 1e-3;
+        // q and -q are one rotation; the one with w >= 0 has the rotation vector of length
+        // at most π.
+        let q = if q.w < 0.0 { -q } else { q };
         let v = q.to_scaled_axis();
         let clamped = v.clamp(self.lower, self.upper);
         let excess = (v - clamped).abs();
@@ -72,6 +75,13 @@ impl JointLimit {
                 bound,
             },
         ))
+    }
+}
+
+impl JointLimit {
+    /// Whether `q` is within the limit (with the same tolerance as [`JointLimit::clamp`]).
+    pub fn contains(&self, q: Quat) -> bool {
+        self.clamp(q).is_none()
     }
 }
 

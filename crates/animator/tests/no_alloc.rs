@@ -1,0 +1,58 @@
+//! Sampling allocates nothing: counted with a global allocator in this test binary.
+
+use animator::{compile, CompileOptions, LimitTable};
+use hanim::Skeleton;
+use notation::signstep::SignStep;
+use notation::NotationParser;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+#[test]
+fn sampling_does_not_allocate() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/signs/home.signstep.xml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let score = SignStep.parse("home", &text).unwrap();
+    let skeleton = Skeleton::loa4();
+    let limits = LimitTable::anatomical();
+    let tl = compile(
+        &score,
+        &skeleton,
+        &CompileOptions {
+            limits: Some(&limits),
+            action: None,
+        },
+    )
+    .unwrap();
+    let mut pose = skeleton.neutral_pose();
+    let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for i in 0..1000 {
+        tl.sample(i as f32 * 0.004, &mut pose);
+        skeleton.world_transforms(&pose, &mut world);
+    }
+    let after = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(after - before, 0, "sampling allocated");
+}

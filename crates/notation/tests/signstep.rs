@@ -1,0 +1,236 @@
+//! SignSTEP parsing: structure, timing words, tempo scopes, units, aliases, defaults.
+
+use notation::signstep::SignStep;
+use notation::{ActionKind, Node, NotationParser, Score, TurnMode, Vec3};
+
+fn parse(text: &str) -> Score {
+    match SignStep.parse("t.signstep.xml", text) {
+        Ok(s) => s,
+        Err(d) => panic!("{}", d.render("t.signstep.xml", text)),
+    }
+}
+
+fn durations(node: &Node) -> Vec<f32> {
+    let mut out = Vec::new();
+    node.for_each_action(&mut |a| out.push(a.duration));
+    out
+}
+
+const TURN_FAST: &str =
+    r#"<turn part="l_elbow"><rotation axis="x" angle="0.5"/><speed value="fast"/></turn>"#;
+
+#[test]
+fn speed_words_are_beats_of_one_second() {
+    let mut body = String::from("<seq>");
+    for w in ["very_fast", "fast", "intermedia", "slow", "very_slow"] {
+        body.push_str(&format!(
+            r#"<turn part="r_shoulder"><speed value="{w}"/><rotation axis="0 0 1" angle="0.1"/></turn>"#
+        ));
+    }
+    body.push_str("</seq>");
+    let s = parse(&format!(
+        "<signstep><library><action>{body}</action></library></signstep>"
+    ));
+    assert_eq!(durations(&s.played().body), vec![0.25, 0.5, 1.0, 2.0, 4.0]);
+}
+
+#[test]
+fn tempo_in_head_and_blocks() {
+    let s = parse(&format!(
+        r#"<signstep>
+  <head><set_tempo value="0.5"/></head>
+  <library><action><seq>
+    {TURN_FAST}
+    <par>
+      {TURN_FAST}
+      <set_tempo value="2"/>
+      {TURN_FAST}
+      <seq>{TURN_FAST}</seq>
+    </par>
+    {TURN_FAST}
+  </seq></action></library>
+</signstep>"#
+    ));
+    // fast = 0.5 beat: 0.25 s at 0.5 s/beat; after set_tempo 2 inside the par: 1 s, also in
+    // the nested seq; back outside the par the head tempo holds again.
+    assert_eq!(
+        durations(&s.played().body),
+        vec![0.25, 0.25, 1.0, 1.0, 0.25]
+    );
+}
+
+#[test]
+fn time_units() {
+    let s = parse(
+        r#"<signstep><head><set_tempo value="0.25"/></head><library><action><seq>
+        <turn part="l_elbow"><rotation axis="x" angle="0.1"/><time value="1.5" unit="second"/></turn>
+        <turn part="l_elbow"><rotation axis="x" angle="0.1"/><time value="0.01" unit="minute"/></turn>
+        <turn part="l_elbow"><time value="4" unit="beat"/><rotation axis="x" angle="0.1"/></turn>
+        <hold><time value="2" unit="second"/></hold>
+        </seq></action></library></signstep>"#,
+    );
+    let d = durations(&s.played().body);
+    assert_eq!(d[0], 1.5);
+    assert!((d[1] - 0.6).abs() < 1e-6);
+    assert_eq!(d[2], 1.0);
+    assert_eq!(d[3], 2.0);
+}
+
+#[test]
+fn rotation_axis_forms_and_modes() {
+    let s = parse(
+        r#"<signstep><library><action><seq>
+        <turn part="l_elbow"><rotation axis="0 3 4" angle="1"/><speed value="fast"/></turn>
+        <turn part="l_elbow" mode="absolute"><rotation axis="-z" angle="-0.5"/><speed value="fast"/></turn>
+        <trans part="HumanoidRoot"><dir axis="0 0 2" distance="0.1"/><speed value="fast"/></trans>
+        </seq></action></library></signstep>"#,
+    );
+    let Node::Seq(b) = &s.played().body else {
+        panic!()
+    };
+    let acts: Vec<_> = b
+        .children
+        .iter()
+        .map(|c| match c {
+            Node::Action(a) => a.clone(),
+            _ => panic!(),
+        })
+        .collect();
+    match acts[0].kind {
+        ActionKind::Turn(t) => {
+            assert!((t.axis - Vec3::new(0.0, 0.6, 0.8)).length() < 1e-6);
+            assert_eq!(t.angle, 1.0);
+            assert_eq!(t.mode, TurnMode::Relative);
+        }
+        _ => panic!(),
+    }
+    match acts[1].kind {
+        ActionKind::Turn(t) => {
+            assert_eq!(t.axis, Vec3::NEG_Z);
+            assert_eq!(t.mode, TurnMode::Absolute);
+        }
+        _ => panic!(),
+    }
+    match acts[2].kind {
+        ActionKind::Trans { displacement } => {
+            assert!((displacement - Vec3::new(0.0, 0.0, 0.1)).length() < 1e-6)
+        }
+        _ => panic!(),
+    }
+    assert_eq!(acts[2].joint.unwrap().name(), "humanoid_root");
+    assert_eq!(acts[0].span.line, 2);
+}
+
+#[test]
+fn joint_names_accept_h_anim_1_and_2_and_the_dtd_spellings() {
+    for (written, canonical) in [
+        ("l_wrist", "l_radiocarpal"),
+        ("l_radiocarpal", "l_radiocarpal"),
+        ("r_thumb1", "r_carpometacarpal_1"),
+        ("r_index3", "r_carpal_distal_interphalangeal_2"),
+        ("humanoidRoot", "humanoid_root"),
+        ("humanoid", "humanoid_root"),
+        ("HumanoidRoot", "humanoid_root"),
+        ("upper_neck", "upper_neck"),
+    ] {
+        let text = format!(
+            r#"<signstep><library><action><turn part="{written}"><rotation axis="x" angle="0.1"/><speed value="fast"/></turn></action></library></signstep>"#
+        );
+        let r = SignStep.parse("t", &text);
+        if written == "upper_neck" {
+            // The thesis DTD lists lower_neck/upper_neck, which no H-Anim version defines.
+            let e = r.unwrap_err();
+            assert!(e.to_string().contains("unknown joint `upper_neck`"), "{e}");
+            continue;
+        }
+        let s = r.unwrap();
+        let mut got = None;
+        s.played().body.for_each_action(&mut |a| got = a.joint);
+        assert_eq!(got.unwrap().name(), canonical, "{written}");
+    }
+}
+
+#[test]
+fn start_picks_the_action_and_world_is_kept() {
+    let s = parse(&format!(
+        r#"<?xml version="1.0"?>
+<!-- a comment -->
+<signstep>
+  <head><world url="avatars/jin.wrl"/><start action="b" library="two"/></head>
+  <library name="one"><action name="b">{TURN_FAST}</action></library>
+  <library name="two"><action name="a">{TURN_FAST}</action><action name="b">{TURN_FAST}</action></library>
+</signstep>"#
+    ));
+    assert_eq!(s.start, (1, 1));
+    assert_eq!(s.world.as_deref(), Some("avatars/jin.wrl"));
+    assert_eq!(s.find_action("b", None), Some((0, 0)));
+    assert_eq!(s.find_action("b", Some("two")), Some((1, 1)));
+    assert_eq!(s.action_names(), vec!["one/b", "two/a", "two/b"]);
+    // Without <start>, the first action of the first library plays.
+    let s = parse(&format!(
+        r#"<signstep><library><action name="x">{TURN_FAST}</action><action name="y">{TURN_FAST}</action></library></signstep>"#
+    ));
+    assert_eq!(s.start, (0, 0));
+}
+
+#[test]
+fn missing_part_uses_the_dtd_default_with_a_warning() {
+    let s = parse(
+        r#"<signstep><library><action><turn><rotation axis="x" angle="0.1"/><speed value="fast"/></turn></action></library></signstep>"#,
+    );
+    let mut j = None;
+    s.played().body.for_each_action(&mut |a| j = a.joint);
+    assert_eq!(j.unwrap().name(), "l_shoulder");
+    assert_eq!(s.warnings.len(), 1);
+    assert!(s.warnings[0].message.contains("DTD default l_shoulder"));
+}
+
+#[test]
+fn recognises_by_content() {
+    assert!(SignStep.recognises("<signstep>"));
+    assert!(SignStep.recognises("\u{feff}<?xml version=\"1.0\"?>\n<!-- c -->\n<!DOCTYPE signstep SYSTEM \"s.dtd\">\n<signstep >"));
+    assert!(!SignStep.recognises("<sigml>"));
+    assert!(!SignStep.recognises("<signstepx>"));
+    assert!(!SignStep.recognises(""));
+    let p = notation::detect(None, "<signstep/>").unwrap();
+    assert_eq!(p.name(), "signstep");
+    assert!(notation::detect(Some(std::path::Path::new("a.sigml")), "<sigml/>").is_none());
+}
+
+#[test]
+fn size_and_action_limits_are_enforced() {
+    let text = "<signstep>".to_string() + &" ".repeat(2000) + "</signstep>";
+    let limits = notation::signstep::Limits {
+        max_bytes: 1000,
+        ..Default::default()
+    };
+    let e = notation::signstep::parse_with_limits("t", &text, limits).unwrap_err();
+    assert!(
+        e.to_string().contains("more than the limit of 1000 bytes"),
+        "{e}"
+    );
+    let limits = notation::signstep::Limits {
+        max_actions: 2,
+        ..Default::default()
+    };
+    let text = format!("<signstep><library><action><seq>{TURN_FAST}{TURN_FAST}{TURN_FAST}</seq></action></library></signstep>");
+    let e = notation::signstep::parse_with_limits("t", &text, limits).unwrap_err();
+    assert!(e.to_string().contains("more than 2 actions"), "{e}");
+}
+
+#[test]
+fn every_example_sign_parses() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/signs");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let name = p.display().to_string();
+        let s = SignStep
+            .parse(&name, &text)
+            .unwrap_or_else(|d| panic!("{}", d.render(&name, &text)));
+        assert!(s.warnings.is_empty(), "{name}: {:?}", s.warnings);
+        n += 1;
+    }
+    assert!(n >= 8, "only {n} example signs");
+}
