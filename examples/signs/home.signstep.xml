@@ -15,15 +15,19 @@
   <library name="sasl">
     <action name="home">
       <seq>
+        <!-- Upper arms turn inward about their length, come forward and out a little; the
+             elbows bend so the forearms slope in toward the midline and the fingertips meet. -->
         <par>
-          <turn part="l_shoulder"><rotation axis="1 0 0" angle="-0.70"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="1 0 0" angle="-0.70"/><speed value="intermedia"/></turn>
-          <turn part="l_elbow"><rotation axis="1 0 0" angle="-1.35"/><speed value="intermedia"/></turn>
-          <turn part="r_elbow"><rotation axis="1 0 0" angle="-1.35"/><speed value="intermedia"/></turn>
-          <turn part="l_shoulder"><rotation axis="0 1 0" angle="-0.65"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="0 1 0" angle="0.65"/><speed value="intermedia"/></turn>
-          <turn part="l_wrist"><rotation axis="0 1 0" angle="0.35"/><speed value="intermedia"/></turn>
-          <turn part="r_wrist"><rotation axis="0 1 0" angle="-0.35"/><speed value="intermedia"/></turn>
+          <turn part="l_shoulder"><rotation axis="y" angle="-0.58"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="y" angle="0.58"/><speed value="intermedia"/></turn>
+          <turn part="l_shoulder"><rotation axis="x" angle="-0.65"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-0.65"/><speed value="intermedia"/></turn>
+          <turn part="l_shoulder"><rotation axis="z" angle="0.3"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="z" angle="-0.3"/><speed value="intermedia"/></turn>
+          <turn part="l_elbow"><rotation axis="x" angle="-1.5"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="x" angle="-1.5"/><speed value="intermedia"/></turn>
+          <turn part="l_wrist"><rotation axis="y" angle="-0.3"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="y" angle="0.3"/><speed value="intermedia"/></turn>
         </par>
         <par>
           <turn part="l_shoulder"><rotation axis="0 1 0" angle="0.12"/><speed value="fast"/></turn>

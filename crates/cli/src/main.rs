@@ -81,6 +81,10 @@ struct PosesArgs {
     /// Frames per second (0 < N <= 1000).
     #[arg(long, value_parser = parse_fps)]
     fps: f32,
+    /// Also give each listed joint's world position ("position": [x, y, z], metres, on the
+    /// canonical H-Anim skeleton with default joint centres).
+    #[arg(long)]
+    world: bool,
 }
 
 fn parse_fps(s: &str) -> Result<f32, String> {
@@ -396,18 +400,24 @@ struct FrameJson<'a> {
 struct JointJson {
     rotation: [f32; 4],
     translation: [f32; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    position: Option<[f32; 3]>,
 }
 
 fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
     let (_loaded, _action, skeleton, tl) = compile_script(&args.script)?;
     let moved: Vec<usize> = tl.moved_joints().collect();
     let mut pose = skeleton.neutral_pose();
+    let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.script.json {
         let mut frames = Vec::new();
         for t in tl.frame_times(args.fps) {
             tl.sample(t, &mut pose);
+            if args.world {
+                skeleton.world_transforms(&pose, &mut world);
+            }
             let joints = moved
                 .iter()
                 .map(|&j| {
@@ -417,6 +427,7 @@ fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
                         JointJson {
                             rotation: r.to_array(),
                             translation: pose.translations[j].to_array(),
+                            position: args.world.then(|| world[j].translation.to_array()),
                         },
                     )
                 })
@@ -434,13 +445,14 @@ fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
     } else {
         for t in tl.frame_times(args.fps) {
             tl.sample(t, &mut pose);
+            skeleton.world_transforms(&pose, &mut world);
             let _ = writeln!(out, "t = {t:.4}");
             for &j in &moved {
                 let r = pose.rotations[j];
                 let tr = pose.translations[j];
-                let _ = writeln!(
+                let _ = write!(
                     out,
-                    "  {:<40} rotation [{:+.5} {:+.5} {:+.5} {:+.5}]  translation [{:+.4} {:+.4} {:+.4}]",
+                    "  {:<36} rotation [{:+.5} {:+.5} {:+.5} {:+.5}]  translation [{:+.4} {:+.4} {:+.4}]",
                     skeleton.name(j),
                     r.x,
                     r.y,
@@ -450,6 +462,11 @@ fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
                     tr.y,
                     tr.z
                 );
+                if args.world {
+                    let p = world[j].translation;
+                    let _ = write!(out, "  position [{:+.4} {:+.4} {:+.4}]", p.x, p.y, p.z);
+                }
+                let _ = writeln!(out);
             }
         }
     }

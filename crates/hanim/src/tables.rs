@@ -1173,10 +1173,16 @@ pub static JOINTS: [JointInfo; 146] = [
         name: "r_carpal_distal_interphalangeal_5",
         parent: 144,
         loa: 2,
-        centre: [-0.19080, 0.75400, -0.09600],
-        centre_source: CentreSource::Spec,
+        centre: [-0.19120, 0.73080, -0.09560],
+        centre_source: CentreSource::Derived,
         aliases: &["r_pinky3"],
     },
+];
+
+/// Joints whose default centre in the reference table is wrong and is derived instead,
+/// with the reason.
+pub static CORRECTED_CENTRES: [(&str, &str); 1] = [
+    ("r_carpal_distal_interphalangeal_5", "the table puts the right pinky's distal joint 5.7 mm above its middle joint (y 0.7540 > 0.7483), bending the finger back on itself; the left side has it 1.75 cm below"),
 ];
 
 /// Every H-Anim 2.0 segment with the joint it hangs from.

@@ -1,7 +1,7 @@
 //! Checks the generated tables against the reference TSV derived from X3DUOM 4.0 and the
 //! H-Anim 2 ↔ 1 alias table in `../shared/reference` (or `$GEBAAR_REFERENCE`).
 
-use hanim::tables::{JOINTS, SEGMENTS, SITES};
+use hanim::tables::{CORRECTED_CENTRES, JOINTS, SEGMENTS, SITES};
 use hanim::{CentreSource, JointId};
 use std::path::PathBuf;
 
@@ -55,7 +55,14 @@ fn tables_match_reference() {
                     .split_whitespace()
                     .map(|x| x.parse().unwrap())
                     .collect();
-                if given.is_empty() {
+                if CORRECTED_CENTRES.iter().any(|(n, _)| *n == name) {
+                    assert_eq!(row.centre_source, CentreSource::Derived, "{name}");
+                    assert_eq!(
+                        given.len(),
+                        3,
+                        "{name} is corrected but the table gives no centre"
+                    );
+                } else if given.is_empty() {
                     assert_eq!(row.centre_source, CentreSource::Derived, "{name}");
                 } else {
                     assert_eq!(row.centre_source, CentreSource::Spec, "{name}");

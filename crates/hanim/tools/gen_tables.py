@@ -50,6 +50,14 @@ for n, a in extra_aliases.items():
         if x not in joints[index[n]]["aliases"]:
             joints[index[n]]["aliases"].append(x)
 
+# Default centres in the table that are plainly wrong, replaced by the mirror rule below.
+CORRECTED = {
+    "r_carpal_distal_interphalangeal_5":
+        "the table puts the right pinky's distal joint 5.7 mm above its middle joint (y 0.7540 > 0.7483), bending the finger back on itself; the left side has it 1.75 cm below",
+}
+for n in CORRECTED:
+    joints[index[n]]["centre"] = None
+
 source = ["Spec" if j["centre"] else None for j in joints]
 C = [j["centre"] for j in joints]
 def sub(a, b): return [x - y for x, y in zip(a, b)]
@@ -156,6 +164,13 @@ for i, j in enumerate(joints):
     p = parent_of(i)
     w(f"    JointInfo {{ name: {q(j['name'])}, parent: {p if p is not None else 'u16::MAX'}, loa: {j['loa']}, "
       f"centre: {arr(C[i])}, centre_source: CentreSource::{source[i]}, aliases: {strs(j['aliases'])} }},")
+w("];")
+w("")
+w("/// Joints whose default centre in the reference table is wrong and is derived instead,")
+w("/// with the reason.")
+w(f"pub static CORRECTED_CENTRES: [(&str, &str); {len(CORRECTED)}] = [")
+for n, why in CORRECTED.items():
+    w(f"    ({q(n)}, {q(why)}),")
 w("];")
 w("")
 w("/// Every H-Anim 2.0 segment with the joint it hangs from.")

@@ -1,0 +1,39 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  THANK YOU, American Sign Language (ASL) (thesis figure 5.1.2).  The right flat hand, palm
+  toward the face, touches the chin with the fingertips, then moves forward and down toward
+  the person thanked, ending palm up.  A smile goes with it in ASL; H-Anim has no smile, so
+  the head gives a small nod instead.
+  Written by the Gebaar authors.
+-->
+<signstep>
+  <head><start action="thank_you"/></head>
+  <library name="asl">
+    <action name="thank_you">
+      <seq>
+        <!-- Bring the flat hand up to the chin. -->
+        <par>
+          <turn part="r_shoulder"><rotation axis="y" angle="1.05"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-0.35"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="z" angle="0.2"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="x" angle="-2.5"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="y" angle="-0.6"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="z" angle="-0.25"/><speed value="intermedia"/></turn>
+        </par>
+        <hold><time value="0.2" unit="second"/></hold>
+        <!-- Forward and down, turning the palm up; a small nod. -->
+        <par>
+          <turn part="r_shoulder"><rotation axis="y" angle="-0.7"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-0.45"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="x" angle="1.25"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="y" angle="-0.9"/><speed value="intermedia"/></turn>
+          <seq>
+            <turn part="skullbase"><rotation axis="x" angle="0.15"/><speed value="fast"/></turn>
+            <turn part="skullbase"><rotation axis="x" angle="-0.15"/><speed value="fast"/></turn>
+          </seq>
+        </par>
+        <hold><time value="0.3" unit="second"/></hold>
+      </seq>
+    </action>
+  </library>
+</signstep>
