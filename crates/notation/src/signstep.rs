@@ -10,6 +10,7 @@ use hanim::{JointId, Vec3};
 use quick_xml::events::attributes::Attribute;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
+use std::borrow::Cow;
 
 /// The SignSTEP parser.
 #[derive(Clone, Copy, Debug, Default)]
@@ -237,6 +238,11 @@ impl<'a> Parser<'a> {
         self.errors.last_mut().unwrap()
     }
 
+    fn error_at(&mut self, offset: usize, msg: impl Into<String>) -> &mut Diagnostic {
+        let span = self.span(offset);
+        self.error(span, msg)
+    }
+
     fn warn(&mut self, span: Span, msg: impl Into<String>) {
         if self.warnings.len() < self.limits.max_diagnostics {
             self.warnings.push(Diagnostic::warning(span, msg));
@@ -269,10 +275,7 @@ impl<'a> Parser<'a> {
                 Event::Empty(e) => {
                     self.open(&e, before, true);
                 }
-                Event::End(_) => {
-                    let span = self.span(before);
-                    self.close(span);
-                }
+                Event::End(_) => self.close(before),
                 Event::Text(t) => {
                     if !t.bytes().all(|b| b.is_ascii_whitespace()) {
                         let skip = t.bytes().take_while(|b| b.is_ascii_whitespace()).count();
@@ -341,58 +344,70 @@ impl<'a> Parser<'a> {
             self.fatal = true;
             return;
         }
-        let name_bytes = e.name();
-        let name = name_bytes.as_ref().to_string();
-        let attrs = self.attributes(e, offset, &name);
+        let name_len = e.name().as_ref().len();
+        // The name as a slice of the source (no allocation); events borrow the input.
+        let text = self.text;
+        let owned;
+        let name: &str = match text.get(offset + 1..offset + 1 + name_len) {
+            Some(n) if n.as_bytes() == e.name().as_ref().as_bytes() => n,
+            _ => {
+                owned = e.name().as_ref().to_string();
+                &owned
+            }
+        };
+        let attrs = self.attributes(e, offset, name);
         if name == "action" {
             if let Some(Frame::Library(_, _, any)) = self.stack.last_mut() {
                 *any = true;
             }
         }
-        if matches!(name.as_str(), "seq" | "par" | "turn" | "trans" | "hold") {
+        if matches!(name, "seq" | "par" | "turn" | "trans" | "hold") {
             if let Some(Frame::Action { any_child, .. } | Frame::Block { any_child, .. }) =
                 self.stack.last_mut()
             {
                 *any_child = true;
             }
         }
-        let frame = self.open_frame(&name, span, &attrs);
+        let frame = self.open_frame(name, span, &attrs);
         if empty {
             self.stack.push(frame);
-            self.close(span);
+            self.close(offset);
         } else {
             self.stack.push(frame);
         }
     }
 
     /// Reads the attributes of an element, reporting malformed or duplicate ones.
-    fn attributes(&mut self, e: &BytesStart<'_>, tag_offset: usize, tag: &str) -> Vec<Attr> {
+    fn attributes(&mut self, e: &BytesStart<'_>, tag_offset: usize, tag: &str) -> Vec<Attr<'a>> {
         let mut out = Vec::new();
-        let base = self.text.as_ptr() as usize;
+        let text: &'a str = self.text;
+        let base = text.as_ptr() as usize;
         for a in e.attributes().with_checks(true) {
             match a {
                 Ok(a) => {
-                    let off = attr_offset(base, self.text.len(), &a).unwrap_or(tag_offset);
-                    let key = a.key.as_ref().to_string();
+                    let off = attr_offset(base, text.len(), &a).unwrap_or(tag_offset);
+                    let key: &'a str = text
+                        .get(off..off + a.key.as_ref().len())
+                        .filter(|k| *k == a.key.as_ref())
+                        .unwrap_or("?");
                     let voff = value_offset(self.text, off + key.len()).unwrap_or(off);
-                    let key_span = self.span(off);
-                    let span = self.span(voff);
+                    let (key_span, span) = (off, voff);
                     match a.normalized_value(quick_xml::XmlVersion::Implicit1_0) {
                         Ok(v) => out.push(Attr {
                             key,
-                            value: v.into_owned(),
+                            value: reborrow(text, v),
                             key_span,
                             span,
                             bad: false,
                         }),
                         Err(err) => {
-                            self.error(
+                            self.error_at(
                                 span,
                                 format!("bad value of attribute `{key}` on <{tag}>: {err}"),
                             );
                             out.push(Attr {
                                 key,
-                                value: String::new(),
+                                value: Cow::Borrowed(""),
                                 key_span,
                                 span,
                                 bad: true,
@@ -410,19 +425,19 @@ impl<'a> Parser<'a> {
     }
 
     /// Checks attributes against the allowed set; returns false if any was unknown.
-    fn check_attrs(&mut self, tag: &str, attrs: &[Attr], allowed: &[&str]) {
+    fn check_attrs(&mut self, tag: &str, attrs: &[Attr<'a>], allowed: &[&str]) {
         for a in attrs {
             if a.key.starts_with("xmlns") || a.key.starts_with("xml:") {
                 continue;
             }
-            if !allowed.contains(&a.key.as_str()) {
+            if !allowed.contains(&a.key) {
                 let expected = if allowed.is_empty() {
                     format!("<{tag}> takes no attributes")
                 } else {
                     format!("<{tag}> takes {}", list(allowed))
                 };
                 let span = a.key_span;
-                self.error(span, format!("unknown attribute `{}` on <{tag}>", a.key))
+                self.error_at(span, format!("unknown attribute `{}` on <{tag}>", a.key))
                     .help
                     .push(expected);
             }
@@ -433,9 +448,9 @@ impl<'a> Parser<'a> {
         &mut self,
         tag: &str,
         span: Span,
-        attrs: &'b [Attr],
+        attrs: &'b [Attr<'a>],
         key: &str,
-    ) -> Option<&'b Attr> {
+    ) -> Option<&'b Attr<'a>> {
         let found = attrs.iter().find(|a| a.key == key);
         if found.is_none() {
             self.error(span, format!("<{tag}> needs a `{key}` attribute"));
@@ -443,7 +458,7 @@ impl<'a> Parser<'a> {
         found.filter(|a| !a.bad)
     }
 
-    fn open_frame(&mut self, name: &str, span: Span, attrs: &[Attr]) -> Frame {
+    fn open_frame(&mut self, name: &str, span: Span, attrs: &[Attr<'a>]) -> Frame {
         let parent_ok = |p: Option<&Frame>, allowed: fn(&Frame) -> bool| p.is_some_and(allowed);
         if let Some(Frame::Empty(tag)) = self.stack.last() {
             let tag = *tag;
@@ -586,7 +601,7 @@ impl<'a> Parser<'a> {
                     }
                 }
                 if let Some(a) = self.required(name, span, attrs, "url") {
-                    self.world = Some(a.value.clone());
+                    self.world = Some(a.value.to_string());
                 }
                 Frame::Empty("world")
             }
@@ -598,11 +613,11 @@ impl<'a> Parser<'a> {
                     }
                 }
                 if let Some(a) = self.required(name, span, attrs, "action") {
-                    let action = a.value.clone();
+                    let action = a.value.to_string();
                     let library = attrs
                         .iter()
                         .find(|a| a.key == "library")
-                        .map(|a| a.value.clone());
+                        .map(|a| a.value.to_string());
                     self.start = Some((action, library, span));
                 }
                 Frame::Empty("start")
@@ -613,7 +628,7 @@ impl<'a> Parser<'a> {
                     let (value, vspan) = (a.value.clone(), a.span);
                     if let Some(t) = self.number(&value, vspan, "tempo (seconds per beat)") {
                         if !(TEMPO_RANGE.0..=TEMPO_RANGE.1).contains(&t) {
-                            self.error(
+                            self.error_at(
                                 vspan,
                                 format!(
                                     "tempo {t} seconds per beat is out of range; expected {} to {}",
@@ -635,7 +650,7 @@ impl<'a> Parser<'a> {
                 let lname = attrs
                     .iter()
                     .find(|a| a.key == "name")
-                    .map(|a| a.value.clone());
+                    .map(|a| a.value.to_string());
                 let tempo = self.head_tempo;
                 Frame::Library(
                     Library {
@@ -652,7 +667,7 @@ impl<'a> Parser<'a> {
                 let aname = attrs
                     .iter()
                     .find(|a| a.key == "name")
-                    .map(|a| a.value.clone());
+                    .map(|a| a.value.to_string());
                 let tempo = self.current_tempo();
                 Frame::Action {
                     name: aname,
@@ -705,7 +720,7 @@ impl<'a> Parser<'a> {
                         None => {
                             joint_ok = false;
                             let (v, s) = (a.value.clone(), a.span);
-                            let d = self.error(s, format!("unknown joint `{v}`"));
+                            let d = self.error_at(s, format!("unknown joint `{v}`"));
                             let near = JointId::suggest(&v, 3);
                             if !near.is_empty() {
                                 d.help.push(format!("did you mean {}?", list(&near)));
@@ -728,12 +743,12 @@ impl<'a> Parser<'a> {
                 }
                 let mut mode = TurnMode::Relative;
                 if let Some(a) = attrs.iter().find(|a| a.key == "mode") {
-                    match a.value.as_str() {
+                    match a.value.as_ref() {
                         "relative" => {}
                         "absolute" => mode = TurnMode::Absolute,
                         other => {
                             let (o, s) = (other.to_string(), a.span);
-                            self.error(
+                            self.error_at(
                                 s,
                                 format!(
                                     "unknown turn mode `{o}`; expected `relative` or `absolute`"
@@ -764,7 +779,8 @@ impl<'a> Parser<'a> {
                         .and_then(|a| match speed_beats(&a.value) {
                             Some(b) => Some(b * self.current_leaf_tempo()),
                             None => {
-                                let d = self.error(a.span, format!("unknown speed `{}`", a.value));
+                                let d =
+                                    self.error_at(a.span, format!("unknown speed `{}`", a.value));
                                 d.help.push(format!("expected one of {}", list(SPEEDS)));
                                 if let Some(n) = nearest(&a.value, SPEEDS) {
                                     d.help.push(format!("did you mean `{n}`?"));
@@ -778,13 +794,13 @@ impl<'a> Parser<'a> {
                     let unit = self.required(name, span, attrs, "unit").cloned();
                     match (value, unit) {
                         (Some(v), Some(u)) => {
-                            let scale = match u.value.as_str() {
+                            let scale = match u.value.as_ref() {
                                 "second" => Some(1.0),
                                 "minute" => Some(60.0),
                                 "beat" => Some(self.current_leaf_tempo()),
                                 other => {
                                     let o = other.to_string();
-                                    self.error(u.span, format!("unknown time unit `{o}`; expected `second`, `minute` or `beat`"));
+                                    self.error_at(u.span, format!("unknown time unit `{o}`; expected `second`, `minute` or `beat`"));
                                     None
                                 }
                             };
@@ -835,7 +851,7 @@ impl<'a> Parser<'a> {
                             (MAX_DISTANCE, "metres")
                         };
                         if n.abs() > max {
-                            self.error(
+                            self.error_at(
                                 am.span,
                                 format!("{amount_key} {n} {unit} is absurd; at most {max} {unit} is accepted"),
                             );
@@ -883,12 +899,12 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn check_duration(&mut self, d: f32, span: Span) -> Option<f32> {
+    fn check_duration(&mut self, d: f32, span: usize) -> Option<f32> {
         if !(d > 0.0) {
-            self.error(span, format!("duration must be positive, not {d} seconds"));
+            self.error_at(span, format!("duration must be positive, not {d} seconds"));
             None
         } else if d > MAX_DURATION {
-            self.error(
+            self.error_at(
                 span,
                 format!(
                     "duration {d} seconds is absurd; at most {MAX_DURATION} seconds is accepted"
@@ -900,15 +916,15 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn number(&mut self, s: &str, span: Span, what: &str) -> Option<f32> {
+    fn number(&mut self, s: &str, span: usize, what: &str) -> Option<f32> {
         match s.trim().parse::<f64>() {
             Ok(v) if v.is_finite() && (v as f32).is_finite() => Some(v as f32),
             Ok(_) => {
-                self.error(span, format!("{what} must be a finite number, not `{s}`"));
+                self.error_at(span, format!("{what} must be a finite number, not `{s}`"));
                 None
             }
             Err(_) => {
-                self.error(
+                self.error_at(
                     span,
                     format!("expected a number for the {what}, found `{s}`"),
                 );
@@ -917,7 +933,7 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn axis(&mut self, s: &str, span: Span) -> Option<Vec3> {
+    fn axis(&mut self, s: &str, span: usize) -> Option<Vec3> {
         let t = s.trim();
         let named = match t {
             "x" | "X" | "+x" => Some(Vec3::X),
@@ -931,23 +947,22 @@ impl<'a> Parser<'a> {
         if named.is_some() {
             return named;
         }
-        let parts: Vec<&str> = t
+        let parts = t
             .split(|c: char| c.is_whitespace() || c == ',')
-            .filter(|p| !p.is_empty())
-            .collect();
-        if parts.len() != 3 {
-            self.error(
+            .filter(|p| !p.is_empty());
+        if parts.clone().count() != 3 {
+            self.error_at(
                 span,
                 format!("expected an axis `x y z` (three numbers) or `x`, `y`, `z`; found `{s}`"),
             );
             return None;
         }
         let mut v = [0f32; 3];
-        for (i, p) in parts.iter().enumerate() {
+        for (slot, p) in v.iter_mut().zip(parts) {
             match p.parse::<f32>() {
-                Ok(n) if n.is_finite() => v[i] = n,
+                Ok(n) if n.is_finite() => *slot = n,
                 _ => {
-                    self.error(span, format!("axis component `{p}` is not a finite number"));
+                    self.error_at(span, format!("axis component `{p}` is not a finite number"));
                     return None;
                 }
             }
@@ -955,7 +970,7 @@ impl<'a> Parser<'a> {
         let v = Vec3::from(v);
         let len = v.length();
         if !(len > 1e-6) || !len.is_finite() {
-            self.error(
+            self.error_at(
                 span,
                 format!("axis `{s}` has zero length; an axis needs a direction"),
             );
@@ -964,7 +979,7 @@ impl<'a> Parser<'a> {
         Some(v / len)
     }
 
-    fn close(&mut self, span: Span) {
+    fn close(&mut self, offset: usize) {
         let Some(frame) = self.stack.pop() else {
             return;
         };
@@ -972,8 +987,8 @@ impl<'a> Parser<'a> {
             Frame::Skip | Frame::Empty(_) | Frame::Head { .. } => {}
             Frame::Signstep { seen_library, .. } => {
                 if !seen_library {
-                    self.error(
-                        span,
+                    self.error_at(
+                        offset,
                         "<signstep> has no <library>; a script needs at least one",
                     );
                 }
@@ -1180,13 +1195,13 @@ impl<'a> Parser<'a> {
 }
 
 #[derive(Clone, Debug)]
-struct Attr {
-    key: String,
-    value: String,
-    /// Where the attribute's name is.
-    key_span: Span,
-    /// Where its value begins (after the quote).
-    span: Span,
+struct Attr<'a> {
+    key: &'a str,
+    value: Cow<'a, str>,
+    /// Byte offset of the attribute's name (spans are computed only for messages).
+    key_span: usize,
+    /// Byte offset where its value begins (after the quote).
+    span: usize,
     /// The value could not be read (already reported); treat as present but unusable.
     bad: bool,
 }
@@ -1210,6 +1225,18 @@ const ELEMENTS: &[&str] = &[
     "dir",
 ];
 const SPEEDS: &[&str] = &["very_fast", "fast", "intermedia", "slow", "very_slow"];
+
+/// A value borrowed from an event, re-borrowed from the source when it is a slice of it
+/// (so it outlives the event without a copy).
+fn reborrow<'a>(text: &'a str, v: Cow<'_, str>) -> Cow<'a, str> {
+    if let Cow::Borrowed(b) = &v {
+        let (base, p) = (text.as_ptr() as usize, b.as_ptr() as usize);
+        if p >= base && p + b.len() <= base + text.len() {
+            return Cow::Borrowed(&text[p - base..p - base + b.len()]);
+        }
+    }
+    Cow::Owned(v.into_owned())
+}
 
 /// Byte offset of the first character of an attribute value, given the offset just past
 /// its name: skips `=`, whitespace and the opening quote.
@@ -1255,4 +1282,64 @@ fn nearest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
     }
     best.filter(|(d, _)| *d <= 2.max(word.len() / 3))
         .map(|(_, c)| c)
+}
+
+/// A synthetic but realistic SignSTEP script of about `bytes` bytes, for benchmarks and
+/// load tests: libraries of signs, each a `seq` of `par` blocks of turns and translations on
+/// arm, hand and head joints, with comments and indentation.
+pub fn synthetic_script(bytes: usize) -> String {
+    const PARTS: [&str; 12] = [
+        "l_shoulder",
+        "r_shoulder",
+        "l_elbow",
+        "r_elbow",
+        "l_wrist",
+        "r_wrist",
+        "r_index1",
+        "r_index2",
+        "l_thumb2",
+        "skullbase",
+        "r_middle1",
+        "l_pinky3",
+    ];
+    const SPEEDS: [&str; 5] = ["very_fast", "fast", "intermedia", "slow", "very_slow"];
+    let mut s = String::with_capacity(bytes + 4096);
+    s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<!-- synthetic SignSTEP load test -->\n<signstep>\n  <head>\n    <set_tempo value=\"0.9\"/>\n  </head>\n");
+    let mut n = 0usize;
+    let mut lib = 0;
+    while s.len() < bytes {
+        s.push_str(&format!("  <library name=\"lib{lib}\">\n"));
+        for _ in 0..50 {
+            s.push_str(&format!(
+                "    <action name=\"sign{n}\">\n      <!-- sign number {n} -->\n      <seq>\n"
+            ));
+            for b in 0..4 {
+                s.push_str("        <par>\n");
+                for k in 0..4 {
+                    let i = n * 31 + b * 7 + k * 3;
+                    let part = PARTS[i % PARTS.len()];
+                    let speed = SPEEDS[i % SPEEDS.len()];
+                    let angle = ((i % 17) as f32 - 8.0) * 0.05;
+                    if k == 3 && b == 2 {
+                        s.push_str(&format!(
+                            "          <trans part=\"{part}\"><dir axis=\"0 1 0\" distance=\"{:.3}\"/><speed value=\"{speed}\"/></trans>\n",
+                            angle * 0.01
+                        ));
+                    } else {
+                        let axis = ["1 0 0", "0 1 0", "0 0 1", "0.6 0.8 0"][i % 4];
+                        s.push_str(&format!(
+                            "          <turn part=\"{part}\"><rotation axis=\"{axis}\" angle=\"{angle:.3}\"/><speed value=\"{speed}\"/></turn>\n"
+                        ));
+                    }
+                }
+                s.push_str("        </par>\n");
+            }
+            s.push_str("      </seq>\n    </action>\n");
+            n += 1;
+        }
+        s.push_str("  </library>\n");
+        lib += 1;
+    }
+    s.push_str("</signstep>\n");
+    s
 }
