@@ -206,5 +206,9 @@ fn bad_command_lines_exit_2() {
     );
     assert_eq!(gebaar(&["frobnicate"]).status.code(), Some(2));
     let help = gebaar(&["timeline", "--help"]);
-    assert!(String::from_utf8_lossy(&help.stdout).contains("\"kind\": \"turn\"|\"trans\"|\"hold\""));
+    let help = String::from_utf8_lossy(&help.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(help.contains(r#""kind": "turn"|"trans"|"hold""#), "{help}");
 }

@@ -32,12 +32,16 @@ impl<'a> LineTracker<'a> {
             self.col = 1;
         }
         let chunk = &self.text[self.pos..offset];
-        match memchr::memrchr(b'\n', chunk) {
-            Some(last_nl) => {
-                self.line = self
-                    .line
-                    .saturating_add(memchr::memchr_iter(b'\n', chunk).count() as u32);
-                self.col = 1 + count_chars(&chunk[last_nl + 1..]);
+        let mut last_nl = None;
+        let mut lines = 0u32;
+        for i in memchr::memchr_iter(b'\n', chunk) {
+            lines += 1;
+            last_nl = Some(i);
+        }
+        match last_nl {
+            Some(nl) => {
+                self.line = self.line.saturating_add(lines);
+                self.col = 1 + count_chars(&chunk[nl + 1..]);
             }
             None => self.col = self.col.saturating_add(count_chars(chunk)),
         }

@@ -7,10 +7,8 @@ use crate::score::{Action, ActionKind, Block, Library, NamedAction, Node, Score,
 use crate::NotationParser;
 use diag::{Diagnostic, Diagnostics, LineTracker, Span};
 use hanim::{JointId, Vec3};
-use quick_xml::events::attributes::Attribute;
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::Reader;
 use std::borrow::Cow;
+use xml::Token;
 
 /// The SignSTEP parser.
 #[derive(Clone, Copy, Debug, Default)]
@@ -204,6 +202,8 @@ struct Parser<'a> {
     actions: usize,
     fatal: bool,
     root_seen: bool,
+    /// Reused attribute buffer (one allocation for the whole parse).
+    attr_buf: Vec<Attr<'a>>,
 }
 
 impl<'a> Parser<'a> {
@@ -223,6 +223,7 @@ impl<'a> Parser<'a> {
             actions: 0,
             fatal: false,
             root_seen: false,
+            attr_buf: Vec::new(),
         }
     }
 
@@ -250,46 +251,48 @@ impl<'a> Parser<'a> {
     }
 
     fn run(&mut self) {
-        let mut reader = Reader::from_str(self.text);
-        let cfg = reader.config_mut();
-        cfg.check_end_names = true;
-        cfg.check_comments = true;
-        cfg.expand_empty_elements = false;
-        loop {
-            if self.fatal {
-                return;
-            }
-            let before = reader.buffer_position() as usize;
-            let event = match reader.read_event() {
-                Ok(e) => e,
-                Err(e) => {
-                    let at = (reader.error_position() as usize).min(self.text.len());
-                    let span = self.span(at);
-                    self.error(span, format!("malformed XML: {e}"));
+        let limits = xml::Limits {
+            max_depth: self.limits.max_depth + 1,
+            ..Default::default()
+        };
+        let mut tokens = xml::Tokenizer::with_limits(self.text, limits);
+        while !self.fatal {
+            let token = match tokens.next() {
+                Some(Ok(t)) => t,
+                Some(Err(e)) => {
+                    self.error_at(e.offset, format!("malformed XML: {}", e.message));
                     self.fatal = true;
                     return;
                 }
-            };
-            match event {
-                Event::Start(e) => self.open(&e, before, false),
-                Event::Empty(e) => {
-                    self.open(&e, before, true);
+                None => {
+                    if !self.root_seen {
+                        self.error_at(
+                            self.text.len(),
+                            "no <signstep> element: this is not a SignSTEP script",
+                        );
+                    }
+                    return;
                 }
-                Event::End(_) => self.close(before),
-                Event::Text(t) => {
-                    if !t.bytes().all(|b| b.is_ascii_whitespace()) {
-                        let skip = t.bytes().take_while(|b| b.is_ascii_whitespace()).count();
-                        let span = self.span(before + skip);
+            };
+            match token {
+                Token::Start(tag) => self.open(&tag),
+                Token::End { offset, .. } => self.close(offset),
+                Token::Text { text, offset } => {
+                    if let Some(skip) = text.bytes().position(|b| !b.is_ascii_whitespace()) {
+                        let span = self.span(offset + skip);
                         self.unexpected_text(span);
                     }
                 }
-                Event::CData(_) | Event::GeneralRef(_) => {
-                    let span = self.span(before);
+                Token::CData { offset, .. } => {
+                    let span = self.span(offset);
                     self.unexpected_text(span);
                 }
-                Event::DocType(d) => {
-                    if memchr::memmem::find(d.as_bytes(), b"<!ENTITY").is_some() {
-                        let span = self.span(before);
+                Token::DocType {
+                    internal_subset,
+                    offset,
+                } => {
+                    if internal_subset.is_some_and(|s| s.contains("<!ENTITY")) {
+                        let span = self.span(offset);
                         self.warn(
                             span,
                             "entity declarations in the DOCTYPE are ignored; only the five \
@@ -297,17 +300,7 @@ impl<'a> Parser<'a> {
                         );
                     }
                 }
-                Event::Decl(_) | Event::PI(_) | Event::Comment(_) => {}
-                Event::Eof => {
-                    if !self.stack.is_empty() {
-                        let span = self.span(self.text.len());
-                        self.error(span, "unexpected end of file: elements are still open");
-                    } else if !self.root_seen {
-                        let span = self.span(self.text.len());
-                        self.error(span, "no <signstep> element: this is not a SignSTEP script");
-                    }
-                    return;
-                }
+                Token::Comment { .. } | Token::Pi { .. } => {}
             }
         }
     }
@@ -334,7 +327,8 @@ impl<'a> Parser<'a> {
         self.head_tempo
     }
 
-    fn open(&mut self, e: &BytesStart<'_>, offset: usize, empty: bool) {
+    fn open(&mut self, tag: &xml::StartTag<'a>) {
+        let (offset, empty, name) = (tag.offset, tag.empty, tag.name);
         let span = self.span(offset);
         if self.stack.len() >= self.limits.max_depth {
             self.error(
@@ -344,18 +338,7 @@ impl<'a> Parser<'a> {
             self.fatal = true;
             return;
         }
-        let name_len = e.name().as_ref().len();
-        // The name as a slice of the source (no allocation); events borrow the input.
-        let text = self.text;
-        let owned;
-        let name: &str = match text.get(offset + 1..offset + 1 + name_len) {
-            Some(n) if n.as_bytes() == e.name().as_ref().as_bytes() => n,
-            _ => {
-                owned = e.name().as_ref().to_string();
-                &owned
-            }
-        };
-        let attrs = self.attributes(e, offset, name);
+        let attrs = self.attributes(tag);
         if name == "action" {
             if let Some(Frame::Library(_, _, any)) = self.stack.last_mut() {
                 *any = true;
@@ -369,6 +352,7 @@ impl<'a> Parser<'a> {
             }
         }
         let frame = self.open_frame(name, span, &attrs);
+        self.attr_buf = attrs;
         if empty {
             self.stack.push(frame);
             self.close(offset);
@@ -377,47 +361,37 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Reads the attributes of an element, reporting malformed or duplicate ones.
-    fn attributes(&mut self, e: &BytesStart<'_>, tag_offset: usize, tag: &str) -> Vec<Attr<'a>> {
-        let mut out = Vec::new();
-        let text: &'a str = self.text;
-        let base = text.as_ptr() as usize;
-        for a in e.attributes().with_checks(true) {
-            match a {
-                Ok(a) => {
-                    let off = attr_offset(base, text.len(), &a).unwrap_or(tag_offset);
-                    let key: &'a str = text
-                        .get(off..off + a.key.as_ref().len())
-                        .filter(|k| *k == a.key.as_ref())
-                        .unwrap_or("?");
-                    let voff = value_offset(self.text, off + key.len()).unwrap_or(off);
-                    let (key_span, span) = (off, voff);
-                    match a.normalized_value(quick_xml::XmlVersion::Implicit1_0) {
-                        Ok(v) => out.push(Attr {
-                            key,
-                            value: reborrow(text, v),
-                            key_span,
-                            span,
-                            bad: false,
-                        }),
-                        Err(err) => {
-                            self.error_at(
-                                span,
-                                format!("bad value of attribute `{key}` on <{tag}>: {err}"),
-                            );
-                            out.push(Attr {
-                                key,
-                                value: Cow::Borrowed(""),
-                                key_span,
-                                span,
-                                bad: true,
-                            });
-                        }
-                    }
-                }
+    /// Reads the attributes of an element (the tokenizer has checked their syntax), decoding
+    /// references and reporting bad ones.
+    fn attributes(&mut self, tag: &xml::StartTag<'a>) -> Vec<Attr<'a>> {
+        let mut out = std::mem::take(&mut self.attr_buf);
+        out.clear();
+        for a in tag.attrs() {
+            let (key_span, span) = (a.name_offset, a.value_offset);
+            match a.value() {
+                Ok(value) => out.push(Attr {
+                    key: a.name,
+                    value,
+                    key_span,
+                    span,
+                    bad: false,
+                }),
                 Err(err) => {
-                    let span = self.span(tag_offset);
-                    self.error(span, format!("malformed attribute on <{tag}>: {err}"));
+                    let name = a.name;
+                    self.error_at(
+                        err.offset,
+                        format!(
+                            "bad value of attribute `{name}` on <{}>: {}",
+                            tag.name, err.message
+                        ),
+                    );
+                    out.push(Attr {
+                        key: a.name,
+                        value: Cow::Borrowed(""),
+                        key_span,
+                        span,
+                        bad: true,
+                    });
                 }
             }
         }
@@ -1225,39 +1199,6 @@ const ELEMENTS: &[&str] = &[
     "dir",
 ];
 const SPEEDS: &[&str] = &["very_fast", "fast", "intermedia", "slow", "very_slow"];
-
-/// A value borrowed from an event, re-borrowed from the source when it is a slice of it
-/// (so it outlives the event without a copy).
-fn reborrow<'a>(text: &'a str, v: Cow<'_, str>) -> Cow<'a, str> {
-    if let Cow::Borrowed(b) = &v {
-        let (base, p) = (text.as_ptr() as usize, b.as_ptr() as usize);
-        if p >= base && p + b.len() <= base + text.len() {
-            return Cow::Borrowed(&text[p - base..p - base + b.len()]);
-        }
-    }
-    Cow::Owned(v.into_owned())
-}
-
-/// Byte offset of the first character of an attribute value, given the offset just past
-/// its name: skips `=`, whitespace and the opening quote.
-fn value_offset(text: &str, after_key: usize) -> Option<usize> {
-    let rest = text.as_bytes().get(after_key..)?;
-    let mut i = 0;
-    while i < rest.len() && rest.len() - i > 0 && i < 64 {
-        match rest[i] {
-            b' ' | b'\t' | b'\r' | b'\n' | b'=' => i += 1,
-            b'"' | b'\'' => return Some(after_key + i + 1),
-            _ => return None,
-        }
-    }
-    None
-}
-
-/// Byte offset of an attribute inside the source, when it borrows from it.
-fn attr_offset(base: usize, len: usize, a: &Attribute<'_>) -> Option<usize> {
-    let p = a.key.as_ref().as_ptr() as usize;
-    (p >= base && p < base + len).then(|| p - base)
-}
 
 fn list(items: &[&str]) -> String {
     match items {
