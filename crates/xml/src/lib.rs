@@ -600,12 +600,14 @@ impl<'a> Tokenizer<'a> {
                     }
                     i = vs + len + 1;
                 }
-                _ => return Err(Error::new(
-                    i,
-                    format!(
+                _ => {
+                    return Err(Error::new(
+                        i,
+                        format!(
                         "unexpected character in <{tag}>: expected an attribute name, `>` or `/>`"
                     ),
-                )),
+                    ))
+                }
             }
         }
     }

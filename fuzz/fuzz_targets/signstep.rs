@@ -1,0 +1,31 @@
+//! Parses arbitrary bytes as SignSTEP; on success compiles and samples the result, and
+//! renders every diagnostic.  Nothing may panic, hang or allocate without bound.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use notation::NotationParser;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    match notation::signstep::SignStep.parse("fuzz.signstep.xml", text) {
+        Ok(score) => {
+            let skeleton = hanim::Skeleton::canonical(2);
+            let limits = animator::LimitTable::anatomical();
+            for w in &score.warnings {
+                let _ = w.render("fuzz", text);
+            }
+            let opts = animator::CompileOptions { limits: Some(&limits), action: None };
+            if let Ok(tl) = animator::compile(&score, &skeleton, &opts) {
+                let mut pose = skeleton.neutral_pose();
+                for t in [0.0, tl.duration() * 0.5, tl.duration()] {
+                    tl.sample(t, &mut pose);
+                    assert!(pose.rotations.iter().all(|q| q.is_finite()));
+                }
+            }
+        }
+        Err(diags) => {
+            assert!(diags.has_errors());
+            let _ = diags.render("fuzz", text);
+        }
+    }
+});
