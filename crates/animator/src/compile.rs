@@ -11,21 +11,12 @@ use notation::{Action, ActionKind, Node, Score, TurnMode};
 pub const MAX_NESTING: usize = 1024;
 
 /// How to compile.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct CompileOptions<'a> {
     /// Joint limits to enforce; `None` disables the tracker.
     pub limits: Option<&'a LimitTable>,
     /// Which action of the score to play, `(library, action)`; default: the score's start.
     pub action: Option<(usize, usize)>,
-}
-
-impl Default for CompileOptions<'_> {
-    fn default() -> Self {
-        CompileOptions {
-            limits: None,
-            action: None,
-        }
-    }
 }
 
 struct Pending<'s> {
@@ -58,7 +49,7 @@ pub fn compile(
     let duration = schedule(body, 0.0, 0, &mut pending)?;
 
     let mut warnings = Vec::new();
-    let mut missing_reported = vec![false; hanim::tables::JOINT_COUNT];
+    let mut missing_reported = [false; hanim::tables::JOINT_COUNT];
     let mut by_joint: Vec<Vec<usize>> = vec![Vec::new(); skeleton.len()];
     let mut out_schedule = Vec::with_capacity(pending.len());
     for (i, p) in pending.iter().enumerate() {

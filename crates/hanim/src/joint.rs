@@ -19,8 +19,11 @@ pub enum Side {
     Centre,
 }
 
-fn lookup() -> &'static (HashMap<&'static str, u16>, HashMap<String, u16>) {
-    static MAP: OnceLock<(HashMap<&'static str, u16>, HashMap<String, u16>)> = OnceLock::new();
+/// Exact names, and lower-cased names, to joint indices.
+type NameMaps = (HashMap<&'static str, u16>, HashMap<String, u16>);
+
+fn lookup() -> &'static NameMaps {
+    static MAP: OnceLock<NameMaps> = OnceLock::new();
     MAP.get_or_init(|| {
         let mut exact = HashMap::new();
         let mut folded = HashMap::new();

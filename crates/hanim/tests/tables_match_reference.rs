@@ -66,8 +66,8 @@ fn tables_match_reference() {
                     assert_eq!(row.centre_source, CentreSource::Derived, "{name}");
                 } else {
                     assert_eq!(row.centre_source, CentreSource::Spec, "{name}");
-                    for k in 0..3 {
-                        assert!((row.centre[k] - given[k]).abs() < 1e-6, "{name}");
+                    for (a, b) in row.centre.iter().zip(&given) {
+                        assert!((a - b).abs() < 1e-6, "{name}");
                     }
                 }
                 j += 1;

@@ -874,7 +874,7 @@ impl<'a> Parser<'a> {
     }
 
     fn check_duration(&mut self, d: f32, span: usize) -> Option<f32> {
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             self.error_at(span, format!("duration must be positive, not {d} seconds"));
             None
         } else if d > MAX_DURATION {
@@ -943,7 +943,7 @@ impl<'a> Parser<'a> {
         }
         let v = Vec3::from(v);
         let len = v.length();
-        if !(len > 1e-6) || !len.is_finite() {
+        if len.is_nan() || len <= 1e-6 || !len.is_finite() {
             self.error_at(
                 span,
                 format!("axis `{s}` has zero length; an axis needs a direction"),
