@@ -148,7 +148,6 @@ mod tests {
     fn aliases_resolve_to_canonical_names() {
         assert_eq!(name("HumanoidRoot"), "humanoid_root");
         assert_eq!(name("humanoidRoot"), "humanoid_root");
-        assert_eq!(name("humanoid"), "humanoid_root");
         assert_eq!(name("r_wrist"), "r_radiocarpal");
         assert_eq!(name("l_thumb1"), "l_carpometacarpal_1");
         assert_eq!(name("r_index1"), "r_metacarpophalangeal_2");

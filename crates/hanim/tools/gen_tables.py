@@ -40,9 +40,9 @@ for i, j in enumerate(joints):
     if j["parent"]:
         children[index[j["parent"]]].append(i)
 
-# H-Anim 1.x names the table lacks (H-Anim 1.1 spec names and the thesis DTD's spellings).
+# H-Anim 1.x names the table lacks (H-Anim 1.1 specification spellings).
 extra_aliases = {
-    "humanoid_root": ["HumanoidRoot", "humanoid"],
+    "humanoid_root": ["HumanoidRoot"],
     "l_tarsal_distal_interphalangeal_2": ["l_metatarsal"],
 }
 for n, a in extra_aliases.items():

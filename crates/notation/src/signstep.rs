@@ -48,6 +48,19 @@ pub const MAX_DURATION: f32 = 3600.0;
 /// Seconds per beat accepted by `set_tempo`.
 pub const TEMPO_RANGE: (f32, f32) = (0.001, 60.0);
 
+/// Body-part names of the thesis DTD that are not H-Anim names: `humanoid` (the whole
+/// body, moved at its root) and the two-joint neck of H-Anim LOA 2 (`vc4` below, `vc2`
+/// above).
+pub fn dtd_joint(name: &str) -> Option<JointId> {
+    let h_anim = match name {
+        "humanoid" => "humanoid_root",
+        "lower_neck" => "vc4",
+        "upper_neck" => "vc2",
+        _ => return None,
+    };
+    JointId::from_name(h_anim)
+}
+
 /// Beats per `<speed value>` word.
 pub fn speed_beats(word: &str) -> Option<f32> {
     Some(match word {
@@ -689,7 +702,7 @@ impl<'a> Parser<'a> {
                 let mut joint_ok = true;
                 match attrs.iter().find(|a| a.key == "part") {
                     Some(a) if a.bad => joint_ok = false,
-                    Some(a) => match JointId::from_name(&a.value) {
+                    Some(a) => match dtd_joint(&a.value).or_else(|| JointId::from_name(&a.value)) {
                         Some(j) => joint = Some(j),
                         None => {
                             joint_ok = false;

@@ -131,19 +131,13 @@ fn joint_names_accept_h_anim_1_and_2_and_the_dtd_spellings() {
         ("humanoidRoot", "humanoid_root"),
         ("humanoid", "humanoid_root"),
         ("HumanoidRoot", "humanoid_root"),
-        ("upper_neck", "upper_neck"),
+        ("upper_neck", "vc2"),
+        ("lower_neck", "vc4"),
     ] {
         let text = format!(
             r#"<signstep><library><action><turn part="{written}"><rotation axis="x" angle="0.1"/><speed value="fast"/></turn></action></library></signstep>"#
         );
-        let r = SignStep.parse("t", &text);
-        if written == "upper_neck" {
-            // The thesis DTD lists lower_neck/upper_neck, which no H-Anim version defines.
-            let e = r.unwrap_err();
-            assert!(e.to_string().contains("unknown joint `upper_neck`"), "{e}");
-            continue;
-        }
-        let s = r.unwrap();
+        let s = SignStep.parse("t", &text).unwrap();
         let mut got = None;
         s.played().body.for_each_action(&mut |a| got = a.joint);
         assert_eq!(got.unwrap().name(), canonical, "{written}");
