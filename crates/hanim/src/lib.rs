@@ -9,6 +9,7 @@
 mod joint;
 mod pose;
 mod skeleton;
+#[rustfmt::skip]
 pub mod tables;
 mod tables_types;
 
