@@ -1,0 +1,695 @@
+//! Geometry shared by the loaders: polygon triangulation, crease-angle normals, primitive
+//! shapes, transforms.  Everything produces [`MeshData`] in the node's local coordinates.
+
+use hanim::{Affine3A, Vec3};
+use std::collections::HashMap;
+
+/// Triangles with per-vertex attributes, in some local frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshData {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub colors: Option<Vec<[f32; 3]>>,
+    pub triangles: Vec<[u32; 3]>,
+    /// For each output vertex, the index of the input coordinate it came from (used to map
+    /// H-Anim skin weights, which are given per coordinate).
+    pub source_index: Vec<u32>,
+}
+
+impl MeshData {
+    /// This mesh transformed by `m` (normals by its inverse transpose; triangles flipped
+    /// when `m` mirrors).
+    pub fn transformed(&self, m: &Affine3A) -> MeshData {
+        let normal_m = m.matrix3.inverse().transpose();
+        let mirror = m.matrix3.determinant() < 0.0;
+        MeshData {
+            positions: self
+                .positions
+                .iter()
+                .map(|p| m.transform_point3(*p))
+                .collect(),
+            normals: self
+                .normals
+                .iter()
+                .map(|n| Vec3::from(normal_m * hanim::Vec3A::from(*n)).normalize_or_zero())
+                .collect(),
+            colors: self.colors.clone(),
+            triangles: if mirror {
+                self.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()
+            } else {
+                self.triangles.clone()
+            },
+            source_index: self.source_index.clone(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+}
+
+/// Inputs of an indexed face set (VRML97 IndexedFaceSet, X3D IndexedFaceSet and the
+/// indexed triangle sets, which are given as faces of three).
+#[derive(Clone, Debug, Default)]
+pub struct FaceSet<'a> {
+    pub coords: &'a [Vec3],
+    /// Faces separated by -1 (a final -1 may be missing).
+    pub coord_index: &'a [i32],
+    pub ccw: bool,
+    pub crease_angle: f32,
+    pub normals: Option<&'a [Vec3]>,
+    pub normal_index: &'a [i32],
+    pub normal_per_vertex: bool,
+    pub colors: Option<&'a [[f32; 3]]>,
+    pub color_index: &'a [i32],
+    pub color_per_vertex: bool,
+}
+
+/// Problems found while building a face set (reported as warnings by the caller).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FaceSetIssues {
+    pub out_of_range: usize,
+    pub degenerate: usize,
+    pub non_finite: usize,
+}
+
+/// Largest polygon triangulated by ear clipping; larger ones are fanned.
+const MAX_EAR_CLIP: usize = 4096;
+
+/// Builds triangles, normals and colours from an indexed face set.
+pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
+    let mut issues = FaceSetIssues::default();
+    let n_coords = fs.coords.len();
+    // Split into faces; check indices.
+    let mut faces: Vec<(usize, Vec<u32>)> = Vec::new(); // (face number, coordinate indices)
+    let mut current: Vec<u32> = Vec::new();
+    let mut face_no = 0usize;
+    let flush = |current: &mut Vec<u32>,
+                 face_no: &mut usize,
+                 faces: &mut Vec<(usize, Vec<u32>)>,
+                 bad: bool| {
+        if !bad && current.len() >= 3 {
+            faces.push((*face_no, std::mem::take(current)));
+        }
+        current.clear();
+        *face_no += 1;
+    };
+    let mut bad = false;
+    for &i in fs.coord_index {
+        if i < 0 {
+            if bad {
+                issues.out_of_range += 1;
+            } else if current.len() < 3 && !current.is_empty() {
+                issues.degenerate += 1;
+            }
+            flush(&mut current, &mut face_no, &mut faces, bad);
+            bad = false;
+            continue;
+        }
+        let iu = i as usize;
+        if iu >= n_coords {
+            bad = true;
+        } else if !fs.coords[iu].is_finite() {
+            bad = true;
+            issues.non_finite += 1;
+        } else {
+            current.push(iu as u32);
+        }
+    }
+    if !current.is_empty() || bad {
+        if bad {
+            issues.out_of_range += 1;
+        }
+        flush(&mut current, &mut face_no, &mut faces, bad);
+    }
+
+    // Triangulate each face into corner triples (indices into the face's corners).
+    let mut tris: Vec<(usize, [usize; 3], usize)> = Vec::new(); // (face idx in `faces`, corner positions, face number)
+    let mut face_normals: Vec<Vec3> = Vec::with_capacity(faces.len());
+    for (fi, (fno, idx)) in faces.iter().enumerate() {
+        let pts: Vec<Vec3> = idx.iter().map(|&i| fs.coords[i as usize]).collect();
+        let mut n = newell(&pts);
+        if !fs.ccw {
+            n = -n;
+        }
+        face_normals.push(n.normalize_or_zero());
+        if n.length_squared() == 0.0 {
+            issues.degenerate += 1;
+            continue;
+        }
+        for t in triangulate(&pts, if fs.ccw { n } else { -n }) {
+            let t = if fs.ccw { t } else { [t[0], t[2], t[1]] };
+            tris.push((fi, t, *fno));
+        }
+    }
+
+    // Corner normals: given, or smoothed by crease angle over faces sharing a coordinate.
+    let cos_crease = fs.crease_angle.clamp(0.0, std::f32::consts::PI).cos();
+    let mut faces_of_coord: HashMap<u32, Vec<usize>> = HashMap::new();
+    if fs.normals.is_none() && fs.crease_angle > 0.0 {
+        for (fi, (_, idx)) in faces.iter().enumerate() {
+            for &c in idx {
+                faces_of_coord.entry(c).or_default().push(fi);
+            }
+        }
+    }
+    // Running corner counter per face to look up per-vertex normal/color indices.
+    let mut corner_base = vec![0usize; faces.len()];
+    {
+        // coord_index position of each face's first corner, counting -1 separators.
+        let mut f = 0usize;
+        let mut fno = 0usize;
+        let mut start = 0usize;
+        for (k, &i) in fs.coord_index.iter().enumerate() {
+            if i < 0 {
+                if f < faces.len() && faces[f].0 == fno {
+                    corner_base[f] = start;
+                    f += 1;
+                }
+                fno += 1;
+                start = k + 1;
+            }
+        }
+        if f < faces.len() && faces[f].0 == fno {
+            corner_base[f] = start;
+        }
+    }
+    let pick = |list: Option<&[Vec3]>,
+                index: &[i32],
+                per_vertex: bool,
+                fno: usize,
+                fi: usize,
+                corner: usize,
+                coord: u32|
+     -> Option<Vec3> {
+        let list = list?;
+        let i = if per_vertex {
+            if index.is_empty() {
+                coord as i64
+            } else {
+                *index.get(corner_base[fi] + corner)? as i64
+            }
+        } else if index.is_empty() {
+            fno as i64
+        } else {
+            *index.get(fno)? as i64
+        };
+        usize::try_from(i).ok().and_then(|i| list.get(i)).copied()
+    };
+
+    let mut out = MeshData::default();
+    let mut colors: Vec<[f32; 3]> = Vec::new();
+    let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3]), u32> = HashMap::new();
+    for &(fi, corners, fno) in &tris {
+        let idx = &faces[fi].1;
+        let mut tri = [0u32; 3];
+        for (k, &c) in corners.iter().enumerate() {
+            let coord = idx[c];
+            let n = match fs.normals {
+                Some(_) => pick(
+                    fs.normals,
+                    fs.normal_index,
+                    fs.normal_per_vertex,
+                    fno,
+                    fi,
+                    c,
+                    coord,
+                )
+                .map(|n| if fs.ccw { n } else { -n })
+                .unwrap_or(face_normals[fi]),
+                None if fs.crease_angle > 0.0 => {
+                    let fnorm = face_normals[fi];
+                    let mut sum = Vec3::ZERO;
+                    for &other in faces_of_coord.get(&coord).map(Vec::as_slice).unwrap_or(&[]) {
+                        let on = face_normals[other];
+                        if on.dot(fnorm) >= cos_crease - 1e-6 {
+                            sum += on;
+                        }
+                    }
+                    sum.try_normalize().unwrap_or(fnorm)
+                }
+                None => face_normals[fi],
+            }
+            .normalize_or_zero();
+            let color = fs.colors.and_then(|cl| {
+                let i = if fs.color_per_vertex {
+                    if fs.color_index.is_empty() {
+                        Some(coord as usize)
+                    } else {
+                        fs.color_index
+                            .get(corner_base[fi] + c)
+                            .and_then(|&i| usize::try_from(i).ok())
+                    }
+                } else if fs.color_index.is_empty() {
+                    Some(fno)
+                } else {
+                    fs.color_index
+                        .get(fno)
+                        .and_then(|&i| usize::try_from(i).ok())
+                };
+                i.and_then(|i| cl.get(i)).copied()
+            });
+            let key = (
+                coord,
+                n.to_array().map(f32::to_bits),
+                color.unwrap_or([0.0; 3]).map(f32::to_bits),
+            );
+            let v = *dedupe.entry(key).or_insert_with(|| {
+                out.positions.push(fs.coords[coord as usize]);
+                out.normals.push(n);
+                out.source_index.push(coord);
+                colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
+                (out.positions.len() - 1) as u32
+            });
+            tri[k] = v;
+        }
+        out.triangles.push(tri);
+    }
+    if fs.colors.is_some() {
+        out.colors = Some(colors);
+    }
+    (out, issues)
+}
+
+/// Newell's polygon normal (length = twice the area); robust for concave polygons.
+fn newell(pts: &[Vec3]) -> Vec3 {
+    let mut n = Vec3::ZERO;
+    for i in 0..pts.len() {
+        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+        n.x += (a.y - b.y) * (a.z + b.z);
+        n.y += (a.z - b.z) * (a.x + b.x);
+        n.z += (a.x - b.x) * (a.y + b.y);
+    }
+    n
+}
+
+/// Triangulates a planar polygon (convex or concave) whose counter-clockwise normal is
+/// `normal`; returns corner triples.  Ear clipping, with a fan for huge polygons.
+pub fn triangulate(pts: &[Vec3], normal: Vec3) -> Vec<[usize; 3]> {
+    let n = pts.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    if n == 3 {
+        return vec![[0, 1, 2]];
+    }
+    if n > MAX_EAR_CLIP {
+        return (1..n - 1).map(|i| [0, i, i + 1]).collect();
+    }
+    // Project onto the plane most perpendicular to the normal.
+    let a = normal.abs();
+    let (u, v) = if a.x >= a.y && a.x >= a.z {
+        (1, 2)
+    } else if a.y >= a.z {
+        (2, 0)
+    } else {
+        (0, 1)
+    };
+    let sign = if normal[3 - u - v] >= 0.0 { 1.0 } else { -1.0 };
+    let p2: Vec<(f32, f32)> = pts.iter().map(|p| (p[u], p[v] * sign)).collect();
+    let cross = |o: (f32, f32), a: (f32, f32), b: (f32, f32)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut out = Vec::with_capacity(n - 2);
+    let mut guard = 0;
+    while idx.len() > 3 && guard < n * n {
+        guard += 1;
+        let m = idx.len();
+        let mut clipped = false;
+        for i in 0..m {
+            let (ia, ib, ic) = (idx[(i + m - 1) % m], idx[i], idx[(i + 1) % m]);
+            let (a, b, c) = (p2[ia], p2[ib], p2[ic]);
+            if cross(a, b, c) <= 0.0 {
+                continue; // reflex or degenerate corner
+            }
+            let inside = idx.iter().any(|&j| {
+                if j == ia || j == ib || j == ic {
+                    return false;
+                }
+                let p = p2[j];
+                cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0
+            });
+            if !inside {
+                out.push([ia, ib, ic]);
+                idx.remove(i);
+                clipped = true;
+                break;
+            }
+        }
+        if !clipped {
+            // Self-intersecting or degenerate: fan the rest.
+            for i in 1..idx.len() - 1 {
+                out.push([idx[0], idx[i], idx[i + 1]]);
+            }
+            return out;
+        }
+    }
+    if idx.len() == 3 {
+        out.push([idx[0], idx[1], idx[2]]);
+    }
+    out
+}
+
+/// An axis-aligned box centred at the origin.
+pub fn cuboid(size: Vec3) -> MeshData {
+    let h = size * 0.5;
+    let mut m = MeshData::default();
+    let faces: [(Vec3, Vec3); 6] = [
+        (Vec3::X, Vec3::Y),
+        (Vec3::NEG_X, Vec3::Y),
+        (Vec3::Y, Vec3::Z),
+        (Vec3::NEG_Y, Vec3::Z),
+        (Vec3::Z, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y),
+    ];
+    for (n, up) in faces {
+        // right × up = n, so the corners below run counter-clockwise seen from outside.
+        let right = up.cross(n);
+        let base = m.positions.len() as u32;
+        let c = n * h;
+        let (r, u) = (right * h, up * h);
+        for (sr, su) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            m.positions.push(c + r * sr + u * su);
+            m.normals.push(n);
+        }
+        // right × up = n for every face above, so this order is counter-clockwise.
+        m.triangles.push([base, base + 1, base + 2]);
+        m.triangles.push([base, base + 2, base + 3]);
+    }
+    m.source_index = (0..m.positions.len() as u32).collect();
+    m
+}
+
+/// A UV sphere of `radius` (smooth normals).
+pub fn sphere(radius: f32, rings: usize, segments: usize) -> MeshData {
+    ellipsoid(Vec3::splat(radius), rings, segments)
+}
+
+/// An ellipsoid with semi-axes `r`, smooth normals.
+pub fn ellipsoid(r: Vec3, rings: usize, segments: usize) -> MeshData {
+    let mut m = MeshData::default();
+    let (rings, segments) = (rings.max(2), segments.max(3));
+    for i in 0..=rings {
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let d = Vec3::new(
+                theta.sin() * phi.sin(),
+                theta.cos(),
+                theta.sin() * phi.cos(),
+            );
+            m.positions.push(d * r);
+            m.normals.push((d / r).normalize_or_zero());
+        }
+    }
+    let w = segments as u32 + 1;
+    for i in 0..rings as u32 {
+        for j in 0..segments as u32 {
+            let (a, b, c, d) = (
+                i * w + j,
+                i * w + j + 1,
+                (i + 1) * w + j,
+                (i + 1) * w + j + 1,
+            );
+            if i != 0 {
+                m.triangles.push([a, c, b]);
+            }
+            if i + 1 != rings as u32 {
+                m.triangles.push([b, c, d]);
+            }
+        }
+    }
+    m.source_index = (0..m.positions.len() as u32).collect();
+    m
+}
+
+/// A cylinder (or cone when `top_radius` is 0) along y, centred at the origin.
+pub fn frustum(
+    bottom_radius: f32,
+    top_radius: f32,
+    height: f32,
+    segments: usize,
+    bottom: bool,
+    top: bool,
+    side: bool,
+) -> MeshData {
+    let mut m = MeshData::default();
+    let segments = segments.max(3);
+    let h = height * 0.5;
+    let slope = (bottom_radius - top_radius) / height.max(1e-9);
+    if side {
+        let base = m.positions.len() as u32;
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let (s, c) = phi.sin_cos();
+            let n = Vec3::new(s, slope, c).normalize();
+            m.positions
+                .push(Vec3::new(s * bottom_radius, -h, c * bottom_radius));
+            m.normals.push(n);
+            m.positions
+                .push(Vec3::new(s * top_radius, h, c * top_radius));
+            m.normals.push(n);
+        }
+        for j in 0..segments as u32 {
+            let (a, b, c, d) = (
+                base + 2 * j,
+                base + 2 * j + 1,
+                base + 2 * j + 2,
+                base + 2 * j + 3,
+            );
+            m.triangles.push([a, c, b]);
+            m.triangles.push([b, c, d]);
+        }
+    }
+    for (on, y, r, n) in [
+        (bottom, -h, bottom_radius, Vec3::NEG_Y),
+        (top, h, top_radius, Vec3::Y),
+    ] {
+        if !on || r <= 0.0 {
+            continue;
+        }
+        let centre = m.positions.len() as u32;
+        m.positions.push(Vec3::new(0.0, y, 0.0));
+        m.normals.push(n);
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let (s, c) = phi.sin_cos();
+            m.positions.push(Vec3::new(s * r, y, c * r));
+            m.normals.push(n);
+        }
+        for j in 0..segments as u32 {
+            let (a, b) = (centre + 1 + j, centre + 2 + j);
+            if n.y > 0.0 {
+                m.triangles.push([centre, a, b]);
+            } else {
+                m.triangles.push([centre, b, a]);
+            }
+        }
+    }
+    m.source_index = (0..m.positions.len() as u32).collect();
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn area_normal(m: &MeshData, t: [u32; 3]) -> Vec3 {
+        let p = |i: u32| m.positions[i as usize];
+        (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]))
+    }
+
+    #[test]
+    fn concave_polygon_is_triangulated_inside() {
+        // An L shape (6 corners) in the xy plane, counter-clockwise seen from +z.
+        let pts = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(1.0, 2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
+        let t = triangulate(&pts, Vec3::Z);
+        assert_eq!(t.len(), 4);
+        let area: f32 = t
+            .iter()
+            .map(|t| (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z * 0.5)
+            .sum();
+        assert!((area - 3.0).abs() < 1e-5, "area {area}");
+        assert!(t
+            .iter()
+            .all(|t| (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z > 0.0));
+    }
+
+    #[test]
+    fn face_set_with_crease_angle_and_bad_indices() {
+        // Two quads meeting at a right angle, plus a face with a bad index.
+        let coords = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(1.0, 1.0, -1.0),
+        ];
+        let idx = [0, 1, 2, 3, -1, 1, 4, 5, 2, -1, 0, 9, 1, -1];
+        let fs = FaceSet {
+            coords: &coords,
+            coord_index: &idx,
+            ccw: true,
+            crease_angle: 0.5,
+            ..Default::default()
+        };
+        let (m, issues) = face_set(&fs);
+        assert_eq!(issues.out_of_range, 1);
+        assert_eq!(m.triangles.len(), 4);
+        // Sharp edge (90° > 0.5 rad): the shared corners are split, 8 vertices.
+        assert_eq!(m.positions.len(), 8);
+        for t in &m.triangles {
+            let n = area_normal(&m, *t).normalize();
+            assert!((n - m.normals[t[0] as usize]).length() < 1e-5);
+        }
+        // With a crease angle of 2 rad the shared edge is smooth: 6 vertices.
+        let fs = FaceSet {
+            crease_angle: 2.0,
+            ..fs
+        };
+        let (m, _) = face_set(&fs);
+        assert_eq!(m.positions.len(), 6);
+        // clockwise faces flip.
+        let fs = FaceSet {
+            ccw: false,
+            crease_angle: 0.0,
+            ..fs
+        };
+        let (m, _) = face_set(&fs);
+        let n = area_normal(&m, m.triangles[0]);
+        assert!(n.z < 0.0 && m.normals[m.triangles[0][0] as usize].z < 0.0);
+    }
+
+    #[test]
+    fn primitives_face_outward() {
+        let cap = capsule(
+            Vec3::new(0.1, -0.5, 0.0),
+            Vec3::new(-0.1, 0.5, 0.2),
+            0.3,
+            12,
+            6,
+        );
+        let cap = MeshData {
+            positions: cap
+                .positions
+                .iter()
+                .map(|p| *p - Vec3::new(0.0, 0.0, 0.1))
+                .collect(),
+            ..cap
+        };
+        for m in [
+            cuboid(Vec3::new(1.0, 2.0, 3.0)),
+            sphere(1.0, 8, 12),
+            frustum(1.0, 0.5, 2.0, 12, true, true, true),
+            frustum(1.0, 0.0, 2.0, 12, true, false, true),
+            cap,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (idx, m) = m;
+            assert!(!m.triangles.is_empty());
+            for t in &m.triangles {
+                let n = area_normal(&m, *t);
+                let c = (m.positions[t[0] as usize]
+                    + m.positions[t[1] as usize]
+                    + m.positions[t[2] as usize])
+                    / 3.0;
+                if n.length() > 1e-9 {
+                    assert!(n.dot(c) > 0.0, "inward triangle in primitive {idx}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mirroring_transform_keeps_faces_outward() {
+        let m = cuboid(Vec3::ONE).transformed(&Affine3A::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
+        for t in &m.triangles {
+            let n = area_normal(&m, *t);
+            let c = m.positions[t[0] as usize]
+                + m.positions[t[1] as usize]
+                + m.positions[t[2] as usize];
+            assert!(n.dot(c) > 0.0);
+        }
+    }
+}
+
+/// A capsule from `a` to `b` of `radius` (hemispherical ends, smooth normals).
+pub fn capsule(a: Vec3, b: Vec3, radius: f32, segments: usize, rings: usize) -> MeshData {
+    tapered_capsule(a, b, radius, radius, segments, rings)
+}
+
+/// A capsule whose radius goes from `ra` at `a` to `rb` at `b`.
+pub fn tapered_capsule(
+    a: Vec3,
+    b: Vec3,
+    ra: f32,
+    rb: f32,
+    segments: usize,
+    rings: usize,
+) -> MeshData {
+    let axis = b - a;
+    let len = axis.length();
+    let dir = if len > 1e-9 { axis / len } else { Vec3::Y };
+    let rot = hanim::Quat::from_rotation_arc(Vec3::Y, dir);
+    let (segments, rings) = (segments.max(4), rings.max(2));
+    let mut m = MeshData::default();
+    // Rows: bottom hemisphere (around a), then top hemisphere (around b).
+    let mut rows: Vec<(f32, f32, f32)> = Vec::new(); // (y offset from its centre, ring radius, normal y), centre a or b
+    for i in 0..=rings {
+        let t =
+            -std::f32::consts::FRAC_PI_2 + std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
+        rows.push((t.sin(), t.cos(), 0.0));
+    }
+    let bottom_rows = rows.len();
+    for i in 0..=rings {
+        let t = std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
+        rows.push((t.sin(), t.cos(), 1.0));
+    }
+    for &(sy, cr, top) in &rows {
+        let (centre, r) = if top > 0.5 { (len, rb) } else { (0.0, ra) };
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let (s, c) = phi.sin_cos();
+            let n = Vec3::new(s * cr, sy, c * cr);
+            let p = Vec3::new(0.0, centre, 0.0) + n * r;
+            m.positions.push(a + rot * p);
+            m.normals.push((rot * n).normalize());
+        }
+    }
+    let w = segments as u32 + 1;
+    let total_rows = rows.len() as u32;
+    // Consecutive rows make quads; the step from the bottom hemisphere's equator to the top
+    // one's is the cylindrical part.
+    let _ = bottom_rows;
+    // The first and last rows are the poles (all their vertices coincide): one triangle per
+    // quad there.
+    for i in 0..total_rows - 1 {
+        for j in 0..segments as u32 {
+            let (p, q, r, s) = (
+                i * w + j,
+                i * w + j + 1,
+                (i + 1) * w + j,
+                (i + 1) * w + j + 1,
+            );
+            if i != 0 {
+                m.triangles.push([p, q, r]);
+            }
+            if i + 2 != total_rows {
+                m.triangles.push([q, s, r]);
+            }
+        }
+    }
+    m.source_index = (0..m.positions.len() as u32).collect();
+    m
+}

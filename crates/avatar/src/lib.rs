@@ -1,0 +1,163 @@
+//! Pluggable avatars (Fourie 2006, §3.1, §4.4): any H-Anim humanoid, from any supported file
+//! format, loaded into one [`Avatar`] model that nothing downstream needs to know the format
+//! of.  Loaders are picked by content (magic bytes, root element), not only by extension;
+//! gzip-compressed files are recognised whatever their name.
+
+pub mod default_avatar;
+pub mod geometry;
+mod model;
+mod scene;
+pub mod values;
+pub mod write_x3d;
+mod x3d_xml;
+
+pub use model::{Avatar, FileLimit, Format, Influences, Material, Mesh, Site, Skin, Viewpoint};
+pub use scene::Limits;
+pub use x3d_xml::X3dXml;
+
+use diag::{Diagnostic, Diagnostics};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// What a loader gets besides the text.
+#[derive(Clone, Debug)]
+pub struct LoadContext<'a> {
+    /// The file's name, for messages.
+    pub source_name: &'a str,
+    /// The humanoid's name when the file gives none.
+    pub default_name: &'a str,
+    /// The folder that relative URLs (Inline, EXTERNPROTO, glTF buffers) resolve against.
+    pub base_dir: Option<PathBuf>,
+    pub limits: Limits,
+}
+
+/// An avatar file format.
+pub trait AvatarLoader: Sync {
+    fn format(&self) -> Format;
+    /// Whether the (decompressed) start of a file looks like this format.
+    fn recognises(&self, head: &[u8]) -> bool;
+    /// Loads a whole (decompressed, UTF-8) file.
+    fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics>;
+}
+
+/// Every text loader of this build, in detection order.
+pub fn loaders() -> &'static [&'static dyn AvatarLoader] {
+    static ALL: [&dyn AvatarLoader; 1] = [&X3dXml];
+    &ALL
+}
+
+/// Largest avatar file read (after decompression), in bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// An avatar file read into memory: decompressed and decoded.
+pub struct ReadFile {
+    pub text: String,
+    pub gzip: bool,
+}
+
+/// Reads a file, undoing gzip (detected by magic bytes) and a UTF-8 byte-order mark;
+/// Latin-1 text (some old VRML) is converted with a warning.
+pub fn read_file(path: &Path, warnings: &mut Vec<Diagnostic>) -> Result<ReadFile, Diagnostic> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    if meta.is_dir() {
+        return Err(Diagnostic::error(
+            None,
+            "is a directory, not an avatar file",
+        ));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(Diagnostic::error(
+            None,
+            format!(
+                "file is {} bytes, more than the limit of {MAX_FILE_BYTES}",
+                meta.len()
+            ),
+        ));
+    }
+    let raw =
+        std::fs::read(path).map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    let (bytes, gzip) = if raw.starts_with(&[0x1f, 0x8b]) {
+        let mut out = Vec::new();
+        let mut d = flate2::read::MultiGzDecoder::new(&raw[..]).take(MAX_FILE_BYTES + 1);
+        d.read_to_end(&mut out).map_err(|e| {
+            Diagnostic::error(None, format!("gzip data is corrupt or truncated: {e}"))
+        })?;
+        if out.len() as u64 > MAX_FILE_BYTES {
+            return Err(Diagnostic::error(
+                None,
+                format!("decompresses to more than {MAX_FILE_BYTES} bytes"),
+            ));
+        }
+        (out, true)
+    } else {
+        (raw, false)
+    };
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        return Err(Diagnostic::error(
+            diag::Span::new(0, 1, 1),
+            "the file is UTF-16; avatar files are read as UTF-8",
+        ));
+    }
+    let text = match String::from_utf8(bytes) {
+        Ok(mut s) => {
+            if s.starts_with('\u{feff}') {
+                s.drain(..3);
+            }
+            s
+        }
+        Err(e) => {
+            let valid = e.utf8_error().valid_up_to();
+            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
+            let span = diag::LineTracker::new(prefix).span(valid);
+            warnings.push(Diagnostic::warning(
+                span,
+                "the file is not valid UTF-8; it is read as Latin-1 (ISO 8859-1)",
+            ));
+            e.into_bytes().iter().map(|&b| b as char).collect()
+        }
+    };
+    Ok(ReadFile { text, gzip })
+}
+
+/// Loads an avatar file of any supported format.  Errors carry spans into the file's
+/// (decompressed) text; `read_file` gives that text for rendering them.
+pub fn load_path(
+    path: &Path,
+    limits: Limits,
+) -> Result<(Avatar, ReadFile), (Diagnostics, Option<ReadFile>)> {
+    let mut warnings = Vec::new();
+    let file = read_file(path, &mut warnings).map_err(|d| (Diagnostics::from(d), None))?;
+    let name = path.display().to_string();
+    let stem = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .map(|n| n.split('.').next().unwrap_or(n).to_string())
+        .unwrap_or_default();
+    let ctx = LoadContext {
+        source_name: &name,
+        default_name: &stem,
+        base_dir: path.parent().map(Path::to_path_buf),
+        limits,
+    };
+    let head = file.text.as_bytes();
+    let loader = loaders().iter().copied().find(|l| l.recognises(head));
+    let Some(loader) = loader else {
+        let d = Diagnostic::error(
+            None,
+            "not a recognised avatar format (expected VRML97, X3D XML, X3D classic or glTF)",
+        );
+        return Err((d.into(), Some(file)));
+    };
+    match loader.load(&file.text, &ctx) {
+        Ok(mut a) => {
+            warnings.append(&mut a.warnings);
+            a.warnings = warnings;
+            Ok((a, file))
+        }
+        Err(mut d) => {
+            d.0.extend(warnings);
+            Err((d, Some(file)))
+        }
+    }
+}

@@ -1,0 +1,271 @@
+//! Field values from text: numbers separated by whitespace or commas (VRML97, X3D classic
+//! and X3D XML agree on that), booleans and strings.  The float parser takes a fast exact
+//! path for ordinary decimals and falls back to the standard library for the rest.
+
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ValueError {
+    NotANumber(String),
+    TooMany(usize),
+}
+
+impl fmt::Display for ValueError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ValueError::NotANumber(t) => write!(f, "`{t}` is not a number"),
+            ValueError::TooMany(n) => write!(f, "more than {n} values"),
+        }
+    }
+}
+
+#[inline]
+fn is_sep(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r' | b',')
+}
+
+/// Splits `text` into number tokens.
+fn tokens(text: &str) -> impl Iterator<Item = &str> {
+    let b = text.as_bytes();
+    let mut i = 0;
+    std::iter::from_fn(move || {
+        while i < b.len() && is_sep(b[i]) {
+            i += 1;
+        }
+        if i >= b.len() {
+            return None;
+        }
+        let s = i;
+        while i < b.len() && !is_sep(b[i]) {
+            i += 1;
+        }
+        Some(&text[s..i])
+    })
+}
+
+/// All numbers in `text`; `[`/`]` brackets are ignored (VRML MF fields).
+pub fn floats(text: &str, max: usize) -> Result<Vec<f32>, ValueError> {
+    let mut out = Vec::with_capacity(text.len() / 6);
+    for t in tokens(text) {
+        let t = t.trim_matches(|c| c == '[' || c == ']');
+        if t.is_empty() {
+            continue;
+        }
+        if out.len() >= max {
+            return Err(ValueError::TooMany(max));
+        }
+        out.push(parse_f32(t).ok_or_else(|| ValueError::NotANumber(t.chars().take(40).collect()))?);
+    }
+    Ok(out)
+}
+
+/// All integers in `text` (decimal or VRML `0x` hexadecimal).
+pub fn ints(text: &str, max: usize) -> Result<Vec<i32>, ValueError> {
+    let mut out = Vec::with_capacity(text.len() / 3);
+    for t in tokens(text) {
+        let t = t.trim_matches(|c| c == '[' || c == ']');
+        if t.is_empty() {
+            continue;
+        }
+        if out.len() >= max {
+            return Err(ValueError::TooMany(max));
+        }
+        let v = if let Some(h) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+            i64::from_str_radix(h, 16).ok()
+        } else {
+            t.parse::<i64>().ok()
+        };
+        match v {
+            Some(v) if (i32::MIN as i64..=i32::MAX as i64).contains(&v) => out.push(v as i32),
+            _ => return Err(ValueError::NotANumber(t.chars().take(40).collect())),
+        }
+    }
+    Ok(out)
+}
+
+/// `TRUE`/`FALSE` (VRML) or `true`/`false` (X3D XML).
+pub fn boolean(text: &str) -> Option<bool> {
+    match text.trim() {
+        "TRUE" | "true" => Some(true),
+        "FALSE" | "false" => Some(false),
+        _ => None,
+    }
+}
+
+/// The first string of a field: the first `"quoted"` string (with `\"` and `\\` escapes)
+/// when `quoted` or when the text starts with a quote, else the trimmed text.
+pub fn string(text: &str, quoted: bool) -> String {
+    let t = text.trim();
+    if !(quoted || t.starts_with('"')) {
+        return t.to_string();
+    }
+    strings(t).into_iter().next().unwrap_or_default()
+}
+
+/// All `"quoted"` strings of an MFString.
+pub fn strings(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut chars = text.chars();
+    while let Some(c) = chars.next() {
+        if c != '"' {
+            continue;
+        }
+        let mut s = String::new();
+        while let Some(c) = chars.next() {
+            match c {
+                '\\' => {
+                    if let Some(n) = chars.next() {
+                        s.push(n);
+                    }
+                }
+                '"' => break,
+                _ => s.push(c),
+            }
+        }
+        out.push(s);
+    }
+    out
+}
+
+/// Parses a decimal float: an exact fast path (Clinger) for up to 19 significant digits and
+/// small exponents, the standard library otherwise.
+pub fn parse_f32(t: &str) -> Option<f32> {
+    let b = t.as_bytes();
+    let mut i = 0;
+    let neg = match b.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mant: u64 = 0;
+    let mut digits = 0u32;
+    let mut exp: i32 = 0;
+    let start = i;
+    while i < b.len() && b[i].is_ascii_digit() {
+        if digits < 19 {
+            mant = mant * 10 + (b[i] - b'0') as u64;
+            if mant != 0 {
+                digits += 1;
+            }
+        } else {
+            exp += 1;
+        }
+        i += 1;
+    }
+    let int_digits = i - start;
+    let mut frac_digits = 0;
+    if i < b.len() && b[i] == b'.' {
+        i += 1;
+        while i < b.len() && b[i].is_ascii_digit() {
+            if digits < 19 {
+                mant = mant * 10 + (b[i] - b'0') as u64;
+                if mant != 0 {
+                    digits += 1;
+                }
+                exp -= 1;
+            }
+            i += 1;
+            frac_digits += 1;
+        }
+    }
+    if int_digits + frac_digits == 0 {
+        return slow(t);
+    }
+    if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+        i += 1;
+        let mut eneg = false;
+        if i < b.len() && (b[i] == b'-' || b[i] == b'+') {
+            eneg = b[i] == b'-';
+            i += 1;
+        }
+        let es = i;
+        let mut e: i32 = 0;
+        while i < b.len() && b[i].is_ascii_digit() {
+            e = e.saturating_mul(10).saturating_add((b[i] - b'0') as i32);
+            i += 1;
+        }
+        if i == es {
+            return slow(t);
+        }
+        exp = exp.saturating_add(if eneg { -e } else { e });
+    }
+    if i != b.len() {
+        return slow(t);
+    }
+    if mant < (1u64 << 53) && (-22..=22).contains(&exp) {
+        const POW10: [f64; 23] = [
+            1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+            1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+        ];
+        let m = mant as f64;
+        let v = if exp >= 0 {
+            m * POW10[exp as usize]
+        } else {
+            m / POW10[(-exp) as usize]
+        };
+        let v = v as f32;
+        return Some(if neg { -v } else { v });
+    }
+    slow(t)
+}
+
+fn slow(t: &str) -> Option<f32> {
+    // Forms like "+.5", "5.", "1e400", "nan", "inf"; the caller decides about non-finite.
+    t.parse::<f32>().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floats_in_all_separators_and_forms() {
+        let v = floats("[ 1, -2.5e1\t.5  5. +3 1e-3,\n0.0001234 ]", 100).unwrap();
+        assert_eq!(v, vec![1.0, -25.0, 0.5, 5.0, 3.0, 0.001, 0.0001234]);
+        assert!(floats("1 2 x", 100).is_err());
+        assert_eq!(floats("1 2 3", 2), Err(ValueError::TooMany(2)));
+        let nan = floats("nan NaN inf", 10).unwrap();
+        assert!(nan[0].is_nan() && nan[2].is_infinite());
+    }
+
+    #[test]
+    fn fast_path_matches_the_standard_library() {
+        let mut x: u64 = 0x1234_5678_9abc_def1;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let m = (x % 2_000_000_000) as i64 - 1_000_000_000;
+            let e = ((x >> 40) % 12) as i32 - 8;
+            let s = format!("{}e{}", m as f64 / 1e4, e);
+            let ours = parse_f32(&s).unwrap();
+            let std = s.parse::<f32>().unwrap();
+            assert!(
+                (ours - std).abs() <= std.abs() * 1.2e-7,
+                "{s}: {ours} vs {std}"
+            );
+        }
+    }
+
+    #[test]
+    fn ints_and_strings() {
+        assert_eq!(ints("0 1 2 -1, 0x10", 10).unwrap(), vec![0, 1, 2, -1, 16]);
+        assert!(ints("1.5", 10).is_err());
+        assert!(ints("99999999999", 10).is_err());
+        assert_eq!(
+            strings(r#""a b" "c\"d" "#),
+            vec!["a b".to_string(), "c\"d".to_string()]
+        );
+        assert_eq!(string(r#""x""#, true), "x");
+        assert_eq!(string(" raw text ", false), "raw text");
+        assert_eq!(boolean(" TRUE "), Some(true));
+        assert_eq!(boolean("false"), Some(false));
+        assert_eq!(boolean("yes"), None);
+    }
+}
