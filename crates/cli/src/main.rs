@@ -2,6 +2,7 @@
 //! renderers together.  No animation logic lives here.
 
 use animator::{compile, CompileOptions, LimitTable, Timeline};
+use avatar::Avatar;
 use clap::{Args, Parser, Subcommand};
 use diag::Diagnostic;
 use hanim::Skeleton;
@@ -36,6 +37,8 @@ enum Command {
     /// Every action of every library is compiled, so joint-limit warnings are found in all
     /// of them.  Exit 0 when there are no errors, 1 when there are.
     Check(CheckArgs),
+    /// Inspect and export avatars.
+    Avatar(AvatarArgs),
     /// Print the schedule: when each action starts and ends.
     ///
     /// JSON (--json): {"duration": s, "action": name, "actions": [{"joint": name|null,
@@ -57,6 +60,34 @@ enum Command {
 struct CheckArgs {
     /// The script (SignSTEP .signstep.xml).
     script: PathBuf,
+    /// Check the script against this avatar (VRML97 .wrl, X3D .x3d/.x3dv, glTF .gltf/.glb/.vrm):
+    /// a warning for every joint the script moves that the avatar lacks.  Default: the
+    /// embedded avatar.
+    #[arg(long)]
+    avatar: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct AvatarArgs {
+    #[command(subcommand)]
+    command: AvatarCommand,
+}
+
+#[derive(Subcommand)]
+enum AvatarCommand {
+    /// Describe an avatar file.
+    ///
+    /// JSON (--json): {"format": "vrml97"|"x3d-xml"|"x3d-classic"|"gltf"|"builtin", "name": s,
+    /// "hanim_version": s, "joints": n, "joint_names": [...], "loa": n, "segments": n,
+    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "warnings": [...]}, joint
+    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar.
+    Info {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the embedded default avatar as X3D XML with HAnim nodes.
+    ExportDefault { out: PathBuf },
 }
 
 #[derive(Args)]
@@ -72,6 +103,9 @@ struct ScriptArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Animate this avatar (VRML97, X3D, glTF/VRM).  Default: the embedded avatar.
+    #[arg(long)]
+    avatar: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -100,6 +134,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(a) => check(&a),
+        Command::Avatar(a) => avatar_command(&a),
         Command::Timeline(a) => timeline(&a),
         Command::Poses(a) => poses(&a),
     };
@@ -218,7 +253,7 @@ fn check(args: &CheckArgs) -> Result<ExitCode, Failure> {
     let loaded = load(&args.script, &mut out)?;
     let score = &loaded.score;
     print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
-    let skeleton = Skeleton::loa4();
+    let skeleton = load_avatar(args.avatar.as_deref(), &mut out)?.skeleton;
     let limits = LimitTable::anatomical();
     let mut warnings: Vec<Diagnostic> = Vec::new();
     let mut actions = 0;
@@ -303,7 +338,7 @@ fn compile_script(
             }
         },
     };
-    let skeleton = Skeleton::loa4();
+    let skeleton = load_avatar(args.avatar.as_deref(), &mut err)?.skeleton;
     let limits = LimitTable::anatomical();
     let opts = CompileOptions {
         limits: Some(&limits),
@@ -482,4 +517,138 @@ fn write_json(out: &mut dyn Write, value: &impl Serialize) -> Result<(), Failure
     })?;
     let _ = writeln!(w);
     w.flush().map_err(|_| Failure)
+}
+
+/// The avatar named on the command line, or the embedded one; its warnings are printed.
+fn load_avatar(path: Option<&Path>, out: &mut dyn Write) -> Result<Avatar, Failure> {
+    let Some(path) = path.filter(|p| p.as_os_str() != "default") else {
+        return Ok(avatar::default_avatar::default_avatar());
+    };
+    let name = display_name(path);
+    match avatar::load_path(path, avatar::Limits::default()) {
+        Ok((a, file)) => {
+            print_diagnostics(out, &name, &file.text, a.warnings.iter());
+            Ok(a)
+        }
+        Err((diags, file)) => {
+            let text = file.map(|f| f.text).unwrap_or_default();
+            print_diagnostics(out, &name, &text, diags.iter());
+            Err(Failure)
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct AvatarInfoJson<'a> {
+    format: &'a str,
+    name: &'a str,
+    hanim_version: &'a str,
+    joints: usize,
+    joint_names: &'a [String],
+    loa: u8,
+    segments: usize,
+    skinned: bool,
+    triangles: usize,
+    sites: usize,
+    limits: usize,
+    warnings: Vec<String>,
+}
+
+fn avatar_command(args: &AvatarArgs) -> Result<ExitCode, Failure> {
+    match &args.command {
+        AvatarCommand::Info { file, json } => {
+            let name = display_name(file);
+            let (a, text) = if file.as_os_str() == "default" {
+                (avatar::default_avatar::default_avatar(), String::new())
+            } else {
+                match avatar::load_path(file, avatar::Limits::default()) {
+                    Ok((a, f)) => (a, f.text),
+                    Err((diags, f)) => {
+                        let text = f.map(|f| f.text).unwrap_or_default();
+                        print_diagnostics(&mut std::io::stderr(), &name, &text, diags.iter());
+                        return Err(Failure);
+                    }
+                }
+            };
+            let segments = {
+                let mut seen = std::collections::HashSet::new();
+                for m in &a.meshes {
+                    seen.insert(m.segment.clone().unwrap_or_else(|| format!("#{}", m.joint)));
+                }
+                seen.len()
+            };
+            let warnings: Vec<String> = a.warnings.iter().map(|w| w.headline(&name)).collect();
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            if *json {
+                write_json(
+                    &mut out,
+                    &AvatarInfoJson {
+                        format: a.format.as_str(),
+                        name: &a.name,
+                        hanim_version: &a.hanim_version,
+                        joints: a.skeleton.len(),
+                        joint_names: a.skeleton.names(),
+                        loa: a.loa(),
+                        segments,
+                        skinned: a.is_skinned(),
+                        triangles: a.triangle_count(),
+                        sites: a.sites.len(),
+                        limits: a.limit_count(),
+                        warnings,
+                    },
+                )?;
+            } else {
+                let _ = writeln!(
+                    out,
+                    "{name}: {} avatar `{}`, H-Anim {}",
+                    a.format,
+                    a.name,
+                    if a.hanim_version.is_empty() {
+                        "(version not given)"
+                    } else {
+                        &a.hanim_version
+                    }
+                );
+                let _ = writeln!(out, "  {} joints (LOA {}), {} segments, {} triangles{}, {} sites, {} joints with limits", a.skeleton.len(), a.loa(), segments, a.triangle_count(), if a.is_skinned() { ", skinned" } else { "" }, a.sites.len(), a.limit_count());
+                let (lo, hi) = a.bounds();
+                let _ = writeln!(
+                    out,
+                    "  bounds [{:.3} {:.3} {:.3}] .. [{:.3} {:.3} {:.3}] m",
+                    lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+                );
+                for w in &a.warnings {
+                    let _ = write!(out, "{}", w.render(&name, &text));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        AvatarCommand::ExportDefault { out } => {
+            let text = avatar::write_x3d::to_x3d(&avatar::default_avatar::default_avatar());
+            write_atomically(out, text.as_bytes())?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Writes to a temporary file beside `path` and renames it into place, so an interrupted
+/// or failed write leaves no half-written file.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let name = display_name(path);
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
+    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        eprintln!("{name}: error: cannot write: {e}");
+        return Err(Failure);
+    }
+    Ok(())
 }
