@@ -8,6 +8,7 @@ pub mod geometry;
 mod model;
 mod scene;
 pub mod values;
+mod vrml;
 pub mod write_x3d;
 mod x3d_xml;
 
@@ -42,7 +43,7 @@ pub trait AvatarLoader: Sync {
 
 /// Every text loader of this build, in detection order.
 pub fn loaders() -> &'static [&'static dyn AvatarLoader] {
-    static ALL: [&dyn AvatarLoader; 1] = [&X3dXml];
+    static ALL: [&dyn AvatarLoader; 3] = [&X3dXml, &vrml::VRML97, &vrml::X3D_CLASSIC];
     &ALL
 }
 
