@@ -311,6 +311,8 @@ pub(crate) struct Scene {
     errors: Vec<Diagnostic>,
     unknown_reported: HashSet<String>,
     nodes: usize,
+    unnamed_joints: Vec<String>,
+    unnamed_joint_span: Option<Span>,
 }
 
 impl Scene {
@@ -326,6 +328,8 @@ impl Scene {
             errors: Vec::new(),
             unknown_reported: HashSet::new(),
             nodes: 0,
+            unnamed_joints: Vec::new(),
+            unnamed_joint_span: None,
         }
     }
 
@@ -412,7 +416,7 @@ impl Scene {
             self.error(span, format!("USE {name} before any DEF {name}"));
             return;
         };
-        let container = container.unwrap_or("children").to_string();
+        let container = container.unwrap_or(default_container(kind)).to_string();
         // A humanoid's joints/segments/sites/viewpoints lists only name nodes.
         let is_list = matches!(
             container.as_str(),
@@ -736,7 +740,9 @@ impl Scene {
                 } else {
                     d
                 };
-                let d = if frame.fields.contains_key("emissiveColor") && d == Vec3::ZERO {
+                let d = if frame.fields.contains_key("emissiveColor")
+                    && (d == Vec3::ZERO || !frame.fields.contains_key("diffuseColor"))
+                {
                     self.vec3(&frame, "emissiveColor", d)
                 } else {
                     d
@@ -957,10 +963,10 @@ impl Scene {
                 .map(|d| d.trim_start_matches("hanim_").to_string())
                 .unwrap_or_default();
             if !n.is_empty() {
-                self.warn(
-                    frame.span,
-                    format!("{} has no name; its DEF name {n} is used", frame.type_name),
-                );
+                if self.unnamed_joints.is_empty() {
+                    self.unnamed_joint_span = Some(frame.span);
+                }
+                self.unnamed_joints.push(n.clone());
             }
             n
         } else {
@@ -1069,7 +1075,10 @@ impl Scene {
                         skin.push((m.data, m.material));
                     }
                 }
-                "sites" | "segments" | "viewpoints" => {
+                // Sites defined in the humanoid's sites/viewpoints lists (not in the skeleton)
+                // belong to the humanoid as a whole.
+                "sites" | "viewpoints" => {
+                    body.sites.extend(child.sites);
                     body.viewpoints.extend(child.viewpoints);
                 }
                 _ => {}
@@ -1192,14 +1201,29 @@ impl Scene {
         let mut new_index = vec![usize::MAX; n];
         let mut seen_names: HashMap<String, usize> = HashMap::new();
         let mut limits = Vec::new();
+        let mut unknown_names: Vec<String> = Vec::new();
         for &i in &order {
             let j = &body.joints[i];
             let parent = j
                 .parent
                 .and_then(|p| (p < n).then(|| new_index[p]))
                 .filter(|&p| p != usize::MAX);
+            let mut jname = j.name.clone();
+            if JointId::from_name(&jname).is_none() {
+                let squeezed: String = jname.chars().filter(|c| !c.is_whitespace()).collect();
+                if squeezed != jname && JointId::from_name(&squeezed).is_some() {
+                    let span = j.span;
+                    self.warn(
+                        span,
+                        format!("joint name `{jname}` has stray spaces; read as {squeezed}"),
+                    );
+                    jname = squeezed;
+                } else {
+                    unknown_names.push(jname.clone());
+                }
+            }
             let canonical =
-                JointId::from_name(&j.name).map_or(j.name.clone(), |id| id.name().to_string());
+                JointId::from_name(&jname).map_or(jname.clone(), |id| id.name().to_string());
             if let Some(&existing) = seen_names.get(&canonical) {
                 let span = j.span;
                 self.warn(
@@ -1212,7 +1236,7 @@ impl Scene {
                 new_index[i] = existing;
                 continue;
             }
-            match b.add(&j.name, parent, j.centre) {
+            match b.add(&jname, parent, j.centre) {
                 Ok(k) => {
                     new_index[i] = k;
                     seen_names.insert(canonical, k);
@@ -1233,6 +1257,59 @@ impl Scene {
                 format!(
                     "the skeleton has {} root joints; H-Anim expects one",
                     roots.len()
+                ),
+            );
+        }
+        if !unknown_names.is_empty() {
+            let shown: Vec<String> = unknown_names
+                .iter()
+                .take(8)
+                .map(|n| match JointId::suggest(n, 1).first() {
+                    Some(s) => format!("`{n}` (did you mean {s}?)"),
+                    None => format!("`{n}`"),
+                })
+                .collect();
+            let more = if unknown_names.len() > 8 {
+                format!(" and {} more", unknown_names.len() - 8)
+            } else {
+                String::new()
+            };
+            let what = if unknown_names.len() == 1 {
+                "joint has a name"
+            } else {
+                "joints have names"
+            };
+            self.warn(
+                hspan,
+                format!(
+                    "{} {what} outside the H-Anim vocabulary, which scripts cannot name: {}{more}",
+                    unknown_names.len(),
+                    shown.join(", ")
+                ),
+            );
+        }
+        if !self.unnamed_joints.is_empty() {
+            let n = self.unnamed_joints.len();
+            let shown = self
+                .unnamed_joints
+                .iter()
+                .take(8)
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ");
+            let more = if n > 8 {
+                format!(" and {} more", n - 8)
+            } else {
+                String::new()
+            };
+            let first = self.unnamed_joint_span;
+            self.warn(
+                first,
+                format!(
+                    "{n} joint{} no name field; {} DEF name{} used: {shown}{more}",
+                    if n == 1 { " has" } else { "s have" },
+                    if n == 1 { "its" } else { "their" },
+                    if n == 1 { " is" } else { "s are" }
                 ),
             );
         }

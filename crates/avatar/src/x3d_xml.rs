@@ -113,6 +113,14 @@ impl AvatarLoader for X3dXml {
                             _ => fields.push((a.name, value, a.value_offset)),
                         }
                     }
+                    if tag.name == "Inline" && use_.is_none() {
+                        let url = fields
+                            .iter()
+                            .find(|f| f.0 == "url")
+                            .map(|f| f.1.to_string())
+                            .unwrap_or_default();
+                        scene.warn(span, format!("Inline {} is not followed in X3D XML files; the rest of the file loads without it", url.trim()));
+                    }
                     if let Some(u) = use_ {
                         scene.use_node(&u, container.as_deref(), span);
                         if !tag.empty {

@@ -41,9 +41,15 @@ for i, j in enumerate(joints):
         children[index[j["parent"]]].append(i)
 
 # H-Anim 1.x names the table lacks (H-Anim 1.1 specification spellings).
+# The big toe and thumb have a single interphalangeal joint; files such as JinLOA4 name it
+# with the "distal" spelling of the other digits.
 extra_aliases = {
     "humanoid_root": ["HumanoidRoot"],
     "l_tarsal_distal_interphalangeal_2": ["l_metatarsal"],
+    "l_tarsal_interphalangeal_1": ["l_tarsal_distal_interphalangeal_1"],
+    "r_tarsal_interphalangeal_1": ["r_tarsal_distal_interphalangeal_1"],
+    "l_carpal_interphalangeal_1": ["l_carpal_distal_interphalangeal_1"],
+    "r_carpal_interphalangeal_1": ["r_carpal_distal_interphalangeal_1"],
 }
 for n, a in extra_aliases.items():
     for x in a:
