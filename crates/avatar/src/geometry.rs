@@ -132,9 +132,14 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         if !fs.ccw {
             n = -n;
         }
-        face_normals.push(n.normalize_or_zero());
+        face_normals.push(n.try_normalize().unwrap_or(Vec3::Y));
         if n.length_squared() == 0.0 {
+            // Zero area (repeated or collinear points): kept as a fan so that triangle counts
+            // match the file; it draws nothing.
             issues.degenerate += 1;
+            for i in 1..idx.len() - 1 {
+                tris.push((fi, [0, i, i + 1], *fno));
+            }
             continue;
         }
         for t in triangulate(&pts, if fs.ccw { n } else { -n }) {

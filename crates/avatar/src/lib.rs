@@ -142,7 +142,29 @@ pub fn load_path(
         limits,
     };
     let head = file.text.as_bytes();
-    let loader = loaders().iter().copied().find(|l| l.recognises(head));
+    let mut loader = loaders().iter().copied().find(|l| l.recognises(head));
+    if loader.is_none() {
+        // No header: fall back on the file name, and say so.
+        let lower = name.to_ascii_lowercase();
+        let by_ext =
+            if lower.ends_with(".wrl") || lower.ends_with(".wrl.gz") || lower.ends_with(".wrz") {
+                Some((&vrml::VRML97 as &dyn AvatarLoader, "VRML97"))
+            } else if lower.ends_with(".x3dv")
+                || lower.ends_with(".x3dvz")
+                || lower.ends_with(".x3dv.gz")
+            {
+                Some((&vrml::X3D_CLASSIC as &dyn AvatarLoader, "X3D classic"))
+            } else {
+                None
+            };
+        if let Some((l, what)) = by_ext {
+            warnings.push(Diagnostic::warning(
+                diag::Span::new(0, 1, 1),
+                format!("the file has no {what} header line; read as {what} because of its name"),
+            ));
+            loader = Some(l);
+        }
+    }
     let Some(loader) = loader else {
         let d = Diagnostic::error(
             None,

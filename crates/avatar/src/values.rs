@@ -24,19 +24,29 @@ fn is_sep(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\n' | b'\r' | b',')
 }
 
-/// Splits `text` into number tokens.
+/// Splits `text` into number tokens, skipping classic-encoding `#` comments (a VRML MF
+/// value may carry comments between its numbers).
 fn tokens(text: &str) -> impl Iterator<Item = &str> {
     let b = text.as_bytes();
     let mut i = 0;
     std::iter::from_fn(move || {
-        while i < b.len() && is_sep(b[i]) {
-            i += 1;
+        loop {
+            while i < b.len() && is_sep(b[i]) {
+                i += 1;
+            }
+            if i < b.len() && b[i] == b'#' {
+                while i < b.len() && b[i] != b'\n' && b[i] != b'\r' {
+                    i += 1;
+                }
+                continue;
+            }
+            break;
         }
         if i >= b.len() {
             return None;
         }
         let s = i;
-        while i < b.len() && !is_sep(b[i]) {
+        while i < b.len() && !is_sep(b[i]) && b[i] != b'#' {
             i += 1;
         }
         Some(&text[s..i])
@@ -223,6 +233,14 @@ fn slow(t: &str) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn comments_between_numbers() {
+        assert_eq!(
+            floats("[ 1 2 3 #0 skull_tip\n 4 5 6 # x\r\n ]", 10).unwrap(),
+            vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+        );
+    }
 
     #[test]
     fn floats_in_all_separators_and_forms() {
