@@ -5,6 +5,7 @@
 
 pub mod default_avatar;
 pub mod geometry;
+pub mod gltf_loader;
 mod model;
 mod scene;
 pub mod values;
@@ -128,6 +129,36 @@ pub fn load_path(
     limits: Limits,
 ) -> Result<(Avatar, ReadFile), (Diagnostics, Option<ReadFile>)> {
     let mut warnings = Vec::new();
+    // glTF is binary (GLB) or JSON: detected from the first bytes, read as bytes.
+    let mut head = [0u8; 4096];
+    let head_len = std::fs::File::open(path)
+        .and_then(|mut f| f.read(&mut head))
+        .unwrap_or(0);
+    if gltf_loader::recognises(&head[..head_len]) {
+        let fail = |m: String| (Diagnostics::from(Diagnostic::error(None, m)), None);
+        let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(fail(format!(
+                "file is {} bytes, more than the limit of {MAX_FILE_BYTES}",
+                meta.len()
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        let stem = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .map(|n| n.split('.').next().unwrap_or(n).to_string())
+            .unwrap_or_default();
+        let a = gltf_loader::load(&bytes, &path.display().to_string(), &stem, path.parent())
+            .map_err(|d| (d, None))?;
+        return Ok((
+            a,
+            ReadFile {
+                text: String::new(),
+                gzip: false,
+            },
+        ));
+    }
     let file = read_file(path, &mut warnings).map_err(|d| (Diagnostics::from(d), None))?;
     let name = path.display().to_string();
     let stem = path

@@ -85,6 +85,13 @@ fn expectations() -> Vec<(&'static str, Expect)> {
         ("x3d/joe/JoeDemo5JoeSkin5.x3dv", Loads { format: X3dClassic, joints: 89, loa: 1, sites: 1, limits: 0, skinned: true, warning: None }),
         ("x3d/joe/JoeHAnimKick1a.x3d", Loads { format: X3dXml, joints: 89, loa: 2, sites: 1, limits: 0, skinned: true, warning: Some("Inline \"JointCoordinateAxes.x3dv\" is not followed") }),
         ("x3d/joe/JoeHAnimKick1a.x3dv", Loads { format: X3dClassic, joints: 89, loa: 2, sites: 1, limits: 0, skinned: true, warning: None }),
+        ("gltf/CesiumMan_khronos/CesiumMan.glb", Loads { format: Gltf, joints: 19, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("19 of 19 joints could not be identified as H-Anim joints") }),
+        ("gltf/SimpleSkin_khronos/SimpleSkin.gltf", Loads { format: Gltf, joints: 2, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("2 of 2 joints could not be identified") }),
+        ("gltf/Alien_quaternius/Alien_Scolitex.gltf", Loads { format: Gltf, joints: 33, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("33 of 33 joints could not be identified") }),
+        ("gltf/Fox_khronos/Fox.gltf", Loads { format: Gltf, joints: 24, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("24 of 24 joints could not be identified") }),
+        ("gltf/vrm_spec_samples/VRMC_materials_mtoon_UV_Animation_Test.vrm", ok(Gltf, 53, 0, 0)),
+        ("gltf/vrm_spec_samples/VRMC_vrm_expressions_isBinary_Overridden.vrm", ok(Gltf, 22, 0, 0)),
+        ("gltf/vrm_spec_samples/VRMC_vrm_expressions_isBinary_Overrides.vrm", ok(Gltf, 22, 0, 0)),
         ("x3d/joe/JoeNoSkinDBonesStdAnims.x3dv", Loads { format: X3dClassic, joints: 89, loa: 2, sites: 1, limits: 0, skinned: false, warning: Some("joint name `r _knee` has stray spaces; read as r_knee") }),
     ]
 }
@@ -159,14 +166,16 @@ fn every_test_avatar_loads_or_fails_as_documented() {
     let mut failures = Vec::new();
     let list = expectations();
     // Every VRML/X3D file in the folder has an expectation.
-    for sub in ["vrml", "x3d"] {
+    for sub in ["vrml", "x3d", "gltf"] {
         for f in walk(&avatars.join(sub)) {
             let rel = f
                 .strip_prefix(&avatars)
                 .unwrap()
                 .to_string_lossy()
                 .replace('\\', "/");
-            let is_scene = rel.ends_with(".wrl") || rel.ends_with(".x3d") || rel.ends_with(".x3dv");
+            let is_scene = [".wrl", ".x3d", ".x3dv", ".gltf", ".glb", ".vrm"]
+                .iter()
+                .any(|e| rel.ends_with(e));
             if is_scene && !list.iter().any(|(p, _)| *p == rel) {
                 failures.push(format!("{rel}: no expectation in this test"));
             }
@@ -273,4 +282,42 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
         }
     }
     out
+}
+
+/// VRM humanoid bones become H-Anim joints, fingers included.
+#[test]
+fn vrm_bones_map_to_h_anim_names() {
+    let Some(dir) = testdata() else { return };
+    let (a, _) = load_path(
+        &dir.join("avatars/gltf/vrm_spec_samples/VRMC_materials_mtoon_UV_Animation_Test.vrm"),
+        Limits::default(),
+    )
+    .unwrap_or_else(|(d, _)| panic!("{d}"));
+    for j in [
+        "humanoid_root",
+        "skullbase",
+        "l_shoulder",
+        "r_elbow",
+        "l_radiocarpal",
+        "l_carpometacarpal_1",
+        "r_carpal_distal_interphalangeal_5",
+        "l_talocrural",
+    ] {
+        assert!(
+            a.skeleton.find(j).is_some(),
+            "{j} missing: {:?}",
+            a.skeleton.names()
+        );
+    }
+    assert!(
+        a.warnings
+            .iter()
+            .all(|w| !w.message.contains("could not be identified")),
+        "{:?}",
+        a.warnings
+    );
+    // The left arm is on the avatar's left (+x), the head above the hips.
+    let c = |n: &str| a.skeleton.centres()[a.skeleton.find(n).unwrap()];
+    assert!(c("l_shoulder").x > c("r_shoulder").x);
+    assert!(c("skullbase").y > c("humanoid_root").y);
 }

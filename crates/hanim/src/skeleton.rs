@@ -101,6 +101,15 @@ impl SkeletonBuilder {
         Ok(index)
     }
 
+    /// Whether a joint of this (canonical) name was added.
+    pub fn contains(&self, name: &str) -> bool {
+        let canonical: &str = match JointId::from_name(name) {
+            Some(id) => id.name(),
+            None => name,
+        };
+        self.names.iter().any(|n| n == canonical)
+    }
+
     pub fn build(self) -> Skeleton {
         let offsets = self
             .parents

@@ -1,0 +1,575 @@
+//! glTF 2.0 (`.gltf`, `.glb`) and VRM 0.x / 1.0 (`.vrm`) avatars, read with the `gltf`
+//! crate.  The VRM humanoid bone map gives H-Anim joint names (table in `docs/avatars.md`);
+//! without one, node names that are H-Anim names or aliases are used, and the others are
+//! listed in a note.
+
+use crate::model::{Avatar, Format, Material, Mesh, Skin};
+use diag::{Diagnostic, Diagnostics};
+use hanim::{JointId, Mat4, SkeletonBuilder, Vec3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// VRM humanoid bone → H-Anim 2.0 joint, for VRM 1.0 and 0.x bone names.  Left and right
+/// are the avatar's own, as in H-Anim.
+pub const VRM_BONES: &[(&str, &str)] = &[
+    ("hips", "humanoid_root"),
+    ("spine", "vl1"),
+    ("chest", "vt6"),
+    ("upperChest", "vt1"),
+    ("neck", "vc4"),
+    ("head", "skullbase"),
+    ("jaw", "temporomandibular"),
+    ("leftEye", "l_eyeball_joint"),
+    ("rightEye", "r_eyeball_joint"),
+    ("leftShoulder", "l_sternoclavicular"),
+    ("leftUpperArm", "l_shoulder"),
+    ("leftLowerArm", "l_elbow"),
+    ("leftHand", "l_radiocarpal"),
+    ("rightShoulder", "r_sternoclavicular"),
+    ("rightUpperArm", "r_shoulder"),
+    ("rightLowerArm", "r_elbow"),
+    ("rightHand", "r_radiocarpal"),
+    ("leftUpperLeg", "l_hip"),
+    ("leftLowerLeg", "l_knee"),
+    ("leftFoot", "l_talocrural"),
+    ("leftToes", "l_metatarsophalangeal_2"),
+    ("rightUpperLeg", "r_hip"),
+    ("rightLowerLeg", "r_knee"),
+    ("rightFoot", "r_talocrural"),
+    ("rightToes", "r_metatarsophalangeal_2"),
+    // Thumbs: VRM 1.0 names metacarpal/proximal/distal; VRM 0.x proximal/intermediate/distal.
+    ("leftThumbMetacarpal", "l_carpometacarpal_1"),
+    ("leftThumbProximal", "l_metacarpophalangeal_1"),
+    ("leftThumbDistal", "l_carpal_interphalangeal_1"),
+    ("rightThumbMetacarpal", "r_carpometacarpal_1"),
+    ("rightThumbProximal", "r_metacarpophalangeal_1"),
+    ("rightThumbDistal", "r_carpal_interphalangeal_1"),
+    ("leftIndexProximal", "l_metacarpophalangeal_2"),
+    (
+        "leftIndexIntermediate",
+        "l_carpal_proximal_interphalangeal_2",
+    ),
+    ("leftIndexDistal", "l_carpal_distal_interphalangeal_2"),
+    ("leftMiddleProximal", "l_metacarpophalangeal_3"),
+    (
+        "leftMiddleIntermediate",
+        "l_carpal_proximal_interphalangeal_3",
+    ),
+    ("leftMiddleDistal", "l_carpal_distal_interphalangeal_3"),
+    ("leftRingProximal", "l_metacarpophalangeal_4"),
+    (
+        "leftRingIntermediate",
+        "l_carpal_proximal_interphalangeal_4",
+    ),
+    ("leftRingDistal", "l_carpal_distal_interphalangeal_4"),
+    ("leftLittleProximal", "l_metacarpophalangeal_5"),
+    (
+        "leftLittleIntermediate",
+        "l_carpal_proximal_interphalangeal_5",
+    ),
+    ("leftLittleDistal", "l_carpal_distal_interphalangeal_5"),
+    ("rightIndexProximal", "r_metacarpophalangeal_2"),
+    (
+        "rightIndexIntermediate",
+        "r_carpal_proximal_interphalangeal_2",
+    ),
+    ("rightIndexDistal", "r_carpal_distal_interphalangeal_2"),
+    ("rightMiddleProximal", "r_metacarpophalangeal_3"),
+    (
+        "rightMiddleIntermediate",
+        "r_carpal_proximal_interphalangeal_3",
+    ),
+    ("rightMiddleDistal", "r_carpal_distal_interphalangeal_3"),
+    ("rightRingProximal", "r_metacarpophalangeal_4"),
+    (
+        "rightRingIntermediate",
+        "r_carpal_proximal_interphalangeal_4",
+    ),
+    ("rightRingDistal", "r_carpal_distal_interphalangeal_4"),
+    ("rightLittleProximal", "r_metacarpophalangeal_5"),
+    (
+        "rightLittleIntermediate",
+        "r_carpal_proximal_interphalangeal_5",
+    ),
+    ("rightLittleDistal", "r_carpal_distal_interphalangeal_5"),
+];
+
+/// VRM 0.x names its thumb bones one step further down the hand than VRM 1.0.
+const VRM0_THUMBS: &[(&str, &str)] = &[
+    ("leftThumbProximal", "l_carpometacarpal_1"),
+    ("leftThumbIntermediate", "l_metacarpophalangeal_1"),
+    ("leftThumbDistal", "l_carpal_interphalangeal_1"),
+    ("rightThumbProximal", "r_carpometacarpal_1"),
+    ("rightThumbIntermediate", "r_metacarpophalangeal_1"),
+    ("rightThumbDistal", "r_carpal_interphalangeal_1"),
+];
+
+/// Whether bytes look like glTF: the GLB magic, or JSON with an `asset` member.
+pub fn recognises(bytes: &[u8]) -> bool {
+    if bytes.starts_with(b"glTF") {
+        return true;
+    }
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
+    head.trim_start().starts_with('{') && head.contains("\"asset\"")
+}
+
+/// The JSON part of a .gltf or .glb.
+fn json_chunk(bytes: &[u8]) -> Option<&[u8]> {
+    if bytes.starts_with(b"glTF") {
+        let len = u32::from_le_bytes(bytes.get(12..16)?.try_into().ok()?) as usize;
+        bytes.get(20..20 + len)
+    } else {
+        Some(bytes)
+    }
+}
+
+/// Node index → H-Anim joint from a VRM extension, and whether the model faces -z (VRM 0.x).
+fn vrm_bones(bytes: &[u8]) -> (HashMap<usize, &'static str>, bool, Option<&'static str>) {
+    let mut map = HashMap::new();
+    let Some(v) =
+        json_chunk(bytes).and_then(|j| serde_json::from_slice::<serde_json::Value>(j).ok())
+    else {
+        return (map, false, None);
+    };
+    let ext = &v["extensions"];
+    let lookup = |bone: &str, vrm0: bool| -> Option<&'static str> {
+        if vrm0 {
+            if let Some((_, h)) = VRM0_THUMBS.iter().find(|(b, _)| *b == bone) {
+                return Some(h);
+            }
+        }
+        VRM_BONES.iter().find(|(b, _)| *b == bone).map(|(_, h)| *h)
+    };
+    if let Some(bones) = ext["VRMC_vrm"]["humanoid"]["humanBones"].as_object() {
+        for (bone, b) in bones {
+            if let (Some(node), Some(h)) = (b["node"].as_u64(), lookup(bone, false)) {
+                map.insert(node as usize, h);
+            }
+        }
+        return (map, false, Some("1.0"));
+    }
+    if let Some(bones) = ext["VRM"]["humanoid"]["humanBones"].as_array() {
+        for b in bones {
+            if let (Some(bone), Some(node)) = (b["bone"].as_str(), b["node"].as_u64()) {
+                if let Some(h) = lookup(bone, true) {
+                    map.insert(node as usize, h);
+                }
+            }
+        }
+        return (map, true, Some("0.x"));
+    }
+    (map, false, None)
+}
+
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let mut acc = 0u32;
+    let mut bits = 0;
+    for c in s.bytes() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' | b'\n' | b'\r' | b' ' => continue,
+            _ => return None,
+        } as u32;
+        acc = (acc << 6) | v;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    Some(out)
+}
+
+/// Loads a glTF/GLB/VRM file's bytes.
+pub fn load(
+    bytes: &[u8],
+    source_name: &str,
+    default_name: &str,
+    base_dir: Option<&Path>,
+) -> Result<Avatar, Diagnostics> {
+    let err = |m: String| Diagnostics::from(Diagnostic::error(None, m));
+    let gltf =
+        gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    let mut warnings = Vec::new();
+    // Buffers.
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for b in gltf.document.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().unwrap_or_default(),
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let payload = rest.split_once(";base64,").map(|x| x.1).ok_or_else(|| {
+                        err(format!("buffer {}: unsupported data URI", b.index()))
+                    })?;
+                    base64_decode(payload)
+                        .ok_or_else(|| err(format!("buffer {}: bad base64 data", b.index())))?
+                } else {
+                    let path = base_dir
+                        .map(|d| d.join(uri))
+                        .unwrap_or_else(|| Path::new(uri).to_path_buf());
+                    std::fs::read(&path).map_err(|e| {
+                        err(format!(
+                            "buffer {} (\"{uri}\"): cannot read {}: {e}",
+                            b.index(),
+                            path.display()
+                        ))
+                    })?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(err(format!(
+                "buffer {} has {} bytes, the file says {}",
+                b.index(),
+                data.len(),
+                b.length()
+            )));
+        }
+        buffers.push(data);
+    }
+    let doc = &gltf.document;
+    let (vrm, faces_back, vrm_version) = vrm_bones(bytes);
+    // VRM 0.x models face -z; turn them to face +z like H-Anim.
+    let root_fix = if faces_back {
+        Mat4::from_rotation_y(std::f32::consts::PI)
+    } else {
+        Mat4::IDENTITY
+    };
+
+    // World transform and parent of every node in the scene.
+    let n = doc.nodes().count();
+    let mut world = vec![Mat4::IDENTITY; n];
+    let mut parent = vec![usize::MAX; n];
+    let mut in_scene = vec![false; n];
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| err("the glTF file has no scene".into()))?;
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        scene.nodes().map(|nd| (nd, root_fix, usize::MAX)).collect();
+    let mut visited = 0usize;
+    while let Some((node, parent_m, p)) = stack.pop() {
+        let i = node.index();
+        if in_scene[i] {
+            return Err(err(format!(
+                "node {i} appears twice in the scene graph (a cycle or shared node)"
+            )));
+        }
+        visited += 1;
+        if visited > n {
+            return Err(err("the node hierarchy has a cycle".into()));
+        }
+        in_scene[i] = true;
+        let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+        world[i] = parent_m * local;
+        parent[i] = p;
+        for c in node.children() {
+            stack.push((c, world[i], i));
+        }
+    }
+
+    // Joints: skin joints and humanoid bones.
+    let mut is_joint = vec![false; n];
+    for s in doc.skins() {
+        for j in s.joints() {
+            is_joint[j.index()] = true;
+        }
+    }
+    for &k in vrm.keys() {
+        if k < n {
+            is_joint[k] = true;
+        }
+    }
+    if !is_joint.iter().any(|&j| j) {
+        return Err(err(
+            "the glTF file has no skeleton: no skin joints and no VRM humanoid bones".into(),
+        ));
+    }
+    // Parent-first order: depth-first from the scene roots.
+    let mut order = Vec::new();
+    {
+        let mut st: Vec<usize> = scene.nodes().map(|nd| nd.index()).collect();
+        st.reverse();
+        let children: Vec<Vec<usize>> = doc
+            .nodes()
+            .map(|nd| nd.children().map(|c| c.index()).collect())
+            .collect();
+        while let Some(i) = st.pop() {
+            order.push(i);
+            for &c in children[i].iter().rev() {
+                st.push(c);
+            }
+        }
+    }
+    let mut b = SkeletonBuilder::new();
+    let mut joint_of_node = vec![usize::MAX; n];
+    let mut unidentified = Vec::new();
+    for &i in &order {
+        if !is_joint[i] {
+            continue;
+        }
+        let node = doc.nodes().nth(i).unwrap();
+        let raw = node.name().unwrap_or("").to_string();
+        let name = match vrm.get(&i) {
+            Some(h) => h.to_string(),
+            None => match JointId::from_name(&raw) {
+                Some(id) => id.name().to_string(),
+                None => {
+                    let nm = if raw.is_empty() {
+                        format!("node_{i}")
+                    } else {
+                        raw.clone()
+                    };
+                    unidentified.push(nm.clone());
+                    nm
+                }
+            },
+        };
+        let mut p = parent[i];
+        while p != usize::MAX && joint_of_node[p] == usize::MAX {
+            p = parent[p];
+        }
+        let parent_joint = (p != usize::MAX).then(|| joint_of_node[p]);
+        let centre = world[i].transform_point3(Vec3::ZERO);
+        let name = if b_has(&b, &name) {
+            format!("{name}_{i}")
+        } else {
+            name
+        };
+        match b.add(&name, parent_joint, centre) {
+            Ok(k) => joint_of_node[i] = k,
+            Err(e) => warnings.push(Diagnostic::warning(
+                None,
+                format!("node {i} ({raw}): {e}; not used as a joint"),
+            )),
+        }
+    }
+    let skeleton = b.build();
+    if !unidentified.is_empty() {
+        let shown = unidentified
+            .iter()
+            .take(10)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        let more = if unidentified.len() > 10 {
+            format!(" and {} more", unidentified.len() - 10)
+        } else {
+            String::new()
+        };
+        let why = if vrm_version.is_some() {
+            "are not VRM humanoid bones"
+        } else {
+            "have no VRM humanoid mapping and are not H-Anim names"
+        };
+        warnings.push(Diagnostic::warning(None, format!("{} of {} joints could not be identified as H-Anim joints (they {why}): {shown}{more}", unidentified.len(), skeleton.len())));
+    }
+
+    // Meshes.
+    let mut meshes = Vec::new();
+    let mut skins = Vec::new();
+    for &i in &order {
+        let node = doc.nodes().nth(i).unwrap();
+        let Some(mesh) = node.mesh() else { continue };
+        let skin = node.skin();
+        let (ibms, skin_joints): (Vec<Mat4>, Vec<usize>) = match &skin {
+            Some(s) => {
+                let reader = s.reader(|bf| buffers.get(bf.index()).map(|v| v.as_slice()));
+                let joints: Vec<usize> = s.joints().map(|j| j.index()).collect();
+                let ibms: Vec<Mat4> = match reader.read_inverse_bind_matrices() {
+                    Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+                    None => vec![Mat4::IDENTITY; joints.len()],
+                };
+                (ibms, joints)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        // The joint a rigid mesh moves with: the node itself or its nearest joint ancestor.
+        let mut owner = i;
+        while owner != usize::MAX && joint_of_node[owner] == usize::MAX {
+            owner = parent[owner];
+        }
+        let owner_joint = if owner == usize::MAX {
+            0
+        } else {
+            joint_of_node[owner]
+        };
+        for prim in mesh.primitives() {
+            let reader = prim.reader(|bf| buffers.get(bf.index()).map(|v| v.as_slice()));
+            let Some(pos) = reader.read_positions() else {
+                continue;
+            };
+            let positions: Vec<Vec3> = pos.map(Vec3::from).collect();
+            let normals: Option<Vec<Vec3>> =
+                reader.read_normals().map(|n| n.map(Vec3::from).collect());
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(ix) => ix.into_u32().collect(),
+                None => (0..positions.len() as u32).collect(),
+            };
+            let triangles: Vec<[u32; 3]> = match prim.mode() {
+                gltf::mesh::Mode::Triangles => indices
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]])
+                    .collect(),
+                gltf::mesh::Mode::TriangleStrip => (2..indices.len())
+                    .map(|k| {
+                        if k % 2 == 0 {
+                            [indices[k - 2], indices[k - 1], indices[k]]
+                        } else {
+                            [indices[k - 1], indices[k - 2], indices[k]]
+                        }
+                    })
+                    .collect(),
+                gltf::mesh::Mode::TriangleFan => (2..indices.len())
+                    .map(|k| [indices[0], indices[k - 1], indices[k]])
+                    .collect(),
+                _ => {
+                    warnings.push(Diagnostic::warning(
+                        None,
+                        format!("mesh {}: points and lines are not drawn", mesh.index()),
+                    ));
+                    continue;
+                }
+            };
+            if triangles
+                .iter()
+                .flatten()
+                .any(|&t| t as usize >= positions.len())
+            {
+                warnings.push(Diagnostic::warning(
+                    None,
+                    format!(
+                        "mesh {}: an index is outside its {} vertices; the primitive is dropped",
+                        mesh.index(),
+                        positions.len()
+                    ),
+                ));
+                continue;
+            }
+            let c = prim.material().pbr_metallic_roughness().base_color_factor();
+            let material = Material {
+                diffuse: [c[0], c[1], c[2]],
+                transparency: 1.0 - c[3],
+                ..Material::default()
+            };
+            let normals = normals.unwrap_or_else(|| flat_normals(&positions, &triangles));
+            match (&skin, reader.read_joints(0), reader.read_weights(0)) {
+                (Some(_), Some(js), Some(ws)) => {
+                    let js: Vec<[u16; 4]> = js.into_u16().collect();
+                    let ws: Vec<[f32; 4]> = ws.into_f32().collect();
+                    let mut out_p = Vec::with_capacity(positions.len());
+                    let mut out_n = Vec::with_capacity(positions.len());
+                    let mut influences = Vec::with_capacity(positions.len());
+                    for (v, (p, nrm)) in positions.iter().zip(&normals).enumerate() {
+                        let (j, w) = (
+                            js.get(v).copied().unwrap_or_default(),
+                            ws.get(v).copied().unwrap_or([1.0, 0.0, 0.0, 0.0]),
+                        );
+                        let mut m = Mat4::ZERO;
+                        let mut inf = [(0u16, 0.0f32); 4];
+                        let sum: f32 = w.iter().sum();
+                        for k in 0..4 {
+                            let Some(&node_i) = skin_joints.get(j[k] as usize) else {
+                                continue;
+                            };
+                            let wk = if sum > 0.0 {
+                                w[k] / sum
+                            } else if k == 0 {
+                                1.0
+                            } else {
+                                0.0
+                            };
+                            m += (world[node_i]
+                                * ibms.get(j[k] as usize).copied().unwrap_or(Mat4::IDENTITY))
+                                * wk;
+                            inf[k] = (joint_of_node[node_i].min(u16::MAX as usize) as u16, wk);
+                        }
+                        out_p.push(m.transform_point3(*p));
+                        out_n.push(m.transform_vector3(*nrm).normalize_or_zero());
+                        influences.push(inf);
+                    }
+                    skins.push(Skin {
+                        positions: out_p,
+                        normals: out_n,
+                        colors: None,
+                        triangles,
+                        material,
+                        influences,
+                    });
+                }
+                _ => {
+                    let m = world[i];
+                    let nm = Mat4::from_mat3(glam_mat3(m).inverse().transpose());
+                    meshes.push(Mesh {
+                        joint: owner_joint,
+                        segment: None,
+                        positions: positions.iter().map(|p| m.transform_point3(*p)).collect(),
+                        normals: normals
+                            .iter()
+                            .map(|x| nm.transform_vector3(*x).normalize_or_zero())
+                            .collect(),
+                        colors: None,
+                        triangles: if m.determinant() < 0.0 {
+                            triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()
+                        } else {
+                            triangles
+                        },
+                        material,
+                    });
+                }
+            }
+        }
+    }
+    let _ = source_name;
+    let name = vrm_name(bytes).unwrap_or_else(|| default_name.to_string());
+    let limits = vec![None; skeleton.len()];
+    Ok(Avatar {
+        name,
+        hanim_version: String::new(),
+        format: Format::Gltf,
+        skeleton,
+        limits,
+        meshes,
+        skins,
+        sites: Vec::new(),
+        viewpoints: Vec::new(),
+        warnings,
+    })
+}
+
+fn b_has(b: &SkeletonBuilder, name: &str) -> bool {
+    b.contains(name)
+}
+
+/// The model's name from VRM metadata, when it has one.
+fn vrm_name(bytes: &[u8]) -> Option<String> {
+    let v: serde_json::Value = serde_json::from_slice(json_chunk(bytes)?).ok()?;
+    let ext = &v["extensions"];
+    ext["VRMC_vrm"]["meta"]["name"]
+        .as_str()
+        .or_else(|| ext["VRM"]["meta"]["title"].as_str())
+        .map(str::to_string)
+        .filter(|s| !s.is_empty())
+}
+
+fn glam_mat3(m: Mat4) -> hanim::Mat3 {
+    hanim::Mat3::from_mat4(m)
+}
+
+fn flat_normals(p: &[Vec3], t: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; p.len()];
+    for tri in t {
+        let f = (p[tri[1] as usize] - p[tri[0] as usize])
+            .cross(p[tri[2] as usize] - p[tri[0] as usize]);
+        for &k in tri {
+            n[k as usize] += f;
+        }
+    }
+    n.into_iter().map(|x| x.normalize_or_zero()).collect()
+}
