@@ -94,33 +94,49 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         current.clear();
         *face_no += 1;
     };
-    let mut bad = false;
+    // A face is dropped when an index is out of range (counted) or its point is not finite
+    // (counted per point by the caller's Coordinate check).
+    let (mut out_of_range, mut non_finite) = (false, false);
     for &i in fs.coord_index {
         if i < 0 {
-            if bad {
+            if out_of_range {
                 issues.out_of_range += 1;
+            } else if non_finite {
+                issues.non_finite += 1;
             } else if current.len() < 3 && !current.is_empty() {
                 issues.degenerate += 1;
             }
-            flush(&mut current, &mut face_no, &mut faces, bad);
-            bad = false;
+            flush(
+                &mut current,
+                &mut face_no,
+                &mut faces,
+                out_of_range || non_finite,
+            );
+            out_of_range = false;
+            non_finite = false;
             continue;
         }
         let iu = i as usize;
         if iu >= n_coords {
-            bad = true;
+            out_of_range = true;
         } else if !fs.coords[iu].is_finite() {
-            bad = true;
-            issues.non_finite += 1;
+            non_finite = true;
         } else {
             current.push(iu as u32);
         }
     }
-    if !current.is_empty() || bad {
-        if bad {
+    if !current.is_empty() || out_of_range || non_finite {
+        if out_of_range {
             issues.out_of_range += 1;
+        } else if non_finite {
+            issues.non_finite += 1;
         }
-        flush(&mut current, &mut face_no, &mut faces, bad);
+        flush(
+            &mut current,
+            &mut face_no,
+            &mut faces,
+            out_of_range || non_finite,
+        );
     }
 
     // Triangulate each face into corner triples (indices into the face's corners).

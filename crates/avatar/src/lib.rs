@@ -215,3 +215,22 @@ pub fn load_path(
         }
     }
 }
+
+/// Loads an avatar from text already in memory (no Inline or EXTERNPROTO files are read),
+/// picking the format by content.
+pub fn load_str(text: &str, source_name: &str, limits: Limits) -> Result<Avatar, Diagnostics> {
+    let ctx = LoadContext {
+        source_name,
+        default_name: "avatar",
+        base_dir: None,
+        limits,
+    };
+    let loader = loaders()
+        .iter()
+        .copied()
+        .find(|l| l.recognises(text.as_bytes()))
+        .ok_or_else(|| {
+            Diagnostics::from(Diagnostic::error(None, "not a recognised avatar format"))
+        })?;
+    loader.load(text, &ctx)
+}

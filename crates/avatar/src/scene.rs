@@ -33,7 +33,7 @@ pub struct Limits {
 impl Default for Limits {
     fn default() -> Self {
         Limits {
-            max_nodes: 4_000_000,
+            max_nodes: 200_000,
             max_triangles: 20_000_000,
             max_field_values: 100_000_000,
             max_depth: 512,
@@ -334,8 +334,9 @@ impl Scene {
     }
 
     pub(crate) fn warn(&mut self, span: impl Into<Option<Span>>, msg: impl Into<String>) {
-        if self.warnings.len() < 200 {
-            self.warnings.push(Diagnostic::warning(span, msg));
+        let d = Diagnostic::warning(span, msg);
+        if self.warnings.len() < 200 && !self.warnings.contains(&d) {
+            self.warnings.push(d);
         }
     }
 
