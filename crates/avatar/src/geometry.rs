@@ -76,44 +76,86 @@ pub struct FaceSetIssues {
 /// Largest polygon triangulated by ear clipping; larger ones are fanned.
 const MAX_EAR_CLIP: usize = 4096;
 
+/// A fast hasher for small integer keys (FxHash's multiply-rotate).
+#[derive(Default, Clone, Copy)]
+struct Fx(u64);
+
+impl std::hash::Hasher for Fx {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut b = [0u8; 8];
+            b[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(b));
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+type FxBuild = std::hash::BuildHasherDefault<Fx>;
+
 /// Builds triangles, normals and colours from an indexed face set.
+///
+/// Vertices are shared where the file shares them: per coordinate when normals are smooth
+/// (crease angle ≥ π) or given per coordinate, per face corner when faces are flat
+/// (crease angle 0, the default), and by (coordinate, normal, colour) otherwise.
 pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
     let mut issues = FaceSetIssues::default();
     let n_coords = fs.coords.len();
-    // Split into faces; check indices.
-    let mut faces: Vec<(usize, Vec<u32>)> = Vec::new(); // (face number, coordinate indices)
-    let mut current: Vec<u32> = Vec::new();
-    let mut face_no = 0usize;
-    let flush = |current: &mut Vec<u32>,
-                 face_no: &mut usize,
-                 faces: &mut Vec<(usize, Vec<u32>)>,
-                 bad: bool| {
-        if !bad && current.len() >= 3 {
-            faces.push((*face_no, std::mem::take(current)));
-        }
-        current.clear();
-        *face_no += 1;
-    };
-    // A face is dropped when an index is out of range (counted) or its point is not finite
-    // (counted per point by the caller's Coordinate check).
+    // Faces as ranges of a flat index list; face numbers count every face in the file
+    // (for per-face normals and colours); `first` is the position of its first corner in
+    // coord_index (for per-corner normal and colour indices).
+    let mut corners: Vec<u32> = Vec::with_capacity(fs.coord_index.len());
+    let mut faces: Vec<(u32, u32, u32, u32)> = Vec::new(); // (start, len, face number, first)
     let (mut out_of_range, mut non_finite) = (false, false);
-    for &i in fs.coord_index {
+    let mut start = 0usize;
+    let mut first = 0usize;
+    let mut face_no = 0u32;
+    let end_face = |corners: &mut Vec<u32>,
+                    faces: &mut Vec<(u32, u32, u32, u32)>,
+                    issues: &mut FaceSetIssues,
+                    start: usize,
+                    first: usize,
+                    face_no: u32,
+                    oor: bool,
+                    nf: bool| {
+        let len = corners.len() - start;
+        if oor {
+            issues.out_of_range += 1;
+        } else if nf {
+            issues.non_finite += 1;
+        } else if len >= 3 {
+            faces.push((start as u32, len as u32, face_no, first as u32));
+            return;
+        } else if len > 0 {
+            issues.degenerate += 1;
+        }
+        corners.truncate(start);
+    };
+    for (k, &i) in fs.coord_index.iter().enumerate() {
         if i < 0 {
-            if out_of_range {
-                issues.out_of_range += 1;
-            } else if non_finite {
-                issues.non_finite += 1;
-            } else if current.len() < 3 && !current.is_empty() {
-                issues.degenerate += 1;
-            }
-            flush(
-                &mut current,
-                &mut face_no,
+            end_face(
+                &mut corners,
                 &mut faces,
-                out_of_range || non_finite,
+                &mut issues,
+                start,
+                first,
+                face_no,
+                out_of_range,
+                non_finite,
             );
             out_of_range = false;
             non_finite = false;
+            start = corners.len();
+            first = k + 1;
+            face_no += 1;
             continue;
         }
         let iu = i as usize;
@@ -122,169 +164,246 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         } else if !fs.coords[iu].is_finite() {
             non_finite = true;
         } else {
-            current.push(iu as u32);
+            corners.push(iu as u32);
         }
     }
-    if !current.is_empty() || out_of_range || non_finite {
-        if out_of_range {
-            issues.out_of_range += 1;
-        } else if non_finite {
-            issues.non_finite += 1;
-        }
-        flush(
-            &mut current,
-            &mut face_no,
+    if corners.len() > start || out_of_range || non_finite {
+        end_face(
+            &mut corners,
             &mut faces,
-            out_of_range || non_finite,
+            &mut issues,
+            start,
+            first,
+            face_no,
+            out_of_range,
+            non_finite,
         );
     }
 
-    // Triangulate each face into corner triples (indices into the face's corners).
-    let mut tris: Vec<(usize, [usize; 3], usize)> = Vec::new(); // (face idx in `faces`, corner positions, face number)
+    // Face normals (Newell; counter-clockwise unless ccw is false) and triangles as corner
+    // positions within the flat list.
     let mut face_normals: Vec<Vec3> = Vec::with_capacity(faces.len());
-    for (fi, (fno, idx)) in faces.iter().enumerate() {
-        let pts: Vec<Vec3> = idx.iter().map(|&i| fs.coords[i as usize]).collect();
-        let mut n = newell(&pts);
-        if !fs.ccw {
-            n = -n;
-        }
-        face_normals.push(n.try_normalize().unwrap_or(Vec3::Y));
-        if n.length_squared() == 0.0 {
-            // Zero area (repeated or collinear points): kept as a fan so that triangle counts
-            // match the file; it draws nothing.
-            issues.degenerate += 1;
-            for i in 1..idx.len() - 1 {
-                tris.push((fi, [0, i, i + 1], *fno));
-            }
-            continue;
-        }
-        for t in triangulate(&pts, if fs.ccw { n } else { -n }) {
+    let mut tris: Vec<([u32; 3], u32)> = Vec::with_capacity(corners.len()); // (corner positions, face)
+    let mut pts: Vec<Vec3> = Vec::new();
+    for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
+        let idx = &corners[s0 as usize..(s0 + len) as usize];
+        pts.clear();
+        pts.extend(idx.iter().map(|&i| fs.coords[i as usize]));
+        let n = newell(&pts);
+        let nn = if fs.ccw { n } else { -n };
+        face_normals.push(nn.try_normalize().unwrap_or(Vec3::Y));
+        let push = |t: [usize; 3], tris: &mut Vec<([u32; 3], u32)>| {
             let t = if fs.ccw { t } else { [t[0], t[2], t[1]] };
-            tris.push((fi, t, *fno));
+            tris.push((t.map(|c| s0 + c as u32), fi as u32));
+        };
+        if len == 3 || n.length_squared() == 0.0 {
+            // Triangles, and zero-area faces kept as fans so counts match the file.
+            if n.length_squared() == 0.0 {
+                issues.degenerate += 1;
+            }
+            for i in 1..len as usize - 1 {
+                push([0, i, i + 1], &mut tris);
+            }
+        } else if len == 4 {
+            // A quad: split along the diagonal that keeps both halves facing the normal.
+            let ok = |a: usize, b: usize, c: usize| {
+                (pts[b] - pts[a]).cross(pts[c] - pts[a]).dot(n) > 0.0
+            };
+            if ok(0, 1, 2) && ok(0, 2, 3) {
+                push([0, 1, 2], &mut tris);
+                push([0, 2, 3], &mut tris);
+            } else {
+                push([1, 2, 3], &mut tris);
+                push([1, 3, 0], &mut tris);
+            }
+        } else {
+            for t in triangulate(&pts, n) {
+                push(t, &mut tris);
+            }
         }
     }
 
-    // Corner normals: given, or smoothed by crease angle over faces sharing a coordinate.
-    let cos_crease = fs.crease_angle.clamp(0.0, std::f32::consts::PI).cos();
-    let mut faces_of_coord: HashMap<u32, Vec<usize>> = HashMap::new();
-    if fs.normals.is_none() && fs.crease_angle > 0.0 {
-        for (fi, (_, idx)) in faces.iter().enumerate() {
-            for &c in idx {
-                faces_of_coord.entry(c).or_default().push(fi);
-            }
-        }
-    }
-    // Running corner counter per face to look up per-vertex normal/color indices.
-    let mut corner_base = vec![0usize; faces.len()];
-    {
-        // coord_index position of each face's first corner, counting -1 separators.
-        let mut f = 0usize;
-        let mut fno = 0usize;
-        let mut start = 0usize;
-        for (k, &i) in fs.coord_index.iter().enumerate() {
-            if i < 0 {
-                if f < faces.len() && faces[f].0 == fno {
-                    corner_base[f] = start;
-                    f += 1;
-                }
-                fno += 1;
-                start = k + 1;
-            }
-        }
-        if f < faces.len() && faces[f].0 == fno {
-            corner_base[f] = start;
-        }
-    }
-    let pick = |list: Option<&[Vec3]>,
-                index: &[i32],
-                per_vertex: bool,
-                fno: usize,
-                fi: usize,
-                corner: usize,
-                coord: u32|
-     -> Option<Vec3> {
-        let list = list?;
-        let i = if per_vertex {
-            if index.is_empty() {
-                coord as i64
+    let given_normals = fs.normals.is_some();
+    let smooth = !given_normals && fs.crease_angle >= std::f32::consts::PI - 1e-3;
+    let flat = !given_normals && fs.crease_angle <= 0.0;
+    let colour_of = |fi: usize, c: u32| -> Option<[f32; 3]> {
+        let cl = fs.colors?;
+        let (_, _, fno, first) = faces[fi];
+        let i = if fs.color_per_vertex {
+            if fs.color_index.is_empty() {
+                Some(corners[c as usize] as usize)
             } else {
-                *index.get(corner_base[fi] + corner)? as i64
+                fs.color_index
+                    .get(first as usize + (c - faces[fi].0) as usize)
+                    .and_then(|&i| usize::try_from(i).ok())
             }
-        } else if index.is_empty() {
-            fno as i64
+        } else if fs.color_index.is_empty() {
+            Some(fno as usize)
         } else {
-            *index.get(fno)? as i64
+            fs.color_index
+                .get(fno as usize)
+                .and_then(|&i| usize::try_from(i).ok())
         };
-        usize::try_from(i).ok().and_then(|i| list.get(i)).copied()
+        i.and_then(|i| cl.get(i)).copied()
     };
+    let normal_given = |fi: usize, c: u32| -> Vec3 {
+        let list = fs.normals.unwrap_or(&[]);
+        let (_, _, fno, first) = faces[fi];
+        let i = if fs.normal_per_vertex {
+            if fs.normal_index.is_empty() {
+                Some(corners[c as usize] as usize)
+            } else {
+                fs.normal_index
+                    .get(first as usize + (c - faces[fi].0) as usize)
+                    .and_then(|&i| usize::try_from(i).ok())
+            }
+        } else if fs.normal_index.is_empty() {
+            Some(fno as usize)
+        } else {
+            fs.normal_index
+                .get(fno as usize)
+                .and_then(|&i| usize::try_from(i).ok())
+        };
+        let n = i
+            .and_then(|i| list.get(i))
+            .copied()
+            .filter(|n| n.is_finite())
+            .unwrap_or(face_normals[fi]);
+        (if fs.ccw { n } else { -n }).normalize_or_zero()
+    };
+    // Colours that depend only on the coordinate keep per-coordinate sharing possible.
+    let colour_per_coord =
+        fs.colors.is_none() || (fs.color_per_vertex && fs.color_index.is_empty());
+    let normal_per_coord =
+        smooth || (given_normals && fs.normal_per_vertex && fs.normal_index.is_empty());
 
     let mut out = MeshData::default();
     let mut colors: Vec<[f32; 3]> = Vec::new();
-    let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3]), u32> = HashMap::new();
-    for &(fi, corners, fno) in &tris {
-        let idx = &faces[fi].1;
-        let mut tri = [0u32; 3];
-        for (k, &c) in corners.iter().enumerate() {
-            let coord = idx[c];
-            let n = match fs.normals {
-                Some(_) => pick(
-                    fs.normals,
-                    fs.normal_index,
-                    fs.normal_per_vertex,
-                    fno,
-                    fi,
-                    c,
-                    coord,
-                )
-                .map(|n| if fs.ccw { n } else { -n })
-                .unwrap_or(face_normals[fi]),
-                None if fs.crease_angle > 0.0 => {
+    if normal_per_coord && colour_per_coord {
+        // One output vertex per used coordinate.
+        let mut map = vec![u32::MAX; n_coords];
+        let mut sums = if smooth {
+            vec![Vec3::ZERO; n_coords]
+        } else {
+            Vec::new()
+        };
+        if smooth {
+            for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
+                for &c in &corners[s0 as usize..(s0 + len) as usize] {
+                    sums[c as usize] += face_normals[fi];
+                }
+            }
+        }
+        for &(t, fi) in &tris {
+            let mut tri = [0u32; 3];
+            for (k, &c) in t.iter().enumerate() {
+                let coord = corners[c as usize];
+                if map[coord as usize] == u32::MAX {
+                    map[coord as usize] = out.positions.len() as u32;
+                    out.positions.push(fs.coords[coord as usize]);
+                    out.normals.push(if smooth {
+                        sums[coord as usize]
+                            .try_normalize()
+                            .unwrap_or(face_normals[fi as usize])
+                    } else {
+                        normal_given(fi as usize, c)
+                    });
+                    out.source_index.push(coord);
+                    colors.push(colour_of(fi as usize, c).unwrap_or([0.8; 3]));
+                }
+                tri[k] = map[coord as usize];
+            }
+            out.triangles.push(tri);
+        }
+    } else if flat && fs.colors.is_none() {
+        // Flat faces: the vertices of one face are shared within it only.
+        let mut last_face = u32::MAX;
+        let mut local: Vec<(u32, u32)> = Vec::new();
+        for &(t, fi) in &tris {
+            if fi != last_face {
+                local.clear();
+                last_face = fi;
+            }
+            let mut tri = [0u32; 3];
+            for (k, &c) in t.iter().enumerate() {
+                let coord = corners[c as usize];
+                let v = match local.iter().find(|(cc, _)| *cc == coord) {
+                    Some(&(_, v)) => v,
+                    None => {
+                        let v = out.positions.len() as u32;
+                        out.positions.push(fs.coords[coord as usize]);
+                        out.normals.push(face_normals[fi as usize]);
+                        out.source_index.push(coord);
+                        local.push((coord, v));
+                        v
+                    }
+                };
+                tri[k] = v;
+            }
+            out.triangles.push(tri);
+        }
+    } else {
+        // General case: crease angles, indexed normals or colours.
+        let cos_crease = fs.crease_angle.clamp(0.0, std::f32::consts::PI).cos();
+        // Faces around each coordinate, as compressed rows.
+        let (mut row, mut adj) = (Vec::new(), Vec::new());
+        if !given_normals && !flat {
+            row = vec![0u32; n_coords + 1];
+            for &c in &corners {
+                row[c as usize + 1] += 1;
+            }
+            for i in 0..n_coords {
+                row[i + 1] += row[i];
+            }
+            adj = vec![0u32; corners.len()];
+            let mut fill = row.clone();
+            for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
+                for &c in &corners[s0 as usize..(s0 + len) as usize] {
+                    adj[fill[c as usize] as usize] = fi as u32;
+                    fill[c as usize] += 1;
+                }
+            }
+        }
+        let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3]), u32, FxBuild> = HashMap::default();
+        for &(t, fi) in &tris {
+            let fi = fi as usize;
+            let mut tri = [0u32; 3];
+            for (k, &c) in t.iter().enumerate() {
+                let coord = corners[c as usize];
+                let n = if given_normals {
+                    normal_given(fi, c)
+                } else if flat {
+                    face_normals[fi]
+                } else {
                     let fnorm = face_normals[fi];
                     let mut sum = Vec3::ZERO;
-                    for &other in faces_of_coord.get(&coord).map(Vec::as_slice).unwrap_or(&[]) {
-                        let on = face_normals[other];
+                    for &other in
+                        &adj[row[coord as usize] as usize..row[coord as usize + 1] as usize]
+                    {
+                        let on = face_normals[other as usize];
                         if on.dot(fnorm) >= cos_crease - 1e-6 {
                             sum += on;
                         }
                     }
                     sum.try_normalize().unwrap_or(fnorm)
-                }
-                None => face_normals[fi],
-            }
-            .normalize_or_zero();
-            let color = fs.colors.and_then(|cl| {
-                let i = if fs.color_per_vertex {
-                    if fs.color_index.is_empty() {
-                        Some(coord as usize)
-                    } else {
-                        fs.color_index
-                            .get(corner_base[fi] + c)
-                            .and_then(|&i| usize::try_from(i).ok())
-                    }
-                } else if fs.color_index.is_empty() {
-                    Some(fno)
-                } else {
-                    fs.color_index
-                        .get(fno)
-                        .and_then(|&i| usize::try_from(i).ok())
                 };
-                i.and_then(|i| cl.get(i)).copied()
-            });
-            let key = (
-                coord,
-                n.to_array().map(f32::to_bits),
-                color.unwrap_or([0.0; 3]).map(f32::to_bits),
-            );
-            let v = *dedupe.entry(key).or_insert_with(|| {
-                out.positions.push(fs.coords[coord as usize]);
-                out.normals.push(n);
-                out.source_index.push(coord);
-                colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
-                (out.positions.len() - 1) as u32
-            });
-            tri[k] = v;
+                let color = colour_of(fi, c);
+                let key = (
+                    coord,
+                    n.to_array().map(f32::to_bits),
+                    color.unwrap_or([0.0; 3]).map(f32::to_bits),
+                );
+                let v = *dedupe.entry(key).or_insert_with(|| {
+                    out.positions.push(fs.coords[coord as usize]);
+                    out.normals.push(n);
+                    out.source_index.push(coord);
+                    colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
+                    (out.positions.len() - 1) as u32
+                });
+                tri[k] = v;
+            }
+            out.triangles.push(tri);
         }
-        out.triangles.push(tri);
     }
     if fs.colors.is_some() {
         out.colors = Some(colors);

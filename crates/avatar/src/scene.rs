@@ -44,7 +44,8 @@ impl Default for Limits {
 
 #[derive(Clone, Debug)]
 struct MeshFrag {
-    data: MeshData,
+    /// Shared, so that DEF copies and USEs cost nothing until a transform changes them.
+    data: Rc<MeshData>,
     material: Material,
     segment: Option<String>,
     /// Index into the fragment's joints; `None`: belongs to the enclosing joint.
@@ -88,7 +89,7 @@ pub(crate) struct Fragment {
     viewpoints: Vec<Viewpoint>,
     humanoids: Vec<HumanoidFrag>,
     /// Shape parts (when the node is a geometry, appearance, material or coordinate node).
-    geometry: Option<Rc<Geometry>>,
+    geometry: Option<Rc<MeshData>>,
     material: Option<Material>,
     coords: Option<Rc<Vec<Vec3>>>,
     normals: Option<Rc<Vec<Vec3>>>,
@@ -99,19 +100,13 @@ pub(crate) struct Fragment {
     nodes: usize,
 }
 
-/// Geometry not yet triangulated (needs its Coordinate/Normal/Color children).
-#[derive(Clone, Debug)]
-enum Geometry {
-    Mesh(MeshData),
-}
-
 impl Fragment {
     fn transform(&mut self, m: &Affine3A) {
         if *m == Affine3A::IDENTITY {
             return;
         }
         for mesh in &mut self.meshes {
-            mesh.data = mesh.data.transformed(m);
+            mesh.data = Rc::new(mesh.data.transformed(m));
         }
         for j in &mut self.joints {
             j.centre = m.transform_point3(j.centre);
@@ -705,10 +700,9 @@ impl Scene {
                 }
                 let mut f = Fragment::default();
                 if let Some(g) = geometry {
-                    let Geometry::Mesh(data) = &*g;
-                    if !data.is_empty() {
+                    if !g.is_empty() {
                         f.meshes.push(MeshFrag {
-                            data: data.clone(),
+                            data: g,
                             material,
                             segment: None,
                             joint: None,
@@ -1073,7 +1067,7 @@ impl Scene {
                 }
                 "skin" => {
                     for m in child.meshes {
-                        skin.push((m.data, m.material));
+                        skin.push((Rc::unwrap_or_clone(m.data), m.material));
                     }
                 }
                 // Sites defined in the humanoid's sites/viewpoints lists (not in the skeleton)
@@ -1326,13 +1320,14 @@ impl Scene {
             if m.data.is_empty() {
                 continue;
             }
+            let data = Rc::unwrap_or_clone(m.data);
             meshes.push(Mesh {
                 joint: map(m.joint),
                 segment: m.segment,
-                positions: m.data.positions,
-                normals: m.data.normals,
-                colors: m.data.colors,
-                triangles: m.data.triangles,
+                positions: data.positions,
+                normals: data.normals,
+                colors: data.colors,
+                triangles: data.triangles,
                 material: m.material,
             });
         }
@@ -1424,7 +1419,7 @@ fn influences_of(list: &[(u16, f32)]) -> [(u16, f32); 4] {
 
 fn geometry_fragment(data: MeshData) -> Fragment {
     Fragment {
-        geometry: Some(Rc::new(Geometry::Mesh(data))),
+        geometry: Some(Rc::new(data)),
         ..Default::default()
     }
 }

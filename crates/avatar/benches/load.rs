@@ -1,0 +1,192 @@
+//! Avatar load throughput (MB/s to the finished avatar model) and peak heap:
+//! JinLOA4 in X3D XML, X3D classic and VRML97 (from `../shared/testdata`, skipped when
+//! missing) and a generated 50 MB VRML97 H-Anim avatar with dense meshes.
+//! Run: `cargo bench -p gebaar-avatar --bench load`.  Target: >= 150 MB/s.
+
+use avatar::{load_path, Limits};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::fmt::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Counts peak heap, only while `COUNTING` is set (so timings run at full speed).
+struct Peak;
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Peak {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            let now = LIVE.fetch_add(l.size(), Ordering::Relaxed) + l.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        if COUNTING.load(Ordering::Relaxed) {
+            LIVE.fetch_sub(
+                l.size().min(LIVE.load(Ordering::Relaxed)),
+                Ordering::Relaxed,
+            );
+        }
+        unsafe { System.dealloc(p, l) }
+    }
+}
+
+#[global_allocator]
+static ALLOC: Peak = Peak;
+
+fn testdata() -> PathBuf {
+    std::env::var_os("GEBAAR_TESTDATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
+        })
+}
+
+const JIN: [&str; 3] = [
+    "avatars/x3d/jin/JinLOA4.x3d",
+    "avatars/x3d/jin/JinLOA4.scaled1.x3dv",
+    "avatars/vrml/jin_hybrid/JinLOA4_new_graal.wrl",
+];
+
+/// A VRML97 H-Anim 1.1 avatar of about `bytes` bytes: the LOA-4 skeleton with default
+/// centres, every segment a dense indexed face set (a grid wrapped round the bone).
+fn synthetic_vrml(bytes: usize) -> String {
+    let s = hanim::Skeleton::loa4();
+    let per_segment = bytes / s.len();
+    // Each grid vertex costs about 26 bytes of coordinates and 12 of indices.
+    let n = ((per_segment as f64 / 40.0).sqrt() as usize).max(4);
+    let mut out = String::with_capacity(bytes + bytes / 10);
+    out.push_str("#VRML V2.0 utf8\n");
+    out.push_str("PROTO Humanoid [ exposedField SFString name \"\" exposedField SFString version \"1.1\" exposedField MFNode humanoidBody [ ] exposedField MFNode joints [ ] ] { Group { children IS humanoidBody } }\n");
+    out.push_str("PROTO Joint [ exposedField SFString name \"\" exposedField SFVec3f center 0 0 0 exposedField SFRotation rotation 0 0 1 0 exposedField SFVec3f translation 0 0 0 exposedField MFNode children [ ] ] { Transform { center IS center rotation IS rotation translation IS translation children IS children } }\n");
+    out.push_str("PROTO Segment [ exposedField SFString name \"\" exposedField MFNode children [ ] ] { Group { children IS children } }\n");
+    out.push_str("Humanoid { name \"synthetic\" version \"1.1\" humanoidBody [\n");
+    fn joint(out: &mut String, s: &hanim::Skeleton, kids: &[Vec<usize>], i: usize, n: usize) {
+        let c = s.centres()[i];
+        let _ = writeln!(
+            out,
+            "DEF hanim_{0} Joint {{ name \"{0}\" center {1:.4} {2:.4} {3:.4} children [",
+            s.name(i),
+            c.x,
+            c.y,
+            c.z
+        );
+        let _ = writeln!(out, "Segment {{ name \"{}_seg\" children [ Shape {{ appearance Appearance {{ material Material {{ diffuseColor 0.8 0.6 0.5 }} }} geometry IndexedFaceSet {{ creaseAngle 1.0 coord Coordinate {{ point [", s.name(i));
+        for a in 0..n {
+            for b in 0..n {
+                let (u, v) = (
+                    a as f32 / n as f32,
+                    b as f32 / n as f32 * std::f32::consts::TAU,
+                );
+                let _ = write!(
+                    out,
+                    "{:.4} {:.4} {:.4},",
+                    c.x + 0.02 * v.cos(),
+                    c.y - 0.05 * u,
+                    c.z + 0.02 * v.sin()
+                );
+            }
+            out.push('\n');
+        }
+        out.push_str("] } coordIndex [\n");
+        for a in 0..n - 1 {
+            for b in 0..n - 1 {
+                let k = a * n + b;
+                let _ = write!(out, "{} {} {} {} -1 ", k, k + n, k + n + 1, k + 1);
+            }
+            out.push('\n');
+        }
+        out.push_str("] } } ] }\n");
+        for &k in &kids[i] {
+            joint(out, s, kids, k, n);
+        }
+        out.push_str("] }\n");
+    }
+    let mut kids = vec![Vec::new(); s.len()];
+    for i in 1..s.len() {
+        kids[s.parent(i).unwrap()].push(i);
+    }
+    joint(&mut out, &s, &kids, 0, n);
+    out.push_str("] }\n");
+    out
+}
+
+fn synthetic_path() -> PathBuf {
+    let p = std::env::temp_dir().join("gebaar-bench-synthetic-50mb.wrl");
+    if !p.is_file() {
+        std::fs::write(&p, synthetic_vrml(50 << 20)).unwrap();
+    }
+    p
+}
+
+fn main() {
+    // Peak heap of one load of each file, over the file's own size.
+    let mut files: Vec<PathBuf> = JIN
+        .iter()
+        .map(|p| testdata().join(p))
+        .filter(|p| p.is_file())
+        .collect();
+    if files.is_empty() {
+        eprintln!(
+            "SKIPPED: JinLOA4 files: test data folder {} is missing",
+            testdata().display()
+        );
+    }
+    files.push(synthetic_path());
+    for f in &files {
+        let size = std::fs::metadata(f).unwrap().len();
+        LIVE.store(0, Ordering::Relaxed);
+        PEAK.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        let (a, _) =
+            load_path(f, Limits::default()).unwrap_or_else(|(d, _)| panic!("{}: {d}", f.display()));
+        COUNTING.store(false, Ordering::Relaxed);
+        eprintln!(
+            "{}: {:.2} MB, {} joints, {} triangles; peak heap {:.1} MB",
+            f.file_name().unwrap().to_string_lossy(),
+            size as f64 / 1e6,
+            a.skeleton.len(),
+            a.triangle_count(),
+            PEAK.load(Ordering::Relaxed) as f64 / 1e6
+        );
+    }
+    divan::main();
+}
+
+fn bench_file(bencher: divan::Bencher, path: PathBuf) {
+    if !path.is_file() {
+        eprintln!("SKIPPED: {} is missing", path.display());
+        return;
+    }
+    let size = std::fs::metadata(&path).unwrap().len() as usize;
+    bencher
+        .counter(divan::counter::BytesCount::new(size))
+        .bench(|| {
+            load_path(&path, Limits::default())
+                .map(|(a, _)| a.triangle_count())
+                .unwrap_or(0)
+        });
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn jin_x3d_xml(b: divan::Bencher) {
+    bench_file(b, testdata().join(JIN[0]));
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn jin_x3d_classic(b: divan::Bencher) {
+    bench_file(b, testdata().join(JIN[1]));
+}
+
+#[divan::bench(sample_count = 10, sample_size = 1)]
+fn jin_vrml97(b: divan::Bencher) {
+    bench_file(b, testdata().join(JIN[2]));
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn synthetic_vrml_50mb(b: divan::Bencher) {
+    bench_file(b, synthetic_path());
+}
