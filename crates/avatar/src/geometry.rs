@@ -342,6 +342,62 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
             out.triangles.push(tri);
         }
+    } else if !given_normals && !flat && fs.colors.is_none() {
+        // Crease angle between 0 and π, no colours: per coordinate, faces whose averaged
+        // normals come out equal share a vertex.  Compressed rows of the faces around each
+        // coordinate, with the vertex each (coordinate, face) pair uses.
+        let cos_crease = fs.crease_angle.cos();
+        let mut row = vec![0u32; n_coords + 1];
+        for &c in &corners {
+            row[c as usize + 1] += 1;
+        }
+        for i in 0..n_coords {
+            row[i + 1] += row[i];
+        }
+        let mut adj = vec![0u32; corners.len()];
+        let mut fill = row[..n_coords].to_vec();
+        for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
+            for &c in &corners[s0 as usize..(s0 + len) as usize] {
+                adj[fill[c as usize] as usize] = fi as u32;
+                fill[c as usize] += 1;
+            }
+        }
+        let mut vert = vec![u32::MAX; corners.len()];
+        for coord in 0..n_coords {
+            let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
+            let first_vertex = out.positions.len();
+            for slot in r0..r1 {
+                let fnorm = face_normals[adj[slot] as usize];
+                let mut sum = Vec3::ZERO;
+                for &other in &adj[r0..r1] {
+                    let on = face_normals[other as usize];
+                    if on.dot(fnorm) >= cos_crease - 1e-6 {
+                        sum += on;
+                    }
+                }
+                let n = sum.try_normalize().unwrap_or(fnorm);
+                let existing = (first_vertex..out.positions.len()).find(|&v| out.normals[v] == n);
+                vert[slot] = match existing {
+                    Some(v) => v as u32,
+                    None => {
+                        out.positions.push(fs.coords[coord]);
+                        out.normals.push(n);
+                        out.source_index.push(coord as u32);
+                        (out.positions.len() - 1) as u32
+                    }
+                };
+            }
+        }
+        for &(t, fi) in &tris {
+            let mut tri = [0u32; 3];
+            for (k, &c) in t.iter().enumerate() {
+                let coord = corners[c as usize] as usize;
+                let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
+                let slot = (r0..r1).find(|&sl| adj[sl] == fi).unwrap_or(r0);
+                tri[k] = vert[slot];
+            }
+            out.triangles.push(tri);
+        }
     } else {
         // General case: crease angles, indexed normals or colours.
         let cos_crease = fs.crease_angle.clamp(0.0, std::f32::consts::PI).cos();
@@ -631,6 +687,76 @@ pub fn frustum(
     m
 }
 
+/// A capsule from `a` to `b` of `radius` (hemispherical ends, smooth normals).
+pub fn capsule(a: Vec3, b: Vec3, radius: f32, segments: usize, rings: usize) -> MeshData {
+    tapered_capsule(a, b, radius, radius, segments, rings)
+}
+
+/// A capsule whose radius goes from `ra` at `a` to `rb` at `b`.
+pub fn tapered_capsule(
+    a: Vec3,
+    b: Vec3,
+    ra: f32,
+    rb: f32,
+    segments: usize,
+    rings: usize,
+) -> MeshData {
+    let axis = b - a;
+    let len = axis.length();
+    let dir = if len > 1e-9 { axis / len } else { Vec3::Y };
+    let rot = hanim::Quat::from_rotation_arc(Vec3::Y, dir);
+    let (segments, rings) = (segments.max(4), rings.max(2));
+    let mut m = MeshData::default();
+    // Rows: bottom hemisphere (around a), then top hemisphere (around b).
+    let mut rows: Vec<(f32, f32, f32)> = Vec::new(); // (y offset from its centre, ring radius, normal y), centre a or b
+    for i in 0..=rings {
+        let t =
+            -std::f32::consts::FRAC_PI_2 + std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
+        rows.push((t.sin(), t.cos(), 0.0));
+    }
+    let bottom_rows = rows.len();
+    for i in 0..=rings {
+        let t = std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
+        rows.push((t.sin(), t.cos(), 1.0));
+    }
+    for &(sy, cr, top) in &rows {
+        let (centre, r) = if top > 0.5 { (len, rb) } else { (0.0, ra) };
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let (s, c) = phi.sin_cos();
+            let n = Vec3::new(s * cr, sy, c * cr);
+            let p = Vec3::new(0.0, centre, 0.0) + n * r;
+            m.positions.push(a + rot * p);
+            m.normals.push((rot * n).normalize());
+        }
+    }
+    let w = segments as u32 + 1;
+    let total_rows = rows.len() as u32;
+    // Consecutive rows make quads; the step from the bottom hemisphere's equator to the top
+    // one's is the cylindrical part.
+    let _ = bottom_rows;
+    // The first and last rows are the poles (all their vertices coincide): one triangle per
+    // quad there.
+    for i in 0..total_rows - 1 {
+        for j in 0..segments as u32 {
+            let (p, q, r, s) = (
+                i * w + j,
+                i * w + j + 1,
+                (i + 1) * w + j,
+                (i + 1) * w + j + 1,
+            );
+            if i != 0 {
+                m.triangles.push([p, q, r]);
+            }
+            if i + 2 != total_rows {
+                m.triangles.push([q, s, r]);
+            }
+        }
+    }
+    m.source_index = (0..m.positions.len() as u32).collect();
+    m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -762,74 +888,4 @@ mod tests {
             assert!(n.dot(c) > 0.0);
         }
     }
-}
-
-/// A capsule from `a` to `b` of `radius` (hemispherical ends, smooth normals).
-pub fn capsule(a: Vec3, b: Vec3, radius: f32, segments: usize, rings: usize) -> MeshData {
-    tapered_capsule(a, b, radius, radius, segments, rings)
-}
-
-/// A capsule whose radius goes from `ra` at `a` to `rb` at `b`.
-pub fn tapered_capsule(
-    a: Vec3,
-    b: Vec3,
-    ra: f32,
-    rb: f32,
-    segments: usize,
-    rings: usize,
-) -> MeshData {
-    let axis = b - a;
-    let len = axis.length();
-    let dir = if len > 1e-9 { axis / len } else { Vec3::Y };
-    let rot = hanim::Quat::from_rotation_arc(Vec3::Y, dir);
-    let (segments, rings) = (segments.max(4), rings.max(2));
-    let mut m = MeshData::default();
-    // Rows: bottom hemisphere (around a), then top hemisphere (around b).
-    let mut rows: Vec<(f32, f32, f32)> = Vec::new(); // (y offset from its centre, ring radius, normal y), centre a or b
-    for i in 0..=rings {
-        let t =
-            -std::f32::consts::FRAC_PI_2 + std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
-        rows.push((t.sin(), t.cos(), 0.0));
-    }
-    let bottom_rows = rows.len();
-    for i in 0..=rings {
-        let t = std::f32::consts::FRAC_PI_2 * i as f32 / rings as f32;
-        rows.push((t.sin(), t.cos(), 1.0));
-    }
-    for &(sy, cr, top) in &rows {
-        let (centre, r) = if top > 0.5 { (len, rb) } else { (0.0, ra) };
-        for j in 0..=segments {
-            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
-            let (s, c) = phi.sin_cos();
-            let n = Vec3::new(s * cr, sy, c * cr);
-            let p = Vec3::new(0.0, centre, 0.0) + n * r;
-            m.positions.push(a + rot * p);
-            m.normals.push((rot * n).normalize());
-        }
-    }
-    let w = segments as u32 + 1;
-    let total_rows = rows.len() as u32;
-    // Consecutive rows make quads; the step from the bottom hemisphere's equator to the top
-    // one's is the cylindrical part.
-    let _ = bottom_rows;
-    // The first and last rows are the poles (all their vertices coincide): one triangle per
-    // quad there.
-    for i in 0..total_rows - 1 {
-        for j in 0..segments as u32 {
-            let (p, q, r, s) = (
-                i * w + j,
-                i * w + j + 1,
-                (i + 1) * w + j,
-                (i + 1) * w + j + 1,
-            );
-            if i != 0 {
-                m.triangles.push([p, q, r]);
-            }
-            if i + 2 != total_rows {
-                m.triangles.push([q, s, r]);
-            }
-        }
-    }
-    m.source_index = (0..m.positions.len() as u32).collect();
-    m
 }

@@ -368,8 +368,8 @@ impl Scene {
         container: Option<&str>,
         span: Span,
     ) {
-        if self.stack.len() >= self.limits.max_depth {
-            if !self.failed() {
+        if self.stack.len() >= self.limits.max_depth && !self.failed() {
+            {
                 self.error(
                     span,
                     format!("nodes nested more than {} deep", self.limits.max_depth),

@@ -57,7 +57,7 @@ fn tokens(text: &str) -> impl Iterator<Item = &str> {
 pub fn floats(text: &str, max: usize) -> Result<Vec<f32>, ValueError> {
     let mut out = Vec::with_capacity(text.len() / 6);
     for t in tokens(text) {
-        let t = t.trim_matches(|c| c == '[' || c == ']');
+        let t = strip_brackets(t);
         if t.is_empty() {
             continue;
         }
@@ -73,12 +73,16 @@ pub fn floats(text: &str, max: usize) -> Result<Vec<f32>, ValueError> {
 pub fn ints(text: &str, max: usize) -> Result<Vec<i32>, ValueError> {
     let mut out = Vec::with_capacity(text.len() / 3);
     for t in tokens(text) {
-        let t = t.trim_matches(|c| c == '[' || c == ']');
+        let t = strip_brackets(t);
         if t.is_empty() {
             continue;
         }
         if out.len() >= max {
             return Err(ValueError::TooMany(max));
+        }
+        if let Some(v) = fast_int(t) {
+            out.push(v);
+            continue;
         }
         let v = if let Some(h) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
             i64::from_str_radix(h, 16).ok()
@@ -91,6 +95,37 @@ pub fn ints(text: &str, max: usize) -> Result<Vec<i32>, ValueError> {
         }
     }
     Ok(out)
+}
+
+#[inline]
+fn strip_brackets(t: &str) -> &str {
+    let b = t.as_bytes();
+    if !b.is_empty() && (b[0] == b'[' || b[b.len() - 1] == b']') {
+        t.trim_matches(|c| c == '[' || c == ']')
+    } else {
+        t
+    }
+}
+
+/// A short decimal integer, parsed without the standard library's general machinery.
+#[inline]
+fn fast_int(t: &str) -> Option<i32> {
+    let b = t.as_bytes();
+    let (neg, digits) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        _ => (false, b),
+    };
+    if digits.is_empty() || digits.len() > 9 {
+        return None;
+    }
+    let mut v: i32 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        v = v * 10 + (d - b'0') as i32;
+    }
+    Some(if neg { -v } else { v })
 }
 
 /// `TRUE`/`FALSE` (VRML) or `true`/`false` (X3D XML).

@@ -212,12 +212,17 @@ const HANIM_PROTOS: &[&str] = &[
     "HAnimDisplacer",
 ];
 
+/// A PROTO's interface: field name, type, default value range (None for events).
+type Interface = Vec<(String, String, Option<(usize, usize)>)>;
+
 /// A PROTO (or a resolved EXTERNPROTO).
 #[derive(Clone)]
 struct Proto {
     file: Rc<SourceFile>,
     /// Declared fields: name, type, default value range (None for events).
-    fields: Vec<(String, String, Option<(usize, usize)>)>,
+    fields: Interface,
+    /// Where each field's default is written (computed once, when the PROTO is read).
+    default_spans: Vec<Span>,
     /// The body's range (inside the braces); None for an unresolved EXTERNPROTO.
     body: Option<(usize, usize)>,
 }
@@ -473,10 +478,18 @@ impl Parser<'_, '_> {
             let body_end = self.skip_braces(lex, body_start)?;
             Proto {
                 file: lex.file.clone(),
+                default_spans: Vec::new(),
                 fields,
                 body: Some((body_start, body_end)),
             }
         };
+        let mut proto = proto;
+        let file = proto.file.clone();
+        proto.default_spans = proto
+            .fields
+            .iter()
+            .map(|f| f.2.map_or(Span::default(), |(ds, _)| self.span(&file, ds)))
+            .collect();
         self.protos.insert(name, Rc::new(proto));
         Ok(())
     }
@@ -513,6 +526,17 @@ impl Parser<'_, '_> {
         match t {
             Tok::OpenList => {
                 lex.next().ok();
+                // Fast path for number lists: no string, comment or nested bracket before
+                // the closing `]`.
+                {
+                    let b = &lex.file.text.as_bytes()[lex.pos..lex.end];
+                    if let Some(k) = memchr::memchr3(b']', b'"', b'#', b) {
+                        if b[k] == b']' && memchr::memchr2(b'[', b'{', &b[..k]).is_none() {
+                            lex.pos += k + 1;
+                            return Ok((s, lex.pos));
+                        }
+                    }
+                }
                 let mut depth = 1;
                 loop {
                     let (t, ts, te) = self.tok(lex)?;
@@ -612,7 +636,7 @@ impl Parser<'_, '_> {
         name: &str,
         urls: &[String],
         at: usize,
-        fields: Vec<(String, String, Option<(usize, usize)>)>,
+        fields: Interface,
     ) -> Proto {
         for url in urls {
             let (path, frag) = match url.split_once('#') {
@@ -629,8 +653,7 @@ impl Parser<'_, '_> {
             let mut inner = Lexer::new(src.clone(), 0, src.text.len());
             let saved = std::mem::take(&mut self.protos);
             let mut found = None;
-            loop {
-                let Ok((t, s, e)) = inner.next() else { break };
+            while let Ok((t, s, e)) = inner.next() {
                 if t == Tok::Eof {
                     break;
                 }
@@ -671,6 +694,7 @@ impl Parser<'_, '_> {
         );
         Proto {
             file: lex.file.clone(),
+            default_spans: Vec::new(),
             fields,
             body: None,
         }
@@ -762,7 +786,8 @@ impl Parser<'_, '_> {
                 if let Some((ds, de)) = default {
                     let text = &proto.file.text[*ds..*de];
                     if !text.trim_start().starts_with('[') || !text.contains('{') {
-                        let span = self.span(&proto.file, *ds);
+                        let k = proto.fields.iter().position(|f| &f.0 == fname).unwrap_or(0);
+                        let span = proto.default_spans.get(k).copied().unwrap_or_default();
                         self.scene.field(fname, text, span);
                     }
                 }
@@ -960,8 +985,7 @@ impl Parser<'_, '_> {
                 } else {
                     let (vs, ve) = self.skip_value(lex, "MF")?;
                     let span = self.span(&lex.file, vs);
-                    let v = lex.text(vs, ve).to_string();
-                    self.scene.field(name, &v, span);
+                    self.scene.field(name, lex.text(vs, ve), span);
                     Ok(())
                 }
             }
@@ -981,8 +1005,7 @@ impl Parser<'_, '_> {
                     }
                 }
                 let span = self.span(&lex.file, s);
-                let v = lex.text(s, end).to_string();
-                self.scene.field(name, &v, span);
+                self.scene.field(name, lex.text(s, end), span);
                 Ok(())
             }
             _ => {

@@ -68,8 +68,10 @@ impl AvatarLoader for X3dXml {
                     }
                     let span = lines.span(tag.offset);
                     if SKIPPED.contains(&tag.name) {
-                        if tag.name.starts_with("Proto") || tag.name.starts_with("ExternProto") {
-                            if !protos_reported {
+                        if (tag.name.starts_with("Proto") || tag.name.starts_with("ExternProto"))
+                            && !protos_reported
+                        {
+                            {
                                 scene.warn(span, format!("<{}>: X3D prototypes are not expanded; their instances are skipped", tag.name));
                                 protos_reported = true;
                             }
