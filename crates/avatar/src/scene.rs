@@ -369,12 +369,10 @@ impl Scene {
         span: Span,
     ) {
         if self.stack.len() >= self.limits.max_depth && !self.failed() {
-            {
-                self.error(
-                    span,
-                    format!("nodes nested more than {} deep", self.limits.max_depth),
-                );
-            }
+            self.error(
+                span,
+                format!("nodes nested more than {} deep", self.limits.max_depth),
+            );
         }
         self.count_node(span, 1);
         let mut kind = kind_of(type_name);

@@ -71,10 +71,8 @@ impl AvatarLoader for X3dXml {
                         if (tag.name.starts_with("Proto") || tag.name.starts_with("ExternProto"))
                             && !protos_reported
                         {
-                            {
-                                scene.warn(span, format!("<{}>: X3D prototypes are not expanded; their instances are skipped", tag.name));
-                                protos_reported = true;
-                            }
+                            scene.warn(span, format!("<{}>: X3D prototypes are not expanded; their instances are skipped", tag.name));
+                            protos_reported = true;
                         }
                         if !tag.empty {
                             skip_depth = 1;
