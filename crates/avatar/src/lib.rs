@@ -234,3 +234,64 @@ pub fn load_str(text: &str, source_name: &str, limits: Limits) -> Result<Avatar,
         })?;
     loader.load(text, &ctx)
 }
+
+/// A local file named by a URL, relative to `base_dir`; `None` for remote URLs (never
+/// fetched) and missing files.
+pub(crate) fn local_file(base_dir: Option<&Path>, url: &str) -> Option<PathBuf> {
+    if url.contains("://") && !url.starts_with("file://") {
+        return None;
+    }
+    let p = url.strip_prefix("file://").unwrap_or(url);
+    let p = p.split('#').next().unwrap_or(p);
+    let p = Path::new(p);
+    let full = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base_dir?.join(p)
+    };
+    full.is_file().then_some(full)
+}
+
+/// Reads an Inline'd file (VRML97, X3D classic or X3D XML, by content) into the scene's
+/// current node, which the caller opened for it.  `Err` says why it was not (its text is a
+/// warning for the caller); then nothing of the file is kept.
+pub(crate) fn inline_file(
+    scene: &mut scene::Scene,
+    path: &Path,
+    stack: &mut Vec<PathBuf>,
+) -> Result<(), String> {
+    let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+    if stack.contains(&canon) {
+        return Err("the file includes itself; not followed".into());
+    }
+    if stack.len() > 16 {
+        return Err("Inlines nested more than 16 deep; not followed".into());
+    }
+    let mut warnings = Vec::new();
+    let file = read_file(path, &mut warnings).map_err(|d| d.message)?;
+    let name = path.display().to_string();
+    let base = path.parent().map(Path::to_path_buf);
+    let head = file.text.as_bytes();
+    let depth = scene.depth();
+    stack.push(canon);
+    scene.enter_file(&name);
+    let result = if X3dXml.recognises(head) {
+        x3d_xml::feed(scene, &file.text, base.as_deref(), stack)
+    } else if vrml::VRML97.recognises(head) || vrml::X3D_CLASSIC.recognises(head) {
+        vrml::feed(scene, &file.text, &name, base, stack)
+    } else {
+        Err(Diagnostic::error(None, "not a VRML97 or X3D file"))
+    };
+    scene.leave_file();
+    stack.pop();
+    match result {
+        Ok(()) => Ok(()),
+        Err(d) => {
+            scene.discard_to(depth);
+            Err(match d.span {
+                Some(s) => format!("{name}:{}:{}: {}", s.line, s.col, d.message),
+                None => d.message,
+            })
+        }
+    }
+}

@@ -308,6 +308,7 @@ pub(crate) struct Scene {
     nodes: usize,
     unnamed_joints: Vec<String>,
     unnamed_joint_span: Option<Span>,
+    files: Vec<String>,
 }
 
 impl Scene {
@@ -325,10 +326,35 @@ impl Scene {
             nodes: 0,
             unnamed_joints: Vec::new(),
             unnamed_joint_span: None,
+            files: Vec::new(),
+        }
+    }
+
+    /// While an Inline'd file is read, messages name that file and its line and column in
+    /// the text (their spans would point into the wrong file).
+    pub(crate) fn enter_file(&mut self, name: &str) {
+        self.files.push(name.to_string());
+    }
+
+    pub(crate) fn leave_file(&mut self) {
+        self.files.pop();
+    }
+
+    fn locate(&self, span: Option<Span>, msg: String) -> (Option<Span>, String) {
+        match self.files.last() {
+            None => (span, msg),
+            Some(f) => (
+                None,
+                match span {
+                    Some(s) => format!("{f}:{}:{}: {msg}", s.line, s.col),
+                    None => format!("{f}: {msg}"),
+                },
+            ),
         }
     }
 
     pub(crate) fn warn(&mut self, span: impl Into<Option<Span>>, msg: impl Into<String>) {
+        let (span, msg) = self.locate(span.into(), msg.into());
         let d = Diagnostic::warning(span, msg);
         if self.warnings.len() < 200 && !self.warnings.contains(&d) {
             self.warnings.push(d);
@@ -336,11 +362,30 @@ impl Scene {
     }
 
     pub(crate) fn error(&mut self, span: impl Into<Option<Span>>, msg: impl Into<String>) {
+        let (span, msg) = self.locate(span.into(), msg.into());
         self.errors.push(Diagnostic::error(span, msg));
     }
 
     pub(crate) fn failed(&self) -> bool {
         !self.errors.is_empty()
+    }
+
+    pub(crate) fn limits(&self) -> Limits {
+        self.limits
+    }
+
+    /// Open nodes.
+    pub(crate) fn depth(&self) -> usize {
+        self.stack.len()
+    }
+
+    /// Drops what a file that was cut short left: its open nodes, and everything it added to
+    /// the node that was current when it began (the Inline's own group).
+    pub(crate) fn discard_to(&mut self, depth: usize) {
+        self.stack.truncate(depth);
+        if let Some(f) = self.stack.last_mut() {
+            f.children.clear();
+        }
     }
 
     fn count_node(&mut self, span: Span, n: usize) -> bool {

@@ -11,7 +11,7 @@
 use crate::model::{Avatar, Format};
 use crate::scene::Scene;
 use crate::{AvatarLoader, LoadContext};
-use diag::{Diagnostic, Diagnostics, LineTracker, Span};
+use diag::{Diagnostic, Diagnostics, LineCursor, Span};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -42,28 +42,51 @@ impl AvatarLoader for Classic {
 
     fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
         let mut scene = Scene::new(ctx.source_name, self.format, ctx.limits);
-        let file = Rc::new(SourceFile {
-            text: text.to_string(),
-            name: ctx.source_name.to_string(),
-        });
-        let main: &str = &file.text;
-        let mut p = Parser {
-            scene: &mut scene,
-            protos: HashMap::new(),
-            base_dir: ctx.base_dir.clone(),
-            inline_stack: vec![ctx.source_name.to_string()],
-            proto_depth: 0,
-            depth: 0,
-            max_depth: ctx.limits.max_depth,
-            fatal: None,
-            lines: LineTracker::new(main),
-            main_text: file.clone(),
-        };
-        p.parse_file(&file, "children");
-        if let Some(e) = p.fatal.take() {
+        let mut inline_stack = vec![PathBuf::from(ctx.source_name)];
+        if let Err(e) = feed(
+            &mut scene,
+            text,
+            ctx.source_name,
+            ctx.base_dir.clone(),
+            &mut inline_stack,
+        ) {
             return Err(e.into());
         }
         scene.finish(ctx.default_name)
+    }
+}
+
+/// Parses classic-encoding `text` (named `name`) into `scene`, its nodes attaching to the
+/// scene's current node; `inline_stack` holds the files being read, for cycle detection.
+pub(crate) fn feed(
+    scene: &mut Scene,
+    text: &str,
+    name: &str,
+    base_dir: Option<PathBuf>,
+    inline_stack: &mut Vec<PathBuf>,
+) -> Result<(), Diagnostic> {
+    let file = Rc::new(SourceFile {
+        text: text.to_string(),
+        name: name.to_string(),
+        cursor: Default::default(),
+    });
+    let max_depth = scene.limits().max_depth;
+    let mut p = Parser {
+        scene,
+        protos: HashMap::new(),
+        base_dir,
+        inline_stack: std::mem::take(inline_stack),
+        proto_depth: 0,
+        depth: 0,
+        max_depth,
+        fatal: None,
+        main_text: file.clone(),
+    };
+    p.parse_file(&file, "children");
+    *inline_stack = std::mem::take(&mut p.inline_stack);
+    match p.fatal.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
     }
 }
 
@@ -72,6 +95,8 @@ impl AvatarLoader for Classic {
 struct SourceFile {
     text: String,
     name: String,
+    /// Line/column state for spans into this text.
+    cursor: std::cell::RefCell<LineCursor>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -230,50 +255,51 @@ struct Proto {
 /// An instance's field values: name → (file, range).
 type Bindings = HashMap<String, (Rc<SourceFile>, usize, usize)>;
 
-struct Parser<'s, 'a> {
+struct Parser<'s> {
     scene: &'s mut Scene,
     protos: HashMap<String, Rc<Proto>>,
     base_dir: Option<PathBuf>,
-    inline_stack: Vec<String>,
+    inline_stack: Vec<PathBuf>,
     proto_depth: usize,
     depth: usize,
     max_depth: usize,
     fatal: Option<Diagnostic>,
-    lines: LineTracker<'a>,
+    /// The file this parser was started on; spans into other files (EXTERNPROTO bodies)
+    /// are written into the message instead.
     main_text: Rc<SourceFile>,
 }
 
 type PResult<T> = Result<T, ()>;
 
-impl Parser<'_, '_> {
-    /// A span in the file `file` (the main file's spans come from the running tracker;
-    /// other files' are counted on demand).
+impl Parser<'_> {
+    /// A span in the file `file`.
     fn span(&mut self, file: &Rc<SourceFile>, offset: usize) -> Span {
-        if Rc::ptr_eq(file, &self.main_text) {
-            self.lines.span(offset)
+        file.cursor.borrow_mut().span(&file.text, offset)
+    }
+
+    /// A message's span, or — for a file other than the one being parsed — its location
+    /// written into the message.
+    fn place(&mut self, lex: &Lexer, offset: usize, msg: String) -> (Option<Span>, String) {
+        let span = self.span(&lex.file, offset);
+        if Rc::ptr_eq(&lex.file, &self.main_text) {
+            (Some(span), msg)
         } else {
-            let prefix = &file.text[..offset.min(file.text.len())];
-            LineTracker::new(prefix).span(prefix.len())
+            (
+                None,
+                format!("{}:{}:{}: {msg}", lex.file.name, span.line, span.col),
+            )
         }
     }
 
     fn fail(&mut self, lex: &Lexer, offset: usize, msg: impl Into<String>) {
         if self.fatal.is_none() {
-            let span = self.span(&lex.file, offset);
-            let mut msg = msg.into();
-            if !Rc::ptr_eq(&lex.file, &self.main_text) {
-                msg = format!("in {}: {msg}", lex.file.name);
-            }
+            let (span, msg) = self.place(lex, offset, msg.into());
             self.fatal = Some(Diagnostic::error(span, msg));
         }
     }
 
     fn warn(&mut self, lex: &Lexer, offset: usize, msg: impl Into<String>) {
-        let span = self.span(&lex.file, offset);
-        let mut msg = msg.into();
-        if !Rc::ptr_eq(&lex.file, &self.main_text) {
-            msg = format!("in {}: {msg}", lex.file.name);
-        }
+        let (span, msg) = self.place(lex, offset, msg.into());
         self.scene.warn(span, msg);
     }
 
@@ -701,17 +727,7 @@ impl Parser<'_, '_> {
     }
 
     fn local_file(&self, url: &str) -> Option<PathBuf> {
-        if url.contains("://") && !url.starts_with("file://") {
-            return None;
-        }
-        let p = url.strip_prefix("file://").unwrap_or(url);
-        let p = Path::new(p);
-        let full = if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            self.base_dir.as_ref()?.join(p)
-        };
-        full.is_file().then_some(full)
+        crate::local_file(self.base_dir.as_deref(), url)
     }
 
     fn read_source(&mut self, path: &Path) -> Option<Rc<SourceFile>> {
@@ -720,6 +736,7 @@ impl Parser<'_, '_> {
         Some(Rc::new(SourceFile {
             text: f.text,
             name: path.display().to_string(),
+            cursor: Default::default(),
         }))
     }
 
@@ -1197,49 +1214,18 @@ impl Parser<'_, '_> {
             let Some(path) = self.local_file(u) else {
                 continue;
             };
-            let key = path.display().to_string();
-            if self.inline_stack.contains(&key) {
-                let lex2 = lex.clone();
-                self.warn(
-                    &lex2,
-                    span.offset,
-                    format!("Inline \"{u}\" includes itself; not followed"),
-                );
-                loaded = true;
-                break;
+            match crate::inline_file(self.scene, &path, &mut self.inline_stack) {
+                Ok(()) => {
+                    loaded = true;
+                    break;
+                }
+                Err(why) => {
+                    let lex2 = lex.clone();
+                    self.warn(&lex2, span.offset, format!("Inline \"{u}\": {why}"));
+                    loaded = true;
+                    break;
+                }
             }
-            if self.inline_stack.len() > 16 {
-                let lex2 = lex.clone();
-                self.warn(
-                    &lex2,
-                    span.offset,
-                    format!("Inline \"{u}\": Inlines nested more than 16 deep; not followed"),
-                );
-                loaded = true;
-                break;
-            }
-            let Some(src) = self.read_source(&path) else {
-                continue;
-            };
-            if !(src.text.starts_with("#VRML V2.0") || src.text.starts_with("#X3D")) {
-                let lex2 = lex.clone();
-                self.warn(
-                    &lex2,
-                    span.offset,
-                    format!("Inline \"{u}\" is not a VRML97 or X3D classic file; skipped"),
-                );
-                continue;
-            }
-            self.inline_stack.push(key);
-            let saved_dir = self.base_dir.clone();
-            self.base_dir = path.parent().map(Path::to_path_buf);
-            let saved_protos = std::mem::take(&mut self.protos);
-            self.parse_file(&src, "children");
-            self.protos = saved_protos;
-            self.base_dir = saved_dir;
-            self.inline_stack.pop();
-            loaded = true;
-            break;
         }
         if !loaded && self.fatal.is_none() {
             let list = urls

@@ -83,7 +83,7 @@ fn expectations() -> Vec<(&'static str, Expect)> {
         ("x3d/jin/Jin_LOA4-V2SingleMesh.x3d", Fails("the humanoid has no joints")),
         ("x3d/joe/JoeDemo5JoeSkin5.x3d", Loads { format: X3dXml, joints: 89, loa: 1, sites: 1, limits: 0, skinned: true, warning: Some("1 joint has a name outside the H-Anim vocabulary, which scripts cannot name: `l_metatarsal_2`") }),
         ("x3d/joe/JoeDemo5JoeSkin5.x3dv", Loads { format: X3dClassic, joints: 89, loa: 1, sites: 1, limits: 0, skinned: true, warning: None }),
-        ("x3d/joe/JoeHAnimKick1a.x3d", Loads { format: X3dXml, joints: 89, loa: 2, sites: 1, limits: 0, skinned: true, warning: Some("Inline \"JointCoordinateAxes.x3dv\" is not followed") }),
+        ("x3d/joe/JoeHAnimKick1a.x3d", Loads { format: X3dXml, joints: 89, loa: 2, sites: 1, limits: 0, skinned: true, warning: Some("Inline \"JointCoordinateAxes.x3dv\" could not be loaded") }),
         ("x3d/joe/JoeHAnimKick1a.x3dv", Loads { format: X3dClassic, joints: 89, loa: 2, sites: 1, limits: 0, skinned: true, warning: None }),
         ("gltf/CesiumMan_khronos/CesiumMan.glb", Loads { format: Gltf, joints: 19, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("19 of 19 joints could not be identified as H-Anim joints") }),
         ("gltf/SimpleSkin_khronos/SimpleSkin.gltf", Loads { format: Gltf, joints: 2, loa: 0, sites: 0, limits: 0, skinned: true, warning: Some("2 of 2 joints could not be identified") }),

@@ -8,7 +8,7 @@
 use std::fmt;
 
 mod lines;
-pub use lines::LineTracker;
+pub use lines::{LineCursor, LineTracker};
 
 /// A position in a source text: byte offset plus 1-based line and column (columns count
 /// Unicode scalar values, so a caret lines up under non-ASCII text).

@@ -2,36 +2,41 @@
 
 use crate::Span;
 
-/// Converts increasing byte offsets into [`Span`]s in time linear in the text length
-/// overall, whatever the number of queries (a hostile one-line file cannot make it
-/// quadratic).  Queries for an offset before the previous one restart from the beginning.
-#[derive(Clone, Debug)]
-pub struct LineTracker<'a> {
-    text: &'a [u8],
+/// The state of an incremental offset → line/column conversion, kept apart from the text
+/// so that it can live beside a text it does not borrow.  Offsets asked in increasing
+/// order cost time linear in the text overall, whatever their number (a hostile one-line
+/// file cannot make it quadratic); an offset before the previous one restarts the count.
+#[derive(Clone, Copy, Debug)]
+pub struct LineCursor {
     pos: usize,
     line: u32,
     col: u32,
 }
 
-impl<'a> LineTracker<'a> {
-    pub fn new(text: &'a str) -> Self {
-        LineTracker {
-            text: text.as_bytes(),
+impl Default for LineCursor {
+    fn default() -> Self {
+        LineCursor {
             pos: 0,
             line: 1,
             col: 1,
         }
     }
+}
 
-    /// The span of byte `offset` (clamped to the text length).
-    pub fn span(&mut self, offset: usize) -> Span {
-        let offset = offset.min(self.text.len());
+impl LineCursor {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The span of byte `offset` of `text` (clamped to its length).  Always pass the same
+    /// text to one cursor.
+    pub fn span(&mut self, text: &str, offset: usize) -> Span {
+        let text = text.as_bytes();
+        let offset = offset.min(text.len());
         if offset < self.pos {
-            self.pos = 0;
-            self.line = 1;
-            self.col = 1;
+            *self = LineCursor::default();
         }
-        let chunk = &self.text[self.pos..offset];
+        let chunk = &text[self.pos..offset];
         let mut last_nl = None;
         let mut lines = 0u32;
         for i in memchr::memchr_iter(b'\n', chunk) {
@@ -47,6 +52,27 @@ impl<'a> LineTracker<'a> {
         }
         self.pos = offset;
         Span::new(offset, self.line, self.col)
+    }
+}
+
+/// A [`LineCursor`] bound to its text.
+#[derive(Clone, Debug)]
+pub struct LineTracker<'a> {
+    text: &'a str,
+    cursor: LineCursor,
+}
+
+impl<'a> LineTracker<'a> {
+    pub fn new(text: &'a str) -> Self {
+        LineTracker {
+            text,
+            cursor: LineCursor::new(),
+        }
+    }
+
+    /// The span of byte `offset` (clamped to the text length).
+    pub fn span(&mut self, offset: usize) -> Span {
+        self.cursor.span(self.text, offset)
     }
 }
 
