@@ -226,44 +226,32 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
     let given_normals = fs.normals.is_some();
     let smooth = !given_normals && fs.crease_angle >= std::f32::consts::PI - 1e-3;
     let flat = !given_normals && fs.crease_angle <= 0.0;
+    // Which entry of a per-vertex or per-face attribute list (colours, normals) a corner
+    // uses: VRML97 §6.23's four cases of `…PerVertex` and `…Index`.
+    let attr_index = |per_vertex: bool, index: &[i32], fi: usize, c: u32| -> Option<usize> {
+        let (s0, _, fno, first) = faces[fi];
+        let i = if per_vertex {
+            if index.is_empty() {
+                return Some(corners[c as usize] as usize);
+            }
+            *index.get(first as usize + (c - s0) as usize)?
+        } else {
+            if index.is_empty() {
+                return Some(fno as usize);
+            }
+            *index.get(fno as usize)?
+        };
+        usize::try_from(i).ok()
+    };
     let colour_of = |fi: usize, c: u32| -> Option<[f32; 3]> {
         let cl = fs.colors?;
-        let (_, _, fno, first) = faces[fi];
-        let i = if fs.color_per_vertex {
-            if fs.color_index.is_empty() {
-                Some(corners[c as usize] as usize)
-            } else {
-                fs.color_index
-                    .get(first as usize + (c - faces[fi].0) as usize)
-                    .and_then(|&i| usize::try_from(i).ok())
-            }
-        } else if fs.color_index.is_empty() {
-            Some(fno as usize)
-        } else {
-            fs.color_index
-                .get(fno as usize)
-                .and_then(|&i| usize::try_from(i).ok())
-        };
-        i.and_then(|i| cl.get(i)).copied()
+        attr_index(fs.color_per_vertex, fs.color_index, fi, c)
+            .and_then(|i| cl.get(i))
+            .copied()
     };
     let normal_given = |fi: usize, c: u32| -> Vec3 {
         let list = fs.normals.unwrap_or(&[]);
-        let (_, _, fno, first) = faces[fi];
-        let i = if fs.normal_per_vertex {
-            if fs.normal_index.is_empty() {
-                Some(corners[c as usize] as usize)
-            } else {
-                fs.normal_index
-                    .get(first as usize + (c - faces[fi].0) as usize)
-                    .and_then(|&i| usize::try_from(i).ok())
-            }
-        } else if fs.normal_index.is_empty() {
-            Some(fno as usize)
-        } else {
-            fs.normal_index
-                .get(fno as usize)
-                .and_then(|&i| usize::try_from(i).ok())
-        };
+        let i = attr_index(fs.normal_per_vertex, fs.normal_index, fi, c);
         let n = i
             .and_then(|i| list.get(i))
             .copied()
@@ -833,6 +821,51 @@ mod tests {
         let (m, _) = face_set(&fs);
         let n = area_normal(&m, m.triangles[0]);
         assert!(n.z < 0.0 && m.normals[m.triangles[0][0] as usize].z < 0.0);
+    }
+
+    #[test]
+    fn colours_per_face_and_per_corner() {
+        let coords = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)];
+        let idx = [0, 1, 2, -1, 1, 3, 2, -1];
+        let red_green = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        // Per face, by face order.
+        let fs = FaceSet {
+            coords: &coords,
+            coord_index: &idx,
+            ccw: true,
+            colors: Some(&red_green),
+            color_per_vertex: false,
+            ..Default::default()
+        };
+        let (m, _) = face_set(&fs);
+        let c = m.colors.as_ref().unwrap();
+        assert_eq!(c[m.triangles[0][0] as usize], [1.0, 0.0, 0.0]);
+        assert_eq!(c[m.triangles[1][0] as usize], [0.0, 1.0, 0.0]);
+        // Per face through colorIndex.
+        let ci = [1, 0];
+        let fs = FaceSet {
+            color_index: &ci,
+            ..fs
+        };
+        let (m, _) = face_set(&fs);
+        assert_eq!(
+            m.colors.as_ref().unwrap()[m.triangles[0][0] as usize],
+            [0.0, 1.0, 0.0]
+        );
+        // Per corner through colorIndex (with -1 separators): corner 2 of face 1 is red.
+        let ci = [0, 0, 0, -1, 1, 0, 1, -1];
+        let fs = FaceSet {
+            color_index: &ci,
+            color_per_vertex: true,
+            ..fs
+        };
+        let (m, _) = face_set(&fs);
+        let c = m.colors.as_ref().unwrap();
+        let t = m.triangles[1];
+        assert_eq!(
+            [c[t[0] as usize], c[t[1] as usize], c[t[2] as usize]],
+            [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
+        );
     }
 
     #[test]
