@@ -164,6 +164,24 @@ impl Fragment {
     }
 }
 
+/// A field's raw text: a slice of a shared source text (no copy), or an owned string
+/// (decoded XML attribute values).
+#[derive(Clone, Debug)]
+pub(crate) enum FieldText {
+    Shared(Rc<str>, usize, usize),
+    Owned(String),
+}
+
+impl std::ops::Deref for FieldText {
+    type Target = str;
+    fn deref(&self) -> &str {
+        match self {
+            FieldText::Shared(t, a, b) => &t[*a..*b],
+            FieldText::Owned(s) => s,
+        }
+    }
+}
+
 /// How the interpreter understands a node type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
@@ -290,7 +308,7 @@ struct Frame {
     /// The field of the parent this node fills (VRML field name / X3D containerField).
     container: Option<String>,
     span: Span,
-    fields: HashMap<String, (String, Span)>,
+    fields: HashMap<String, (FieldText, Span)>,
     /// Child fragments by the field they fill.
     children: Vec<(String, Fragment, Kind)>,
 }
@@ -443,9 +461,9 @@ impl Scene {
 
     /// A field of the current node, as raw text (numbers separated by spaces or commas,
     /// MFString as quoted strings, SFString quoted in VRML and raw in X3D XML attributes).
-    pub(crate) fn field(&mut self, name: &str, value: &str, span: Span) {
+    pub(crate) fn field(&mut self, name: &str, value: FieldText, span: Span) {
         if let Some(f) = self.stack.last_mut() {
-            f.fields.insert(name.to_string(), (value.to_string(), span));
+            f.fields.insert(name.to_string(), (value, span));
         }
     }
 

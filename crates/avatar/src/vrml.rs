@@ -9,7 +9,7 @@
 //! resolved against local files; ROUTEs and Scripts are parsed and ignored.
 
 use crate::model::{Avatar, Format};
-use crate::scene::Scene;
+use crate::scene::{FieldText, Scene};
 use crate::{AvatarLoader, LoadContext};
 use diag::{Diagnostic, Diagnostics, LineCursor, Span};
 use std::collections::HashMap;
@@ -66,7 +66,7 @@ pub(crate) fn feed(
     inline_stack: &mut Vec<PathBuf>,
 ) -> Result<(), Diagnostic> {
     let file = Rc::new(SourceFile {
-        text: text.to_string(),
+        text: Rc::from(text),
         name: name.to_string(),
         cursor: Default::default(),
     });
@@ -93,7 +93,7 @@ pub(crate) fn feed(
 /// A text being parsed (the main file, an Inline, an EXTERNPROTO's file).
 #[derive(Debug)]
 struct SourceFile {
-    text: String,
+    text: Rc<str>,
     name: String,
     /// Line/column state for spans into this text.
     cursor: std::cell::RefCell<LineCursor>,
@@ -734,7 +734,7 @@ impl Parser<'_> {
         let mut w = Vec::new();
         let f = crate::read_file(path, &mut w).ok()?;
         Some(Rc::new(SourceFile {
-            text: f.text,
+            text: Rc::from(f.text),
             name: path.display().to_string(),
             cursor: Default::default(),
         }))
@@ -805,7 +805,11 @@ impl Parser<'_> {
                     if !text.trim_start().starts_with('[') || !text.contains('{') {
                         let k = proto.fields.iter().position(|f| &f.0 == fname).unwrap_or(0);
                         let span = proto.default_spans.get(k).copied().unwrap_or_default();
-                        self.scene.field(fname, text, span);
+                        self.scene.field(
+                            fname,
+                            FieldText::Shared(proto.file.text.clone(), *ds, *de),
+                            span,
+                        );
                     }
                 }
             }
@@ -919,7 +923,7 @@ impl Parser<'_> {
                         lex.next().ok();
                         let span = self.span(&lex.file, s);
                         let v = lex.text(s, e).to_string();
-                        self.scene.field(name, &v, span);
+                        self.scene.field(name, FieldText::Owned(v), span);
                         Ok(())
                     }
                     "NULL" => {
@@ -1002,7 +1006,8 @@ impl Parser<'_> {
                 } else {
                     let (vs, ve) = self.skip_value(lex, "MF")?;
                     let span = self.span(&lex.file, vs);
-                    self.scene.field(name, lex.text(vs, ve), span);
+                    self.scene
+                        .field(name, FieldText::Shared(lex.file.text.clone(), vs, ve), span);
                     Ok(())
                 }
             }
@@ -1022,7 +1027,8 @@ impl Parser<'_> {
                     }
                 }
                 let span = self.span(&lex.file, s);
-                self.scene.field(name, lex.text(s, end), span);
+                self.scene
+                    .field(name, FieldText::Shared(lex.file.text.clone(), s, end), span);
                 Ok(())
             }
             _ => {

@@ -2,7 +2,7 @@
 //! tokenizer of `crates/xml` into the scene interpreter.
 
 use crate::model::{Avatar, Format};
-use crate::scene::Scene;
+use crate::scene::{FieldText, Scene};
 use crate::{AvatarLoader, LoadContext};
 use diag::{Diagnostic, Diagnostics, LineTracker};
 use xml::Token;
@@ -53,6 +53,9 @@ pub(crate) fn feed(
     inline_stack: &mut Vec<std::path::PathBuf>,
 ) -> Result<(), Diagnostic> {
     let limits = scene.limits();
+    // One shared copy of the text: field values are slices of it, not copies.
+    let shared: std::rc::Rc<str> = std::rc::Rc::from(text);
+    let text: &str = &shared;
     let mut lines = LineTracker::new(text);
     let limits = xml::Limits {
         max_depth: limits.max_depth + 8,
@@ -176,7 +179,13 @@ pub(crate) fn feed(
                     scene.start(tag.name, def.as_deref(), container.as_deref(), span);
                     for (name, value, off) in fields {
                         let vspan = lines.span(off);
-                        scene.field(name, &value, vspan);
+                        let value = match value {
+                            std::borrow::Cow::Borrowed(v) => {
+                                FieldText::Shared(shared.clone(), off, off + v.len())
+                            }
+                            std::borrow::Cow::Owned(v) => FieldText::Owned(v),
+                        };
+                        scene.field(name, value, vspan);
                     }
                     if tag.empty {
                         scene.end();
