@@ -87,7 +87,7 @@ pub fn default_avatar() -> Avatar {
         "vl3",
         ell(
             c("vl3") + Vec3::new(0.0, 0.0, 0.075),
-            Vec3::new(0.145, 0.10, 0.10),
+            Vec3::new(0.150, 0.15, 0.10),
         ),
         SHIRT,
         0.1,
@@ -96,7 +96,7 @@ pub fn default_avatar() -> Avatar {
         "vt10",
         ell(
             c("vt10") + Vec3::new(0.0, 0.02, 0.085),
-            Vec3::new(0.150, 0.12, 0.105),
+            Vec3::new(0.158, 0.16, 0.108),
         ),
         SHIRT,
         0.1,
@@ -105,7 +105,7 @@ pub fn default_avatar() -> Avatar {
         "vt4",
         ell(
             c("vt4") + Vec3::new(0.0, 0.0, 0.075),
-            Vec3::new(0.165, 0.095, 0.10),
+            Vec3::new(0.172, 0.125, 0.10),
         ),
         SHIRT,
         0.1,

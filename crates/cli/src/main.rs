@@ -5,7 +5,6 @@ use animator::{compile, CompileOptions, LimitTable, Timeline};
 use avatar::Avatar;
 use clap::{Args, Parser, Subcommand};
 use diag::Diagnostic;
-use hanim::Skeleton;
 use notation::{NotationParser, Score};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -39,6 +38,14 @@ enum Command {
     Check(CheckArgs),
     /// Inspect and export avatars.
     Avatar(AvatarArgs),
+    /// Render the animation to an image, a folder of PNGs, a GIF, or a video.
+    ///
+    /// OUT by its ending: `.png` one frame (at --at, default the middle of the animation);
+    /// `.gif` an animated, looping GIF; `.mp4` or `.webm` a video through ffmpeg (a clear
+    /// error when ffmpeg is not installed); a name ending in `/` or an existing folder, one
+    /// numbered PNG per frame.  `--contact-sheet SHEET.png` also writes a grid of frames
+    /// with time stamps.  Frames render in parallel; progress shows on a terminal.
+    Render(RenderArgs),
     /// Print the schedule: when each action starts and ends.
     ///
     /// JSON (--json): {"duration": s, "action": name, "actions": [{"joint": name|null,
@@ -109,6 +116,92 @@ struct ScriptArgs {
 }
 
 #[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Output file or folder (see above).
+    #[arg(short = 'o', long = "output")]
+    out: Option<PathBuf>,
+    /// Frames per second (0 < N <= 240).
+    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    fps: f32,
+    /// Frame size WIDTHxHEIGHT (16..=8192 each).
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Camera preset: front, left, right, three-quarter or top.
+    #[arg(long, default_value = "front")]
+    camera: String,
+    /// Explicit camera position x,y,z (metres); overrides --camera.
+    #[arg(long, value_parser = parse_vec3, requires = "look_at")]
+    camera_pos: Option<[f32; 3]>,
+    /// Point the explicit camera looks at, x,y,z.
+    #[arg(long, value_parser = parse_vec3, requires = "camera_pos")]
+    look_at: Option<[f32; 3]>,
+    /// Vertical field of view of the camera, degrees (1..=170).
+    #[arg(long, value_parser = parse_fov)]
+    fov: Option<f32>,
+    /// For a single .png: the time in seconds (default: the middle of the animation).
+    #[arg(long)]
+    at: Option<f32>,
+    /// Also write a contact sheet (a grid of frames with time stamps) to this PNG.
+    #[arg(long)]
+    contact_sheet: Option<PathBuf>,
+    /// Rendering threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn parse_render_fps(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 && v <= 240.0 {
+        Ok(v)
+    } else {
+        Err(format!("fps must be more than 0 and at most 240, not {s}"))
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, like 640x480, not `{s}`"))?;
+    let p = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|v| (16..=8192).contains(v))
+    };
+    match (p(w), p(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!(
+            "width and height must be whole numbers from 16 to 8192, not `{s}`"
+        )),
+    }
+}
+
+fn parse_vec3(s: &str) -> Result<[f32; 3], String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("expected x,y,z numbers, not `{s}`"))?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("expected three finite numbers x,y,z, not `{s}`")),
+    }
+}
+
+fn parse_fov(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if (1.0..=170.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!(
+            "the field of view must be from 1 to 170 degrees, not {s}"
+        ))
+    }
+}
+
+#[derive(Args)]
 struct PosesArgs {
     #[command(flatten)]
     script: ScriptArgs,
@@ -135,6 +228,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(a) => check(&a),
         Command::Avatar(a) => avatar_command(&a),
+        Command::Render(a) => render_command(&a),
         Command::Timeline(a) => timeline(&a),
         Command::Poses(a) => poses(&a),
     };
@@ -317,7 +411,7 @@ fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {
 /// to standard error so that standard output stays clean for JSON.
 fn compile_script(
     args: &ScriptArgs,
-) -> Result<(Loaded, (usize, usize), Skeleton, Timeline), Failure> {
+) -> Result<(Loaded, (usize, usize), Avatar, Timeline), Failure> {
     let stderr = std::io::stderr();
     let mut err = stderr.lock();
     let loaded = load(&args.script, &mut err)?;
@@ -338,16 +432,17 @@ fn compile_script(
             }
         },
     };
-    let skeleton = load_avatar(args.avatar.as_deref(), &mut err)?.skeleton;
+    let avatar = load_avatar(args.avatar.as_deref(), &mut err)?;
+    let skeleton = &avatar.skeleton;
     let limits = LimitTable::anatomical();
     let opts = CompileOptions {
         limits: Some(&limits),
         action: Some(action),
     };
-    match compile(score, &skeleton, &opts) {
+    match compile(score, skeleton, &opts) {
         Ok(tl) => {
             print_diagnostics(&mut err, &loaded.name, &loaded.text, tl.warnings().iter());
-            Ok((loaded, action, skeleton, tl))
+            Ok((loaded, action, avatar, tl))
         }
         Err(errs) => {
             print_diagnostics(&mut err, &loaded.name, &loaded.text, errs.iter());
@@ -373,7 +468,7 @@ struct ActionJson<'a> {
 }
 
 fn timeline(args: &ScriptArgs) -> Result<ExitCode, Failure> {
-    let (loaded, action, _skeleton, tl) = compile_script(args)?;
+    let (loaded, action, _avatar, tl) = compile_script(args)?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
@@ -440,7 +535,8 @@ struct JointJson {
 }
 
 fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
-    let (_loaded, _action, skeleton, tl) = compile_script(&args.script)?;
+    let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
+    let skeleton = &avatar.skeleton;
     let moved: Vec<usize> = tl.moved_joints().collect();
     let mut pose = skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
@@ -651,4 +747,186 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         return Err(Failure);
     }
     Ok(())
+}
+
+enum OutKind {
+    Png,
+    Gif,
+    Video,
+    Folder,
+}
+
+fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
+    use std::io::IsTerminal;
+    let out_kind = match &args.out {
+        None => None,
+        Some(p) => {
+            let s = p.to_string_lossy().to_ascii_lowercase();
+            Some(if s.ends_with(".png") {
+                OutKind::Png
+            } else if s.ends_with(".gif") {
+                OutKind::Gif
+            } else if s.ends_with(".mp4") || s.ends_with(".webm") {
+                OutKind::Video
+            } else if s.ends_with('/') || p.is_dir() || p.extension().is_none() {
+                OutKind::Folder
+            } else {
+                eprintln!(
+                    "{}: error: unknown output type; use .png, .gif, .mp4, .webm or a folder",
+                    p.display()
+                );
+                return Err(Failure);
+            })
+        }
+    };
+    if out_kind.is_none() && args.contact_sheet.is_none() {
+        eprintln!("error: nothing to write: give -o OUT and/or --contact-sheet SHEET.png");
+        return Err(Failure);
+    }
+    if matches!(out_kind, Some(OutKind::Video)) && !render::write::ffmpeg_available() {
+        eprintln!("error: writing video needs ffmpeg, which is not installed (Debian: apt-get install ffmpeg); write .gif or .png instead");
+        return Err(Failure);
+    }
+    let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
+    let (w, h) = args.size;
+    let aspect = w as f32 / h as f32;
+    let mut camera = match (args.camera_pos, args.look_at) {
+        (Some(p), Some(t)) => render::Camera {
+            eye: p.into(),
+            target: t.into(),
+            up: hanim::Vec3::Y,
+            fov_y: 40f32.to_radians(),
+        },
+        _ => match render::Camera::preset(&args.camera, &avatar, aspect) {
+            Some(c) => c,
+            None => {
+                eprintln!(
+                    "error: unknown camera preset `{}`; presets are {}",
+                    args.camera,
+                    render::PRESETS.join(", ")
+                );
+                return Err(Failure);
+            }
+        },
+    };
+    if let Some(f) = args.fov {
+        camera.fov_y = f.to_radians();
+    }
+    let times: Vec<f32> = match out_kind {
+        Some(OutKind::Png) => vec![args
+            .at
+            .unwrap_or(tl.duration() * 0.5)
+            .clamp(0.0, tl.duration())],
+        _ => tl.frame_times(args.fps).collect(),
+    };
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, 64);
+    let progress = std::io::stderr().is_terminal();
+    let frames = render_frames(&avatar, &tl, &camera, &times, (w, h), threads, progress);
+    if let (Some(kind), Some(path)) = (&out_kind, &args.out) {
+        let name = display_name(path);
+        let result = match kind {
+            OutKind::Png => render::write::png(path, &frames[0]),
+            OutKind::Gif => render::write::gif(path, &frames, args.fps, 10),
+            OutKind::Video => render::write::video(path, &frames, args.fps),
+            OutKind::Folder => render::write::png_sequence(path, &frames).map(|_| ()),
+        };
+        if let Err(e) = result {
+            eprintln!("{name}: error: cannot write: {e}");
+            return Err(Failure);
+        }
+    }
+    if let Some(sheet) = &args.contact_sheet {
+        // Up to 12 frames, evenly spread, for the sheet.
+        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if times.len() > 1 {
+            let n = times.len().min(12);
+            let pick: Vec<usize> = (0..n)
+                .map(|k| k * (times.len() - 1) / (n - 1).max(1))
+                .collect();
+            (
+                pick.iter().map(|&i| times[i]).collect(),
+                pick.iter().map(|&i| frames[i].clone()).collect(),
+            )
+        } else {
+            let t: Vec<f32> = (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect();
+            let f = render_frames(&avatar, &tl, &camera, &t, (w, h), threads, false);
+            (t, f)
+        };
+        let list: Vec<(f32, &render::Image)> = sheet_times
+            .iter()
+            .copied()
+            .zip(sheet_frames.iter())
+            .collect();
+        let cols = if list.len() >= 9 { 4 } else { 3 };
+        let img = render::write::contact_sheet(&list, cols);
+        if let Err(e) = render::write::png(sheet, &img) {
+            eprintln!("{}: error: cannot write: {e}", display_name(sheet));
+            return Err(Failure);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Renders the frames at `times` on `threads` threads (frame i on thread i mod n).
+fn render_frames(
+    avatar: &Avatar,
+    tl: &Timeline,
+    camera: &render::Camera,
+    times: &[f32],
+    (w, h): (u32, u32),
+    threads: usize,
+    progress: bool,
+) -> Vec<render::Image> {
+    let style = render::Style::default();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let threads = threads.min(times.len()).max(1);
+    let mut slots: Vec<Option<render::Image>> = vec![None; times.len()];
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| {
+                let done = &done;
+                scope.spawn(move || {
+                    let mut raster = render::Raster::default();
+                    let mut posed = render::Posed::default();
+                    let mut pose = avatar.skeleton.neutral_pose();
+                    let mut world = vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()];
+                    let mut out = Vec::new();
+                    for (i, &t) in times.iter().enumerate().skip(k).step_by(threads) {
+                        tl.sample(t, &mut pose);
+                        avatar.skeleton.world_transforms(&pose, &mut world);
+                        let mut img = render::Image::new(w, h);
+                        render::render_frame(
+                            avatar,
+                            &world,
+                            camera,
+                            &style,
+                            &mut raster,
+                            &mut posed,
+                            &mut img,
+                        );
+                        out.push((i, img));
+                        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                        if progress {
+                            eprint!("\rrendering frame {n}/{}", times.len());
+                        }
+                    }
+                    out
+                })
+            })
+            .collect();
+        for h in handles {
+            for (i, img) in h.join().expect("render thread") {
+                slots[i] = Some(img);
+            }
+        }
+    });
+    if progress {
+        eprintln!();
+    }
+    slots
+        .into_iter()
+        .map(|s| s.expect("every frame rendered"))
+        .collect()
 }

@@ -13,7 +13,7 @@ mod skeleton;
 pub mod tables;
 mod tables_types;
 
-pub use glam::{Affine3A, Mat3, Mat4, Quat, Vec3, Vec3A};
+pub use glam::{Affine3A, Mat3, Mat4, Quat, Vec3, Vec3A, Vec4};
 pub use joint::{JointId, Side};
 pub use pose::Pose;
 pub use skeleton::{Skeleton, SkeletonBuilder, SkeletonError, NO_PARENT};

@@ -1,0 +1,112 @@
+//! Cameras: presets that frame the signing space, and explicit ones.
+
+use avatar::Avatar;
+use hanim::{Mat4, Vec3};
+
+/// A perspective camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    /// Vertical field of view, radians.
+    pub fov_y: f32,
+}
+
+/// The named camera presets.
+pub const PRESETS: &[&str] = &["front", "left", "right", "three-quarter", "top"];
+
+impl Camera {
+    /// World to view (right-handed, looking down -z).
+    pub fn view(&self) -> Mat4 {
+        let f = (self.target - self.eye).normalize_or(Vec3::NEG_Z);
+        let s = f
+            .cross(self.up)
+            .try_normalize()
+            .unwrap_or_else(|| f.any_orthonormal_vector());
+        let u = s.cross(f);
+        Mat4::from_cols(
+            hanim::Vec4::new(s.x, u.x, -f.x, 0.0),
+            hanim::Vec4::new(s.y, u.y, -f.y, 0.0),
+            hanim::Vec4::new(s.z, u.z, -f.z, 0.0),
+            hanim::Vec4::new(-s.dot(self.eye), -u.dot(self.eye), f.dot(self.eye), 1.0),
+        )
+    }
+
+    /// View to clip space; depth 0 at the near plane, 1 at the far plane.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        let (near, far) = (0.05f32, 100.0f32);
+        let f = 1.0 / (self.fov_y * 0.5).tan();
+        let r = far / (near - far);
+        Mat4::from_cols(
+            hanim::Vec4::new(f / aspect.max(1e-3), 0.0, 0.0, 0.0),
+            hanim::Vec4::new(0.0, f, 0.0, 0.0),
+            hanim::Vec4::new(0.0, 0.0, r, -1.0),
+            hanim::Vec4::new(0.0, 0.0, r * near, 0.0),
+        )
+    }
+
+    /// A preset framing the signing space of `avatar`: from the waist to above the head,
+    /// and as wide as both arms' reach to the sides, in front of the body.
+    /// `left` and `right` are the avatar's left and right side.
+    pub fn preset(name: &str, avatar: &Avatar, aspect: f32) -> Option<Camera> {
+        let (centre, half) = signing_space(avatar);
+        let fov_y = 30f32.to_radians();
+        // Distance so that the box fits both vertically and horizontally.
+        let fit = |half_h: f32, half_w: f32| {
+            let d_v = half_h / (fov_y * 0.5).tan();
+            let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
+            let d_h = half_w / (fov_x * 0.5).tan();
+            d_v.max(d_h) * 1.08
+        };
+        let (dir, up) = match name {
+            "front" => (Vec3::Z, Vec3::Y),
+            "left" => (Vec3::X, Vec3::Y),
+            "right" => (Vec3::NEG_X, Vec3::Y),
+            "three-quarter" => (Vec3::new(0.55, 0.12, 0.83).normalize(), Vec3::Y),
+            "top" => (Vec3::new(0.0, 0.97, 0.25).normalize(), Vec3::NEG_Z),
+            _ => return None,
+        };
+        let (half_h, half_w) = match name {
+            "left" | "right" => (half.y, half.z.max(half.x * 0.6)),
+            "top" => (half.z.max(0.3), half.x),
+            _ => (half.y, half.x),
+        };
+        let dist = fit(half_h, half_w) + 0.15;
+        let up = if name == "top" { Vec3::NEG_Z } else { up };
+        Some(Camera {
+            eye: centre + dir * dist,
+            target: centre,
+            up,
+            fov_y,
+        })
+    }
+}
+
+/// Centre and half-extent of the signing space.
+pub fn signing_space(avatar: &Avatar) -> (Vec3, Vec3) {
+    let s = &avatar.skeleton;
+    let (lo, hi) = avatar.bounds();
+    let c = |n: &str| s.find(n).map(|i| s.centres()[i]);
+    let top = hi.y + 0.04;
+    let waist = c("sacroiliac")
+        .or(c("humanoid_root"))
+        .map_or(lo.y + (hi.y - lo.y) * 0.5, |p| p.y - 0.05);
+    // Arm reach: shoulder to wrist (to fingertips, roughly) on either side.
+    let reach = match (c("l_shoulder"), c("l_wrist")) {
+        // Signing rarely stretches the arms straight out to the side.
+        (Some(sh), Some(w)) => sh.x.abs() + (sh - w).length() * 0.6,
+        _ => (hi.x - lo.x) * 0.5,
+    };
+    let centre = Vec3::new(
+        (lo.x + hi.x) * 0.5,
+        (top + waist) * 0.5,
+        (lo.z + hi.z) * 0.5 + 0.1,
+    );
+    let half = Vec3::new(
+        reach.max(0.3),
+        ((top - waist) * 0.5).max(0.3),
+        ((hi.z - lo.z) * 0.5 + 0.25).max(0.3),
+    );
+    (centre, half)
+}

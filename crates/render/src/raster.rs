@@ -1,0 +1,290 @@
+//! The CPU rasteriser: perspective camera, depth buffer, per-vertex normals, key + fill +
+//! rim lighting, supersampled anti-aliasing, gradient background.  Deterministic: the same
+//! input gives the same pixels on every machine and thread count.
+
+use crate::camera::Camera;
+use hanim::{Vec3, Vec4};
+use std::sync::OnceLock;
+
+/// An RGBA image, 8 bits per channel, rows top to bottom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32) -> Self {
+        Image {
+            width,
+            height,
+            rgba: vec![0; (width * height * 4) as usize],
+        }
+    }
+
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.width + x) * 4) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+}
+
+/// A triangle mesh ready to draw: world-space positions and normals of the current pose.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawMesh<'a> {
+    pub positions: &'a [Vec3],
+    pub normals: &'a [Vec3],
+    pub triangles: &'a [[u32; 3]],
+    /// Linear RGB.
+    pub colour: [f32; 3],
+    pub colors: Option<&'a [[f32; 3]]>,
+    pub specular: f32,
+    pub shininess: f32,
+}
+
+/// How a frame looks apart from its content.
+#[derive(Clone, Copy, Debug)]
+pub struct Style {
+    /// Background gradient, top and bottom (sRGB 0–255).
+    pub background_top: [u8; 3],
+    pub background_bottom: [u8; 3],
+    /// Supersampling factor per axis (1 = none, 2 = 4 samples per pixel).
+    pub supersample: u32,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Style {
+            background_top: [232, 236, 240],
+            background_bottom: [188, 196, 204],
+            supersample: 2,
+        }
+    }
+}
+
+/// Reusable buffers for one rendering thread.
+#[derive(Default)]
+pub struct Raster {
+    w: u32,
+    h: u32,
+    colour: Vec<[f32; 3]>,
+    depth: Vec<f32>,
+}
+
+/// Three directional lights in view space (towards the light), with intensities.
+const LIGHTS: [([f32; 3], f32); 3] = [
+    ([-0.45, 0.55, 0.70], 0.85), // key: upper left, in front
+    ([0.60, 0.10, 0.55], 0.35),  // fill: right
+    ([0.10, 0.50, -0.85], 0.45), // rim: behind, above
+];
+const AMBIENT: f32 = 0.22;
+
+impl Raster {
+    fn resize(&mut self, w: u32, h: u32) {
+        if self.w != w || self.h != h {
+            self.w = w;
+            self.h = h;
+            self.colour = vec![[0.0; 3]; (w * h) as usize];
+            self.depth = vec![f32::INFINITY; (w * h) as usize];
+        }
+    }
+
+    /// Draws `meshes` seen by `camera` into `out` (whose size sets the frame size).
+    pub fn render(
+        &mut self,
+        meshes: &[DrawMesh<'_>],
+        camera: &Camera,
+        style: &Style,
+        out: &mut Image,
+    ) {
+        let ss = style.supersample.clamp(1, 4);
+        let (w, h) = (out.width * ss, out.height * ss);
+        self.resize(w, h);
+        // Background.
+        let top = style.background_top.map(srgb_to_linear);
+        let bottom = style.background_bottom.map(srgb_to_linear);
+        for y in 0..h {
+            let t = y as f32 / (h.max(2) - 1) as f32;
+            let c = [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t);
+            let row = (y * w) as usize;
+            self.colour[row..row + w as usize].fill(c);
+        }
+        self.depth.fill(f32::INFINITY);
+        let aspect = out.width as f32 / out.height.max(1) as f32;
+        let view = camera.view();
+        let proj = camera.projection(aspect);
+        let vp = proj * view;
+        let lights: Vec<(Vec3, f32)> = LIGHTS
+            .iter()
+            .map(|(d, i)| {
+                // Lights are fixed to the camera: directions in view space taken to world.
+                let dv = Vec3::from(*d).normalize();
+                (view.inverse().transform_vector3(dv).normalize(), *i)
+            })
+            .collect();
+        let eye = camera.eye;
+        let (wf, hf) = (w as f32, h as f32);
+        let mut clip: Vec<Vec4> = Vec::new();
+        for m in meshes {
+            clip.clear();
+            clip.extend(m.positions.iter().map(|p| vp * p.extend(1.0)));
+            for t in m.triangles {
+                let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
+                let (ca, cb, cc) = (clip[ia], clip[ib], clip[ic]);
+                // Near-plane: drop triangles reaching behind the camera (the camera frames
+                // the avatar from outside; close-ups lose a few triangles at the edge).
+                let near = 1e-3;
+                if ca.w < near || cb.w < near || cc.w < near {
+                    continue;
+                }
+                let sa = to_screen(ca, wf, hf);
+                let sb = to_screen(cb, wf, hf);
+                let sc = to_screen(cc, wf, hf);
+                let area = (sb.0 - sa.0) * (sc.1 - sa.1) - (sb.1 - sa.1) * (sc.0 - sa.0);
+                if area.abs() < 1e-12 {
+                    continue;
+                }
+                // Screen y grows downward, so counter-clockwise triangles have negative area.
+                // Draw both sides (open meshes and mirrored files), flipping the normal.
+                let back = area > 0.0;
+                let minx = sa.0.min(sb.0).min(sc.0).floor().max(0.0) as i32;
+                let maxx = sa.0.max(sb.0).max(sc.0).ceil().min(wf - 1.0) as i32;
+                let miny = sa.1.min(sb.1).min(sc.1).floor().max(0.0) as i32;
+                let maxy = sa.1.max(sb.1).max(sc.1).ceil().min(hf - 1.0) as i32;
+                if minx > maxx || miny > maxy {
+                    continue;
+                }
+                let inv_area = 1.0 / area;
+                let (na, nb, nc) = (m.normals[ia], m.normals[ib], m.normals[ic]);
+                let (pa, pb, pc) = (m.positions[ia], m.positions[ib], m.positions[ic]);
+                // Vertex colours are given like material colours (sRGB-ish): square to linear.
+                let col = |i: usize| m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
+                let (ka, kb, kc) = (col(ia), col(ib), col(ic));
+                // Perspective-correct interpolation weights use 1/w.
+                let (wa, wb, wc) = (1.0 / ca.w, 1.0 / cb.w, 1.0 / cc.w);
+                for y in miny..=maxy {
+                    let py = y as f32 + 0.5;
+                    let row = (y as u32 * w) as usize;
+                    for x in minx..=maxx {
+                        let px = x as f32 + 0.5;
+                        let e0 =
+                            ((sc.0 - sb.0) * (py - sb.1) - (sc.1 - sb.1) * (px - sb.0)) * inv_area;
+                        let e1 =
+                            ((sa.0 - sc.0) * (py - sc.1) - (sa.1 - sc.1) * (px - sc.0)) * inv_area;
+                        let e2 = 1.0 - e0 - e1;
+                        if e0 < 0.0 || e1 < 0.0 || e2 < 0.0 {
+                            continue;
+                        }
+                        let z = e0 * sa.2 + e1 * sb.2 + e2 * sc.2;
+                        let idx = row + x as usize;
+                        if z >= self.depth[idx] {
+                            continue;
+                        }
+                        self.depth[idx] = z;
+                        let (b0, b1, b2) = (e0 * wa, e1 * wb, e2 * wc);
+                        let inv = 1.0 / (b0 + b1 + b2);
+                        let (b0, b1, b2) = (b0 * inv, b1 * inv, b2 * inv);
+                        let mut n = (na * b0 + nb * b1 + nc * b2).normalize_or_zero();
+                        let p = pa * b0 + pb * b1 + pc * b2;
+                        let v = (eye - p).normalize_or_zero();
+                        if back || n.dot(v) < 0.0 {
+                            n = -n;
+                        }
+                        let base = [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
+                        self.colour[idx] = shade(base, n, v, &lights, m.specular, m.shininess);
+                    }
+                }
+            }
+        }
+        // Downsample to the output, linear → sRGB.
+        let n = (ss * ss) as f32;
+        for y in 0..out.height {
+            for x in 0..out.width {
+                let mut acc = [0.0f32; 3];
+                for sy in 0..ss {
+                    for sx in 0..ss {
+                        let c = self.colour[((y * ss + sy) * w + x * ss + sx) as usize];
+                        acc[0] += c[0];
+                        acc[1] += c[1];
+                        acc[2] += c[2];
+                    }
+                }
+                let i = ((y * out.width + x) * 4) as usize;
+                out.rgba[i] = linear_to_srgb(acc[0] / n);
+                out.rgba[i + 1] = linear_to_srgb(acc[1] / n);
+                out.rgba[i + 2] = linear_to_srgb(acc[2] / n);
+                out.rgba[i + 3] = 255;
+            }
+        }
+    }
+}
+
+#[inline]
+fn to_screen(c: Vec4, w: f32, h: f32) -> (f32, f32, f32) {
+    let inv = 1.0 / c.w;
+    (
+        (c.x * inv * 0.5 + 0.5) * w,
+        (0.5 - c.y * inv * 0.5) * h,
+        c.z * inv,
+    )
+}
+
+#[inline]
+fn shade(
+    base: [f32; 3],
+    n: Vec3,
+    v: Vec3,
+    lights: &[(Vec3, f32)],
+    specular: f32,
+    shininess: f32,
+) -> [f32; 3] {
+    let mut diffuse = AMBIENT;
+    let mut spec = 0.0;
+    let exponent = 4.0 + shininess * 96.0;
+    for &(l, i) in lights {
+        let d = n.dot(l);
+        if d > 0.0 {
+            diffuse += d * i;
+            let hvec = (l + v).normalize_or_zero();
+            // Schlick's rational approximation of x^e: no powf per pixel.
+            let x = n.dot(hvec).max(0.0);
+            spec += x / (exponent - exponent * x + x) * i;
+        }
+    }
+    let s = spec * (0.04 + specular);
+    [0, 1, 2].map(|k| (base[k] * diffuse + s).min(1.0))
+}
+
+/// sRGB byte to linear.
+pub fn srgb_to_linear(c: u8) -> f32 {
+    let c = c as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear to sRGB byte (a 4096-entry table).
+pub fn linear_to_srgb(c: f32) -> u8 {
+    static LUT: OnceLock<[u8; 4096]> = OnceLock::new();
+    let lut = LUT.get_or_init(|| {
+        let mut t = [0u8; 4096];
+        for (i, v) in t.iter_mut().enumerate() {
+            let c = i as f32 / 4095.0;
+            let s = if c <= 0.0031308 {
+                c * 12.92
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            };
+            *v = (s * 255.0 + 0.5) as u8;
+        }
+        t
+    });
+    lut[(c.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]
+}

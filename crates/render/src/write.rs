@@ -1,0 +1,250 @@
+//! Image and video writers.  Every file is written to a temporary name beside it and
+//! renamed into place, so a failure leaves no half-written file.
+
+use crate::font::draw_text;
+use crate::Image;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// Writes through a temporary file and renames it into place.
+pub fn atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        write(&mut f)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+fn png_bytes(img: &Image, out: &mut impl Write) -> std::io::Result<()> {
+    let mut enc = png::Encoder::new(out, img.width, img.height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(std::io::Error::other)?;
+    w.write_image_data(&img.rgba)
+        .map_err(std::io::Error::other)?;
+    w.finish().map_err(std::io::Error::other)
+}
+
+/// One PNG.
+pub fn png(path: &Path, img: &Image) -> std::io::Result<()> {
+    atomically(path, |f| png_bytes(img, &mut std::io::BufWriter::new(f)))
+}
+
+/// Reads a PNG (RGBA or RGB, 8 bits) back, for reference-image tests.
+pub fn read_png(path: &Path) -> std::io::Result<Image> {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path)?));
+    let mut reader = dec.read_info().map_err(std::io::Error::other)?;
+    let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+    let info = reader.next_frame(&mut buf).map_err(std::io::Error::other)?;
+    let (w, h) = (info.width, info.height);
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf[..(w * h * 4) as usize].to_vec(),
+        png::ColorType::Rgb => buf[..(w * h * 3) as usize]
+            .chunks(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        other => {
+            return Err(std::io::Error::other(format!(
+                "unsupported PNG colour type {other:?}"
+            )))
+        }
+    };
+    Ok(Image {
+        width: w,
+        height: h,
+        rgba,
+    })
+}
+
+/// A folder of numbered PNGs (`frame_00000.png`, ...).
+pub fn png_sequence(dir: &Path, frames: &[Image]) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut out = Vec::new();
+    for (i, f) in frames.iter().enumerate() {
+        let p = dir.join(format!("frame_{i:05}.png"));
+        png(&p, f)?;
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// An animated, looping GIF at `fps`.  `speed` is the gif crate's quantiser speed
+/// (1 best … 30 fastest).
+pub fn gif(path: &Path, frames: &[Image], fps: f32, speed: i32) -> std::io::Result<()> {
+    let Some(first) = frames.first() else {
+        return Err(std::io::Error::other("no frames"));
+    };
+    let (w, h) = (first.width as u16, first.height as u16);
+    let delay = (100.0 / fps).round().max(1.0) as u16;
+    atomically(path, |f| {
+        let mut enc = gif::Encoder::new(std::io::BufWriter::new(f), w, h, &[])
+            .map_err(std::io::Error::other)?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(std::io::Error::other)?;
+        for img in frames {
+            let mut rgba = img.rgba.clone();
+            let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, speed.clamp(1, 30));
+            frame.delay = delay;
+            enc.write_frame(&frame).map_err(std::io::Error::other)?;
+        }
+        Ok(())
+    })
+}
+
+/// Whether `ffmpeg` can be run.
+pub fn ffmpeg_available() -> bool {
+    Command::new("ffmpeg")
+        .arg("-version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as raw RGBA.
+pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
+    let Some(first) = frames.first() else {
+        return Err(std::io::Error::other("no frames"));
+    };
+    if !ffmpeg_available() {
+        return Err(std::io::Error::other("ffmpeg is not installed; install it (Debian: apt-get install ffmpeg) or write .gif or .png instead"));
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let codec: &[&str] = match ext.as_str() {
+        "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"],
+        _ => &["-c:v", "libx264", "-preset", "veryfast", "-crf", "20"],
+    };
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{}.{name}", std::process::id()));
+    let (w, h) = (first.width & !1, first.height & !1);
+    let mut child = Command::new("ffmpeg")
+        .args([
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgba",
+            "-s",
+            &format!("{}x{}", first.width, first.height),
+            "-r",
+            &fps.to_string(),
+            "-i",
+            "-",
+        ])
+        .args(["-vf", &format!("crop={w}:{h}:0:0")])
+        .args(codec)
+        .args([
+            "-pix_fmt",
+            "yuv420p",
+            "-threads",
+            "1",
+            "-fflags",
+            "+bitexact",
+            "-flags:v",
+            "+bitexact",
+            "-map_metadata",
+            "-1",
+            "-f",
+            if ext == "webm" { "webm" } else { "mp4" },
+        ])
+        .arg(&tmp)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()?;
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    let mut write_err = None;
+    for f in frames {
+        if let Err(e) = stdin.write_all(&f.rgba) {
+            write_err = Some(e);
+            break;
+        }
+    }
+    drop(stdin);
+    let out = child.wait_with_output()?;
+    if !out.status.success() || write_err.is_some() {
+        let _ = std::fs::remove_file(&tmp);
+        let msg = String::from_utf8_lossy(&out.stderr).trim().to_string();
+        return Err(std::io::Error::other(format!("ffmpeg failed: {msg}")));
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// A grid of frames with time stamps, for review and documents.
+pub fn contact_sheet(frames: &[(f32, &Image)], columns: u32) -> Image {
+    let Some((_, first)) = frames.first() else {
+        return Image::new(1, 1);
+    };
+    let (fw, fh) = (first.width, first.height);
+    let cols = columns.clamp(1, frames.len() as u32);
+    let rows = (frames.len() as u32).div_ceil(cols);
+    let gap = 4;
+    let (w, h) = (cols * fw + (cols + 1) * gap, rows * fh + (rows + 1) * gap);
+    let mut sheet = Image::new(w, h);
+    for px in sheet.rgba.chunks_mut(4) {
+        px.copy_from_slice(&[40, 44, 52, 255]);
+    }
+    let scale = (fw / 160).max(2);
+    for (k, (t, img)) in frames.iter().enumerate() {
+        let (c, r) = (k as u32 % cols, k as u32 / cols);
+        let (x0, y0) = (gap + c * (fw + gap), gap + r * (fh + gap));
+        for y in 0..fh.min(img.height) {
+            let src = (y * img.width * 4) as usize;
+            let dst = (((y0 + y) * w + x0) * 4) as usize;
+            let n = (fw.min(img.width) * 4) as usize;
+            sheet.rgba[dst..dst + n].copy_from_slice(&img.rgba[src..src + n]);
+        }
+        let label = format!("{t:.2}s");
+        let (lx, ly) = (x0 + 2 * scale, y0 + 2 * scale);
+        // A dark box behind the label.
+        let lw = (label.len() as u32 * 4 + 1) * scale;
+        for y in ly.saturating_sub(scale)..(ly + 6 * scale).min(h) {
+            for x in lx.saturating_sub(scale)..(lx + lw).min(w) {
+                let i = ((y * w + x) * 4) as usize;
+                sheet.rgba[i..i + 3].copy_from_slice(&[20, 20, 24]);
+            }
+        }
+        draw_text(
+            &mut sheet.rgba,
+            w,
+            h,
+            lx,
+            ly,
+            scale,
+            [250, 250, 250],
+            &label,
+        );
+    }
+    sheet
+}

@@ -1,0 +1,183 @@
+//! Reference-image tests (as resvg does): fixed poses of the default avatar and of a real
+//! avatar rendered at fixed cameras, compared with PNGs in `tests/reference/` under a small
+//! per-pixel tolerance.  After an intended change, regenerate them with
+//!
+//!     GEBAAR_UPDATE_REFERENCE=1 cargo test -p gebaar-render --test reference
+//!
+//! and look at the new images before committing them.
+
+use avatar::{default_avatar::default_avatar, Avatar};
+use hanim::{Affine3A, Quat};
+use render::{render_frame, write, Camera, Image, Posed, Raster, Style};
+use std::path::PathBuf;
+
+fn reference_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/reference")
+}
+
+fn render(avatar: &Avatar, rotations: &[(&str, Quat)], camera: &str, size: (u32, u32)) -> Image {
+    let s = &avatar.skeleton;
+    let mut pose = s.neutral_pose();
+    for (j, q) in rotations {
+        pose.rotations[s.find(j).unwrap()] = *q;
+    }
+    let mut world = vec![Affine3A::IDENTITY; s.len()];
+    s.world_transforms(&pose, &mut world);
+    let cam = Camera::preset(camera, avatar, size.0 as f32 / size.1 as f32).unwrap();
+    let mut img = Image::new(size.0, size.1);
+    render_frame(
+        avatar,
+        &world,
+        &cam,
+        &Style::default(),
+        &mut Raster::default(),
+        &mut Posed::default(),
+        &mut img,
+    );
+    img
+}
+
+/// Compares with the reference: at most 0.5 % of pixels may differ by more than 8 levels
+/// in a channel, and none by more than 64 levels over 0.1 % of the image.
+fn check(name: &str, img: &Image) {
+    let path = reference_dir().join(format!("{name}.png"));
+    if std::env::var_os("GEBAAR_UPDATE_REFERENCE").is_some() {
+        write::png(&path, img).unwrap();
+        eprintln!("updated {}", path.display());
+        return;
+    }
+    let want = write::read_png(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (regenerate with GEBAAR_UPDATE_REFERENCE=1)",
+            path.display()
+        )
+    });
+    assert_eq!(
+        (want.width, want.height),
+        (img.width, img.height),
+        "{name}: size"
+    );
+    let (mut off, mut far) = (0usize, 0usize);
+    for (a, b) in img.rgba.chunks(4).zip(want.rgba.chunks(4)) {
+        let d = (0..3)
+            .map(|k| (a[k] as i32 - b[k] as i32).abs())
+            .max()
+            .unwrap();
+        off += usize::from(d > 8);
+        far += usize::from(d > 64);
+    }
+    let n = (img.width * img.height) as usize;
+    if off * 200 > n || far * 1000 > n {
+        let failed = std::env::temp_dir().join(format!("{name}.actual.png"));
+        write::png(&failed, img).unwrap();
+        panic!("{name}: {off} pixels differ by more than 8 levels, {far} by more than 64 (of {n}); actual image: {}", failed.display());
+    }
+}
+
+#[test]
+fn default_avatar_neutral_front() {
+    check(
+        "default-neutral-front",
+        &render(&default_avatar(), &[], "front", (160, 120)),
+    );
+}
+
+#[test]
+fn default_avatar_raised_arms_three_quarter() {
+    let rot = [
+        ("l_shoulder", Quat::from_rotation_z(1.3)),
+        ("r_shoulder", Quat::from_rotation_x(-1.2)),
+        ("r_elbow", Quat::from_rotation_x(-1.4)),
+        ("r_index1", Quat::from_rotation_z(1.2)),
+        ("skullbase", Quat::from_rotation_y(0.4)),
+    ];
+    check(
+        "default-arms-three-quarter",
+        &render(&default_avatar(), &rot, "three-quarter", (160, 120)),
+    );
+}
+
+#[test]
+fn default_avatar_every_preset_draws_the_avatar() {
+    let a = default_avatar();
+    for cam in render::PRESETS {
+        let img = render(&a, &[], cam, (96, 72));
+        let bg = img.pixel(0, 0);
+        let drawn = img
+            .rgba
+            .chunks(4)
+            .filter(|p| (p[0] as i32 - bg[0] as i32).abs() > 30)
+            .count();
+        assert!(drawn > 200, "{cam}: only {drawn} avatar pixels");
+    }
+}
+
+#[test]
+fn real_avatar_jin_front() {
+    let dir = std::env::var_os("GEBAAR_TESTDATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
+        });
+    let path = dir.join("avatars/x3d/jin/JinLOA4.x3d");
+    if !path.is_file() {
+        eprintln!(
+            "SKIPPED: {} is missing (set GEBAAR_TESTDATA)",
+            path.display()
+        );
+        return;
+    }
+    let (a, _) =
+        avatar::load_path(&path, avatar::Limits::default()).unwrap_or_else(|(d, _)| panic!("{d}"));
+    let rot = [
+        ("r_shoulder", Quat::from_rotation_z(-1.0)),
+        ("r_elbow", Quat::from_rotation_x(-1.2)),
+    ];
+    check("jin-front", &render(&a, &rot, "front", (160, 120)));
+}
+
+/// Frames differ where joints move and agree where they do not: turning the avatar's right
+/// elbow changes only the left half of a front view (the avatar faces the camera).
+#[test]
+fn frames_differ_only_where_joints_move() {
+    let a = default_avatar();
+    let base = render(
+        &a,
+        &[("r_shoulder", Quat::from_rotation_z(-0.6))],
+        "front",
+        (200, 150),
+    );
+    let moved = render(
+        &a,
+        &[
+            ("r_shoulder", Quat::from_rotation_z(-0.6)),
+            ("r_elbow", Quat::from_rotation_x(-1.5)),
+        ],
+        "front",
+        (200, 150),
+    );
+    let (mut left, mut right) = (0, 0);
+    for y in 0..150 {
+        for x in 0..200 {
+            if base.pixel(x, y) != moved.pixel(x, y) {
+                if x < 100 {
+                    left += 1;
+                } else {
+                    right += 1;
+                }
+            }
+        }
+    }
+    assert!(left > 100, "the moving forearm changed only {left} pixels");
+    assert_eq!(right, 0, "pixels changed on the side that did not move");
+    // The same pose renders the same pixels (determinism).
+    assert_eq!(
+        base,
+        render(
+            &a,
+            &[("r_shoulder", Quat::from_rotation_z(-0.6))],
+            "front",
+            (200, 150)
+        )
+    );
+}
