@@ -1,1 +1,136 @@
-fn main() {}
+//! Rendering speed: the default avatar at 640x480, one frame and 90 frames (a 3-second sign
+//! at 30 fps) on one core and on all cores; GIF encoding of those 90 frames separately.
+//! Run: `cargo bench -p gebaar-render`.  Target: >= 10x real time on one core, i.e. the 90
+//! frames in <= 0.3 s, excluding encoding.
+
+use avatar::default_avatar::default_avatar;
+use hanim::{Affine3A, Quat};
+use render::{render_frame, Camera, Image, Posed, Raster, Style};
+
+fn main() {
+    divan::main();
+}
+
+/// World transforms of 90 poses: both arms and a hand moving through a signing motion.
+fn poses(a: &avatar::Avatar) -> Vec<Vec<Affine3A>> {
+    let s = &a.skeleton;
+    (0..90)
+        .map(|i| {
+            let t = i as f32 / 89.0;
+            let mut pose = s.neutral_pose();
+            let mut set = |j: &str, q: Quat| pose.rotations[s.find(j).unwrap()] = q;
+            set(
+                "r_shoulder",
+                Quat::from_rotation_x(-0.9 * t) * Quat::from_rotation_z(-0.3 * t),
+            );
+            set("r_elbow", Quat::from_rotation_x(-1.6 * t));
+            set("l_shoulder", Quat::from_rotation_x(-0.5 * t));
+            set("l_elbow", Quat::from_rotation_x(-1.2 * t));
+            for f in ["r_index1", "r_middle1", "r_ring1", "r_pinky1"] {
+                set(f, Quat::from_rotation_z(1.2 * t));
+            }
+            set("skullbase", Quat::from_rotation_y(0.3 * (t * 6.0).sin()));
+            let mut w = vec![Affine3A::IDENTITY; s.len()];
+            s.world_transforms(&pose, &mut w);
+            w
+        })
+        .collect()
+}
+
+fn frames(threads: usize) -> Vec<Image> {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let style = Style::default();
+    let mut out: Vec<Option<Image>> = vec![None; p.len()];
+    std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..threads)
+            .map(|k| {
+                let (a, p, cam, style) = (&a, &p, &cam, &style);
+                sc.spawn(move || {
+                    let (mut r, mut posed) = (Raster::default(), Posed::default());
+                    let mut v = Vec::new();
+                    for i in (k..p.len()).step_by(threads) {
+                        let mut img = Image::new(640, 480);
+                        render_frame(a, &p[i], cam, style, &mut r, &mut posed, &mut img);
+                        v.push((i, img));
+                    }
+                    v
+                })
+            })
+            .collect();
+        for h in hs {
+            for (i, img) in h.join().unwrap() {
+                out[i] = Some(img);
+            }
+        }
+    });
+    out.into_iter().map(Option::unwrap).collect()
+}
+
+#[divan::bench(sample_count = 20)]
+fn one_frame_640x480(b: divan::Bencher) {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let (mut r, mut posed, mut img) = (Raster::default(), Posed::default(), Image::new(640, 480));
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) % p.len();
+        render_frame(
+            &a,
+            &p[i],
+            &cam,
+            &Style::default(),
+            &mut r,
+            &mut posed,
+            &mut img,
+        );
+    });
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_one_core() -> usize {
+    frames(1).len()
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_all_cores() -> usize {
+    frames(std::thread::available_parallelism().map_or(1, |n| n.get())).len()
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn gif_encode_ninety_frames(b: divan::Bencher) {
+    let f = frames(2);
+    let path = std::env::temp_dir().join("gebaar-bench.gif");
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10).unwrap());
+}
+
+#[divan::bench(sample_count = 20)]
+fn one_frame_640x480_no_supersampling(b: divan::Bencher) {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let (mut r, mut posed, mut img) = (Raster::default(), Posed::default(), Image::new(640, 480));
+    let style = Style {
+        supersample: 1,
+        ..Style::default()
+    };
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) % p.len();
+        render_frame(&a, &p[i], &cam, &style, &mut r, &mut posed, &mut img);
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn pose_only(b: divan::Bencher) {
+    let a = default_avatar();
+    let p = poses(&a);
+    let mut posed = Posed::default();
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) % p.len();
+        posed.update(&a, &p[i]);
+    });
+}

@@ -74,6 +74,9 @@ pub struct Raster {
     h: u32,
     colour: Vec<[f32; 3]>,
     depth: Vec<f32>,
+    normal: Vec<Vec3>,
+    material: Vec<u16>,
+    materials: Vec<(f32, f32)>,
 }
 
 /// Three directional lights in view space (towards the light), with intensities.
@@ -89,8 +92,11 @@ impl Raster {
         if self.w != w || self.h != h {
             self.w = w;
             self.h = h;
-            self.colour = vec![[0.0; 3]; (w * h) as usize];
-            self.depth = vec![f32::INFINITY; (w * h) as usize];
+            let n = (w * h) as usize;
+            self.colour = vec![[0.0; 3]; n];
+            self.depth = vec![f32::INFINITY; n];
+            self.normal = vec![Vec3::ZERO; n];
+            self.material = vec![0; n];
         }
     }
 
@@ -105,15 +111,8 @@ impl Raster {
         let ss = style.supersample.clamp(1, 4);
         let (w, h) = (out.width * ss, out.height * ss);
         self.resize(w, h);
-        // Background.
         let top = style.background_top.map(srgb_to_linear);
         let bottom = style.background_bottom.map(srgb_to_linear);
-        for y in 0..h {
-            let t = y as f32 / (h.max(2) - 1) as f32;
-            let c = [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t);
-            let row = (y * w) as usize;
-            self.colour[row..row + w as usize].fill(c);
-        }
         self.depth.fill(f32::INFINITY);
         let aspect = out.width as f32 / out.height.max(1) as f32;
         let view = camera.view();
@@ -127,10 +126,20 @@ impl Raster {
                 (view.inverse().transform_vector3(dv).normalize(), *i)
             })
             .collect();
-        let eye = camera.eye;
+        // The view direction (towards the viewer) for specular highlights: constant over the
+        // frame (directional-light shading is then a function of the normal alone).
+        let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
         let (wf, hf) = (w as f32, h as f32);
         let mut clip: Vec<Vec4> = Vec::new();
+        // Deferred shading: the raster pass stores each sample's normal and base colour;
+        // every sample is shaded once afterwards, however often it was overdrawn.
+        // Only the material ids need clearing: normals and colours are read where an id
+        // says a triangle was drawn.
+        self.material.fill(0);
+        self.materials.clear();
         for m in meshes {
+            self.materials.push((m.specular, m.shininess));
+            let mat_id = self.materials.len().min(u16::MAX as usize) as u16; // 0 = background
             clip.clear();
             clip.extend(m.positions.iter().map(|p| vp * p.extend(1.0)));
             for t in m.triangles {
@@ -149,9 +158,6 @@ impl Raster {
                 if area.abs() < 1e-12 {
                     continue;
                 }
-                // Screen y grows downward, so counter-clockwise triangles have negative area.
-                // Draw both sides (open meshes and mirrored files), flipping the normal.
-                let back = area > 0.0;
                 let minx = sa.0.min(sb.0).min(sc.0).floor().max(0.0) as i32;
                 let maxx = sa.0.max(sb.0).max(sc.0).ceil().min(wf - 1.0) as i32;
                 let miny = sa.1.min(sb.1).min(sc.1).floor().max(0.0) as i32;
@@ -161,54 +167,75 @@ impl Raster {
                 }
                 let inv_area = 1.0 / area;
                 let (na, nb, nc) = (m.normals[ia], m.normals[ib], m.normals[ic]);
-                let (pa, pb, pc) = (m.positions[ia], m.positions[ib], m.positions[ic]);
                 // Vertex colours are given like material colours (sRGB-ish): square to linear.
                 let col = |i: usize| m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
                 let (ka, kb, kc) = (col(ia), col(ib), col(ic));
                 // Perspective-correct interpolation weights use 1/w.
                 let (wa, wb, wc) = (1.0 / ca.w, 1.0 / cb.w, 1.0 / cc.w);
+                // Edge functions, stepped incrementally along each row.
+                let (dx0, dy0) = (-(sc.1 - sb.1) * inv_area, (sc.0 - sb.0) * inv_area);
+                let (dx1, dy1) = (-(sa.1 - sc.1) * inv_area, (sa.0 - sc.0) * inv_area);
+                let (x0, y0) = (minx as f32 + 0.5, miny as f32 + 0.5);
+                let mut row0 =
+                    ((sc.0 - sb.0) * (y0 - sb.1) - (sc.1 - sb.1) * (x0 - sb.0)) * inv_area;
+                let mut row1 =
+                    ((sa.0 - sc.0) * (y0 - sc.1) - (sa.1 - sc.1) * (x0 - sc.0)) * inv_area;
                 for y in miny..=maxy {
-                    let py = y as f32 + 0.5;
                     let row = (y as u32 * w) as usize;
+                    let (mut e0, mut e1) = (row0, row1);
                     for x in minx..=maxx {
-                        let px = x as f32 + 0.5;
-                        let e0 =
-                            ((sc.0 - sb.0) * (py - sb.1) - (sc.1 - sb.1) * (px - sb.0)) * inv_area;
-                        let e1 =
-                            ((sa.0 - sc.0) * (py - sc.1) - (sa.1 - sc.1) * (px - sc.0)) * inv_area;
                         let e2 = 1.0 - e0 - e1;
-                        if e0 < 0.0 || e1 < 0.0 || e2 < 0.0 {
-                            continue;
+                        if e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0 {
+                            let z = e0 * sa.2 + e1 * sb.2 + e2 * sc.2;
+                            let idx = row + x as usize;
+                            if z < self.depth[idx] {
+                                self.depth[idx] = z;
+                                let (b0, b1, b2) = (e0 * wa, e1 * wb, e2 * wc);
+                                let inv = 1.0 / (b0 + b1 + b2);
+                                let (b0, b1, b2) = (b0 * inv, b1 * inv, b2 * inv);
+                                self.normal[idx] = na * b0 + nb * b1 + nc * b2;
+                                self.colour[idx] =
+                                    [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
+                                self.material[idx] = mat_id;
+                            }
                         }
-                        let z = e0 * sa.2 + e1 * sb.2 + e2 * sc.2;
-                        let idx = row + x as usize;
-                        if z >= self.depth[idx] {
-                            continue;
-                        }
-                        self.depth[idx] = z;
-                        let (b0, b1, b2) = (e0 * wa, e1 * wb, e2 * wc);
-                        let inv = 1.0 / (b0 + b1 + b2);
-                        let (b0, b1, b2) = (b0 * inv, b1 * inv, b2 * inv);
-                        let mut n = (na * b0 + nb * b1 + nc * b2).normalize_or_zero();
-                        let p = pa * b0 + pb * b1 + pc * b2;
-                        let v = (eye - p).normalize_or_zero();
-                        if back || n.dot(v) < 0.0 {
-                            n = -n;
-                        }
-                        let base = [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
-                        self.colour[idx] = shade(base, n, v, &lights, m.specular, m.shininess);
+                        e0 += dx0;
+                        e1 += dx1;
                     }
+                    row0 += dy0;
+                    row1 += dy1;
                 }
             }
         }
-        // Downsample to the output, linear → sRGB.
+        // Shade every sample once, average the samples of each pixel, convert to sRGB.
         let n = (ss * ss) as f32;
         for y in 0..out.height {
             for x in 0..out.width {
                 let mut acc = [0.0f32; 3];
                 for sy in 0..ss {
+                    let srow = y * ss + sy;
+                    let t = srow as f32 / (h.max(2) - 1) as f32;
                     for sx in 0..ss {
-                        let c = self.colour[((y * ss + sy) * w + x * ss + sx) as usize];
+                        let idx = (srow * w + x * ss + sx) as usize;
+                        let mat = self.material[idx];
+                        let c = if mat == 0 {
+                            [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t)
+                        } else {
+                            let (specular, shininess) = self.materials[mat as usize - 1];
+                            let mut nrm = self.normal[idx].normalize_or_zero();
+                            // Two-sided: a normal facing away lights as the other side.
+                            if nrm.dot(toward_viewer) < 0.0 {
+                                nrm = -nrm;
+                            }
+                            shade(
+                                self.colour[idx],
+                                nrm,
+                                toward_viewer,
+                                &lights,
+                                specular,
+                                shininess,
+                            )
+                        };
                         acc[0] += c[0];
                         acc[1] += c[1];
                         acc[2] += c[2];
