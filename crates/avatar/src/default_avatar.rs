@@ -26,6 +26,7 @@ fn material(c: [f32; 3], shininess: f32) -> Material {
         specular: [0.12, 0.12, 0.12],
         shininess,
         transparency: 0.0,
+        double_sided: false,
     }
 }
 

@@ -456,6 +456,7 @@ pub fn load(
             let material = Material {
                 diffuse: [c[0], c[1], c[2]],
                 transparency: 1.0 - c[3],
+                double_sided: prim.material().double_sided(),
                 ..Material::default()
             };
             let normals = normals.unwrap_or_else(|| flat_normals(&positions, &triangles));

@@ -46,6 +46,9 @@ pub struct Material {
     pub specular: [f32; 3],
     pub shininess: f32,
     pub transparency: f32,
+    /// Both faces of each triangle are visible (VRML/X3D `solid FALSE`, glTF
+    /// `doubleSided`); otherwise back faces may be culled.
+    pub double_sided: bool,
 }
 
 impl Default for Material {
@@ -56,6 +59,7 @@ impl Default for Material {
             specular: [0.0, 0.0, 0.0],
             shininess: 0.2,
             transparency: 0.0,
+            double_sided: false,
         }
     }
 }

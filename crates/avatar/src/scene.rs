@@ -90,6 +90,8 @@ pub(crate) struct Fragment {
     humanoids: Vec<HumanoidFrag>,
     /// Shape parts (when the node is a geometry, appearance, material or coordinate node).
     geometry: Option<Rc<MeshData>>,
+    /// Whether the geometry is `solid` (back faces may be culled); VRML/X3D default TRUE.
+    solid: bool,
     material: Option<Material>,
     coords: Option<Rc<Vec<Vec3>>>,
     normals: Option<Rc<Vec<Vec3>>>,
@@ -747,10 +749,14 @@ impl Scene {
             Kind::Humanoid => self.build_humanoid(&frame, children),
             Kind::Shape => {
                 let mut geometry = None;
+                let mut solid = true;
                 let mut material = Material::default();
                 for (field, child, kind) in children {
                     match (field.as_str(), kind) {
-                        ("geometry", _) => geometry = child.geometry,
+                        ("geometry", _) => {
+                            solid = child.solid;
+                            geometry = child.geometry
+                        }
                         ("appearance", _) => {
                             if let Some(m) = child.material {
                                 material = m;
@@ -760,6 +766,7 @@ impl Scene {
                     }
                 }
                 let mut f = Fragment::default();
+                material.double_sided = !solid;
                 if let Some(g) = geometry {
                     if !g.is_empty() {
                         f.meshes.push(MeshFrag {
@@ -885,11 +892,11 @@ impl Scene {
             }
             Kind::Box => {
                 let size = self.vec3(&frame, "size", Vec3::splat(2.0)).abs();
-                geometry_fragment(geometry::cuboid(size))
+                geometry_fragment(geometry::cuboid(size), true)
             }
             Kind::Sphere => {
                 let r = self.scalar(&frame, "radius", 1.0).abs();
-                geometry_fragment(geometry::sphere(r, 16, 24))
+                geometry_fragment(geometry::sphere(r, 16, 24), true)
             }
             Kind::Cylinder => {
                 let r = self.scalar(&frame, "radius", 1.0).abs();
@@ -899,7 +906,7 @@ impl Scene {
                     self.boolean(&frame, "top", true),
                     self.boolean(&frame, "side", true),
                 );
-                geometry_fragment(geometry::frustum(r, r, h, 24, b, t, s))
+                geometry_fragment(geometry::frustum(r, r, h, 24, b, t, s), true)
             }
             Kind::Cone => {
                 let r = self.scalar(&frame, "bottomRadius", 1.0).abs();
@@ -908,7 +915,7 @@ impl Scene {
                     self.boolean(&frame, "bottom", true),
                     self.boolean(&frame, "side", true),
                 );
-                geometry_fragment(geometry::frustum(r, 0.0, h, 24, b, false, s))
+                geometry_fragment(geometry::frustum(r, 0.0, h, 24, b, false, s), true)
             }
             Kind::Viewpoint => {
                 let position = self.vec3(&frame, "position", Vec3::new(0.0, 0.0, 10.0));
@@ -999,7 +1006,8 @@ impl Scene {
                 ),
             );
         }
-        geometry_fragment(data)
+        let solid = self.boolean(frame, "solid", true);
+        geometry_fragment(data, solid)
     }
 
     fn build_joint(&mut self, frame: &Frame, children: Vec<(String, Fragment, Kind)>) -> Fragment {
@@ -1478,9 +1486,10 @@ fn influences_of(list: &[(u16, f32)]) -> [(u16, f32); 4] {
     out
 }
 
-fn geometry_fragment(data: MeshData) -> Fragment {
+fn geometry_fragment(data: MeshData, solid: bool) -> Fragment {
     Fragment {
         geometry: Some(Rc::new(data)),
+        solid,
         ..Default::default()
     }
 }

@@ -90,6 +90,7 @@ impl Posed {
                 colors: m.colors.as_deref(),
                 specular: m.material.specular.iter().sum::<f32>() / 3.0,
                 shininess: m.material.shininess,
+                double_sided: m.material.double_sided,
             });
         }
         for (s, (p, n)) in avatar.skins.iter().zip(&self.skins) {
@@ -101,6 +102,7 @@ impl Posed {
                 colors: s.colors.as_deref(),
                 specular: s.material.specular.iter().sum::<f32>() / 3.0,
                 shininess: s.material.shininess,
+                double_sided: s.material.double_sided,
             });
         }
         out

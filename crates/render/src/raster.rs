@@ -45,6 +45,8 @@ pub struct DrawMesh<'a> {
     pub colors: Option<&'a [[f32; 3]]>,
     pub specular: f32,
     pub shininess: f32,
+    /// Draw back faces too (otherwise they are culled).
+    pub double_sided: bool,
 }
 
 /// How a frame looks apart from its content.
@@ -130,7 +132,8 @@ impl Raster {
         // frame (directional-light shading is then a function of the normal alone).
         let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
         let (wf, hf) = (w as f32, h as f32);
-        let mut clip: Vec<Vec4> = Vec::new();
+        // Per vertex: screen x, y, depth and 1/w (NaN x when behind the near plane).
+        let mut screen: Vec<[f32; 4]> = Vec::new();
         // Deferred shading: the raster pass stores each sample's normal and base colour;
         // every sample is shaded once afterwards, however often it was overdrawn.
         // Only the material ids need clearing: normals and colours are read where an id
@@ -140,22 +143,31 @@ impl Raster {
         for m in meshes {
             self.materials.push((m.specular, m.shininess));
             let mat_id = self.materials.len().min(u16::MAX as usize) as u16; // 0 = background
-            clip.clear();
-            clip.extend(m.positions.iter().map(|p| vp * p.extend(1.0)));
+            screen.clear();
+            screen.extend(m.positions.iter().map(|p| {
+                let c = vp * p.extend(1.0);
+                // Near plane: vertices behind the camera mark their triangles dropped (the
+                // camera frames the avatar from outside; close-ups lose edge triangles).
+                if c.w < 1e-3 {
+                    return [f32::NAN, 0.0, 0.0, 0.0];
+                }
+                let (x, y, z) = to_screen(c, wf, hf);
+                [x, y, z, 1.0 / c.w]
+            }));
             for t in m.triangles {
                 let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
-                let (ca, cb, cc) = (clip[ia], clip[ib], clip[ic]);
-                // Near-plane: drop triangles reaching behind the camera (the camera frames
-                // the avatar from outside; close-ups lose a few triangles at the edge).
-                let near = 1e-3;
-                if ca.w < near || cb.w < near || cc.w < near {
+                let (va, vb, vc) = (screen[ia], screen[ib], screen[ic]);
+                if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
                     continue;
                 }
-                let sa = to_screen(ca, wf, hf);
-                let sb = to_screen(cb, wf, hf);
-                let sc = to_screen(cc, wf, hf);
+                let (sa, sb, sc) = (
+                    (va[0], va[1], va[2]),
+                    (vb[0], vb[1], vb[2]),
+                    (vc[0], vc[1], vc[2]),
+                );
                 let area = (sb.0 - sa.0) * (sc.1 - sa.1) - (sb.1 - sa.1) * (sc.0 - sa.0);
-                if area.abs() < 1e-12 {
+                // Screen y grows downward: front (counter-clockwise) faces have negative area.
+                if area.abs() < 1e-12 || (area > 0.0 && !m.double_sided) {
                     continue;
                 }
                 let minx = sa.0.min(sb.0).min(sc.0).floor().max(0.0) as i32;
@@ -171,7 +183,7 @@ impl Raster {
                 let col = |i: usize| m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
                 let (ka, kb, kc) = (col(ia), col(ib), col(ic));
                 // Perspective-correct interpolation weights use 1/w.
-                let (wa, wb, wc) = (1.0 / ca.w, 1.0 / cb.w, 1.0 / cc.w);
+                let (wa, wb, wc) = (va[3], vb[3], vc[3]);
                 // Edge functions, stepped incrementally along each row.
                 let (dx0, dy0) = (-(sc.1 - sb.1) * inv_area, (sc.0 - sb.0) * inv_area);
                 let (dx1, dy1) = (-(sa.1 - sc.1) * inv_area, (sa.0 - sc.0) * inv_area);
