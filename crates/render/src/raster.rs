@@ -219,44 +219,68 @@ impl Raster {
                 }
             }
         }
-        // Shade every sample once, average the samples of each pixel, convert to sRGB.
+        // Resolve: per pixel, the samples that hit one surface are shaded once with their
+        // mean normal and colour (samples of other surfaces are shaded on their own), then
+        // blended with the background by coverage, and converted to sRGB.
         let n = (ss * ss) as f32;
+        let bg_rows: Vec<[f32; 3]> = (0..h)
+            .map(|y| {
+                let t = y as f32 / (h.max(2) - 1) as f32;
+                [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t)
+            })
+            .collect();
         for y in 0..out.height {
             for x in 0..out.width {
                 let mut acc = [0.0f32; 3];
+                let first = ((y * ss) * w + x * ss) as usize;
+                let mat0 = self.material[first];
+                let mut uniform = true;
                 for sy in 0..ss {
-                    let srow = y * ss + sy;
-                    let t = srow as f32 / (h.max(2) - 1) as f32;
                     for sx in 0..ss {
-                        let idx = (srow * w + x * ss + sx) as usize;
-                        let mat = self.material[idx];
-                        let c = if mat == 0 {
-                            [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t)
-                        } else {
-                            let (specular, shininess) = self.materials[mat as usize - 1];
-                            let mut nrm = self.normal[idx].normalize_or_zero();
-                            // Two-sided: a normal facing away lights as the other side.
-                            if nrm.dot(toward_viewer) < 0.0 {
-                                nrm = -nrm;
-                            }
-                            shade(
-                                self.colour[idx],
-                                nrm,
-                                toward_viewer,
-                                &lights,
-                                specular,
-                                shininess,
-                            )
-                        };
-                        acc[0] += c[0];
-                        acc[1] += c[1];
-                        acc[2] += c[2];
+                        uniform &= self.material[((y * ss + sy) * w + x * ss + sx) as usize] == mat0;
+                    }
+                }
+                if uniform && mat0 != 0 {
+                    let (mut nsum, mut csum) = (Vec3::ZERO, [0.0f32; 3]);
+                    for sy in 0..ss {
+                        for sx in 0..ss {
+                            let idx = ((y * ss + sy) * w + x * ss + sx) as usize;
+                            nsum += self.normal[idx].normalize_or_zero();
+                            let c = self.colour[idx];
+                            csum = [csum[0] + c[0], csum[1] + c[1], csum[2] + c[2]];
+                        }
+                    }
+                    let (specular, shininess) = self.materials[mat0 as usize - 1];
+                    let mut nrm = nsum.normalize_or_zero();
+                    if nrm.dot(toward_viewer) < 0.0 {
+                        nrm = -nrm;
+                    }
+                    acc = shade(csum.map(|c| c / n), nrm, toward_viewer, &lights, specular, shininess);
+                } else {
+                    for sy in 0..ss {
+                        let srow = y * ss + sy;
+                        for sx in 0..ss {
+                            let idx = (srow * w + x * ss + sx) as usize;
+                            let mat = self.material[idx];
+                            let c = if mat == 0 {
+                                bg_rows[srow as usize]
+                            } else {
+                                let (specular, shininess) = self.materials[mat as usize - 1];
+                                let mut nrm = self.normal[idx].normalize_or_zero();
+                                // Two-sided: a normal facing away lights as the other side.
+                                if nrm.dot(toward_viewer) < 0.0 {
+                                    nrm = -nrm;
+                                }
+                                shade(self.colour[idx], nrm, toward_viewer, &lights, specular, shininess)
+                            };
+                            acc = [acc[0] + c[0] / n, acc[1] + c[1] / n, acc[2] + c[2] / n];
+                        }
                     }
                 }
                 let i = ((y * out.width + x) * 4) as usize;
-                out.rgba[i] = linear_to_srgb(acc[0] / n);
-                out.rgba[i + 1] = linear_to_srgb(acc[1] / n);
-                out.rgba[i + 2] = linear_to_srgb(acc[2] / n);
+                out.rgba[i] = linear_to_srgb(acc[0]);
+                out.rgba[i + 1] = linear_to_srgb(acc[1]);
+                out.rgba[i + 2] = linear_to_srgb(acc[2]);
                 out.rgba[i + 3] = 255;
             }
         }
