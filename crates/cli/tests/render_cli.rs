@@ -4,7 +4,10 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn gebaar(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gebaar")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_gebaar"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn example(name: &str) -> String {
@@ -18,29 +21,71 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn ok(o: &Output) {
-    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
 fn png_gif_folder_and_contact_sheet() {
     let home = example("home.signstep.xml");
     let png = tmp("home.png");
-    ok(&gebaar(&["render", &home, "-o", png.to_str().unwrap(), "--size", "96x72", "--at", "0.8"]));
+    ok(&gebaar(&[
+        "render",
+        &home,
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "96x72",
+        "--at",
+        "0.8",
+    ]));
     let img = render::write::read_png(&png).unwrap();
     assert_eq!((img.width, img.height), (96, 72));
 
     let gif = tmp("home.gif");
     let sheet = tmp("sheet.png");
-    ok(&gebaar(&["render", &home, "-o", gif.to_str().unwrap(), "--size", "64x48", "--fps", "4", "--contact-sheet", sheet.to_str().unwrap()]));
+    ok(&gebaar(&[
+        "render",
+        &home,
+        "-o",
+        gif.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--fps",
+        "4",
+        "--contact-sheet",
+        sheet.to_str().unwrap(),
+    ]));
     let bytes = std::fs::read(&gif).unwrap();
     assert!(bytes.starts_with(b"GIF89a"));
     // 3.5 s at 4 fps: 15 frames, each with a graphic control extension.
-    assert_eq!(bytes.windows(3).filter(|w| *w == [0x21, 0xF9, 0x04]).count(), 15);
+    assert_eq!(
+        bytes
+            .windows(3)
+            .filter(|w| *w == [0x21, 0xF9, 0x04])
+            .count(),
+        15
+    );
     let s = render::write::read_png(&sheet).unwrap();
     assert!(s.width > 64 * 3 && s.height > 48 * 3);
 
     let dir = tmp("frames/");
-    ok(&gebaar(&["render", &home, "-o", dir.to_str().unwrap(), "--size", "32x24", "--fps", "2", "--camera", "left"]));
+    ok(&gebaar(&[
+        "render",
+        &home,
+        "-o",
+        dir.to_str().unwrap(),
+        "--size",
+        "32x24",
+        "--fps",
+        "2",
+        "--camera",
+        "left",
+    ]));
     let n = std::fs::read_dir(&dir).unwrap().count();
     assert_eq!(n, 8);
     assert!(dir.join("frame_00000.png").is_file() && dir.join("frame_00007.png").is_file());
@@ -49,7 +94,22 @@ fn png_gif_folder_and_contact_sheet() {
 #[test]
 fn explicit_camera_and_avatar() {
     let out = tmp("cam.png");
-    ok(&gebaar(&["render", &example("hello.signstep.xml"), "-o", out.to_str().unwrap(), "--size", "64x64", "--camera-pos", "0,1.6,1", "--look-at", "0,1.6,0", "--fov", "50", "--avatar", "default"]));
+    ok(&gebaar(&[
+        "render",
+        &example("hello.signstep.xml"),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "64x64",
+        "--camera-pos",
+        "0,1.6,1",
+        "--look-at",
+        "0,1.6,0",
+        "--fov",
+        "50",
+        "--avatar",
+        "default",
+    ]));
     assert!(out.is_file());
 }
 
@@ -59,11 +119,33 @@ fn bad_render_arguments() {
     let o = gebaar(&["render", &home, "-o", tmp("x.bmp").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown output type"));
-    let o = gebaar(&["render", &home, "-o", tmp("y.png").to_str().unwrap(), "--camera", "sideways"]);
+    let o = gebaar(&[
+        "render",
+        &home,
+        "-o",
+        tmp("y.png").to_str().unwrap(),
+        "--camera",
+        "sideways",
+    ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown camera preset `sideways`; presets are front, left, right, three-quarter, top"));
-    for bad in [["--size", "0x10"], ["--size", "640"], ["--fps", "0"], ["--fov", "200"], ["--camera-pos", "1,2"]] {
-        let o = gebaar(&["render", &home, "-o", tmp("z.png").to_str().unwrap(), bad[0], bad[1]]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains(
+        "unknown camera preset `sideways`; presets are front, left, right, three-quarter, top"
+    ));
+    for bad in [
+        ["--size", "0x10"],
+        ["--size", "640"],
+        ["--fps", "0"],
+        ["--fov", "200"],
+        ["--camera-pos", "1,2"],
+    ] {
+        let o = gebaar(&[
+            "render",
+            &home,
+            "-o",
+            tmp("z.png").to_str().unwrap(),
+            bad[0],
+            bad[1],
+        ]);
         assert_eq!(o.status.code(), Some(2), "{bad:?}");
     }
     let o = gebaar(&["render", &home]);
@@ -71,7 +153,16 @@ fn bad_render_arguments() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to write"));
     // Video needs ffmpeg; without it the message says so and nothing is written.
     let mp4 = tmp("v.mp4");
-    let o = gebaar(&["render", &home, "-o", mp4.to_str().unwrap(), "--size", "32x24", "--fps", "2"]);
+    let o = gebaar(&[
+        "render",
+        &home,
+        "-o",
+        mp4.to_str().unwrap(),
+        "--size",
+        "32x24",
+        "--fps",
+        "2",
+    ]);
     if render::write::ffmpeg_available() {
         ok(&o);
         assert!(std::fs::metadata(&mp4).unwrap().len() > 100);

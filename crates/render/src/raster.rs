@@ -78,7 +78,8 @@ pub struct Raster {
     depth: Vec<f32>,
     normal: Vec<Vec3>,
     material: Vec<u16>,
-    materials: Vec<(f32, f32)>,
+    /// Per drawn mesh: specular, shininess, flat colour (None: vertex colours).
+    materials: Vec<(f32, f32, Option<[f32; 3]>)>,
 }
 
 /// Three directional lights in view space (towards the light), with intensities.
@@ -141,7 +142,16 @@ impl Raster {
         self.material.fill(0);
         self.materials.clear();
         for m in meshes {
-            self.materials.push((m.specular, m.shininess));
+            self.materials.push((
+                m.specular,
+                m.shininess,
+                if m.colors.is_some() {
+                    None
+                } else {
+                    Some(m.colour)
+                },
+            ));
+            let vertex_colours = m.colors.is_some();
             let mat_id = self.materials.len().min(u16::MAX as usize) as u16; // 0 = background
             screen.clear();
             screen.extend(m.positions.iter().map(|p| {
@@ -206,8 +216,10 @@ impl Raster {
                                 let inv = 1.0 / (b0 + b1 + b2);
                                 let (b0, b1, b2) = (b0 * inv, b1 * inv, b2 * inv);
                                 self.normal[idx] = na * b0 + nb * b1 + nc * b2;
-                                self.colour[idx] =
-                                    [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
+                                if vertex_colours {
+                                    self.colour[idx] =
+                                        [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
+                                }
                                 self.material[idx] = mat_id;
                             }
                         }
@@ -237,25 +249,33 @@ impl Raster {
                 let mut uniform = true;
                 for sy in 0..ss {
                     for sx in 0..ss {
-                        uniform &= self.material[((y * ss + sy) * w + x * ss + sx) as usize] == mat0;
+                        uniform &=
+                            self.material[((y * ss + sy) * w + x * ss + sx) as usize] == mat0;
                     }
                 }
                 if uniform && mat0 != 0 {
+                    let (specular, shininess, flat) = self.materials[mat0 as usize - 1];
                     let (mut nsum, mut csum) = (Vec3::ZERO, [0.0f32; 3]);
                     for sy in 0..ss {
                         for sx in 0..ss {
                             let idx = ((y * ss + sy) * w + x * ss + sx) as usize;
                             nsum += self.normal[idx].normalize_or_zero();
-                            let c = self.colour[idx];
+                            let c = flat.unwrap_or(self.colour[idx]);
                             csum = [csum[0] + c[0], csum[1] + c[1], csum[2] + c[2]];
                         }
                     }
-                    let (specular, shininess) = self.materials[mat0 as usize - 1];
                     let mut nrm = nsum.normalize_or_zero();
                     if nrm.dot(toward_viewer) < 0.0 {
                         nrm = -nrm;
                     }
-                    acc = shade(csum.map(|c| c / n), nrm, toward_viewer, &lights, specular, shininess);
+                    acc = shade(
+                        csum.map(|c| c / n),
+                        nrm,
+                        toward_viewer,
+                        &lights,
+                        specular,
+                        shininess,
+                    );
                 } else {
                     for sy in 0..ss {
                         let srow = y * ss + sy;
@@ -265,13 +285,20 @@ impl Raster {
                             let c = if mat == 0 {
                                 bg_rows[srow as usize]
                             } else {
-                                let (specular, shininess) = self.materials[mat as usize - 1];
+                                let (specular, shininess, flat) = self.materials[mat as usize - 1];
                                 let mut nrm = self.normal[idx].normalize_or_zero();
                                 // Two-sided: a normal facing away lights as the other side.
                                 if nrm.dot(toward_viewer) < 0.0 {
                                     nrm = -nrm;
                                 }
-                                shade(self.colour[idx], nrm, toward_viewer, &lights, specular, shininess)
+                                shade(
+                                    flat.unwrap_or(self.colour[idx]),
+                                    nrm,
+                                    toward_viewer,
+                                    &lights,
+                                    specular,
+                                    shininess,
+                                )
                             };
                             acc = [acc[0] + c[0] / n, acc[1] + c[1] / n, acc[2] + c[2] / n];
                         }
