@@ -46,6 +46,14 @@ enum Command {
     /// numbered PNG per frame.  `--contact-sheet SHEET.png` also writes a grid of frames
     /// with time stamps.  Frames render in parallel; progress shows on a terminal.
     Render(RenderArgs),
+    /// Open a window that plays the animation.
+    ///
+    /// Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
+    /// play/pause, Left/Right step 0.1 s, Home to the start, L loop, + and - speed
+    /// (0.25x to 2x), 1-5 camera presets (front, left, right, three-quarter, top), R reload,
+    /// Q or Esc quit.  The script and the avatar reload when their files change; errors and
+    /// warnings show in the window title (and a red bar while the last reload failed).
+    View(ViewArgs),
     /// Print the schedule: when each action starts and ends.
     ///
     /// JSON (--json): {"duration": s, "action": name, "actions": [{"joint": name|null,
@@ -202,6 +210,21 @@ fn parse_fov(s: &str) -> Result<f32, String> {
 }
 
 #[derive(Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    size: (u32, u32),
+    /// For automated tests: save the window's content as PNG after --frames frames and quit.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// With --screenshot: how many frames to show first.
+    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    frames: u32,
+}
+
+#[derive(Args)]
 struct PosesArgs {
     #[command(flatten)]
     script: ScriptArgs,
@@ -229,6 +252,7 @@ fn main() -> ExitCode {
         Command::Check(a) => check(&a),
         Command::Avatar(a) => avatar_command(&a),
         Command::Render(a) => render_command(&a),
+        Command::View(a) => view_command(a),
         Command::Timeline(a) => timeline(&a),
         Command::Poses(a) => poses(&a),
     };
@@ -929,4 +953,78 @@ fn render_frames(
         .into_iter()
         .map(|s| s.expect("every frame rendered"))
         .collect()
+}
+
+fn view_command(args: ViewArgs) -> Result<ExitCode, Failure> {
+    let script = args.script;
+    let mut watch = vec![script.script.clone()];
+    if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
+        watch.push(a);
+    }
+    let title = format!("gebaar view {}", display_name(&script.script));
+    let loader: viewer::Loader = Box::new(move || {
+        // The same loading as the other commands; its messages become the window's.
+        let mut text = Vec::new();
+        let result = (|| -> Result<(Avatar, Timeline), Failure> {
+            let loaded = load(&script.script, &mut text)?;
+            print_diagnostics(
+                &mut text,
+                &loaded.name,
+                &loaded.text,
+                loaded.score.warnings.iter(),
+            );
+            let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            let limits = LimitTable::anatomical();
+            let opts = CompileOptions {
+                limits: Some(&limits),
+                action: None,
+            };
+            match compile(&loaded.score, &avatar.skeleton, &opts) {
+                Ok(tl) => {
+                    print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
+                    Ok((avatar, tl))
+                }
+                Err(e) => {
+                    print_diagnostics(&mut text, &loaded.name, &loaded.text, e.iter());
+                    Err(Failure)
+                }
+            }
+        })();
+        let text = String::from_utf8_lossy(&text).into_owned();
+        let headlines: Vec<String> = text
+            .lines()
+            .filter(|l| l.contains(": warning: ") || l.contains(": error: "))
+            .map(str::to_string)
+            .collect();
+        match result {
+            Ok((avatar, timeline)) => {
+                eprint!("{text}");
+                Ok(viewer::Scene {
+                    avatar,
+                    timeline,
+                    messages: headlines,
+                })
+            }
+            Err(Failure) => {
+                eprint!("{text}");
+                Err(headlines
+                    .into_iter()
+                    .find(|l| l.contains(": error: "))
+                    .unwrap_or(text))
+            }
+        }
+    });
+    let opts = viewer::Options {
+        title,
+        watch,
+        size: args.size,
+        screenshot: args.screenshot.map(|p| (p, args.frames.max(1))),
+    };
+    match viewer::run(loader, opts) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) => {
+            eprintln!("error: {e}");
+            Err(Failure)
+        }
+    }
 }

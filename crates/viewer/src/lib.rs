@@ -1,0 +1,409 @@
+//! The interactive viewer (Fourie 2006, §4.4: a 3D canvas where the user rotates, translates
+//! and zooms the signing avatar), drawing with the CPU renderer and presenting its frames
+//! through `softbuffer`, so it runs on machines without a GPU (a wgpu path is future work).
+//!
+//! Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
+//! play/pause, ←/→ step 0.1 s, Home to the start, L loop on/off, +/− speed (0.25×–2×),
+//! 1–5 camera presets (front, left, right, three-quarter, top), R reload, Q or Esc quit.
+//! The script and avatar reload when their files change on disk; while a reload fails the
+//! last good animation stays on screen under a red bar and the error is in the title.
+
+use animator::Timeline;
+use avatar::Avatar;
+use hanim::{Affine3A, Vec3};
+use render::{Camera, Image, Posed, Raster, Style};
+use std::num::NonZeroU32;
+use std::path::PathBuf;
+use std::rc::Rc;
+use std::time::{Instant, SystemTime};
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+/// What the viewer shows: produced by the caller's loader, again on every reload.
+pub struct Scene {
+    pub avatar: Avatar,
+    pub timeline: Timeline,
+    /// Warnings to show (first one in the title).
+    pub messages: Vec<String>,
+}
+
+/// Loads (or reloads) the scene; `Err` is the message to show.
+pub type Loader = Box<dyn FnMut() -> Result<Scene, String>>;
+
+/// How the viewer starts.
+pub struct Options {
+    pub title: String,
+    /// Files whose change on disk triggers a reload.
+    pub watch: Vec<PathBuf>,
+    pub size: (u32, u32),
+    /// For automated tests: after this many presented frames, save the last one here as a
+    /// PNG and quit.
+    pub screenshot: Option<(PathBuf, u32)>,
+}
+
+struct Orbit {
+    target: Vec3,
+    yaw: f32,
+    pitch: f32,
+    distance: f32,
+    fov_y: f32,
+}
+
+impl Orbit {
+    fn from_camera(c: &Camera) -> Self {
+        let d = c.eye - c.target;
+        let distance = d.length().max(0.1);
+        Orbit {
+            target: c.target,
+            yaw: d.x.atan2(d.z),
+            pitch: (d.y / distance).clamp(-1.0, 1.0).asin(),
+            distance,
+            fov_y: c.fov_y,
+        }
+    }
+
+    fn camera(&self) -> Camera {
+        let dir = Vec3::new(
+            self.pitch.cos() * self.yaw.sin(),
+            self.pitch.sin(),
+            self.pitch.cos() * self.yaw.cos(),
+        );
+        Camera {
+            eye: self.target + dir * self.distance,
+            target: self.target,
+            up: Vec3::Y,
+            fov_y: self.fov_y,
+        }
+    }
+}
+
+struct App {
+    loader: Loader,
+    opts: Options,
+    scene: Option<Scene>,
+    error: Option<String>,
+    window: Option<Rc<Window>>,
+    surface: Option<softbuffer::Surface<Rc<Window>, Rc<Window>>>,
+    orbit: Option<Orbit>,
+    t: f32,
+    playing: bool,
+    looping: bool,
+    speed: f32,
+    last: Instant,
+    last_poll: Instant,
+    stamps: Vec<Option<SystemTime>>,
+    drag: Option<(MouseButton, (f64, f64))>,
+    cursor: (f64, f64),
+    raster: Raster,
+    posed: Posed,
+    frames: u32,
+    exit_error: Option<String>,
+}
+
+fn stamps(paths: &[PathBuf]) -> Vec<Option<SystemTime>> {
+    paths
+        .iter()
+        .map(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok())
+        .collect()
+}
+
+impl App {
+    fn reload(&mut self) {
+        match (self.loader)() {
+            Ok(s) => {
+                if self.orbit.is_none() {
+                    let (w, h) = self.opts.size;
+                    self.orbit = Camera::preset("front", &s.avatar, w as f32 / h as f32)
+                        .map(|c| Orbit::from_camera(&c));
+                }
+                self.t = self.t.min(s.timeline.duration());
+                self.scene = Some(s);
+                self.error = None;
+            }
+            Err(e) => self.error = Some(e),
+        }
+        self.update_title();
+    }
+
+    fn update_title(&self) {
+        let Some(w) = &self.window else { return };
+        let mut title = self.opts.title.clone();
+        if let Some(s) = &self.scene {
+            title.push_str(&format!(
+                " — {:.2}/{:.2} s ×{} {}{}",
+                self.t,
+                s.timeline.duration(),
+                self.speed,
+                if self.playing { "playing" } else { "paused" },
+                if self.looping { " loop" } else { "" }
+            ));
+            if let Some(m) = s.messages.first() {
+                title.push_str(&format!(" — {} warning(s): {m}", s.messages.len()));
+            }
+        }
+        if let Some(e) = &self.error {
+            title.push_str(&format!(" — ERROR: {}", e.lines().next().unwrap_or("")));
+        }
+        w.set_title(&title);
+    }
+
+    fn preset(&mut self, name: &str) {
+        if let (Some(s), Some(w)) = (&self.scene, &self.window) {
+            let size = w.inner_size();
+            if let Some(c) = Camera::preset(
+                name,
+                &s.avatar,
+                size.width as f32 / size.height.max(1) as f32,
+            ) {
+                self.orbit = Some(Orbit::from_camera(&c));
+            }
+        }
+    }
+
+    fn draw(&mut self) {
+        let (Some(window), Some(surface)) = (&self.window, &mut self.surface) else {
+            return;
+        };
+        let size = window.inner_size();
+        let (Some(w), Some(h)) = (NonZeroU32::new(size.width), NonZeroU32::new(size.height)) else {
+            return;
+        };
+        if surface.resize(w, h).is_err() {
+            return;
+        }
+        let now = Instant::now();
+        let dt = (now - self.last).as_secs_f32().min(0.25);
+        self.last = now;
+        let mut img = Image::new(w.get(), h.get());
+        if let (Some(s), Some(orbit)) = (&self.scene, &self.orbit) {
+            if self.playing {
+                self.t += dt * self.speed;
+                let d = s.timeline.duration();
+                if self.t > d {
+                    if self.looping && d > 0.0 {
+                        self.t %= d;
+                    } else {
+                        self.t = d;
+                        self.playing = false;
+                    }
+                }
+            }
+            let sk = &s.avatar.skeleton;
+            let mut pose = sk.neutral_pose();
+            s.timeline.sample(self.t, &mut pose);
+            let mut world = vec![Affine3A::IDENTITY; sk.len()];
+            sk.world_transforms(&pose, &mut world);
+            // Interactive: one sample per pixel.
+            let style = Style {
+                supersample: 1,
+                ..Style::default()
+            };
+            render::render_frame(
+                &s.avatar,
+                &world,
+                &orbit.camera(),
+                &style,
+                &mut self.raster,
+                &mut self.posed,
+                &mut img,
+            );
+        }
+        if self.error.is_some() {
+            // A red bar across the top while the last reload failed.
+            for y in 0..(img.height / 24).max(6) {
+                for x in 0..img.width {
+                    let i = ((y * img.width + x) * 4) as usize;
+                    img.rgba[i..i + 3].copy_from_slice(&[200, 30, 30]);
+                }
+            }
+        }
+        let Ok(mut buf) = surface.buffer_mut() else {
+            return;
+        };
+        for (dst, px) in buf.iter_mut().zip(img.rgba.chunks_exact(4)) {
+            *dst = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
+        }
+        let _ = buf.present();
+        self.frames += 1;
+        if let Some((path, after)) = &self.opts.screenshot {
+            if self.frames >= *after {
+                if let Err(e) = render::write::png(path, &img) {
+                    self.exit_error = Some(format!("cannot write {}: {e}", path.display()));
+                }
+                self.window = None;
+            }
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        let attrs = Window::default_attributes()
+            .with_title(self.opts.title.clone())
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.opts.size.0,
+                self.opts.size.1,
+            ));
+        let window = match event_loop.create_window(attrs) {
+            Ok(w) => Rc::new(w),
+            Err(e) => {
+                self.exit_error = Some(format!("cannot open a window: {e}"));
+                event_loop.exit();
+                return;
+            }
+        };
+        let surface = softbuffer::Context::new(window.clone())
+            .and_then(|c| softbuffer::Surface::new(&c, window.clone()));
+        match surface {
+            Ok(s) => self.surface = Some(s),
+            Err(e) => {
+                self.exit_error = Some(format!("cannot draw into the window: {e}"));
+                event_loop.exit();
+                return;
+            }
+        }
+        self.window = Some(window);
+        self.update_title();
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::RedrawRequested => {
+                self.draw();
+                if self.window.is_none() {
+                    event_loop.exit();
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor));
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let (x, y) = (position.x, position.y);
+                if let (Some((button, (px, py))), Some(o)) = (self.drag, self.orbit.as_mut()) {
+                    let (dx, dy) = ((x - px) as f32, (y - py) as f32);
+                    match button {
+                        MouseButton::Left => {
+                            o.yaw -= dx * 0.01;
+                            o.pitch = (o.pitch + dy * 0.01).clamp(-1.5, 1.5);
+                        }
+                        MouseButton::Right | MouseButton::Middle => {
+                            let cam = o.camera();
+                            let fwd = (cam.target - cam.eye).normalize();
+                            let right = fwd.cross(Vec3::Y).normalize_or(Vec3::X);
+                            let up = right.cross(fwd);
+                            let k = o.distance * 0.0015;
+                            o.target += (-right * dx + up * dy) * k;
+                        }
+                        _ => {}
+                    }
+                    self.drag = Some((button, (x, y)));
+                }
+                self.cursor = (x, y);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                if let Some(o) = self.orbit.as_mut() {
+                    o.distance = (o.distance * 0.9f32.powf(lines)).clamp(0.2, 50.0);
+                }
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let d = self.scene.as_ref().map_or(0.0, |s| s.timeline.duration());
+                match event.logical_key.as_ref() {
+                    Key::Named(NamedKey::Space) => {
+                        if !self.playing && self.t >= d {
+                            self.t = 0.0;
+                        }
+                        self.playing = !self.playing;
+                    }
+                    Key::Named(NamedKey::ArrowRight) => self.t = (self.t + 0.1).min(d),
+                    Key::Named(NamedKey::ArrowLeft) => self.t = (self.t - 0.1).max(0.0),
+                    Key::Named(NamedKey::Home) => self.t = 0.0,
+                    Key::Named(NamedKey::Escape) => event_loop.exit(),
+                    Key::Character(c) => match c {
+                        "q" | "Q" => event_loop.exit(),
+                        "l" | "L" => self.looping = !self.looping,
+                        "+" | "=" => self.speed = (self.speed * 2.0).min(2.0),
+                        "-" | "_" => self.speed = (self.speed / 2.0).max(0.25),
+                        "r" | "R" => self.reload(),
+                        "1" => self.preset("front"),
+                        "2" => self.preset("left"),
+                        "3" => self.preset("right"),
+                        "4" => self.preset("three-quarter"),
+                        "5" => self.preset("top"),
+                        _ => {}
+                    },
+                    _ => {}
+                }
+                self.update_title();
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if self.last_poll.elapsed().as_millis() >= 500 {
+            self.last_poll = Instant::now();
+            let now = stamps(&self.opts.watch);
+            if now != self.stamps {
+                self.stamps = now;
+                self.reload();
+            }
+            self.update_title();
+        }
+        if let Some(w) = &self.window {
+            w.request_redraw();
+        }
+    }
+}
+
+/// Opens the viewer and runs until the window closes.  An error is returned when no
+/// window can be opened (no display) or the first load fails.
+pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
+    let first = loader()?;
+    let event_loop =
+        EventLoop::new().map_err(|e| format!("cannot open a window: {e} (is DISPLAY set?)"))?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let (w, h) = opts.size;
+    let orbit =
+        Camera::preset("front", &first.avatar, w as f32 / h as f32).map(|c| Orbit::from_camera(&c));
+    let stamps_now = stamps(&opts.watch);
+    let mut app = App {
+        loader,
+        opts,
+        scene: Some(first),
+        error: None,
+        window: None,
+        surface: None,
+        orbit,
+        t: 0.0,
+        playing: true,
+        looping: true,
+        speed: 1.0,
+        last: Instant::now(),
+        last_poll: Instant::now(),
+        stamps: stamps_now,
+        drag: None,
+        cursor: (0.0, 0.0),
+        raster: Raster::default(),
+        posed: Posed::default(),
+        frames: 0,
+        exit_error: None,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| format!("the window failed: {e}"))?;
+    match app.exit_error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
