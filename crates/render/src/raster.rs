@@ -132,6 +132,20 @@ impl Raster {
         // The view direction (towards the viewer) for specular highlights: constant over the
         // frame (directional-light shading is then a function of the normal alone).
         let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
+        let lights: Vec<(Vec3, Vec3, f32)> = lights
+            .iter()
+            .map(|&(l, i)| (l, (l + toward_viewer).normalize_or_zero(), i))
+            .collect();
+        // Nearer meshes first, so that hidden samples fail the depth test early.
+        let mut order: Vec<(f32, usize)> = meshes
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let c = m.positions.first().copied().unwrap_or(Vec3::ZERO);
+                ((c - camera.eye).length_squared(), k)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (wf, hf) = (w as f32, h as f32);
         // Per vertex: screen x, y, depth and 1/w (NaN x when behind the near plane).
         let mut screen: Vec<[f32; 4]> = Vec::new();
@@ -141,7 +155,8 @@ impl Raster {
         // says a triangle was drawn.
         self.material.fill(0);
         self.materials.clear();
-        for m in meshes {
+        for &(_, k) in &order {
+            let m = &meshes[k];
             self.materials.push((
                 m.specular,
                 m.shininess,
@@ -328,19 +343,19 @@ fn to_screen(c: Vec4, w: f32, h: f32) -> (f32, f32, f32) {
 fn shade(
     base: [f32; 3],
     n: Vec3,
-    v: Vec3,
-    lights: &[(Vec3, f32)],
+    _v: Vec3,
+    lights: &[(Vec3, Vec3, f32)],
     specular: f32,
     shininess: f32,
 ) -> [f32; 3] {
     let mut diffuse = AMBIENT;
     let mut spec = 0.0;
     let exponent = 4.0 + shininess * 96.0;
-    for &(l, i) in lights {
+    // Lights: direction, half vector towards the (constant) view direction, intensity.
+    for &(l, hvec, i) in lights {
         let d = n.dot(l);
         if d > 0.0 {
             diffuse += d * i;
-            let hvec = (l + v).normalize_or_zero();
             // Schlick's rational approximation of x^e: no powf per pixel.
             let x = n.dot(hvec).max(0.0);
             spec += x / (exponent - exponent * x + x) * i;
