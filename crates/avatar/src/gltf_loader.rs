@@ -109,8 +109,10 @@ pub fn recognises(bytes: &[u8]) -> bool {
     if bytes.starts_with(b"glTF") {
         return true;
     }
-    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]);
-    head.trim_start().starts_with('{') && head.contains("\"asset\"")
+    // JSON with an `asset` member anywhere (writers that sort keys put it after the
+    // accessors).
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    first == Some(&b'{') && bytes.windows(7).any(|w| w == b"\"asset\"")
 }
 
 /// The JSON part of a .gltf or .glb.
@@ -286,9 +288,18 @@ pub fn load(
             is_joint[k] = true;
         }
     }
+    // Neither: a rigid H-Anim hierarchy, as Gebaar exports it — nodes named with H-Anim
+    // joint names are the joints.
+    if !is_joint.iter().any(|&j| j) {
+        for nd in doc.nodes() {
+            if in_scene[nd.index()] && nd.name().and_then(JointId::from_name).is_some() {
+                is_joint[nd.index()] = true;
+            }
+        }
+    }
     if !is_joint.iter().any(|&j| j) {
         return Err(err(
-            "the glTF file has no skeleton: no skin joints and no VRM humanoid bones".into(),
+            "the glTF file has no skeleton: no skin joints, no VRM humanoid bones and no nodes with H-Anim joint names".into(),
         ));
     }
     // Parent-first order: depth-first from the scene roots.

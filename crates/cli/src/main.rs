@@ -69,6 +69,18 @@ enum Command {
     /// relative to the neutral pose; translations are metres from the neutral place.
     /// Frame i is at i/fps seconds, up to the first frame at or after the end.
     Poses(PosesArgs),
+    /// Export the animation to glTF 2.0, BVH or a sign-language .pose file.
+    ///
+    /// OUT by its ending: `.glb` or `.gltf` the avatar (joint nodes with H-Anim names,
+    /// meshes, materials, skins) and the animation as keyframed rotation/translation
+    /// channels (`.gltf` embeds its buffer); `.bvh` the skeleton hierarchy (offsets from
+    /// joint centres, metres) and motion at --fps, ZXY Euler channels in degrees; `.pose`
+    /// pose-format v0.1 with the world positions of body and hand joints per frame at
+    /// --fps.  The file is written to a temporary name and renamed, so a failed export
+    /// leaves no partial file.  JSON (--json) on stdout: {"output": path, "format":
+    /// "glb"|"gltf"|"bvh"|"pose", "bytes": n, "frames": n, "joints": n, "duration": s,
+    /// "seconds": s}.
+    Export(ExportArgs),
 }
 
 #[derive(Args)]
@@ -121,6 +133,19 @@ struct ScriptArgs {
     /// Animate this avatar (VRML97, X3D, glTF/VRM).  Default: the embedded avatar.
     #[arg(long)]
     avatar: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Output file: .glb, .gltf, .bvh or .pose.
+    #[arg(short = 'o', long = "output")]
+    out: PathBuf,
+    /// Frames per second: the BVH and .pose frame rate, and the glTF sampling rate of eased
+    /// motion between the script's segment boundaries (0 < N <= 240).
+    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    fps: f32,
 }
 
 #[derive(Args)]
@@ -255,6 +280,7 @@ fn main() -> ExitCode {
         Command::View(a) => view_command(a),
         Command::Timeline(a) => timeline(&a),
         Command::Poses(a) => poses(&a),
+        Command::Export(a) => export_command(&a),
     };
     match result {
         Ok(code) => code,
@@ -626,6 +652,128 @@ fn poses(args: &PosesArgs) -> Result<ExitCode, Failure> {
         }
     }
     let _ = out.flush();
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct ExportJson {
+    output: String,
+    format: &'static str,
+    bytes: usize,
+    frames: usize,
+    joints: usize,
+    duration: f32,
+    seconds: f64,
+}
+
+fn export_command(args: &ExportArgs) -> Result<ExitCode, Failure> {
+    let out_name = display_name(&args.out);
+    let ext = args
+        .out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let format: &'static str = match ext.as_str() {
+        "glb" => "glb",
+        "gltf" => "gltf",
+        "bvh" => "bvh",
+        "pose" => "pose",
+        _ => {
+            eprintln!("{out_name}: error: unknown export type; use .glb, .gltf, .bvh or .pose");
+            return Err(Failure);
+        }
+    };
+    let (loaded, action, avatar, tl) = compile_script(&args.script)?;
+    let started = std::time::Instant::now();
+    let skeleton = &avatar.skeleton;
+    let sample = |times: &[f32]| -> Vec<hanim::Pose> {
+        times
+            .iter()
+            .map(|&t| {
+                let mut p = skeleton.neutral_pose();
+                tl.sample(t, &mut p);
+                p
+            })
+            .collect()
+    };
+    let fail = |e: String| {
+        eprintln!("{out_name}: error: {e}");
+        Failure
+    };
+    let (bytes, frames) = match format {
+        "bvh" | "pose" => {
+            let times: Vec<f32> = tl.frame_times(args.fps).collect();
+            let motion = export::Motion {
+                skeleton,
+                fps: args.fps,
+                frames: sample(&times),
+            };
+            if format == "bvh" {
+                let text = export::bvh::to_bvh(&motion);
+                (text.into_bytes(), times.len())
+            } else {
+                if args.fps.fract() != 0.0 {
+                    eprintln!("{out_name}: warning: .pose v0.1 stores a whole frame rate; {} fps is written as {}", args.fps, args.fps.round().max(1.0));
+                }
+                (export::pose::to_pose(&motion).map_err(fail)?, times.len())
+            }
+        }
+        _ => {
+            // Keys at every segment boundary, plus samples at --fps in between; the
+            // exporter drops those that interpolation reproduces.
+            let d = tl.duration();
+            let mut times: Vec<f32> = tl.frame_times(args.fps).map(|t| t.min(d)).collect();
+            for s in tl.schedule() {
+                times.push(s.start.clamp(0.0, d));
+                times.push(s.end.clamp(0.0, d));
+            }
+            times.sort_by(f32::total_cmp);
+            times.dedup_by(|a, b| (*a - *b).abs() < 1e-5);
+            let name = loaded.score.libraries[action.0].actions[action.1]
+                .name
+                .clone()
+                .unwrap_or_else(|| "animation".into());
+            let keys = export::Keyframes {
+                name: &name,
+                frames: sample(&times),
+                times,
+                joints: tl.moved_joints().collect(),
+            };
+            let bytes = if format == "glb" {
+                export::gltf::to_glb(&avatar, &keys)
+            } else {
+                export::gltf::to_gltf(&avatar, &keys)
+            }
+            .map_err(fail)?;
+            (bytes, keys.times.len())
+        }
+    };
+    render::write::atomically(&args.out, |f| f.write_all(&bytes))
+        .map_err(|e| fail(format!("cannot write: {e}")))?;
+    let seconds = started.elapsed().as_secs_f64();
+    if args.script.json {
+        let stdout = std::io::stdout();
+        write_json(
+            &mut stdout.lock(),
+            &ExportJson {
+                output: args.out.display().to_string(),
+                format,
+                bytes: bytes.len(),
+                frames,
+                joints: skeleton.len(),
+                duration: tl.duration(),
+                seconds,
+            },
+        )?;
+    } else {
+        eprintln!(
+            "{out_name}: {format}, {} bytes, {frames} frames, {} joints, {:.3} s of animation ({:.1} ms)",
+            bytes.len(),
+            skeleton.len(),
+            tl.duration(),
+            seconds * 1e3
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
