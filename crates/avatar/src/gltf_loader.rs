@@ -463,12 +463,25 @@ pub fn load(
                 ));
                 continue;
             }
-            let c = prim.material().pbr_metallic_roughness().base_color_factor();
+            let mat = prim.material();
+            let pbr = mat.pbr_metallic_roughness();
+            let c = pbr.base_color_factor();
+            // Phong from metallic-roughness: shininess from roughness (the inverse of
+            // Gebaar's export), the specular colour from KHR_materials_specular when the
+            // file has it, else none.
+            let specular = mat
+                .specular()
+                .map(|sp| {
+                    sp.specular_color_factor()
+                        .map(|v| (v * sp.specular_factor()).clamp(0.0, 1.0))
+                })
+                .unwrap_or([0.0; 3]);
             let material = Material {
                 diffuse: [c[0], c[1], c[2]],
                 transparency: 1.0 - c[3],
-                double_sided: prim.material().double_sided(),
-                ..Material::default()
+                double_sided: mat.double_sided(),
+                specular,
+                shininess: ((1.0 - pbr.roughness_factor()) / 0.8).clamp(0.0, 1.0),
             };
             let normals = normals.unwrap_or_else(|| flat_normals(&positions, &triangles));
             match (&skin, reader.read_joints(0), reader.read_weights(0)) {

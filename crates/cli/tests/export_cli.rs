@@ -200,3 +200,39 @@ fn bad_output_leaves_no_file() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+#[test]
+fn an_exported_glb_renders_like_the_original() {
+    // The .glb as --avatar: same skeleton, geometry and materials, so the same pixels up
+    // to rounding (vertex positions pass through f32 joint-relative coordinates).
+    let home = repo().join("examples/signs/home.signstep.xml");
+    let home = home.to_str().unwrap();
+    let glb = tmp("roundtrip.glb");
+    ok(&gebaar(&["export", home, "-o", glb.to_str().unwrap()]));
+    let a = tmp("original.png");
+    let b = tmp("roundtrip.png");
+    for (avatar, out) in [("default", &a), (glb.to_str().unwrap(), &b)] {
+        ok(&gebaar(&[
+            "render",
+            home,
+            "--avatar",
+            avatar,
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "160x120",
+            "--at",
+            "1.2",
+        ]));
+    }
+    let a = render::write::read_png(&a).unwrap();
+    let b = render::write::read_png(&b).unwrap();
+    let differ = a
+        .rgba
+        .chunks(4)
+        .zip(b.rgba.chunks(4))
+        .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+        .count();
+    eprintln!("{differ} of {} pixels differ", a.rgba.len() / 4);
+    assert!(differ * 1000 < a.rgba.len() / 4, "{differ} pixels differ");
+}

@@ -28,6 +28,8 @@ const UNSIGNED_INT: u32 = 5125;
 /// dropping keys that interpolation reproduces.
 const ROT_TOLERANCE: f32 = 5e-4;
 const POS_TOLERANCE: f32 = 1e-4;
+/// Most samples one pair of kept keys may span (a hold keeps a key every 256 samples).
+const MAX_SPAN: usize = 256;
 
 /// A rigid mesh group: the joint it hangs from and its H-Anim segment.
 type SegmentKey = (usize, Option<String>);
@@ -105,6 +107,11 @@ fn material_json(m: &Material) -> Value {
     if m.double_sided {
         v["doubleSided"] = json!(true);
     }
+    if m.specular.iter().any(|&c| c > 0.0) {
+        v["extensions"] = json!({"KHR_materials_specular": {
+            "specularColorFactor": m.specular.map(|c| c.clamp(0.0, 1.0))
+        }});
+    }
     if alpha < 1.0 {
         v["alphaMode"] = json!("BLEND");
     }
@@ -130,13 +137,15 @@ fn keep_keys(times: &[f32], values: &[Vec<f32>], tol: f32) -> Vec<usize> {
     while i < n - 1 {
         // Can the segment anchor..=i+1 drop every key strictly between?
         let end = i + 1;
-        let ok = (anchor + 1..end).all(|k| {
-            let f = (times[k] - times[anchor]) / (times[end] - times[anchor]);
-            values[k].iter().enumerate().all(|(c, v)| {
-                let lerp = values[anchor][c] + (values[end][c] - values[anchor][c]) * f;
-                (lerp - v).abs() <= tol
-            })
-        });
+        // Bounded spans keep this linear in the number of keys on long holds.
+        let ok = end - anchor <= MAX_SPAN
+            && (anchor + 1..end).all(|k| {
+                let f = (times[k] - times[anchor]) / (times[end] - times[anchor]);
+                values[k].iter().enumerate().all(|(c, v)| {
+                    let lerp = values[anchor][c] + (values[end][c] - values[anchor][c]) * f;
+                    (lerp - v).abs() <= tol
+                })
+            });
         if !ok {
             kept.push(i);
             anchor = i;
@@ -389,6 +398,12 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
     put("meshes", meshes);
     put("materials", materials.iter().map(material_json).collect());
     put("skins", skins);
+    if materials
+        .iter()
+        .any(|m| m.specular.iter().any(|&c| c > 0.0))
+    {
+        doc["extensionsUsed"] = json!(["KHR_materials_specular"]);
+    }
     if !channels.is_empty() {
         doc["animations"] =
             json!([{"name": anim.name, "samplers": samplers, "channels": channels}]);
@@ -495,5 +510,14 @@ mod tests {
             .map(|v| vec![*v])
             .collect();
         assert_eq!(keep_keys(&times, &values, 1e-6), vec![0, 2, 5, 6]);
+    }
+
+    #[test]
+    fn long_holds_stay_cheap() {
+        let n = 20_000;
+        let times: Vec<f32> = (0..n).map(|i| i as f32 / 30.0).collect();
+        let values = vec![vec![0.0, 0.0, 0.0, 1.0]; n];
+        let kept = keep_keys(&times, &values, 1e-6);
+        assert_eq!(kept.len(), (n - 1).div_ceil(MAX_SPAN) + 1);
     }
 }

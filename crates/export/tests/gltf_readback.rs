@@ -114,5 +114,8 @@ fn the_animation_reproduces_every_sample() {
     // channel); far fewer keys than samples.
     assert_eq!(seen, 5);
     assert!(keys_total < 5 * times.len() * 2 / 3, "{keys_total} keys");
-    eprintln!("{keys_total} keys for 5 channels of {} samples", times.len());
+    eprintln!(
+        "{keys_total} keys for 5 channels of {} samples",
+        times.len()
+    );
 }
