@@ -12,7 +12,7 @@ for (const f of process.argv.slice(2)) {
   const r = await v.validateBytes(data, {uri: path.basename(f), maxIssues: 50, externalResourceFunction: (u) => Promise.reject('external resource ' + u)});
   const i = r.issues;
   console.log(`${f}: ${i.numErrors} errors, ${i.numWarnings} warnings, ${i.numInfos} infos, ${i.numHints} hints`);
-  for (const m of i.messages) if (m.severity <= (process.env.ALL ? 3 : 1)) console.log(`  ${m.severity == 0 ? 'error' : 'warning'} ${m.code} ${m.pointer || ''}: ${m.message}`);
+  for (const m of i.messages) if (m.severity <= (process.env.ALL ? 3 : 1)) console.log(`  ${['error', 'warning', 'info', 'hint'][m.severity]} ${m.code} ${m.pointer || ''}: ${m.message}`);
   if (i.numErrors + i.numWarnings > 0) bad++;
 }
 process.exit(bad ? 1 : 0);
