@@ -551,6 +551,34 @@ pub fn load(
             }
         }
     }
+    // Sites: mesh-less, non-joint nodes named with H-Anim site names (as Gebaar exports
+    // them), attached to their nearest joint ancestor.
+    let mut sites = Vec::new();
+    for &i in &order {
+        let node = doc.nodes().nth(i).unwrap();
+        if joint_of_node[i] != usize::MAX || node.mesh().is_some() {
+            continue;
+        }
+        let Some(raw) = node.name() else { continue };
+        let Some(info) = hanim::tables::SITES
+            .iter()
+            .find(|s| s.name == raw || s.aliases.contains(&raw))
+        else {
+            continue;
+        };
+        let mut p = parent[i];
+        while p != usize::MAX && joint_of_node[p] == usize::MAX {
+            p = parent[p];
+        }
+        if p == usize::MAX {
+            continue;
+        }
+        sites.push(crate::model::Site {
+            name: info.name.to_string(),
+            joint: joint_of_node[p],
+            position: world[i].transform_point3(Vec3::ZERO),
+        });
+    }
     let _ = source_name;
     let name = vrm_name(bytes).unwrap_or_else(|| default_name.to_string());
     let limits = vec![None; skeleton.len()];
@@ -562,7 +590,7 @@ pub fn load(
         limits,
         meshes,
         skins,
-        sites: Vec::new(),
+        sites,
         viewpoints: Vec::new(),
         warnings,
     })

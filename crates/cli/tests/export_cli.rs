@@ -77,19 +77,21 @@ fn external(program: &str, args: &[&Path]) -> bool {
     true
 }
 
-fn joint_names(avatar: &str) -> Vec<String> {
+/// `avatar info --json` of an avatar: its joint names and number of sites.
+fn joints_and_sites(avatar: &str) -> (Vec<String>, u64) {
     let v: serde_json::Value =
         serde_json::from_str(&ok(&gebaar(&["avatar", "info", avatar, "--json"]))).unwrap();
-    v["joint_names"]
+    let names = v["joint_names"]
         .as_array()
         .unwrap()
         .iter()
         .map(|n| n.as_str().unwrap().to_string())
-        .collect()
+        .collect();
+    (names, v["sites"].as_u64().unwrap())
 }
 
 fn export_all(avatar: &str, tag: &str) {
-    let reference_names = joint_names(avatar);
+    let reference = joints_and_sites(avatar);
     let mut gltfs = Vec::new();
     for script in examples() {
         let s = script.to_str().unwrap();
@@ -117,13 +119,9 @@ fn export_all(avatar: &str, tag: &str) {
                 std::fs::metadata(&o).unwrap().len()
             );
         }
-        // Round trip: the .glb loads back as an avatar with the same joints.
+        // Round trip: the .glb loads back as an avatar with the same joints and sites.
         let glb = out("glb");
-        assert_eq!(
-            joint_names(glb.to_str().unwrap()),
-            reference_names,
-            "{stem}"
-        );
+        assert_eq!(joints_and_sites(glb.to_str().unwrap()), reference, "{stem}");
         gltfs.push(glb);
         gltfs.push(out("gltf"));
         // BVH and .pose against our own world positions at 30 fps.

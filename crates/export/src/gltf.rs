@@ -241,6 +241,15 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
         nodes.push(json!({"name": name, "mesh": meshes.len() - 1}));
         children[*joint].push(nodes.len() - 1);
     }
+    // Sites: empty nodes under their joint, named with their H-Anim site name.
+    for site in &avatar.sites {
+        if site.joint >= n || !site.position.is_finite() {
+            continue;
+        }
+        let t = site.position - s.centres()[site.joint];
+        nodes.push(json!({"name": site.name, "translation": t.to_array()}));
+        children[site.joint].push(nodes.len() - 1);
+    }
     // Skins: one glTF skin over every joint, shared by all skinned meshes.
     let mut scene_nodes = roots.clone();
     let mut skins = Vec::new();
