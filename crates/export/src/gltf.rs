@@ -88,6 +88,28 @@ impl Builder {
         a
     }
 
+    /// `COLOR_0` from per-vertex colours, when there is one per vertex.
+    fn colors(&mut self, attrs: &mut Value, colors: Option<&[[f32; 3]]>, count: usize) {
+        if let Some(c) = colors.filter(|c| c.len() == count) {
+            let flat: Vec<f32> = c
+                .iter()
+                .flat_map(|c| c.map(|v| v.clamp(0.0, 1.0)))
+                .collect();
+            attrs["COLOR_0"] = json!(self.floats(&flat, 3, Some(ARRAY_BUFFER), false));
+        }
+    }
+
+    /// An index accessor for triangles.
+    fn indices(&mut self, triangles: &[[u32; 3]]) -> usize {
+        let idx: Vec<u8> = triangles
+            .iter()
+            .flatten()
+            .flat_map(|i| i.to_le_bytes())
+            .collect();
+        let view = self.view(&idx, Some(ELEMENT_ARRAY_BUFFER));
+        self.accessor(view, UNSIGNED_INT, triangles.len() * 3, "SCALAR")
+    }
+
     fn vec3s(&mut self, data: &[Vec3], target: Option<u32>, bounds: bool) -> usize {
         let flat: Vec<f32> = data.iter().flat_map(|v| v.to_array()).collect();
         self.floats(&flat, 3, target, bounds)
@@ -217,21 +239,8 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
                 "POSITION": b.vec3s(&pos, Some(ARRAY_BUFFER), true),
                 "NORMAL": b.vec3s(&unit_normals(&m.normals, pos.len()), Some(ARRAY_BUFFER), false),
             });
-            if let Some(c) = m.colors.as_ref().filter(|c| c.len() == pos.len()) {
-                let flat: Vec<f32> = c
-                    .iter()
-                    .flat_map(|c| c.map(|v| v.clamp(0.0, 1.0)))
-                    .collect();
-                attrs["COLOR_0"] = json!(b.floats(&flat, 3, Some(ARRAY_BUFFER), false));
-            }
-            let idx: Vec<u8> = m
-                .triangles
-                .iter()
-                .flatten()
-                .flat_map(|i| i.to_le_bytes())
-                .collect();
-            let view = b.view(&idx, Some(ELEMENT_ARRAY_BUFFER));
-            let ia = b.accessor(view, UNSIGNED_INT, m.triangles.len() * 3, "SCALAR");
+            b.colors(&mut attrs, m.colors.as_deref(), pos.len());
+            let ia = b.indices(&m.triangles);
             prims.push(json!({"attributes": attrs, "indices": ia, "material": material_index(&m.material)}));
         }
         let name = segment
@@ -306,21 +315,8 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
             let wa = b.floats(&weights, 4, Some(ARRAY_BUFFER), false);
             let mut attrs =
                 json!({"POSITION": pos, "NORMAL": nor, "JOINTS_0": ja, "WEIGHTS_0": wa});
-            if let Some(c) = skin.colors.as_ref().filter(|c| c.len() == count) {
-                let flat: Vec<f32> = c
-                    .iter()
-                    .flat_map(|c| c.map(|v| v.clamp(0.0, 1.0)))
-                    .collect();
-                attrs["COLOR_0"] = json!(b.floats(&flat, 3, Some(ARRAY_BUFFER), false));
-            }
-            let idx: Vec<u8> = skin
-                .triangles
-                .iter()
-                .flatten()
-                .flat_map(|i| i.to_le_bytes())
-                .collect();
-            let view = b.view(&idx, Some(ELEMENT_ARRAY_BUFFER));
-            let ia = b.accessor(view, UNSIGNED_INT, skin.triangles.len() * 3, "SCALAR");
+            b.colors(&mut attrs, skin.colors.as_deref(), count);
+            let ia = b.indices(&skin.triangles);
             meshes.push(json!({"name": format!("skin_{k}"), "primitives": [{"attributes": attrs, "indices": ia, "material": material_index(&skin.material)}]}));
             nodes.push(json!({"name": format!("skin_{k}"), "mesh": meshes.len() - 1, "skin": 0}));
             scene_nodes.push(nodes.len() - 1);
