@@ -748,8 +748,7 @@ fn export_command(args: &ExportArgs) -> Result<ExitCode, Failure> {
             (bytes, keys.times.len())
         }
     };
-    render::write::atomically(&args.out, |f| f.write_all(&bytes))
-        .map_err(|e| fail(format!("cannot write: {e}")))?;
+    write_atomically(&args.out, &bytes)?;
     let seconds = started.elapsed().as_secs_f64();
     if args.script.json {
         let stdout = std::io::stdout();
@@ -902,23 +901,10 @@ fn avatar_command(args: &AvatarArgs) -> Result<ExitCode, Failure> {
 /// Writes to a temporary file beside `path` and renames it into place, so an interrupted
 /// or failed write leaves no half-written file.
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let name = display_name(path);
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        eprintln!("{name}: error: cannot write: {e}");
-        return Err(Failure);
-    }
-    Ok(())
+    render::write::atomically(path, |f| f.write_all(bytes)).map_err(|e| {
+        eprintln!("{}: error: cannot write: {e}", display_name(path));
+        Failure
+    })
 }
 
 enum OutKind {

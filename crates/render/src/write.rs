@@ -7,20 +7,26 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+/// A temporary name in the same folder as `path` (so a rename is atomic), made from its
+/// file name.
+fn beside(path: &Path, name: impl Fn(&str) -> String) -> std::path::PathBuf {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    dir.join(name(&file))
+}
+
 /// Writes through a temporary file and renames it into place.
 pub fn atomically(
     path: &Path,
     write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = beside(path, |name| format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         write(&mut f)?;
@@ -136,15 +142,8 @@ pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
         "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"],
         _ => &["-c:v", "libx264", "-preset", "veryfast", "-crf", "20"],
     };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{}.{name}", std::process::id()));
+    // The extension stays last: ffmpeg picks the container by it.
+    let tmp = beside(path, |name| format!(".{}.{name}", std::process::id()));
     let (w, h) = (first.width & !1, first.height & !1);
     let mut child = Command::new("ffmpeg")
         .args([
