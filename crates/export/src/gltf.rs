@@ -260,7 +260,14 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
         children[site.joint].push(nodes.len() - 1);
     }
     // Skins: one glTF skin over every joint, shared by all skinned meshes.
-    let mut scene_nodes = roots.clone();
+    // A skin's joints need one common root: several skeleton roots get an empty parent.
+    let skeleton_root = if roots.len() > 1 {
+        nodes.push(json!({"name": "humanoid", "children": roots}));
+        nodes.len() - 1
+    } else {
+        roots[0]
+    };
+    let mut scene_nodes = vec![skeleton_root];
     let mut skins = Vec::new();
     if avatar.skins.iter().any(|k| !k.triangles.is_empty()) {
         let ibm: Vec<f32> = s
@@ -269,7 +276,7 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
             .flat_map(|c| hanim::Mat4::from_translation(-*c).to_cols_array())
             .collect();
         let ibm = b.floats(&ibm, 16, None, false);
-        skins.push(json!({"name": "skin", "joints": (0..n).collect::<Vec<_>>(), "skeleton": roots[0], "inverseBindMatrices": ibm}));
+        skins.push(json!({"name": "skin", "joints": (0..n).collect::<Vec<_>>(), "skeleton": skeleton_root, "inverseBindMatrices": ibm}));
         for (k, skin) in avatar.skins.iter().enumerate() {
             if skin.triangles.is_empty() || skin.positions.is_empty() {
                 continue;

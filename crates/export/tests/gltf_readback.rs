@@ -119,3 +119,76 @@ fn the_animation_reproduces_every_sample() {
         times.len()
     );
 }
+
+#[test]
+fn several_skeleton_roots_share_one_parent() {
+    let mut b = hanim::SkeletonBuilder::new();
+    let r = b
+        .add("humanoid_root", None, Vec3::new(0.0, 1.0, 0.0))
+        .unwrap();
+    b.add("l_hip", Some(r), Vec3::new(0.1, 0.9, 0.0)).unwrap();
+    b.add("skullbase", None, Vec3::new(0.0, 1.6, 0.0)).unwrap();
+    let skeleton = b.build();
+    let tri = vec![[0u32, 1, 2]];
+    let a = avatar::Avatar {
+        name: "two roots".into(),
+        hanim_version: String::new(),
+        format: avatar::Format::Builtin,
+        limits: vec![None; skeleton.len()],
+        meshes: Vec::new(),
+        skins: vec![avatar::Skin {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            colors: None,
+            triangles: tri,
+            material: avatar::Material::default(),
+            influences: vec![
+                [(0, 0.5), (2, 0.5), (0, 0.0), (0, 0.0)],
+                [(1, 1.0), (1, 1.0), (0, 0.0), (0, 0.0)],
+                [(2, 2.0), (0, 0.0), (0, 0.0), (0, 0.0)],
+            ],
+        }],
+        sites: Vec::new(),
+        viewpoints: Vec::new(),
+        warnings: Vec::new(),
+        skeleton,
+    };
+    let keys = Keyframes {
+        name: "none",
+        times: vec![0.0],
+        frames: vec![a.skeleton.neutral_pose()],
+        joints: Vec::new(),
+    };
+    let glb = export::gltf::to_glb(&a, &keys).unwrap();
+    let g = gltf::Gltf::from_slice(&glb).unwrap();
+    let scene = g.document.default_scene().unwrap();
+    let top: Vec<_> = scene
+        .nodes()
+        .map(|n| n.name().unwrap_or("").to_string())
+        .collect();
+    assert_eq!(top, ["humanoid", "skin_0"]);
+    let skin = g.document.skins().next().unwrap();
+    assert_eq!(skin.skeleton().unwrap().name(), Some("humanoid"));
+    // Weights merged per joint and renormalised: vertex 1 is all l_hip, vertex 2 all skullbase.
+    let blob = g.blob.clone().unwrap();
+    let prim = g
+        .document
+        .meshes()
+        .next()
+        .unwrap()
+        .primitives()
+        .next()
+        .unwrap();
+    let r = prim.reader(|_| Some(&blob[..]));
+    let w: Vec<[f32; 4]> = r.read_weights(0).unwrap().into_f32().collect();
+    let j: Vec<[u16; 4]> = r.read_joints(0).unwrap().into_u16().collect();
+    assert_eq!(
+        w,
+        [
+            [0.5, 0.5, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0]
+        ]
+    );
+    assert_eq!(j, [[0, 2, 0, 0], [1, 0, 0, 0], [2, 0, 0, 0]]);
+}
