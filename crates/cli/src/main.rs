@@ -51,8 +51,10 @@ enum Command {
     /// Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
     /// play/pause, Left/Right step 0.1 s, Home to the start, L loop, + and - speed
     /// (0.25x to 2x), 1-5 camera presets (front, left, right, three-quarter, top), R reload,
-    /// Q or Esc quit.  The script and the avatar reload when their files change; errors and
-    /// warnings show in the window title (and a red bar while the last reload failed).
+    /// W show/hide warnings, Q or Esc quit.  The script and the avatar reload when their
+    /// files change; while the last reload failed its error is written in a red panel at
+    /// the top (the last good animation keeps playing), and warnings (joint limits,
+    /// missing joints) in an amber panel at the bottom; both also show in the title.
     View(ViewArgs),
     /// Print the schedule: when each action starts and ends.
     ///

@@ -8,6 +8,7 @@
 mod camera;
 mod font;
 mod raster;
+pub mod text;
 pub mod write;
 
 pub use camera::{signing_space, Camera, PRESETS};

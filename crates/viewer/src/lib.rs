@@ -4,9 +4,11 @@
 //!
 //! Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
 //! play/pause, ←/→ step 0.1 s, Home to the start, L loop on/off, +/− speed (0.25×–2×),
-//! 1–5 camera presets (front, left, right, three-quarter, top), R reload, Q or Esc quit.
-//! The script and avatar reload when their files change on disk; while a reload fails the
-//! last good animation stays on screen under a red bar and the error is in the title.
+//! 1–5 camera presets (front, left, right, three-quarter, top), R reload, W show/hide
+//! warnings, Q or Esc quit.  The script and avatar reload when their files change on disk;
+//! while a reload fails the last good animation stays on screen under a red panel with
+//! the error written in it (and in the title); warnings (joint limits, articulation) are
+//! written in an amber panel along the bottom.
 
 use animator::Timeline;
 use avatar::Avatar;
@@ -101,6 +103,7 @@ struct App {
     posed: Posed,
     frames: u32,
     exit_error: Option<String>,
+    show_warnings: bool,
 }
 
 fn stamps(paths: &[PathBuf]) -> Vec<Option<SystemTime>> {
@@ -211,15 +214,15 @@ impl App {
                 &mut img,
             );
         }
-        if self.error.is_some() {
-            // A red bar across the top while the last reload failed.
-            for y in 0..(img.height / 24).max(6) {
-                for x in 0..img.width {
-                    let i = ((y * img.width + x) * 4) as usize;
-                    img.rgba[i..i + 3].copy_from_slice(&[200, 30, 30]);
-                }
-            }
-        }
+        overlay(
+            &mut img,
+            self.error.as_deref(),
+            if self.show_warnings {
+                self.scene.as_ref().map(|s| s.messages.as_slice())
+            } else {
+                None
+            },
+        );
         let Ok(mut buf) = surface.buffer_mut() else {
             return;
         };
@@ -335,6 +338,7 @@ impl ApplicationHandler for App {
                         "+" | "=" => self.speed = (self.speed * 2.0).min(2.0),
                         "-" | "_" => self.speed = (self.speed / 2.0).max(0.25),
                         "r" | "R" => self.reload(),
+                        "w" | "W" => self.show_warnings = !self.show_warnings,
                         "1" => self.preset("front"),
                         "2" => self.preset("left"),
                         "3" => self.preset("right"),
@@ -363,6 +367,41 @@ impl ApplicationHandler for App {
         if let Some(w) = &self.window {
             w.request_redraw();
         }
+    }
+}
+
+/// Writes the error (red panel, top) and the warnings (amber panel, bottom) into a frame.
+pub fn overlay(img: &mut Image, error: Option<&str>, warnings: Option<&[String]>) {
+    if let Some(e) = error {
+        render::text::panel(
+            img,
+            render::text::Edge::Top,
+            [150, 20, 20],
+            [255, 255, 255],
+            e,
+            8,
+        );
+    }
+    if let Some(w) = warnings.filter(|w| !w.is_empty()) {
+        // Each warning's first line (FILE:LINE:COL: warning: message), at most three.
+        let heads: Vec<&str> = w.iter().map(|m| m.lines().next().unwrap_or("")).collect();
+        let text = if heads.len() > 3 {
+            format!(
+                "{}\n... and {} more warnings (W hides)",
+                heads[..2].join("\n"),
+                heads.len() - 2
+            )
+        } else {
+            heads.join("\n")
+        };
+        render::text::panel(
+            img,
+            render::text::Edge::Bottom,
+            [235, 180, 40],
+            [20, 20, 20],
+            &text,
+            8,
+        );
     }
 }
 
@@ -398,6 +437,7 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         posed: Posed::default(),
         frames: 0,
         exit_error: None,
+        show_warnings: true,
     };
     event_loop
         .run_app(&mut app)
@@ -405,5 +445,34 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
     match app.exit_error {
         Some(e) => Err(e),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_and_warnings_are_written_into_the_frame() {
+        let blank = Image {
+            width: 320,
+            height: 240,
+            rgba: vec![90; 320 * 240 * 4],
+        };
+        let mut img = blank.clone();
+        overlay(&mut img, None, None);
+        assert_eq!(img.rgba, blank.rgba);
+        overlay(
+            &mut img,
+            Some("home.signstep.xml:3:7: error: no joint named `l_elbw`"),
+            Some(&["a warning".to_string()]),
+        );
+        let px = |x: u32, y: u32| &img.rgba[((y * 320 + x) * 4) as usize..][..3];
+        assert_eq!(px(0, 0), [150, 20, 20]);
+        assert_eq!(px(0, 239), [235, 180, 40]);
+        // Text pixels inside both panels; the middle of the frame untouched.
+        assert!((0..20).any(|y| (0..320).any(|x| px(x, y) == [255, 255, 255])));
+        assert!((220..240).any(|y| (0..320).any(|x| px(x, y) == [20, 20, 20])));
+        assert_eq!(px(160, 120), [90, 90, 90]);
     }
 }
