@@ -99,6 +99,46 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
         avatar_pixels > 2000,
         "only {avatar_pixels} pixels differ from the background"
     );
+
+    // A script that does not load: the window still opens and writes the error into a
+    // red panel; the exit status says it failed.
+    let bad = std::env::temp_dir().join(format!(
+        "gebaar-view-bad-{}.signstep.xml",
+        std::process::id()
+    ));
+    std::fs::write(&bad, "<signstep><bad").unwrap();
+    let shot2 = std::env::temp_dir().join(format!("gebaar-view-bad-{}.png", std::process::id()));
+    let mut view = Command::new(env!("CARGO_BIN_EXE_gebaar"))
+        .args([
+            "view",
+            bad.to_str().unwrap(),
+            "--size",
+            "240x180",
+            "--screenshot",
+            shot2.to_str().unwrap(),
+            "--frames",
+            "3",
+        ])
+        .env("DISPLAY", format!(":{display}"))
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let status =
+        wait_with_timeout(&mut view, Duration::from_secs(120)).expect("the viewer did not finish");
+    assert_eq!(status.code(), Some(1));
+    let img = render::write::read_png(&shot2).unwrap();
+    assert_eq!(&img.pixel(0, 0)[..3], &[150, 20, 20]);
+    let white_text = img
+        .rgba
+        .chunks(4)
+        .take(240 * 30)
+        .filter(|p| p[..3] == [255, 255, 255])
+        .count();
+    assert!(
+        white_text > 50,
+        "{white_text} text pixels in the error panel"
+    );
 }
 
 #[test]

@@ -181,6 +181,12 @@ impl App {
         let dt = (now - self.last).as_secs_f32().min(0.25);
         self.last = now;
         let mut img = Image::new(w.get(), h.get());
+        if self.scene.is_none() {
+            // Nothing loaded yet: a plain grey canvas under the error.
+            for px in img.rgba.chunks_exact_mut(4) {
+                px.copy_from_slice(&[70, 70, 74, 255]);
+            }
+        }
         if let (Some(s), Some(orbit)) = (&self.scene, &self.orbit) {
             if self.playing {
                 self.t += dt * self.speed;
@@ -405,22 +411,29 @@ pub fn overlay(img: &mut Image, error: Option<&str>, warnings: Option<&[String]>
     }
 }
 
-/// Opens the viewer and runs until the window closes.  An error is returned when no
-/// window can be opened (no display) or the first load fails.
+/// Opens the viewer and runs until the window closes.  When the first load fails the
+/// window still opens, shows the error and waits for the files to be fixed.  An error is
+/// returned when no window can be opened (no display), or when the window closes without
+/// anything having loaded (so scripts see the failure in the exit status).
 pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
-    let first = loader()?;
+    let (first, first_error) = match loader() {
+        Ok(s) => (Some(s), None),
+        Err(e) => (None, Some(e)),
+    };
     let event_loop =
         EventLoop::new().map_err(|e| format!("cannot open a window: {e} (is DISPLAY set?)"))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let (w, h) = opts.size;
-    let orbit =
-        Camera::preset("front", &first.avatar, w as f32 / h as f32).map(|c| Orbit::from_camera(&c));
+    let orbit = first
+        .as_ref()
+        .and_then(|f| Camera::preset("front", &f.avatar, w as f32 / h as f32))
+        .map(|c| Orbit::from_camera(&c));
     let stamps_now = stamps(&opts.watch);
     let mut app = App {
         loader,
         opts,
-        scene: Some(first),
-        error: None,
+        scene: first,
+        error: first_error,
         window: None,
         surface: None,
         orbit,
@@ -442,9 +455,10 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("the window failed: {e}"))?;
-    match app.exit_error {
-        Some(e) => Err(e),
-        None => Ok(()),
+    match (app.exit_error, app.scene, app.error) {
+        (Some(e), _, _) => Err(e),
+        (None, None, Some(e)) => Err(e),
+        _ => Ok(()),
     }
 }
 
