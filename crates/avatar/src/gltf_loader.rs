@@ -188,6 +188,41 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// Checks what the `gltf` crate's validation indexes without checking first (1.4: a
+/// primitive's POSITION accessor), so that hostile files get an error, not a panic.
+fn precheck(bytes: &[u8]) -> Result<(), String> {
+    let Some(v) =
+        json_chunk(bytes).and_then(|j| serde_json::from_slice::<serde_json::Value>(j).ok())
+    else {
+        return Ok(()); // the gltf crate reports malformed JSON itself
+    };
+    let accessors = v["accessors"].as_array().map_or(0, |a| a.len());
+    for (m, mesh) in v["meshes"].as_array().into_iter().flatten().enumerate() {
+        for (p, prim) in mesh["primitives"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
+            let attrs = prim["attributes"].as_object().into_iter().flatten();
+            let targets = prim["targets"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|t| t.as_object())
+                .flatten();
+            for (name, a) in attrs.chain(targets) {
+                if let Some(i) = a.as_u64() {
+                    if i as usize >= accessors {
+                        return Err(format!("mesh {m} primitive {p}: attribute {name} names accessor {i}, but the file has {accessors}"));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Loads a glTF/GLB/VRM file's bytes.
 pub fn load(
     bytes: &[u8],
@@ -196,6 +231,7 @@ pub fn load(
     base_dir: Option<&Path>,
 ) -> Result<Avatar, Diagnostics> {
     let err = |m: String| Diagnostics::from(Diagnostic::error(None, m));
+    precheck(bytes).map_err(err)?;
     let gltf =
         gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
     let mut warnings = Vec::new();
