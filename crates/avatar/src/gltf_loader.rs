@@ -191,11 +191,13 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 /// Checks what the `gltf` crate's validation indexes without checking first (1.4: a
 /// primitive's POSITION accessor), so that hostile files get an error, not a panic.
 fn precheck(bytes: &[u8]) -> Result<(), String> {
-    let Some(v) =
-        json_chunk(bytes).and_then(|j| serde_json::from_slice::<serde_json::Value>(j).ok())
-    else {
-        return Ok(()); // the gltf crate reports malformed JSON itself
+    let Some(json) = json_chunk(bytes) else {
+        return Ok(()); // a broken GLB header: the gltf crate reports it
     };
+    // Strict JSON (UTF-8 throughout, as glTF requires): the gltf crate tolerates some
+    // malformed files that it then indexes into.
+    let v: serde_json::Value = serde_json::from_slice(json)
+        .map_err(|e| format!("not a valid glTF file: the JSON is malformed: {e}"))?;
     let accessors = v["accessors"].as_array().map_or(0, |a| a.len());
     for (m, mesh) in v["meshes"].as_array().into_iter().flatten().enumerate() {
         for (p, prim) in mesh["primitives"]
