@@ -199,6 +199,32 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
     let v: serde_json::Value = serde_json::from_slice(json)
         .map_err(|e| format!("not a valid glTF file: the JSON is malformed: {e}"))?;
     let accessors = v["accessors"].as_array().map_or(0, |a| a.len());
+    // A view's stride must hold one element of every accessor on it (the crate asserts it).
+    let views = v["bufferViews"].as_array();
+    for (k, a) in v["accessors"].as_array().into_iter().flatten().enumerate() {
+        let comp = match a["componentType"].as_u64() {
+            Some(5120 | 5121) => 1,
+            Some(5122 | 5123) => 2,
+            _ => 4,
+        };
+        let n = match a["type"].as_str() {
+            Some("SCALAR") => 1,
+            Some("VEC2") => 2,
+            Some("VEC3") => 3,
+            Some("VEC4") | Some("MAT2") => 4,
+            Some("MAT3") => 9,
+            Some("MAT4") => 16,
+            _ => 1,
+        };
+        let view = a["bufferView"]
+            .as_u64()
+            .and_then(|i| views?.get(i as usize));
+        if let Some(stride) = view.and_then(|vw| vw["byteStride"].as_u64()) {
+            if stride < comp * n {
+                return Err(format!("accessor {k}: its buffer view's byteStride {stride} is smaller than one element ({} bytes)", comp * n));
+            }
+        }
+    }
     for (m, mesh) in v["meshes"].as_array().into_iter().flatten().enumerate() {
         for (p, prim) in mesh["primitives"]
             .as_array()
