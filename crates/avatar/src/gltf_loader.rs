@@ -547,7 +547,24 @@ pub fn load(
                 specular,
                 shininess: ((1.0 - pbr.roughness_factor()) / 0.8).clamp(0.0, 1.0),
             };
-            let normals = normals.unwrap_or_else(|| flat_normals(&positions, &triangles));
+            // One normal per position, or computed ones (with a warning when the file's
+            // NORMAL accessor has a different count).
+            let normals = match normals {
+                Some(n) if n.len() == positions.len() => n,
+                Some(n) => {
+                    warnings.push(Diagnostic::warning(
+                        None,
+                        format!(
+                            "mesh {}: {} normals for {} positions; normals computed instead",
+                            mesh.index(),
+                            n.len(),
+                            positions.len()
+                        ),
+                    ));
+                    flat_normals(&positions, &triangles)
+                }
+                None => flat_normals(&positions, &triangles),
+            };
             match (&skin, reader.read_joints(0), reader.read_weights(0)) {
                 (Some(_), Some(js), Some(ws)) => {
                     let js: Vec<[u16; 4]> = js.into_u16().collect();
