@@ -191,6 +191,7 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 /// Checks what the `gltf` crate's validation indexes without checking first (1.4: a
 /// primitive's POSITION accessor), so that hostile files get an error, not a panic.
 fn precheck(bytes: &[u8]) -> Result<(), String> {
+    use serde_json::Value;
     let Some(json) = json_chunk(bytes) else {
         return Ok(()); // a broken GLB header: the gltf crate reports it
     };
@@ -244,6 +245,44 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
                     if i as usize >= accessors {
                         return Err(format!("mesh {m} primitive {p}: attribute {name} names accessor {i}, but the file has {accessors}"));
                     }
+                }
+            }
+            // The accessor types the spec allows for what Gebaar reads (the crate's readers
+            // assume them: `unreachable!` otherwise).
+            let allowed: [(&str, &Value, &[u64], &[&str]); 5] = [
+                (
+                    "indices",
+                    &prim["indices"],
+                    &[5121, 5123, 5125],
+                    &["SCALAR"],
+                ),
+                (
+                    "POSITION",
+                    &prim["attributes"]["POSITION"],
+                    &[5126],
+                    &["VEC3"],
+                ),
+                ("NORMAL", &prim["attributes"]["NORMAL"], &[5126], &["VEC3"]),
+                (
+                    "JOINTS_0",
+                    &prim["attributes"]["JOINTS_0"],
+                    &[5121, 5123],
+                    &["VEC4"],
+                ),
+                (
+                    "WEIGHTS_0",
+                    &prim["attributes"]["WEIGHTS_0"],
+                    &[5126, 5121, 5123],
+                    &["VEC4"],
+                ),
+            ];
+            for (what, index, types, shapes) in allowed {
+                let Some(i) = index.as_u64() else { continue };
+                let a = &v["accessors"][i as usize];
+                let ct = a["componentType"].as_u64().unwrap_or(0);
+                let ty = a["type"].as_str().unwrap_or("");
+                if !types.contains(&ct) || !shapes.contains(&ty) {
+                    return Err(format!("mesh {m} primitive {p}: {what} accessor {i} is {ty} of component type {ct}; glTF allows {} of {types:?}", shapes.join("/")));
                 }
             }
         }
