@@ -192,6 +192,28 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 /// primitive's POSITION accessor), so that hostile files get an error, not a panic.
 fn precheck(bytes: &[u8]) -> Result<(), String> {
     use serde_json::Value;
+    // GLB header: the declared length must cover the header and fit the file (the crate
+    // subtracts without checking).
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes(b.try_into().unwrap()));
+        match declared {
+            Some(n) if (20..=bytes.len() as u64).contains(&(n as u64)) => {}
+            Some(n) => {
+                return Err(format!(
+                    "not a valid GLB file: its header says {n} bytes, the file has {}",
+                    bytes.len()
+                ))
+            }
+            None => {
+                return Err(format!(
+                    "not a valid GLB file: {} bytes, shorter than its header",
+                    bytes.len()
+                ))
+            }
+        }
+    }
     let Some(json) = json_chunk(bytes) else {
         return Ok(()); // a broken GLB header: the gltf crate reports it
     };
