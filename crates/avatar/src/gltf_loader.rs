@@ -309,6 +309,16 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
             }
         }
     }
+    for (k, skin) in v["skins"].as_array().into_iter().flatten().enumerate() {
+        if let Some(i) = skin["inverseBindMatrices"].as_u64() {
+            let a = &v["accessors"][i as usize];
+            if a["componentType"].as_u64() != Some(5126) || a["type"].as_str() != Some("MAT4") {
+                return Err(format!(
+                    "skin {k}: inverseBindMatrices accessor {i} must be MAT4 of floats (5126)"
+                ));
+            }
+        }
+    }
     Ok(())
 }
 
