@@ -665,7 +665,18 @@ pub fn load(
                             m += (world[node_i]
                                 * ibms.get(j[k] as usize).copied().unwrap_or(Mat4::IDENTITY))
                                 * wk;
-                            inf[k] = (joint_of_node[node_i].min(u16::MAX as usize) as u16, wk);
+                            // A skin joint that did not become a skeleton joint (outside
+                            // the scene, or refused) moves with its nearest joint ancestor.
+                            let mut owner = node_i;
+                            while owner != usize::MAX && joint_of_node[owner] == usize::MAX {
+                                owner = parent[owner];
+                            }
+                            let joint = if owner == usize::MAX {
+                                0
+                            } else {
+                                joint_of_node[owner]
+                            };
+                            inf[k] = (joint as u16, wk);
                         }
                         out_p.push(m.transform_point3(*p));
                         out_n.push(m.transform_vector3(*nrm).normalize_or_zero());
