@@ -497,6 +497,11 @@ pub fn load(
         }
     }
     let skeleton = b.build();
+    if skeleton.is_empty() {
+        return Err(err(
+            "the glTF file has no skeleton in its scene: its joint nodes are not reachable from the scene's root nodes".into(),
+        ));
+    }
     if !unidentified.is_empty() {
         let shown = unidentified
             .iter()
