@@ -6,7 +6,6 @@
 //! The renderer reads only the avatar model and joint transforms; it knows no notation.
 
 mod camera;
-mod font;
 mod raster;
 pub mod text;
 pub mod write;

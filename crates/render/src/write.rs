@@ -1,7 +1,6 @@
 //! Image and video writers.  Every file is written to a temporary name beside it and
 //! renamed into place, so a failure leaves no half-written file.
 
-use crate::font::draw_text;
 use crate::Image;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -214,7 +213,7 @@ pub fn contact_sheet(frames: &[(f32, &Image)], columns: u32) -> Image {
     for px in sheet.rgba.chunks_mut(4) {
         px.copy_from_slice(&[40, 44, 52, 255]);
     }
-    let scale = (fw / 160).max(2);
+    let scale = (fw / 240).max(1);
     for (k, (t, img)) in frames.iter().enumerate() {
         let (c, r) = (k as u32 % cols, k as u32 / cols);
         let (x0, y0) = (gap + c * (fw + gap), gap + r * (fh + gap));
@@ -227,19 +226,17 @@ pub fn contact_sheet(frames: &[(f32, &Image)], columns: u32) -> Image {
         let label = format!("{t:.2}s");
         let (lx, ly) = (x0 + 2 * scale, y0 + 2 * scale);
         // A dark box behind the label.
-        let lw = (label.len() as u32 * 4 + 1) * scale;
-        for y in ly.saturating_sub(scale)..(ly + 6 * scale).min(h) {
+        let lw = (label.len() as u32 * crate::text::CELL_W + 1) * scale;
+        for y in ly.saturating_sub(scale)..(ly + 8 * scale).min(h) {
             for x in lx.saturating_sub(scale)..(lx + lw).min(w) {
                 let i = ((y * w + x) * 4) as usize;
                 sheet.rgba[i..i + 3].copy_from_slice(&[20, 20, 24]);
             }
         }
-        draw_text(
-            &mut sheet.rgba,
-            w,
-            h,
-            lx,
-            ly,
+        crate::text::draw(
+            &mut sheet,
+            lx as i32,
+            ly as i32,
             scale,
             [250, 250, 250],
             &label,
