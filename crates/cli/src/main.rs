@@ -721,16 +721,11 @@ fn export_command(args: &ExportArgs) -> Result<ExitCode, Failure> {
             }
         }
         _ => {
-            // Keys at every segment boundary, plus samples at --fps in between; the
-            // exporter drops those that interpolation reproduces.
-            let d = tl.duration();
-            let mut times: Vec<f32> = tl.frame_times(args.fps).map(|t| t.min(d)).collect();
-            for s in tl.schedule() {
-                times.push(s.start.clamp(0.0, d));
-                times.push(s.end.clamp(0.0, d));
-            }
-            times.sort_by(f32::total_cmp);
-            times.dedup_by(|a, b| (*a - *b).abs() < 1e-5);
+            let times = export::key_times(
+                tl.duration(),
+                args.fps,
+                tl.schedule().iter().flat_map(|s| [s.start, s.end]),
+            );
             let name = loaded.score.libraries[action.0].actions[action.1]
                 .name
                 .clone()

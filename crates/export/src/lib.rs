@@ -36,3 +36,30 @@ pub struct Keyframes<'a> {
     /// Skeleton indices of the joints that move (the others keep the neutral pose).
     pub joints: Vec<usize>,
 }
+
+/// Candidate key times for [`Keyframes`]: every `boundary` (the script's segment starts
+/// and ends) and samples at `fps` in between, within `0..=duration`, sorted, without
+/// near-duplicates.  The glTF writer then drops the keys interpolation reproduces.
+pub fn key_times(duration: f32, fps: f32, boundaries: impl IntoIterator<Item = f32>) -> Vec<f32> {
+    let d = duration.max(0.0);
+    let n = (d * fps - 1e-4).ceil().max(0.0) as usize;
+    let mut times: Vec<f32> = (0..=n).map(|i| (i as f32 / fps).min(d)).collect();
+    times.extend(
+        boundaries
+            .into_iter()
+            .filter(|t| t.is_finite())
+            .map(|t| t.clamp(0.0, d)),
+    );
+    times.sort_by(f32::total_cmp);
+    times.dedup_by(|a, b| (*a - *b).abs() < 1e-5);
+    times
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn key_times_merge_boundaries_into_the_samples() {
+        let t = super::key_times(1.0, 4.0, [0.3, 0.5, 1.0, 2.0]);
+        assert_eq!(t, [0.0, 0.25, 0.3, 0.5, 0.75, 1.0]);
+    }
+}
