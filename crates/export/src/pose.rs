@@ -2,10 +2,10 @@
 //! a header with components (name, point format `XYZC`, point names, limbs, colours) and a
 //! body (frame rate, frame count and number of people, then every point's position for each
 //! frame and person, then every point's confidence), little-endian; the layout is the one
-//! the reference reader (PyPI `pose-format`, `PoseBody.read_v0_1`) reads.  Gebaar writes three components — the body, the left hand and
-//! the right hand (wrist and finger joints) — with the joints' world positions in metres and
-//! confidence 1 for every joint the avatar has.  spec v0.1 stores the frame rate as a whole
-//! number: it is rounded.
+//! the reference reader (PyPI `pose-format`, `PoseBody.read_v0_1`) reads.  Gebaar writes
+//! three components — the body, the left hand and the right hand (wrist and finger joints)
+//! — with the joints' world positions in metres and confidence 1 for every joint the
+//! avatar has.  spec v0.1 stores the frame rate as a whole number: it is rounded.
 
 use crate::Motion;
 use hanim::{Affine3A, JointId, Side};
@@ -14,7 +14,8 @@ use hanim::{Affine3A, JointId, Side};
 fn component_of(id: Option<JointId>) -> usize {
     let Some(id) = id else { return 0 };
     let n = id.name();
-    let hand = n.contains("carp") || n.contains("radiocarpal");
+    // Wrist (radiocarpal), carpal, metacarpal and finger joints all name the carpus.
+    let hand = n.contains("carp");
     match (hand, id.side()) {
         (true, Side::Left) => 1,
         (true, Side::Right) => 2,
