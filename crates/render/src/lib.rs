@@ -7,6 +7,7 @@
 
 mod camera;
 mod raster;
+mod shade;
 pub mod text;
 pub mod write;
 

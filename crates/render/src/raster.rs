@@ -3,6 +3,7 @@
 //! input gives the same pixels on every machine and thread count.
 
 use crate::camera::Camera;
+use crate::shade::{shade4, Lights, Points, LIGHTS};
 use hanim::{Vec3, Vec4};
 use std::sync::OnceLock;
 
@@ -70,39 +71,103 @@ impl Default for Style {
 }
 
 /// Reusable buffers for one rendering thread.
+///
+/// A frame is drawn in three passes, all on the caller's thread:
+/// 1. **set-up**: every vertex goes to screen space, every front-facing triangle that
+///    reaches the frame gets its barycentric, depth and normal planes and its sample box,
+///    and is binned into the screen tiles ([`TILE_PX`] pixels square) it overlaps;
+/// 2. **visibility**: per tile, the tile's triangles are rasterised into a tile-sized
+///    depth and triangle-id buffer that stays in the CPU's cache, four samples at a time
+///    and only over each row's covered span;
+/// 3. **shading**: per pixel, a surface that covers all of its samples is shaded once at
+///    the pixel centre; an edge pixel shades each of its surfaces once, at the first
+///    sample it covers, and blends them by coverage with the background.  Tiles that no
+///    triangle reaches are filled with the background directly.
 #[derive(Default)]
 pub struct Raster {
-    w: u32,
-    h: u32,
-    colour: Vec<[f32; 3]>,
+    screen: Vec<[f32; 4]>,
+    tris: Vec<Tri>,
+    shading: Vec<TriShade>,
+    meshes: Vec<MeshShade>,
+    bins: Vec<Vec<u32>>,
+    requests: Vec<Request>,
+    acc: Vec<[f32; 3]>,
     depth: Vec<f32>,
-    normal: Vec<Vec3>,
-    material: Vec<u16>,
-    /// Per drawn mesh: specular, shininess, flat colour (None: vertex colours).
-    materials: Vec<(f32, f32, Option<[f32; 3]>)>,
+    ids: Vec<u32>,
+    /// Per sample row: the background colour (linear).
+    bg_samples: Vec<[f32; 3]>,
+    /// Per pixel row: the background colour (sRGB bytes).
+    bg_pixels: Vec<[u8; 3]>,
 }
 
-/// Three directional lights in view space (towards the light), with intensities.
-const LIGHTS: [([f32; 3], f32); 3] = [
-    ([-0.45, 0.55, 0.70], 0.85), // key: upper left, in front
-    ([0.60, 0.10, 0.55], 0.35),  // fill: right
-    ([0.10, 0.50, -0.85], 0.45), // rim: behind, above
-];
-const AMBIENT: f32 = 0.22;
+/// The tile size in output pixels.
+pub const TILE_PX: u32 = 32;
+
+/// What rasterisation reads of a triangle: the barycentric weights of vertices a and b and
+/// the depth at the centre of its box's first sample, with their steps per sample in x
+/// and y, and the box (inclusive).
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    e0: f32,
+    e1: f32,
+    z: f32,
+    e0x: f32,
+    e0y: f32,
+    e1x: f32,
+    e1y: f32,
+    zx: f32,
+    zy: f32,
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+}
+
+/// What shading reads of a triangle: the perspective-weighted normal (Σ bᵢ·nᵢ/wᵢ, linear
+/// in screen space) at the box's first sample with its steps, 1/w at the vertices, and
+/// where the triangle came from.
+#[derive(Clone, Copy, Debug)]
+struct TriShade {
+    n: Vec3,
+    nx: Vec3,
+    ny: Vec3,
+    inv_w: [f32; 3],
+    mesh: u32,
+    index: u32,
+}
+
+/// Per drawn mesh: linear base colour, specular factor and highlight exponent.
+#[derive(Clone, Copy, Debug)]
+struct MeshShade {
+    colour: [f32; 3],
+    vertex_colours: bool,
+    specular: f32,
+    exponent: f32,
+}
+
+/// Samples on an edge (within rounding) belong to both triangles: no cracks.
+const EDGE_EPS: f32 = -1e-6;
+
+/// The frame-constant part of shading.
+struct Frame<'a, 'm> {
+    meshes: &'a [DrawMesh<'m>],
+    lights: Lights,
+    srgb: &'static [u8; 4096],
+    ss: u32,
+}
+
+/// A surface seen in a pixel, to be shaded at a point (sample space) and added to the
+/// pixel with a weight (its share of the pixel's samples).
+#[derive(Clone, Copy, Debug, Default)]
+struct Request {
+    id: u32,
+    pixel: u32,
+    fx: f32,
+    fy: f32,
+    weight: f32,
+}
 
 impl Raster {
-    fn resize(&mut self, w: u32, h: u32) {
-        if self.w != w || self.h != h {
-            self.w = w;
-            self.h = h;
-            let n = (w * h) as usize;
-            self.colour = vec![[0.0; 3]; n];
-            self.depth = vec![f32::INFINITY; n];
-            self.normal = vec![Vec3::ZERO; n];
-            self.material = vec![0; n];
-        }
-    }
-
     /// Draws `meshes` seen by `camera` into `out` (whose size sets the frame size).
     pub fn render(
         &mut self,
@@ -113,29 +178,63 @@ impl Raster {
     ) {
         let ss = style.supersample.clamp(1, 4);
         let (w, h) = (out.width * ss, out.height * ss);
-        self.resize(w, h);
-        let top = style.background_top.map(srgb_to_linear);
-        let bottom = style.background_bottom.map(srgb_to_linear);
-        self.depth.fill(f32::INFINITY);
         let aspect = out.width as f32 / out.height.max(1) as f32;
         let view = camera.view();
-        let proj = camera.projection(aspect);
-        let vp = proj * view;
-        let lights: Vec<(Vec3, f32)> = LIGHTS
-            .iter()
-            .map(|(d, i)| {
-                // Lights are fixed to the camera: directions in view space taken to world.
-                let dv = Vec3::from(*d).normalize();
-                (view.inverse().transform_vector3(dv).normalize(), *i)
-            })
-            .collect();
+        let vp = camera.projection(aspect) * view;
+        let view_inv = view.inverse();
         // The view direction (towards the viewer) for specular highlights: constant over the
         // frame (directional-light shading is then a function of the normal alone).
         let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
-        let lights: Vec<(Vec3, Vec3, f32)> = lights
-            .iter()
-            .map(|&(l, i)| (l, (l + toward_viewer).normalize_or_zero(), i))
-            .collect();
+        let frame = Frame {
+            meshes,
+            lights: Lights {
+                // Lights are fixed to the camera: directions in view space taken to world.
+                lights: LIGHTS.map(|(d, i)| {
+                    let l = view_inv
+                        .transform_vector3(Vec3::from(d).normalize())
+                        .normalize();
+                    (l, (l + toward_viewer).normalize_or_zero(), i)
+                }),
+                toward_viewer,
+            },
+            srgb: srgb_table(),
+            ss,
+        };
+
+        // Background, per sample row (linear) and per pixel row (sRGB).
+        let top = style.background_top.map(srgb_to_linear);
+        let bottom = style.background_bottom.map(srgb_to_linear);
+        self.bg_samples.clear();
+        self.bg_samples.extend((0..h).map(|y| {
+            let t = y as f32 / (h.max(2) - 1) as f32;
+            [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t)
+        }));
+        self.bg_pixels.clear();
+        for py in 0..out.height as usize {
+            let rows = &self.bg_samples[py * ss as usize..(py + 1) * ss as usize];
+            let mean = [0, 1, 2].map(|k| rows.iter().map(|r| r[k]).sum::<f32>() / ss as f32);
+            self.bg_pixels.push(mean.map(linear_to_srgb));
+        }
+
+        self.meshes.clear();
+        self.meshes.extend(meshes.iter().map(|m| MeshShade {
+            colour: m.colour,
+            vertex_colours: m.colors.is_some(),
+            specular: 0.04 + m.specular,
+            exponent: 4.0 + m.shininess * 96.0,
+        }));
+
+        // Pass 1: set-up and binning.
+        let tile = TILE_PX * ss;
+        let (tiles_x, tiles_y) = (w.div_ceil(tile), h.div_ceil(tile));
+        let n_tiles = (tiles_x * tiles_y) as usize;
+        self.bins
+            .resize_with(n_tiles.max(self.bins.len()), Vec::new);
+        for b in &mut self.bins {
+            b.clear();
+        }
+        self.tris.clear();
+        self.shading.clear();
         // Nearer meshes first, so that hidden samples fail the depth test early.
         let mut order: Vec<(f32, usize)> = meshes
             .iter()
@@ -147,29 +246,10 @@ impl Raster {
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (wf, hf) = (w as f32, h as f32);
-        // Per vertex: screen x, y, depth and 1/w (NaN x when behind the near plane).
-        let mut screen: Vec<[f32; 4]> = Vec::new();
-        // Deferred shading: the raster pass stores each sample's normal and base colour;
-        // every sample is shaded once afterwards, however often it was overdrawn.
-        // Only the material ids need clearing: normals and colours are read where an id
-        // says a triangle was drawn.
-        self.material.fill(0);
-        self.materials.clear();
         for &(_, k) in &order {
             let m = &meshes[k];
-            self.materials.push((
-                m.specular,
-                m.shininess,
-                if m.colors.is_some() {
-                    None
-                } else {
-                    Some(m.colour)
-                },
-            ));
-            let vertex_colours = m.colors.is_some();
-            let mat_id = self.materials.len().min(u16::MAX as usize) as u16; // 0 = background
-            screen.clear();
-            screen.extend(m.positions.iter().map(|p| {
+            self.screen.clear();
+            self.screen.extend(m.positions.iter().map(|p| {
                 let c = vp * p.extend(1.0);
                 // Near plane: vertices behind the camera mark their triangles dropped (the
                 // camera frames the avatar from outside; close-ups lose edge triangles).
@@ -179,153 +259,432 @@ impl Raster {
                 let (x, y, z) = to_screen(c, wf, hf);
                 [x, y, z, 1.0 / c.w]
             }));
-            for t in m.triangles {
+            for (ti, t) in m.triangles.iter().enumerate() {
                 let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
-                let (va, vb, vc) = (screen[ia], screen[ib], screen[ic]);
+                let (va, vb, vc) = (self.screen[ia], self.screen[ib], self.screen[ic]);
                 if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
                     continue;
                 }
-                let (sa, sb, sc) = (
-                    (va[0], va[1], va[2]),
-                    (vb[0], vb[1], vb[2]),
-                    (vc[0], vc[1], vc[2]),
-                );
-                let area = (sb.0 - sa.0) * (sc.1 - sa.1) - (sb.1 - sa.1) * (sc.0 - sa.0);
+                let area = (vb[0] - va[0]) * (vc[1] - va[1]) - (vb[1] - va[1]) * (vc[0] - va[0]);
                 // Screen y grows downward: front (counter-clockwise) faces have negative area.
                 if area.abs() < 1e-12 || (area > 0.0 && !m.double_sided) {
                     continue;
                 }
-                let minx = sa.0.min(sb.0).min(sc.0).floor().max(0.0) as i32;
-                let maxx = sa.0.max(sb.0).max(sc.0).ceil().min(wf - 1.0) as i32;
-                let miny = sa.1.min(sb.1).min(sc.1).floor().max(0.0) as i32;
-                let maxy = sa.1.max(sb.1).max(sc.1).ceil().min(hf - 1.0) as i32;
-                if minx > maxx || miny > maxy {
+                // The box of sample centres (x + 0.5) the triangle can cover.
+                let x0 = (va[0].min(vb[0]).min(vc[0]) - 0.5).ceil().max(0.0);
+                let x1 = (va[0].max(vb[0]).max(vc[0]) - 0.5).floor().min(wf - 1.0);
+                let y0 = (va[1].min(vb[1]).min(vc[1]) - 0.5).ceil().max(0.0);
+                let y1 = (va[1].max(vb[1]).max(vc[1]) - 0.5).floor().min(hf - 1.0);
+                if !(x0 <= x1 && y0 <= y1) {
                     continue;
                 }
                 let inv_area = 1.0 / area;
-                let (na, nb, nc) = (m.normals[ia], m.normals[ib], m.normals[ic]);
-                // Vertex colours are given like material colours (sRGB-ish): square to linear.
-                let col = |i: usize| m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
-                let (ka, kb, kc) = (col(ia), col(ib), col(ic));
-                // Perspective-correct interpolation weights use 1/w.
-                let (wa, wb, wc) = (va[3], vb[3], vc[3]);
-                // Edge functions, stepped incrementally along each row.
-                let (dx0, dy0) = (-(sc.1 - sb.1) * inv_area, (sc.0 - sb.0) * inv_area);
-                let (dx1, dy1) = (-(sa.1 - sc.1) * inv_area, (sa.0 - sc.0) * inv_area);
-                let (x0, y0) = (minx as f32 + 0.5, miny as f32 + 0.5);
-                let mut row0 =
-                    ((sc.0 - sb.0) * (y0 - sb.1) - (sc.1 - sb.1) * (x0 - sb.0)) * inv_area;
-                let mut row1 =
-                    ((sa.0 - sc.0) * (y0 - sc.1) - (sa.1 - sc.1) * (x0 - sc.0)) * inv_area;
-                for y in miny..=maxy {
-                    let row = (y as u32 * w) as usize;
-                    let (mut e0, mut e1) = (row0, row1);
-                    for x in minx..=maxx {
-                        let e2 = 1.0 - e0 - e1;
-                        if e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0 {
-                            let z = e0 * sa.2 + e1 * sb.2 + e2 * sc.2;
-                            let idx = row + x as usize;
-                            if z < self.depth[idx] {
-                                self.depth[idx] = z;
-                                let (b0, b1, b2) = (e0 * wa, e1 * wb, e2 * wc);
-                                let inv = 1.0 / (b0 + b1 + b2);
-                                let (b0, b1, b2) = (b0 * inv, b1 * inv, b2 * inv);
-                                self.normal[idx] = na * b0 + nb * b1 + nc * b2;
-                                if vertex_colours {
-                                    self.colour[idx] =
-                                        [0, 1, 2].map(|k| ka[k] * b0 + kb[k] * b1 + kc[k] * b2);
-                                }
-                                self.material[idx] = mat_id;
-                            }
-                        }
-                        e0 += dx0;
-                        e1 += dx1;
+                let (px, py) = (x0 + 0.5, y0 + 0.5);
+                let e0 =
+                    ((vc[0] - vb[0]) * (py - vb[1]) - (vc[1] - vb[1]) * (px - vb[0])) * inv_area;
+                let e1 =
+                    ((va[0] - vc[0]) * (py - vc[1]) - (va[1] - vc[1]) * (px - vc[0])) * inv_area;
+                let (e0x, e0y) = (-(vc[1] - vb[1]) * inv_area, (vc[0] - vb[0]) * inv_area);
+                let (e1x, e1y) = (-(va[1] - vc[1]) * inv_area, (va[0] - vc[0]) * inv_area);
+                let (za, zb) = (va[2] - vc[2], vb[2] - vc[2]);
+                let tri = Tri {
+                    e0,
+                    e1,
+                    z: vc[2] + e0 * za + e1 * zb,
+                    e0x,
+                    e0y,
+                    e1x,
+                    e1y,
+                    zx: e0x * za + e1x * zb,
+                    zy: e0y * za + e1y * zb,
+                    x0: x0 as i32,
+                    y0: y0 as i32,
+                    x1: x1 as i32,
+                    y1: y1 as i32,
+                };
+                let nc = m.normals[ic] * vc[3];
+                let (na, nb) = (m.normals[ia] * va[3] - nc, m.normals[ib] * vb[3] - nc);
+                self.shading.push(TriShade {
+                    n: nc + na * e0 + nb * e1,
+                    nx: na * e0x + nb * e1x,
+                    ny: na * e0y + nb * e1y,
+                    inv_w: [va[3], vb[3], vc[3]],
+                    mesh: k as u32,
+                    index: ti as u32,
+                });
+                let id = self.tris.len() as u32;
+                self.tris.push(tri);
+                let (bx0, bx1) = (tri.x0 as u32 / tile, tri.x1 as u32 / tile);
+                let (by0, by1) = (tri.y0 as u32 / tile, tri.y1 as u32 / tile);
+                for by in by0..=by1 {
+                    for bx in bx0..=bx1 {
+                        self.bins[(by * tiles_x + bx) as usize].push(id);
                     }
-                    row0 += dy0;
-                    row1 += dy1;
                 }
             }
         }
-        // Resolve: per pixel, the samples that hit one surface are shaded once with their
-        // mean normal and colour (samples of other surfaces are shaded on their own), then
-        // blended with the background by coverage, and converted to sRGB.
-        let n = (ss * ss) as f32;
-        let bg_rows: Vec<[f32; 3]> = (0..h)
-            .map(|y| {
-                let t = y as f32 / (h.max(2) - 1) as f32;
-                [0, 1, 2].map(|k| top[k] + (bottom[k] - top[k]) * t)
-            })
-            .collect();
-        for y in 0..out.height {
-            for x in 0..out.width {
-                let mut acc = [0.0f32; 3];
-                let first = ((y * ss) * w + x * ss) as usize;
-                let mat0 = self.material[first];
-                let mut uniform = true;
+
+        // Passes 2 and 3, tile by tile.
+        let tile_n = (tile * tile) as usize;
+        self.depth.resize(tile_n, f32::INFINITY);
+        self.ids.resize(tile_n, 0);
+        for by in 0..tiles_y {
+            for bx in 0..tiles_x {
+                let (ox, oy) = (bx * tile, by * tile);
+                let (px0, py0) = (bx * TILE_PX, by * TILE_PX);
+                let (px1, py1) = (
+                    (px0 + TILE_PX).min(out.width),
+                    (py0 + TILE_PX).min(out.height),
+                );
+                let bin = &self.bins[(by * tiles_x + bx) as usize];
+                if bin.is_empty() {
+                    for py in py0..py1 {
+                        let c = self.bg_pixels[py as usize];
+                        let row = &mut out.rgba[((py * out.width + px0) * 4) as usize
+                            ..((py * out.width + px1) * 4) as usize];
+                        for p in row.chunks_exact_mut(4) {
+                            p.copy_from_slice(&[c[0], c[1], c[2], 255]);
+                        }
+                    }
+                    continue;
+                }
+                self.depth.fill(f32::INFINITY);
+                self.ids.fill(0);
+                let (tx1, ty1) = ((ox + tile).min(w) as i32 - 1, (oy + tile).min(h) as i32 - 1);
+                for &id in bin {
+                    rasterise(
+                        &self.tris[id as usize],
+                        id + 1,
+                        (ox as i32, oy as i32, tx1, ty1),
+                        tile as usize,
+                        &mut self.depth,
+                        &mut self.ids,
+                    );
+                }
+                self.resolve_tile(&frame, (ox, oy, tile), (px0, py0, px1, py1), out);
+            }
+        }
+    }
+
+    /// What lighting needs of triangle `id` (1-based) at the sample-space point
+    /// (`fx`, `fy`), as lane `k` of `p`.
+    #[inline]
+    fn point(&self, frame: &Frame<'_, '_>, r: &Request, p: &mut Points, k: usize) {
+        let (t, s) = (
+            &self.tris[r.id as usize - 1],
+            &self.shading[r.id as usize - 1],
+        );
+        let (dx, dy) = (r.fx - (t.x0 as f32 + 0.5), r.fy - (t.y0 as f32 + 0.5));
+        let n = s.n + s.nx * dx + s.ny * dy;
+        let ms = &self.meshes[s.mesh as usize];
+        let base = if ms.vertex_colours {
+            let m = &frame.meshes[s.mesh as usize];
+            let c = m.colors.unwrap_or_default();
+            let tri = m.triangles[s.index as usize];
+            let (ka, kb, kc) = (c[tri[0] as usize], c[tri[1] as usize], c[tri[2] as usize]);
+            let e0 = (t.e0 + t.e0x * dx + t.e0y * dy).max(0.0);
+            let e1 = (t.e1 + t.e1x * dx + t.e1y * dy).max(0.0);
+            let e2 = (1.0 - e0 - e1).max(0.0);
+            let (b0, b1, b2) = (e0 * s.inv_w[0], e1 * s.inv_w[1], e2 * s.inv_w[2]);
+            let inv = 1.0 / (b0 + b1 + b2);
+            // Vertex colours are given like material colours (sRGB-ish): square to linear.
+            let mix =
+                |k: usize| (ka[k] * ka[k] * b0 + kb[k] * kb[k] * b1 + kc[k] * kc[k] * b2) * inv;
+            [mix(0), mix(1), mix(2)]
+        } else {
+            ms.colour
+        };
+        p.n[0][k] = n.x;
+        p.n[1][k] = n.y;
+        p.n[2][k] = n.z;
+        p.base[0][k] = base[0];
+        p.base[1][k] = base[1];
+        p.base[2][k] = base[2];
+        p.specular[k] = ms.specular;
+        p.exponent[k] = ms.exponent;
+    }
+
+    /// Shades the pixels (`px0`..`px1`, `py0`..`py1`) of the tile whose samples start at
+    /// (`ox`, `oy`) from its depth and id buffers: background pixels directly, the others
+    /// through shading requests lit four at a time.
+    fn resolve_tile(
+        &mut self,
+        frame: &Frame<'_, '_>,
+        (ox, oy, stride): (u32, u32, u32),
+        (px0, py0, px1, py1): (u32, u32, u32, u32),
+        out: &mut Image,
+    ) {
+        let ss = frame.ss;
+        let inv_n = 1.0 / (ss * ss) as f32;
+        let half = ss as f32 * 0.5;
+        let tw = (px1 - px0) as usize;
+        let mut requests = std::mem::take(&mut self.requests);
+        let mut acc = std::mem::take(&mut self.acc);
+        requests.clear();
+        acc.clear();
+        acc.resize(tw * (py1 - py0) as usize, [-1.0, 0.0, 0.0]);
+        // Surfaces met in one pixel: id, sample count, first sample (one per sample at most).
+        let mut found = [(0u32, 0u32, 0u32); 16];
+        for py in py0..py1 {
+            let sy0 = py * ss - oy;
+            let rows = &self.ids[(sy0 * stride) as usize..((sy0 + ss) * stride) as usize];
+            for px in px0..px1 {
+                let sx0 = px * ss - ox;
+                let pixel = (py - py0) as usize * tw + (px - px0) as usize;
+                let at = |sx: u32, sy: u32| rows[(sy * stride + sx0 + sx) as usize];
+                let first = at(0, 0);
+                let uniform = if ss == 2 {
+                    let (i, j) = (sx0 as usize, (stride + sx0) as usize);
+                    (rows[i + 1] == first) & (rows[j] == first) & (rows[j + 1] == first)
+                } else {
+                    (0..ss).all(|sy| (0..ss).all(|sx| at(sx, sy) == first))
+                };
+                if uniform && first == 0 {
+                    let c = self.bg_pixels[py as usize];
+                    let o = ((py * out.width + px) * 4) as usize;
+                    out.rgba[o..o + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
+                    continue;
+                }
+                if uniform {
+                    acc[pixel] = [0.0; 3];
+                    requests.push(Request {
+                        id: first,
+                        pixel: pixel as u32,
+                        fx: (px * ss) as f32 + half,
+                        fy: (py * ss) as f32 + half,
+                        weight: 1.0,
+                    });
+                    continue;
+                }
+                // An edge pixel: each surface shaded once, at the first of its samples.
+                let mut k = 0;
                 for sy in 0..ss {
                     for sx in 0..ss {
-                        uniform &=
-                            self.material[((y * ss + sy) * w + x * ss + sx) as usize] == mat0;
-                    }
-                }
-                if uniform && mat0 != 0 {
-                    let (specular, shininess, flat) = self.materials[mat0 as usize - 1];
-                    let (mut nsum, mut csum) = (Vec3::ZERO, [0.0f32; 3]);
-                    for sy in 0..ss {
-                        for sx in 0..ss {
-                            let idx = ((y * ss + sy) * w + x * ss + sx) as usize;
-                            nsum += self.normal[idx].normalize_or_zero();
-                            let c = flat.unwrap_or(self.colour[idx]);
-                            csum = [csum[0] + c[0], csum[1] + c[1], csum[2] + c[2]];
+                        let id = at(sx, sy);
+                        match found[..k].iter_mut().find(|f| f.0 == id) {
+                            Some(f) => f.1 += 1,
+                            None => {
+                                found[k] = (id, 1, sy * ss + sx);
+                                k += 1;
+                            }
                         }
                     }
-                    let mut nrm = nsum.normalize_or_zero();
-                    if nrm.dot(toward_viewer) < 0.0 {
-                        nrm = -nrm;
-                    }
-                    acc = shade(
-                        csum.map(|c| c / n),
-                        nrm,
-                        toward_viewer,
-                        &lights,
-                        specular,
-                        shininess,
-                    );
-                } else {
-                    for sy in 0..ss {
-                        let srow = y * ss + sy;
-                        for sx in 0..ss {
-                            let idx = (srow * w + x * ss + sx) as usize;
-                            let mat = self.material[idx];
-                            let c = if mat == 0 {
-                                bg_rows[srow as usize]
-                            } else {
-                                let (specular, shininess, flat) = self.materials[mat as usize - 1];
-                                let mut nrm = self.normal[idx].normalize_or_zero();
-                                // Two-sided: a normal facing away lights as the other side.
-                                if nrm.dot(toward_viewer) < 0.0 {
-                                    nrm = -nrm;
+                }
+                let mut c = [0.0f32; 3];
+                for &(id, count, first_sample) in &found[..k] {
+                    if id == 0 {
+                        // The background at the rows of its own samples.
+                        for sy in 0..ss {
+                            let b = self.bg_samples[(py * ss + sy) as usize];
+                            for sx in 0..ss {
+                                if at(sx, sy) == 0 {
+                                    c = [0, 1, 2].map(|j| c[j] + b[j] * inv_n);
                                 }
-                                shade(
-                                    flat.unwrap_or(self.colour[idx]),
-                                    nrm,
-                                    toward_viewer,
-                                    &lights,
-                                    specular,
-                                    shininess,
-                                )
-                            };
-                            acc = [acc[0] + c[0] / n, acc[1] + c[1] / n, acc[2] + c[2] / n];
+                            }
                         }
+                    } else {
+                        let (sx, sy) = (first_sample % ss, first_sample / ss);
+                        requests.push(Request {
+                            id,
+                            pixel: pixel as u32,
+                            fx: (px * ss + sx) as f32 + 0.5,
+                            fy: (py * ss + sy) as f32 + 0.5,
+                            weight: count as f32 * inv_n,
+                        });
                     }
                 }
-                let i = ((y * out.width + x) * 4) as usize;
-                out.rgba[i] = linear_to_srgb(acc[0]);
-                out.rgba[i + 1] = linear_to_srgb(acc[1]);
-                out.rgba[i + 2] = linear_to_srgb(acc[2]);
-                out.rgba[i + 3] = 255;
+                acc[pixel] = c;
             }
         }
+        let mut points = Points::default();
+        for group in requests.chunks(4) {
+            for (k, r) in group.iter().enumerate() {
+                self.point(frame, r, &mut points, k);
+            }
+            let lit = shade4(&frame.lights, &points);
+            for (k, r) in group.iter().enumerate() {
+                let a = &mut acc[r.pixel as usize];
+                for j in 0..3 {
+                    a[j] += lit[j][k] * r.weight;
+                }
+            }
+        }
+        let lut = frame.srgb;
+        for py in py0..py1 {
+            let row = (py - py0) as usize * tw;
+            for (i, a) in acc[row..row + tw].iter().enumerate() {
+                if a[0] < 0.0 {
+                    continue; // background, written already
+                }
+                let o = ((py * out.width + px0) as usize + i) * 4;
+                // Saturating casts: negative and NaN go to 0.
+                let b = |x: f32| lut[((x * 4095.0 + 0.5) as usize).min(4095)];
+                out.rgba[o..o + 4].copy_from_slice(&[b(a[0]), b(a[1]), b(a[2]), 255]);
+            }
+        }
+        self.requests = requests;
+        self.acc = acc;
+    }
+}
+
+/// Rasterises `t` into the tile whose first sample is (`ox`, `oy`) and last (`tx1`, `ty1`):
+/// samples inside it and nearer than what is there take its depth and `id`.
+#[inline(never)]
+fn rasterise(
+    t: &Tri,
+    id: u32,
+    (ox, oy, tx1, ty1): (i32, i32, i32, i32),
+    stride: usize,
+    depth: &mut [f32],
+    ids: &mut [u32],
+) {
+    let (xs, xe) = (t.x0.max(ox), t.x1.min(tx1));
+    let (ys, ye) = (t.y0.max(oy), t.y1.min(ty1));
+    if xs > xe || ys > ye {
+        return;
+    }
+    // Four samples at a time, from a multiple of four within the tile (samples of the
+    // group outside the triangle's box are outside the triangle too: the edge tests
+    // reject them).  The tile width is a multiple of four.
+    let lanes = [0.0f32, 1.0, 2.0, 3.0];
+    let s0 = lanes.map(|k| k * t.e0x);
+    let s1 = lanes.map(|k| k * t.e1x);
+    let sz = lanes.map(|k| k * t.zx);
+    let (e0x4, e1x4, zx4) = (4.0 * t.e0x, 4.0 * t.e1x, 4.0 * t.zx);
+    // On wide boxes, each row visits only the span where all three edge functions are
+    // non-negative (widened by a sample against rounding: the lane tests decide).
+    let spans = xe - xs >= 8;
+    let e2x = -(t.e0x + t.e1x);
+    let slopes = [t.e0x, t.e1x, e2x];
+    let inv = slopes.map(|s| if s != 0.0 { 1.0 / s } else { 0.0 });
+    let dxs = (xs - t.x0) as f32;
+    let mut dy = (ys - t.y0) as f32;
+    for y in ys..=ye {
+        let (mut xl, mut xr) = (xs, xe);
+        if spans {
+            let v0 = t.e0 + t.e0x * dxs + t.e0y * dy;
+            let v1 = t.e1 + t.e1x * dxs + t.e1y * dy;
+            let v = [v0, v1, 1.0 - v0 - v1];
+            let (mut lo, mut hi) = (0.0f32, (xe - xs) as f32);
+            for k in 0..3 {
+                let bound = (EDGE_EPS - v[k]) * inv[k];
+                if slopes[k] > 0.0 {
+                    lo = lo.max(bound);
+                } else if slopes[k] < 0.0 {
+                    hi = hi.min(bound);
+                } else if v[k] < EDGE_EPS {
+                    hi = -2.0;
+                }
+            }
+            // Truncation, widened by one sample, bounds the span from outside.
+            xl = xs + (lo as i32 - 1).max(0);
+            xr = xs + (hi as i32 + 1).min(xe - xs);
+            if lo > hi + 1.0 || xl > xr {
+                dy += 1.0;
+                continue;
+            }
+        }
+        let xa = ox + ((xl - ox) & !3);
+        let dx = (xa - t.x0) as f32;
+        let e0 = t.e0 + t.e0x * dx + t.e0y * dy;
+        let e1 = t.e1 + t.e1x * dx + t.e1y * dy;
+        let z = t.z + t.zx * dx + t.zy * dy;
+        let row = (y - oy) as usize * stride;
+        let (from, groups) = (row + (xa - ox) as usize, ((xr - xa) / 4 + 1) as usize);
+        let span = from..from + groups * 4;
+        span_row(
+            [e0, e1, z],
+            [s0, s1, sz],
+            [e0x4, e1x4, zx4],
+            id,
+            &mut depth[span.clone()],
+            &mut ids[span],
+        );
+        dy += 1.0;
+    }
+}
+
+/// One row of a triangle over `depth.len() / 4` groups of four samples: `start` holds e0,
+/// e1 and z at the first sample, `lanes` their offsets at the four samples of a group,
+/// `step` their change from group to group.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn span_row(
+    start: [f32; 3],
+    lanes: [[f32; 4]; 3],
+    step: [f32; 3],
+    id: u32,
+    depth: &mut [f32],
+    ids: &mut [u32],
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of the x86_64 baseline; every load and store is of four
+    // elements inside `depth` and `ids`, whose lengths are the same multiple of four.
+    unsafe {
+        let ld = |a: [f32; 4]| _mm_loadu_ps(a.as_ptr());
+        let (mut e0, mut e1, mut z) = (
+            _mm_add_ps(_mm_set1_ps(start[0]), ld(lanes[0])),
+            _mm_add_ps(_mm_set1_ps(start[1]), ld(lanes[1])),
+            _mm_add_ps(_mm_set1_ps(start[2]), ld(lanes[2])),
+        );
+        let (s0, s1, sz) = (
+            _mm_set1_ps(step[0]),
+            _mm_set1_ps(step[1]),
+            _mm_set1_ps(step[2]),
+        );
+        let (one, eps, idv) = (
+            _mm_set1_ps(1.0),
+            _mm_set1_ps(EDGE_EPS),
+            _mm_castsi128_ps(_mm_set1_epi32(id as i32)),
+        );
+        assert_eq!(depth.len(), ids.len());
+        for (d, q) in depth.chunks_exact_mut(4).zip(ids.chunks_exact_mut(4)) {
+            let e2 = _mm_sub_ps(_mm_sub_ps(one, e0), e1);
+            let dv = _mm_loadu_ps(d.as_ptr());
+            let inside = _mm_and_ps(
+                _mm_and_ps(_mm_cmpge_ps(e0, eps), _mm_cmpge_ps(e1, eps)),
+                _mm_and_ps(_mm_cmpge_ps(e2, eps), _mm_cmplt_ps(z, dv)),
+            );
+            if _mm_movemask_ps(inside) != 0 {
+                let nd = _mm_or_ps(_mm_and_ps(inside, z), _mm_andnot_ps(inside, dv));
+                _mm_storeu_ps(d.as_mut_ptr(), nd);
+                let qv = _mm_loadu_ps(q.as_ptr() as *const f32);
+                let nq = _mm_or_ps(_mm_and_ps(inside, idv), _mm_andnot_ps(inside, qv));
+                _mm_storeu_ps(q.as_mut_ptr() as *mut f32, nq);
+            }
+            e0 = _mm_add_ps(e0, s0);
+            e1 = _mm_add_ps(e1, s1);
+            z = _mm_add_ps(z, sz);
+        }
+    }
+}
+
+/// [`span_row`] without SIMD, for other targets.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+fn span_row(
+    start: [f32; 3],
+    lanes: [[f32; 4]; 3],
+    step: [f32; 3],
+    id: u32,
+    depth: &mut [f32],
+    ids: &mut [u32],
+) {
+    let [mut e0, mut e1, mut z] = start;
+    for (d, q) in depth.chunks_exact_mut(4).zip(ids.chunks_exact_mut(4)) {
+        for k in 0..4 {
+            let a = e0 + lanes[0][k];
+            let b = e1 + lanes[1][k];
+            let zz = z + lanes[2][k];
+            let hit = a >= EDGE_EPS && b >= EDGE_EPS && 1.0 - a - b >= EDGE_EPS && zz < d[k];
+            if hit {
+                d[k] = zz;
+                q[k] = id;
+            }
+        }
+        e0 += step[0];
+        e1 += step[1];
+        z += step[2];
     }
 }
 
@@ -339,32 +698,6 @@ fn to_screen(c: Vec4, w: f32, h: f32) -> (f32, f32, f32) {
     )
 }
 
-#[inline]
-fn shade(
-    base: [f32; 3],
-    n: Vec3,
-    _v: Vec3,
-    lights: &[(Vec3, Vec3, f32)],
-    specular: f32,
-    shininess: f32,
-) -> [f32; 3] {
-    let mut diffuse = AMBIENT;
-    let mut spec = 0.0;
-    let exponent = 4.0 + shininess * 96.0;
-    // Lights: direction, half vector towards the (constant) view direction, intensity.
-    for &(l, hvec, i) in lights {
-        let d = n.dot(l);
-        if d > 0.0 {
-            diffuse += d * i;
-            // Schlick's rational approximation of x^e: no powf per pixel.
-            let x = n.dot(hvec).max(0.0);
-            spec += x / (exponent - exponent * x + x) * i;
-        }
-    }
-    let s = spec * (0.04 + specular);
-    [0, 1, 2].map(|k| (base[k] * diffuse + s).min(1.0))
-}
-
 /// sRGB byte to linear.
 pub fn srgb_to_linear(c: u8) -> f32 {
     let c = c as f32 / 255.0;
@@ -375,10 +708,10 @@ pub fn srgb_to_linear(c: u8) -> f32 {
     }
 }
 
-/// Linear to sRGB byte (a 4096-entry table).
-pub fn linear_to_srgb(c: f32) -> u8 {
+/// Linear to sRGB: a 4096-entry table over 0–1.
+fn srgb_table() -> &'static [u8; 4096] {
     static LUT: OnceLock<[u8; 4096]> = OnceLock::new();
-    let lut = LUT.get_or_init(|| {
+    LUT.get_or_init(|| {
         let mut t = [0u8; 4096];
         for (i, v) in t.iter_mut().enumerate() {
             let c = i as f32 / 4095.0;
@@ -390,6 +723,10 @@ pub fn linear_to_srgb(c: f32) -> u8 {
             *v = (s * 255.0 + 0.5) as u8;
         }
         t
-    });
-    lut[(c.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]
+    })
+}
+
+/// Linear to sRGB byte.
+pub fn linear_to_srgb(c: f32) -> u8 {
+    srgb_table()[(c.clamp(0.0, 1.0) * 4095.0 + 0.5) as usize]
 }

@@ -1,0 +1,181 @@
+//! Lighting: three directional lights fixed to the camera (key, fill, rim) plus ambient,
+//! with Blinn highlights through Schlick's rational approximation of xᵉ (no `powf`).
+//! Four surface points at a time: SSE2 on x86_64, the same arithmetic lane by lane
+//! elsewhere.
+
+use hanim::Vec3;
+
+/// Three directional lights in view space (towards the light), with intensities.
+pub(crate) const LIGHTS: [([f32; 3], f32); 3] = [
+    ([-0.45, 0.55, 0.70], 0.85), // key: upper left, in front
+    ([0.60, 0.10, 0.55], 0.35),  // fill: right
+    ([0.10, 0.50, -0.85], 0.45), // rim: behind, above
+];
+pub(crate) const AMBIENT: f32 = 0.22;
+
+/// The lights of one frame in world space: direction, half vector towards the (constant)
+/// view direction, intensity; and the view direction.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lights {
+    pub lights: [(Vec3, Vec3, f32); 3],
+    pub toward_viewer: Vec3,
+}
+
+/// Four surface points, lane by lane: unnormalised normals, linear base colours,
+/// specular factors and highlight exponents.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Points {
+    pub n: [[f32; 4]; 3],
+    pub base: [[f32; 4]; 3],
+    pub specular: [f32; 4],
+    pub exponent: [f32; 4],
+}
+
+/// One point lit (the reference for the four-lane version).
+#[cfg(any(test, not(target_arch = "x86_64")))]
+#[inline]
+pub(crate) fn shade(l: &Lights, n: Vec3, base: [f32; 3], specular: f32, exponent: f32) -> [f32; 3] {
+    let len2 = n.length_squared();
+    let mut n = n * if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+    // Two-sided: a normal facing away lights as the other side.
+    if n.dot(l.toward_viewer) < 0.0 {
+        n = -n;
+    }
+    let mut diffuse = AMBIENT;
+    let mut spec = 0.0;
+    for &(dir, half, i) in &l.lights {
+        let d = n.dot(dir);
+        if d > 0.0 {
+            diffuse += d * i;
+            let x = n.dot(half).max(0.0);
+            spec += x / (exponent - exponent * x + x) * i;
+        }
+    }
+    let s = spec * specular;
+    [
+        (base[0] * diffuse + s).min(1.0),
+        (base[1] * diffuse + s).min(1.0),
+        (base[2] * diffuse + s).min(1.0),
+    ]
+}
+
+/// Four points lit: red, green and blue, lane by lane.
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
+    let mut out = [[0.0; 4]; 3];
+    for k in 0..4 {
+        let c = shade(
+            l,
+            Vec3::new(p.n[0][k], p.n[1][k], p.n[2][k]),
+            [p.base[0][k], p.base[1][k], p.base[2][k]],
+            p.specular[k],
+            p.exponent[k],
+        );
+        for j in 0..3 {
+            out[j][k] = c[j];
+        }
+    }
+    out
+}
+
+/// Four points lit: red, green and blue, lane by lane.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of the x86_64 baseline; loads and stores are of [f32; 4].
+    unsafe {
+        let ld = |a: &[f32; 4]| _mm_loadu_ps(a.as_ptr());
+        let splat = _mm_set1_ps;
+        let dot = |x: __m128, y: __m128, z: __m128, v: Vec3| {
+            _mm_add_ps(
+                _mm_add_ps(_mm_mul_ps(x, splat(v.x)), _mm_mul_ps(y, splat(v.y))),
+                _mm_mul_ps(z, splat(v.z)),
+            )
+        };
+        let zero = _mm_setzero_ps();
+        let (mut x, mut y, mut z) = (ld(&p.n[0]), ld(&p.n[1]), ld(&p.n[2]));
+        let len2 = _mm_add_ps(
+            _mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)),
+            _mm_mul_ps(z, z),
+        );
+        let inv = _mm_and_ps(
+            _mm_div_ps(splat(1.0), _mm_sqrt_ps(len2)),
+            _mm_cmpgt_ps(len2, zero),
+        );
+        // Two-sided: flip the normals that face away.
+        let away = _mm_cmplt_ps(dot(x, y, z, l.toward_viewer), zero);
+        let inv = _mm_or_ps(
+            _mm_andnot_ps(away, inv),
+            _mm_and_ps(away, _mm_sub_ps(zero, inv)),
+        );
+        x = _mm_mul_ps(x, inv);
+        y = _mm_mul_ps(y, inv);
+        z = _mm_mul_ps(z, inv);
+        let e = ld(&p.exponent);
+        let mut diffuse = splat(AMBIENT);
+        let mut spec = zero;
+        for &(dir, half, i) in &l.lights {
+            let d = dot(x, y, z, dir);
+            let lit = _mm_cmpgt_ps(d, zero);
+            diffuse = _mm_add_ps(diffuse, _mm_and_ps(lit, _mm_mul_ps(d, splat(i))));
+            let h = _mm_max_ps(dot(x, y, z, half), zero);
+            let s = _mm_div_ps(h, _mm_add_ps(_mm_sub_ps(e, _mm_mul_ps(e, h)), h));
+            spec = _mm_add_ps(spec, _mm_and_ps(lit, _mm_mul_ps(s, splat(i))));
+        }
+        let s = _mm_mul_ps(spec, ld(&p.specular));
+        let mut out = [[0.0f32; 4]; 3];
+        for (o, b) in out.iter_mut().zip(&p.base) {
+            let c = _mm_min_ps(_mm_add_ps(_mm_mul_ps(ld(b), diffuse), s), splat(1.0));
+            _mm_storeu_ps(o.as_mut_ptr(), c);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The four-lane version agrees with the one-point version.
+    #[test]
+    fn four_lanes_agree_with_one() {
+        let toward_viewer = Vec3::new(0.1, 0.2, 1.0).normalize();
+        let lights = LIGHTS.map(|(d, i)| {
+            let d = Vec3::from(d).normalize();
+            (d, (d + toward_viewer).normalize(), i)
+        });
+        let l = Lights {
+            lights,
+            toward_viewer,
+        };
+        let mut seed = 12345u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+        };
+        for _ in 0..500 {
+            let mut p = Points::default();
+            for k in 0..4 {
+                for j in 0..3 {
+                    p.n[j][k] = rnd() * 3.0;
+                    p.base[j][k] = rnd().abs();
+                }
+                p.specular[k] = rnd().abs();
+                p.exponent[k] = 4.0 + rnd().abs() * 96.0;
+            }
+            let four = shade4(&l, &p);
+            for k in 0..4 {
+                let one = shade(
+                    &l,
+                    Vec3::new(p.n[0][k], p.n[1][k], p.n[2][k]),
+                    [p.base[0][k], p.base[1][k], p.base[2][k]],
+                    p.specular[k],
+                    p.exponent[k],
+                );
+                for (o, f) in one.iter().zip(&four) {
+                    assert!((o - f[k]).abs() < 1e-5, "{one:?} vs lane {k}");
+                }
+            }
+        }
+    }
+}
