@@ -637,21 +637,20 @@ fn span_row(
             _mm_set1_ps(EDGE_EPS),
             _mm_castsi128_ps(_mm_set1_epi32(id as i32)),
         );
-        assert_eq!(depth.len(), ids.len());
-        for (d, q) in depth.chunks_exact_mut(4).zip(ids.chunks_exact_mut(4)) {
+        assert!(depth.len() == ids.len() && depth.len() % 4 == 0);
+        let (dp, qp) = (depth.as_mut_ptr(), ids.as_mut_ptr() as *mut f32);
+        for g in (0..depth.len()).step_by(4) {
             let e2 = _mm_sub_ps(_mm_sub_ps(one, e0), e1);
-            let dv = _mm_loadu_ps(d.as_ptr());
+            let dv = _mm_loadu_ps(dp.add(g));
             let inside = _mm_and_ps(
                 _mm_and_ps(_mm_cmpge_ps(e0, eps), _mm_cmpge_ps(e1, eps)),
                 _mm_and_ps(_mm_cmpge_ps(e2, eps), _mm_cmplt_ps(z, dv)),
             );
-            if _mm_movemask_ps(inside) != 0 {
-                let nd = _mm_or_ps(_mm_and_ps(inside, z), _mm_andnot_ps(inside, dv));
-                _mm_storeu_ps(d.as_mut_ptr(), nd);
-                let qv = _mm_loadu_ps(q.as_ptr() as *const f32);
-                let nq = _mm_or_ps(_mm_and_ps(inside, idv), _mm_andnot_ps(inside, qv));
-                _mm_storeu_ps(q.as_mut_ptr() as *mut f32, nq);
-            }
+            let nd = _mm_or_ps(_mm_and_ps(inside, z), _mm_andnot_ps(inside, dv));
+            _mm_storeu_ps(dp.add(g), nd);
+            let qv = _mm_loadu_ps(qp.add(g));
+            let nq = _mm_or_ps(_mm_and_ps(inside, idv), _mm_andnot_ps(inside, qv));
+            _mm_storeu_ps(qp.add(g), nq);
             e0 = _mm_add_ps(e0, s0);
             e1 = _mm_add_ps(e1, s1);
             z = _mm_add_ps(z, sz);
