@@ -249,6 +249,15 @@ struct ViewArgs {
     /// With --screenshot: how many frames to show first.
     #[arg(long, default_value_t = 5, requires = "screenshot")]
     frames: u32,
+    /// How to draw: `gpu` (wgpu: a GPU, or Mesa's lavapipe/llvmpipe), `cpu` (the CPU
+    /// renderer through softbuffer), or `auto` (the GPU where an adapter exists, else the
+    /// CPU). WGPU_BACKEND=vulkan|gl picks the GPU backend.
+    #[arg(long, default_value = "auto", value_parser = parse_renderer)]
+    renderer: viewer::Renderer,
+}
+
+fn parse_renderer(s: &str) -> Result<viewer::Renderer, String> {
+    s.parse()
 }
 
 #[derive(Args)]
@@ -1150,6 +1159,7 @@ fn view_command(args: ViewArgs) -> Result<ExitCode, Failure> {
         watch,
         size: args.size,
         screenshot: args.screenshot.map(|p| (p, args.frames.max(1))),
+        renderer: args.renderer,
     };
     match viewer::run(loader, opts) {
         Ok(()) => Ok(ExitCode::SUCCESS),

@@ -3,7 +3,7 @@
 //! input gives the same pixels on every machine and thread count.
 
 use crate::camera::Camera;
-use crate::shade::{shade4, Lights, Points, LIGHTS};
+use crate::shade::{camera_lights, shade4, Lights, Points};
 use hanim::{Vec3, Vec4};
 use std::sync::OnceLock;
 
@@ -179,24 +179,10 @@ impl Raster {
         let ss = style.supersample.clamp(1, 4);
         let (w, h) = (out.width * ss, out.height * ss);
         let aspect = out.width as f32 / out.height.max(1) as f32;
-        let view = camera.view();
-        let vp = camera.projection(aspect) * view;
-        let view_inv = view.inverse();
-        // The view direction (towards the viewer) for specular highlights: constant over the
-        // frame (directional-light shading is then a function of the normal alone).
-        let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
+        let vp = camera.projection(aspect) * camera.view();
         let frame = Frame {
             meshes,
-            lights: Lights {
-                // Lights are fixed to the camera: directions in view space taken to world.
-                lights: LIGHTS.map(|(d, i)| {
-                    let l = view_inv
-                        .transform_vector3(Vec3::from(d).normalize())
-                        .normalize();
-                    (l, (l + toward_viewer).normalize_or_zero(), i)
-                }),
-                toward_viewer,
-            },
+            lights: camera_lights(camera),
             srgb: srgb_table(),
             ss,
         };

@@ -3,22 +3,44 @@
 //! Four surface points at a time: SSE2 on x86_64, the same arithmetic lane by lane
 //! elsewhere.
 
+use crate::camera::Camera;
 use hanim::Vec3;
 
 /// Three directional lights in view space (towards the light), with intensities.
-pub(crate) const LIGHTS: [([f32; 3], f32); 3] = [
+const LIGHTS: [([f32; 3], f32); 3] = [
     ([-0.45, 0.55, 0.70], 0.85), // key: upper left, in front
     ([0.60, 0.10, 0.55], 0.35),  // fill: right
     ([0.10, 0.50, -0.85], 0.45), // rim: behind, above
 ];
-pub(crate) const AMBIENT: f32 = 0.22;
+const AMBIENT: f32 = 0.22;
 
-/// The lights of one frame in world space: direction, half vector towards the (constant)
-/// view direction, intensity; and the view direction.
+/// The lights of one frame in world space: direction (towards the light), half vector
+/// towards the (constant) view direction, intensity; the view direction; the ambient
+/// term.  The GPU viewer shades with the same values.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Lights {
+pub struct Lights {
     pub lights: [(Vec3, Vec3, f32); 3],
     pub toward_viewer: Vec3,
+    pub ambient: f32,
+}
+
+/// The lights for a camera: fixed to it, so the avatar is lit alike from every side.
+pub fn camera_lights(camera: &Camera) -> Lights {
+    let view_inv = camera.view().inverse();
+    // The view direction (towards the viewer) for specular highlights: constant over the
+    // frame (directional-light shading is then a function of the normal alone).
+    let toward_viewer = (camera.eye - camera.target).normalize_or(Vec3::Z);
+    Lights {
+        // Directions in view space taken to world.
+        lights: LIGHTS.map(|(d, i)| {
+            let l = view_inv
+                .transform_vector3(Vec3::from(d).normalize())
+                .normalize();
+            (l, (l + toward_viewer).normalize_or_zero(), i)
+        }),
+        toward_viewer,
+        ambient: AMBIENT,
+    }
 }
 
 /// Four surface points, lane by lane: unnormalised normals, linear base colours,
@@ -41,7 +63,7 @@ pub(crate) fn shade(l: &Lights, n: Vec3, base: [f32; 3], specular: f32, exponent
     if n.dot(l.toward_viewer) < 0.0 {
         n = -n;
     }
-    let mut diffuse = AMBIENT;
+    let mut diffuse = l.ambient;
     let mut spec = 0.0;
     for &(dir, half, i) in &l.lights {
         let d = n.dot(dir);
@@ -112,7 +134,7 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
         y = _mm_mul_ps(y, inv);
         z = _mm_mul_ps(z, inv);
         let e = ld(&p.exponent);
-        let mut diffuse = splat(AMBIENT);
+        let mut diffuse = splat(l.ambient);
         let mut spec = zero;
         for &(dir, half, i) in &l.lights {
             let d = dot(x, y, z, dir);
@@ -147,6 +169,7 @@ mod tests {
         let l = Lights {
             lights,
             toward_viewer,
+            ambient: AMBIENT,
         };
         let mut seed = 12345u32;
         let mut rnd = || {

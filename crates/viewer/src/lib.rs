@@ -1,6 +1,8 @@
 //! The interactive viewer (Fourie 2006, §4.4: a 3D canvas where the user rotates, translates
-//! and zooms the signing avatar), drawing with the CPU renderer and presenting its frames
-//! through `softbuffer`, so it runs on machines without a GPU (a wgpu path is future work).
+//! and zooms the signing avatar).  It draws with wgpu (4× multisampling, the CPU
+//! renderer's lighting) where an adapter exists — a GPU, or Mesa's software Vulkan
+//! (lavapipe) or GL (llvmpipe) drivers — and otherwise presents the CPU renderer's frames
+//! through `softbuffer`, so it runs on every machine ([`Renderer`] chooses).
 //!
 //! Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
 //! play/pause, ←/→ step 0.1 s, Home to the start, L loop on/off, +/− speed (0.25×–2×),
@@ -16,13 +18,16 @@ use hanim::{Affine3A, Vec3};
 use render::{Camera, Image, Posed, Raster, Style};
 use std::num::NonZeroU32;
 use std::path::PathBuf;
-use std::rc::Rc;
+use std::sync::Arc;
 use std::time::{Instant, SystemTime};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
+
+mod gpu;
+pub use gpu::Renderer;
 
 /// What the viewer shows: produced by the caller's loader, again on every reload.
 pub struct Scene {
@@ -44,6 +49,8 @@ pub struct Options {
     /// For automated tests: after this many presented frames, save the last one here as a
     /// PNG and quit.
     pub screenshot: Option<(PathBuf, u32)>,
+    /// GPU (wgpu), CPU (softbuffer), or GPU with the CPU as fallback.
+    pub renderer: Renderer,
 }
 
 struct Orbit {
@@ -87,8 +94,13 @@ struct App {
     opts: Options,
     scene: Option<Scene>,
     error: Option<String>,
-    window: Option<Rc<Window>>,
-    surface: Option<softbuffer::Surface<Rc<Window>, Rc<Window>>>,
+    window: Option<Arc<Window>>,
+    surface: Option<softbuffer::Surface<Arc<Window>, Arc<Window>>>,
+    gpu: Option<gpu::Gpu>,
+    /// Which path draws, for the title.
+    drawing_with: String,
+    /// Counts successful loads: the GPU rebuilds its index buffer on a new scene.
+    scene_id: u64,
     orbit: Option<Orbit>,
     t: f32,
     playing: bool,
@@ -124,6 +136,7 @@ impl App {
                 }
                 self.t = self.t.min(s.timeline.duration());
                 self.scene = Some(s);
+                self.scene_id += 1;
                 self.error = None;
             }
             Err(e) => self.error = Some(e),
@@ -150,6 +163,7 @@ impl App {
         if let Some(e) = &self.error {
             title.push_str(&format!(" — ERROR: {}", e.lines().next().unwrap_or("")));
         }
+        title.push_str(&format!(" [{}]", self.drawing_with));
         w.set_title(&title);
     }
 
@@ -166,78 +180,71 @@ impl App {
         }
     }
 
-    fn draw(&mut self) {
-        let (Some(window), Some(surface)) = (&self.window, &mut self.surface) else {
-            return;
-        };
-        let size = window.inner_size();
-        let (Some(w), Some(h)) = (NonZeroU32::new(size.width), NonZeroU32::new(size.height)) else {
-            return;
-        };
-        if surface.resize(w, h).is_err() {
-            return;
-        }
+    /// Advances the clock and poses the avatar: `None` when nothing is loaded.
+    fn advance(&mut self) -> Option<Camera> {
         let now = Instant::now();
         let dt = (now - self.last).as_secs_f32().min(0.25);
         self.last = now;
-        let mut img = Image::new(w.get(), h.get());
-        if self.scene.is_none() {
-            // Nothing loaded yet: a plain grey canvas under the error.
-            for px in img.rgba.chunks_exact_mut(4) {
-                px.copy_from_slice(&[70, 70, 74, 255]);
-            }
-        }
-        if let (Some(s), Some(orbit)) = (&self.scene, &self.orbit) {
-            if self.playing {
-                self.t += dt * self.speed;
-                let d = s.timeline.duration();
-                if self.t > d {
-                    if self.looping && d > 0.0 {
-                        self.t %= d;
-                    } else {
-                        self.t = d;
-                        self.playing = false;
-                    }
+        let (Some(s), Some(orbit)) = (&self.scene, &self.orbit) else {
+            return None;
+        };
+        if self.playing {
+            self.t += dt * self.speed;
+            let d = s.timeline.duration();
+            if self.t > d {
+                if self.looping && d > 0.0 {
+                    self.t %= d;
+                } else {
+                    self.t = d;
+                    self.playing = false;
                 }
             }
-            let sk = &s.avatar.skeleton;
-            let mut pose = sk.neutral_pose();
-            s.timeline.sample(self.t, &mut pose);
-            let mut world = vec![Affine3A::IDENTITY; sk.len()];
-            sk.world_transforms(&pose, &mut world);
-            // Interactive: one sample per pixel.
-            let style = Style {
-                supersample: 1,
-                ..Style::default()
-            };
-            render::render_frame(
-                &s.avatar,
-                &world,
-                &orbit.camera(),
-                &style,
-                &mut self.raster,
-                &mut self.posed,
-                &mut img,
-            );
         }
-        overlay(
-            &mut img,
-            self.error.as_deref(),
-            if self.show_warnings {
-                self.scene.as_ref().map(|s| s.messages.as_slice())
-            } else {
-                None
-            },
-        );
-        let Ok(mut buf) = surface.buffer_mut() else {
+        let sk = &s.avatar.skeleton;
+        let mut pose = sk.neutral_pose();
+        s.timeline.sample(self.t, &mut pose);
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&pose, &mut world);
+        self.posed.update(&s.avatar, &world);
+        Some(orbit.camera())
+    }
+
+    fn warnings(&self) -> Option<&[String]> {
+        if self.show_warnings {
+            self.scene.as_ref().map(|s| s.messages.as_slice())
+        } else {
+            None
+        }
+    }
+
+    fn draw(&mut self) {
+        let Some(window) = self.window.clone() else {
             return;
         };
-        for (dst, px) in buf.iter_mut().zip(img.rgba.chunks_exact(4)) {
-            *dst = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
+        let size = window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return;
         }
-        let _ = buf.present();
+        let camera = self.advance();
+        let shot_due = self
+            .opts
+            .screenshot
+            .as_ref()
+            .is_some_and(|(_, after)| self.frames + 1 >= *after);
+        let img = if self.gpu.is_some() {
+            match self.draw_gpu((size.width, size.height), camera, shot_due) {
+                Ok(img) => img,
+                Err(e) => {
+                    self.exit_error = Some(e);
+                    self.window = None;
+                    return;
+                }
+            }
+        } else {
+            self.draw_cpu((size.width, size.height), camera)
+        };
         self.frames += 1;
-        if let Some((path, after)) = &self.opts.screenshot {
+        if let (Some((path, after)), Some(img)) = (&self.opts.screenshot, img) {
             if self.frames >= *after {
                 if let Err(e) = render::write::png(path, &img) {
                     self.exit_error = Some(format!("cannot write {}: {e}", path.display()));
@@ -245,6 +252,76 @@ impl App {
                 self.window = None;
             }
         }
+    }
+
+    /// The GPU path; returns the frame's pixels when `screenshot` asks for them.
+    fn draw_gpu(
+        &mut self,
+        size: (u32, u32),
+        camera: Option<Camera>,
+        screenshot: bool,
+    ) -> Result<Option<Image>, String> {
+        let style = Style::default();
+        // Panels are drawn on transparent pixels and blended over the frame.
+        let overlay = (self.error.is_some() || self.warnings().is_some_and(|w| !w.is_empty()))
+            .then(|| {
+                let mut img = Image {
+                    width: size.0,
+                    height: size.1,
+                    rgba: vec![0; (size.0 * size.1 * 4) as usize],
+                };
+                overlay(&mut img, self.error.as_deref(), self.warnings());
+                img
+            });
+        let meshes = match &self.scene {
+            Some(s) => self.posed.draw_list(&s.avatar),
+            None => Vec::new(),
+        };
+        let input = gpu::FrameInput {
+            meshes: &meshes,
+            scene_id: self.scene_id,
+            camera: camera.filter(|_| self.scene.is_some()),
+            style: &style,
+            overlay: overlay.as_ref(),
+        };
+        let gpu = self.gpu.as_mut().expect("the GPU path draws with a GPU");
+        let img = gpu.draw(size, &input, screenshot)?;
+        if screenshot && img.is_none() {
+            // The surface was not ready: try again next frame.
+            self.frames = self.frames.saturating_sub(1);
+        }
+        Ok(img)
+    }
+
+    /// The CPU path: the CPU renderer's frame presented through softbuffer.
+    fn draw_cpu(&mut self, size: (u32, u32), camera: Option<Camera>) -> Option<Image> {
+        let (w, h) = (NonZeroU32::new(size.0)?, NonZeroU32::new(size.1)?);
+        self.surface.as_mut()?.resize(w, h).ok()?;
+        let mut img = Image::new(w.get(), h.get());
+        match (&self.scene, camera) {
+            (Some(s), Some(cam)) => {
+                // Interactive: one sample per pixel.
+                let style = Style {
+                    supersample: 1,
+                    ..Style::default()
+                };
+                let list = self.posed.draw_list(&s.avatar);
+                self.raster.render(&list, &cam, &style, &mut img);
+            }
+            _ => {
+                // Nothing loaded yet: a plain grey canvas under the error.
+                for px in img.rgba.chunks_exact_mut(4) {
+                    px.copy_from_slice(&[70, 70, 74, 255]);
+                }
+            }
+        }
+        overlay(&mut img, self.error.as_deref(), self.warnings());
+        let mut buf = self.surface.as_mut()?.buffer_mut().ok()?;
+        for (dst, px) in buf.iter_mut().zip(img.rgba.chunks_exact(4)) {
+            *dst = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
+        }
+        buf.present().ok()?;
+        Some(img)
     }
 }
 
@@ -260,22 +337,41 @@ impl ApplicationHandler for App {
                 self.opts.size.1,
             ));
         let window = match event_loop.create_window(attrs) {
-            Ok(w) => Rc::new(w),
+            Ok(w) => Arc::new(w),
             Err(e) => {
                 self.exit_error = Some(format!("cannot open a window: {e}"));
                 event_loop.exit();
                 return;
             }
         };
-        let surface = softbuffer::Context::new(window.clone())
-            .and_then(|c| softbuffer::Surface::new(&c, window.clone()));
-        match surface {
-            Ok(s) => self.surface = Some(s),
-            Err(e) => {
-                self.exit_error = Some(format!("cannot draw into the window: {e}"));
-                event_loop.exit();
-                return;
+        if self.opts.renderer != Renderer::Cpu {
+            match gpu::Gpu::new(window.clone(), event_loop.owned_display_handle()) {
+                Ok(g) => {
+                    self.drawing_with = format!("GPU: {}", g.name);
+                    self.gpu = Some(g);
+                }
+                Err(e) if self.opts.renderer == Renderer::Gpu => {
+                    self.exit_error = Some(e);
+                    event_loop.exit();
+                    return;
+                }
+                Err(e) => {
+                    eprintln!("gebaar view: {e}; drawing with the CPU renderer instead");
+                }
             }
+        }
+        if self.gpu.is_none() {
+            let surface = softbuffer::Context::new(window.clone())
+                .and_then(|c| softbuffer::Surface::new(&c, window.clone()));
+            match surface {
+                Ok(s) => self.surface = Some(s),
+                Err(e) => {
+                    self.exit_error = Some(format!("cannot draw into the window: {e}"));
+                    event_loop.exit();
+                    return;
+                }
+            }
+            self.drawing_with = "CPU".into();
         }
         self.window = Some(window);
         self.update_title();
@@ -436,6 +532,9 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         error: first_error,
         window: None,
         surface: None,
+        gpu: None,
+        drawing_with: String::new(),
+        scene_id: 0,
         orbit,
         t: 0.0,
         playing: true,

@@ -1,0 +1,721 @@
+//! The viewer's GPU path (wgpu): the posed avatar's triangles drawn with 4× multisampling
+//! and the CPU renderer's lighting (`avatar.wgsl`), the background gradient, and the error
+//! and warning panels as an overlay texture.  Vertices are posed on the CPU
+//! (`render::Posed`: rigid segments and linear-blend skins, tens of microseconds) and
+//! uploaded each frame; the index buffer is built once per loaded scene.
+//!
+//! Any failure to find an adapter or to set up the surface is returned as a message, and
+//! the viewer falls back to presenting the CPU renderer's frames.
+
+use render::{Camera, DrawMesh, Image, Style};
+use std::sync::Arc;
+use winit::window::Window;
+
+const SAMPLES: u32 = 4;
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Vertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    colour: [f32; 3],
+    material: [f32; 2],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Uniforms {
+    view_proj: [[f32; 4]; 4],
+    light_dir: [[f32; 4]; 3],
+    light_half: [[f32; 4]; 3],
+    toward_viewer: [f32; 4],
+    bg_top: [f32; 4],
+    bg_bottom: [f32; 4],
+}
+
+/// Index ranges of one scene: single-sided triangles (back faces culled), then
+/// double-sided ones.
+struct Geometry {
+    index: wgpu::Buffer,
+    vertex: wgpu::Buffer,
+    vertices: usize,
+    culled: u32,
+    both: u32,
+}
+
+pub(crate) struct Gpu {
+    surface: wgpu::Surface<'static>,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    config: wgpu::SurfaceConfiguration,
+    /// The adapter, for the title ("llvmpipe", a GPU's name).
+    pub name: String,
+    layout: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
+    /// The pipelines again for the off-screen screenshot target (RGBA, sRGB).
+    shot_pipelines: Pipelines,
+    uniforms: wgpu::Buffer,
+    targets: Option<Targets>,
+    geometry: Option<(u64, Geometry)>,
+    staging: Vec<Vertex>,
+}
+
+struct Pipelines {
+    culled: wgpu::RenderPipeline,
+    both: wgpu::RenderPipeline,
+    background: wgpu::RenderPipeline,
+    overlay: wgpu::RenderPipeline,
+}
+
+/// Size-dependent resources: multisampled colour and depth, the overlay texture.
+struct Targets {
+    size: (u32, u32),
+    msaa: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    overlay: wgpu::Texture,
+    bind: wgpu::BindGroup,
+}
+
+/// One frame to draw.
+pub(crate) struct FrameInput<'a> {
+    pub meshes: &'a [DrawMesh<'a>],
+    /// Changes whenever the scene (and so the triangle lists) changes.
+    pub scene_id: u64,
+    pub camera: Option<Camera>,
+    pub style: &'a Style,
+    /// The overlay: error and warning panels on transparent pixels (`None`: nothing).
+    pub overlay: Option<&'a Image>,
+}
+
+impl Gpu {
+    /// Sets up wgpu on `window`.  `WGPU_BACKEND` (vulkan, gl) and `WGPU_ADAPTER_NAME` pick
+    /// the backend and adapter, as in every wgpu program.
+    pub(crate) fn new(
+        window: Arc<Window>,
+        display: winit::event_loop::OwnedDisplayHandle,
+    ) -> Result<Gpu, String> {
+        let desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(display)).with_env();
+        let instance = wgpu::Instance::new(desc);
+        let size = window.inner_size();
+        let surface = instance
+            .create_surface(window)
+            .map_err(|e| format!("no GPU surface for the window: {e}"))?;
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: Some(&surface),
+            ..Default::default()
+        }))
+        .map_err(|e| format!("no GPU adapter: {e}"))?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("gebaar viewer"),
+            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                .using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| format!("cannot open the GPU device ({}): {e}", info.name))?;
+        let mut config = surface
+            .get_default_config(&adapter, size.width.max(1), size.height.max(1))
+            .ok_or_else(|| format!("the GPU ({}) cannot present to this window", info.name))?;
+        // An sRGB surface: the shaders write linear colour, as the CPU renderer computes it.
+        let caps = surface.get_capabilities(&adapter);
+        if let Some(f) = caps.formats.iter().find(|f| f.is_srgb()) {
+            config.format = *f;
+        }
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        surface.configure(&device, &config);
+
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("avatar.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("avatar.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipelines = Pipelines::new(&device, &shader, &layout, config.format);
+        let shot_pipelines =
+            Pipelines::new(&device, &shader, &layout, wgpu::TextureFormat::Rgba8UnormSrgb);
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Gpu {
+            surface,
+            device,
+            queue,
+            config,
+            name: format!("{} ({:?})", info.name, info.backend),
+            layout,
+            pipelines,
+            shot_pipelines,
+            uniforms,
+            targets: None,
+            geometry: None,
+            staging: Vec::new(),
+        })
+    }
+
+    /// Draws a frame into the window; with `screenshot`, draws it again off-screen and
+    /// returns its pixels.
+    pub(crate) fn draw(
+        &mut self,
+        size: (u32, u32),
+        input: &FrameInput<'_>,
+        screenshot: bool,
+    ) -> Result<Option<Image>, String> {
+        let (w, h) = (size.0.max(1), size.1.max(1));
+        if (self.config.width, self.config.height) != (w, h) {
+            self.config.width = w;
+            self.config.height = h;
+            self.surface.configure(&self.device, &self.config);
+        }
+        self.prepare(w, h, input);
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
+                return Ok(None)
+            }
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.device, &self.config);
+                return Ok(None);
+            }
+            wgpu::CurrentSurfaceTexture::Validation => {
+                return Err("the GPU surface failed validation".into())
+            }
+        };
+        let view = frame.texture.create_view(&Default::default());
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        self.pass(&mut enc, &view, input, false);
+        self.queue.submit([enc.finish()]);
+        self.queue.present(frame);
+        if !screenshot {
+            return Ok(None);
+        }
+        self.screenshot(w, h, input).map(Some)
+    }
+
+    /// Uploads the uniforms, the posed vertices, the index buffer (new scene) and the
+    /// overlay, and (re)creates the size-dependent targets.
+    fn prepare(&mut self, w: u32, h: u32, input: &FrameInput<'_>) {
+        if self.targets.as_ref().map(|t| t.size) != Some((w, h)) {
+            self.targets = Some(self.targets_for(w, h));
+        }
+        let targets = self.targets.as_ref().expect("targets were just made");
+        let lights = input.camera.map(|c| render::camera_lights(&c));
+        let vp = input
+            .camera
+            .map(|c| c.projection(w as f32 / h as f32) * c.view())
+            .unwrap_or_default();
+        let bg = |c: [u8; 3]| {
+            let l = c.map(render::srgb_to_linear);
+            [l[0], l[1], l[2], 1.0]
+        };
+        let (dirs, halves, toward) = match lights {
+            Some(l) => (
+                l.lights.map(|(d, _, i)| [d.x, d.y, d.z, i]),
+                l.lights.map(|(_, hv, _)| [hv.x, hv.y, hv.z, 0.0]),
+                [l.toward_viewer.x, l.toward_viewer.y, l.toward_viewer.z, l.ambient],
+            ),
+            None => ([[0.0; 4]; 3], [[0.0; 4]; 3], [0.0, 0.0, 1.0, 0.0]),
+        };
+        let u = Uniforms {
+            view_proj: vp.to_cols_array_2d(),
+            light_dir: dirs,
+            light_half: halves,
+            toward_viewer: toward,
+            bg_top: bg(input.style.background_top),
+            bg_bottom: bg(input.style.background_bottom),
+        };
+        self.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&u));
+        if let Some(img) = input.overlay {
+            if (img.width, img.height) == (w, h) {
+                self.queue.write_texture(
+                    targets.overlay.as_image_copy(),
+                    &img.rgba,
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(w * 4),
+                        rows_per_image: Some(h),
+                    },
+                    wgpu::Extent3d {
+                        width: w,
+                        height: h,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+        }
+        // Vertices: single-sided meshes first, then double-sided ones, in draw-list order.
+        self.staging.clear();
+        let order = || {
+            let single = input.meshes.iter().filter(|m| !m.double_sided);
+            single.chain(input.meshes.iter().filter(|m| m.double_sided))
+        };
+        for m in order() {
+            let spec = 0.04 + m.specular;
+            let exponent = 4.0 + m.shininess * 96.0;
+            for (i, (p, n)) in m.positions.iter().zip(m.normals).enumerate() {
+                // Vertex colours are given like material colours (sRGB-ish): square to
+                // linear, as the CPU renderer does.
+                let colour = m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
+                self.staging.push(Vertex {
+                    position: p.to_array(),
+                    normal: n.to_array(),
+                    colour,
+                    material: [spec, exponent],
+                });
+            }
+        }
+        let rebuild = match &self.geometry {
+            Some((id, g)) => *id != input.scene_id || g.vertices != self.staging.len(),
+            None => true,
+        };
+        if rebuild {
+            let mut indices: Vec<u32> = Vec::new();
+            let mut base = 0u32;
+            let mut culled = 0;
+            for (k, m) in order().enumerate() {
+                if k == input.meshes.iter().filter(|m| !m.double_sided).count() {
+                    culled = indices.len() as u32;
+                }
+                indices.extend(m.triangles.iter().flatten().map(|i| base + i));
+                base += m.positions.len() as u32;
+            }
+            if input.meshes.iter().all(|m| !m.double_sided) {
+                culled = indices.len() as u32;
+            }
+            let both = indices.len() as u32 - culled;
+            let index = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("indices"),
+                size: (indices.len().max(1) * 4) as u64,
+                usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            if !indices.is_empty() {
+                self.queue
+                    .write_buffer(&index, 0, bytemuck::cast_slice(&indices));
+            }
+            let vertex = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("vertices"),
+                size: (self.staging.len().max(1) * std::mem::size_of::<Vertex>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.geometry = Some((
+                input.scene_id,
+                Geometry {
+                    index,
+                    vertex,
+                    vertices: self.staging.len(),
+                    culled,
+                    both,
+                },
+            ));
+        }
+        if let Some((_, g)) = &self.geometry {
+            if !self.staging.is_empty() {
+                self.queue
+                    .write_buffer(&g.vertex, 0, bytemuck::cast_slice(&self.staging));
+            }
+        }
+    }
+
+    fn targets_for(&self, w: u32, h: u32) -> Targets {
+        let extent = wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, samples, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let msaa = texture(
+            "msaa",
+            self.config.format,
+            SAMPLES,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let depth = texture("depth", DEPTH, SAMPLES, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let overlay = texture(
+            "overlay",
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(
+                        &overlay.create_view(&Default::default()),
+                    ),
+                },
+            ],
+        });
+        Targets {
+            size: (w, h),
+            msaa: msaa.create_view(&Default::default()),
+            depth: depth.create_view(&Default::default()),
+            overlay,
+            bind,
+        }
+    }
+
+    /// Background, avatar and overlay into `target` (resolving the multisampled colour).
+    fn pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        input: &FrameInput<'_>,
+        shot: bool,
+    ) {
+        let Some(t) = &self.targets else { return };
+        let (msaa, depth, p) = if shot {
+            // The screenshot target has its own format: its own multisampled buffers.
+            return self.shot_pass(enc, target, input);
+        } else {
+            (&t.msaa, &t.depth, &self.pipelines)
+        };
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: msaa,
+                depth_slice: None,
+                resolve_target: Some(target),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.record(&mut pass, p, &t.bind, input);
+    }
+
+    fn record(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        p: &Pipelines,
+        bind: &wgpu::BindGroup,
+        input: &FrameInput<'_>,
+    ) {
+        pass.set_bind_group(0, bind, &[]);
+        pass.set_pipeline(&p.background);
+        pass.draw(0..3, 0..1);
+        if let (Some((_, g)), Some(_)) = (&self.geometry, input.camera) {
+            pass.set_vertex_buffer(0, g.vertex.slice(..));
+            pass.set_index_buffer(g.index.slice(..), wgpu::IndexFormat::Uint32);
+            if g.culled > 0 {
+                pass.set_pipeline(&p.culled);
+                pass.draw_indexed(0..g.culled, 0, 0..1);
+            }
+            if g.both > 0 {
+                pass.set_pipeline(&p.both);
+                pass.draw_indexed(g.culled..g.culled + g.both, 0, 0..1);
+            }
+        }
+        if input.overlay.is_some() {
+            pass.set_pipeline(&p.overlay);
+            pass.draw(0..3, 0..1);
+        }
+    }
+
+    /// The same frame drawn into an RGBA texture and read back.
+    fn shot_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        input: &FrameInput<'_>,
+    ) {
+        let Some(t) = &self.targets else { return };
+        let (w, h) = t.size;
+        let msaa = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("screenshot msaa"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: SAMPLES,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let msaa = msaa.create_view(&Default::default());
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("screenshot"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &msaa,
+                depth_slice: None,
+                resolve_target: Some(target),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.record(&mut pass, &self.shot_pipelines, &t.bind, input);
+    }
+
+    fn screenshot(&mut self, w: u32, h: u32, input: &FrameInput<'_>) -> Result<Image, String> {
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("screenshot"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("screenshot read-back"),
+            size: (row * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        self.pass(&mut enc, &view, input, true);
+        enc.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit([enc.finish()]);
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| format!("the GPU did not finish the screenshot: {e}"))?;
+        rx.recv()
+            .map_err(|e| format!("screenshot read-back: {e}"))?
+            .map_err(|e| format!("screenshot read-back: {e}"))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| format!("screenshot read-back: {e}"))?;
+        let mut img = Image::new(w, h);
+        for y in 0..h as usize {
+            let src = &data[y * row as usize..][..w as usize * 4];
+            img.rgba[y * w as usize * 4..][..w as usize * 4].copy_from_slice(src);
+        }
+        Ok(img)
+    }
+}
+
+impl Pipelines {
+    fn new(
+        device: &wgpu::Device,
+        shader: &wgpu::ShaderModule,
+        layout: &wgpu::BindGroupLayout,
+        format: wgpu::TextureFormat,
+    ) -> Pipelines {
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("frame"),
+            bind_group_layouts: &[Some(layout)],
+            immediate_size: 0,
+        });
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x2
+        ];
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        };
+        let make = |label,
+                    vs: &str,
+                    fs: &str,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    cull: Option<wgpu::Face>,
+                    depth_write: bool,
+                    blend: Option<wgpu::BlendState>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(if depth_write {
+                        wgpu::CompareFunction::Less
+                    } else {
+                        wgpu::CompareFunction::Always
+                    }),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: SAMPLES,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Pipelines {
+            culled: make(
+                "avatar",
+                "vs_avatar",
+                "fs_avatar",
+                &[Some(vertex_layout.clone())],
+                Some(wgpu::Face::Back),
+                true,
+                None,
+            ),
+            both: make(
+                "avatar, double-sided",
+                "vs_avatar",
+                "fs_avatar",
+                &[Some(vertex_layout)],
+                None,
+                true,
+                None,
+            ),
+            background: make(
+                "background",
+                "vs_background",
+                "fs_background",
+                &[],
+                None,
+                false,
+                None,
+            ),
+            overlay: make(
+                "overlay",
+                "vs_overlay",
+                "fs_overlay",
+                &[],
+                None,
+                false,
+                Some(wgpu::BlendState::ALPHA_BLENDING),
+            ),
+        }
+    }
+}
+
+/// Whether the GPU path should be tried: `Auto` tries it and falls back to the CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Renderer {
+    Auto,
+    Gpu,
+    Cpu,
+}
+
+impl std::str::FromStr for Renderer {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Renderer::Auto),
+            "gpu" => Ok(Renderer::Gpu),
+            "cpu" => Ok(Renderer::Cpu),
+            _ => Err(format!("unknown renderer `{s}` (expected auto, gpu or cpu)")),
+        }
+    }
+}
