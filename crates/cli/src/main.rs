@@ -254,10 +254,20 @@ struct ViewArgs {
     /// CPU). WGPU_BACKEND=vulkan|gl picks the GPU backend.
     #[arg(long, default_value = "auto", value_parser = parse_renderer)]
     renderer: viewer::Renderer,
+    /// Start paused at this time (seconds) instead of playing from the start.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_at)]
+    at: Option<f32>,
 }
 
 fn parse_renderer(s: &str) -> Result<viewer::Renderer, String> {
     s.parse()
+}
+
+fn parse_at(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a time in seconds (0 or more), not `{s}`")),
+    }
 }
 
 #[derive(Args)]
@@ -1160,6 +1170,7 @@ fn view_command(args: ViewArgs) -> Result<ExitCode, Failure> {
         size: args.size,
         screenshot: args.screenshot.map(|p| (p, args.frames.max(1))),
         renderer: args.renderer,
+        paused_at: args.at,
     };
     match viewer::run(loader, opts) {
         Ok(()) => Ok(ExitCode::SUCCESS),

@@ -1,6 +1,8 @@
 //! The viewer under Xvfb: it opens a window on an example, shows a few frames, and the
-//! presented picture has the avatar in it.  `.ci/run` installs Xvfb; elsewhere the test says
-//! SKIPPED when there is none.
+//! presented picture has the avatar in it — drawn by the CPU renderer, and by the wgpu
+//! path, whose picture must match the CPU renderer's.  `.ci/run` installs Xvfb and Mesa's
+//! software Vulkan driver (lavapipe) and sets GEBAAR_REQUIRE_GPU=1; elsewhere the tests
+//! say SKIPPED when there is no Xvfb, or no GPU adapter.
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -26,8 +28,8 @@ fn wait_with_timeout(child: &mut Child, limit: Duration) -> Option<std::process:
     None
 }
 
-#[test]
-fn viewer_opens_a_window_and_draws_the_avatar() {
+/// Starts Xvfb on a display of its own; `None` (and a SKIPPED line) without Xvfb.
+fn xvfb(offset: u32) -> Option<(Server, u32)> {
     if Command::new("Xvfb")
         .arg("-help")
         .stdout(Stdio::null())
@@ -36,9 +38,9 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
         .is_err()
     {
         eprintln!("SKIPPED: Xvfb is not installed (.ci/run installs it)");
-        return;
+        return None;
     }
-    let display = 100 + std::process::id() % 400;
+    let display = 100 + offset + (std::process::id() % 200) * 2;
     let server = Command::new("Xvfb")
         .args([
             format!(":{display}"),
@@ -52,12 +54,46 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    let _server = Server(server);
+    let server = Server(server);
     let socket = format!("/tmp/.X11-unix/X{display}");
     let start = Instant::now();
     while !Path::new(&socket).exists() && start.elapsed() < Duration::from_secs(10) {
         std::thread::sleep(Duration::from_millis(50));
     }
+    Some((server, display))
+}
+
+fn example() -> String {
+    format!(
+        "{}/../../examples/signs/home.signstep.xml",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// Runs `gebaar ARGS` on `display`: exit status and standard error.
+fn gebaar_on(display: u32, args: &[&str]) -> (std::process::ExitStatus, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gebaar"))
+        .args(args)
+        .env("DISPLAY", format!(":{display}"))
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status =
+        wait_with_timeout(&mut child, Duration::from_secs(120)).expect("the viewer did not finish");
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    (status, err)
+}
+
+#[test]
+fn viewer_opens_a_window_and_draws_the_avatar() {
+    let Some((_server, display)) = xvfb(0) else {
+        return;
+    };
     let shot = std::env::temp_dir().join(format!("gebaar-view-{}.png", std::process::id()));
     let example = format!(
         "{}/../../examples/signs/home.signstep.xml",
@@ -73,6 +109,8 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
             shot.to_str().unwrap(),
             "--frames",
             "8",
+            "--renderer",
+            "cpu",
         ])
         .env("DISPLAY", format!(":{display}"))
         .env("XDG_RUNTIME_DIR", std::env::temp_dir())
@@ -159,4 +197,97 @@ fn viewer_without_a_display_fails_cleanly() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// The wgpu path (lavapipe in CI) draws the same picture as the CPU renderer: the viewer
+/// paused at 1 s against `gebaar render --at 1`, within a tolerance for the different
+/// anti-aliasing (4x MSAA against 2x2 supersampling) and interpolation.
+#[test]
+fn gpu_viewer_matches_the_cpu_renderer() {
+    let Some((_server, display)) = xvfb(1) else {
+        return;
+    };
+    let dir = std::env::temp_dir();
+    let id = std::process::id();
+    let (gpu, cpu) = (
+        dir.join(format!("gebaar-view-gpu-{id}.png")),
+        dir.join(format!("gebaar-render-cpu-{id}.png")),
+    );
+    let (status, err) = gebaar_on(
+        display,
+        &[
+            "view",
+            &example(),
+            "--renderer",
+            "gpu",
+            "--at",
+            "1",
+            "--size",
+            "240x180",
+            "--screenshot",
+            gpu.to_str().unwrap(),
+            "--frames",
+            "3",
+        ],
+    );
+    if !status.success()
+        && err.contains("no GPU adapter")
+        && std::env::var_os("GEBAAR_REQUIRE_GPU").is_none()
+    {
+        eprintln!("SKIPPED: no GPU adapter (install mesa-vulkan-drivers): {err}");
+        return;
+    }
+    assert!(status.success(), "GPU viewer failed: {err}");
+    let (status, err) = gebaar_on(
+        display,
+        &[
+            "render",
+            &example(),
+            "--at",
+            "1",
+            "--size",
+            "240x180",
+            "-o",
+            cpu.to_str().unwrap(),
+        ],
+    );
+    assert!(status.success(), "render failed: {err}");
+    let (a, b) = (
+        render::write::read_png(&gpu).unwrap(),
+        render::write::read_png(&cpu).unwrap(),
+    );
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let diffs: Vec<i32> = a
+        .rgba
+        .chunks(4)
+        .zip(b.rgba.chunks(4))
+        .map(|(p, q)| {
+            (0..3)
+                .map(|k| (p[k] as i32 - q[k] as i32).abs())
+                .max()
+                .unwrap()
+        })
+        .collect();
+    let n = diffs.len() as f64;
+    let mean = diffs.iter().sum::<i32>() as f64 / n;
+    let far = diffs.iter().filter(|&&d| d > 32).count() as f64 / n;
+    assert!(
+        mean < 2.0 && far < 0.02,
+        "GPU and CPU pictures differ: mean {mean:.2} levels, {:.2} % of pixels by more than 32 ({})",
+        far * 100.0,
+        gpu.display()
+    );
+    // And the avatar is there at all (not two empty backgrounds agreeing).
+    let bg = b.pixel(0, 0);
+    let drawn = a
+        .rgba
+        .chunks(4)
+        .filter(|p| (0..3).any(|k| (p[k] as i32 - bg[k] as i32).abs() > 40))
+        .count();
+    assert!(
+        drawn > 2000,
+        "only {drawn} avatar pixels in the GPU picture"
+    );
+    let _ = std::fs::remove_file(gpu);
+    let _ = std::fs::remove_file(cpu);
 }

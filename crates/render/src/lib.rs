@@ -12,8 +12,8 @@ pub mod text;
 pub mod write;
 
 pub use camera::{signing_space, Camera, PRESETS};
-pub use shade::{camera_lights, Lights};
 pub use raster::{linear_to_srgb, srgb_to_linear, DrawMesh, Image, Raster, Style};
+pub use shade::{camera_lights, Lights};
 
 use avatar::Avatar;
 use hanim::{Affine3A, Mat4, Vec3};

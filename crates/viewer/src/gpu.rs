@@ -111,8 +111,8 @@ impl Gpu {
         let info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("gebaar viewer"),
-            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
-                .using_resolution(adapter.limits()),
+            required_limits:
+                wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
             ..Default::default()
         }))
         .map_err(|e| format!("cannot open the GPU device ({}): {e}", info.name))?;
@@ -157,8 +157,12 @@ impl Gpu {
             ],
         });
         let pipelines = Pipelines::new(&device, &shader, &layout, config.format);
-        let shot_pipelines =
-            Pipelines::new(&device, &shader, &layout, wgpu::TextureFormat::Rgba8UnormSrgb);
+        let shot_pipelines = Pipelines::new(
+            &device,
+            &shader,
+            &layout,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        );
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("uniforms"),
             size: std::mem::size_of::<Uniforms>() as u64,
@@ -197,7 +201,8 @@ impl Gpu {
         }
         self.prepare(w, h, input);
         let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
                 return Ok(None)
             }
@@ -240,7 +245,12 @@ impl Gpu {
             Some(l) => (
                 l.lights.map(|(d, _, i)| [d.x, d.y, d.z, i]),
                 l.lights.map(|(_, hv, _)| [hv.x, hv.y, hv.z, 0.0]),
-                [l.toward_viewer.x, l.toward_viewer.y, l.toward_viewer.z, l.ambient],
+                [
+                    l.toward_viewer.x,
+                    l.toward_viewer.y,
+                    l.toward_viewer.z,
+                    l.ambient,
+                ],
             ),
             None => ([[0.0; 4]; 3], [[0.0; 4]; 3], [0.0, 0.0, 1.0, 0.0]),
         };
@@ -371,7 +381,12 @@ impl Gpu {
             SAMPLES,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
-        let depth = texture("depth", DEPTH, SAMPLES, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let depth = texture(
+            "depth",
+            DEPTH,
+            SAMPLES,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
         let overlay = texture(
             "overlay",
             wgpu::TextureFormat::Rgba8UnormSrgb,
@@ -715,7 +730,9 @@ impl std::str::FromStr for Renderer {
             "auto" => Ok(Renderer::Auto),
             "gpu" => Ok(Renderer::Gpu),
             "cpu" => Ok(Renderer::Cpu),
-            _ => Err(format!("unknown renderer `{s}` (expected auto, gpu or cpu)")),
+            _ => Err(format!(
+                "unknown renderer `{s}` (expected auto, gpu or cpu)"
+            )),
         }
     }
 }

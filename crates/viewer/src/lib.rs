@@ -51,6 +51,8 @@ pub struct Options {
     pub screenshot: Option<(PathBuf, u32)>,
     /// GPU (wgpu), CPU (softbuffer), or GPU with the CPU as fallback.
     pub renderer: Renderer,
+    /// Start paused at this time (seconds) instead of playing from 0.
+    pub paused_at: Option<f32>,
 }
 
 struct Orbit {
@@ -525,6 +527,7 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         .and_then(|f| Camera::preset("front", &f.avatar, w as f32 / h as f32))
         .map(|c| Orbit::from_camera(&c));
     let stamps_now = stamps(&opts.watch);
+    let paused_at = opts.paused_at;
     let mut app = App {
         loader,
         opts,
@@ -536,8 +539,8 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         drawing_with: String::new(),
         scene_id: 0,
         orbit,
-        t: 0.0,
-        playing: true,
+        t: paused_at.unwrap_or(0.0).max(0.0),
+        playing: paused_at.is_none(),
         looping: true,
         speed: 1.0,
         last: Instant::now(),
