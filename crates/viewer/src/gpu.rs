@@ -8,7 +8,7 @@
 //! the viewer falls back to presenting the CPU renderer's frames.
 
 use render::{Camera, DrawMesh, Image, Style};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use winit::window::Window;
 
 const SAMPLES: u32 = 4;
@@ -59,6 +59,7 @@ pub(crate) struct Gpu {
     targets: Option<Targets>,
     geometry: Option<(u64, Geometry)>,
     staging: Vec<Vertex>,
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 struct Pipelines {
@@ -116,6 +117,14 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| format!("cannot open the GPU device ({}): {e}", info.name))?;
+        // wgpu's default for an uncaptured error is a panic: keep the first one instead,
+        // and end the viewer with it as an error message.
+        let failure: Arc<Mutex<Option<String>>> = Arc::default();
+        let sink = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let mut f = sink.lock().unwrap_or_else(|p| p.into_inner());
+            f.get_or_insert_with(|| format!("the GPU reported an error: {e}"));
+        }));
         let mut config = surface
             .get_default_config(&adapter, size.width.max(1), size.height.max(1))
             .ok_or_else(|| format!("the GPU ({}) cannot present to this window", info.name))?;
@@ -182,6 +191,7 @@ impl Gpu {
             targets: None,
             geometry: None,
             staging: Vec::new(),
+            failure,
         })
     }
 
@@ -216,13 +226,24 @@ impl Gpu {
         };
         let view = frame.texture.create_view(&Default::default());
         let mut enc = self.device.create_command_encoder(&Default::default());
-        self.pass(&mut enc, &view, input, false);
+        self.pass(&mut enc, &view, input);
         self.queue.submit([enc.finish()]);
         self.queue.present(frame);
+        self.check()?;
         if !screenshot {
             return Ok(None);
         }
-        self.screenshot(w, h, input).map(Some)
+        let img = self.screenshot(w, h, input)?;
+        self.check()?;
+        Ok(Some(img))
+    }
+
+    /// The first error the GPU reported, if any.
+    fn check(&self) -> Result<(), String> {
+        match self.failure.lock().unwrap_or_else(|p| p.into_inner()).take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 
     /// Uploads the uniforms, the posed vertices, the index buffer (new scene) and the
@@ -418,21 +439,16 @@ impl Gpu {
         }
     }
 
-    /// Background, avatar and overlay into `target` (resolving the multisampled colour).
+    /// Background, avatar and overlay into the window's `target` (resolving the
+    /// multisampled colour).
     fn pass(
         &self,
         enc: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         input: &FrameInput<'_>,
-        shot: bool,
     ) {
         let Some(t) = &self.targets else { return };
-        let (msaa, depth, p) = if shot {
-            // The screenshot target has its own format: its own multisampled buffers.
-            return self.shot_pass(enc, target, input);
-        } else {
-            (&t.msaa, &t.depth, &self.pipelines)
-        };
+        let (msaa, depth, p) = (&t.msaa, &t.depth, &self.pipelines);
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -487,7 +503,8 @@ impl Gpu {
         }
     }
 
-    /// The same frame drawn into an RGBA texture and read back.
+    /// The same frame drawn into an RGBA texture (the screenshot target has its own
+    /// format, so its own multisampled buffer and pipelines).
     fn shot_pass(
         &self,
         enc: &mut wgpu::CommandEncoder,
@@ -562,7 +579,7 @@ impl Gpu {
             mapped_at_creation: false,
         });
         let mut enc = self.device.create_command_encoder(&Default::default());
-        self.pass(&mut enc, &view, input, true);
+        self.shot_pass(&mut enc, &view, input);
         enc.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
