@@ -249,9 +249,10 @@ struct ViewArgs {
     /// With --screenshot: how many frames to show first.
     #[arg(long, default_value_t = 5, requires = "screenshot")]
     frames: u32,
-    /// How to draw: `gpu` (wgpu: a GPU, or Mesa's lavapipe/llvmpipe), `cpu` (the CPU
-    /// renderer through softbuffer), or `auto` (the GPU where an adapter exists, else the
-    /// CPU). WGPU_BACKEND=vulkan|gl picks the GPU backend.
+    /// How to draw: `gpu` (wgpu on any adapter, Mesa's software lavapipe/llvmpipe
+    /// included), `cpu` (Gebaar's CPU renderer through softbuffer), or `auto` (wgpu on a
+    /// hardware GPU, else the CPU renderer, which is faster than a software GPU).
+    /// WGPU_BACKEND=vulkan|gl picks the GPU backend.
     #[arg(long, default_value = "auto", value_parser = parse_renderer)]
     renderer: viewer::Renderer,
     /// Start paused at this time (seconds) instead of playing from the start.

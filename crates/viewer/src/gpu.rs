@@ -92,9 +92,13 @@ pub(crate) struct FrameInput<'a> {
 impl Gpu {
     /// Sets up wgpu on `window`.  `WGPU_BACKEND` (vulkan, gl) and `WGPU_ADAPTER_NAME` pick
     /// the backend and adapter, as in every wgpu program.
+    /// Without `software`, an adapter that is itself a CPU rasteriser (Mesa's lavapipe or
+    /// llvmpipe) is refused: Gebaar's own CPU renderer draws the same picture faster
+    /// (measured: 117 against 26 frames per second at 800×600 on two cores).
     pub(crate) fn new(
         window: Arc<Window>,
         display: winit::event_loop::OwnedDisplayHandle,
+        software: bool,
     ) -> Result<Gpu, String> {
         let desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(display)).with_env();
         let instance = wgpu::Instance::new(desc);
@@ -110,6 +114,12 @@ impl Gpu {
         }))
         .map_err(|e| format!("no GPU adapter: {e}"))?;
         let info = adapter.get_info();
+        if info.device_type == wgpu::DeviceType::Cpu && !software {
+            return Err(format!(
+                "the only GPU adapter is a software one ({}), slower than the CPU renderer",
+                info.name
+            ));
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("gebaar viewer"),
             required_limits:

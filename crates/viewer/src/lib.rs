@@ -347,7 +347,8 @@ impl ApplicationHandler for App {
             }
         };
         if self.opts.renderer != Renderer::Cpu {
-            match gpu::Gpu::new(window.clone(), event_loop.owned_display_handle()) {
+            let software = self.opts.renderer == Renderer::Gpu;
+            match gpu::Gpu::new(window.clone(), event_loop.owned_display_handle(), software) {
                 Ok(g) => {
                     self.drawing_with = format!("GPU: {}", g.name);
                     self.gpu = Some(g);
@@ -358,7 +359,7 @@ impl ApplicationHandler for App {
                     return;
                 }
                 Err(e) => {
-                    eprintln!("gebaar view: {e}; drawing with the CPU renderer instead");
+                    eprintln!("gebaar view: {e}; drawing with the CPU renderer");
                 }
             }
         }
