@@ -19,7 +19,8 @@ fn main() {
     let mut world = vec![Affine3A::IDENTITY; s.len()];
     let start = std::time::Instant::now();
     for i in 0..frames {
-        let t = i as f32 / frames.max(2) as f32;
+        // The same 30 poses whatever the frame count, so counts compare across runs.
+        let t = (i % 30) as f32 / 29.0;
         let mut pose = s.neutral_pose();
         for (j, q) in [
             ("r_shoulder", Quat::from_rotation_x(-0.9 * t)),

@@ -91,7 +91,8 @@ pub struct Raster {
     meshes: Vec<MeshShade>,
     bins: Vec<Vec<u32>>,
     requests: Vec<Request>,
-    acc: Vec<[f32; 3]>,
+    shares: Vec<Request>,
+    acc: Vec<(usize, [f32; 3])>,
     depth: Vec<f32>,
     ids: Vec<u32>,
     /// Per sample row: the background colour (linear).
@@ -153,7 +154,6 @@ struct Frame<'a, 'm> {
     meshes: &'a [DrawMesh<'m>],
     lights: Lights,
     srgb: &'static [u8; 4096],
-    ss: u32,
 }
 
 /// A surface seen in a pixel, to be shaded at a point (sample space) and added to the
@@ -161,7 +161,9 @@ struct Frame<'a, 'm> {
 #[derive(Clone, Copy, Debug, Default)]
 struct Request {
     id: u32,
-    pixel: u32,
+    /// Where the result goes: a byte offset into the image, or an index into the
+    /// accumulator of edge pixels.
+    at: usize,
     fx: f32,
     fy: f32,
     weight: f32,
@@ -176,7 +178,7 @@ impl Raster {
         style: &Style,
         out: &mut Image,
     ) {
-        let ss = style.supersample.clamp(1, 4);
+        let ss = style.supersample.clamp(1, 2);
         let (w, h) = (out.width * ss, out.height * ss);
         let aspect = out.width as f32 / out.height.max(1) as f32;
         let vp = camera.projection(aspect) * camera.view();
@@ -184,7 +186,6 @@ impl Raster {
             meshes,
             lights: camera_lights(camera),
             srgb: srgb_table(),
-            ss,
         };
 
         // Background, per sample row (linear) and per pixel row (sRGB).
@@ -311,9 +312,10 @@ impl Raster {
         }
 
         // Passes 2 and 3, tile by tile.
-        let tile_n = (tile * tile) as usize;
-        self.depth.resize(tile_n, f32::INFINITY);
-        self.ids.resize(tile_n, 0);
+        let layout = Layout::new(ss);
+        let slots = layout.row_slots * (TILE_PX / layout.gh as u32 * ss) as usize;
+        self.depth.resize(slots, f32::INFINITY);
+        self.ids.resize(slots, 0);
         for by in 0..tiles_y {
             for bx in 0..tiles_x {
                 let (ox, oy) = (bx * tile, by * tile);
@@ -342,12 +344,12 @@ impl Raster {
                         &self.tris[id as usize],
                         id + 1,
                         (ox as i32, oy as i32, tx1, ty1),
-                        tile as usize,
+                        &layout,
                         &mut self.depth,
                         &mut self.ids,
                     );
                 }
-                self.resolve_tile(&frame, (ox, oy, tile), (px0, py0, px1, py1), out);
+                self.resolve_tile(&frame, &layout, (px0, py0, px1, py1), out);
             }
         }
     }
@@ -390,137 +392,212 @@ impl Raster {
         p.exponent[k] = ms.exponent;
     }
 
-    /// Shades the pixels (`px0`..`px1`, `py0`..`py1`) of the tile whose samples start at
-    /// (`ox`, `oy`) from its depth and id buffers: background pixels directly, the others
-    /// through shading requests lit four at a time.
+    /// Shades the pixels (`px0`..`px1`, `py0`..`py1`) of the tile from its depth and id
+    /// buffers: background pixels directly, the others through shading requests lit four
+    /// at a time — pixels that one surface covers whole are written at once, edge pixels
+    /// add up their surfaces' shares first.
     fn resolve_tile(
         &mut self,
         frame: &Frame<'_, '_>,
-        (ox, oy, stride): (u32, u32, u32),
+        layout: &Layout,
         (px0, py0, px1, py1): (u32, u32, u32, u32),
         out: &mut Image,
     ) {
-        let ss = frame.ss;
-        let inv_n = 1.0 / (ss * ss) as f32;
+        let ss = layout.ss;
+        let n = (ss * ss) as usize;
+        let inv_n = 1.0 / n as f32;
         let half = ss as f32 * 0.5;
-        let tw = (px1 - px0) as usize;
-        let mut requests = std::mem::take(&mut self.requests);
+        let mut whole = std::mem::take(&mut self.requests);
+        let mut shares = std::mem::take(&mut self.shares);
         let mut acc = std::mem::take(&mut self.acc);
-        requests.clear();
+        whole.clear();
+        shares.clear();
         acc.clear();
-        acc.resize(tw * (py1 - py0) as usize, [-1.0, 0.0, 0.0]);
         // Surfaces met in one pixel: id, sample count, first sample (one per sample at most).
-        let mut found = [(0u32, 0u32, 0u32); 16];
+        let mut found = [(0u32, 0u32, 0u32); 4];
         for py in py0..py1 {
-            let sy0 = py * ss - oy;
-            let rows = &self.ids[(sy0 * stride) as usize..((sy0 + ss) * stride) as usize];
+            let (ly, row_out) = (py - py0, (py * out.width) as usize * 4);
+            let row = &self.ids[ly as usize * layout.pixel_row_slots..];
             for px in px0..px1 {
-                let sx0 = px * ss - ox;
-                let pixel = (py - py0) as usize * tw + (px - px0) as usize;
-                let at = |sx: u32, sy: u32| rows[(sy * stride + sx0 + sx) as usize];
-                let first = at(0, 0);
-                let uniform = if ss == 2 {
-                    let (i, j) = (sx0 as usize, (stride + sx0) as usize);
-                    (rows[i + 1] == first) & (rows[j] == first) & (rows[j + 1] == first)
-                } else {
-                    (0..ss).all(|sy| (0..ss).all(|sx| at(sx, sy) == first))
-                };
-                if uniform && first == 0 {
-                    let c = self.bg_pixels[py as usize];
-                    let o = ((py * out.width + px) * 4) as usize;
-                    out.rgba[o..o + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
-                    continue;
-                }
-                if uniform {
-                    acc[pixel] = [0.0; 3];
-                    requests.push(Request {
-                        id: first,
-                        pixel: pixel as u32,
-                        fx: (px * ss) as f32 + half,
-                        fy: (py * ss) as f32 + half,
-                        weight: 1.0,
-                    });
+                let lx = (px - px0) as usize;
+                let at = row_out + px as usize * 4;
+                let slots = &row[lx * n..lx * n + n];
+                let first = slots[0];
+                if slots.iter().all(|&s| s == first) {
+                    if first == 0 {
+                        let c = self.bg_pixels[py as usize];
+                        out.rgba[at..at + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
+                    } else {
+                        whole.push(Request {
+                            id: first,
+                            at,
+                            fx: (px * ss) as f32 + half,
+                            fy: (py * ss) as f32 + half,
+                            weight: 1.0,
+                        });
+                    }
                     continue;
                 }
                 // An edge pixel: each surface shaded once, at the first of its samples.
                 let mut k = 0;
-                for sy in 0..ss {
-                    for sx in 0..ss {
-                        let id = at(sx, sy);
-                        match found[..k].iter_mut().find(|f| f.0 == id) {
-                            Some(f) => f.1 += 1,
-                            None => {
-                                found[k] = (id, 1, sy * ss + sx);
-                                k += 1;
-                            }
+                for (i, &id) in slots.iter().enumerate() {
+                    match found[..k].iter_mut().find(|f| f.0 == id) {
+                        Some(f) => f.1 += 1,
+                        None => {
+                            found[k] = (id, 1, i as u32);
+                            k += 1;
                         }
                     }
                 }
                 let mut c = [0.0f32; 3];
-                for &(id, count, first_sample) in &found[..k] {
+                for &(id, count, i) in &found[..k] {
+                    let (sx, sy) = (i % ss, i / ss);
                     if id == 0 {
                         // The background at the rows of its own samples.
-                        for sy in 0..ss {
-                            let b = self.bg_samples[(py * ss + sy) as usize];
-                            for sx in 0..ss {
-                                if at(sx, sy) == 0 {
-                                    c = [0, 1, 2].map(|j| c[j] + b[j] * inv_n);
-                                }
+                        for (j, &s) in slots.iter().enumerate() {
+                            if s == 0 {
+                                let b = self.bg_samples[(py * ss + j as u32 / ss) as usize];
+                                c = [
+                                    c[0] + b[0] * inv_n,
+                                    c[1] + b[1] * inv_n,
+                                    c[2] + b[2] * inv_n,
+                                ];
                             }
                         }
                     } else {
-                        let (sx, sy) = (first_sample % ss, first_sample / ss);
-                        requests.push(Request {
+                        shares.push(Request {
                             id,
-                            pixel: pixel as u32,
+                            at: acc.len(),
                             fx: (px * ss + sx) as f32 + 0.5,
                             fy: (py * ss + sy) as f32 + 0.5,
                             weight: count as f32 * inv_n,
                         });
                     }
                 }
-                acc[pixel] = c;
+                acc.push((at, c));
             }
         }
+        let lut = frame.srgb;
         let mut points = Points::default();
-        for group in requests.chunks(4) {
+        for group in whole.chunks(4) {
+            for (k, r) in group.iter().enumerate() {
+                self.point(frame, r, &mut points, k);
+            }
+            let lit = srgb_indices(&shade4(&frame.lights, &points));
+            for (k, r) in group.iter().enumerate() {
+                let b = |j: usize| lut[lit[j][k] as usize];
+                out.rgba[r.at..r.at + 4].copy_from_slice(&[b(0), b(1), b(2), 255]);
+            }
+        }
+        for group in shares.chunks(4) {
             for (k, r) in group.iter().enumerate() {
                 self.point(frame, r, &mut points, k);
             }
             let lit = shade4(&frame.lights, &points);
             for (k, r) in group.iter().enumerate() {
-                let a = &mut acc[r.pixel as usize];
+                let a = &mut acc[r.at].1;
                 for j in 0..3 {
                     a[j] += lit[j][k] * r.weight;
                 }
             }
         }
-        let lut = frame.srgb;
-        for py in py0..py1 {
-            let row = (py - py0) as usize * tw;
-            for (i, a) in acc[row..row + tw].iter().enumerate() {
-                if a[0] < 0.0 {
-                    continue; // background, written already
-                }
-                let o = ((py * out.width + px0) as usize + i) * 4;
-                // Saturating casts: negative and NaN go to 0.
-                let b = |x: f32| lut[((x * 4095.0 + 0.5) as usize).min(4095)];
-                out.rgba[o..o + 4].copy_from_slice(&[b(a[0]), b(a[1]), b(a[2]), 255]);
-            }
+        for &(at, a) in &acc {
+            // Saturating casts: negative and NaN go to 0.
+            let b = |x: f32| lut[((x * 4095.0 + 0.5) as usize).min(4095)];
+            out.rgba[at..at + 4].copy_from_slice(&[b(a[0]), b(a[1]), b(a[2]), 255]);
         }
-        self.requests = requests;
+        self.requests = whole;
+        self.shares = shares;
         self.acc = acc;
     }
 }
 
+/// How a tile's samples are stored: pixel by pixel, each pixel's samples together.  A
+/// *group* is four consecutive slots: with 2×2 supersampling one pixel (2 sample columns
+/// by 2 rows), without it four pixels of a row (4 columns by 1 row).
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    ss: u32,
+    /// Sample columns and rows of a group.
+    gw: i32,
+    gh: i32,
+    /// Slots per row of groups (= per pixel row).
+    row_slots: usize,
+    pixel_row_slots: usize,
+    /// Sample offsets of the four lanes of a group.
+    lanes: [(f32, f32); 4],
+}
+
+impl Layout {
+    fn new(ss: u32) -> Layout {
+        let row_slots = (TILE_PX * ss * ss) as usize;
+        if ss == 2 {
+            Layout {
+                ss,
+                gw: 2,
+                gh: 2,
+                row_slots,
+                pixel_row_slots: row_slots,
+                lanes: [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)],
+            }
+        } else {
+            Layout {
+                ss: 1,
+                gw: 4,
+                gh: 1,
+                row_slots,
+                pixel_row_slots: row_slots,
+                lanes: [(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)],
+            }
+        }
+    }
+}
+
+/// Linear colours of four points (channel by channel) to indices into the sRGB table.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn srgb_indices(c: &[[f32; 4]; 3]) -> [[u32; 4]; 3] {
+    use std::arch::x86_64::*;
+    let mut out = [[0u32; 4]; 3];
+    // SAFETY: SSE2 is part of the x86_64 baseline; loads and stores are of four lanes.
+    unsafe {
+        for (o, ch) in out.iter_mut().zip(c) {
+            // Clamped to 0–1 first (max/min also turn NaN into 0), then rounded.
+            let x = _mm_min_ps(
+                _mm_max_ps(_mm_loadu_ps(ch.as_ptr()), _mm_setzero_ps()),
+                _mm_set1_ps(1.0),
+            );
+            let i = _mm_cvttps_epi32(_mm_add_ps(
+                _mm_mul_ps(x, _mm_set1_ps(4095.0)),
+                _mm_set1_ps(0.5),
+            ));
+            _mm_storeu_si128(o.as_mut_ptr() as *mut __m128i, i);
+        }
+    }
+    out
+}
+
+/// Linear colours of four points (channel by channel) to indices into the sRGB table.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+fn srgb_indices(c: &[[f32; 4]; 3]) -> [[u32; 4]; 3] {
+    // Saturating casts: negative and NaN go to 0.
+    c.map(|ch| ch.map(|x| ((x * 4095.0 + 0.5) as u32).min(4095)))
+}
+
 /// Rasterises `t` into the tile whose first sample is (`ox`, `oy`) and last (`tx1`, `ty1`):
 /// samples inside it and nearer than what is there take its depth and `id`.
-#[inline(never)]
+///
+/// Samples are visited a group of four at a time (see [`Layout`]), row of groups by row
+/// of groups; samples of a group outside the triangle's box are outside the triangle
+/// too, and the edge tests reject them.  On wide boxes each row visits only the groups of
+/// the span where all three edge functions are non-negative on one of its sample rows.
+#[inline]
 fn rasterise(
     t: &Tri,
     id: u32,
     (ox, oy, tx1, ty1): (i32, i32, i32, i32),
-    stride: usize,
+    layout: &Layout,
     depth: &mut [f32],
     ids: &mut [u32],
 ) {
@@ -529,147 +606,175 @@ fn rasterise(
     if xs > xe || ys > ye {
         return;
     }
-    // Four samples at a time, from a multiple of four within the tile (samples of the
-    // group outside the triangle's box are outside the triangle too: the edge tests
-    // reject them).  The tile width is a multiple of four.
-    let lanes = [0.0f32, 1.0, 2.0, 3.0];
-    let s0 = lanes.map(|k| k * t.e0x);
-    let s1 = lanes.map(|k| k * t.e1x);
-    let sz = lanes.map(|k| k * t.zx);
-    let (e0x4, e1x4, zx4) = (4.0 * t.e0x, 4.0 * t.e1x, 4.0 * t.zx);
-    // On wide boxes, each row visits only the span where all three edge functions are
-    // non-negative (widened by a sample against rounding: the lane tests decide).
+    let (gw, gh) = (layout.gw, layout.gh);
+    let (g_first, g_last) = ((xs - ox) / gw, (xe - ox) / gw);
+    let (r_first, r_last) = ((ys - oy) / gh, (ye - oy) / gh);
     let spans = xe - xs >= 8;
     let e2x = -(t.e0x + t.e1x);
     let slopes = [t.e0x, t.e1x, e2x];
-    let inv = slopes.map(|s| if s != 0.0 { 1.0 / s } else { 0.0 });
-    let dxs = (xs - t.x0) as f32;
-    let mut dy = (ys - t.y0) as f32;
-    for y in ys..=ye {
-        let (mut xl, mut xr) = (xs, xe);
+    let recip = |s: f32| if s != 0.0 { 1.0 / s } else { 0.0 };
+    let inv = [recip(slopes[0]), recip(slopes[1]), recip(slopes[2])];
+    // e0, e1 and z at the first sample of group 0 of the first row, stepped per row.
+    let (x0, y0) = (ox + g_first * gw, oy + r_first * gh);
+    let (dx, dy) = ((x0 - t.x0) as f32, (y0 - t.y0) as f32);
+    let mut r = [
+        t.e0 + t.e0x * dx + t.e0y * dy,
+        t.e1 + t.e1x * dx + t.e1y * dy,
+        t.z + t.zx * dx + t.zy * dy,
+    ];
+    let steps = Steps::new(layout, [t.e0x, t.e1x, t.zx], [t.e0y, t.e1y, t.zy]);
+    let ghf = gh as f32;
+    let row_step = [t.e0y * ghf, t.e1y * ghf, t.zy * ghf];
+    // From the row's first sample to its sample at xs.
+    let off = (xs - x0) as f32;
+    let width = (xe - xs) as f32;
+    for gr in r_first..=r_last {
+        let (mut g0, mut g1) = (g_first, g_last);
         if spans {
-            let v0 = t.e0 + t.e0x * dxs + t.e0y * dy;
-            let v1 = t.e1 + t.e1x * dxs + t.e1y * dy;
-            let v = [v0, v1, 1.0 - v0 - v1];
-            let (mut lo, mut hi) = (0.0f32, (xe - xs) as f32);
-            for k in 0..3 {
-                let bound = (EDGE_EPS - v[k]) * inv[k];
-                if slopes[k] > 0.0 {
-                    lo = lo.max(bound);
-                } else if slopes[k] < 0.0 {
-                    hi = hi.min(bound);
-                } else if v[k] < EDGE_EPS {
-                    hi = -2.0;
+            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+            for sy in 0..gh {
+                let y = oy + gr * gh + sy;
+                if y < ys || y > ye {
+                    continue;
+                }
+                let v0 = r[0] + off * t.e0x + sy as f32 * t.e0y;
+                let v1 = r[1] + off * t.e1x + sy as f32 * t.e1y;
+                let v = [v0, v1, 1.0 - v0 - v1];
+                let (mut l, mut h) = (0.0f32, width);
+                for k in 0..3 {
+                    let bound = (EDGE_EPS - v[k]) * inv[k];
+                    if slopes[k] > 0.0 {
+                        l = l.max(bound);
+                    } else if slopes[k] < 0.0 {
+                        h = h.min(bound);
+                    } else if v[k] < EDGE_EPS {
+                        h = -2.0;
+                    }
+                }
+                if l <= h + 1.0 {
+                    lo = lo.min(l);
+                    hi = hi.max(h);
                 }
             }
-            // Truncation, widened by one sample, bounds the span from outside.
-            xl = xs + (lo as i32 - 1).max(0);
-            xr = xs + (hi as i32 + 1).min(xe - xs);
-            if lo > hi + 1.0 || xl > xr {
-                dy += 1.0;
+            if lo > hi + 1.0 {
+                r = [r[0] + row_step[0], r[1] + row_step[1], r[2] + row_step[2]];
                 continue;
             }
+            // Truncation, widened by one sample, bounds the span from outside.
+            let xl = xs + (lo as i32 - 1).max(0);
+            let xr = xs + (hi as i32 + 1).min(xe - xs);
+            g0 = (xl - ox) / gw;
+            g1 = (xr - ox) / gw;
         }
-        let xa = ox + ((xl - ox) & !3);
-        let dx = (xa - t.x0) as f32;
-        let e0 = t.e0 + t.e0x * dx + t.e0y * dy;
-        let e1 = t.e1 + t.e1x * dx + t.e1y * dy;
-        let z = t.z + t.zx * dx + t.zy * dy;
-        let row = (y - oy) as usize * stride;
-        let (from, groups) = (row + (xa - ox) as usize, ((xr - xa) / 4 + 1) as usize);
-        let span = from..from + groups * 4;
-        span_row(
-            [e0, e1, z],
-            [s0, s1, sz],
-            [e0x4, e1x4, zx4],
+        let row = gr as usize * layout.row_slots;
+        let span = row + g0 as usize * 4..row + (g1 as usize + 1) * 4;
+        steps.row(
+            r,
+            (g0 - g_first) as usize,
             id,
             &mut depth[span.clone()],
             &mut ids[span],
         );
-        dy += 1.0;
+        r = [r[0] + row_step[0], r[1] + row_step[1], r[2] + row_step[2]];
     }
 }
 
-/// One row of a triangle over `depth.len() / 4` groups of four samples: `start` holds e0,
-/// e1 and z at the first sample, `lanes` their offsets at the four samples of a group,
-/// `step` their change from group to group.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-fn span_row(
-    start: [f32; 3],
+/// The steps of e0, e1 and z within a group of four samples and from group to group.
+struct Steps {
+    /// Offsets of the four samples of a group.
     lanes: [[f32; 4]; 3],
-    step: [f32; 3],
-    id: u32,
-    depth: &mut [f32],
-    ids: &mut [u32],
-) {
-    use std::arch::x86_64::*;
-    // SAFETY: SSE2 is part of the x86_64 baseline; every load and store is of four
-    // elements inside `depth` and `ids`, whose lengths are the same multiple of four.
-    unsafe {
-        let ld = |a: [f32; 4]| _mm_loadu_ps(a.as_ptr());
-        let (mut e0, mut e1, mut z) = (
-            _mm_add_ps(_mm_set1_ps(start[0]), ld(lanes[0])),
-            _mm_add_ps(_mm_set1_ps(start[1]), ld(lanes[1])),
-            _mm_add_ps(_mm_set1_ps(start[2]), ld(lanes[2])),
-        );
-        let (s0, s1, sz) = (
-            _mm_set1_ps(step[0]),
-            _mm_set1_ps(step[1]),
-            _mm_set1_ps(step[2]),
-        );
-        let (one, eps, idv) = (
-            _mm_set1_ps(1.0),
-            _mm_set1_ps(EDGE_EPS),
-            _mm_castsi128_ps(_mm_set1_epi32(id as i32)),
-        );
-        assert!(depth.len() == ids.len() && depth.len() % 4 == 0);
-        let (dp, qp) = (depth.as_mut_ptr(), ids.as_mut_ptr() as *mut f32);
-        for g in (0..depth.len()).step_by(4) {
-            let e2 = _mm_sub_ps(_mm_sub_ps(one, e0), e1);
-            let dv = _mm_loadu_ps(dp.add(g));
-            let inside = _mm_and_ps(
-                _mm_and_ps(_mm_cmpge_ps(e0, eps), _mm_cmpge_ps(e1, eps)),
-                _mm_and_ps(_mm_cmpge_ps(e2, eps), _mm_cmplt_ps(z, dv)),
-            );
-            let nd = _mm_or_ps(_mm_and_ps(inside, z), _mm_andnot_ps(inside, dv));
-            _mm_storeu_ps(dp.add(g), nd);
-            let qv = _mm_loadu_ps(qp.add(g));
-            let nq = _mm_or_ps(_mm_and_ps(inside, idv), _mm_andnot_ps(inside, qv));
-            _mm_storeu_ps(qp.add(g), nq);
-            e0 = _mm_add_ps(e0, s0);
-            e1 = _mm_add_ps(e1, s1);
-            z = _mm_add_ps(z, sz);
+    /// From one group to the next.
+    group: [f32; 3],
+}
+
+impl Steps {
+    fn new(layout: &Layout, x: [f32; 3], y: [f32; 3]) -> Steps {
+        let l = &layout.lanes;
+        let lane = |k: usize| {
+            [
+                l[0].0 * x[k] + l[0].1 * y[k],
+                l[1].0 * x[k] + l[1].1 * y[k],
+                l[2].0 * x[k] + l[2].1 * y[k],
+                l[3].0 * x[k] + l[3].1 * y[k],
+            ]
+        };
+        let gw = layout.gw as f32;
+        Steps {
+            lanes: [lane(0), lane(1), lane(2)],
+            group: [gw * x[0], gw * x[1], gw * x[2]],
         }
     }
-}
 
-/// [`span_row`] without SIMD, for other targets.
-#[cfg(not(target_arch = "x86_64"))]
-#[inline]
-fn span_row(
-    start: [f32; 3],
-    lanes: [[f32; 4]; 3],
-    step: [f32; 3],
-    id: u32,
-    depth: &mut [f32],
-    ids: &mut [u32],
-) {
-    let [mut e0, mut e1, mut z] = start;
-    for (d, q) in depth.chunks_exact_mut(4).zip(ids.chunks_exact_mut(4)) {
-        for k in 0..4 {
-            let a = e0 + lanes[0][k];
-            let b = e1 + lanes[1][k];
-            let zz = z + lanes[2][k];
-            let hit = a >= EDGE_EPS && b >= EDGE_EPS && 1.0 - a - b >= EDGE_EPS && zz < d[k];
-            if hit {
-                d[k] = zz;
-                q[k] = id;
+    /// One row over `depth.len() / 4` groups starting at group `g0`; `start` holds e0, e1
+    /// and z at the first sample of group 0.
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    fn row(&self, start: [f32; 3], g0: usize, id: u32, depth: &mut [f32], ids: &mut [u32]) {
+        use std::arch::x86_64::*;
+        assert!(depth.len() == ids.len() && depth.len() % 4 == 0);
+        let g = g0 as f32;
+        // SAFETY: SSE2 is part of the x86_64 baseline; every load and store is of four
+        // elements inside `depth` and `ids` (same length, a multiple of four).
+        unsafe {
+            let ld = |a: &[f32; 4]| _mm_loadu_ps(a.as_ptr());
+            let at = |k: usize| {
+                _mm_add_ps(
+                    _mm_set1_ps(start[k] + g * self.group[k]),
+                    ld(&self.lanes[k]),
+                )
+            };
+            let (mut e0, mut e1, mut z) = (at(0), at(1), at(2));
+            let (s0, s1, sz) = (
+                _mm_set1_ps(self.group[0]),
+                _mm_set1_ps(self.group[1]),
+                _mm_set1_ps(self.group[2]),
+            );
+            let (one, eps, idv) = (
+                _mm_set1_ps(1.0),
+                _mm_set1_ps(EDGE_EPS),
+                _mm_castsi128_ps(_mm_set1_epi32(id as i32)),
+            );
+            let (dp, qp) = (depth.as_mut_ptr(), ids.as_mut_ptr() as *mut f32);
+            for i in (0..depth.len()).step_by(4) {
+                let e2 = _mm_sub_ps(_mm_sub_ps(one, e0), e1);
+                let dv = _mm_loadu_ps(dp.add(i));
+                let inside = _mm_and_ps(
+                    _mm_and_ps(_mm_cmpge_ps(e0, eps), _mm_cmpge_ps(e1, eps)),
+                    _mm_and_ps(_mm_cmpge_ps(e2, eps), _mm_cmplt_ps(z, dv)),
+                );
+                let nd = _mm_or_ps(_mm_and_ps(inside, z), _mm_andnot_ps(inside, dv));
+                _mm_storeu_ps(dp.add(i), nd);
+                let qv = _mm_loadu_ps(qp.add(i));
+                let nq = _mm_or_ps(_mm_and_ps(inside, idv), _mm_andnot_ps(inside, qv));
+                _mm_storeu_ps(qp.add(i), nq);
+                e0 = _mm_add_ps(e0, s0);
+                e1 = _mm_add_ps(e1, s1);
+                z = _mm_add_ps(z, sz);
             }
         }
-        e0 += step[0];
-        e1 += step[1];
-        z += step[2];
+    }
+
+    /// [`Steps::row`] without SIMD, for other targets.
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline]
+    fn row(&self, start: [f32; 3], g0: usize, id: u32, depth: &mut [f32], ids: &mut [u32]) {
+        let g = g0 as f32;
+        let mut v = [0, 1, 2].map(|k| start[k] + g * self.group[k]);
+        for (d, q) in depth.chunks_exact_mut(4).zip(ids.chunks_exact_mut(4)) {
+            for k in 0..4 {
+                let a = v[0] + self.lanes[0][k];
+                let b = v[1] + self.lanes[1][k];
+                let zz = v[2] + self.lanes[2][k];
+                let hit = a >= EDGE_EPS && b >= EDGE_EPS && 1.0 - a - b >= EDGE_EPS && zz < d[k];
+                if hit {
+                    d[k] = zz;
+                    q[k] = id;
+                }
+            }
+            for k in 0..3 {
+                v[k] += self.group[k];
+            }
+        }
     }
 }
 

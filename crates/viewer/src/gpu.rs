@@ -250,7 +250,12 @@ impl Gpu {
 
     /// The first error the GPU reported, if any.
     fn check(&self) -> Result<(), String> {
-        match self.failure.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        match self
+            .failure
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take()
+        {
             Some(e) => Err(e),
             None => Ok(()),
         }
