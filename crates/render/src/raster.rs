@@ -90,8 +90,6 @@ pub struct Raster {
     shading: Vec<TriShade>,
     meshes: Vec<MeshShade>,
     bins: Vec<Vec<u32>>,
-    requests: Vec<Request>,
-    shares: Vec<Request>,
     acc: Vec<(usize, [f32; 3])>,
     depth: Vec<f32>,
     ids: Vec<u32>,
@@ -132,6 +130,14 @@ struct TriShade {
     n: Vec3,
     nx: Vec3,
     ny: Vec3,
+    /// The centre of the box's first sample.
+    origin: [f32; 2],
+    /// The mesh's linear colour (unless it has vertex colours), specular factor and
+    /// highlight exponent.
+    colour: [f32; 3],
+    specular: f32,
+    exponent: f32,
+    vertex_colours: bool,
     inv_w: [f32; 3],
     mesh: u32,
     index: u32,
@@ -154,19 +160,6 @@ struct Frame<'a, 'm> {
     meshes: &'a [DrawMesh<'m>],
     lights: Lights,
     srgb: &'static [u8; 4096],
-}
-
-/// A surface seen in a pixel, to be shaded at a point (sample space) and added to the
-/// pixel with a weight (its share of the pixel's samples).
-#[derive(Clone, Copy, Debug, Default)]
-struct Request {
-    id: u32,
-    /// Where the result goes: a byte offset into the image, or an index into the
-    /// accumulator of edge pixels.
-    at: usize,
-    fx: f32,
-    fy: f32,
-    weight: f32,
 }
 
 impl Raster {
@@ -291,10 +284,16 @@ impl Raster {
                 };
                 let nc = m.normals[ic] * vc[3];
                 let (na, nb) = (m.normals[ia] * va[3] - nc, m.normals[ib] * vb[3] - nc);
+                let ms = &self.meshes[k];
                 self.shading.push(TriShade {
                     n: nc + na * e0 + nb * e1,
                     nx: na * e0x + nb * e1x,
                     ny: na * e0y + nb * e1y,
+                    origin: [px, py],
+                    colour: ms.colour,
+                    specular: ms.specular,
+                    exponent: ms.exponent,
+                    vertex_colours: ms.vertex_colours,
                     inv_w: [va[3], vb[3], vc[3]],
                     mesh: k as u32,
                     index: ti as u32,
@@ -357,15 +356,19 @@ impl Raster {
     /// What lighting needs of triangle `id` (1-based) at the sample-space point
     /// (`fx`, `fy`), as lane `k` of `p`.
     #[inline]
-    fn point(&self, frame: &Frame<'_, '_>, r: &Request, p: &mut Points, k: usize) {
-        let (t, s) = (
-            &self.tris[r.id as usize - 1],
-            &self.shading[r.id as usize - 1],
-        );
-        let (dx, dy) = (r.fx - (t.x0 as f32 + 0.5), r.fy - (t.y0 as f32 + 0.5));
+    fn point(
+        &self,
+        frame: &Frame<'_, '_>,
+        id: u32,
+        (fx, fy): (f32, f32),
+        p: &mut Points,
+        k: usize,
+    ) {
+        let s = &self.shading[id as usize - 1];
+        let (dx, dy) = (fx - s.origin[0], fy - s.origin[1]);
         let n = s.n + s.nx * dx + s.ny * dy;
-        let ms = &self.meshes[s.mesh as usize];
-        let base = if ms.vertex_colours {
+        let base = if s.vertex_colours {
+            let t = &self.tris[id as usize - 1];
             let m = &frame.meshes[s.mesh as usize];
             let c = m.colors.unwrap_or_default();
             let tri = m.triangles[s.index as usize];
@@ -380,7 +383,7 @@ impl Raster {
                 |k: usize| (ka[k] * ka[k] * b0 + kb[k] * kb[k] * b1 + kc[k] * kc[k] * b2) * inv;
             [mix(0), mix(1), mix(2)]
         } else {
-            ms.colour
+            s.colour
         };
         p.n[0][k] = n.x;
         p.n[1][k] = n.y;
@@ -388,14 +391,14 @@ impl Raster {
         p.base[0][k] = base[0];
         p.base[1][k] = base[1];
         p.base[2][k] = base[2];
-        p.specular[k] = ms.specular;
-        p.exponent[k] = ms.exponent;
+        p.specular[k] = s.specular;
+        p.exponent[k] = s.exponent;
     }
 
     /// Shades the pixels (`px0`..`px1`, `py0`..`py1`) of the tile from its depth and id
-    /// buffers: background pixels directly, the others through shading requests lit four
-    /// at a time — pixels that one surface covers whole are written at once, edge pixels
-    /// add up their surfaces' shares first.
+    /// buffers: background pixels directly, the others lit four at a time — pixels that
+    /// one surface covers whole are written at once, edge pixels add up their surfaces'
+    /// shares (and the background's) first.
     fn resolve_tile(
         &mut self,
         frame: &Frame<'_, '_>,
@@ -407,17 +410,17 @@ impl Raster {
         let n = (ss * ss) as usize;
         let inv_n = 1.0 / n as f32;
         let half = ss as f32 * 0.5;
-        let mut whole = std::mem::take(&mut self.requests);
-        let mut shares = std::mem::take(&mut self.shares);
+        let lut = frame.srgb;
         let mut acc = std::mem::take(&mut self.acc);
-        whole.clear();
-        shares.clear();
         acc.clear();
+        let mut whole = Batch::default();
+        let mut shares = Batch::default();
         // Surfaces met in one pixel: id, sample count, first sample (one per sample at most).
         let mut found = [(0u32, 0u32, 0u32); 4];
         for py in py0..py1 {
             let (ly, row_out) = (py - py0, (py * out.width) as usize * 4);
             let row = &self.ids[ly as usize * layout.pixel_row_slots..];
+            let bg = self.bg_pixels[py as usize];
             for px in px0..px1 {
                 let lx = (px - px0) as usize;
                 let at = row_out + px as usize * 4;
@@ -425,20 +428,18 @@ impl Raster {
                 let first = slots[0];
                 if slots.iter().all(|&s| s == first) {
                     if first == 0 {
-                        let c = self.bg_pixels[py as usize];
-                        out.rgba[at..at + 4].copy_from_slice(&[c[0], c[1], c[2], 255]);
+                        out.rgba[at..at + 4].copy_from_slice(&[bg[0], bg[1], bg[2], 255]);
                     } else {
-                        whole.push(Request {
-                            id: first,
-                            at,
-                            fx: (px * ss) as f32 + half,
-                            fy: (py * ss) as f32 + half,
-                            weight: 1.0,
-                        });
+                        let point = ((px * ss) as f32 + half, (py * ss) as f32 + half);
+                        self.point(frame, first, point, &mut whole.points, whole.len);
+                        if whole.add(at, 1.0) {
+                            whole.write(frame, lut, out);
+                        }
                     }
                     continue;
                 }
-                // An edge pixel: each surface shaded once, at the first of its samples.
+                // An edge pixel: the background's share (at the rows of its own samples)
+                // now, each surface's once it is lit — at the first of its samples.
                 let mut k = 0;
                 for (i, &id) in slots.iter().enumerate() {
                     match found[..k].iter_mut().find(|f| f.0 == id) {
@@ -450,65 +451,89 @@ impl Raster {
                     }
                 }
                 let mut c = [0.0f32; 3];
-                for &(id, count, i) in &found[..k] {
-                    let (sx, sy) = (i % ss, i / ss);
-                    if id == 0 {
-                        // The background at the rows of its own samples.
-                        for (j, &s) in slots.iter().enumerate() {
-                            if s == 0 {
-                                let b = self.bg_samples[(py * ss + j as u32 / ss) as usize];
-                                c = [
-                                    c[0] + b[0] * inv_n,
-                                    c[1] + b[1] * inv_n,
-                                    c[2] + b[2] * inv_n,
-                                ];
-                            }
-                        }
-                    } else {
-                        shares.push(Request {
-                            id,
-                            at: acc.len(),
-                            fx: (px * ss + sx) as f32 + 0.5,
-                            fy: (py * ss + sy) as f32 + 0.5,
-                            weight: count as f32 * inv_n,
-                        });
+                for (j, &s) in slots.iter().enumerate() {
+                    if s == 0 {
+                        let b = self.bg_samples[(py * ss + j as u32 / ss) as usize];
+                        c = [
+                            c[0] + b[0] * inv_n,
+                            c[1] + b[1] * inv_n,
+                            c[2] + b[2] * inv_n,
+                        ];
                     }
                 }
                 acc.push((at, c));
-            }
-        }
-        let lut = frame.srgb;
-        let mut points = Points::default();
-        for group in whole.chunks(4) {
-            for (k, r) in group.iter().enumerate() {
-                self.point(frame, r, &mut points, k);
-            }
-            let lit = srgb_indices(&shade4(&frame.lights, &points));
-            for (k, r) in group.iter().enumerate() {
-                let b = |j: usize| lut[lit[j][k] as usize];
-                out.rgba[r.at..r.at + 4].copy_from_slice(&[b(0), b(1), b(2), 255]);
-            }
-        }
-        for group in shares.chunks(4) {
-            for (k, r) in group.iter().enumerate() {
-                self.point(frame, r, &mut points, k);
-            }
-            let lit = shade4(&frame.lights, &points);
-            for (k, r) in group.iter().enumerate() {
-                let a = &mut acc[r.at].1;
-                for j in 0..3 {
-                    a[j] += lit[j][k] * r.weight;
+                for &(id, count, i) in &found[..k] {
+                    if id != 0 {
+                        let (sx, sy) = (i % ss, i / ss);
+                        let point = ((px * ss + sx) as f32 + 0.5, (py * ss + sy) as f32 + 0.5);
+                        self.point(frame, id, point, &mut shares.points, shares.len);
+                        if shares.add(acc.len() - 1, count as f32 * inv_n) {
+                            shares.accumulate(frame, &mut acc);
+                        }
+                    }
                 }
             }
         }
+        whole.write(frame, lut, out);
+        shares.accumulate(frame, &mut acc);
         for &(at, a) in &acc {
             // Saturating casts: negative and NaN go to 0.
             let b = |x: f32| lut[((x * 4095.0 + 0.5) as usize).min(4095)];
             out.rgba[at..at + 4].copy_from_slice(&[b(a[0]), b(a[1]), b(a[2]), 255]);
         }
-        self.requests = whole;
-        self.shares = shares;
         self.acc = acc;
+    }
+}
+
+/// Up to four points waiting to be lit, with where their results go (a byte offset into
+/// the image, or an index into the edge pixels' accumulator) and their weights.
+#[derive(Default)]
+struct Batch {
+    points: Points,
+    at: [usize; 4],
+    weight: [f32; 4],
+    len: usize,
+}
+
+impl Batch {
+    /// Adds the point just written into lane `len`; true when the batch is full.
+    #[inline]
+    fn add(&mut self, at: usize, weight: f32) -> bool {
+        self.at[self.len] = at;
+        self.weight[self.len] = weight;
+        self.len += 1;
+        self.len == 4
+    }
+
+    /// Lights the batch and writes whole pixels into `out`.
+    #[inline]
+    fn write(&mut self, frame: &Frame<'_, '_>, lut: &[u8; 4096], out: &mut Image) {
+        if self.len == 0 {
+            return;
+        }
+        let lit = srgb_indices(&shade4(&frame.lights, &self.points));
+        for k in 0..self.len {
+            let at = self.at[k];
+            let b = |j: usize| lut[lit[j][k] as usize & 4095];
+            out.rgba[at..at + 4].copy_from_slice(&[b(0), b(1), b(2), 255]);
+        }
+        self.len = 0;
+    }
+
+    /// Lights the batch and adds the weighted results to the edge pixels' accumulator.
+    #[inline]
+    fn accumulate(&mut self, frame: &Frame<'_, '_>, acc: &mut [(usize, [f32; 3])]) {
+        if self.len == 0 {
+            return;
+        }
+        let lit = shade4(&frame.lights, &self.points);
+        for k in 0..self.len {
+            let (w, a) = (self.weight[k], &mut acc[self.at[k]].1);
+            a[0] += lit[0][k] * w;
+            a[1] += lit[1][k] * w;
+            a[2] += lit[2][k] * w;
+        }
+        self.len = 0;
     }
 }
 
