@@ -206,6 +206,7 @@ impl Raster {
 
         // Pass 1: set-up and binning.
         let tile = TILE_PX * ss;
+        let tile_shift = tile.trailing_zeros();
         let (tiles_x, tiles_y) = (w.div_ceil(tile), h.div_ceil(tile));
         let n_tiles = (tiles_x * tiles_y) as usize;
         self.bins
@@ -300,8 +301,9 @@ impl Raster {
                 });
                 let id = self.tris.len() as u32;
                 self.tris.push(tri);
-                let (bx0, bx1) = (tri.x0 as u32 / tile, tri.x1 as u32 / tile);
-                let (by0, by1) = (tri.y0 as u32 / tile, tri.y1 as u32 / tile);
+                // Tiles are a power of two wide: shifts, not divisions.
+                let (bx0, bx1) = (tri.x0 as u32 >> tile_shift, tri.x1 as u32 >> tile_shift);
+                let (by0, by1) = (tri.y0 as u32 >> tile_shift, tri.y1 as u32 >> tile_shift);
                 for by in by0..=by1 {
                     for bx in bx0..=bx1 {
                         self.bins[(by * tiles_x + bx) as usize].push(id);
@@ -407,6 +409,8 @@ impl Raster {
         out: &mut Image,
     ) {
         let ss = layout.ss;
+        // ss is 1 or 2: sample columns and rows by masks and shifts.
+        let shift = ss.trailing_zeros();
         let n = (ss * ss) as usize;
         let inv_n = 1.0 / n as f32;
         let half = ss as f32 * 0.5;
@@ -453,7 +457,7 @@ impl Raster {
                 let mut c = [0.0f32; 3];
                 for (j, &s) in slots.iter().enumerate() {
                     if s == 0 {
-                        let b = self.bg_samples[(py * ss + j as u32 / ss) as usize];
+                        let b = self.bg_samples[(py * ss + (j as u32 >> shift)) as usize];
                         c = [
                             c[0] + b[0] * inv_n,
                             c[1] + b[1] * inv_n,
@@ -464,7 +468,7 @@ impl Raster {
                 acc.push((at, c));
                 for &(id, count, i) in &found[..k] {
                     if id != 0 {
-                        let (sx, sy) = (i % ss, i / ss);
+                        let (sx, sy) = (i & (ss - 1), i >> shift);
                         let point = ((px * ss + sx) as f32 + 0.5, (py * ss + sy) as f32 + 0.5);
                         self.point(frame, id, point, &mut shares.points, shares.len);
                         if shares.add(acc.len() - 1, count as f32 * inv_n) {
@@ -632,13 +636,10 @@ fn rasterise(
         return;
     }
     let (gw, gh) = (layout.gw, layout.gh);
-    let (g_first, g_last) = ((xs - ox) / gw, (xe - ox) / gw);
-    let (r_first, r_last) = ((ys - oy) / gh, (ye - oy) / gh);
-    let spans = xe - xs >= 8;
-    let e2x = -(t.e0x + t.e1x);
-    let slopes = [t.e0x, t.e1x, e2x];
-    let recip = |s: f32| if s != 0.0 { 1.0 / s } else { 0.0 };
-    let inv = [recip(slopes[0]), recip(slopes[1]), recip(slopes[2])];
+    // Groups are a power of two wide and high: shifts, not divisions (all non-negative).
+    let (sw, sh) = (gw.trailing_zeros(), gh.trailing_zeros());
+    let (g_first, g_last) = ((xs - ox) >> sw, (xe - ox) >> sw);
+    let (r_first, r_last) = ((ys - oy) >> sh, (ye - oy) >> sh);
     // e0, e1 and z at the first sample of group 0 of the first row, stepped per row.
     let (x0, y0) = (ox + g_first * gw, oy + r_first * gh);
     let (dx, dy) = ((x0 - t.x0) as f32, (y0 - t.y0) as f32);
@@ -650,46 +651,27 @@ fn rasterise(
     let steps = Steps::new(layout, [t.e0x, t.e1x, t.zx], [t.e0y, t.e1y, t.zy]);
     let ghf = gh as f32;
     let row_step = [t.e0y * ghf, t.e1y * ghf, t.zy * ghf];
-    // From the row's first sample to its sample at xs.
-    let off = (xs - x0) as f32;
-    let width = (xe - xs) as f32;
+    let spans = (xe - xs >= 8).then(|| Spans::new(t, xs, xe, y0));
+    let mut y = y0;
     for gr in r_first..=r_last {
         let (mut g0, mut g1) = (g_first, g_last);
-        if spans {
-            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-            for sy in 0..gh {
-                let y = oy + gr * gh + sy;
-                if y < ys || y > ye {
-                    continue;
-                }
-                let v0 = r[0] + off * t.e0x + sy as f32 * t.e0y;
-                let v1 = r[1] + off * t.e1x + sy as f32 * t.e1y;
-                let v = [v0, v1, 1.0 - v0 - v1];
-                let (mut l, mut h) = (0.0f32, width);
-                for k in 0..3 {
-                    let bound = (EDGE_EPS - v[k]) * inv[k];
-                    if slopes[k] > 0.0 {
-                        l = l.max(bound);
-                    } else if slopes[k] < 0.0 {
-                        h = h.min(bound);
-                    } else if v[k] < EDGE_EPS {
-                        h = -2.0;
-                    }
-                }
-                if l <= h + 1.0 {
-                    lo = lo.min(l);
-                    hi = hi.max(h);
+        if let Some(sp) = &spans {
+            // The union of the spans of the group row's sample rows inside the box.
+            let (ya, yb) = (y.max(ys), (y + gh - 1).min(ye));
+            let (mut xl, mut xr) = (i32::MAX, i32::MIN);
+            for yy in ya..=yb {
+                if let Some((l, h)) = sp.at(yy) {
+                    xl = xl.min(l);
+                    xr = xr.max(h);
                 }
             }
-            if lo > hi + 1.0 {
+            if xl > xr {
                 r = [r[0] + row_step[0], r[1] + row_step[1], r[2] + row_step[2]];
+                y += gh;
                 continue;
             }
-            // Truncation, widened by one sample, bounds the span from outside.
-            let xl = xs + (lo as i32 - 1).max(0);
-            let xr = xs + (hi as i32 + 1).min(xe - xs);
-            g0 = (xl - ox) / gw;
-            g1 = (xr - ox) / gw;
+            g0 = (xl - ox) >> sw;
+            g1 = (xr - ox) >> sw;
         }
         let row = gr as usize * layout.row_slots;
         let span = row + g0 as usize * 4..row + (g1 as usize + 1) * 4;
@@ -701,6 +683,101 @@ fn rasterise(
             &mut ids[span],
         );
         r = [r[0] + row_step[0], r[1] + row_step[1], r[2] + row_step[2]];
+        y += gh;
+    }
+}
+
+/// Where a triangle covers a sample row, as bounds in samples that are linear in the row:
+/// each edge function is non-negative right (or left) of a bound that moves by a fixed
+/// amount per row.  The bounds are widened by a sample against rounding (the lane tests
+/// decide).
+struct Spans {
+    xs: i32,
+    xe: i32,
+    y0: i32,
+    /// Lower bounds (edges rising to the right) and upper bounds: value at row `y0` (in
+    /// samples from `xs`) and change per row.
+    lower: [(f32, f32); 3],
+    upper: [(f32, f32); 3],
+    n_lower: usize,
+    n_upper: usize,
+    /// Edges parallel to the rows: value at row `y0` and change per row; a row where one
+    /// is negative is empty.
+    flat: [(f32, f32); 3],
+    n_flat: usize,
+}
+
+impl Spans {
+    fn new(t: &Tri, xs: i32, xe: i32, y0: i32) -> Spans {
+        let (dx, dy) = ((xs - t.x0) as f32, (y0 - t.y0) as f32);
+        let v0 = t.e0 + t.e0x * dx + t.e0y * dy;
+        let v1 = t.e1 + t.e1x * dx + t.e1y * dy;
+        let edges = [
+            (v0, t.e0x, t.e0y),
+            (v1, t.e1x, t.e1y),
+            (1.0 - v0 - v1, -(t.e0x + t.e1x), -(t.e0y + t.e1y)),
+        ];
+        let mut sp = Spans {
+            xs,
+            xe,
+            y0,
+            lower: [(0.0, 0.0); 3],
+            upper: [(0.0, 0.0); 3],
+            n_lower: 0,
+            n_upper: 0,
+            flat: [(0.0, 0.0); 3],
+            n_flat: 0,
+        };
+        for (v, sx, sy) in edges {
+            if sx == 0.0 {
+                sp.flat[sp.n_flat] = (v, sy);
+                sp.n_flat += 1;
+                continue;
+            }
+            // v + sx·d + sy·row >= EPS  ⇔  d >= (EPS - v - sy·row) / sx  (sx > 0).
+            let inv = 1.0 / sx;
+            let b = ((EDGE_EPS - v) * inv, -sy * inv);
+            if sx > 0.0 {
+                sp.lower[sp.n_lower] = b;
+                sp.n_lower += 1;
+            } else {
+                sp.upper[sp.n_upper] = b;
+                sp.n_upper += 1;
+            }
+        }
+        sp
+    }
+
+    /// The first and last sample of row `y` that may be covered, or `None`.
+    #[inline]
+    fn at(&self, y: i32) -> Option<(i32, i32)> {
+        let row = (y - self.y0) as f32;
+        for &(v, d) in &self.flat[..self.n_flat] {
+            if v + d * row < EDGE_EPS {
+                return None;
+            }
+        }
+        let (mut lo, mut hi) = (0.0f32, (self.xe - self.xs) as f32);
+        for &(b, d) in &self.lower[..self.n_lower] {
+            let x = b + d * row;
+            if x > lo {
+                lo = x;
+            }
+        }
+        for &(b, d) in &self.upper[..self.n_upper] {
+            let x = b + d * row;
+            if x < hi {
+                hi = x;
+            }
+        }
+        if lo > hi + 1.0 {
+            return None;
+        }
+        // Truncation, widened by one sample, bounds the span from outside; saturating
+        // casts keep huge or NaN bounds in range.
+        let l = self.xs + (lo as i32 - 1).clamp(0, self.xe - self.xs);
+        let h = self.xs + (hi as i32 + 1).min(self.xe - self.xs);
+        (l <= h).then_some((l, h))
     }
 }
 
@@ -760,7 +837,8 @@ impl Steps {
                 _mm_castsi128_ps(_mm_set1_epi32(id as i32)),
             );
             let (dp, qp) = (depth.as_mut_ptr(), ids.as_mut_ptr() as *mut f32);
-            for i in (0..depth.len()).step_by(4) {
+            let mut i = 0;
+            while i < depth.len() {
                 let e2 = _mm_sub_ps(_mm_sub_ps(one, e0), e1);
                 let dv = _mm_loadu_ps(dp.add(i));
                 let inside = _mm_and_ps(
@@ -775,6 +853,7 @@ impl Steps {
                 e0 = _mm_add_ps(e0, s0);
                 e1 = _mm_add_ps(e1, s1);
                 z = _mm_add_ps(z, sz);
+                i += 4;
             }
         }
     }
