@@ -252,10 +252,10 @@ impl Raster {
                     continue;
                 }
                 // The box of sample centres (x + 0.5) the triangle can cover.
-                let x0 = (va[0].min(vb[0]).min(vc[0]) - 0.5).ceil().max(0.0);
-                let x1 = (va[0].max(vb[0]).max(vc[0]) - 0.5).floor().min(wf - 1.0);
-                let y0 = (va[1].min(vb[1]).min(vc[1]) - 0.5).ceil().max(0.0);
-                let y1 = (va[1].max(vb[1]).max(vc[1]) - 0.5).floor().min(hf - 1.0);
+                let x0 = ceil_at_least_0(min3(va[0], vb[0], vc[0]) - 0.5);
+                let x1 = floor(max3(va[0], vb[0], vc[0]) - 0.5).min(wf - 1.0);
+                let y0 = ceil_at_least_0(min3(va[1], vb[1], vc[1]) - 0.5);
+                let y1 = floor(max3(va[1], vb[1], vc[1]) - 0.5).min(hf - 1.0);
                 if !(x0 <= x1 && y0 <= y1) {
                     continue;
                 }
@@ -387,14 +387,7 @@ impl Raster {
         } else {
             s.colour
         };
-        p.n[0][k] = n.x;
-        p.n[1][k] = n.y;
-        p.n[2][k] = n.z;
-        p.base[0][k] = base[0];
-        p.base[1][k] = base[1];
-        p.base[2][k] = base[2];
-        p.specular[k] = s.specular;
-        p.exponent[k] = s.exponent;
+        p.set(k, n, s.specular, base, s.exponent);
     }
 
     /// Shades the pixels (`px0`..`px1`, `py0`..`py1`) of the tile from its depth and id
@@ -879,6 +872,52 @@ impl Steps {
                 v[k] += self.group[k];
             }
         }
+    }
+}
+
+#[inline]
+fn min3(a: f32, b: f32, c: f32) -> f32 {
+    let m = if a < b { a } else { b };
+    if m < c {
+        m
+    } else {
+        c
+    }
+}
+
+#[inline]
+fn max3(a: f32, b: f32, c: f32) -> f32 {
+    let m = if a > b { a } else { b };
+    if m > c {
+        m
+    } else {
+        c
+    }
+}
+
+/// ⌈x⌉, and 0 for negative x (SSE2 has no rounding instruction; `ceil` is a libm call).
+/// The frame's coordinates are far below 2²⁴, where this is exact.
+#[inline]
+fn ceil_at_least_0(x: f32) -> f32 {
+    if !(x > 0.0) {
+        return 0.0;
+    }
+    let t = (x as i32) as f32;
+    if t < x {
+        t + 1.0
+    } else {
+        t
+    }
+}
+
+/// ⌊x⌋ for |x| below 2³¹ (the callers clamp the result to the frame).
+#[inline]
+fn floor(x: f32) -> f32 {
+    let t = (x.clamp(-2.0e9, 2.0e9) as i32) as f32;
+    if t > x {
+        t - 1.0
+    } else {
+        t
     }
 }
 

@@ -43,14 +43,28 @@ pub fn camera_lights(camera: &Camera) -> Lights {
     }
 }
 
-/// Four surface points, lane by lane: unnormalised normals, linear base colours,
-/// specular factors and highlight exponents.
+/// Four surface points, a lane each: the unnormalised normal with the specular factor,
+/// and the linear base colour with the highlight exponent.  Each lane is written as two
+/// whole four-float vectors (see [`Points::set`]), so that the four-lane version can load
+/// them back at once and transpose them in registers.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Points {
-    pub n: [[f32; 4]; 3],
-    pub base: [[f32; 4]; 3],
-    pub specular: [f32; 4],
-    pub exponent: [f32; 4],
+    pub a: [[f32; 4]; 4],
+    pub b: [[f32; 4]; 4],
+}
+
+impl Points {
+    #[inline]
+    pub fn set(&mut self, k: usize, n: Vec3, specular: f32, base: [f32; 3], exponent: f32) {
+        self.a[k] = [n.x, n.y, n.z, specular];
+        self.b[k] = [base[0], base[1], base[2], exponent];
+    }
+
+    #[cfg(any(test, not(target_arch = "x86_64")))]
+    fn lane(&self, k: usize) -> (Vec3, f32, [f32; 3], f32) {
+        let (a, b) = (self.a[k], self.b[k]);
+        (Vec3::new(a[0], a[1], a[2]), a[3], [b[0], b[1], b[2]], b[3])
+    }
 }
 
 /// One point lit (the reference for the four-lane version).
@@ -86,18 +100,40 @@ pub(crate) fn shade(l: &Lights, n: Vec3, base: [f32; 3], specular: f32, exponent
 pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
     let mut out = [[0.0; 4]; 3];
     for k in 0..4 {
-        let c = shade(
-            l,
-            Vec3::new(p.n[0][k], p.n[1][k], p.n[2][k]),
-            [p.base[0][k], p.base[1][k], p.base[2][k]],
-            p.specular[k],
-            p.exponent[k],
-        );
+        let (n, specular, base, exponent) = p.lane(k);
+        let c = shade(l, n, base, specular, exponent);
         for j in 0..3 {
             out[j][k] = c[j];
         }
     }
     out
+}
+
+/// A 4x4 transpose: rows in, columns out.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+unsafe fn transpose(
+    r0: std::arch::x86_64::__m128,
+    r1: std::arch::x86_64::__m128,
+    r2: std::arch::x86_64::__m128,
+    r3: std::arch::x86_64::__m128,
+) -> (
+    std::arch::x86_64::__m128,
+    std::arch::x86_64::__m128,
+    std::arch::x86_64::__m128,
+    std::arch::x86_64::__m128,
+) {
+    use std::arch::x86_64::*;
+    let t0 = _mm_unpacklo_ps(r0, r1);
+    let t1 = _mm_unpacklo_ps(r2, r3);
+    let t2 = _mm_unpackhi_ps(r0, r1);
+    let t3 = _mm_unpackhi_ps(r2, r3);
+    (
+        _mm_movelh_ps(t0, t1),
+        _mm_movehl_ps(t1, t0),
+        _mm_movelh_ps(t2, t3),
+        _mm_movehl_ps(t3, t2),
+    )
 }
 
 /// Four points lit: red, green and blue, lane by lane.
@@ -115,7 +151,10 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
             )
         };
         let zero = _mm_setzero_ps();
-        let (mut x, mut y, mut z) = (ld(&p.n[0]), ld(&p.n[1]), ld(&p.n[2]));
+        // Lanes to channels: two 4x4 transposes.
+        let (mut x, mut y, mut z, specular) =
+            transpose(ld(&p.a[0]), ld(&p.a[1]), ld(&p.a[2]), ld(&p.a[3]));
+        let (r, g, b, e) = transpose(ld(&p.b[0]), ld(&p.b[1]), ld(&p.b[2]), ld(&p.b[3]));
         let len2 = _mm_add_ps(
             _mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)),
             _mm_mul_ps(z, z),
@@ -133,7 +172,6 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
         x = _mm_mul_ps(x, inv);
         y = _mm_mul_ps(y, inv);
         z = _mm_mul_ps(z, inv);
-        let e = ld(&p.exponent);
         let mut diffuse = splat(l.ambient);
         let mut spec = zero;
         for &(dir, half, i) in &l.lights {
@@ -144,10 +182,10 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
             let s = _mm_div_ps(h, _mm_add_ps(_mm_sub_ps(e, _mm_mul_ps(e, h)), h));
             spec = _mm_add_ps(spec, _mm_and_ps(lit, _mm_mul_ps(s, splat(i))));
         }
-        let s = _mm_mul_ps(spec, ld(&p.specular));
+        let s = _mm_mul_ps(spec, specular);
         let mut out = [[0.0f32; 4]; 3];
-        for (o, b) in out.iter_mut().zip(&p.base) {
-            let c = _mm_min_ps(_mm_add_ps(_mm_mul_ps(ld(b), diffuse), s), splat(1.0));
+        for (o, c) in out.iter_mut().zip([r, g, b]) {
+            let c = _mm_min_ps(_mm_add_ps(_mm_mul_ps(c, diffuse), s), splat(1.0));
             _mm_storeu_ps(o.as_mut_ptr(), c);
         }
         out
@@ -179,22 +217,14 @@ mod tests {
         for _ in 0..500 {
             let mut p = Points::default();
             for k in 0..4 {
-                for j in 0..3 {
-                    p.n[j][k] = rnd() * 3.0;
-                    p.base[j][k] = rnd().abs();
-                }
-                p.specular[k] = rnd().abs();
-                p.exponent[k] = 4.0 + rnd().abs() * 96.0;
+                let n = Vec3::new(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
+                let base = [rnd().abs(), rnd().abs(), rnd().abs()];
+                p.set(k, n, rnd().abs(), base, 4.0 + rnd().abs() * 96.0);
             }
             let four = shade4(&l, &p);
             for k in 0..4 {
-                let one = shade(
-                    &l,
-                    Vec3::new(p.n[0][k], p.n[1][k], p.n[2][k]),
-                    [p.base[0][k], p.base[1][k], p.base[2][k]],
-                    p.specular[k],
-                    p.exponent[k],
-                );
+                let (n, specular, base, exponent) = p.lane(k);
+                let one = shade(&l, n, base, specular, exponent);
                 for (o, f) in one.iter().zip(&four) {
                     assert!((o - f[k]).abs() < 1e-5, "{one:?} vs lane {k}");
                 }
