@@ -96,7 +96,7 @@ pub struct Raster {
     /// Per sample row: the background colour (linear).
     bg_samples: Vec<[f32; 3]>,
     /// Per pixel row: the background colour (sRGB bytes).
-    bg_pixels: Vec<[u8; 3]>,
+    bg_pixels: Vec<[u8; 4]>,
 }
 
 /// The tile size in output pixels.
@@ -193,7 +193,8 @@ impl Raster {
         for py in 0..out.height as usize {
             let rows = &self.bg_samples[py * ss as usize..(py + 1) * ss as usize];
             let mean = [0, 1, 2].map(|k| rows.iter().map(|r| r[k]).sum::<f32>() / ss as f32);
-            self.bg_pixels.push(mean.map(linear_to_srgb));
+            let [r, g, b] = mean.map(linear_to_srgb);
+            self.bg_pixels.push([r, g, b, 255]);
         }
 
         self.meshes.clear();
@@ -332,7 +333,7 @@ impl Raster {
                         let row = &mut out.rgba[((py * out.width + px0) * 4) as usize
                             ..((py * out.width + px1) * 4) as usize];
                         for p in row.chunks_exact_mut(4) {
-                            p.copy_from_slice(&[c[0], c[1], c[2], 255]);
+                            p.copy_from_slice(&c);
                         }
                     }
                     continue;
@@ -423,9 +424,14 @@ impl Raster {
                 let at = row_out + px as usize * 4;
                 let slots = &row[lx * n..lx * n + n];
                 let first = slots[0];
-                if slots.iter().all(|&s| s == first) {
+                let uniform = match *slots {
+                    [_] => true,
+                    [_, b, c, d] => (b == first) & (c == first) & (d == first),
+                    _ => slots.iter().all(|&s| s == first),
+                };
+                if uniform {
                     if first == 0 {
-                        out.rgba[at..at + 4].copy_from_slice(&[bg[0], bg[1], bg[2], 255]);
+                        out.rgba[at..at + 4].copy_from_slice(&bg);
                     } else {
                         let point = ((px * ss) as f32 + half, (py * ss) as f32 + half);
                         self.point(frame, first, point, &mut whole.points, whole.len);
