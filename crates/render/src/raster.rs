@@ -83,13 +83,28 @@ impl Default for Style {
 ///    the pixel centre; an edge pixel shades each of its surfaces once, at the first
 ///    sample it covers, and blends them by coverage with the background.  Tiles that no
 ///    triangle reaches are filled with the background directly.
-#[derive(Default)]
+///
+/// Consecutive frames of an animation mostly differ where the hands and face move: a tile
+/// whose triangles are bit for bit those it had in the previous frame drawn with this
+/// `Raster` (same size, style and lights too) gets the previous frame's pixels, which are
+/// exactly what drawing it again would give.  [`Raster::reuse_unchanged_tiles`] turns
+/// that off.
 pub struct Raster {
+    /// Copy unchanged tiles from the previous frame (default: on).
+    pub reuse_unchanged_tiles: bool,
     screen: Vec<[f32; 4]>,
     tris: Vec<Tri>,
     shading: Vec<TriShade>,
     meshes: Vec<MeshShade>,
     bins: Vec<Vec<u32>>,
+    /// The previous frame: its triangles, bins, what else decides its pixels, and the
+    /// pixels.
+    prev_tris: Vec<Tri>,
+    prev_shading: Vec<TriShade>,
+    prev_bins: Vec<Vec<u32>>,
+    prev_key: Option<FrameKey>,
+    prev_rgba: Vec<u8>,
+    reused: usize,
     acc: Vec<(usize, [f32; 3])>,
     depth: Vec<f32>,
     ids: Vec<u32>,
@@ -97,6 +112,100 @@ pub struct Raster {
     bg_samples: Vec<[f32; 3]>,
     /// Per pixel row: the background colour (sRGB bytes).
     bg_pixels: Vec<[u8; 4]>,
+}
+
+impl Default for Raster {
+    fn default() -> Self {
+        Raster {
+            reuse_unchanged_tiles: true,
+            screen: Vec::new(),
+            tris: Vec::new(),
+            shading: Vec::new(),
+            meshes: Vec::new(),
+            bins: Vec::new(),
+            prev_tris: Vec::new(),
+            prev_shading: Vec::new(),
+            prev_bins: Vec::new(),
+            prev_key: None,
+            prev_rgba: Vec::new(),
+            reused: 0,
+            acc: Vec::new(),
+            depth: Vec::new(),
+            ids: Vec::new(),
+            bg_samples: Vec::new(),
+            bg_pixels: Vec::new(),
+        }
+    }
+}
+
+/// Everything besides a tile's triangles that decides its pixels, as bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct FrameKey {
+    size: (u32, u32),
+    supersample: u32,
+    background: ([u8; 3], [u8; 3]),
+    lights: [u32; 22],
+}
+
+impl FrameKey {
+    fn new(out: &Image, ss: u32, style: &Style, l: &Lights) -> FrameKey {
+        let mut lights = [0u32; 22];
+        let mut i = 0;
+        let mut put = |v: f32| {
+            lights[i] = v.to_bits();
+            i += 1;
+        };
+        for (d, h, w) in l.lights {
+            for v in [d.x, d.y, d.z, h.x, h.y, h.z, w] {
+                put(v);
+            }
+        }
+        put(l.ambient);
+        FrameKey {
+            size: (out.width, out.height),
+            supersample: ss,
+            background: (style.background_top, style.background_bottom),
+            lights,
+        }
+    }
+}
+
+impl Tri {
+    fn bits(&self) -> [u32; 13] {
+        let f = [
+            self.e0, self.e1, self.z, self.e0x, self.e0y, self.e1x, self.e1y, self.zx, self.zy,
+        ]
+        .map(f32::to_bits);
+        let [a, b, c, d] = [self.x0, self.y0, self.x1, self.y1].map(|v| v as u32);
+        [
+            f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], a, b, c, d,
+        ]
+    }
+}
+
+impl TriShade {
+    /// What its pixels depend on (with flat colours; vertex colours are never reused).
+    fn bits(&self) -> [u32; 16] {
+        [
+            self.n.x,
+            self.n.y,
+            self.n.z,
+            self.nx.x,
+            self.nx.y,
+            self.nx.z,
+            self.ny.x,
+            self.ny.y,
+            self.ny.z,
+            self.origin[0],
+            self.origin[1],
+            self.colour[0],
+            self.colour[1],
+            self.colour[2],
+            self.specular,
+            self.exponent,
+        ]
+        .map(f32::to_bits)
+    }
 }
 
 /// The tile size in output pixels.
@@ -313,6 +422,11 @@ impl Raster {
             }
         }
 
+        let key = FrameKey::new(out, ss, style, &frame.lights);
+        let reuse = self.reuse_unchanged_tiles
+            && self.prev_key == Some(key)
+            && self.prev_rgba.len() == out.rgba.len();
+        self.reused = 0;
         // Passes 2 and 3, tile by tile.
         let layout = Layout::new(ss);
         let slots = layout.row_slots * (TILE_PX / layout.gh as u32 * ss) as usize;
@@ -338,6 +452,15 @@ impl Raster {
                     }
                     continue;
                 }
+                if reuse && self.unchanged((by * tiles_x + bx) as usize) {
+                    for py in py0..py1 {
+                        let r = ((py * out.width + px0) * 4) as usize
+                            ..((py * out.width + px1) * 4) as usize;
+                        out.rgba[r.clone()].copy_from_slice(&self.prev_rgba[r]);
+                    }
+                    self.reused += 1;
+                    continue;
+                }
                 self.depth.fill(f32::INFINITY);
                 self.ids.fill(0);
                 let (tx1, ty1) = ((ox + tile).min(w) as i32 - 1, (oy + tile).min(h) as i32 - 1);
@@ -354,6 +477,38 @@ impl Raster {
                 self.resolve_tile(&frame, &layout, (px0, py0, px1, py1), out);
             }
         }
+        // This frame becomes the previous one.
+        if self.reuse_unchanged_tiles {
+            std::mem::swap(&mut self.tris, &mut self.prev_tris);
+            std::mem::swap(&mut self.shading, &mut self.prev_shading);
+            std::mem::swap(&mut self.bins, &mut self.prev_bins);
+            self.prev_bins.truncate(n_tiles);
+            self.prev_key = Some(key);
+            self.prev_rgba.clear();
+            self.prev_rgba.extend_from_slice(&out.rgba);
+        }
+    }
+
+    /// How many tiles the last frame copied from the one before.
+    pub fn reused_tiles(&self) -> usize {
+        self.reused
+    }
+
+    /// Whether tile `i` has the same triangles, bit for bit and in the same order, as in
+    /// the previous frame (and none with vertex colours, which live outside them).
+    fn unchanged(&self, i: usize) -> bool {
+        let (Some(now), Some(before)) = (self.bins.get(i), self.prev_bins.get(i)) else {
+            return false;
+        };
+        now.len() == before.len()
+            && now.iter().zip(before).all(|(&a, &b)| {
+                let (a, b) = (a as usize, b as usize);
+                let (sa, sb) = (&self.shading[a], &self.prev_shading[b]);
+                !sa.vertex_colours
+                    && !sb.vertex_colours
+                    && self.tris[a].bits() == self.prev_tris[b].bits()
+                    && sa.bits() == sb.bits()
+            })
     }
 
     /// What lighting needs of triangle `id` (1-based) at the sample-space point

@@ -181,3 +181,43 @@ fn frames_differ_only_where_joints_move() {
         )
     );
 }
+
+/// Reusing unchanged tiles gives exactly the pixels of drawing every frame afresh: a
+/// signing motion (arms, fingers, head) rendered with one `Raster` and with a new one per
+/// frame without reuse, byte for byte; and reuse does happen.
+#[test]
+fn reused_tiles_match_a_fresh_render() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let cam = Camera::preset("front", &a, 4.0 / 3.0).unwrap();
+    let style = Style::default();
+    let (mut warm, mut posed) = (Raster::default(), Posed::default());
+    let mut reused = 0;
+    for i in 0..12 {
+        let t = i as f32 / 11.0;
+        let mut pose = s.neutral_pose();
+        for (j, q) in [
+            ("r_shoulder", Quat::from_rotation_x(-0.9 * t)),
+            ("r_elbow", Quat::from_rotation_x(-1.6 * t)),
+            ("r_index1", Quat::from_rotation_z(1.2 * t)),
+            ("skullbase", Quat::from_rotation_y(0.3 * (t * 6.0).sin())),
+        ] {
+            pose.rotations[s.find(j).unwrap()] = q;
+        }
+        let mut world = vec![Affine3A::IDENTITY; s.len()];
+        s.world_transforms(&pose, &mut world);
+        let mut a_img = Image::new(320, 240);
+        render_frame(&a, &world, &cam, &style, &mut warm, &mut posed, &mut a_img);
+        reused += warm.reused_tiles();
+        let mut fresh = Raster::default();
+        fresh.reuse_unchanged_tiles = false;
+        let mut b_img = Image::new(320, 240);
+        render_frame(&a, &world, &cam, &style, &mut fresh, &mut posed, &mut b_img);
+        assert_eq!(fresh.reused_tiles(), 0);
+        assert!(
+            a_img.rgba == b_img.rgba,
+            "frame {i} differs from a fresh render"
+        );
+    }
+    assert!(reused > 20, "only {reused} tiles were reused in 12 frames");
+}
