@@ -1,7 +1,9 @@
 //! Rendering speed: the default avatar at 640x480, one frame and 90 frames (a 3-second sign
 //! at 30 fps) on one core and on all cores; GIF encoding of those 90 frames separately.
 //! Run: `cargo bench -p gebaar-render`.  Target: >= 10x real time on one core, i.e. the 90
-//! frames in <= 0.3 s, excluding encoding.
+//! frames in <= 0.3 s, excluding encoding.  Consecutive frames reuse the tiles that did
+//! not change (`Raster::reuse_unchanged_tiles`); `one_frame_640x480_no_reuse` draws every
+//! tile.
 
 use avatar::default_avatar::default_avatar;
 use hanim::{Affine3A, Quat};
@@ -104,6 +106,29 @@ fn gif_encode_ninety_frames(b: divan::Bencher) {
     let f = frames(2);
     let path = std::env::temp_dir().join("gebaar-bench.gif");
     b.bench_local(|| render::write::gif(&path, &f, 30.0, 10).unwrap());
+}
+
+/// Every tile drawn afresh (as for a single picture, or a sign where everything moves).
+#[divan::bench(sample_count = 20)]
+fn one_frame_640x480_no_reuse(b: divan::Bencher) {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let (mut r, mut posed, mut img) = (Raster::default(), Posed::default(), Image::new(640, 480));
+    r.reuse_unchanged_tiles = false;
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) % p.len();
+        render_frame(
+            &a,
+            &p[i],
+            &cam,
+            &Style::default(),
+            &mut r,
+            &mut posed,
+            &mut img,
+        );
+    });
 }
 
 #[divan::bench(sample_count = 20)]
