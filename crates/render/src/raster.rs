@@ -4,7 +4,7 @@
 
 use crate::camera::Camera;
 use crate::shade::{camera_lights, shade4, Lights, Points};
-use hanim::{Vec3, Vec4};
+use hanim::{Mat4, Vec3, Vec4};
 use std::sync::OnceLock;
 
 /// An RGBA image, 8 bits per channel, rows top to bottom.
@@ -105,6 +105,12 @@ pub struct Raster {
     prev_key: Option<FrameKey>,
     prev_rgba: Vec<u8>,
     reused: usize,
+    /// Per mesh: what it was last set up from, and its triangles' range in `tris` (this
+    /// frame) and `prev_tris`.
+    prev_meshes: Vec<MeshCopy>,
+    ranges: Vec<(usize, usize)>,
+    prev_ranges: Vec<(usize, usize)>,
+    prev_setup: Option<SetupKey>,
     acc: Vec<(usize, [f32; 3])>,
     depth: Vec<f32>,
     ids: Vec<u32>,
@@ -129,6 +135,10 @@ impl Default for Raster {
             prev_key: None,
             prev_rgba: Vec::new(),
             reused: 0,
+            prev_meshes: Vec::new(),
+            ranges: Vec::new(),
+            prev_ranges: Vec::new(),
+            prev_setup: None,
             acc: Vec::new(),
             depth: Vec::new(),
             ids: Vec::new(),
@@ -205,6 +215,78 @@ impl TriShade {
             self.exponent,
         ]
         .map(f32::to_bits)
+    }
+}
+
+/// What set-up depends on besides the mesh: the camera's matrix and the sample grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct SetupKey {
+    vp: [u32; 16],
+    size: (u32, u32),
+}
+
+impl SetupKey {
+    fn new(vp: &Mat4, w: u32, h: u32) -> SetupKey {
+        SetupKey {
+            vp: vp.to_cols_array().map(f32::to_bits),
+            size: (w, h),
+        }
+    }
+}
+
+/// A copy of what a mesh was last set up from, compared bit for bit.
+#[derive(Default)]
+struct MeshCopy {
+    positions: Vec<[u32; 3]>,
+    normals: Vec<[u32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    double_sided: bool,
+    shade: Option<[u32; 6]>,
+}
+
+fn bits3(v: &Vec3) -> [u32; 3] {
+    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+}
+
+fn shade_bits(s: &MeshShade) -> [u32; 6] {
+    [
+        s.colour[0].to_bits(),
+        s.colour[1].to_bits(),
+        s.colour[2].to_bits(),
+        s.specular.to_bits(),
+        s.exponent.to_bits(),
+        s.vertex_colours as u32,
+    ]
+}
+
+impl MeshCopy {
+    fn same(&self, m: &DrawMesh<'_>, s: &MeshShade) -> bool {
+        self.shade == Some(shade_bits(s))
+            && self.double_sided == m.double_sided
+            && self.triangles.as_slice() == m.triangles
+            && self.positions.len() == m.positions.len()
+            && self.normals.len() == m.normals.len()
+            && self
+                .positions
+                .iter()
+                .zip(m.positions)
+                .all(|(a, b)| *a == bits3(b))
+            && self
+                .normals
+                .iter()
+                .zip(m.normals)
+                .all(|(a, b)| *a == bits3(b))
+    }
+
+    fn set(&mut self, m: &DrawMesh<'_>, s: &MeshShade) {
+        self.positions.clear();
+        self.positions.extend(m.positions.iter().map(bits3));
+        self.normals.clear();
+        self.normals.extend(m.normals.iter().map(bits3));
+        self.triangles.clear();
+        self.triangles.extend_from_slice(m.triangles);
+        self.double_sided = m.double_sided;
+        self.shade = Some(shade_bits(s));
     }
 }
 
@@ -337,87 +419,35 @@ impl Raster {
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (wf, hf) = (w as f32, h as f32);
+        let setup_key = SetupKey::new(&vp, w, h);
+        let cache = self.reuse_unchanged_tiles && self.prev_setup == Some(setup_key);
+        self.prev_meshes
+            .resize_with(meshes.len(), MeshCopy::default);
+        self.ranges.clear();
+        self.ranges.resize(meshes.len(), (0, 0));
         for &(_, k) in &order {
             let m = &meshes[k];
-            self.screen.clear();
-            self.screen.extend(m.positions.iter().map(|p| {
-                let c = vp * p.extend(1.0);
-                // Near plane: vertices behind the camera mark their triangles dropped (the
-                // camera frames the avatar from outside; close-ups lose edge triangles).
-                if c.w < 1e-3 {
-                    return [f32::NAN, 0.0, 0.0, 0.0];
+            let start = self.tris.len();
+            if cache && self.prev_meshes[k].same(m, &self.meshes[k]) {
+                // Nothing about this mesh changed: last frame's set-up triangles.
+                let (a, b) = self.prev_ranges[k];
+                self.tris.extend_from_slice(&self.prev_tris[a..b]);
+                self.shading.extend_from_slice(&self.prev_shading[a..b]);
+            } else {
+                self.setup_mesh(k, m, &vp, (wf, hf));
+                if self.reuse_unchanged_tiles {
+                    self.prev_meshes[k].set(m, &self.meshes[k]);
                 }
-                let (x, y, z) = to_screen(c, wf, hf);
-                [x, y, z, 1.0 / c.w]
-            }));
-            for (ti, t) in m.triangles.iter().enumerate() {
-                let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
-                let (va, vb, vc) = (self.screen[ia], self.screen[ib], self.screen[ic]);
-                if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
-                    continue;
-                }
-                let area = (vb[0] - va[0]) * (vc[1] - va[1]) - (vb[1] - va[1]) * (vc[0] - va[0]);
-                // Screen y grows downward: front (counter-clockwise) faces have negative area.
-                if area.abs() < 1e-12 || (area > 0.0 && !m.double_sided) {
-                    continue;
-                }
-                // The box of sample centres (x + 0.5) the triangle can cover.
-                let x0 = ceil_at_least_0(min3(va[0], vb[0], vc[0]) - 0.5);
-                let x1 = floor(max3(va[0], vb[0], vc[0]) - 0.5).min(wf - 1.0);
-                let y0 = ceil_at_least_0(min3(va[1], vb[1], vc[1]) - 0.5);
-                let y1 = floor(max3(va[1], vb[1], vc[1]) - 0.5).min(hf - 1.0);
-                if !(x0 <= x1 && y0 <= y1) {
-                    continue;
-                }
-                let inv_area = 1.0 / area;
-                let (px, py) = (x0 + 0.5, y0 + 0.5);
-                let e0 =
-                    ((vc[0] - vb[0]) * (py - vb[1]) - (vc[1] - vb[1]) * (px - vb[0])) * inv_area;
-                let e1 =
-                    ((va[0] - vc[0]) * (py - vc[1]) - (va[1] - vc[1]) * (px - vc[0])) * inv_area;
-                let (e0x, e0y) = (-(vc[1] - vb[1]) * inv_area, (vc[0] - vb[0]) * inv_area);
-                let (e1x, e1y) = (-(va[1] - vc[1]) * inv_area, (va[0] - vc[0]) * inv_area);
-                let (za, zb) = (va[2] - vc[2], vb[2] - vc[2]);
-                let tri = Tri {
-                    e0,
-                    e1,
-                    z: vc[2] + e0 * za + e1 * zb,
-                    e0x,
-                    e0y,
-                    e1x,
-                    e1y,
-                    zx: e0x * za + e1x * zb,
-                    zy: e0y * za + e1y * zb,
-                    x0: x0 as i32,
-                    y0: y0 as i32,
-                    x1: x1 as i32,
-                    y1: y1 as i32,
-                };
-                let nc = m.normals[ic] * vc[3];
-                let (na, nb) = (m.normals[ia] * va[3] - nc, m.normals[ib] * vb[3] - nc);
-                let ms = &self.meshes[k];
-                self.shading.push(TriShade {
-                    n: nc + na * e0 + nb * e1,
-                    nx: na * e0x + nb * e1x,
-                    ny: na * e0y + nb * e1y,
-                    origin: [px, py],
-                    colour: ms.colour,
-                    specular: ms.specular,
-                    exponent: ms.exponent,
-                    vertex_colours: ms.vertex_colours,
-                    inv_w: [va[3], vb[3], vc[3]],
-                    mesh: k as u32,
-                    index: ti as u32,
-                });
-                let id = self.tris.len() as u32;
-                self.tris.push(tri);
-                // Tiles are a power of two wide: shifts, not divisions.
-                let (bx0, bx1) = (tri.x0 as u32 >> tile_shift, tri.x1 as u32 >> tile_shift);
-                let (by0, by1) = (tri.y0 as u32 >> tile_shift, tri.y1 as u32 >> tile_shift);
-                for by in by0..=by1 {
-                    for bx in bx0..=bx1 {
-                        self.bins[(by * tiles_x + bx) as usize].push(id);
-                    }
+            }
+            self.ranges[k] = (start, self.tris.len());
+        }
+        for (id, tri) in self.tris.iter().enumerate() {
+            // Tiles are a power of two wide: shifts, not divisions.
+            let (bx0, bx1) = (tri.x0 as u32 >> tile_shift, tri.x1 as u32 >> tile_shift);
+            let (by0, by1) = (tri.y0 as u32 >> tile_shift, tri.y1 as u32 >> tile_shift);
+            for by in by0..=by1 {
+                for bx in bx0..=bx1 {
+                    self.bins[(by * tiles_x + bx) as usize].push(id as u32);
                 }
             }
         }
@@ -482,6 +512,8 @@ impl Raster {
             std::mem::swap(&mut self.tris, &mut self.prev_tris);
             std::mem::swap(&mut self.shading, &mut self.prev_shading);
             std::mem::swap(&mut self.bins, &mut self.prev_bins);
+            std::mem::swap(&mut self.ranges, &mut self.prev_ranges);
+            self.prev_setup = Some(setup_key);
             self.prev_bins.truncate(n_tiles);
             self.prev_key = Some(key);
             self.prev_rgba.clear();
@@ -509,6 +541,81 @@ impl Raster {
                     && self.tris[a].bits() == self.prev_tris[b].bits()
                     && sa.bits() == sb.bits()
             })
+    }
+
+    /// Sets up the front-facing triangles of mesh `k` that reach the frame.
+    fn setup_mesh(&mut self, k: usize, m: &DrawMesh<'_>, vp: &Mat4, (wf, hf): (f32, f32)) {
+        let vp = *vp;
+        self.screen.clear();
+        self.screen.extend(m.positions.iter().map(|p| {
+            let c = vp * p.extend(1.0);
+            // Near plane: vertices behind the camera mark their triangles dropped (the
+            // camera frames the avatar from outside; close-ups lose edge triangles).
+            if c.w < 1e-3 {
+                return [f32::NAN, 0.0, 0.0, 0.0];
+            }
+            let (x, y, z) = to_screen(c, wf, hf);
+            [x, y, z, 1.0 / c.w]
+        }));
+        for (ti, t) in m.triangles.iter().enumerate() {
+            let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
+            let (va, vb, vc) = (self.screen[ia], self.screen[ib], self.screen[ic]);
+            if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
+                continue;
+            }
+            let area = (vb[0] - va[0]) * (vc[1] - va[1]) - (vb[1] - va[1]) * (vc[0] - va[0]);
+            // Screen y grows downward: front (counter-clockwise) faces have negative area.
+            if area.abs() < 1e-12 || (area > 0.0 && !m.double_sided) {
+                continue;
+            }
+            // The box of sample centres (x + 0.5) the triangle can cover.
+            let x0 = ceil_at_least_0(min3(va[0], vb[0], vc[0]) - 0.5);
+            let x1 = floor(max3(va[0], vb[0], vc[0]) - 0.5).min(wf - 1.0);
+            let y0 = ceil_at_least_0(min3(va[1], vb[1], vc[1]) - 0.5);
+            let y1 = floor(max3(va[1], vb[1], vc[1]) - 0.5).min(hf - 1.0);
+            if !(x0 <= x1 && y0 <= y1) {
+                continue;
+            }
+            let inv_area = 1.0 / area;
+            let (px, py) = (x0 + 0.5, y0 + 0.5);
+            let e0 = ((vc[0] - vb[0]) * (py - vb[1]) - (vc[1] - vb[1]) * (px - vb[0])) * inv_area;
+            let e1 = ((va[0] - vc[0]) * (py - vc[1]) - (va[1] - vc[1]) * (px - vc[0])) * inv_area;
+            let (e0x, e0y) = (-(vc[1] - vb[1]) * inv_area, (vc[0] - vb[0]) * inv_area);
+            let (e1x, e1y) = (-(va[1] - vc[1]) * inv_area, (va[0] - vc[0]) * inv_area);
+            let (za, zb) = (va[2] - vc[2], vb[2] - vc[2]);
+            let tri = Tri {
+                e0,
+                e1,
+                z: vc[2] + e0 * za + e1 * zb,
+                e0x,
+                e0y,
+                e1x,
+                e1y,
+                zx: e0x * za + e1x * zb,
+                zy: e0y * za + e1y * zb,
+                x0: x0 as i32,
+                y0: y0 as i32,
+                x1: x1 as i32,
+                y1: y1 as i32,
+            };
+            let nc = m.normals[ic] * vc[3];
+            let (na, nb) = (m.normals[ia] * va[3] - nc, m.normals[ib] * vb[3] - nc);
+            let ms = &self.meshes[k];
+            self.shading.push(TriShade {
+                n: nc + na * e0 + nb * e1,
+                nx: na * e0x + nb * e1x,
+                ny: na * e0y + nb * e1y,
+                origin: [px, py],
+                colour: ms.colour,
+                specular: ms.specular,
+                exponent: ms.exponent,
+                vertex_colours: ms.vertex_colours,
+                inv_w: [va[3], vb[3], vc[3]],
+                mesh: k as u32,
+                index: ti as u32,
+            });
+            self.tris.push(tri);
+        }
     }
 
     /// What lighting needs of triangle `id` (1-based) at the sample-space point

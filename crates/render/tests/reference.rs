@@ -112,8 +112,8 @@ fn default_avatar_every_preset_draws_the_avatar() {
     }
 }
 
-#[test]
-fn real_avatar_jin_front() {
+/// JinLOA4 from the test data, or `None` (and a SKIPPED line) when it is missing.
+fn jin() -> Option<Avatar> {
     let dir = std::env::var_os("GEBAAR_TESTDATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
@@ -125,10 +125,16 @@ fn real_avatar_jin_front() {
             "SKIPPED: {} is missing (set GEBAAR_TESTDATA)",
             path.display()
         );
-        return;
+        return None;
     }
     let (a, _) =
         avatar::load_path(&path, avatar::Limits::default()).unwrap_or_else(|(d, _)| panic!("{d}"));
+    Some(a)
+}
+
+#[test]
+fn real_avatar_jin_front() {
+    let Some(a) = jin() else { return };
     let rot = [
         ("r_shoulder", Quat::from_rotation_z(-1.0)),
         ("r_elbow", Quat::from_rotation_x(-1.2)),
@@ -220,4 +226,48 @@ fn reused_tiles_match_a_fresh_render() {
         );
     }
     assert!(reused > 20, "only {reused} tiles were reused in 12 frames");
+    // Another camera, then another size, then another avatar's meshes, with the same
+    // warm Raster: nothing stale may show.
+    let mut world = vec![Affine3A::IDENTITY; s.len()];
+    s.world_transforms(&s.neutral_pose(), &mut world);
+    let other = Camera::preset("three-quarter", &a, 4.0 / 3.0).unwrap();
+    for (cam, size) in [
+        (&other, (320, 240)),
+        (&other, (200, 150)),
+        (&cam, (200, 150)),
+    ] {
+        let mut a_img = Image::new(size.0, size.1);
+        render_frame(&a, &world, cam, &style, &mut warm, &mut posed, &mut a_img);
+        let mut fresh = Raster::default();
+        let mut b_img = Image::new(size.0, size.1);
+        render_frame(&a, &world, cam, &style, &mut fresh, &mut posed, &mut b_img);
+        assert!(
+            a_img.rgba == b_img.rgba,
+            "{size:?} differs from a fresh render"
+        );
+    }
+    if let Some(jin) = jin() {
+        let cam = Camera::preset("front", &jin, 4.0 / 3.0).unwrap();
+        let mut world = vec![Affine3A::IDENTITY; jin.skeleton.len()];
+        jin.skeleton
+            .world_transforms(&jin.skeleton.neutral_pose(), &mut world);
+        let mut a_img = Image::new(200, 150);
+        render_frame(
+            &jin, &world, &cam, &style, &mut warm, &mut posed, &mut a_img,
+        );
+        let mut b_img = Image::new(200, 150);
+        render_frame(
+            &jin,
+            &world,
+            &cam,
+            &style,
+            &mut Raster::default(),
+            &mut Posed::default(),
+            &mut b_img,
+        );
+        assert!(
+            a_img.rgba == b_img.rgba,
+            "JinLOA4 after the default avatar differs"
+        );
+    }
 }
