@@ -1004,7 +1004,7 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
         let name = display_name(path);
         let result = match kind {
             OutKind::Png => render::write::png(path, &frames[0]),
-            OutKind::Gif => render::write::gif(path, &frames, args.fps, 10),
+            OutKind::Gif => render::write::gif(path, &frames, args.fps, 10, threads),
             OutKind::Video => render::write::video(path, &frames, args.fps),
             OutKind::Folder => render::write::png_sequence(path, &frames).map(|_| ()),
         };

@@ -102,10 +102,18 @@ fn ninety_frames_all_cores() -> usize {
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]
-fn gif_encode_ninety_frames(b: divan::Bencher) {
+fn gif_encode_ninety_frames_one_core(b: divan::Bencher) {
     let f = frames(2);
     let path = std::env::temp_dir().join("gebaar-bench.gif");
-    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10).unwrap());
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, 1).unwrap());
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn gif_encode_ninety_frames_all_cores(b: divan::Bencher) {
+    let f = frames(2);
+    let path = std::env::temp_dir().join("gebaar-bench.gif");
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, n).unwrap());
 }
 
 /// Every tile drawn afresh (as for a single picture, or a sign where everything moves).

@@ -92,23 +92,53 @@ pub fn png_sequence(dir: &Path, frames: &[Image]) -> std::io::Result<Vec<PathBuf
 }
 
 /// An animated, looping GIF at `fps`.  `speed` is the gif crate's quantiser speed
-/// (1 best … 30 fastest).
-pub fn gif(path: &Path, frames: &[Image], fps: f32, speed: i32) -> std::io::Result<()> {
+/// (1 best … 30 fastest).  Frames are quantised and LZW-compressed on `threads` threads
+/// and written in order: the file is the same whatever the thread count.
+pub fn gif(
+    path: &Path,
+    frames: &[Image],
+    fps: f32,
+    speed: i32,
+    threads: usize,
+) -> std::io::Result<()> {
     let Some(first) = frames.first() else {
         return Err(std::io::Error::other("no frames"));
     };
     let (w, h) = (first.width as u16, first.height as u16);
+    if frames
+        .iter()
+        .any(|f| (f.width, f.height) != (first.width, first.height))
+    {
+        return Err(std::io::Error::other("frames of different sizes"));
+    }
     let delay = (100.0 / fps).round().max(1.0) as u16;
+    let encode = |img: &Image| {
+        let mut rgba = img.rgba.clone();
+        let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, speed.clamp(1, 30));
+        frame.delay = delay;
+        frame.make_lzw_pre_encoded();
+        frame
+    };
+    let threads = threads.clamp(1, frames.len());
+    let chunk = frames.len().div_ceil(threads);
+    let encoded: Vec<gif::Frame<'static>> = std::thread::scope(|s| {
+        let parts: Vec<_> = frames
+            .chunks(chunk)
+            .map(|part| s.spawn(move || part.iter().map(encode).collect::<Vec<_>>()))
+            .collect();
+        parts
+            .into_iter()
+            .flat_map(|p| p.join().expect("GIF encoding thread"))
+            .collect()
+    });
     atomically(path, |f| {
         let mut enc = gif::Encoder::new(std::io::BufWriter::new(f), w, h, &[])
             .map_err(std::io::Error::other)?;
         enc.set_repeat(gif::Repeat::Infinite)
             .map_err(std::io::Error::other)?;
-        for img in frames {
-            let mut rgba = img.rgba.clone();
-            let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, speed.clamp(1, 30));
-            frame.delay = delay;
-            enc.write_frame(&frame).map_err(std::io::Error::other)?;
+        for frame in &encoded {
+            enc.write_lzw_pre_encoded_frame(frame)
+                .map_err(std::io::Error::other)?;
         }
         Ok(())
     })
@@ -248,6 +278,41 @@ pub fn contact_sheet(frames: &[(f32, &Image)], columns: u32) -> Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Parallel GIF encoding writes the same file as one thread, and it reads back with
+    /// every frame.
+    #[test]
+    fn gif_is_the_same_on_any_number_of_threads() {
+        let frames: Vec<Image> = (0..7u8)
+            .map(|k| {
+                let mut img = Image::new(40, 30);
+                for (i, px) in img.rgba.chunks_exact_mut(4).enumerate() {
+                    px.copy_from_slice(&[(i as u8).wrapping_mul(k), k * 30, 200 - k, 255]);
+                }
+                img
+            })
+            .collect();
+        let dir = std::env::temp_dir();
+        let id = std::process::id();
+        let (one, many) = (
+            dir.join(format!("gebaar-gif-1-{id}.gif")),
+            dir.join(format!("gebaar-gif-3-{id}.gif")),
+        );
+        gif(&one, &frames, 10.0, 10, 1).unwrap();
+        gif(&many, &frames, 10.0, 10, 3).unwrap();
+        let (a, b) = (std::fs::read(&one).unwrap(), std::fs::read(&many).unwrap());
+        assert!(a == b, "the files differ");
+        let mut opts = ::gif::DecodeOptions::new();
+        opts.set_color_output(::gif::ColorOutput::RGBA);
+        let mut dec = opts.read_info(std::io::Cursor::new(&a)).unwrap();
+        let mut n = 0;
+        while dec.read_next_frame().unwrap().is_some() {
+            n += 1;
+        }
+        assert_eq!(n, frames.len());
+        let _ = std::fs::remove_file(one);
+        let _ = std::fs::remove_file(many);
+    }
 
     #[test]
     fn a_failed_write_leaves_the_old_file_and_no_temporary() {
