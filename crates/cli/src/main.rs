@@ -999,14 +999,48 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, 64);
     let progress = std::io::stderr().is_terminal();
-    let frames = render_frames(&avatar, &tl, &camera, &times, (w, h), threads, progress);
+    // Up to 12 frames, evenly spread, for the contact sheet (from the animation's own
+    // frames when there are several, else 12 frames across the sign).
+    let sheet_picks: Vec<usize> = if args.contact_sheet.is_some() && times.len() > 1 {
+        let n = times.len().min(12);
+        (0..n)
+            .map(|k| k * (times.len() - 1) / (n - 1).max(1))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut kept: Vec<(usize, render::Image)> = Vec::new();
     if let (Some(kind), Some(path)) = (&out_kind, &args.out) {
         let name = display_name(path);
         let result = match kind {
-            OutKind::Png => render::write::png(path, &frames[0]),
-            OutKind::Gif => render::write::gif(path, &frames, args.fps, 10, threads),
-            OutKind::Video => render::write::video(path, &frames, args.fps),
-            OutKind::Folder => render::write::png_sequence(path, &frames).map(|_| ()),
+            OutKind::Png => {
+                let frames = render_frames(&avatar, &tl, &camera, &times, (w, h), 1, false);
+                render::write::png(path, &frames[0])
+            }
+            _ => {
+                let target = match kind {
+                    OutKind::Gif => render::stream::Target::Gif {
+                        path,
+                        fps: args.fps,
+                        speed: 10,
+                    },
+                    OutKind::Video => render::stream::Target::Video {
+                        path,
+                        fps: args.fps,
+                    },
+                    _ => render::stream::Target::Folder { path },
+                };
+                stream_frames(
+                    target,
+                    (&avatar, &tl, &camera),
+                    &times,
+                    (w, h),
+                    threads,
+                    |i| sheet_picks.contains(&i),
+                    progress,
+                )
+                .map(|k| kept = k)
+            }
         };
         if let Err(e) = result {
             eprintln!("{name}: error: cannot write: {e}");
@@ -1014,16 +1048,16 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
         }
     }
     if let Some(sheet) = &args.contact_sheet {
-        // Up to 12 frames, evenly spread, for the sheet.
-        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if times.len() > 1 {
-            let n = times.len().min(12);
-            let pick: Vec<usize> = (0..n)
-                .map(|k| k * (times.len() - 1) / (n - 1).max(1))
-                .collect();
-            (
-                pick.iter().map(|&i| times[i]).collect(),
-                pick.iter().map(|&i| frames[i].clone()).collect(),
-            )
+        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !sheet_picks.is_empty()
+        {
+            if kept.is_empty() {
+                // No animation was written (only the sheet): draw just its frames.
+                let t: Vec<f32> = sheet_picks.iter().map(|&i| times[i]).collect();
+                let f = render_frames(&avatar, &tl, &camera, &t, (w, h), threads, false);
+                (t, f)
+            } else {
+                kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
+            }
         } else {
             let t: Vec<f32> = (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect();
             let f = render_frames(&avatar, &tl, &camera, &t, (w, h), threads, false);
@@ -1042,6 +1076,52 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Renders the frames at `times` on `threads` threads straight into `target` (bounded
+/// memory, encoding on the same threads); returns the frames `keep` asks for.
+fn stream_frames(
+    target: render::stream::Target<'_>,
+    (avatar, tl, camera): (&Avatar, &Timeline, &render::Camera),
+    times: &[f32],
+    size: (u32, u32),
+    threads: usize,
+    keep: impl Fn(usize) -> bool + Sync,
+    progress: bool,
+) -> std::io::Result<Vec<(usize, render::Image)>> {
+    let style = render::Style::default();
+    let job = render::stream::Job {
+        frames: times.len(),
+        size,
+        threads,
+    };
+    let kept = render::stream::animation(
+        target,
+        job,
+        || {
+            (
+                render::Raster::default(),
+                render::Posed::default(),
+                avatar.skeleton.neutral_pose(),
+                vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()],
+            )
+        },
+        |(raster, posed, pose, world), i, img| {
+            tl.sample(times[i], pose);
+            avatar.skeleton.world_transforms(pose, world);
+            render::render_frame(avatar, world, camera, &style, raster, posed, img);
+        },
+        keep,
+        |n| {
+            if progress {
+                eprint!("\rrendering frame {n}/{}", times.len());
+            }
+        },
+    );
+    if progress {
+        eprintln!();
+    }
+    kept
 }
 
 /// Renders the frames at `times` on `threads` threads (frame i on thread i mod n).

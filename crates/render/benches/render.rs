@@ -96,6 +96,30 @@ fn ninety_frames_one_core() -> usize {
     frames(1).len()
 }
 
+/// The 90 frames as `gebaar render` draws them for a file: streamed (buffers recycled,
+/// nothing kept), here to no file at all.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_one_core_streamed() -> usize {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let style = Style::default();
+    render::stream::animation(
+        render::stream::Target::Discard,
+        render::stream::Job {
+            frames: p.len(),
+            size: (640, 480),
+            threads: 1,
+        },
+        || (Raster::default(), Posed::default()),
+        |(r, posed), i, img| render_frame(&a, &p[i], &cam, &style, r, posed, img),
+        |_| false,
+        |_| {},
+    )
+    .unwrap()
+    .len()
+}
+
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn ninety_frames_all_cores() -> usize {
     frames(std::thread::available_parallelism().map_or(1, |n| n.get())).len()

@@ -8,6 +8,7 @@
 mod camera;
 mod raster;
 mod shade;
+pub mod stream;
 pub mod text;
 pub mod write;
 

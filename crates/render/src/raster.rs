@@ -1167,7 +1167,7 @@ fn max3(a: f32, b: f32, c: f32) -> f32 {
 /// The frame's coordinates are far below 2²⁴, where this is exact.
 #[inline]
 fn ceil_at_least_0(x: f32) -> f32 {
-    if !(x > 0.0) {
+    if x.is_nan() || x <= 0.0 {
         return 0.0;
     }
     let t = (x as i32) as f32;

@@ -38,7 +38,7 @@ pub fn atomically(
     result
 }
 
-fn png_bytes(img: &Image, out: &mut impl Write) -> std::io::Result<()> {
+pub(crate) fn png_bytes(img: &Image, out: &mut impl Write) -> std::io::Result<()> {
     let mut enc = png::Encoder::new(out, img.width, img.height);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
@@ -159,9 +159,23 @@ pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
     let Some(first) = frames.first() else {
         return Err(std::io::Error::other("no frames"));
     };
-    if !ffmpeg_available() {
-        return Err(std::io::Error::other("ffmpeg is not installed; install it (Debian: apt-get install ffmpeg) or write .gif or .png instead"));
-    }
+    let mut v = ffmpeg_video(path, (first.width, first.height), fps)?;
+    let r = frames.iter().try_for_each(|f| v.frame(f));
+    v.finish(r)
+}
+
+/// An ffmpeg process encoding raw RGBA frames into a temporary file beside the video.
+pub(crate) struct Video {
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    tmp: PathBuf,
+    path: PathBuf,
+    size: (u32, u32),
+}
+
+/// Starts ffmpeg for a video of `size` at `fps` (H.264 in MP4, or VP9 in WebM by the
+/// extension), written to a temporary name and renamed into place by [`Video::finish`].
+pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::Result<Video> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -173,7 +187,7 @@ pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
     };
     // The extension stays last: ffmpeg picks the container by it.
     let tmp = beside(path, |name| format!(".{}.{name}", std::process::id()));
-    let (w, h) = (first.width & !1, first.height & !1);
+    let (w, h) = (size.0 & !1, size.1 & !1);
     let mut child = Command::new("ffmpeg")
         .args([
             "-y",
@@ -184,7 +198,7 @@ pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
             "-pix_fmt",
             "rgba",
             "-s",
-            &format!("{}x{}", first.width, first.height),
+            &format!("{}x{}", size.0, size.1),
             "-r",
             &fps.to_string(),
             "-i",
@@ -211,22 +225,44 @@ pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()?;
-    let mut stdin = child.stdin.take().expect("piped stdin");
-    let mut write_err = None;
-    for f in frames {
-        if let Err(e) = stdin.write_all(&f.rgba) {
-            write_err = Some(e);
-            break;
+    let stdin = child.stdin.take();
+    Ok(Video {
+        child,
+        stdin,
+        tmp,
+        path: path.to_path_buf(),
+        size,
+    })
+}
+
+impl Video {
+    /// Sends one frame (of the video's size) to ffmpeg.
+    pub(crate) fn frame(&mut self, img: &Image) -> std::io::Result<()> {
+        if (img.width, img.height) != self.size {
+            return Err(std::io::Error::other("frames of different sizes"));
+        }
+        match &mut self.stdin {
+            Some(s) => s.write_all(&img.rgba),
+            None => Err(std::io::Error::other("ffmpeg's input is closed")),
         }
     }
-    drop(stdin);
-    let out = child.wait_with_output()?;
-    if !out.status.success() || write_err.is_some() {
-        let _ = std::fs::remove_file(&tmp);
-        let msg = String::from_utf8_lossy(&out.stderr).trim().to_string();
-        return Err(std::io::Error::other(format!("ffmpeg failed: {msg}")));
+
+    /// Ends the input, waits for ffmpeg, and renames the video into place — unless
+    /// `sent` (the result of sending the frames) or ffmpeg failed, when the temporary
+    /// file is removed and the error returned.
+    pub(crate) fn finish(mut self, sent: std::io::Result<()>) -> std::io::Result<()> {
+        drop(self.stdin.take());
+        let out = self.child.wait_with_output()?;
+        if !out.status.success() || sent.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+            let msg = String::from_utf8_lossy(&out.stderr).trim().to_string();
+            return Err(match sent {
+                Err(e) if msg.is_empty() => e,
+                _ => std::io::Error::other(format!("ffmpeg failed: {msg}")),
+            });
+        }
+        std::fs::rename(&self.tmp, &self.path)
     }
-    std::fs::rename(&tmp, path)
 }
 
 /// A grid of frames with time stamps, for review and documents.
