@@ -56,7 +56,8 @@ pub struct Style {
     /// Background gradient, top and bottom (sRGB 0–255).
     pub background_top: [u8; 3],
     pub background_bottom: [u8; 3],
-    /// Supersampling factor per axis (1 = none, 2 = 4 samples per pixel).
+    /// Supersampling factor per axis: 1 (none) or 2 (4 samples per pixel); larger values
+    /// are taken as 2.
     pub supersample: u32,
 }
 
