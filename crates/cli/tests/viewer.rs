@@ -95,14 +95,11 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
         return;
     };
     let shot = std::env::temp_dir().join(format!("gebaar-view-{}.png", std::process::id()));
-    let example = format!(
-        "{}/../../examples/signs/home.signstep.xml",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut view = Command::new(env!("CARGO_BIN_EXE_gebaar"))
-        .args([
+    let (status, err) = gebaar_on(
+        display,
+        &[
             "view",
-            &example,
+            &example(),
             "--size",
             "240x180",
             "--screenshot",
@@ -111,19 +108,8 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
             "8",
             "--renderer",
             "cpu",
-        ])
-        .env("DISPLAY", format!(":{display}"))
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let status =
-        wait_with_timeout(&mut view, Duration::from_secs(120)).expect("the viewer did not finish");
-    let mut err = String::new();
-    if let Some(mut e) = view.stderr.take() {
-        use std::io::Read;
-        let _ = e.read_to_string(&mut err);
-    }
+        ],
+    );
     assert!(status.success(), "viewer failed: {err}");
     let img = render::write::read_png(&shot).unwrap();
     assert_eq!((img.width, img.height), (240, 180));
@@ -146,8 +132,9 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
     ));
     std::fs::write(&bad, "<signstep><bad").unwrap();
     let shot2 = std::env::temp_dir().join(format!("gebaar-view-bad-{}.png", std::process::id()));
-    let mut view = Command::new(env!("CARGO_BIN_EXE_gebaar"))
-        .args([
+    let (status, _) = gebaar_on(
+        display,
+        &[
             "view",
             bad.to_str().unwrap(),
             "--size",
@@ -156,14 +143,8 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
             shot2.to_str().unwrap(),
             "--frames",
             "3",
-        ])
-        .env("DISPLAY", format!(":{display}"))
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let status =
-        wait_with_timeout(&mut view, Duration::from_secs(120)).expect("the viewer did not finish");
+        ],
+    );
     assert_eq!(status.code(), Some(1));
     let img = render::write::read_png(&shot2).unwrap();
     assert_eq!(&img.pixel(0, 0)[..3], &[150, 20, 20]);
@@ -181,12 +162,8 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
 
 #[test]
 fn viewer_without_a_display_fails_cleanly() {
-    let example = format!(
-        "{}/../../examples/signs/home.signstep.xml",
-        env!("CARGO_MANIFEST_DIR")
-    );
     let o = Command::new(env!("CARGO_BIN_EXE_gebaar"))
-        .args(["view", &example])
+        .args(["view", &example()])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .output()

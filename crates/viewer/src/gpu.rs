@@ -236,7 +236,8 @@ impl Gpu {
         };
         let view = frame.texture.create_view(&Default::default());
         let mut enc = self.device.create_command_encoder(&Default::default());
-        self.pass(&mut enc, &view, input);
+        let msaa = &self.targets.as_ref().expect("targets were made").msaa;
+        self.pass(&mut enc, (msaa, &view), &self.pipelines, input);
         self.queue.submit([enc.finish()]);
         self.queue.present(frame);
         self.check()?;
@@ -393,24 +394,33 @@ impl Gpu {
         }
     }
 
+    fn texture(
+        &self,
+        label: &str,
+        (w, h): (u32, u32),
+        format: wgpu::TextureFormat,
+        samples: u32,
+        usage: wgpu::TextureUsages,
+    ) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    }
+
     fn targets_for(&self, w: u32, h: u32) -> Targets {
-        let extent = wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, format, samples, usage| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let texture =
+            |label, format, samples, usage| self.texture(label, (w, h), format, samples, usage);
         let msaa = texture(
             "msaa",
             self.config.format,
@@ -454,16 +464,15 @@ impl Gpu {
         }
     }
 
-    /// Background, avatar and overlay into the window's `target` (resolving the
-    /// multisampled colour).
+    /// Background, avatar and overlay drawn into `msaa` and resolved into `target`.
     fn pass(
         &self,
         enc: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
+        (msaa, target): (&wgpu::TextureView, &wgpu::TextureView),
+        pipelines: &Pipelines,
         input: &FrameInput<'_>,
     ) {
         let Some(t) = &self.targets else { return };
-        let (msaa, depth, p) = (&t.msaa, &t.depth, &self.pipelines);
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -476,7 +485,7 @@ impl Gpu {
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth,
+                view: &t.depth,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(1.0),
                     store: wgpu::StoreOp::Discard,
@@ -487,7 +496,7 @@ impl Gpu {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        self.record(&mut pass, p, &t.bind, input);
+        self.record(&mut pass, pipelines, &t.bind, input);
     }
 
     fn record(
@@ -518,73 +527,27 @@ impl Gpu {
         }
     }
 
-    /// The same frame drawn into an RGBA texture (the screenshot target has its own
-    /// format, so its own multisampled buffer and pipelines).
-    fn shot_pass(
-        &self,
-        enc: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
-        input: &FrameInput<'_>,
-    ) {
-        let Some(t) = &self.targets else { return };
-        let (w, h) = t.size;
-        let msaa = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("screenshot msaa"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: SAMPLES,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
-        let msaa = msaa.create_view(&Default::default());
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("screenshot"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &msaa,
-                depth_slice: None,
-                resolve_target: Some(target),
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Discard,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        self.record(&mut pass, &self.shot_pipelines, &t.bind, input);
-    }
-
+    /// The same frame drawn again into an RGBA texture and read back (the screenshot
+    /// target has its own format, so its own multisampled buffer and pipelines).
     fn screenshot(&mut self, w: u32, h: u32, input: &FrameInput<'_>) -> Result<Image, String> {
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("screenshot"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let rgba = wgpu::TextureFormat::Rgba8UnormSrgb;
+        let texture = self.texture(
+            "screenshot",
+            (w, h),
+            rgba,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
         let view = texture.create_view(&Default::default());
+        let msaa = self
+            .texture(
+                "screenshot msaa",
+                (w, h),
+                rgba,
+                SAMPLES,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&Default::default());
         let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
             * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
@@ -594,7 +557,7 @@ impl Gpu {
             mapped_at_creation: false,
         });
         let mut enc = self.device.create_command_encoder(&Default::default());
-        self.shot_pass(&mut enc, &view, input);
+        self.pass(&mut enc, (&msaa, &view), &self.shot_pipelines, input);
         enc.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {
