@@ -89,6 +89,55 @@ fn one_frame_640x480(b: divan::Bencher) {
     bench_frames(b, Style::default(), true);
 }
 
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_one_core() -> usize {
+    frames(1).len()
+}
+
+/// The 90 frames as `gebaar render` draws them for a file: streamed (buffers recycled,
+/// nothing kept), here to no file at all.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_one_core_streamed() -> usize {
+    let a = default_avatar();
+    let p = poses(&a);
+    let cam = Camera::preset("front", &a, 640.0 / 480.0).unwrap();
+    let style = Style::default();
+    render::stream::animation(
+        render::stream::Target::Discard,
+        render::stream::Job {
+            frames: p.len(),
+            size: (640, 480),
+            threads: 1,
+        },
+        || (Raster::default(), Posed::default()),
+        |(r, posed), i, img| render_frame(&a, &p[i], &cam, &style, r, posed, img),
+        |_| false,
+        |_| {},
+    )
+    .unwrap()
+    .len()
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn ninety_frames_all_cores() -> usize {
+    frames(std::thread::available_parallelism().map_or(1, |n| n.get())).len()
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn gif_encode_ninety_frames_one_core(b: divan::Bencher) {
+    let f = frames(2);
+    let path = std::env::temp_dir().join("gebaar-bench.gif");
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, 1).unwrap());
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn gif_encode_ninety_frames_all_cores(b: divan::Bencher) {
+    let f = frames(2);
+    let path = std::env::temp_dir().join("gebaar-bench.gif");
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, n).unwrap());
+}
+
 /// Every tile drawn afresh (as for a single picture, or a sign where everything moves).
 #[divan::bench(sample_count = 20)]
 fn one_frame_640x480_no_reuse(b: divan::Bencher) {
