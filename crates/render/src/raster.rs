@@ -105,6 +105,8 @@ pub struct Raster {
     prev_bins: Vec<Vec<u32>>,
     prev_key: Option<FrameKey>,
     prev_rgba: Vec<u8>,
+    /// Per tile: the previous frame's pixels there are plain background.
+    prev_empty: Vec<bool>,
     reused: usize,
     /// Per mesh: what it was last set up from, and its triangles' range in `tris` (this
     /// frame) and `prev_tris`.
@@ -135,6 +137,7 @@ impl Default for Raster {
             prev_bins: Vec::new(),
             prev_key: None,
             prev_rgba: Vec::new(),
+            prev_empty: Vec::new(),
             reused: 0,
             prev_meshes: Vec::new(),
             ranges: Vec::new(),
@@ -235,18 +238,15 @@ impl SetupKey {
     }
 }
 
-/// A copy of what a mesh was last set up from, compared bit for bit.
+/// A copy of what a mesh was last set up from, compared bit for bit (as `u32` words, so
+/// that the comparisons are plain memory comparisons).
 #[derive(Default)]
 struct MeshCopy {
-    positions: Vec<[u32; 3]>,
-    normals: Vec<[u32; 3]>,
-    triangles: Vec<[u32; 3]>,
+    positions: Vec<u32>,
+    normals: Vec<u32>,
+    triangles: Vec<u32>,
     double_sided: bool,
     shade: Option<[u32; 6]>,
-}
-
-fn bits3(v: &Vec3) -> [u32; 3] {
-    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
 }
 
 fn shade_bits(s: &MeshShade) -> [u32; 6] {
@@ -260,32 +260,26 @@ fn shade_bits(s: &MeshShade) -> [u32; 6] {
     ]
 }
 
+fn words<T: bytemuck::Pod>(v: &[T]) -> &[u32] {
+    bytemuck::cast_slice(v)
+}
+
 impl MeshCopy {
     fn same(&self, m: &DrawMesh<'_>, s: &MeshShade) -> bool {
         self.shade == Some(shade_bits(s))
             && self.double_sided == m.double_sided
-            && self.triangles.as_slice() == m.triangles
-            && self.positions.len() == m.positions.len()
-            && self.normals.len() == m.normals.len()
-            && self
-                .positions
-                .iter()
-                .zip(m.positions)
-                .all(|(a, b)| *a == bits3(b))
-            && self
-                .normals
-                .iter()
-                .zip(m.normals)
-                .all(|(a, b)| *a == bits3(b))
+            && self.triangles == words(m.triangles)
+            && self.positions == words(m.positions)
+            && self.normals == words(m.normals)
     }
 
     fn set(&mut self, m: &DrawMesh<'_>, s: &MeshShade) {
         self.positions.clear();
-        self.positions.extend(m.positions.iter().map(bits3));
+        self.positions.extend_from_slice(words(m.positions));
         self.normals.clear();
-        self.normals.extend(m.normals.iter().map(bits3));
+        self.normals.extend_from_slice(words(m.normals));
         self.triangles.clear();
-        self.triangles.extend_from_slice(m.triangles);
+        self.triangles.extend_from_slice(words(m.triangles));
         self.double_sided = m.double_sided;
         self.shade = Some(shade_bits(s));
     }
@@ -457,6 +451,17 @@ impl Raster {
         let reuse = self.reuse_unchanged_tiles
             && self.prev_key == Some(key)
             && self.prev_rgba.len() == out.rgba.len();
+        // The previous frame's pixels are kept tile by tile: drawn tiles are copied after
+        // drawing, background tiles only when the copy is not background already, reused
+        // ones are there.  Without reuse this frame, every tile is copied.
+        let track = self.reuse_unchanged_tiles;
+        if track {
+            self.prev_rgba.resize(out.rgba.len(), 0);
+            self.prev_empty.resize(n_tiles, false);
+            if !reuse {
+                self.prev_empty.fill(false);
+            }
+        }
         self.reused = 0;
         // Passes 2 and 3, tile by tile.
         let layout = Layout::new(ss);
@@ -472,18 +477,26 @@ impl Raster {
                     (py0 + TILE_PX).min(out.height),
                 );
                 let bin = &self.bins[(by * tiles_x + bx) as usize];
+                let t = (by * tiles_x + bx) as usize;
+                let rows = |py: u32| {
+                    ((py * out.width + px0) * 4) as usize..((py * out.width + px1) * 4) as usize
+                };
                 if bin.is_empty() {
                     for py in py0..py1 {
                         let c = self.bg_pixels[py as usize];
-                        let row = &mut out.rgba[((py * out.width + px0) * 4) as usize
-                            ..((py * out.width + px1) * 4) as usize];
-                        for p in row.chunks_exact_mut(4) {
+                        for p in out.rgba[rows(py)].chunks_exact_mut(4) {
                             p.copy_from_slice(&c);
                         }
                     }
+                    if track && !self.prev_empty[t] {
+                        for py in py0..py1 {
+                            self.prev_rgba[rows(py)].copy_from_slice(&out.rgba[rows(py)]);
+                        }
+                        self.prev_empty[t] = true;
+                    }
                     continue;
                 }
-                if reuse && self.unchanged((by * tiles_x + bx) as usize) {
+                if reuse && self.unchanged(t) {
                     for py in py0..py1 {
                         let r = ((py * out.width + px0) * 4) as usize
                             ..((py * out.width + px1) * 4) as usize;
@@ -506,6 +519,14 @@ impl Raster {
                     );
                 }
                 self.resolve_tile(&frame, &layout, (px0, py0, px1, py1), out);
+                if track {
+                    for py in py0..py1 {
+                        let r = ((py * out.width + px0) * 4) as usize
+                            ..((py * out.width + px1) * 4) as usize;
+                        self.prev_rgba[r.clone()].copy_from_slice(&out.rgba[r]);
+                    }
+                    self.prev_empty[t] = false;
+                }
             }
         }
         // This frame becomes the previous one.
@@ -517,8 +538,6 @@ impl Raster {
             self.prev_setup = Some(setup_key);
             self.prev_bins.truncate(n_tiles);
             self.prev_key = Some(key);
-            self.prev_rgba.clear();
-            self.prev_rgba.extend_from_slice(&out.rgba);
         }
     }
 
