@@ -222,6 +222,17 @@ impl TriShade {
     }
 }
 
+/// Word-by-word equality without a call to `memcmp` (these arrays are short and compared
+/// by the thousand per frame).
+#[inline]
+fn same_words<const N: usize>(a: &[u32; N], b: &[u32; N]) -> bool {
+    let mut diff = 0;
+    for k in 0..N {
+        diff |= a[k] ^ b[k];
+    }
+    diff == 0
+}
+
 /// What set-up depends on besides the mesh: the camera's matrix and the sample grid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct SetupKey {
@@ -558,8 +569,8 @@ impl Raster {
                 let (sa, sb) = (&self.shading[a], &self.prev_shading[b]);
                 !sa.vertex_colours
                     && !sb.vertex_colours
-                    && self.tris[a].bits() == self.prev_tris[b].bits()
-                    && sa.bits() == sb.bits()
+                    && same_words(&self.tris[a].bits(), &self.prev_tris[b].bits())
+                    && same_words(&sa.bits(), &sb.bits())
             })
     }
 
