@@ -74,7 +74,9 @@ pub fn animation<S>(
     // Frames in flight: twice the threads, fewer for huge frames (about 512 MB at most,
     // but always one per thread).
     let frame_bytes = (size.0 as usize * size.1 as usize * 4).max(1);
-    let window = (2 * threads + 2).min((512 << 20) / frame_bytes).max(threads);
+    let window = (2 * threads + 2)
+        .min((512 << 20) / frame_bytes)
+        .max(threads);
     // The next frame to hand out, and the number written: a thread waits while its frame
     // is `window` or more ahead of the writer, which bounds the frames in flight.
     let next = Mutex::new(0usize);

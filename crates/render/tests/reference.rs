@@ -271,3 +271,85 @@ fn reused_tiles_match_a_fresh_render() {
         );
     }
 }
+
+/// Odd and tiny frame sizes (not multiples of the tile, one pixel) and both supersampling
+/// settings draw without trouble, and a warm `Raster` agrees with fresh ones on them.
+#[test]
+fn odd_sizes_and_supersampling_settings() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let mut world = vec![Affine3A::IDENTITY; s.len()];
+    s.world_transforms(&s.neutral_pose(), &mut world);
+    let (mut warm, mut posed) = (Raster::default(), Posed::default());
+    for (w, h) in [(1, 1), (3, 5), (33, 17), (97, 131), (64, 64)] {
+        for ss in [1, 2, 3] {
+            let style = Style {
+                supersample: ss,
+                ..Style::default()
+            };
+            let cam = Camera::preset("three-quarter", &a, w as f32 / h as f32).unwrap();
+            let mut a_img = Image::new(w, h);
+            render_frame(&a, &world, &cam, &style, &mut warm, &mut posed, &mut a_img);
+            let mut b_img = Image::new(w, h);
+            render_frame(
+                &a,
+                &world,
+                &cam,
+                &style,
+                &mut Raster::default(),
+                &mut Posed::default(),
+                &mut b_img,
+            );
+            assert!(a_img.rgba == b_img.rgba, "{w}x{h} ss {ss}");
+            assert!(a_img.rgba.chunks(4).all(|p| p[3] == 255), "{w}x{h}: alpha");
+        }
+    }
+}
+
+/// Cameras inside the avatar, grazing it and very far away: no panic, every pixel set.
+#[test]
+fn extreme_cameras_draw_without_trouble() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let mut world = vec![Affine3A::IDENTITY; s.len()];
+    s.world_transforms(&s.neutral_pose(), &mut world);
+    let head = s.centres()[s.find("skullbase").unwrap()];
+    let cams = [
+        (head, head + hanim::Vec3::Z, 60.0f32),
+        (head + hanim::Vec3::new(0.0, 0.05, 0.08), head, 170.0),
+        (
+            hanim::Vec3::new(0.0, 1.0, 1.0e6),
+            hanim::Vec3::new(0.0, 1.0, 0.0),
+            1.0,
+        ),
+        (
+            hanim::Vec3::new(0.0, 1.0, 0.3),
+            hanim::Vec3::new(0.0, 1.0, 0.0),
+            120.0,
+        ),
+    ];
+    let mut warm = Raster::default();
+    for (eye, target, fov) in cams {
+        let cam = Camera {
+            eye,
+            target,
+            up: hanim::Vec3::Y,
+            fov_y: fov.to_radians(),
+        };
+        let mut img = Image::new(64, 48);
+        img.rgba.fill(7);
+        render_frame(
+            &a,
+            &world,
+            &cam,
+            &Style::default(),
+            &mut warm,
+            &mut Posed::default(),
+            &mut img,
+        );
+        assert!(
+            img.rgba.chunks(4).all(|p| p[3] == 255),
+            "{eye:?}: pixels left unset"
+        );
+    }
+}
