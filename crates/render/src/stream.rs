@@ -77,12 +77,17 @@ pub fn animation<S>(
     let window = (2 * threads + 2)
         .min((512 << 20) / frame_bytes)
         .max(threads);
-    // The next frame to hand out, and the number written: a thread waits while its frame
-    // is `window` or more ahead of the writer, which bounds the frames in flight.
+    // The next frame to hand out, and the writer's progress: a thread waits while its
+    // frame is `window` or more ahead of the writer, which bounds the frames in flight.
     let next = Mutex::new(0usize);
-    let written = (Mutex::new(0usize), Condvar::new());
+    let shared = (
+        Mutex::new(Progress {
+            written: 0,
+            stopped: false,
+        }),
+        Condvar::new(),
+    );
     let pool: Mutex<Vec<Image>> = Mutex::new(Vec::new());
-    let failed = std::sync::atomic::AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<Done>();
     let delay = |fps: f32| (100.0 / fps).round().max(1.0) as u16;
     let prepare = |img: &Image| -> std::io::Result<Prepared> {
@@ -114,9 +119,12 @@ pub fn animation<S>(
     std::thread::scope(|scope| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, written, pool, failed) = (&next, &written, &pool, &failed);
+            let (next, shared, pool) = (&next, &shared, &pool);
             let (init, draw, prepare) = (&init, &draw, &prepare);
             scope.spawn(move || {
+                // A panic in `draw` stops the others and the writer instead of leaving
+                // them waiting for this thread's frames.
+                let _stop = StopOnPanic(shared);
                 let mut state = init();
                 loop {
                     let i = {
@@ -125,16 +133,17 @@ pub fn animation<S>(
                         *n += 1;
                         i
                     };
-                    if i >= frames || failed.load(std::sync::atomic::Ordering::Relaxed) {
+                    if i >= frames {
                         break;
                     }
                     {
-                        let (w, cv) = written;
-                        let mut done = w.lock().unwrap_or_else(|p| p.into_inner());
-                        while i >= *done + window
-                            && !failed.load(std::sync::atomic::Ordering::Relaxed)
-                        {
-                            done = cv.wait(done).unwrap_or_else(|p| p.into_inner());
+                        let (m, cv) = shared;
+                        let mut p = m.lock().unwrap_or_else(|p| p.into_inner());
+                        while !p.stopped && i >= p.written + window {
+                            p = cv.wait(p).unwrap_or_else(|p| p.into_inner());
+                        }
+                        if p.stopped {
+                            break;
                         }
                     }
                     let recycled = pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
@@ -150,20 +159,46 @@ pub fn animation<S>(
             });
         }
         drop(tx);
+        // A panic here (in `keep`, `progress` or an encoder) stops the drawing threads,
+        // so that the scope can join them and pass the panic on.
+        let _stop = StopOnPanic(&shared);
         let result = write_in_order(target, size, frames, &rx, &keep, &progress, |img| {
             pool.lock().unwrap_or_else(|p| p.into_inner()).push(img);
-            let (w, cv) = &written;
-            *w.lock().unwrap_or_else(|p| p.into_inner()) += 1;
+            let (m, cv) = &shared;
+            m.lock().unwrap_or_else(|p| p.into_inner()).written += 1;
             cv.notify_all();
         });
         if result.is_err() {
             // Stop the drawing threads (they may be waiting for the writer).
-            failed.store(true, std::sync::atomic::Ordering::Relaxed);
-            written.1.notify_all();
+            stop(&shared);
             while rx.recv().is_ok() {}
         }
         result
     })
+}
+
+/// The writer's progress as the drawing threads see it.
+struct Progress {
+    written: usize,
+    stopped: bool,
+}
+
+/// Stops every thread: set under the lock, so that no thread can miss the wake-up
+/// between checking and waiting.
+fn stop((m, cv): &(Mutex<Progress>, Condvar)) {
+    m.lock().unwrap_or_else(|p| p.into_inner()).stopped = true;
+    cv.notify_all();
+}
+
+/// Calls [`stop`] when dropped while its thread panics.
+struct StopOnPanic<'a>(&'a (Mutex<Progress>, Condvar));
+
+impl Drop for StopOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            stop(self.0);
+        }
+    }
 }
 
 /// The writer's side: frames from `rx` in index order into `target`; `recycle` takes

@@ -157,3 +157,48 @@ fn a_failing_write_is_an_error_not_a_hang() {
     };
     assert!(animation(Target::Discard, none, || (), draw, |_| false, |_| {}).is_err());
 }
+
+/// Runs `f` on its own thread; fails the test if it takes longer than 20 s (a hang).
+fn within_20s<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> std::thread::Result<T> {
+    let h = std::thread::spawn(f);
+    let start = std::time::Instant::now();
+    while !h.is_finished() {
+        assert!(start.elapsed().as_secs() < 20, "the animation hung");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    h.join()
+}
+
+#[test]
+fn a_panicking_draw_or_progress_propagates_instead_of_hanging() {
+    let job = Job {
+        frames: 100,
+        threads: 2,
+        size: (8, 8),
+    };
+    let r = within_20s(move || {
+        animation(
+            Target::Discard,
+            job,
+            || (),
+            |_: &mut (), i, img: &mut Image| {
+                assert!(i != 5, "draw fails on frame 5");
+                draw(&mut (), i, img)
+            },
+            |_| false,
+            |_| {},
+        )
+    });
+    assert!(r.is_err(), "the draw panic was not passed on");
+    let r = within_20s(move || {
+        animation(
+            Target::Discard,
+            job,
+            || (),
+            draw,
+            |_| false,
+            |n| assert!(n != 3, "progress fails at 3"),
+        )
+    });
+    assert!(r.is_err(), "the progress panic was not passed on");
+}
