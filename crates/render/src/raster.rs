@@ -20,12 +20,12 @@ impl Image {
         Image {
             width,
             height,
-            rgba: vec![0; (width * height * 4) as usize],
+            rgba: vec![0; width as usize * height as usize * 4],
         }
     }
 
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
-        let i = ((y * self.width + x) * 4) as usize;
+        let i = (y as usize * self.width as usize + x as usize) * 4;
         [
             self.rgba[i],
             self.rgba[i + 1],
@@ -158,12 +158,12 @@ struct FrameKey {
     size: (u32, u32),
     supersample: u32,
     background: ([u8; 3], [u8; 3]),
-    lights: [u32; 22],
+    lights: [u32; 25],
 }
 
 impl FrameKey {
     fn new(out: &Image, ss: u32, style: &Style, l: &Lights) -> FrameKey {
-        let mut lights = [0u32; 22];
+        let mut lights = [0u32; 25];
         let mut i = 0;
         let mut put = |v: f32| {
             lights[i] = v.to_bits();
@@ -175,6 +175,9 @@ impl FrameKey {
             }
         }
         put(l.ambient);
+        for v in [l.toward_viewer.x, l.toward_viewer.y, l.toward_viewer.z] {
+            put(v);
+        }
         FrameKey {
             size: (out.width, out.height),
             supersample: ss,
@@ -490,7 +493,8 @@ impl Raster {
                 let bin = &self.bins[(by * tiles_x + bx) as usize];
                 let t = (by * tiles_x + bx) as usize;
                 let rows = |py: u32| {
-                    ((py * out.width + px0) * 4) as usize..((py * out.width + px1) * 4) as usize
+                    let row = py as usize * out.width as usize;
+                    (row + px0 as usize) * 4..(row + px1 as usize) * 4
                 };
                 if bin.is_empty() {
                     for py in py0..py1 {
@@ -509,8 +513,8 @@ impl Raster {
                 }
                 if reuse && self.unchanged(t) {
                     for py in py0..py1 {
-                        let r = ((py * out.width + px0) * 4) as usize
-                            ..((py * out.width + px1) * 4) as usize;
+                        let row = py as usize * out.width as usize;
+                        let r = (row + px0 as usize) * 4..(row + px1 as usize) * 4;
                         out.rgba[r.clone()].copy_from_slice(&self.prev_rgba[r]);
                     }
                     self.reused += 1;
@@ -532,8 +536,8 @@ impl Raster {
                 self.resolve_tile(&frame, &layout, (px0, py0, px1, py1), out);
                 if track {
                     for py in py0..py1 {
-                        let r = ((py * out.width + px0) * 4) as usize
-                            ..((py * out.width + px1) * 4) as usize;
+                        let row = py as usize * out.width as usize;
+                        let r = (row + px0 as usize) * 4..(row + px1 as usize) * 4;
                         self.prev_rgba[r.clone()].copy_from_slice(&out.rgba[r]);
                     }
                     self.prev_empty[t] = false;
@@ -709,7 +713,7 @@ impl Raster {
         // Surfaces met in one pixel: id, sample count, first sample (one per sample at most).
         let mut found = [(0u32, 0u32, 0u32); 4];
         for py in py0..py1 {
-            let (ly, row_out) = (py - py0, (py * out.width) as usize * 4);
+            let (ly, row_out) = (py - py0, py as usize * out.width as usize * 4);
             let row = &self.ids[ly as usize * layout.pixel_row_slots..];
             let bg = self.bg_pixels[py as usize];
             for px in px0..px1 {
