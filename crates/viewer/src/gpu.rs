@@ -45,7 +45,14 @@ struct Geometry {
 }
 
 pub(crate) struct Gpu {
+    /// Kept to make the surface again when it is lost.
+    instance: wgpu::Instance,
+    window: Arc<Window>,
+    /// The format the frame is drawn in (the surface's, as sRGB).
+    view_format: wgpu::TextureFormat,
     surface: wgpu::Surface<'static>,
+    /// The last texture was suboptimal: configure the surface before the next frame.
+    reconfigure: bool,
     device: wgpu::Device,
     queue: wgpu::Queue,
     config: wgpu::SurfaceConfiguration,
@@ -104,7 +111,7 @@ impl Gpu {
         let instance = wgpu::Instance::new(desc);
         let size = window.inner_size();
         let surface = instance
-            .create_surface(window)
+            .create_surface(window.clone())
             .map_err(|e| format!("no GPU surface for the window: {e}"))?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
@@ -138,10 +145,16 @@ impl Gpu {
         let mut config = surface
             .get_default_config(&adapter, size.width.max(1), size.height.max(1))
             .ok_or_else(|| format!("the GPU ({}) cannot present to this window", info.name))?;
-        // An sRGB surface: the shaders write linear colour, as the CPU renderer computes it.
+        // An sRGB view of the surface: the shaders write linear colour, as the CPU renderer
+        // computes it.  Where the surface has no sRGB format, its plain format is viewed
+        // as sRGB.
         let caps = surface.get_capabilities(&adapter);
         if let Some(f) = caps.formats.iter().find(|f| f.is_srgb()) {
             config.format = *f;
+        }
+        let view_format = config.format.add_srgb_suffix();
+        if view_format != config.format {
+            config.view_formats.push(view_format);
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&device, &config);
@@ -175,7 +188,7 @@ impl Gpu {
                 },
             ],
         });
-        let pipelines = Pipelines::new(&device, &shader, &layout, config.format);
+        let pipelines = Pipelines::new(&device, &shader, &layout, view_format);
         let shot_pipelines = Pipelines::new(
             &device,
             &shader,
@@ -189,7 +202,11 @@ impl Gpu {
             mapped_at_creation: false,
         });
         Ok(Gpu {
+            instance,
+            window,
+            view_format,
             surface,
+            reconfigure: false,
             device,
             queue,
             config,
@@ -214,39 +231,64 @@ impl Gpu {
         screenshot: bool,
     ) -> Result<Option<Image>, String> {
         let (w, h) = (size.0.max(1), size.1.max(1));
-        if (self.config.width, self.config.height) != (w, h) {
+        if (self.config.width, self.config.height) != (w, h) || self.reconfigure {
             self.config.width = w;
             self.config.height = h;
             self.surface.configure(&self.device, &self.config);
+            self.reconfigure = false;
         }
         self.prepare(w, h, input);
-        let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
-                return Ok(None)
-            }
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.surface.configure(&self.device, &self.config);
-                return Ok(None);
-            }
-            wgpu::CurrentSurfaceTexture::Validation => {
-                return Err("the GPU surface failed validation".into())
-            }
-        };
-        let view = frame.texture.create_view(&Default::default());
-        let mut enc = self.device.create_command_encoder(&Default::default());
-        let msaa = &self.targets.as_ref().expect("targets were made").msaa;
-        self.pass(&mut enc, (msaa, &view), &self.pipelines, input);
-        self.queue.submit([enc.finish()]);
-        self.queue.present(frame);
+        if let Some(frame) = self.acquire()? {
+            let view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(self.view_format),
+                ..Default::default()
+            });
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            let msaa = &self.targets.as_ref().expect("targets were made").msaa;
+            self.pass(&mut enc, (msaa, &view), &self.pipelines, input);
+            self.queue.submit([enc.finish()]);
+            self.queue.present(frame);
+        }
         self.check()?;
         if !screenshot {
             return Ok(None);
         }
+        // Off-screen, so a screenshot does not wait for a window that is hidden or whose
+        // surface is busy.
         let img = self.screenshot(w, h, input)?;
         self.check()?;
         Ok(Some(img))
+    }
+
+    /// The window's next texture, or `None` when there is none this time (timeout,
+    /// occluded, or the surface was reconfigured or made again).
+    fn acquire(&mut self) -> Result<Option<wgpu::SurfaceTexture>, String> {
+        Ok(match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) => Some(f),
+            wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
+                // Draw this one; configure again before the next.
+                self.reconfigure = true;
+                Some(f)
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => None,
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                self.surface.configure(&self.device, &self.config);
+                None
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface = self
+                    .instance
+                    .create_surface(self.window.clone())
+                    .map_err(|e| {
+                        format!("the GPU surface was lost and cannot be made again: {e}")
+                    })?;
+                self.surface.configure(&self.device, &self.config);
+                None
+            }
+            wgpu::CurrentSurfaceTexture::Validation => {
+                return Err("the GPU surface failed validation".into())
+            }
+        })
     }
 
     /// The first error the GPU reported, if any.
@@ -423,7 +465,7 @@ impl Gpu {
             |label, format, samples, usage| self.texture(label, (w, h), format, samples, usage);
         let msaa = texture(
             "msaa",
-            self.config.format,
+            self.view_format,
             SAMPLES,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
         );

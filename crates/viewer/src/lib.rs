@@ -287,12 +287,7 @@ impl App {
             overlay: overlay.as_ref(),
         };
         let gpu = self.gpu.as_mut().expect("the GPU path draws with a GPU");
-        let img = gpu.draw(size, &input, screenshot)?;
-        if screenshot && img.is_none() {
-            // The surface was not ready: try again next frame.
-            self.frames = self.frames.saturating_sub(1);
-        }
-        Ok(img)
+        gpu.draw(size, &input, screenshot)
     }
 
     /// The CPU path: the CPU renderer's frame presented through softbuffer.
