@@ -265,6 +265,42 @@ fn gpu_viewer_matches_the_cpu_renderer() {
         drawn > 2000,
         "only {drawn} avatar pixels in the GPU picture"
     );
-    let _ = std::fs::remove_file(gpu);
-    let _ = std::fs::remove_file(cpu);
+    // The error panel through the GPU's overlay: the same red and white text.
+    let bad = dir.join(format!("gebaar-view-gpu-bad-{id}.signstep.xml"));
+    std::fs::write(&bad, "<signstep><bad").unwrap();
+    let (status, _) = gebaar_on(
+        display,
+        &[
+            "view",
+            bad.to_str().unwrap(),
+            "--renderer",
+            "gpu",
+            "--size",
+            "240x180",
+            "--screenshot",
+            gpu.to_str().unwrap(),
+            "--frames",
+            "3",
+        ],
+    );
+    assert_eq!(status.code(), Some(1));
+    let img = render::write::read_png(&gpu).unwrap();
+    let red = img.pixel(0, 0);
+    assert!(
+        red[..3]
+            .iter()
+            .zip([150, 20, 20])
+            .all(|(&a, b)| (a as i32 - b).abs() <= 1),
+        "{red:?}"
+    );
+    let white = img
+        .rgba
+        .chunks(4)
+        .take(240 * 30)
+        .filter(|p| p[..3] == [255, 255, 255])
+        .count();
+    assert!(white > 50, "{white} text pixels in the GPU's error panel");
+    for f in [gpu, cpu, bad] {
+        let _ = std::fs::remove_file(f);
+    }
 }
