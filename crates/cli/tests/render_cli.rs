@@ -166,6 +166,38 @@ fn bad_render_arguments() {
     if render::write::ffmpeg_available() {
         ok(&o);
         assert!(std::fs::metadata(&mp4).unwrap().len() > 100);
+        // As many frames as the PNG folder of the same sign at the same rate.
+        let dir = tmp("v-frames");
+        ok(&gebaar(&[
+            "render",
+            &home,
+            "-o",
+            dir.to_str().unwrap(),
+            "--size",
+            "32x24",
+            "--fps",
+            "2",
+        ]));
+        let pngs = std::fs::read_dir(&dir).unwrap().count();
+        let probe = std::process::Command::new("ffprobe")
+            .args([
+                "-v",
+                "error",
+                "-count_frames",
+                "-select_streams",
+                "v:0",
+                "-show_entries",
+                "stream=nb_read_frames,width,height",
+                "-of",
+                "csv=p=0",
+            ])
+            .arg(&mp4)
+            .output();
+        if let Ok(p) = probe {
+            let out = String::from_utf8_lossy(&p.stdout).trim().to_string();
+            // The video crops to even sizes: 32x24 stays.
+            assert_eq!(out, format!("32,24,{pngs}"), "ffprobe: {out}");
+        }
     } else {
         assert_eq!(o.status.code(), Some(1));
         assert!(String::from_utf8_lossy(&o.stderr).contains("needs ffmpeg, which is not installed"));
