@@ -833,7 +833,7 @@ impl Scene {
                         },
                     )
                     .unwrap_or_default();
-                if v.len() % 3 != 0 {
+                if !v.len().is_multiple_of(3) {
                     self.warn(
                         frame.span,
                         format!(

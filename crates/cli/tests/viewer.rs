@@ -89,6 +89,61 @@ fn gebaar_on(display: u32, args: &[&str]) -> (std::process::ExitStatus, String) 
     (status, err)
 }
 
+/// Pixels that differ from `bg` by more than 40 levels in a channel.
+fn pixels_off(img: &render::Image, bg: [u8; 4]) -> usize {
+    img.rgba
+        .chunks(4)
+        .filter(|p| (0..3).any(|k| (p[k] as i32 - bg[k] as i32).abs() > 40))
+        .count()
+}
+
+/// A script that does not load, viewed with `renderer`: the window still opens and writes
+/// the error into a red panel (white text); the exit status says it failed.
+fn error_window_shows_the_error(display: u32, renderer: &str) {
+    let dir = std::env::temp_dir();
+    let id = std::process::id();
+    let bad = dir.join(format!("gebaar-view-bad-{renderer}-{id}.signstep.xml"));
+    let shot = dir.join(format!("gebaar-view-bad-{renderer}-{id}.png"));
+    std::fs::write(&bad, "<signstep><bad").unwrap();
+    let (status, _) = gebaar_on(
+        display,
+        &[
+            "view",
+            bad.to_str().unwrap(),
+            "--renderer",
+            renderer,
+            "--size",
+            "240x180",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--frames",
+            "3",
+        ],
+    );
+    assert_eq!(status.code(), Some(1), "{renderer}");
+    let img = render::write::read_png(&shot).unwrap();
+    let red = img.pixel(0, 0);
+    assert!(
+        red[..3]
+            .iter()
+            .zip([150, 20, 20])
+            .all(|(&a, b)| (a as i32 - b).abs() <= 1),
+        "{renderer}: {red:?}"
+    );
+    let white = img
+        .rgba
+        .chunks(4)
+        .take(240 * 30)
+        .filter(|p| p[..3] == [255, 255, 255])
+        .count();
+    assert!(
+        white > 50,
+        "{renderer}: {white} text pixels in the error panel"
+    );
+    let _ = std::fs::remove_file(bad);
+    let _ = std::fs::remove_file(shot);
+}
+
 #[test]
 fn viewer_opens_a_window_and_draws_the_avatar() {
     let Some((_server, display)) = xvfb(0) else {
@@ -113,12 +168,7 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
     assert!(status.success(), "viewer failed: {err}");
     let img = render::write::read_png(&shot).unwrap();
     assert_eq!((img.width, img.height), (240, 180));
-    let bg = img.pixel(0, 0);
-    let avatar_pixels = img
-        .rgba
-        .chunks(4)
-        .filter(|p| (0..3).any(|k| (p[k] as i32 - bg[k] as i32).abs() > 40))
-        .count();
+    let avatar_pixels = pixels_off(&img, img.pixel(0, 0));
     assert!(
         avatar_pixels > 2000,
         "only {avatar_pixels} pixels differ from the background"
@@ -126,38 +176,7 @@ fn viewer_opens_a_window_and_draws_the_avatar() {
 
     // A script that does not load: the window still opens and writes the error into a
     // red panel; the exit status says it failed.
-    let bad = std::env::temp_dir().join(format!(
-        "gebaar-view-bad-{}.signstep.xml",
-        std::process::id()
-    ));
-    std::fs::write(&bad, "<signstep><bad").unwrap();
-    let shot2 = std::env::temp_dir().join(format!("gebaar-view-bad-{}.png", std::process::id()));
-    let (status, _) = gebaar_on(
-        display,
-        &[
-            "view",
-            bad.to_str().unwrap(),
-            "--size",
-            "240x180",
-            "--screenshot",
-            shot2.to_str().unwrap(),
-            "--frames",
-            "3",
-        ],
-    );
-    assert_eq!(status.code(), Some(1));
-    let img = render::write::read_png(&shot2).unwrap();
-    assert_eq!(&img.pixel(0, 0)[..3], &[150, 20, 20]);
-    let white_text = img
-        .rgba
-        .chunks(4)
-        .take(240 * 30)
-        .filter(|p| p[..3] == [255, 255, 255])
-        .count();
-    assert!(
-        white_text > 50,
-        "{white_text} text pixels in the error panel"
-    );
+    error_window_shows_the_error(display, "cpu");
 }
 
 #[test]
@@ -255,52 +274,14 @@ fn gpu_viewer_matches_the_cpu_renderer() {
         gpu.display()
     );
     // And the avatar is there at all (not two empty backgrounds agreeing).
-    let bg = b.pixel(0, 0);
-    let drawn = a
-        .rgba
-        .chunks(4)
-        .filter(|p| (0..3).any(|k| (p[k] as i32 - bg[k] as i32).abs() > 40))
-        .count();
+    let drawn = pixels_off(&a, b.pixel(0, 0));
     assert!(
         drawn > 2000,
         "only {drawn} avatar pixels in the GPU picture"
     );
     // The error panel through the GPU's overlay: the same red and white text.
-    let bad = dir.join(format!("gebaar-view-gpu-bad-{id}.signstep.xml"));
-    std::fs::write(&bad, "<signstep><bad").unwrap();
-    let (status, _) = gebaar_on(
-        display,
-        &[
-            "view",
-            bad.to_str().unwrap(),
-            "--renderer",
-            "gpu",
-            "--size",
-            "240x180",
-            "--screenshot",
-            gpu.to_str().unwrap(),
-            "--frames",
-            "3",
-        ],
-    );
-    assert_eq!(status.code(), Some(1));
-    let img = render::write::read_png(&gpu).unwrap();
-    let red = img.pixel(0, 0);
-    assert!(
-        red[..3]
-            .iter()
-            .zip([150, 20, 20])
-            .all(|(&a, b)| (a as i32 - b).abs() <= 1),
-        "{red:?}"
-    );
-    let white = img
-        .rgba
-        .chunks(4)
-        .take(240 * 30)
-        .filter(|p| p[..3] == [255, 255, 255])
-        .count();
-    assert!(white > 50, "{white} text pixels in the GPU's error panel");
-    for f in [gpu, cpu, bad] {
+    error_window_shows_the_error(display, "gpu");
+    for f in [gpu, cpu] {
         let _ = std::fs::remove_file(f);
     }
 }

@@ -1109,7 +1109,7 @@ impl Steps {
     #[inline]
     fn row(&self, start: [f32; 3], g0: usize, id: u32, depth: &mut [f32], ids: &mut [u32]) {
         use std::arch::x86_64::*;
-        assert!(depth.len() == ids.len() && depth.len() % 4 == 0);
+        assert!(depth.len() == ids.len() && depth.len().is_multiple_of(4));
         let g = g0 as f32;
         // SAFETY: SSE2 is part of the x86_64 baseline; every load and store is of four
         // elements inside `depth` and `ids` (same length, a multiple of four).
