@@ -188,6 +188,24 @@ fn frames_differ_only_where_joints_move() {
     );
 }
 
+/// A frame drawn with a new `Raster` that reuses nothing.
+fn fresh(a: &Avatar, world: &[Affine3A], cam: &Camera, style: &Style, size: (u32, u32)) -> Image {
+    let mut r = Raster::default();
+    r.reuse_unchanged_tiles = false;
+    let mut img = Image::new(size.0, size.1);
+    render_frame(
+        a,
+        world,
+        cam,
+        style,
+        &mut r,
+        &mut Posed::default(),
+        &mut img,
+    );
+    assert_eq!(r.reused_tiles(), 0);
+    img
+}
+
 /// Reusing unchanged tiles gives exactly the pixels of drawing every frame afresh: a
 /// signing motion (arms, fingers, head) rendered with one `Raster` and with a new one per
 /// frame without reuse, byte for byte; and reuse does happen.
@@ -215,11 +233,7 @@ fn reused_tiles_match_a_fresh_render() {
         let mut a_img = Image::new(320, 240);
         render_frame(&a, &world, &cam, &style, &mut warm, &mut posed, &mut a_img);
         reused += warm.reused_tiles();
-        let mut fresh = Raster::default();
-        fresh.reuse_unchanged_tiles = false;
-        let mut b_img = Image::new(320, 240);
-        render_frame(&a, &world, &cam, &style, &mut fresh, &mut posed, &mut b_img);
-        assert_eq!(fresh.reused_tiles(), 0);
+        let b_img = fresh(&a, &world, &cam, &style, (320, 240));
         assert!(
             a_img.rgba == b_img.rgba,
             "frame {i} differs from a fresh render"
@@ -238,9 +252,7 @@ fn reused_tiles_match_a_fresh_render() {
     ] {
         let mut a_img = Image::new(size.0, size.1);
         render_frame(&a, &world, cam, &style, &mut warm, &mut posed, &mut a_img);
-        let mut fresh = Raster::default();
-        let mut b_img = Image::new(size.0, size.1);
-        render_frame(&a, &world, cam, &style, &mut fresh, &mut posed, &mut b_img);
+        let b_img = fresh(&a, &world, cam, &style, size);
         assert!(
             a_img.rgba == b_img.rgba,
             "{size:?} differs from a fresh render"
@@ -255,16 +267,7 @@ fn reused_tiles_match_a_fresh_render() {
         render_frame(
             &jin, &world, &cam, &style, &mut warm, &mut posed, &mut a_img,
         );
-        let mut b_img = Image::new(200, 150);
-        render_frame(
-            &jin,
-            &world,
-            &cam,
-            &style,
-            &mut Raster::default(),
-            &mut Posed::default(),
-            &mut b_img,
-        );
+        let b_img = fresh(&jin, &world, &cam, &style, (200, 150));
         assert!(
             a_img.rgba == b_img.rgba,
             "JinLOA4 after the default avatar differs"
@@ -290,16 +293,7 @@ fn odd_sizes_and_supersampling_settings() {
             let cam = Camera::preset("three-quarter", &a, w as f32 / h as f32).unwrap();
             let mut a_img = Image::new(w, h);
             render_frame(&a, &world, &cam, &style, &mut warm, &mut posed, &mut a_img);
-            let mut b_img = Image::new(w, h);
-            render_frame(
-                &a,
-                &world,
-                &cam,
-                &style,
-                &mut Raster::default(),
-                &mut Posed::default(),
-                &mut b_img,
-            );
+            let b_img = fresh(&a, &world, &cam, &style, (w, h));
             assert!(a_img.rgba == b_img.rgba, "{w}x{h} ss {ss}");
             assert!(a_img.rgba.chunks(4).all(|p| p[3] == 255), "{w}x{h}: alpha");
         }
