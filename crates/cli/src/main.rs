@@ -1013,10 +1013,8 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
     if let (Some(kind), Some(path)) = (&out_kind, &args.out) {
         let name = display_name(path);
         let result = match kind {
-            OutKind::Png => {
-                let frames = render_frames(&avatar, &tl, &camera, &times, (w, h), 1, false);
-                render::write::png(path, &frames[0])
-            }
+            OutKind::Png => render_frames(&avatar, &tl, &camera, &times, (w, h), 1)
+                .and_then(|frames| render::write::png(path, &frames[0])),
             _ => {
                 let target = match kind {
                     OutKind::Gif => render::stream::Target::Gif {
@@ -1048,20 +1046,23 @@ fn render_command(args: &RenderArgs) -> Result<ExitCode, Failure> {
         }
     }
     if let Some(sheet) = &args.contact_sheet {
-        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !sheet_picks.is_empty()
-        {
-            if kept.is_empty() {
-                // No animation was written (only the sheet): draw just its frames.
-                let t: Vec<f32> = sheet_picks.iter().map(|&i| times[i]).collect();
-                let f = render_frames(&avatar, &tl, &camera, &t, (w, h), threads, false);
-                (t, f)
-            } else {
-                kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
-            }
+        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !kept.is_empty() {
+            kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
         } else {
-            let t: Vec<f32> = (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect();
-            let f = render_frames(&avatar, &tl, &camera, &t, (w, h), threads, false);
-            (t, f)
+            // No animation was written (only the sheet, or one PNG): draw just the sheet's
+            // frames — its picks of the animation, or 12 across the sign.
+            let t: Vec<f32> = if sheet_picks.is_empty() {
+                (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect()
+            } else {
+                sheet_picks.iter().map(|&i| times[i]).collect()
+            };
+            match render_frames(&avatar, &tl, &camera, &t, (w, h), threads) {
+                Ok(f) => (t, f),
+                Err(e) => {
+                    eprintln!("{}: error: cannot draw: {e}", display_name(sheet));
+                    return Err(Failure);
+                }
+            }
         };
         let list: Vec<(f32, &render::Image)> = sheet_times
             .iter()
@@ -1124,66 +1125,27 @@ fn stream_frames(
     kept
 }
 
-/// Renders the frames at `times` on `threads` threads (frame i on thread i mod n).
+/// Renders the frames at `times` on `threads` threads and keeps them all (a single PNG,
+/// contact sheets).
 fn render_frames(
     avatar: &Avatar,
     tl: &Timeline,
     camera: &render::Camera,
     times: &[f32],
-    (w, h): (u32, u32),
+    size: (u32, u32),
     threads: usize,
-    progress: bool,
-) -> Vec<render::Image> {
-    let style = render::Style::default();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let threads = threads.min(times.len()).max(1);
-    let mut slots: Vec<Option<render::Image>> = vec![None; times.len()];
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|k| {
-                let done = &done;
-                scope.spawn(move || {
-                    let mut raster = render::Raster::default();
-                    let mut posed = render::Posed::default();
-                    let mut pose = avatar.skeleton.neutral_pose();
-                    let mut world = vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()];
-                    let mut out = Vec::new();
-                    for (i, &t) in times.iter().enumerate().skip(k).step_by(threads) {
-                        tl.sample(t, &mut pose);
-                        avatar.skeleton.world_transforms(&pose, &mut world);
-                        let mut img = render::Image::new(w, h);
-                        render::render_frame(
-                            avatar,
-                            &world,
-                            camera,
-                            &style,
-                            &mut raster,
-                            &mut posed,
-                            &mut img,
-                        );
-                        out.push((i, img));
-                        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                        if progress {
-                            eprint!("\rrendering frame {n}/{}", times.len());
-                        }
-                    }
-                    out
-                })
-            })
-            .collect();
-        for h in handles {
-            for (i, img) in h.join().expect("render thread") {
-                slots[i] = Some(img);
-            }
-        }
-    });
-    if progress {
-        eprintln!();
-    }
-    slots
-        .into_iter()
-        .map(|s| s.expect("every frame rendered"))
-        .collect()
+) -> std::io::Result<Vec<render::Image>> {
+    let target = render::stream::Target::Discard;
+    let kept = stream_frames(
+        target,
+        (avatar, tl, camera),
+        times,
+        size,
+        threads,
+        |_| true,
+        false,
+    )?;
+    Ok(kept.into_iter().map(|(_, img)| img).collect())
 }
 
 fn view_command(args: ViewArgs) -> Result<ExitCode, Failure> {

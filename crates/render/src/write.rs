@@ -1,6 +1,7 @@
 //! Image and video writers.  Every file is written to a temporary name beside it and
 //! renamed into place, so a failure leaves no half-written file.
 
+use crate::stream::{self, Job, Target};
 use crate::Image;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -79,16 +80,31 @@ pub fn read_png(path: &Path) -> std::io::Result<Image> {
     })
 }
 
+/// Frames already in memory through [`stream::animation`] (one writer for each format):
+/// frame `i` is copied into the drawing buffer.
+fn from_memory(target: Target<'_>, frames: &[Image], threads: usize) -> std::io::Result<()> {
+    let Some(first) = frames.first() else {
+        return Err(std::io::Error::other("no frames"));
+    };
+    let size = (first.width, first.height);
+    if frames.iter().any(|f| (f.width, f.height) != size) {
+        return Err(std::io::Error::other("frames of different sizes"));
+    }
+    let job = Job {
+        frames: frames.len(),
+        size,
+        threads,
+    };
+    let copy = |_: &mut (), i: usize, img: &mut Image| img.rgba.copy_from_slice(&frames[i].rgba);
+    stream::animation(target, job, || (), copy, |_| false, |_| {}).map(|_| ())
+}
+
 /// A folder of numbered PNGs (`frame_00000.png`, ...).
 pub fn png_sequence(dir: &Path, frames: &[Image]) -> std::io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)?;
-    let mut out = Vec::new();
-    for (i, f) in frames.iter().enumerate() {
-        let p = dir.join(format!("frame_{i:05}.png"));
-        png(&p, f)?;
-        out.push(p);
-    }
-    Ok(out)
+    from_memory(Target::Folder { path: dir }, frames, 1)?;
+    Ok((0..frames.len())
+        .map(|i| dir.join(format!("frame_{i:05}.png")))
+        .collect())
 }
 
 /// An animated, looping GIF at `fps`.  `speed` is the gif crate's quantiser speed
@@ -101,47 +117,7 @@ pub fn gif(
     speed: i32,
     threads: usize,
 ) -> std::io::Result<()> {
-    let Some(first) = frames.first() else {
-        return Err(std::io::Error::other("no frames"));
-    };
-    let (w, h) = (first.width as u16, first.height as u16);
-    if frames
-        .iter()
-        .any(|f| (f.width, f.height) != (first.width, first.height))
-    {
-        return Err(std::io::Error::other("frames of different sizes"));
-    }
-    let delay = (100.0 / fps).round().max(1.0) as u16;
-    let encode = |img: &Image| {
-        let mut rgba = img.rgba.clone();
-        let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, speed.clamp(1, 30));
-        frame.delay = delay;
-        frame.make_lzw_pre_encoded();
-        frame
-    };
-    let threads = threads.clamp(1, frames.len());
-    let chunk = frames.len().div_ceil(threads);
-    let encoded: Vec<gif::Frame<'static>> = std::thread::scope(|s| {
-        let parts: Vec<_> = frames
-            .chunks(chunk)
-            .map(|part| s.spawn(move || part.iter().map(encode).collect::<Vec<_>>()))
-            .collect();
-        parts
-            .into_iter()
-            .flat_map(|p| p.join().expect("GIF encoding thread"))
-            .collect()
-    });
-    atomically(path, |f| {
-        let mut enc = gif::Encoder::new(std::io::BufWriter::new(f), w, h, &[])
-            .map_err(std::io::Error::other)?;
-        enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(std::io::Error::other)?;
-        for frame in &encoded {
-            enc.write_lzw_pre_encoded_frame(frame)
-                .map_err(std::io::Error::other)?;
-        }
-        Ok(())
-    })
+    from_memory(Target::Gif { path, fps, speed }, frames, threads)
 }
 
 /// Whether `ffmpeg` can be run.
@@ -156,12 +132,7 @@ pub fn ffmpeg_available() -> bool {
 
 /// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as raw RGBA.
 pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
-    let Some(first) = frames.first() else {
-        return Err(std::io::Error::other("no frames"));
-    };
-    let mut v = ffmpeg_video(path, (first.width, first.height), fps)?;
-    let r = frames.iter().try_for_each(|f| v.frame(f));
-    v.finish(r)
+    from_memory(Target::Video { path, fps }, frames, 1)
 }
 
 /// An ffmpeg process encoding raw RGBA frames into a temporary file beside the video.
