@@ -1,0 +1,124 @@
+//! `gebaar avatar info | export-default`.
+
+use crate::input::*;
+use clap::{Args, Subcommand};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub(crate) struct AvatarArgs {
+    #[command(subcommand)]
+    command: AvatarCommand,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum AvatarCommand {
+    /// Describe an avatar file.
+    ///
+    /// JSON (--json): {"format": "vrml97"|"x3d-xml"|"x3d-classic"|"gltf"|"builtin", "name": s,
+    /// "hanim_version": s, "joints": n, "joint_names": [...], "loa": n, "segments": n,
+    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "warnings": [...]}, joint
+    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar.
+    Info {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the embedded default avatar as X3D XML with HAnim nodes.
+    ExportDefault { out: PathBuf },
+}
+
+#[derive(Serialize)]
+struct AvatarInfoJson<'a> {
+    format: &'a str,
+    name: &'a str,
+    hanim_version: &'a str,
+    joints: usize,
+    joint_names: &'a [String],
+    loa: u8,
+    segments: usize,
+    skinned: bool,
+    triangles: usize,
+    sites: usize,
+    limits: usize,
+    warnings: Vec<String>,
+}
+
+pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
+    match &args.command {
+        AvatarCommand::Info { file, json } => {
+            let name = display_name(file);
+            let (a, text) = if file.as_os_str() == "default" {
+                (avatar::default_avatar::default_avatar(), String::new())
+            } else {
+                match avatar::load_path(file, avatar::Limits::default()) {
+                    Ok((a, f)) => (a, f.text),
+                    Err((diags, f)) => {
+                        let text = f.map(|f| f.text).unwrap_or_default();
+                        print_diagnostics(&mut std::io::stderr(), &name, &text, diags.iter());
+                        return Err(Failure);
+                    }
+                }
+            };
+            let segments = {
+                let mut seen = std::collections::HashSet::new();
+                for m in &a.meshes {
+                    seen.insert(m.segment.clone().unwrap_or_else(|| format!("#{}", m.joint)));
+                }
+                seen.len()
+            };
+            let warnings: Vec<String> = a.warnings.iter().map(|w| w.headline(&name)).collect();
+            let stdout = std::io::stdout();
+            let mut out = stdout.lock();
+            if *json {
+                write_json(
+                    &mut out,
+                    &AvatarInfoJson {
+                        format: a.format.as_str(),
+                        name: &a.name,
+                        hanim_version: &a.hanim_version,
+                        joints: a.skeleton.len(),
+                        joint_names: a.skeleton.names(),
+                        loa: a.loa(),
+                        segments,
+                        skinned: a.is_skinned(),
+                        triangles: a.triangle_count(),
+                        sites: a.sites.len(),
+                        limits: a.limit_count(),
+                        warnings,
+                    },
+                )?;
+            } else {
+                let _ = writeln!(
+                    out,
+                    "{name}: {} avatar `{}`, H-Anim {}",
+                    a.format,
+                    a.name,
+                    if a.hanim_version.is_empty() {
+                        "(version not given)"
+                    } else {
+                        &a.hanim_version
+                    }
+                );
+                let _ = writeln!(out, "  {} joints (LOA {}), {} segments, {} triangles{}, {} sites, {} joints with limits", a.skeleton.len(), a.loa(), segments, a.triangle_count(), if a.is_skinned() { ", skinned" } else { "" }, a.sites.len(), a.limit_count());
+                let (lo, hi) = a.bounds();
+                let _ = writeln!(
+                    out,
+                    "  bounds [{:.3} {:.3} {:.3}] .. [{:.3} {:.3} {:.3}] m",
+                    lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+                );
+                for w in &a.warnings {
+                    let _ = write!(out, "{}", w.render(&name, &text));
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        AvatarCommand::ExportDefault { out } => {
+            let text = avatar::write_x3d::to_x3d(&avatar::default_avatar::default_avatar());
+            write_atomically(out, text.as_bytes())?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

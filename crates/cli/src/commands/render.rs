@@ -1,0 +1,269 @@
+//! `gebaar render`: images, GIFs, PNG folders, videos and contact sheets.
+
+use crate::args::*;
+use crate::input::*;
+use animator::Timeline;
+use avatar::Avatar;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub(crate) struct RenderArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Output file or folder (see above).
+    #[arg(short = 'o', long = "output")]
+    out: Option<PathBuf>,
+    /// Frames per second (0 < N <= 240).
+    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    fps: f32,
+    /// Frame size WIDTHxHEIGHT (16..=8192 each).
+    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Camera preset: front, left, right, three-quarter or top.
+    #[arg(long, default_value = "front")]
+    camera: String,
+    /// Explicit camera position x,y,z (metres); overrides --camera.
+    #[arg(long, value_parser = parse_vec3, requires = "look_at")]
+    camera_pos: Option<[f32; 3]>,
+    /// Point the explicit camera looks at, x,y,z.
+    #[arg(long, value_parser = parse_vec3, requires = "camera_pos")]
+    look_at: Option<[f32; 3]>,
+    /// Vertical field of view of the camera, degrees (1..=170).
+    #[arg(long, value_parser = parse_fov)]
+    fov: Option<f32>,
+    /// For a single .png: the time in seconds (default: the middle of the animation).
+    #[arg(long)]
+    at: Option<f32>,
+    /// Also write a contact sheet (a grid of frames with time stamps) to this PNG.
+    #[arg(long)]
+    contact_sheet: Option<PathBuf>,
+    /// Rendering threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+enum OutKind {
+    Png,
+    Gif,
+    Video,
+    Folder,
+}
+
+pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
+    use std::io::IsTerminal;
+    let out_kind = match &args.out {
+        None => None,
+        Some(p) => {
+            let s = p.to_string_lossy().to_ascii_lowercase();
+            Some(if s.ends_with(".png") {
+                OutKind::Png
+            } else if s.ends_with(".gif") {
+                OutKind::Gif
+            } else if s.ends_with(".mp4") || s.ends_with(".webm") {
+                OutKind::Video
+            } else if s.ends_with('/') || p.is_dir() || p.extension().is_none() {
+                OutKind::Folder
+            } else {
+                eprintln!(
+                    "{}: error: unknown output type; use .png, .gif, .mp4, .webm or a folder",
+                    p.display()
+                );
+                return Err(Failure);
+            })
+        }
+    };
+    if out_kind.is_none() && args.contact_sheet.is_none() {
+        eprintln!("error: nothing to write: give -o OUT and/or --contact-sheet SHEET.png");
+        return Err(Failure);
+    }
+    if matches!(out_kind, Some(OutKind::Video)) && !render::write::ffmpeg_available() {
+        eprintln!("error: writing video needs ffmpeg, which is not installed (Debian: apt-get install ffmpeg); write .gif or .png instead");
+        return Err(Failure);
+    }
+    let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
+    let (w, h) = args.size;
+    let aspect = w as f32 / h as f32;
+    let mut camera = match (args.camera_pos, args.look_at) {
+        (Some(p), Some(t)) => render::Camera {
+            eye: p.into(),
+            target: t.into(),
+            up: hanim::Vec3::Y,
+            fov_y: 40f32.to_radians(),
+        },
+        _ => match render::Camera::preset(&args.camera, &avatar, aspect) {
+            Some(c) => c,
+            None => {
+                eprintln!(
+                    "error: unknown camera preset `{}`; presets are {}",
+                    args.camera,
+                    render::PRESETS.join(", ")
+                );
+                return Err(Failure);
+            }
+        },
+    };
+    if let Some(f) = args.fov {
+        camera.fov_y = f.to_radians();
+    }
+    let times: Vec<f32> = match out_kind {
+        Some(OutKind::Png) => vec![args
+            .at
+            .unwrap_or(tl.duration() * 0.5)
+            .clamp(0.0, tl.duration())],
+        _ => tl.frame_times(args.fps).collect(),
+    };
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, 64);
+    let progress = std::io::stderr().is_terminal();
+    // Up to 12 frames, evenly spread, for the contact sheet (from the animation's own
+    // frames when there are several, else 12 frames across the sign).
+    let sheet_picks: Vec<usize> = if args.contact_sheet.is_some() && times.len() > 1 {
+        let n = times.len().min(12);
+        (0..n)
+            .map(|k| k * (times.len() - 1) / (n - 1).max(1))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut kept: Vec<(usize, render::Image)> = Vec::new();
+    if let (Some(kind), Some(path)) = (&out_kind, &args.out) {
+        let name = display_name(path);
+        let result = match kind {
+            OutKind::Png => render_frames(&avatar, &tl, &camera, &times, (w, h), 1)
+                .and_then(|frames| render::write::png(path, &frames[0])),
+            _ => {
+                let target = match kind {
+                    OutKind::Gif => render::stream::Target::Gif {
+                        path,
+                        fps: args.fps,
+                        speed: 10,
+                    },
+                    OutKind::Video => render::stream::Target::Video {
+                        path,
+                        fps: args.fps,
+                    },
+                    _ => render::stream::Target::Folder { path },
+                };
+                stream_frames(
+                    target,
+                    (&avatar, &tl, &camera),
+                    &times,
+                    (w, h),
+                    threads,
+                    |i| sheet_picks.contains(&i),
+                    progress,
+                )
+                .map(|k| kept = k)
+            }
+        };
+        if let Err(e) = result {
+            eprintln!("{name}: error: cannot write: {e}");
+            return Err(Failure);
+        }
+    }
+    if let Some(sheet) = &args.contact_sheet {
+        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !kept.is_empty() {
+            kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
+        } else {
+            // No animation was written (only the sheet, or one PNG): draw just the sheet's
+            // frames — its picks of the animation, or 12 across the sign.
+            let t: Vec<f32> = if sheet_picks.is_empty() {
+                (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect()
+            } else {
+                sheet_picks.iter().map(|&i| times[i]).collect()
+            };
+            match render_frames(&avatar, &tl, &camera, &t, (w, h), threads) {
+                Ok(f) => (t, f),
+                Err(e) => {
+                    eprintln!("{}: error: cannot draw: {e}", display_name(sheet));
+                    return Err(Failure);
+                }
+            }
+        };
+        let list: Vec<(f32, &render::Image)> = sheet_times
+            .iter()
+            .copied()
+            .zip(sheet_frames.iter())
+            .collect();
+        let cols = if list.len() >= 9 { 4 } else { 3 };
+        let img = render::write::contact_sheet(&list, cols);
+        if let Err(e) = render::write::png(sheet, &img) {
+            eprintln!("{}: error: cannot write: {e}", display_name(sheet));
+            return Err(Failure);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Renders the frames at `times` on `threads` threads straight into `target` (bounded
+/// memory, encoding on the same threads); returns the frames `keep` asks for.
+fn stream_frames(
+    target: render::stream::Target<'_>,
+    (avatar, tl, camera): (&Avatar, &Timeline, &render::Camera),
+    times: &[f32],
+    size: (u32, u32),
+    threads: usize,
+    keep: impl Fn(usize) -> bool + Sync,
+    progress: bool,
+) -> std::io::Result<Vec<(usize, render::Image)>> {
+    let style = render::Style::default();
+    let job = render::stream::Job {
+        frames: times.len(),
+        size,
+        threads,
+    };
+    let kept = render::stream::animation(
+        target,
+        job,
+        || {
+            (
+                render::Raster::default(),
+                render::Posed::default(),
+                avatar.skeleton.neutral_pose(),
+                vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()],
+            )
+        },
+        |(raster, posed, pose, world), i, img| {
+            tl.sample(times[i], pose);
+            avatar.skeleton.world_transforms(pose, world);
+            render::render_frame(avatar, world, camera, &style, raster, posed, img);
+        },
+        keep,
+        |n| {
+            if progress {
+                eprint!("\rrendering frame {n}/{}", times.len());
+            }
+        },
+    );
+    if progress {
+        eprintln!();
+    }
+    kept
+}
+
+/// Renders the frames at `times` on `threads` threads and keeps them all (a single PNG,
+/// contact sheets).
+fn render_frames(
+    avatar: &Avatar,
+    tl: &Timeline,
+    camera: &render::Camera,
+    times: &[f32],
+    size: (u32, u32),
+    threads: usize,
+) -> std::io::Result<Vec<render::Image>> {
+    let target = render::stream::Target::Discard;
+    let kept = stream_frames(
+        target,
+        (avatar, tl, camera),
+        times,
+        size,
+        threads,
+        |_| true,
+        false,
+    )?;
+    Ok(kept.into_iter().map(|(_, img)| img).collect())
+}

@@ -1,0 +1,109 @@
+//! `gebaar view`: the interactive window.
+
+use crate::args::*;
+use crate::input::*;
+use animator::{compile, CompileOptions, LimitTable, Timeline};
+use avatar::Avatar;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub(crate) struct ViewArgs {
+    #[command(flatten)]
+    script: ScriptArgs,
+    /// Window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    size: (u32, u32),
+    /// For automated tests: save the window's content as PNG after --frames frames and quit.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// With --screenshot: how many frames to show first.
+    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    frames: u32,
+    /// How to draw: `gpu` (wgpu on any adapter, Mesa's software lavapipe/llvmpipe
+    /// included), `cpu` (Gebaar's CPU renderer through softbuffer), or `auto` (wgpu on a
+    /// hardware GPU, else the CPU renderer, which is faster than a software GPU).
+    /// WGPU_BACKEND=vulkan|gl picks the GPU backend.
+    #[arg(long, default_value = "auto", value_parser = parse_renderer)]
+    renderer: viewer::Renderer,
+    /// Start paused at this time (seconds) instead of playing from the start.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_at)]
+    at: Option<f32>,
+}
+
+pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
+    let script = args.script;
+    let mut watch = vec![script.script.clone()];
+    if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
+        watch.push(a);
+    }
+    let title = format!("gebaar view {}", display_name(&script.script));
+    let loader: viewer::Loader = Box::new(move || {
+        // The same loading as the other commands; its messages become the window's.
+        let mut text = Vec::new();
+        let result = (|| -> Result<(Avatar, Timeline), Failure> {
+            let loaded = load(&script.script, &mut text)?;
+            print_diagnostics(
+                &mut text,
+                &loaded.name,
+                &loaded.text,
+                loaded.score.warnings.iter(),
+            );
+            let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            let limits = LimitTable::anatomical();
+            let opts = CompileOptions {
+                limits: Some(&limits),
+                action: None,
+            };
+            match compile(&loaded.score, &avatar.skeleton, &opts) {
+                Ok(tl) => {
+                    print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
+                    Ok((avatar, tl))
+                }
+                Err(e) => {
+                    print_diagnostics(&mut text, &loaded.name, &loaded.text, e.iter());
+                    Err(Failure)
+                }
+            }
+        })();
+        let text = String::from_utf8_lossy(&text).into_owned();
+        let headlines: Vec<String> = text
+            .lines()
+            .filter(|l| l.contains(": warning: ") || l.contains(": error: "))
+            .map(str::to_string)
+            .collect();
+        match result {
+            Ok((avatar, timeline)) => {
+                eprint!("{text}");
+                Ok(viewer::Scene {
+                    avatar,
+                    timeline,
+                    messages: headlines,
+                })
+            }
+            Err(Failure) => {
+                eprint!("{text}");
+                Err(headlines
+                    .into_iter()
+                    .find(|l| l.contains(": error: "))
+                    .unwrap_or(text))
+            }
+        }
+    });
+    let opts = viewer::Options {
+        title,
+        watch,
+        size: args.size,
+        screenshot: args.screenshot.map(|p| (p, args.frames.max(1))),
+        renderer: args.renderer,
+        paused_at: args.at,
+    };
+    match viewer::run(loader, opts) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) => {
+            eprintln!("error: {e}");
+            Err(Failure)
+        }
+    }
+}

@@ -1,0 +1,226 @@
+//! What every command shares: reading scripts and avatars, printing diagnostics, writing
+//! JSON and files.  Messages here name no notation.
+
+use animator::{compile, CompileOptions, LimitTable, Timeline};
+use avatar::Avatar;
+use clap::Args;
+use diag::Diagnostic;
+use notation::{NotationParser, Score};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Largest script file read, in bytes.
+pub(crate) const MAX_SCRIPT_BYTES: u64 = 256 << 20;
+
+#[derive(Args)]
+pub(crate) struct ScriptArgs {
+    /// The script (SignSTEP .signstep.xml).
+    pub(crate) script: PathBuf,
+    /// Play this named action instead of the script's start action.
+    #[arg(long)]
+    pub(crate) action: Option<String>,
+    /// With --action: look only in this library.
+    #[arg(long, requires = "action")]
+    pub(crate) library: Option<String>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub(crate) json: bool,
+    /// Animate this avatar (VRML97, X3D, glTF/VRM).  Default: the embedded avatar.
+    #[arg(long)]
+    pub(crate) avatar: Option<PathBuf>,
+}
+
+/// The input had errors; they have been printed.
+pub(crate) struct Failure;
+
+/// A script file read and parsed, kept with its text for rendering diagnostics.
+pub(crate) struct Loaded {
+    pub(crate) name: String,
+    pub(crate) text: String,
+    pub(crate) score: Score,
+}
+
+pub(crate) fn display_name(path: &Path) -> String {
+    path.display().to_string()
+}
+
+pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostic> {
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    if meta.is_dir() {
+        return Err(Diagnostic::error(None, "is a directory, not a script"));
+    }
+    if meta.len() > MAX_SCRIPT_BYTES {
+        return Err(Diagnostic::error(
+            None,
+            format!(
+                "file is {} bytes, more than the limit of {MAX_SCRIPT_BYTES} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
+        return Err(Diagnostic::error(
+            diag::Span::new(0, 1, 1),
+            "the file is UTF-16; SignSTEP scripts are read as UTF-8 (save the file as UTF-8)",
+        ));
+    }
+    match String::from_utf8(bytes) {
+        Ok(mut s) => {
+            if s.starts_with('\u{feff}') {
+                s.drain(..3);
+            }
+            Ok(s)
+        }
+        Err(e) => {
+            let valid = e.utf8_error().valid_up_to();
+            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
+            let span = diag::LineTracker::new(prefix).span(valid);
+            Err(Diagnostic::error(
+                span,
+                format!(
+                    "the file is not valid UTF-8 (byte {valid}); SignSTEP scripts must be UTF-8"
+                ),
+            ))
+        }
+    }
+}
+
+pub(crate) fn print_diagnostics<'a>(
+    out: &mut dyn Write,
+    name: &str,
+    text: &str,
+    diags: impl IntoIterator<Item = &'a Diagnostic>,
+) {
+    for d in diags {
+        let _ = write!(out, "{}", d.render(name, text));
+    }
+}
+
+pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> {
+    let name = display_name(path);
+    let text = match read_text(path) {
+        Ok(t) => t,
+        Err(d) => {
+            print_diagnostics(out, &name, "", [&d]);
+            return Err(Failure);
+        }
+    };
+    let parser: &dyn NotationParser = match notation::detect(Some(path), &text) {
+        Some(p) => p,
+        None => {
+            let known: Vec<&str> = notation::parsers().iter().map(|p| p.name()).collect();
+            let d = Diagnostic::error(
+                None,
+                format!(
+                    "cannot tell which notation this is; known notations: {}",
+                    known.join(", ")
+                ),
+            )
+            .with_help("a SignSTEP script's root element is <signstep>");
+            print_diagnostics(out, &name, &text, [&d]);
+            return Err(Failure);
+        }
+    };
+    match parser.parse(&name, &text) {
+        Ok(score) => Ok(Loaded { name, text, score }),
+        Err(diags) => {
+            print_diagnostics(out, &name, &text, diags.iter());
+            Err(Failure)
+        }
+    }
+}
+
+pub(crate) fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {
+    let lib = &score.libraries[li];
+    let a = lib.actions[ai].name.as_deref().unwrap_or("(unnamed)");
+    match &lib.name {
+        Some(l) => format!("{l}/{a}"),
+        None => a.to_string(),
+    }
+}
+
+/// Loads, picks the action and compiles against the canonical LOA-4 skeleton; warnings go
+/// to standard error so that standard output stays clean for JSON.
+pub(crate) fn compile_script(
+    args: &ScriptArgs,
+) -> Result<(Loaded, (usize, usize), Avatar, Timeline), Failure> {
+    let stderr = std::io::stderr();
+    let mut err = stderr.lock();
+    let loaded = load(&args.script, &mut err)?;
+    let score = &loaded.score;
+    print_diagnostics(&mut err, &loaded.name, &loaded.text, score.warnings.iter());
+    let action = match &args.action {
+        None => score.start,
+        Some(a) => match score.find_action(a, args.library.as_deref()) {
+            Some(found) => found,
+            None => {
+                let d =
+                    Diagnostic::error(None, format!("no action named `{a}`")).with_help(format!(
+                        "actions in this script: {}",
+                        score.action_names().join(", ")
+                    ));
+                print_diagnostics(&mut err, &loaded.name, &loaded.text, [&d]);
+                return Err(Failure);
+            }
+        },
+    };
+    let avatar = load_avatar(args.avatar.as_deref(), &mut err)?;
+    let skeleton = &avatar.skeleton;
+    let limits = LimitTable::anatomical();
+    let opts = CompileOptions {
+        limits: Some(&limits),
+        action: Some(action),
+    };
+    match compile(score, skeleton, &opts) {
+        Ok(tl) => {
+            print_diagnostics(&mut err, &loaded.name, &loaded.text, tl.warnings().iter());
+            Ok((loaded, action, avatar, tl))
+        }
+        Err(errs) => {
+            print_diagnostics(&mut err, &loaded.name, &loaded.text, errs.iter());
+            Err(Failure)
+        }
+    }
+}
+
+pub(crate) fn write_json(out: &mut dyn Write, value: &impl Serialize) -> Result<(), Failure> {
+    let mut w = std::io::BufWriter::new(out);
+    serde_json::to_writer(&mut w, value).map_err(|e| {
+        eprintln!("error: cannot write output: {e}");
+        Failure
+    })?;
+    let _ = writeln!(w);
+    w.flush().map_err(|_| Failure)
+}
+
+/// The avatar named on the command line, or the embedded one; its warnings are printed.
+pub(crate) fn load_avatar(path: Option<&Path>, out: &mut dyn Write) -> Result<Avatar, Failure> {
+    let Some(path) = path.filter(|p| p.as_os_str() != "default") else {
+        return Ok(avatar::default_avatar::default_avatar());
+    };
+    let name = display_name(path);
+    match avatar::load_path(path, avatar::Limits::default()) {
+        Ok((a, file)) => {
+            print_diagnostics(out, &name, &file.text, a.warnings.iter());
+            Ok(a)
+        }
+        Err((diags, file)) => {
+            let text = file.map(|f| f.text).unwrap_or_default();
+            print_diagnostics(out, &name, &text, diags.iter());
+            Err(Failure)
+        }
+    }
+}
+
+/// Writes to a temporary file beside `path` and renames it into place, so an interrupted
+/// or failed write leaves no half-written file.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    render::write::atomically(path, |f| f.write_all(bytes)).map_err(|e| {
+        eprintln!("{}: error: cannot write: {e}", display_name(path));
+        Failure
+    })
+}
