@@ -53,6 +53,7 @@ fn compile_10mb_every_action(bencher: divan::Bencher) {
                 let opts = CompileOptions {
                     limits: Some(&limits),
                     action: Some((li, ai)),
+                    ..Default::default()
                 };
                 n += compile(&score, &skeleton, &opts).unwrap().schedule().len();
             }
@@ -70,6 +71,7 @@ fn compile_10mb_one_timeline(bencher: divan::Bencher) {
     let opts = CompileOptions {
         limits: Some(&limits),
         action: None,
+        ..Default::default()
     };
     bencher.bench_local(|| compile(&score, &skeleton, &opts).unwrap());
 }

@@ -2,9 +2,10 @@
 //! tracks, the joint-limit tracker and the articulation check.
 
 use crate::limits::LimitTable;
+use crate::resolve::{self, GoalEvent, GoalReport};
 use crate::timeline::{Op, Scheduled, Segment, Timeline, Track};
 use diag::{Diagnostic, Diagnostics};
-use hanim::{JointId, Quat, Skeleton, Vec3};
+use hanim::{Body, JointId, Quat, Skeleton, Vec3};
 use notation::{Action, ActionKind, Node, Score, TurnMode};
 
 /// Deepest block nesting the animator accepts (parsers have their own, smaller limits).
@@ -17,6 +18,9 @@ pub struct CompileOptions<'a> {
     pub limits: Option<&'a LimitTable>,
     /// Which action of the score to play, `(library, action)`; default: the score's start.
     pub action: Option<(usize, usize)>,
+    /// The avatar's body, to resolve goals (reach, handshape, orientation, path,
+    /// constellation) against; a score with goals needs one.
+    pub body: Option<&'a Body>,
 }
 
 struct Pending<'s> {
@@ -64,12 +68,16 @@ pub fn compile(
         out_schedule.push(Scheduled {
             joint: a.joint,
             kind: a.kind_name(),
+            hand: a.kind.hand(),
             start: p.start,
             end,
             span: a.span,
             articulated: a.joint.is_none() || index.is_some(),
         });
-        if let (Some(ix), false) = (index, matches!(a.kind, ActionKind::Hold)) {
+        if let (Some(ix), false) = (
+            index,
+            matches!(a.kind, ActionKind::Hold) || a.kind.is_goal(),
+        ) {
             by_joint[ix].push(i);
         }
     }
@@ -80,110 +88,132 @@ pub fn compile(
             .then(a.span.offset.cmp(&b.span.offset))
     });
 
-    let mut tracks = Vec::new();
-    let mut segments = Vec::with_capacity(pending.len());
+    let mut per_joint: Vec<Vec<Segment>> = vec![Vec::new(); skeleton.len()];
     for (joint, list) in by_joint.iter().enumerate() {
         if list.is_empty() {
             continue;
         }
-        let first = segments.len();
-        let mut rot = Quat::IDENTITY;
-        let mut trans = Vec3::ZERO;
-        let mut max_end = f32::NEG_INFINITY;
-        let id = skeleton.joint_ids()[joint];
-        let limit = id.and_then(|id| options.limits.and_then(|l| l.get(id)));
-        for &i in list {
-            let p = &pending[i];
-            let a = p.action;
-            let mut op = match a.kind {
-                ActionKind::Turn(t) => match t.mode {
-                    TurnMode::Relative => Op::Relative {
-                        axis: t.axis,
-                        angle: t.angle,
-                    },
-                    TurnMode::Absolute => Op::Absolute { target: t.quat() },
+        per_joint[joint] = joint_segments(
+            skeleton,
+            joint,
+            list,
+            &pending,
+            options.limits,
+            &mut warnings,
+        );
+    }
+
+    // Goals: resolved against the body, sampling the rest of the animation for its pose.
+    let goals: Vec<GoalEvent> = pending
+        .iter()
+        .filter(|p| p.action.kind.is_goal())
+        .map(|p| GoalEvent {
+            start: p.start,
+            end: p.start + p.action.duration,
+            action: p.action,
+        })
+        .collect();
+    let mut keys = Vec::new();
+    let mut report = GoalReport::default();
+    if !goals.is_empty() {
+        let Some(body_model) = options.body else {
+            return Err(Diagnostic::error(goals[0].action.span, "this script has goals (where a hand goes, its shape and orientation) that need an avatar's body to be resolved").into());
+        };
+        if body_model.skeleton.len() != skeleton.len() {
+            return Err(
+                Diagnostic::error(None, "the body does not belong to this skeleton").into(),
+            );
+        }
+        let base = assemble(
+            duration,
+            skeleton.len(),
+            Vec::new(),
+            &per_joint,
+            Vec::new(),
+            Vec::new(),
+            GoalReport::default(),
+        );
+        let moved: Vec<bool> = per_joint.iter().map(|v| !v.is_empty()).collect();
+        let resolved = resolve::resolve(&goals, &base, body_model, options.limits, &|j| moved[j]);
+        for (joint, k) in resolved.curves {
+            if k.is_empty() {
+                continue;
+            }
+            let first = keys.len() as u32;
+            let (start, end) = (k[0].0, k[k.len() - 1].0);
+            let last_rot = k[k.len() - 1].1;
+            keys.extend(k.iter().copied());
+            let trans = per_joint[joint]
+                .last()
+                .map_or(Vec3::ZERO, |s| s.translation_after);
+            per_joint[joint].push(Segment {
+                start,
+                end: end.max(start),
+                inv_duration: 1.0 / (end - start).max(1e-6),
+                op: Op::Curve {
+                    first,
+                    len: k.len() as u32,
                 },
-                ActionKind::Trans { displacement } => Op::Trans { displacement },
-                ActionKind::Hold => unreachable!("holds are not put on tracks"),
-            };
-            let before = rot;
-            match op {
-                Op::Relative { axis, angle } => {
-                    rot = (Quat::from_axis_angle(axis, angle) * rot).normalize()
-                }
-                Op::Absolute { target } => rot = target,
-                Op::Trans { displacement } => trans += displacement,
-            }
-            // The animation tracker: check the joint's rotation after this action.
-            if let (Some(limit), Op::Relative { .. } | Op::Absolute { .. }) = (limit, op) {
-                if let Some((clamped, v)) = limit.clamp(rot) {
-                    let name = skeleton.name(joint);
-                    let axis = ["x", "y", "z"][v.axis];
-                    let side = if v.value > v.bound { "upper" } else { "lower" };
-                    warnings.push(
-                        Diagnostic::warning(
-                            a.span,
-                            format!(
-                                "{name} turned past its {side} limit about {axis}: {:.3} rad ({:.1}°) where the limit is {:.3} rad ({:.1}°); clamped to the limit",
-                                v.value,
-                                v.value.to_degrees(),
-                                v.bound,
-                                v.bound.to_degrees()
-                            ),
-                        )
-                        .with_help(format!(
-                            "{name} may rotate {} (rotation vector, radians, parent axes x y z)",
-                            fmt_limit(limit)
-                        )),
-                    );
-                    rot = clamped;
-                    op = match op {
-                        Op::Relative { .. } => {
-                            let (axis, angle) =
-                                (clamped * before.inverse()).normalize().to_axis_angle();
-                            Op::Relative { axis, angle }
-                        }
-                        _ => Op::Absolute { target: clamped },
-                    };
-                }
-            }
-            // A relative turn may pass outside the limit on its way even when it ends inside
-            // (the thesis's head turned 360°): check the path, and take the short way round.
-            if let (Some(limit), Op::Relative { axis, angle }) = (limit, op) {
-                let steps = (angle.abs() / 0.25).ceil() as usize;
-                let outside = (1..steps).find_map(|k| {
-                    let q = Quat::from_axis_angle(axis, angle * k as f32 / steps as f32) * before;
-                    limit.clamp(q).map(|(_, v)| v)
-                });
-                if let Some(v) = outside {
-                    let name = skeleton.name(joint);
-                    let ax = ["x", "y", "z"][v.axis];
-                    let mut delta = (rot * before.inverse()).normalize();
-                    if delta.w < 0.0 {
-                        delta = -delta;
-                    }
-                    let (axis, angle) = delta.to_axis_angle();
-                    warnings.push(Diagnostic::warning(
-                        a.span,
-                        format!(
-                            "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
-                            v.value, v.bound, angle
-                        ),
-                    ));
-                    op = Op::Relative { axis, angle };
-                }
-            }
-            max_end = max_end.max(p.start + a.duration);
-            segments.push(Segment {
-                start: p.start,
-                end: p.start + a.duration,
-                inv_duration: 1.0 / a.duration,
-                op,
-                max_end_before: max_end,
-                min_start_after: f32::INFINITY,
-                rotation_after: rot,
+                max_end_before: 0.0,
+                min_start_after: 0.0,
+                rotation_after: last_rot,
                 translation_after: trans,
             });
+        }
+        for (joint, start, end, span) in resolved.listing {
+            out_schedule.push(Scheduled {
+                joint: skeleton.joint_ids()[joint],
+                kind: "turn",
+                hand: None,
+                start,
+                end,
+                span,
+                articulated: true,
+            });
+        }
+        warnings.extend(resolved.warnings);
+        report = resolved.report;
+        out_schedule.sort_by(|a, b| {
+            a.start
+                .total_cmp(&b.start)
+                .then(a.span.line.cmp(&b.span.line))
+                .then(a.span.offset.cmp(&b.span.offset))
+        });
+    }
+    Ok(assemble(
+        duration,
+        skeleton.len(),
+        out_schedule,
+        &per_joint,
+        keys,
+        warnings,
+        report,
+    ))
+}
+
+/// Flattens per-joint segment lists into a timeline.
+fn assemble(
+    duration: f32,
+    joints: usize,
+    schedule: Vec<Scheduled>,
+    per_joint: &[Vec<Segment>],
+    keys: Vec<(f32, Quat)>,
+    warnings: Vec<Diagnostic>,
+    report: GoalReport,
+) -> Timeline {
+    let mut tracks = Vec::new();
+    let mut segments = Vec::new();
+    for (joint, list) in per_joint.iter().enumerate() {
+        if list.is_empty() {
+            continue;
+        }
+        let first = segments.len();
+        let mut max_end = f32::NEG_INFINITY;
+        for s in list {
+            max_end = max_end.max(s.end);
+            let mut s = *s;
+            s.max_end_before = max_end;
+            segments.push(s);
         }
         let mut min_start = f32::INFINITY;
         for s in segments[first..].iter_mut().rev() {
@@ -195,15 +225,123 @@ pub fn compile(
             segments: first as u32..segments.len() as u32,
         });
     }
-
-    Ok(Timeline {
+    Timeline {
         duration,
-        joints: skeleton.len(),
-        schedule: out_schedule,
+        joints,
+        schedule,
         tracks,
         segments,
+        keys,
         warnings,
-    })
+        report,
+    }
+}
+
+/// The segments of one joint's actions in document order, limit-checked.
+fn joint_segments(
+    skeleton: &Skeleton,
+    joint: usize,
+    list: &[usize],
+    pending: &[Pending<'_>],
+    limits: Option<&LimitTable>,
+    warnings: &mut Vec<Diagnostic>,
+) -> Vec<Segment> {
+    let mut out = Vec::with_capacity(list.len());
+    let mut rot = Quat::IDENTITY;
+    let mut trans = Vec3::ZERO;
+    let id = skeleton.joint_ids()[joint];
+    let limit = id.and_then(|id| limits.and_then(|l| l.get(id)));
+    for &i in list {
+        let p = &pending[i];
+        let a = p.action;
+        let mut op = match a.kind {
+            ActionKind::Turn(t) => match t.mode {
+                TurnMode::Relative => Op::Relative {
+                    axis: t.axis,
+                    angle: t.angle,
+                },
+                TurnMode::Absolute => Op::Absolute { target: t.quat() },
+            },
+            ActionKind::Trans { displacement } => Op::Trans { displacement },
+            _ => unreachable!("holds and goals are not put on tracks"),
+        };
+        let before = rot;
+        match op {
+            Op::Relative { axis, angle } => {
+                rot = (Quat::from_axis_angle(axis, angle) * rot).normalize()
+            }
+            Op::Absolute { target } => rot = target,
+            Op::Trans { displacement } => trans += displacement,
+            Op::Curve { .. } => {}
+        }
+        // The animation tracker: check the joint's rotation after this action.
+        if let (Some(limit), Op::Relative { .. } | Op::Absolute { .. }) = (limit, op) {
+            if let Some((clamped, v)) = limit.clamp(rot) {
+                let name = skeleton.name(joint);
+                let axis = ["x", "y", "z", "its twist axis y"][v.axis];
+                let side = if v.value > v.bound { "upper" } else { "lower" };
+                warnings.push(
+                    Diagnostic::warning(
+                        a.span,
+                        format!(
+                            "{name} turned past its {side} limit about {axis}: {:.3} rad ({:.1}°) where the limit is {:.3} rad ({:.1}°); clamped to the limit",
+                            v.value,
+                            v.value.to_degrees(),
+                            v.bound,
+                            v.bound.to_degrees()
+                        ),
+                    )
+                    .with_help(format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit))),
+                );
+                rot = clamped;
+                op = match op {
+                    Op::Relative { .. } => {
+                        let (axis, angle) =
+                            (clamped * before.inverse()).normalize().to_axis_angle();
+                        Op::Relative { axis, angle }
+                    }
+                    _ => Op::Absolute { target: clamped },
+                };
+            }
+        }
+        // A relative turn may pass outside the limit on its way even when it ends inside
+        // (the thesis's head turned 360°): check the path, and take the short way round.
+        if let (Some(limit), Op::Relative { axis, angle }) = (limit, op) {
+            let steps = (angle.abs() / 0.25).ceil() as usize;
+            let outside = (1..steps).find_map(|k| {
+                let q = Quat::from_axis_angle(axis, angle * k as f32 / steps as f32) * before;
+                limit.clamp(q).map(|(_, v)| v)
+            });
+            if let Some(v) = outside {
+                let name = skeleton.name(joint);
+                let ax = ["x", "y", "z", "its twist axis y"][v.axis];
+                let mut delta = (rot * before.inverse()).normalize();
+                if delta.w < 0.0 {
+                    delta = -delta;
+                }
+                let (axis, angle) = delta.to_axis_angle();
+                warnings.push(Diagnostic::warning(
+                    a.span,
+                    format!(
+                        "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
+                        v.value, v.bound, angle
+                    ),
+                ));
+                op = Op::Relative { axis, angle };
+            }
+        }
+        out.push(Segment {
+            start: p.start,
+            end: p.start + a.duration,
+            inv_duration: 1.0 / a.duration,
+            op,
+            max_end_before: 0.0,
+            min_start_after: 0.0,
+            rotation_after: rot,
+            translation_after: trans,
+        });
+    }
+    out
 }
 
 /// Places `node` starting at `start` on its block's local clock; returns when it ends.

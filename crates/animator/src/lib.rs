@@ -11,8 +11,10 @@
 
 mod compile;
 pub mod limits;
+pub mod resolve;
 mod timeline;
 
 pub use compile::{compile, CompileOptions, MAX_NESTING};
 pub use limits::{JointLimit, LimitTable};
+pub use resolve::{ContactCheck, GoalReport, OrientCheck, PathCheck};
 pub use timeline::{ease, Scheduled, Timeline};

@@ -15,13 +15,23 @@ use hanim::tables::JOINT_COUNT;
 use hanim::{JointId, Quat, Side, Vec3};
 
 /// Lower and upper bounds of a joint's rotation vector, radians per parent axis.
+///
+/// A joint with a `twist` (shoulder, elbow, wrist: the long axis of the limb, +y in the
+/// neutral pose) is bounded as swing and twist: the rotation is split into a twist about
+/// that axis and a swing perpendicular to it; the twist angle is bounded by `twist`, the
+/// swing's rotation vector by `lower`/`upper` (whose y range is then unused).  Flexing an
+/// elbow and turning the forearm are then bounded each by its own range, however they
+/// combine.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointLimit {
     pub lower: Vec3,
     pub upper: Vec3,
+    /// Bounds of the twist about +y (radians), for swing–twist joints.
+    pub twist: Option<(f32, f32)>,
 }
 
-/// What clamping found: which axis was out of range, by how much, and the bound used.
+/// What clamping found: which axis was out of range (0–2: x, y, z of the rotation vector,
+/// or of the swing of a swing–twist joint; 3: its twist), by how much, and the bound used.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Violation {
     pub axis: usize,
@@ -34,6 +44,17 @@ impl JointLimit {
         JointLimit {
             lower: Vec3::from_array(lower),
             upper: Vec3::from_array(upper),
+            twist: None,
+        }
+    }
+
+    /// A swing–twist limit: the swing's rotation vector within `lower`/`upper` (x and z),
+    /// the twist about +y within `twist`.
+    pub const fn swing_twist(lower: [f32; 3], upper: [f32; 3], twist: (f32, f32)) -> Self {
+        JointLimit {
+            lower: Vec3::from_array(lower),
+            upper: Vec3::from_array(upper),
+            twist: Some(twist),
         }
     }
 
@@ -43,6 +64,7 @@ impl JointLimit {
         JointLimit {
             lower: Vec3::new(self.lower.x, -self.upper.y, -self.upper.z),
             upper: Vec3::new(self.upper.x, -self.lower.y, -self.lower.z),
+            twist: self.twist.map(|(lo, hi)| (-hi, -lo)),
         }
     }
 
@@ -53,6 +75,40 @@ impl JointLimit {
         // q and -q are one rotation; the one with w >= 0 has the rotation vector of length
         // at most π.
         let q = if q.w < 0.0 { -q } else { q };
+        if let Some((tlo, thi)) = self.twist {
+            // q = swing · twist, the twist about +y.
+            let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
+            let t = if t.length_squared() < 1e-12 {
+                Quat::IDENTITY
+            } else {
+                t.normalize()
+            };
+            let swing = (q * t.inverse()).normalize();
+            let swing = if swing.w < 0.0 { -swing } else { swing };
+            let mut angle = 2.0 * t.y.atan2(t.w);
+            if angle > std::f32::consts::PI {
+                angle -= std::f32::consts::TAU;
+            }
+            let sv = swing.to_scaled_axis();
+            let lo = Vec3::new(self.lower.x, f32::NEG_INFINITY, self.lower.z);
+            let hi = Vec3::new(self.upper.x, f32::INFINITY, self.upper.z);
+            let sc = sv.clamp(lo, hi);
+            let tc = angle.clamp(tlo, thi);
+            let ex = (sv - sc).abs();
+            let et = (angle - tc).abs();
+            let (axis, excess, value, bound) = if et >= ex.x && et >= ex.z {
+                (3, et, angle, tc)
+            } else if ex.x >= ex.z {
+                (0, ex.x, sv.x, sc.x)
+            } else {
+                (2, ex.z, sv.z, sc.z)
+            };
+            if excess <= TOLERANCE {
+                return None;
+            }
+            let clamped = (Quat::from_scaled_axis(sc) * Quat::from_rotation_y(tc)).normalize();
+            return Some((clamped, Violation { axis, value, bound }));
+        }
         let v = q.to_scaled_axis();
         let clamped = v.clamp(self.lower, self.upper);
         let excess = (v - clamped).abs();
@@ -188,6 +244,10 @@ const ANATOMICAL: &[(&str, [f32; 3], [f32; 3])] = &[
     ("l_metatarsophalangeal_2", [-70.0, -10.0, -10.0], [40.0, 10.0, 10.0]),
 ];
 
+/// Joints bounded as swing and twist about their limb's long axis (+y); their table's y
+/// range is the twist range.
+const SWING_TWIST: &[&str] = &["l_shoulder", "l_elbow", "l_radiocarpal"];
+
 impl LimitTable {
     /// No limits at all.
     pub fn unlimited() -> Self {
@@ -201,7 +261,12 @@ impl LimitTable {
         let mut t = LimitTable::unlimited();
         for &(name, lo, hi) in ANATOMICAL {
             let id = JointId::from_name(name).expect("limit table names are H-Anim names");
-            let limit = JointLimit::new(lo.map(|d| d * DEG), hi.map(|d| d * DEG));
+            let (lo, hi) = (lo.map(|d| d * DEG), hi.map(|d| d * DEG));
+            let limit = if SWING_TWIST.contains(&name) {
+                JointLimit::swing_twist(lo, hi, (lo[1], hi[1]))
+            } else {
+                JointLimit::new(lo, hi)
+            };
             t.set(id, Some(limit));
             if id.side() == Side::Left {
                 t.set(id.mirror(), Some(limit.mirrored()));

@@ -1,15 +1,19 @@
 //! The compiled timeline and its sampling.
 
+use crate::resolve::GoalReport;
 use diag::{Diagnostic, Span};
-use hanim::{JointId, Pose, Quat, Vec3};
+use hanim::{BodySide, JointId, Pose, Quat, Vec3};
 
 /// One action as scheduled on the global clock.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scheduled {
     /// The H-Anim joint, `None` for a whole-body hold.
     pub joint: Option<JointId>,
-    /// `"turn"`, `"trans"` or `"hold"`.
+    /// `"turn"`, `"trans"`, `"hold"`, or a goal: `"reach"`, `"handshape"`, `"orient"`,
+    /// `"path"`, `"constellation"`.
     pub kind: &'static str,
+    /// The hand a goal moves (`None` for joint actions).
+    pub hand: Option<BodySide>,
     pub start: f32,
     pub end: f32,
     pub span: Span,
@@ -25,6 +29,9 @@ pub(crate) enum Op {
     Absolute { target: Quat },
     /// Displace by this vector.
     Trans { displacement: Vec3 },
+    /// Follow keyed rotations (a resolved goal): `keys[first..first + len]`, linear
+    /// (slerp) between keys, absolute.
+    Curve { first: u32, len: u32 },
 }
 
 /// A timed piece of one joint's track.
@@ -59,7 +66,10 @@ pub struct Timeline {
     pub(crate) schedule: Vec<Scheduled>,
     pub(crate) tracks: Vec<Track>,
     pub(crate) segments: Vec<Segment>,
+    /// Keys of `Op::Curve` segments: `(time, rotation)`.
+    pub(crate) keys: Vec<(f32, Quat)>,
     pub(crate) warnings: Vec<Diagnostic>,
+    pub(crate) report: GoalReport,
 }
 
 /// Ease-in/ease-out: the smoothstep curve, zero velocity at both ends.
@@ -83,6 +93,11 @@ impl Timeline {
     /// Joint-limit and articulation warnings found while compiling.
     pub fn warnings(&self) -> &[Diagnostic] {
         &self.warnings
+    }
+
+    /// What the goal resolver did (contacts, orientations and paths, for checks).
+    pub fn goal_report(&self) -> &GoalReport {
+        &self.report
     }
 
     /// Number of skeleton joints the timeline was compiled for (the pose size it fills).
@@ -116,7 +131,7 @@ impl Timeline {
         pose.reset();
         for track in &self.tracks {
             let segs = &self.segments[track.segments.start as usize..track.segments.end as usize];
-            let (r, tr) = eval_track(segs, t);
+            let (r, tr) = eval_track(segs, &self.keys, t);
             pose.rotations[track.joint as usize] = r;
             pose.translations[track.joint as usize] = tr;
         }
@@ -131,7 +146,7 @@ impl Timeline {
 }
 
 #[inline]
-fn eval_track(segs: &[Segment], t: f32) -> (Quat, Vec3) {
+fn eval_track(segs: &[Segment], keys: &[(f32, Quat)], t: f32) -> (Quat, Vec3) {
     // Segments before `first` are all complete at `t`: start from their folded result.
     let first = segs.partition_point(|s| s.max_end_before <= t);
     let (mut r, mut tr) = if first == 0 {
@@ -152,9 +167,28 @@ fn eval_track(segs: &[Segment], t: f32) -> (Quat, Vec3) {
             Op::Relative { axis, angle } => r = Quat::from_axis_angle(axis, angle * f) * r,
             Op::Absolute { target } => r = r.slerp(target, f),
             Op::Trans { displacement } => tr += displacement * f,
+            Op::Curve { first, len } => {
+                r = eval_curve(&keys[first as usize..(first + len) as usize], t)
+            }
         }
     }
     (r.normalize(), tr)
+}
+
+/// A keyed curve at `t` (held at its ends).
+#[inline]
+fn eval_curve(keys: &[(f32, Quat)], t: f32) -> Quat {
+    let i = keys.partition_point(|k| k.0 <= t);
+    if i == 0 {
+        return keys[0].1;
+    }
+    if i >= keys.len() {
+        return keys[keys.len() - 1].1;
+    }
+    let (t0, q0) = keys[i - 1];
+    let (t1, q1) = keys[i];
+    let f = (t - t0) / (t1 - t0).max(1e-9);
+    q0.slerp(q1, f)
 }
 
 #[cfg(test)]

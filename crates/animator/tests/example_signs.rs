@@ -26,6 +26,7 @@ fn sign(name: &str) -> Sign {
         &CompileOptions {
             limits: Some(&limits),
             action: None,
+            ..Default::default()
         },
     )
     .unwrap();

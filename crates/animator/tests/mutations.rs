@@ -172,6 +172,7 @@ fn mutated_scripts_never_panic() {
                 let opts = CompileOptions {
                     limits: Some(&limits),
                     action: None,
+                    ..Default::default()
                 };
                 let tl = compile(&score, &skeleton, &opts).unwrap();
                 let mut pose = skeleton.neutral_pose();

@@ -43,6 +43,7 @@ fn sampling_does_not_allocate() {
         &CompileOptions {
             limits: Some(&limits),
             action: None,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -19,6 +19,7 @@ fn timeline(body: &str, limits: bool) -> Timeline {
     let opts = CompileOptions {
         limits: limits.then_some(&lt),
         action: None,
+        ..Default::default()
     };
     compile(&score(body), &Skeleton::loa4(), &opts).unwrap()
 }

@@ -3,6 +3,7 @@
 //! of.  Loaders are picked by content (magic bytes, root element), not only by extension;
 //! gzip-compressed files are recognised whatever their name.
 
+pub mod body;
 pub mod default_avatar;
 pub mod geometry;
 pub mod gltf_loader;

@@ -4,8 +4,9 @@
 use animator::{compile, CompileOptions, LimitTable, Timeline};
 use avatar::Avatar;
 use clap::Args;
-use diag::Diagnostic;
-use notation::{NotationParser, Score};
+use diag::{Diagnostic, Diagnostics};
+use hanim::Body;
+use notation::{Includes, NotationParser, Score};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,7 +16,7 @@ pub(crate) const MAX_SCRIPT_BYTES: u64 = 256 << 20;
 
 #[derive(Args)]
 pub(crate) struct ScriptArgs {
-    /// The script (SignSTEP .signstep.xml).
+    /// The script: SignSTEP (.signstep.xml) or SiGML (.sigml).
     pub(crate) script: PathBuf,
     /// Play this named action instead of the script's start action.
     #[arg(long)]
@@ -120,12 +121,15 @@ pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> 
                     known.join(", ")
                 ),
             )
-            .with_help("a SignSTEP script's root element is <signstep>");
+            .with_help(
+                "the root element names the notation: <signstep> for SignSTEP, <sigml> for SiGML",
+            );
             print_diagnostics(out, &name, &text, [&d]);
             return Err(Failure);
         }
     };
-    match parser.parse(&name, &text) {
+    let mut includes = FileIncludes::new(path);
+    match parser.parse_with(&name, &text, &mut includes) {
         Ok(score) => Ok(Loaded { name, text, score }),
         Err(diags) => {
             print_diagnostics(out, &name, &text, diags.iter());
@@ -169,13 +173,9 @@ pub(crate) fn compile_script(
         },
     };
     let avatar = load_avatar(args.avatar.as_deref(), &mut err)?;
-    let skeleton = &avatar.skeleton;
     let limits = LimitTable::anatomical();
-    let opts = CompileOptions {
-        limits: Some(&limits),
-        action: Some(action),
-    };
-    match compile(score, skeleton, &opts) {
+    let mut body = None;
+    match compile_for(score, &avatar, &limits, action, &mut body) {
         Ok(tl) => {
             print_diagnostics(&mut err, &loaded.name, &loaded.text, tl.warnings().iter());
             Ok((loaded, action, avatar, tl))
@@ -223,4 +223,72 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure>
         eprintln!("{}: error: cannot write: {e}", display_name(path));
         Failure
     })
+}
+
+/// Compiles one action of a score on an avatar, building the avatar's body (sites,
+/// measures) the first time a score with goals needs it.
+pub(crate) fn compile_for(
+    score: &Score,
+    avatar: &Avatar,
+    limits: &LimitTable,
+    action: (usize, usize),
+    body: &mut Option<Body>,
+) -> Result<Timeline, Diagnostics> {
+    let needs_body = score
+        .libraries
+        .get(action.0)
+        .and_then(|l| l.actions.get(action.1))
+        .is_some_and(|a| a.body.has_goals());
+    if needs_body && body.is_none() {
+        *body = Some(avatar::body::body(avatar));
+    }
+    let opts = CompileOptions {
+        limits: Some(limits),
+        action: Some(action),
+        body: body.as_ref(),
+    };
+    compile(score, &avatar.skeleton, &opts)
+}
+
+/// Most files one script may include (with their includes).
+const MAX_INCLUDES: usize = 1000;
+
+/// Reads files a script includes: local paths relative to the including file, never
+/// absolute paths or URLs, each read with the script size limit.
+pub(crate) struct FileIncludes {
+    dir: PathBuf,
+    count: usize,
+}
+
+impl FileIncludes {
+    pub(crate) fn new(script: &Path) -> Self {
+        FileIncludes {
+            dir: script.parent().map(Path::to_path_buf).unwrap_or_default(),
+            count: 0,
+        }
+    }
+}
+
+impl Includes for FileIncludes {
+    fn read(&mut self, from: &str, reference: &str) -> Result<(String, String), String> {
+        if reference.contains("://") || reference.starts_with("//") {
+            return Err("only local files are included; URLs are never fetched".into());
+        }
+        let r = Path::new(reference);
+        if r.is_absolute() {
+            return Err("an included file is named relative to the file that includes it, not by an absolute path".into());
+        }
+        self.count += 1;
+        if self.count > MAX_INCLUDES {
+            return Err(format!("more than {MAX_INCLUDES} included files"));
+        }
+        let base = Path::new(from)
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| self.dir.clone());
+        let path = base.join(r);
+        let text = read_text(&path).map_err(|d| format!("{}: {}", path.display(), d.message))?;
+        Ok((display_name(&path), text))
+    }
 }

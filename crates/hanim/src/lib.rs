@@ -6,6 +6,7 @@
 //! the humanoid's left.  In the neutral pose every joint frame is aligned with the
 //! humanoid's frame, so a joint's local rotation is expressed in its parent's axes.
 
+pub mod body;
 mod joint;
 mod pose;
 mod skeleton;
@@ -13,6 +14,7 @@ mod skeleton;
 pub mod tables;
 mod tables_types;
 
+pub use body::{Body, BodySide, Digits, Face, HandPart, Location};
 pub use glam::{Affine3A, Mat3, Mat4, Quat, Vec3, Vec3A, Vec4};
 pub use joint::{JointId, Side};
 pub use pose::Pose;

@@ -260,6 +260,38 @@ impl Skeleton {
         }
     }
 
+    /// Recomputes the world transforms of `joints` only (a parent-first list whose other
+    /// parents' transforms in `out` are current), after their rotations changed.
+    pub fn update_world_transforms(&self, pose: &Pose, out: &mut [Affine3A], joints: &[u16]) {
+        for &j in joints {
+            let i = j as usize;
+            let local = Affine3A::from_rotation_translation(
+                pose.rotations[i],
+                self.offsets[i] + pose.translations[i],
+            );
+            let p = self.parents[i];
+            out[i] = if p == NO_PARENT {
+                local
+            } else {
+                out[p as usize] * local
+            };
+        }
+    }
+
+    /// The joint `root` and every joint below it, parent first.
+    pub fn subtree(&self, root: usize) -> Vec<u16> {
+        let mut inside = vec![false; self.len()];
+        let mut out = Vec::new();
+        for i in 0..self.len() {
+            let p = self.parents[i];
+            if i == root || (p != NO_PARENT && inside[p as usize]) {
+                inside[i] = true;
+                out.push(i as u16);
+            }
+        }
+        out
+    }
+
     /// World positions of every joint centre in `pose`.
     pub fn world_positions(&self, pose: &Pose) -> Vec<Vec3> {
         let mut m = vec![Affine3A::IDENTITY; self.len()];

@@ -7,7 +7,9 @@
 //! new notation is a new module here and nothing else.
 
 mod score;
+pub mod sigml;
 pub mod signstep;
+pub mod target;
 
 pub use diag::{Diagnostic, Diagnostics, Severity, Span};
 pub use hanim::{JointId, Vec3};
@@ -29,11 +31,42 @@ pub trait NotationParser: Sync {
     /// Parses `text` (read from `source_name`, used in messages) into a [`Score`].
     /// Warnings travel in [`Score::warnings`]; any error fails the parse.
     fn parse(&self, source_name: &str, text: &str) -> Result<Score, Diagnostics>;
+
+    /// Like [`NotationParser::parse`], reading files the text refers to (SiGML
+    /// `signing_ref`) through `includes`.  Notations without includes ignore it.
+    fn parse_with(
+        &self,
+        source_name: &str,
+        text: &str,
+        includes: &mut dyn Includes,
+    ) -> Result<Score, Diagnostics> {
+        let _ = includes;
+        self.parse(source_name, text)
+    }
+}
+
+/// Reads the files a script refers to.  The notation crate never touches the file system
+/// itself; the caller decides what may be read (local files only, bounded).
+pub trait Includes {
+    /// Reads `reference` as written in the file `from`; returns the included file's name
+    /// (for messages) and text, or why it cannot be read.
+    fn read(&mut self, from: &str, reference: &str) -> Result<(String, String), String>;
+}
+
+/// Refuses every include.
+pub struct NoIncludes;
+
+impl Includes for NoIncludes {
+    fn read(&mut self, _from: &str, reference: &str) -> Result<(String, String), String> {
+        Err(format!(
+            "including other files is not available here (`{reference}`)"
+        ))
+    }
 }
 
 /// Every notation this build knows.
 pub fn parsers() -> &'static [&'static dyn NotationParser] {
-    static ALL: [&dyn NotationParser; 1] = [&signstep::SignStep];
+    static ALL: [&dyn NotationParser; 2] = [&signstep::SignStep, &sigml::Sigml];
     &ALL
 }
 

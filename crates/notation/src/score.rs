@@ -1,5 +1,6 @@
 //! The interface notation: the animation queue as a tree.
 
+use crate::target::{Constellation, Hand, HandShape, Orient, Path, Reach};
 use diag::{Diagnostic, Span};
 use hanim::{JointId, Quat, Vec3};
 
@@ -52,10 +53,12 @@ pub struct Block {
     pub span: Span,
 }
 
-/// The smallest unit of animation: one joint doing one thing for a time.
+/// The smallest unit of animation: one joint doing one thing for a time, or one hand
+/// reaching a goal ([`crate::target`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Action {
-    /// The joint acted on; `None` only for a whole-body [`ActionKind::Hold`] (a pause).
+    /// The joint acted on; `None` for a whole-body [`ActionKind::Hold`] (a pause) and for
+    /// goals, which name their hand instead.
     pub joint: Option<JointId>,
     pub kind: ActionKind,
     /// Seconds, finite and positive.
@@ -74,6 +77,36 @@ pub enum ActionKind {
     },
     /// Keep still (the joint, or everything when `joint` is `None`) for the duration.
     Hold,
+    /// A hand reaches a place (goal; resolved against the avatar's body by the animator).
+    Reach(Reach),
+    /// A hand takes a handshape.
+    HandShape(HandShape),
+    /// A hand takes an orientation.
+    Orient(Orient),
+    /// A hand follows a path from where it is.
+    Path(Path),
+    /// The two hands are brought together.
+    Constellation(Constellation),
+}
+
+impl ActionKind {
+    /// The hand a goal moves (the dominant hand of a constellation); `None` for joint
+    /// actions.
+    pub fn hand(&self) -> Option<Hand> {
+        match self {
+            ActionKind::Turn(_) | ActionKind::Trans { .. } | ActionKind::Hold => None,
+            ActionKind::Reach(r) => Some(r.hand),
+            ActionKind::HandShape(h) => Some(h.hand),
+            ActionKind::Orient(o) => Some(o.hand),
+            ActionKind::Path(p) => Some(p.hand),
+            ActionKind::Constellation(c) => Some(c.dominant),
+        }
+    }
+
+    /// Whether this is a goal (resolved against a body) rather than a joint action.
+    pub fn is_goal(&self) -> bool {
+        self.hand().is_some()
+    }
 }
 
 /// A rotation about `axis` (unit, in the parent joint's axes) by `angle` radians.
@@ -104,6 +137,11 @@ impl Action {
             ActionKind::Turn(_) => "turn",
             ActionKind::Trans { .. } => "trans",
             ActionKind::Hold => "hold",
+            ActionKind::Reach(_) => "reach",
+            ActionKind::HandShape(_) => "handshape",
+            ActionKind::Orient(_) => "orient",
+            ActionKind::Path(_) => "path",
+            ActionKind::Constellation(_) => "constellation",
         }
     }
 }
@@ -160,6 +198,14 @@ impl Node {
     }
 
     /// Depth of nesting (an action alone is 1).
+    /// Whether any action below this node is a goal.
+    pub fn has_goals(&self) -> bool {
+        match self {
+            Node::Seq(b) | Node::Par(b) => b.children.iter().any(Node::has_goals),
+            Node::Action(a) => a.kind.is_goal(),
+        }
+    }
+
     pub fn depth(&self) -> usize {
         match self {
             Node::Seq(b) | Node::Par(b) => {

@@ -1,7 +1,7 @@
 //! `gebaar check`: parse and compile every action; print warnings and errors.
 
 use crate::input::*;
-use animator::{compile, CompileOptions, LimitTable};
+use animator::LimitTable;
 use clap::Args;
 use diag::Diagnostic;
 use std::io::Write;
@@ -25,19 +25,25 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     let loaded = load(&args.script, &mut out)?;
     let score = &loaded.score;
     print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
-    let skeleton = load_avatar(args.avatar.as_deref(), &mut out)?.skeleton;
+    let avatar = load_avatar(args.avatar.as_deref(), &mut out)?;
     let limits = LimitTable::anatomical();
+    let mut body = None;
     let mut warnings: Vec<Diagnostic> = Vec::new();
     let mut actions = 0;
+    let mut failed = false;
+    let mut durations = std::collections::HashMap::new();
+    let mut total = 0.0f32;
     for (li, lib) in score.libraries.iter().enumerate() {
-        for ai in 0..lib.actions.len() {
+        for (ai, a) in lib.actions.iter().enumerate() {
+            if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
+                // The whole file in order: its parts are compiled one by one.
+                continue;
+            }
             actions += 1;
-            let opts = CompileOptions {
-                limits: Some(&limits),
-                action: Some((li, ai)),
-            };
-            match compile(score, &skeleton, &opts) {
+            match compile_for(score, &avatar, &limits, (li, ai), &mut body) {
                 Ok(tl) => {
+                    durations.insert((li, ai), tl.duration());
+                    total += tl.duration();
                     for w in tl.warnings() {
                         if !warnings.contains(w) {
                             warnings.push(w.clone());
@@ -46,22 +52,17 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                 }
                 Err(errs) => {
                     print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
-                    return Err(Failure);
+                    failed = true;
                 }
             }
         }
     }
     print_diagnostics(&mut out, &loaded.name, &loaded.text, warnings.iter());
+    if failed {
+        return Err(Failure);
+    }
     let n_warn = warnings.len() + score.warnings.len();
-    let tl = compile(
-        score,
-        &skeleton,
-        &CompileOptions {
-            limits: Some(&limits),
-            action: None,
-        },
-    )
-    .map_err(|_| Failure)?;
+    let duration = durations.get(&score.start).copied().unwrap_or(total);
     let _ = writeln!(
         out,
         "{}: ok: {} action{}, plays `{}` ({:.3} s), {} warning{}",
@@ -69,7 +70,7 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         actions,
         if actions == 1 { "" } else { "s" },
         played_name(score, score.start),
-        tl.duration(),
+        duration,
         n_warn,
         if n_warn == 1 { "" } else { "s" }
     );

@@ -2,7 +2,7 @@
 
 use crate::args::*;
 use crate::input::*;
-use animator::{compile, CompileOptions, LimitTable, Timeline};
+use animator::{LimitTable, Timeline};
 use avatar::Avatar;
 use clap::Args;
 use std::path::PathBuf;
@@ -52,11 +52,14 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
             );
             let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
             let limits = LimitTable::anatomical();
-            let opts = CompileOptions {
-                limits: Some(&limits),
-                action: None,
-            };
-            match compile(&loaded.score, &avatar.skeleton, &opts) {
+            let mut body = None;
+            match compile_for(
+                &loaded.score,
+                &avatar,
+                &limits,
+                loaded.score.start,
+                &mut body,
+            ) {
                 Ok(tl) => {
                     print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
                     Ok((avatar, tl))

@@ -1,0 +1,506 @@
+//! Analytic arm inverse kinematics: shoulder girdle raise, two-bone shoulder–elbow–wrist
+//! with an elbow swivel, forearm twist taking the hand's roll, within the joint limits.
+//! A solution that a limit clamps is searched again over the swivel before it is kept.
+//! Pure functions over the caller's world transforms; nothing is allocated.
+
+use crate::limits::LimitTable;
+use hanim::body::{Body, Hand};
+use hanim::{Affine3A, JointId, Quat, Vec3};
+
+const DEG: f32 = std::f32::consts::PI / 180.0;
+
+/// An arm's joints and neutral geometry, set up once per body.
+#[derive(Clone, Debug)]
+pub struct ArmRig {
+    pub side_sign: f32,
+    /// Joints from the first joint below the anchor down to the wrist (parent before child).
+    pub chain: Vec<usize>,
+    /// Parent of `chain[0]` (its world transform comes from the body's pose).
+    pub anchor: usize,
+    pub clavicle: Option<usize>,
+    pub shoulder: usize,
+    pub elbow: usize,
+    pub wrist: usize,
+    /// Positions in `chain` of the shoulder, elbow and wrist.
+    ks: usize,
+    ke: usize,
+    kw: usize,
+    kc: Option<usize>,
+    l1: f32,
+    l2: f32,
+    u0: Vec3,
+    f0: Vec3,
+    h0: Vec3,
+    beta0: f32,
+    ids: [Option<JointId>; 4],
+}
+
+fn signed_angle(a: Vec3, b: Vec3, axis: Vec3) -> f32 {
+    a.cross(b).dot(axis).atan2(a.dot(b))
+}
+
+impl ArmRig {
+    pub fn new(body: &Body, hand: &Hand) -> ArmRig {
+        let sk = &body.skeleton;
+        let c = sk.centres();
+        let ch = hand.chain;
+        let top = ch.clavicle.unwrap_or(ch.shoulder);
+        let mut chain = vec![ch.wrist];
+        let mut j = ch.wrist;
+        while j != top {
+            match sk.parent(j) {
+                Some(p) => {
+                    chain.push(p);
+                    j = p;
+                }
+                None => break,
+            }
+        }
+        chain.reverse();
+        let anchor = sk.parent(chain[0]).unwrap_or(chain[0]);
+        let pos = |x: usize| chain.iter().position(|&y| y == x);
+        let ks = pos(ch.shoulder).unwrap_or(0);
+        let ke = pos(ch.elbow).unwrap_or(ks);
+        let kw = chain.len() - 1;
+        let kc = ch.clavicle.and_then(pos);
+        let u = c[ch.elbow] - c[ch.shoulder];
+        let f = c[ch.wrist] - c[ch.elbow];
+        let l1 = u.length().max(1e-3);
+        let l2 = f.length().max(1e-3);
+        let u0 = u / l1;
+        let f0 = f / l2;
+        let bent = u0.cross(f0);
+        let h0 = if bent.length() > 0.03 {
+            bent.normalize()
+        } else {
+            u0.cross(Vec3::Z).normalize_or(Vec3::NEG_X)
+        };
+        let fp = (f0 - h0 * f0.dot(h0)).normalize_or(u0);
+        let beta0 = signed_angle(u0, fp, h0);
+        let ids = [
+            ch.clavicle.and_then(|x| sk.joint_ids()[x]),
+            sk.joint_ids()[ch.shoulder],
+            sk.joint_ids()[ch.elbow],
+            sk.joint_ids()[ch.wrist],
+        ];
+        ArmRig {
+            side_sign: hand.side.sign(),
+            chain,
+            anchor,
+            clavicle: ch.clavicle,
+            shoulder: ch.shoulder,
+            elbow: ch.elbow,
+            wrist: ch.wrist,
+            ks,
+            ke,
+            kw,
+            kc,
+            l1,
+            l2,
+            u0,
+            f0,
+            h0,
+            beta0,
+            ids,
+        }
+    }
+
+    /// Longest reach from the shoulder.
+    pub fn reach(&self) -> f32 {
+        self.l1 + self.l2
+    }
+}
+
+/// The joint rotations an arm solve produced (local, parents' axes) and how well it did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmPose {
+    pub clavicle: Quat,
+    pub shoulder: Quat,
+    pub elbow: Quat,
+    pub wrist: Quat,
+    /// Where the elbow and the wrist ended up, and the hand's world rotation.
+    pub elbow_pos: Vec3,
+    pub wrist_pos: Vec3,
+    pub hand_rot: Quat,
+    /// Distance from the asked wrist position (0 when reached).
+    pub miss: f32,
+    /// Angle from the asked hand rotation (radians).
+    pub turn_miss: f32,
+    /// A joint limit changed the solution.
+    pub clamped: bool,
+    pub out_of_reach: f32,
+}
+
+/// What the caller's pose gives the solver: world transforms of every joint with the arm
+/// joints at their base-pose rotations, and those rotations.
+pub struct Frame<'a> {
+    pub world: &'a [Affine3A],
+    pub local: &'a [Quat],
+}
+
+fn clamp_to(limits: Option<&LimitTable>, id: Option<JointId>, q: Quat) -> (Quat, bool) {
+    match limits.zip(id).and_then(|(l, id)| l.get(id)) {
+        Some(l) => match l.clamp(q) {
+            Some((c, v)) if (v.value - v.bound).abs() > 0.5 * DEG => (c, true),
+            Some((c, _)) => (c, false),
+            None => (q, false),
+        },
+        None => (q, false),
+    }
+}
+
+/// Swing-twist decomposition: the angle of `q`'s twist about the unit `axis`.
+fn twist_angle(q: Quat, axis: Vec3) -> f32 {
+    let p = Vec3::new(q.x, q.y, q.z).dot(axis);
+    let t = Quat::from_xyzw(axis.x * p, axis.y * p, axis.z * p, q.w);
+    if t.length_squared() < 1e-12 {
+        return 0.0;
+    }
+    let t = t.normalize();
+    let a = 2.0 * t.w.clamp(-1.0, 1.0).acos();
+    let a = if a > std::f32::consts::PI {
+        a - std::f32::consts::TAU
+    } else {
+        a
+    };
+    if Vec3::new(t.x, t.y, t.z).dot(axis) < 0.0 {
+        -a
+    } else {
+        a
+    }
+}
+
+/// The natural elbow swivel (radians, 0 = elbow straight down, positive outward) for a
+/// wrist at `rel` (from the shoulder, torso axes, in arm lengths: x outward, y up, z
+/// forward).
+pub fn natural_swivel(rel: Vec3) -> f32 {
+    let across = (-rel.x).clamp(0.0, 1.0);
+    let up = (rel.y + 0.25).clamp(0.0, 1.2);
+    let fwd = rel.z.clamp(0.0, 1.0);
+    (12.0 + 40.0 * across + 32.0 * up + 8.0 * fwd).clamp(0.0, 100.0) * DEG
+}
+
+/// Solves the arm for the wrist at `target` (world) with the hand's world rotation
+/// `hand_rot`, the elbow swivelled by `swivel` (radians from hanging down, positive out).
+/// `clavicle_free` lets the solver raise the shoulder girdle.
+#[allow(clippy::too_many_arguments)]
+pub fn solve(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    target: Vec3,
+    hand_rot: Quat,
+    swivel: f32,
+    limits: Option<&LimitTable>,
+    clavicle_free: bool,
+) -> ArmPose {
+    let anchor = frame.world[rig.anchor];
+    let torso_rot = crate::resolve::rot_of(&anchor);
+    let up = torso_rot * Vec3::Y;
+    let fwd = torso_rot * Vec3::Z;
+    let out = torso_rot * (Vec3::X * rig.side_sign);
+    // Forward kinematics down the chain from the anchor with the given local rotations.
+    let fk = |locals: &dyn Fn(usize) -> Quat, upto: usize| -> (Vec3, Quat) {
+        let mut rot = torso_rot;
+        let mut pos = Vec3::from(anchor.translation);
+        let mut parent_c = centres[rig.anchor];
+        for (k, &j) in rig.chain.iter().enumerate().take(upto + 1) {
+            pos += rot * (centres[j] - parent_c);
+            rot = rot * locals(k);
+            parent_c = centres[j];
+        }
+        (pos, rot)
+    };
+    let base_local = |k: usize| frame.local[rig.chain[k]];
+
+    // 1. Shoulder girdle: raised for high targets, brought forward for far and crossing ones.
+    let mut clav = rig.kc.map(|k| base_local(k)).unwrap_or(Quat::IDENTITY);
+    if let (Some(_), true) = (rig.kc, clavicle_free) {
+        let (s0, _) = fk(
+            &|k| {
+                if Some(k) == rig.kc {
+                    Quat::IDENTITY
+                } else {
+                    base_local(k)
+                }
+            },
+            rig.ks,
+        );
+        let rel = (target - s0) / rig.reach();
+        let raise = (rel.dot(up) + 0.05).clamp(0.0, 1.0);
+        let across = (-rel.dot(out)).clamp(0.0, 1.0);
+        let forward = rel.dot(fwd).clamp(0.0, 1.0);
+        let elev = (22.0 * raise * raise + 4.0 * raise) * DEG;
+        let prot = (8.0 * forward * forward + 10.0 * across) * DEG;
+        // Left: elevation about +z, protraction about −y; mirrored on the right.
+        clav = Quat::from_rotation_z(elev * rig.side_sign)
+            * Quat::from_rotation_y(-prot * rig.side_sign);
+        clav = clamp_to(limits, rig.ids[0], clav).0;
+    }
+    let local_with_clav = |k: usize| {
+        if Some(k) == rig.kc {
+            clav
+        } else {
+            base_local(k)
+        }
+    };
+    // World rotation of the shoulder's parent and the shoulder's position.
+    let (s_pos, _) = fk(&local_with_clav, rig.ks);
+    let (_, parent_rot) = if rig.ks == 0 {
+        (Vec3::from(anchor.translation), torso_rot)
+    } else {
+        fk(&local_with_clav, rig.ks - 1)
+    };
+
+    // 2. Two bones.
+    let mut d_vec = target - s_pos;
+    let mut d = d_vec.length();
+    let max = rig.reach() * 0.999;
+    let min = (rig.l1 - rig.l2).abs() + 0.01;
+    let mut out_of_reach = 0.0;
+    if d > max {
+        out_of_reach = d - max;
+        d_vec *= max / d;
+        d = max;
+    } else if d < min {
+        d_vec = if d > 1e-5 {
+            d_vec * (min / d)
+        } else {
+            fwd * min
+        };
+        d = min;
+    }
+    let uh = d_vec / d;
+    let down = -up;
+    let mut a = down - uh * down.dot(uh);
+    if a.length_squared() < 1e-4 {
+        a = -fwd - uh * (-fwd).dot(uh);
+    }
+    let a = a.normalize();
+    let mut c = uh.cross(a);
+    if c.dot(out) < 0.0 {
+        c = -c;
+    }
+    let e_dir = a * swivel.cos() + c * swivel.sin();
+    let cos_a = ((rig.l1 * rig.l1 + d * d - rig.l2 * rig.l2) / (2.0 * rig.l1 * d)).clamp(-1.0, 1.0);
+    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+    let e_pos = s_pos + (uh * cos_a + e_dir * sin_a) * rig.l1;
+    let w_pos = s_pos + d_vec;
+    let u = (e_pos - s_pos) / rig.l1;
+    let f = ((w_pos - e_pos) / rig.l2).normalize_or(u);
+    let hc = u.cross(f);
+    let h = if hc.length() > 1e-4 {
+        hc.normalize()
+    } else {
+        e_dir.cross(u).normalize_or(rig.h0)
+    };
+
+    // 3. Rotations: the upper arm maps (u0, h0) to (u, h).
+    let frame_of = |x: Vec3, y: Vec3| {
+        let y = (y - x * y.dot(x)).normalize_or(x.any_orthonormal_vector());
+        hanim::Mat3::from_cols(x, y, x.cross(y))
+    };
+    let r_s_world =
+        Quat::from_mat3(&(frame_of(u, h) * frame_of(rig.u0, rig.h0).transpose())).normalize();
+    let mut shoulder = (parent_rot.inverse() * r_s_world).normalize();
+    let beta = signed_angle(u, f, h);
+    let flex = Quat::from_axis_angle(rig.h0, beta - rig.beta0);
+    // Forearm twist takes the hand's roll about the forearm.
+    let elbow_world_untwisted = r_s_world * flex;
+    let wrist_need = elbow_world_untwisted.inverse() * hand_rot;
+    let tw = twist_angle(wrist_need, rig.f0);
+    let mut elbow = (flex * Quat::from_axis_angle(rig.f0, tw)).normalize();
+    let mut clamped = false;
+    let (q, cl) = clamp_to(limits, rig.ids[1], shoulder);
+    shoulder = q;
+    clamped |= cl;
+    let (q, cl) = clamp_to(limits, rig.ids[2], elbow);
+    elbow = q;
+    clamped |= cl;
+    // The wrist takes what is left.
+    let locals = |k: usize| {
+        if k == rig.ks {
+            shoulder
+        } else if k == rig.ke {
+            elbow
+        } else if Some(k) == rig.kc {
+            clav
+        } else {
+            base_local(k)
+        }
+    };
+    let (_, elbow_parent_rot) = fk(&locals, rig.kw - 1);
+    let mut wrist = (elbow_parent_rot.inverse() * hand_rot).normalize();
+    let (q, cl) = clamp_to(limits, rig.ids[3], wrist);
+    wrist = q;
+    clamped |= cl;
+    let all = |k: usize| if k == rig.kw { wrist } else { locals(k) };
+    let (wp, wr) = fk(&all, rig.kw);
+    let (ep, _) = fk(&all, rig.ke);
+    ArmPose {
+        elbow_pos: ep,
+        clavicle: clav,
+        shoulder,
+        elbow,
+        wrist,
+        wrist_pos: wp,
+        hand_rot: wr,
+        miss: (wp - target).length(),
+        turn_miss: wr.angle_between(hand_rot),
+        clamped,
+        out_of_reach,
+    }
+}
+
+/// The torso-frame position of a wrist target relative to the shoulder, in arm lengths
+/// (x outward, y up, z forward).
+pub fn relative(rig: &ArmRig, frame: &Frame<'_>, centres: &[Vec3], target: Vec3) -> Vec3 {
+    let anchor = frame.world[rig.anchor];
+    let rot = crate::resolve::rot_of(&anchor);
+    let s = frame.world[rig.shoulder].translation;
+    let _ = centres;
+    let v = rot.inverse() * (target - Vec3::from(s)) / rig.reach();
+    Vec3::new(v.x * rig.side_sign, v.y, v.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hanim::body::BodyInput;
+    use hanim::{BodySide, Skeleton};
+
+    fn setup() -> (Body, Vec<Affine3A>, Vec<Quat>) {
+        let sk = Skeleton::canonical(3);
+        let body = Body::build(&BodyInput {
+            skeleton: &sk,
+            sites: &[],
+            probe: None,
+        });
+        let mut w = vec![Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&sk.neutral_pose(), &mut w);
+        (body, w, vec![Quat::IDENTITY; sk.len()])
+    }
+
+    #[test]
+    fn reaches_in_front_of_the_chest_palm_in() {
+        let (body, world, local) = setup();
+        let hand = body.hand(BodySide::Right);
+        let rig = ArmRig::new(&body, hand);
+        let frame = Frame {
+            world: &world,
+            local: &local,
+        };
+        let limits = LimitTable::anatomical();
+        let s = body.skeleton.centres()[hand.chain.shoulder];
+        let target = s + Vec3::new(0.12, -0.15, 0.3);
+        // Fingers forward and a little left, palm facing left (toward the middle).
+        let finger = Vec3::new(0.3, 0.0, 1.0).normalize();
+        let palm = Vec3::new(1.0, 0.0, -0.3).normalize();
+        let f = hand.frame;
+        let from = hanim::Mat3::from_cols(f.finger, f.palm, f.finger.cross(f.palm));
+        let to = hanim::Mat3::from_cols(finger, palm, finger.cross(palm));
+        let q = Quat::from_mat3(&(to * from.transpose()));
+        for sw in [0.0f32, 20.0, 40.0] {
+            let ap = solve(
+                &rig,
+                &frame,
+                body.skeleton.centres(),
+                target,
+                q,
+                sw * DEG,
+                Some(&limits),
+                true,
+            );
+            eprintln!(
+                "swivel {sw}: miss {:.4} turn {:.1} clamped {} sh {:?} el {:?} wr {:?}",
+                ap.miss,
+                ap.turn_miss.to_degrees(),
+                ap.clamped,
+                ap.shoulder.to_scaled_axis() * 57.3,
+                ap.elbow.to_scaled_axis() * 57.3,
+                ap.wrist.to_scaled_axis() * 57.3
+            );
+        }
+        let ap = solve(
+            &rig,
+            &frame,
+            body.skeleton.centres(),
+            target,
+            q,
+            20.0 * DEG,
+            Some(&limits),
+            true,
+        );
+        assert!(ap.miss < 1e-3 && ap.turn_miss < 3.0 * DEG, "{ap:?}");
+        // The mirror image on the left hand.
+        let hand = body.hand(BodySide::Left);
+        let rig = ArmRig::new(&body, hand);
+        let s = body.skeleton.centres()[hand.chain.shoulder];
+        let target = s + Vec3::new(-0.12, -0.15, 0.3);
+        let finger = Vec3::new(-0.3, 0.0, 1.0).normalize();
+        let palm = Vec3::new(-1.0, 0.0, -0.3).normalize();
+        let f = hand.frame;
+        let from = hanim::Mat3::from_cols(f.finger, f.palm, f.finger.cross(f.palm));
+        let to = hanim::Mat3::from_cols(finger, palm, finger.cross(palm));
+        let q = Quat::from_mat3(&(to * from.transpose()));
+        for sw in [0.0f32, 20.0, 40.0] {
+            let ap = solve(
+                &rig,
+                &frame,
+                body.skeleton.centres(),
+                target,
+                q,
+                sw * DEG,
+                Some(&limits),
+                true,
+            );
+            eprintln!(
+                "left swivel {sw}: miss {:.4} turn {:.1} clamped {} sh {:?} el {:?} wr {:?}",
+                ap.miss,
+                ap.turn_miss.to_degrees(),
+                ap.clamped,
+                ap.shoulder.to_scaled_axis() * 57.3,
+                ap.elbow.to_scaled_axis() * 57.3,
+                ap.wrist.to_scaled_axis() * 57.3
+            );
+        }
+        let ap = solve(
+            &rig,
+            &frame,
+            body.skeleton.centres(),
+            target,
+            q,
+            20.0 * DEG,
+            Some(&limits),
+            true,
+        );
+        assert!(ap.miss < 1e-3 && ap.turn_miss < 3.0 * DEG, "{ap:?}");
+        // High and close: a fist pointing across at the top of the chest.
+        let target = Vec3::new(0.039, 1.457, 0.185);
+        let finger = Vec3::new(-0.707, 0.0, 0.707).normalize();
+        let palm = Vec3::new(-0.707, 0.0, -0.707).normalize();
+        let to = hanim::Mat3::from_cols(finger, palm, finger.cross(palm));
+        let q = Quat::from_mat3(&(to * from.transpose()));
+        for sw in (-30..=120).step_by(15) {
+            let ap = solve(
+                &rig,
+                &frame,
+                body.skeleton.centres(),
+                target,
+                q,
+                sw as f32 * DEG,
+                Some(&limits),
+                true,
+            );
+            eprintln!(
+                "high swivel {sw}: miss {:.4} turn {:.1} clamped {} sh {:.0} el {:.0} wr {:.0}",
+                ap.miss,
+                ap.turn_miss.to_degrees(),
+                ap.clamped,
+                ap.shoulder.to_scaled_axis() * 57.3,
+                ap.elbow.to_scaled_axis() * 57.3,
+                ap.wrist.to_scaled_axis() * 57.3
+            );
+        }
+    }
+}

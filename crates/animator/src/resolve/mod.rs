@@ -1,0 +1,1538 @@
+//! Resolving goals into joint rotations (the offline side of the animator, before
+//! scheduling: goals become ordinary timed curves, so sampling and everything after it is
+//! unchanged).
+//!
+//! Each hand has three channels built from its goals in time order: its shape (finger
+//! rotations), its orientation (relative to the torso) and its location (a wrist position
+//! attached to a body part, plus path offsets).  Targets are computed from the posed body
+//! at the moment a goal completes: the body site (or the other hand's part), the proximity
+//! gap, and the part of the hand that faces it; the wrist is placed so that this part lands
+//! on the target.  The channels are then sampled densely; at each sample the arm is solved
+//! by analytic IK within the joint limits (the elbow swivel searched when a limit or the
+//! body gets in the way; hands pushed out of the body), and the fingers take their shape.
+//! The samples become one curve per joint, decimated where linear interpolation is exact
+//! enough.
+
+pub mod handshape;
+pub mod ik;
+pub mod path;
+pub mod place;
+
+use crate::limits::LimitTable;
+use crate::timeline::Timeline;
+use diag::{Diagnostic, Span};
+use handshape::HandRig;
+use hanim::body::{Body, HandSite};
+use hanim::{Affine3A, BodySide, Digits, HandPart, Pose, Quat, Vec3};
+use ik::{ArmPose, ArmRig, Frame};
+use notation::target::{
+    Constellation, HandSpot, Path, PathKind, Place, Proximity, Reach, ShapeSpec, WristMotion,
+};
+use notation::{Action, ActionKind};
+use place::Spot;
+
+/// A goal action with its place on the global clock.
+pub(crate) struct GoalEvent<'s> {
+    pub start: f32,
+    pub end: f32,
+    pub action: &'s Action,
+}
+
+/// A contact the realiser made: at `time` the hand's `effector` (a point attached to a
+/// joint, neutral-pose coordinates) should be `gap` metres from `target`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactCheck {
+    pub time: f32,
+    pub hand: BodySide,
+    pub proximity: Proximity,
+    pub effector: (usize, Vec3),
+    pub target: (usize, Vec3),
+    pub gap: f32,
+    pub span: Span,
+    /// Between the two hands (a constellation or a reach to the other hand).
+    pub two_hands: bool,
+}
+
+/// An orientation the realiser was asked for (body frame), held from `time`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrientCheck {
+    pub time: f32,
+    pub hand: BodySide,
+    pub finger: Vec3,
+    pub palm: Vec3,
+    pub span: Span,
+}
+
+/// A path movement, with its written size on this body (metres).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathCheck {
+    pub start: f32,
+    pub end: f32,
+    pub hand: BodySide,
+    /// `straight` or `circle`.
+    pub kind: &'static str,
+    /// Straight: the length; circle: the radius.
+    pub size: f32,
+    pub span: Span,
+}
+
+/// What the realiser did, for tests and tools.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GoalReport {
+    pub contacts: Vec<ContactCheck>,
+    pub orientations: Vec<OrientCheck>,
+    pub paths: Vec<PathCheck>,
+}
+
+/// Curves for joints, the joint turns to list in the schedule, warnings.
+pub(crate) struct Resolved {
+    /// `(skeleton joint, keys)`, keys increasing in time.
+    pub curves: Vec<(usize, Vec<(f32, Quat)>)>,
+    /// `(joint, start, end, span)` of the joint turns each goal resolved to.
+    pub listing: Vec<(usize, f32, f32, Span)>,
+    pub warnings: Vec<Diagnostic>,
+    pub report: GoalReport,
+}
+
+/// Samples per second of the resolved curves during movement.
+pub const RATE: f32 = 60.0;
+/// Greatest rotation error kept out of decimated curves (radians).
+pub const TOLERANCE: f32 = 0.0025;
+
+const DEG: f32 = std::f32::consts::PI / 180.0;
+
+/// A point attached to a joint (neutral-pose coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Anchor {
+    joint: usize,
+    p: Vec3,
+}
+
+impl Anchor {
+    fn world(&self, body: &Body, world: &[Affine3A]) -> Vec3 {
+        body.posed(world, self.joint, self.p)
+    }
+    fn at(body: &Body, world: &[Affine3A], joint: usize, p: Vec3) -> Anchor {
+        Anchor {
+            joint,
+            p: body.skeleton.centres()[joint] + world[joint].inverse().transform_point3(p),
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Mode {
+    /// The wrist follows the location channel; the arm is solved at each sample.
+    Cartesian,
+    /// The arm's joints turn directly from one pose to another (from rest, back to rest).
+    Joint { from: [Quat; 4], to: [Quat; 4] },
+}
+
+#[derive(Clone, Debug)]
+struct LocSeg {
+    t0: f32,
+    t1: f32,
+    from: Anchor,
+    to: Anchor,
+    /// Bulge toward this body-frame direction by this many metres at the middle.
+    bulge: Option<(Vec3, f32)>,
+    halt: bool,
+    touch: bool,
+    mode: Mode,
+}
+
+#[derive(Clone, Debug)]
+struct ShapeSeg {
+    t0: f32,
+    t1: f32,
+    from: Vec<Quat>,
+    to: Vec<Quat>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct OrientSeg {
+    t0: f32,
+    t1: f32,
+    from: Quat,
+    to: Quat,
+}
+
+#[derive(Clone, Debug)]
+struct PathSeg {
+    t0: f32,
+    t1: f32,
+    kind: PathKind,
+    phase: f32,
+    halt: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct OscSeg {
+    t0: f32,
+    t1: f32,
+    motion: WristMotion,
+    amplitude: f32,
+    cycles: f32,
+    phase: f32,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct PlaySeg {
+    t0: f32,
+    t1: f32,
+    digits: Digits,
+    cycles: f32,
+}
+
+struct HandCtx<'b> {
+    side: BodySide,
+    hand: &'b hanim::body::Hand,
+    arm: ArmRig,
+    rig: HandRig,
+    used: bool,
+    clavicle_free: bool,
+    shape: Vec<ShapeSeg>,
+    orient: Vec<OrientSeg>,
+    osc: Vec<OscSeg>,
+    play: Vec<PlaySeg>,
+    loc: Vec<LocSeg>,
+    paths: Vec<PathSeg>,
+    /// The digit rotations of each shape seen, to avoid recomputing.
+    shapes: Vec<(ShapeSpec, Vec<Quat>)>,
+    /// Collision points: `(rig joint index or None for the wrist, offset from that joint's
+    /// neutral centre)`.
+    points: Vec<(Option<usize>, Vec3)>,
+    /// The arm's joints and everything below them, parent first (for partial FK).
+    subtree: Vec<u16>,
+    /// The swivel chosen at the previous sample (the search starts there).
+    last_swivel: std::cell::Cell<Option<f32>>,
+}
+
+struct Resolver<'a> {
+    body: &'a Body,
+    base: &'a Timeline,
+    /// The base animation moves nothing: its pose is the neutral one.
+    base_still: bool,
+    neutral_world: Vec<Affine3A>,
+    limits: Option<&'a LimitTable>,
+    hands: [HandCtx<'a>; 2],
+    warnings: Vec<Diagnostic>,
+    report: GoalReport,
+}
+
+/// Eased fraction of a segment at `t`.
+fn frac(t0: f32, t1: f32, t: f32) -> f32 {
+    if t1 <= t0 {
+        1.0
+    } else {
+        ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    }
+}
+
+/// Index of the last segment that started at or before `t`.
+fn governing<T>(segs: &[T], t: f32, t0: impl Fn(&T) -> f32) -> Option<usize> {
+    let n = segs.partition_point(|s| t0(s) <= t);
+    n.checked_sub(1)
+}
+
+/// Hand-local forward kinematics of the digits: each rig joint's position and rotation
+/// with the wrist at its neutral centre, unrotated.
+fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
+    let c = body.skeleton.centres();
+    let mut out: Vec<(Vec3, Quat)> = Vec::with_capacity(ctx.rig.joints.len());
+    let wrist = ctx.hand.chain.wrist;
+    for (i, &(j, _)) in ctx.rig.joints.iter().enumerate() {
+        // The parent is the previous joint of the same digit, else the wrist (any joints
+        // between them are at rest).
+        let parent = body.skeleton.parent(j).unwrap_or(wrist);
+        let (pp, pr) = match ctx.rig.joints[..i]
+            .iter()
+            .rposition(|&(pj, _)| pj == parent)
+        {
+            Some(k) => out[k],
+            None => {
+                // A joint between the wrist and this one (midcarpal) stays at rest.
+                (c[parent], Quat::IDENTITY)
+            }
+        };
+        let pos = pp + pr * (c[j] - c[parent]);
+        out.push((pos, pr * rot[i]));
+    }
+    out
+}
+
+/// A hand site's position relative to the wrist centre (hand-local, posed fingers) and
+/// its normal.
+fn site_local(body: &Body, ctx: &HandCtx<'_>, fk: &[(Vec3, Quat)], s: &HandSite) -> (Vec3, Vec3) {
+    let c = body.skeleton.centres();
+    let wc = c[ctx.hand.chain.wrist];
+    match ctx.rig.joints.iter().position(|&(j, _)| j == s.joint) {
+        Some(i) => {
+            let (p, r) = fk[i];
+            (p + r * (s.position - c[s.joint]) - wc, r * s.normal)
+        }
+        None => (s.position - wc, s.normal),
+    }
+}
+
+/// The sites a hand spot names (several digits or a "between": all of them, averaged).
+fn spot_sites<'h>(hand: &'h hanim::body::Hand, spot: &HandSpot) -> Vec<&'h HandSite> {
+    let mut out = Vec::new();
+    let digits: Vec<u8> = if spot.part.is_digit_part() {
+        let d: Vec<u8> = spot.digits.iter().collect();
+        if d.is_empty() {
+            vec![2]
+        } else {
+            d
+        }
+    } else {
+        vec![0]
+    };
+    for d in digits {
+        if let Some(s) = hand.site(spot.part, d, spot.face) {
+            out.push(s);
+        }
+    }
+    if let Some(second) = &spot.second {
+        out.extend(spot_sites(hand, second));
+    }
+    out
+}
+
+impl<'a> Resolver<'a> {
+    fn hc(&self, side: BodySide) -> &HandCtx<'a> {
+        &self.hands[side.index()]
+    }
+
+    fn torso_rot(&self, world: &[Affine3A]) -> Quat {
+        crate::resolve::rot_of(&world[self.body.torso_joint])
+    }
+
+    /// The digit rotations of a shape on this hand (cached).
+    fn shape_pose(&mut self, side: BodySide, shape: &ShapeSpec) -> Vec<Quat> {
+        let body = self.body;
+        let limits = self.limits;
+        let ctx = &mut self.hands[side.index()];
+        if let Some((_, v)) = ctx.shapes.iter().find(|(s, _)| s == shape) {
+            return v.clone();
+        }
+        let v = handshape::pose(body, ctx.hand, &ctx.rig, shape, limits);
+        ctx.shapes.push((shape.clone(), v.clone()));
+        v
+    }
+
+    // ----- channel evaluation -----
+
+    fn shape_at(&self, side: BodySide, t: f32) -> Vec<Quat> {
+        let ctx = self.hc(side);
+        let mut v = match governing(&ctx.shape, t, |s| s.t0) {
+            None => ctx.rig.neutral(),
+            Some(i) => {
+                let s = &ctx.shape[i];
+                let e = path::progress(frac(s.t0, s.t1, t), false);
+                s.from
+                    .iter()
+                    .zip(&s.to)
+                    .map(|(a, b)| a.slerp(*b, e))
+                    .collect()
+            }
+        };
+        for p in &ctx.play {
+            if t > p.t0 && t < p.t1 {
+                let f = frac(p.t0, p.t1, t);
+                let env = (f / 0.15).min(1.0) * ((1.0 - f) / 0.15).min(1.0);
+                for (i, &(_, d)) in ctx.rig.joints.iter().enumerate() {
+                    if !p.digits.contains(d) || d == 1 {
+                        continue;
+                    }
+                    let phase = (d as f32 - 2.0) * 0.22;
+                    let wave = 0.5 - 0.5 * (std::f32::consts::TAU * (p.cycles * f - phase)).cos();
+                    v[i] = v[i] * play_flex(&ctx.rig, i, 0.35 * wave * env);
+                }
+            }
+        }
+        v
+    }
+
+    /// The hand's rotation relative to the torso.
+    fn orient_rel_at(&self, side: BodySide, t: f32) -> Quat {
+        let ctx = self.hc(side);
+        let mut q = match governing(&ctx.orient, t, |s| s.t0) {
+            None => Quat::IDENTITY,
+            Some(i) => {
+                let s = ctx.orient[i];
+                s.from
+                    .slerp(s.to, path::progress(frac(s.t0, s.t1, t), false))
+            }
+        };
+        let f = ctx.hand.frame;
+        for o in &ctx.osc {
+            if t > o.t0 && t < o.t1 {
+                q = q * path::wrist_turn(
+                    o.motion,
+                    o.amplitude,
+                    o.cycles,
+                    o.phase,
+                    frac(o.t0, o.t1, t),
+                    (f.finger, f.palm, f.radial),
+                );
+            }
+        }
+        q.normalize()
+    }
+
+    fn wrist_at(&self, side: BodySide, t: f32, world: &[Affine3A]) -> Vec3 {
+        let ctx = self.hc(side);
+        let body = self.body;
+        let Some(i) = governing(&ctx.loc, t, |s| s.t0) else {
+            return Vec3::from(world[ctx.hand.chain.wrist].translation);
+        };
+        let s = &ctx.loc[i];
+        let a = s.from.world(body, world);
+        let b = s.to.world(body, world);
+        let f = frac(s.t0, s.t1, t);
+        let e = path::progress(f, s.halt);
+        let mut p = a.lerp(b, e);
+        if let Some((dir, size)) = s.bulge {
+            p += self.torso_rot(world) * dir * (size * (std::f32::consts::PI * e).sin());
+        }
+        let rot = self.torso_rot(world);
+        let arm = body.measures.arm_length;
+        for ps in &ctx.paths {
+            if ps.t0 >= s.t0 && ps.t0 <= t {
+                p += rot * path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm);
+            }
+        }
+        p
+    }
+
+    /// The arm and finger rotations of a hand at `t` in the body pose `world` (which has
+    /// the other hand already placed when this hand depends on it).
+    fn solve_hand(
+        &self,
+        side: BodySide,
+        t: f32,
+        pose: &Pose,
+        world: &[Affine3A],
+    ) -> (ArmPose, Vec<Quat>) {
+        let ctx = self.hc(side);
+        let fingers = self.shape_at(side, t);
+        let frame = Frame {
+            world,
+            local: &pose.rotations,
+        };
+        let centres = self.body.skeleton.centres();
+        if let Some(i) = governing(&ctx.loc, t, |s| s.t0) {
+            if let Mode::Joint { from, to } = &ctx.loc[i].mode {
+                let s = &ctx.loc[i];
+                let e = path::progress(frac(s.t0, s.t1, t), false);
+                let q: Vec<Quat> = (0..4)
+                    .map(|k| from[k].slerp(to[k], e).normalize())
+                    .collect();
+                let ap = ArmPose {
+                    clavicle: q[0],
+                    shoulder: q[1],
+                    elbow: q[2],
+                    wrist: q[3],
+                    elbow_pos: Vec3::ZERO,
+                    wrist_pos: Vec3::ZERO,
+                    hand_rot: Quat::IDENTITY,
+                    miss: 0.0,
+                    turn_miss: 0.0,
+                    clamped: false,
+                    out_of_reach: 0.0,
+                };
+                return (ap, fingers);
+            }
+        }
+        let target = self.wrist_at(side, t, world);
+        let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
+        let touch = governing(&ctx.loc, t, |s| s.t0).is_some_and(|i| ctx.loc[i].touch);
+        let fk = hand_fk(self.body, ctx, &fingers);
+        let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch);
+        (ap, fingers)
+    }
+
+    /// Arm IK that keeps the hand and forearm out of the body: the natural elbow swivel
+    /// first, a search over the swivel when a limit or the body interferes, then the wrist
+    /// moved out of the body if the hand would be inside it.
+    #[allow(clippy::too_many_arguments)]
+    fn arm_with_body(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        centres: &[Vec3],
+        target: Vec3,
+        hand_rot: Quat,
+        fk: &[(Vec3, Quat)],
+        touch: bool,
+    ) -> ArmPose {
+        let body = self.body;
+        let rel = ik::relative(&ctx.arm, frame, centres, target);
+        let nat = ik::natural_swivel(rel);
+        let wc = centres[ctx.hand.chain.wrist];
+        let allowance = if touch { 0.004 } else { 0.0 };
+        let vols = body.volumes.posed(&body.skeleton, frame.world);
+        let wrot = |j: usize| rot_of(&frame.world[j]);
+        // Hand points relative to the wrist (hand-local, posed fingers).
+        let locals: Vec<Vec3> = ctx
+            .points
+            .iter()
+            .map(|&(k, off)| match k {
+                Some(i) => fk[i].0 + fk[i].1 * off - wc,
+                None => off,
+            })
+            .collect();
+        let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
+            let mut worst = (0.0f32, Vec3::ZERO);
+            for l in &locals {
+                let w = ap.wrist_pos + ap.hand_rot * *l;
+                if let Some((d, dir)) = vols.depth_and_exit(wrot, w) {
+                    if d > worst.0 {
+                        worst = (d, dir);
+                    }
+                }
+            }
+            worst
+        };
+        let forearm_depth = |ap: &ArmPose| -> f32 {
+            let mut worst = 0.0f32;
+            for f in [0.35, 0.65] {
+                worst = worst.max(vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)));
+            }
+            worst
+        };
+        let cost = |ap: &ArmPose, swivel: f32| -> f32 {
+            ap.miss * 40.0
+                + ap.turn_miss * 0.5
+                + (forearm_depth(ap) * 60.0)
+                + (swivel - nat).abs() * 0.08
+        };
+        let solve = |goal: Vec3, sw: f32| {
+            ik::solve(
+                &ctx.arm,
+                frame,
+                centres,
+                goal,
+                hand_rot,
+                sw,
+                self.limits,
+                ctx.clavicle_free,
+            )
+        };
+        let mut goal = target;
+        // Start where the previous sample ended when that is still near the natural swivel:
+        // then a local search suffices; otherwise scan the whole range.
+        let prev = ctx
+            .last_swivel
+            .get()
+            .filter(|s| (s - nat).abs() < 30.0 * DEG);
+        let start = prev.unwrap_or(nat);
+        let mut best_sw = start;
+        let mut best = solve(goal, start);
+        let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
+        if bad(&best) {
+            let mut best_cost = cost(&best, best_sw);
+            if prev.is_some() {
+                // Local: step 6° each way while it improves.
+                for dir in [-1.0f32, 1.0] {
+                    let mut sw = best_sw;
+                    for _ in 0..4 {
+                        sw += dir * 6.0 * DEG;
+                        if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) {
+                            break;
+                        }
+                        let ap = solve(goal, sw);
+                        let c = cost(&ap, sw);
+                        if c < best_cost {
+                            best_cost = c;
+                            best = ap;
+                            best_sw = sw;
+                        } else {
+                            break;
+                        }
+                    }
+                }
+            } else {
+                let centre = nat;
+                for k in -4..=9 {
+                    let sw = centre + k as f32 * 12.0 * DEG;
+                    if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) || sw == start {
+                        continue;
+                    }
+                    let ap = solve(goal, sw);
+                    let c = cost(&ap, sw);
+                    if c < best_cost {
+                        best_cost = c;
+                        best = ap;
+                        best_sw = sw;
+                    }
+                }
+                for d in [-6.0, 6.0] {
+                    let sw = best_sw + d * DEG;
+                    let ap = solve(goal, sw);
+                    let c = cost(&ap, sw);
+                    if c < best_cost {
+                        best_cost = c;
+                        best = ap;
+                        best_sw = sw;
+                    }
+                }
+            }
+        }
+        // The hand inside the body: move the wrist out and solve again.
+        for _round in 0..3 {
+            let (depth, dir) = hand_depth(&best);
+            if depth > allowance + 1e-4 && dir.length_squared() > 0.5 {
+                goal += dir * (depth - allowance + if touch { 0.0 } else { 0.008 });
+                best = solve(goal, best_sw);
+            } else {
+                break;
+            }
+        }
+        ctx.last_swivel.set(Some(best_sw));
+        best
+    }
+
+    /// Samples the whole body at `t`: the base animation, then both hands (a hand that
+    /// reaches the other one after it), written into `pose` and `world`.
+    fn pose_at(
+        &self,
+        t: f32,
+        pose: &mut Pose,
+        world: &mut [Affine3A],
+    ) -> [Option<(ArmPose, Vec<Quat>)>; 2] {
+        self.base.sample(t, pose);
+        if self.base_still {
+            world.copy_from_slice(&self.neutral_world);
+        } else {
+            self.body.skeleton.world_transforms(pose, world);
+        }
+        let mut out = [None, None];
+        // A hand anchored to the other hand's joints goes second.
+        let depends = |me: &HandCtx, other: &HandCtx| -> bool {
+            governing(&me.loc, t, |s| s.t0).is_some_and(|i| {
+                let a = me.loc[i].to.joint;
+                let arm_of_other = [
+                    other.hand.chain.shoulder,
+                    other.hand.chain.elbow,
+                    other.hand.chain.wrist,
+                ];
+                arm_of_other.contains(&a) || other.rig.joints.iter().any(|&(j, _)| j == a)
+            })
+        };
+        let order = if depends(&self.hands[1], &self.hands[0]) {
+            [0usize, 1]
+        } else {
+            [1usize, 0]
+        };
+        for i in order {
+            let ctx = &self.hands[i];
+            if !ctx.used {
+                continue;
+            }
+            let (ap, fingers) = self.solve_hand(ctx.side, t, pose, world);
+            write_hand(ctx, &ap, &fingers, pose);
+            self.body
+                .skeleton
+                .update_world_transforms(pose, world, &ctx.subtree);
+            out[i] = Some((ap, fingers));
+        }
+        out
+    }
+
+    // ----- building the channels -----
+
+    fn orientation_rel(&self, side: BodySide, finger: Vec3, palm: Vec3) -> Quat {
+        let f = self.hc(side).hand.frame;
+        let from = hanim::Mat3::from_cols(f.finger, f.palm, f.finger.cross(f.palm));
+        let palm = (palm - finger * palm.dot(finger)).normalize_or(f.palm);
+        let to = hanim::Mat3::from_cols(finger, palm, finger.cross(palm));
+        Quat::from_mat3(&(to * from.transpose())).normalize()
+    }
+
+    fn push_shape(&mut self, side: BodySide, t0: f32, t1: f32, to: Vec<Quat>) {
+        let from = self.shape_at(side, t0);
+        let ctx = &mut self.hands[side.index()];
+        ctx.shape.push(ShapeSeg { t0, t1, from, to });
+        ctx.used = true;
+    }
+
+    fn push_orient(&mut self, side: BodySide, t0: f32, t1: f32, to: Quat) {
+        let from = self.orient_rel_at_base(side, t0);
+        let ctx = &mut self.hands[side.index()];
+        ctx.orient.push(OrientSeg { t0, t1, from, to });
+        ctx.used = true;
+    }
+
+    fn orient_rel_at_base(&self, side: BodySide, t: f32) -> Quat {
+        let ctx = self.hc(side);
+        match governing(&ctx.orient, t, |s| s.t0) {
+            None => Quat::IDENTITY,
+            Some(i) => {
+                let s = ctx.orient[i];
+                s.from
+                    .slerp(s.to, path::progress(frac(s.t0, s.t1, t), false))
+            }
+        }
+    }
+
+    /// Pass 1: shapes and orientations.
+    fn build_shape_and_orientation(&mut self, goals: &[GoalEvent<'_>]) {
+        for g in goals {
+            let (t0, t1) = (g.start, g.end);
+            match &g.action.kind {
+                ActionKind::HandShape(h) => {
+                    let to = self.shape_pose(h.hand, &h.shape);
+                    self.push_shape(h.hand, t0, t1, to);
+                }
+                ActionKind::Orient(o) => {
+                    let q = self.orientation_rel(o.hand, o.finger, o.palm);
+                    self.push_orient(o.hand, t0, t1, q);
+                    self.report.orientations.push(OrientCheck {
+                        time: t1,
+                        hand: o.hand,
+                        finger: o.finger,
+                        palm: o.palm,
+                        span: g.action.span,
+                    });
+                }
+                ActionKind::Reach(Reach {
+                    hand,
+                    place: Place::Earlier { seconds },
+                    ..
+                }) => {
+                    let back = (t0 - seconds).max(0.0);
+                    let shape = self.shape_at(*hand, back);
+                    let q = self.orient_rel_at_base(*hand, back);
+                    self.push_shape(*hand, t0, t1, shape);
+                    self.push_orient(*hand, t0, t1, q);
+                }
+                ActionKind::Reach(Reach {
+                    hand,
+                    place: Place::Rest,
+                    ..
+                }) => {
+                    let n = self.hc(*hand).rig.neutral();
+                    self.push_shape(*hand, t0, t1, n);
+                    self.push_orient(*hand, t0, t1, Quat::IDENTITY);
+                }
+                ActionKind::Path(Path {
+                    hand,
+                    kind:
+                        PathKind::Wrist {
+                            motion,
+                            amplitude,
+                            cycles,
+                        },
+                    phase,
+                    ..
+                }) => {
+                    let ctx = &mut self.hands[hand.index()];
+                    ctx.osc.push(OscSeg {
+                        t0,
+                        t1,
+                        motion: *motion,
+                        amplitude: *amplitude,
+                        cycles: *cycles,
+                        phase: *phase,
+                    });
+                    ctx.used = true;
+                }
+                ActionKind::Path(Path {
+                    hand,
+                    kind: PathKind::FingerPlay { digits, cycles },
+                    ..
+                }) => {
+                    let ctx = &mut self.hands[hand.index()];
+                    ctx.play.push(PlaySeg {
+                        t0,
+                        t1,
+                        digits: *digits,
+                        cycles: *cycles,
+                    });
+                    ctx.used = true;
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// A whole-body sample at `t` in fresh buffers.
+    fn sample(&self, t: f32) -> (Pose, Vec<Affine3A>, [Option<(ArmPose, Vec<Quat>)>; 2]) {
+        let mut pose = self.body.skeleton.neutral_pose();
+        let mut world = vec![Affine3A::IDENTITY; self.body.skeleton.len()];
+        let arms = self.pose_at(t, &mut pose, &mut world);
+        (pose, world, arms)
+    }
+
+    /// The base animation's pose at `t` (no hands solved): enough for body sites.
+    fn base_sample(&self, t: f32) -> (Pose, Vec<Affine3A>) {
+        let mut pose = self.body.skeleton.neutral_pose();
+        self.base.sample(t, &mut pose);
+        let world = if self.base_still {
+            self.neutral_world.clone()
+        } else {
+            let mut w = vec![Affine3A::IDENTITY; self.body.skeleton.len()];
+            self.body.skeleton.world_transforms(&pose, &mut w);
+            w
+        };
+        (pose, world)
+    }
+
+    /// Whether the location of `side` at `t` is attached to the other hand (then the body's
+    /// pose needs the other hand solved).
+    fn follows_other(&self, side: BodySide, t: f32) -> bool {
+        let me = self.hc(side);
+        let other = self.hc(side.other());
+        governing(&me.loc, t, |s| s.t0).is_some_and(|i| {
+            let seg = &me.loc[i];
+            other
+                .subtree
+                .iter()
+                .any(|&j| j as usize == seg.to.joint || j as usize == seg.from.joint)
+        })
+    }
+
+    /// The world transforms needed to evaluate `side`'s channels at `t`.
+    fn world_for(&self, side: BodySide, t: f32) -> Vec<Affine3A> {
+        if self.follows_other(side, t) {
+            self.sample(t).1
+        } else {
+            self.base_sample(t).1
+        }
+    }
+
+    /// The hand's posed sites at `t` relative to its wrist (world axes), for effectors.
+    fn effector_candidates(
+        &self,
+        side: BodySide,
+        t: f32,
+        world: &[Affine3A],
+    ) -> (Vec<(Vec3, Vec3, &'a HandSite)>, Quat) {
+        let ctx = self.hc(side);
+        let fingers = self.shape_at(side, t);
+        let fk = hand_fk(self.body, ctx, &fingers);
+        let q = self.torso_rot(world) * self.orient_rel_at(side, t);
+        let hand: &'a hanim::body::Hand = ctx.hand;
+        let list = hand
+            .sites
+            .iter()
+            .map(|s| {
+                let (p, n) = site_local(self.body, ctx, &fk, s);
+                (q * p, q * n, s)
+            })
+            .collect();
+        (list, q)
+    }
+
+    /// The part of the hand that lands on a target approached along `-normal`: the named
+    /// spot, or the hand's most prominent part toward the target.
+    fn effector(
+        &self,
+        side: BodySide,
+        t: f32,
+        world: &[Affine3A],
+        spot: Option<&HandSpot>,
+        toward: Vec3,
+    ) -> (Vec3, Vec3, Vec<&'a HandSite>) {
+        let (cands, _) = self.effector_candidates(side, t, world);
+        if let Some(spot) = spot {
+            let sites = spot_sites(self.hc(side).hand, spot);
+            if !sites.is_empty() {
+                let mut p = Vec3::ZERO;
+                let mut n = Vec3::ZERO;
+                for s in &sites {
+                    if let Some((cp, cn, _)) = cands.iter().find(|(_, _, c)| std::ptr::eq(*c, *s)) {
+                        p += *cp;
+                        n += *cn;
+                    }
+                }
+                let k = sites.len() as f32;
+                return (p / k, (n / k).normalize_or(toward), sites);
+            }
+        }
+        // The most prominent part toward the target; palm and pads win close calls.
+        let mut best: Option<(f32, usize)> = None;
+        for (i, (p, _n, s)) in cands.iter().enumerate() {
+            let allowed = matches!(
+                (s.part, s.face),
+                (HandPart::Tip, None)
+                    | (HandPart::Pad, None)
+                    | (HandPart::Nail, None)
+                    | (HandPart::Palm, _)
+                    | (HandPart::HandBack, _)
+                    | (HandPart::ThumbSide, _)
+                    | (HandPart::PinkySide, _)
+                    | (HandPart::MidJoint, Some(_))
+                    | (HandPart::Base, Some(_))
+            );
+            if !allowed {
+                continue;
+            }
+            let bonus = match s.part {
+                HandPart::Palm | HandPart::HandBack => 0.008,
+                HandPart::Pad | HandPart::Nail => 0.004,
+                _ => 0.0,
+            };
+            let score = p.dot(toward) + bonus;
+            if best.is_none_or(|(b, _)| score > b) {
+                best = Some((score, i));
+            }
+        }
+        let (p, n, s) = cands[best.map_or(0, |b| b.1)];
+        (p, n, vec![s])
+    }
+
+    fn neutral_wrist(&self, side: BodySide) -> Anchor {
+        let w = self.hc(side).hand.chain.wrist;
+        Anchor {
+            joint: w,
+            p: self.body.skeleton.centres()[w],
+        }
+    }
+
+    /// The arm rotations at `t` as currently resolved.
+    fn arm_locals_at(&self, side: BodySide, t: f32) -> [Quat; 4] {
+        let (pose, _, _) = self.sample(t);
+        let a = &self.hc(side).arm;
+        [
+            a.clavicle.map_or(Quat::IDENTITY, |c| pose.rotations[c]),
+            pose.rotations[a.shoulder],
+            pose.rotations[a.elbow],
+            pose.rotations[a.wrist],
+        ]
+    }
+
+    /// Adds a location segment for `side` from wherever it is at `t0` to the wrist
+    /// position `to` (world at `t1`, attached to `joint`).
+    #[allow(clippy::too_many_arguments)]
+    fn push_loc(
+        &mut self,
+        side: BodySide,
+        t0: f32,
+        t1: f32,
+        to_world: Vec3,
+        joint: usize,
+        world_t1: &[Affine3A],
+        arc: Option<notation::target::Arc>,
+        halt: bool,
+        touch: bool,
+    ) {
+        let body = self.body;
+        let first = self.hc(side).loc.is_empty();
+        let world0 = self.world_for(side, t0);
+        let from_world = self.wrist_at(side, t0, &world0);
+        let from = Anchor::at(body, &world0, body.torso_joint, from_world);
+        let to = Anchor::at(body, world_t1, joint, to_world);
+        let dist = (to_world - from_world).length();
+        let bulge = match arc {
+            Some(a) => Some((a.toward, a.size * dist)),
+            None if dist > 0.12 => Some((hanim::Vec3::Z, 0.12 * dist)),
+            None => None,
+        };
+        let mode = if first {
+            // From rest: the arm's joints turn straight to the solved end pose.
+            let rot = self.torso_rot(world_t1);
+            let hand_rot = rot * self.orient_rel_at(side, t1);
+            let (pose1, _) = self.base_sample(t1);
+            let ctx = self.hc(side);
+            let frame = Frame {
+                world: world_t1,
+                local: &pose1.rotations,
+            };
+            let fingers = self.shape_at(side, t1);
+            let fk = hand_fk(body, ctx, &fingers);
+            let ap = self.arm_with_body(
+                ctx,
+                &frame,
+                body.skeleton.centres(),
+                to_world,
+                hand_rot,
+                &fk,
+                touch,
+            );
+            let from_q = self.arm_locals_at(side, t0);
+            Mode::Joint {
+                from: from_q,
+                to: [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist],
+            }
+        } else {
+            Mode::Cartesian
+        };
+        let ctx = &mut self.hands[side.index()];
+        ctx.loc.push(LocSeg {
+            t0,
+            t1,
+            from,
+            to,
+            bulge,
+            halt,
+            touch,
+            mode,
+        });
+        ctx.used = true;
+    }
+
+    fn warn_reach(&mut self, side: BodySide, by: f32, what: &str, span: Span) {
+        if by > 0.02 {
+            let loa = self.body.skeleton.loa();
+            let d = Diagnostic::warning(
+                span,
+                format!("the {} hand cannot reach {what} on this avatar: it is {:.1} cm beyond the arm's reach (avatar LOA {loa}); the hand stops short", side.name(), by * 100.0),
+            );
+            if !self
+                .warnings
+                .iter()
+                .any(|w| w.span == d.span && w.message == d.message)
+            {
+                self.warnings.push(d);
+            }
+        }
+    }
+
+    fn place_name(place: &Place) -> String {
+        match place {
+            Place::Body { at, .. } => at.location.name().to_string(),
+            Place::OtherHand { spot } => format!("the other hand's {}", spot.part.name()),
+            Place::OtherArm { at } => format!("the other arm's {}", at.location.name()),
+            Place::Neutral => "neutral space".into(),
+            Place::Earlier { .. } => "its earlier place".into(),
+            Place::Rest => "rest".into(),
+        }
+    }
+
+    /// Pass 2: locations.
+    fn build_locations(&mut self, goals: &[GoalEvent<'_>]) {
+        let body = self.body;
+        let arm = body.measures.arm_length;
+        for g in goals {
+            let (t0, t1) = (g.start, g.end);
+            let span = g.action.span;
+            match &g.action.kind {
+                ActionKind::Reach(r) => {
+                    let side = r.hand;
+                    match &r.place {
+                        Place::Rest => {
+                            let from = self.arm_locals_at(side, t0);
+                            let world0 = self.world_for(side, t0);
+                            let fw = self.wrist_at(side, t0, &world0);
+                            let a = Anchor::at(body, &world0, body.torso_joint, fw);
+                            let ctx = &mut self.hands[side.index()];
+                            ctx.loc.push(LocSeg {
+                                t0,
+                                t1,
+                                from: a,
+                                to: Anchor {
+                                    joint: ctx.hand.chain.wrist,
+                                    p: body.skeleton.centres()[ctx.hand.chain.wrist],
+                                },
+                                bulge: None,
+                                halt: false,
+                                touch: false,
+                                mode: Mode::Joint {
+                                    from,
+                                    to: [Quat::IDENTITY; 4],
+                                },
+                            });
+                            ctx.used = true;
+                            let _ = self.neutral_wrist(side);
+                        }
+                        Place::Earlier { seconds } => {
+                            let back = (t0 - seconds).max(0.0);
+                            let world_b = self.world_for(side, back);
+                            let w = self.wrist_at(side, back, &world_b);
+                            let (_, world1) = self.base_sample(t1);
+                            // Back to the same place relative to the torso.
+                            let a = Anchor::at(body, &world_b, body.torso_joint, w);
+                            let to_world = a.world(body, &world1);
+                            self.push_loc(
+                                side,
+                                t0,
+                                t1,
+                                to_world,
+                                body.torso_joint,
+                                &world1,
+                                r.arc,
+                                r.halt,
+                                false,
+                            );
+                        }
+                        place => {
+                            let world1 = if matches!(
+                                place,
+                                Place::OtherHand { .. } | Place::OtherArm { .. }
+                            ) {
+                                self.sample(t1).1
+                            } else {
+                                self.base_sample(t1).1
+                            };
+                            let other = side.other();
+                            let spot: Option<Spot> = match place {
+                                Place::Body { at, second } => {
+                                    place::body_place(body, &world1, at, second.as_ref(), side)
+                                }
+                                Place::Neutral => {
+                                    Some(place::neutral(body, &world1, side, !self.hc(other).used))
+                                }
+                                Place::OtherArm { at } => {
+                                    let mut at = *at;
+                                    at.side = Some(other);
+                                    place::body_point(body, &world1, &at, other)
+                                }
+                                Place::OtherHand { spot } => {
+                                    let sites = spot_sites(self.hc(other).hand, spot);
+                                    if sites.is_empty() {
+                                        None
+                                    } else {
+                                        let mut p = Vec3::ZERO;
+                                        let mut n = Vec3::ZERO;
+                                        for s in &sites {
+                                            p += body.posed(&world1, s.joint, s.position);
+                                            n += body.posed_dir(&world1, s.joint, s.normal);
+                                        }
+                                        let k = sites.len() as f32;
+                                        Some(Spot {
+                                            point: p / k,
+                                            normal: (n / k).normalize_or(Vec3::Z),
+                                            joint: sites[0].joint,
+                                            head: false,
+                                        })
+                                    }
+                                }
+                                _ => None,
+                            };
+                            let Some(spot) = spot else {
+                                self.warnings.push(Diagnostic::warning(
+                                    span,
+                                    format!(
+                                        "{} is not on this avatar; the hand stays where it is",
+                                        Self::place_name(place)
+                                    ),
+                                ));
+                                continue;
+                            };
+                            let two_hands =
+                                matches!(place, Place::OtherHand { .. } | Place::OtherArm { .. });
+                            let g_m = if two_hands {
+                                place::pair_gap(r.proximity, arm)
+                            } else {
+                                place::gap(r.proximity, spot.head, arm)
+                            };
+                            let (e, _en, sites) =
+                                self.effector(side, t1, &world1, r.effector.as_ref(), -spot.normal);
+                            let p = spot.point + spot.normal * g_m;
+                            let wrist = p - e;
+                            let anchor_joint = if two_hands { spot.joint } else { spot.joint };
+                            // Reach check.
+                            let s_pos = Vec3::from(world1[self.hc(side).arm.shoulder].translation);
+                            let over = (wrist - s_pos).length() - self.hc(side).arm.reach();
+                            self.warn_reach(side, over, &Self::place_name(place), span);
+                            self.push_loc(
+                                side,
+                                t0,
+                                t1,
+                                wrist,
+                                anchor_joint,
+                                &world1,
+                                r.arc,
+                                r.halt,
+                                r.proximity == Proximity::Touch,
+                            );
+                            if matches!(r.proximity, Proximity::Touch | Proximity::Close) {
+                                if let Some(site) = sites.first() {
+                                    let target_anchor =
+                                        Anchor::at(body, &world1, spot.joint, spot.point);
+                                    self.report.contacts.push(ContactCheck {
+                                        time: t1,
+                                        hand: side,
+                                        proximity: r.proximity,
+                                        effector: (site.joint, site.position),
+                                        target: (target_anchor.joint, target_anchor.p),
+                                        gap: g_m,
+                                        span,
+                                        two_hands,
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+                ActionKind::Constellation(c) => self.constellation(c, t0, t1, span),
+                ActionKind::Path(p) => {
+                    let ctx = &mut self.hands[p.hand.index()];
+                    match &p.kind {
+                        PathKind::Straight { length, .. } => {
+                            ctx.paths.push(PathSeg {
+                                t0,
+                                t1,
+                                kind: p.kind.clone(),
+                                phase: p.phase,
+                                halt: p.halt,
+                            });
+                            self.report.paths.push(PathCheck {
+                                start: t0,
+                                end: t1,
+                                hand: p.hand,
+                                kind: "straight",
+                                size: length * arm,
+                                span,
+                            });
+                        }
+                        PathKind::Circle { radius, .. } => {
+                            ctx.paths.push(PathSeg {
+                                t0,
+                                t1,
+                                kind: p.kind.clone(),
+                                phase: p.phase,
+                                halt: p.halt,
+                            });
+                            self.report.paths.push(PathCheck {
+                                start: t0,
+                                end: t1,
+                                hand: p.hand,
+                                kind: "circle",
+                                size: radius * arm,
+                                span,
+                            });
+                        }
+                        _ => {}
+                    }
+                    ctx.used = true;
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn constellation(&mut self, c: &Constellation, t0: f32, t1: f32, span: Span) {
+        let body = self.body;
+        let arm = body.measures.arm_length;
+        let dom = c.dominant;
+        let other = dom.other();
+        let world1 = self.world_for(other, t1);
+        let rot = self.torso_rot(&world1);
+        // The direction from the other hand's contact toward the dominant one's.
+        let mut n = rot * (Vec3::X * dom.sign());
+        let mut picks = None;
+        for _ in 0..2 {
+            let (ed, end, sd) = self.effector(dom, t1, &world1, c.dominant_spot.as_ref(), -n);
+            let (eo, eon, so) = self.effector(other, t1, &world1, c.other_spot.as_ref(), n);
+            picks = Some((ed, eo, sd, so));
+            let m = eon - end;
+            if m.length() > 0.6 {
+                n = m.normalize();
+            } else {
+                break;
+            }
+        }
+        let (ed, eo, sd, so) = picks.unwrap();
+        let g = place::pair_gap(c.proximity, arm);
+        let placed = c.place.as_ref().and_then(|(at, second, prox)| {
+            place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| {
+                let d = place::gap(*prox, s.head, arm);
+                (s.point + s.normal * d, s.joint)
+            })
+        });
+        let touch = c.proximity == Proximity::Touch;
+        if c.both_move || !self.hc(other).used {
+            let (centre, joint) = placed.unwrap_or_else(|| {
+                let s = place::neutral(body, &world1, dom, true);
+                (
+                    s.point + s.normal * place::gap(Proximity::Default, false, arm),
+                    s.joint,
+                )
+            });
+            let wd = centre + n * (g * 0.5) - ed;
+            let wo = centre - n * (g * 0.5) - eo;
+            for (side, w) in [(dom, wd), (other, wo)] {
+                let s_pos = Vec3::from(world1[self.hc(side).arm.shoulder].translation);
+                let over = (w - s_pos).length() - self.hc(side).arm.reach();
+                self.warn_reach(side, over, "the other hand", span);
+            }
+            self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch);
+            self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch);
+        } else {
+            // The other hand stays; the dominant one comes to it.
+            let wo = self.wrist_at(other, t1, &world1);
+            let contact = wo + eo;
+            let wd = contact + n * g - ed;
+            let s_pos = Vec3::from(world1[self.hc(dom).arm.shoulder].translation);
+            self.warn_reach(
+                dom,
+                (wd - s_pos).length() - self.hc(dom).arm.reach(),
+                "the other hand",
+                span,
+            );
+            let other_wrist = self.hc(other).hand.chain.wrist;
+            self.push_loc(dom, t0, t1, wd, other_wrist, &world1, None, false, touch);
+        }
+        if let (Some(a), Some(b)) = (sd.first(), so.first()) {
+            self.report.contacts.push(ContactCheck {
+                time: t1,
+                hand: dom,
+                proximity: c.proximity,
+                effector: (a.joint, a.position),
+                target: (b.joint, b.position),
+                gap: g,
+                span,
+                two_hands: true,
+            });
+        }
+    }
+}
+
+/// Finger play flexes a joint by `amount` of the knuckle's range.
+fn play_flex(rig: &HandRig, i: usize, amount: f32) -> Quat {
+    Quat::from_axis_angle(rig.flex_axis(i), amount * handshape::KNUCKLE)
+}
+
+/// Writes a hand's solved rotations into a pose.
+fn write_hand(ctx: &HandCtx<'_>, ap: &ArmPose, fingers: &[Quat], pose: &mut Pose) {
+    let a = &ctx.arm;
+    if let (Some(c), true) = (a.clavicle, ctx.clavicle_free) {
+        pose.rotations[c] = ap.clavicle;
+    }
+    pose.rotations[a.shoulder] = ap.shoulder;
+    pose.rotations[a.elbow] = ap.elbow;
+    pose.rotations[a.wrist] = ap.wrist;
+    for (i, &(j, _)) in ctx.rig.joints.iter().enumerate() {
+        pose.rotations[j] = fingers[i];
+    }
+}
+
+/// Removes keys that linear interpolation reproduces within [`TOLERANCE`] (never keys in
+/// `keep`).
+fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
+    if keys.len() <= 2 {
+        return keys.to_vec();
+    }
+    let mut out = vec![keys[0]];
+    let mut last = 0usize;
+    let mut i = 1;
+    while i < keys.len() - 1 {
+        let must = keep.iter().any(|k| (k - keys[i].0).abs() < 1e-5);
+        // Can we skip from `last` to `i + 1`?
+        let (t0, q0) = keys[last];
+        let (t1, q1) = keys[i + 1];
+        let ok = !must
+            && keys[last + 1..=i].iter().all(|(t, q)| {
+                let f = (t - t0) / (t1 - t0).max(1e-9);
+                q0.slerp(q1, f).angle_between(*q) <= TOLERANCE
+            });
+        if !ok {
+            out.push(keys[i]);
+            last = i;
+        }
+        i += 1;
+    }
+    out.push(*keys.last().unwrap());
+    out
+}
+
+/// Resolves the goals against `body`, sampling `base` (the animation of everything else)
+/// for the body's pose.
+pub(crate) fn resolve(
+    goals: &[GoalEvent<'_>],
+    base: &Timeline,
+    body: &Body,
+    limits: Option<&LimitTable>,
+    base_moves: &dyn Fn(usize) -> bool,
+) -> Resolved {
+    let mk = |side: BodySide| {
+        let hand = body.hand(side);
+        let arm = ArmRig::new(body, hand);
+        let clavicle_free = arm.clavicle.is_some_and(|c| !base_moves(c));
+        HandCtx {
+            side,
+            hand,
+            rig: HandRig::new(body, hand),
+            arm,
+            used: false,
+            clavicle_free,
+            shape: Vec::new(),
+            orient: Vec::new(),
+            osc: Vec::new(),
+            play: Vec::new(),
+            loc: Vec::new(),
+            paths: Vec::new(),
+            shapes: Vec::new(),
+            points: Vec::new(),
+            subtree: Vec::new(),
+            last_swivel: std::cell::Cell::new(None),
+        }
+    };
+    let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
+    let centres = body.skeleton.centres();
+    for h in &mut hands {
+        let root = h.arm.clavicle.unwrap_or(h.arm.shoulder);
+        h.subtree = body.skeleton.subtree(root);
+        let wc = centres[h.hand.chain.wrist];
+        h.points = h
+            .hand
+            .collision_points()
+            .into_iter()
+            .map(
+                |(j, p)| match h.rig.joints.iter().position(|&(x, _)| x == j) {
+                    Some(i) => (Some(i), p - centres[j]),
+                    None => (None, p - wc),
+                },
+            )
+            .collect();
+    }
+    let mut neutral_world = vec![Affine3A::IDENTITY; body.skeleton.len()];
+    body.skeleton
+        .world_transforms(&body.skeleton.neutral_pose(), &mut neutral_world);
+    let base_still = base.tracks.is_empty();
+    let mut r = Resolver {
+        body,
+        base,
+        base_still,
+        neutral_world,
+        limits,
+        hands,
+        warnings: Vec::new(),
+        report: GoalReport::default(),
+    };
+    // Hands without finger joints cannot show shapes: say so once.
+    for g in goals {
+        if let ActionKind::HandShape(h) = &g.action.kind {
+            if !r.hc(h.hand).hand.has_fingers
+                && !r
+                    .warnings
+                    .iter()
+                    .any(|w| w.message.contains("finger joints"))
+            {
+                r.warnings.push(Diagnostic::warning(
+                    g.action.span,
+                    format!("the avatar has no finger joints for the {} hand (H-Anim LOA {}): handshapes are not shown", h.hand.name(), body.skeleton.loa()),
+                ));
+            }
+        }
+    }
+    r.build_shape_and_orientation(goals);
+    r.build_locations(goals);
+
+    // Sample times: every goal boundary, and RATE (half for simple movements) samples a
+    // second while goals run.
+    let mut times: Vec<f32> = Vec::new();
+    let mut boundaries: Vec<f32> = Vec::new();
+    for g in goals {
+        boundaries.push(g.start);
+        boundaries.push(g.end);
+        // Oscillations and circles need more samples than straight movements.
+        let rate = match &g.action.kind {
+            ActionKind::Path(Path {
+                kind: PathKind::Straight { wave: None, .. },
+                ..
+            })
+            | ActionKind::Reach(_)
+            | ActionKind::Constellation(_)
+            | ActionKind::Orient(_)
+            | ActionKind::HandShape(_) => RATE * 0.5,
+            _ => RATE,
+        };
+        let n = ((g.end - g.start) * rate).ceil().max(1.0) as usize;
+        for k in 0..=n {
+            times.push(g.start + (g.end - g.start) * k as f32 / n as f32);
+        }
+    }
+    times.sort_by(f32::total_cmp);
+    times.dedup_by(|a, b| (*a - *b).abs() < 1e-4);
+    boundaries.sort_by(f32::total_cmp);
+    boundaries.dedup_by(|a, b| (*a - *b).abs() < 1e-4);
+
+    let mut pose = body.skeleton.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; body.skeleton.len()];
+    let mut keys: Vec<Vec<(f32, Quat)>> = vec![Vec::new(); body.skeleton.len()];
+    let mut driven = vec![false; body.skeleton.len()];
+    for ctx in &r.hands {
+        if !ctx.used {
+            continue;
+        }
+        if ctx.clavicle_free {
+            if let Some(c) = ctx.arm.clavicle {
+                driven[c] = true;
+            }
+        }
+        for j in [ctx.arm.shoulder, ctx.arm.elbow, ctx.arm.wrist] {
+            driven[j] = true;
+        }
+        for &(j, _) in &ctx.rig.joints {
+            driven[j] = true;
+        }
+    }
+    for h in &r.hands {
+        h.last_swivel.set(None);
+    }
+    for &t in &times {
+        r.pose_at(t, &mut pose, &mut world);
+        for (j, d) in driven.iter().enumerate() {
+            if *d {
+                let mut q = pose.rotations[j];
+                if let Some(l) =
+                    limits.and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
+                {
+                    if let Some((c, _)) = l.clamp(q) {
+                        q = c;
+                    }
+                }
+                keys[j].push((t, q));
+            }
+        }
+    }
+    let mut curves = Vec::new();
+    for (j, k) in keys.into_iter().enumerate() {
+        if !k.is_empty() {
+            curves.push((j, decimate(&k, &boundaries)));
+        }
+    }
+
+    // The listing: the joints each goal drives.
+    let mut listing = Vec::new();
+    for g in goals {
+        let Some(side) = g.action.kind.hand() else {
+            continue;
+        };
+        let ctx = r.hc(side);
+        let mut js: Vec<usize> = Vec::new();
+        match &g.action.kind {
+            ActionKind::HandShape(_)
+            | ActionKind::Path(Path {
+                kind: PathKind::FingerPlay { .. },
+                ..
+            }) => js.extend(ctx.rig.joints.iter().map(|&(j, _)| j)),
+            ActionKind::Orient(_)
+            | ActionKind::Path(Path {
+                kind: PathKind::Wrist { .. },
+                ..
+            }) => js.extend([ctx.arm.elbow, ctx.arm.wrist]),
+            ActionKind::Constellation(_) => {
+                for s in [BodySide::Right, BodySide::Left] {
+                    let c = r.hc(s);
+                    js.extend(c.arm.clavicle.filter(|_| c.clavicle_free));
+                    js.extend([c.arm.shoulder, c.arm.elbow, c.arm.wrist]);
+                }
+            }
+            _ => {
+                js.extend(ctx.arm.clavicle.filter(|_| ctx.clavicle_free));
+                js.extend([ctx.arm.shoulder, ctx.arm.elbow, ctx.arm.wrist]);
+            }
+        }
+        for j in js {
+            listing.push((j, g.start, g.end, g.action.span));
+        }
+    }
+    Resolved {
+        curves,
+        listing,
+        warnings: r.warnings,
+        report: r.report,
+    }
+}
+
+/// The rotation of a rigid transform.
+#[inline]
+pub(crate) fn rot_of(a: &Affine3A) -> Quat {
+    Quat::from_mat3a(&a.matrix3).normalize()
+}

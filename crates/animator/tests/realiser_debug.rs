@@ -1,0 +1,69 @@
+//! A tool for looking at one sign: `SIGN=path cargo test -p gebaar --test realiser_debug -- --nocapture --ignored`.
+
+use animator::{compile, CompileOptions, LimitTable};
+use notation::NotationParser;
+
+#[test]
+#[ignore]
+fn debug_one_sign() {
+    let Ok(path) = std::env::var("SIGN") else {
+        return;
+    };
+    let text = std::fs::read_to_string(&path).unwrap();
+    let score = notation::sigml::Sigml.parse(&path, &text).unwrap();
+    let avatar = match std::env::var("AVATAR") {
+        Ok(p) => {
+            avatar::load_path(std::path::Path::new(&p), avatar::Limits::default())
+                .map_err(|_| ())
+                .unwrap()
+                .0
+        }
+        Err(_) => avatar::default_avatar::default_avatar(),
+    };
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let tl = compile(
+        &score,
+        &avatar.skeleton,
+        &CompileOptions {
+            limits: Some(&limits),
+            action: None,
+            body: Some(&body),
+        },
+    )
+    .unwrap();
+    for w in tl.warnings() {
+        eprintln!("warning: {}", w.message);
+    }
+    let mut pose = avatar.skeleton.neutral_pose();
+    let mut world = vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()];
+    for c in &tl.goal_report().contacts {
+        tl.sample(c.time, &mut pose);
+        avatar.skeleton.world_transforms(&pose, &mut world);
+        let e = body.posed(&world, c.effector.0, c.effector.1);
+        let t = body.posed(&world, c.target.0, c.target.1);
+        eprintln!(
+            "contact t={:.3} {:?} {:?} gap {:.3} dist {:.4} eff {} tgt {} (effector joint {})",
+            c.time,
+            c.hand,
+            c.proximity,
+            c.gap,
+            (e - t).length(),
+            e,
+            t,
+            avatar.skeleton.name(c.effector.0)
+        );
+    }
+    for o in &tl.goal_report().orientations {
+        eprintln!(
+            "orient t={:.3} {:?} finger {} palm {}",
+            o.time, o.hand, o.finger, o.palm
+        );
+    }
+    for s in tl.schedule().iter().filter(|s| s.joint.is_none()) {
+        eprintln!(
+            "{:.3}-{:.3} {} {:?} line {}",
+            s.start, s.end, s.kind, s.hand, s.span.line
+        );
+    }
+}

@@ -1,0 +1,315 @@
+//! Rough volumes of the head, neck and torso: star-shaped radial surfaces measured on the
+//! avatar (or estimated from its measures), so a realiser can keep hands and forearms
+//! outside the body and tests can measure penetration.
+
+use crate::Skeleton;
+use glam::{Affine3A, Quat, Vec3};
+
+/// Directions around the vertical axis at which radii are sampled.
+pub const AROUND: usize = 16;
+/// Latitudes of the head's radial surface, from straight down to straight up.
+pub const LATITUDES: usize = 9;
+
+/// A torso: horizontal cross-sections stacked along the neutral vertical axis, each a
+/// radius per direction around its centre (angle 0 is +z, forward; π/2 is +x, left).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RadialStack {
+    pub joint: usize,
+    /// Sections by increasing height: `(centre, radii)`.
+    pub sections: Vec<(Vec3, [f32; AROUND])>,
+}
+
+/// A head: a radius per direction around a centre.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RadialBall {
+    pub joint: usize,
+    pub centre: Vec3,
+    /// `radii[lat][around]`, latitude from −90° to +90°.
+    pub radii: [[f32; AROUND]; LATITUDES],
+}
+
+/// A capsule (the neck).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Capsule {
+    pub joint: usize,
+    pub a: Vec3,
+    pub b: Vec3,
+    pub radius: f32,
+}
+
+/// The body's volumes.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Volumes {
+    pub torso: Option<RadialStack>,
+    pub head: Option<RadialBall>,
+    pub neck: Option<Capsule>,
+}
+
+fn to_neutral(skeleton: &Skeleton, world: &[Affine3A], joint: usize, p: Vec3) -> Vec3 {
+    skeleton.centres()[joint] + world[joint].inverse().transform_point3(p)
+}
+
+/// Angle around the vertical axis, 0 forward (+z), increasing toward +x.
+#[inline]
+pub fn around_angle(v: Vec3) -> f32 {
+    v.x.atan2(v.z)
+}
+
+#[inline]
+fn interp_around(radii: &[f32; AROUND], angle: f32) -> f32 {
+    let step = std::f32::consts::TAU / AROUND as f32;
+    let a = angle.rem_euclid(std::f32::consts::TAU) / step;
+    let i = (a.floor() as usize) % AROUND;
+    let f = a - a.floor();
+    radii[i] * (1.0 - f) + radii[(i + 1) % AROUND] * f
+}
+
+impl RadialStack {
+    /// Signed depth of a neutral-frame point (positive inside).
+    pub fn depth_neutral(&self, q: Vec3) -> f32 {
+        let s = &self.sections;
+        if s.len() < 2 || q.y < s[0].0.y || q.y > s[s.len() - 1].0.y {
+            return f32::NEG_INFINITY;
+        }
+        let k = s.partition_point(|(c, _)| c.y <= q.y).clamp(1, s.len() - 1);
+        let (c0, r0) = &s[k - 1];
+        let (c1, r1) = &s[k];
+        let t = ((q.y - c0.y) / (c1.y - c0.y).max(1e-6)).clamp(0.0, 1.0);
+        let c = c0.lerp(*c1, t);
+        let v = Vec3::new(q.x - c.x, 0.0, q.z - c.z);
+        let a = around_angle(v);
+        let r = interp_around(r0, a) * (1.0 - t) + interp_around(r1, a) * t;
+        r - v.length()
+    }
+
+    /// The surface radius at a neutral-frame height and direction (for tests and tools).
+    pub fn radius_at(&self, y: f32, angle: f32) -> Option<f32> {
+        let s = &self.sections;
+        if s.len() < 2 || y < s[0].0.y || y > s[s.len() - 1].0.y {
+            return None;
+        }
+        let k = s.partition_point(|(c, _)| c.y <= y).clamp(1, s.len() - 1);
+        let t = ((y - s[k - 1].0.y) / (s[k].0.y - s[k - 1].0.y).max(1e-6)).clamp(0.0, 1.0);
+        Some(interp_around(&s[k - 1].1, angle) * (1.0 - t) + interp_around(&s[k].1, angle) * t)
+    }
+}
+
+impl RadialBall {
+    /// Unit direction of sample `(lat, around)`.
+    pub fn direction(lat: usize, around: usize) -> Vec3 {
+        let phi = -std::f32::consts::FRAC_PI_2
+            + std::f32::consts::PI * lat as f32 / (LATITUDES - 1) as f32;
+        let theta = std::f32::consts::TAU * around as f32 / AROUND as f32;
+        Vec3::new(phi.cos() * theta.sin(), phi.sin(), phi.cos() * theta.cos())
+    }
+
+    /// Signed depth of a neutral-frame point (positive inside).
+    pub fn depth_neutral(&self, q: Vec3) -> f32 {
+        let v = q - self.centre;
+        let d = v.length();
+        if d < 1e-6 {
+            return self.radii[LATITUDES / 2][0];
+        }
+        let phi = (v.y / d).clamp(-1.0, 1.0).asin();
+        let la =
+            (phi + std::f32::consts::FRAC_PI_2) / std::f32::consts::PI * (LATITUDES - 1) as f32;
+        let i = (la.floor() as usize).min(LATITUDES - 2);
+        let f = (la - i as f32).clamp(0.0, 1.0);
+        let a = around_angle(v);
+        let r =
+            interp_around(&self.radii[i], a) * (1.0 - f) + interp_around(&self.radii[i + 1], a) * f;
+        r - d
+    }
+}
+
+impl Capsule {
+    pub fn depth_neutral(&self, q: Vec3) -> f32 {
+        let ab = self.b - self.a;
+        let t = ((q - self.a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+        self.radius - (q - (self.a + ab * t)).length()
+    }
+}
+
+/// The volumes in one pose, ready for many point queries: each volume's inverse joint
+/// transform and a bounding sphere that rejects far points cheaply.
+#[derive(Clone, Debug)]
+pub struct PosedVolumes<'v> {
+    v: &'v Volumes,
+    /// `(world → neutral, bounding centre (neutral), bounding radius)` per volume: torso,
+    /// head, neck.
+    frames: [Option<(Affine3A, Vec3, f32)>; 3],
+}
+
+impl RadialStack {
+    fn bounds(&self) -> (Vec3, f32) {
+        let s = &self.sections;
+        if s.is_empty() {
+            return (Vec3::ZERO, 0.0);
+        }
+        let c = (s[0].0 + s[s.len() - 1].0) * 0.5;
+        let r = s
+            .iter()
+            .map(|(sc, radii)| (*sc - c).length() + radii.iter().copied().fold(0.0, f32::max))
+            .fold(0.0, f32::max);
+        (c, r)
+    }
+}
+
+impl RadialBall {
+    fn bounds(&self) -> (Vec3, f32) {
+        (
+            self.centre,
+            self.radii.iter().flatten().copied().fold(0.0, f32::max),
+        )
+    }
+}
+
+impl<'v> PosedVolumes<'v> {
+    /// Signed depth of a world point in the deepest volume, with the outward direction
+    /// (world) to leave it, or `None` when outside all.
+    pub fn depth_and_exit(
+        &self,
+        world_rot: impl Fn(usize) -> Quat,
+        p: Vec3,
+    ) -> Option<(f32, Vec3)> {
+        let mut best: Option<(f32, Vec3)> = None;
+        if let (Some(t), Some((inv, c, r))) = (&self.v.torso, &self.frames[0]) {
+            let q = inv.transform_point3(p);
+            if (q - *c).length_squared() < r * r {
+                let d = t.depth_neutral(q);
+                if d > 0.0 {
+                    let k = t
+                        .sections
+                        .partition_point(|(c, _)| c.y <= q.y)
+                        .clamp(1, t.sections.len() - 1);
+                    let sc = t.sections[k].0;
+                    let out = Vec3::new(q.x - sc.x, 0.0, q.z - sc.z).normalize_or(Vec3::Z);
+                    best = Some((d, (world_rot(t.joint) * out).normalize_or_zero()));
+                }
+            }
+        }
+        if let (Some(h), Some((inv, c, r))) = (&self.v.head, &self.frames[1]) {
+            let q = inv.transform_point3(p);
+            if (q - *c).length_squared() < r * r {
+                let d = h.depth_neutral(q);
+                if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
+                    best = Some((
+                        d,
+                        (world_rot(h.joint) * (q - h.centre).normalize_or(Vec3::Z))
+                            .normalize_or_zero(),
+                    ));
+                }
+            }
+        }
+        if let (Some(n), Some((inv, _, _))) = (&self.v.neck, &self.frames[2]) {
+            let q = inv.transform_point3(p);
+            let d = n.depth_neutral(q);
+            if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
+                let ab = n.b - n.a;
+                let t = ((q - n.a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+                best = Some((
+                    d,
+                    (world_rot(n.joint) * (q - (n.a + ab * t)).normalize_or(Vec3::Z))
+                        .normalize_or_zero(),
+                ));
+            }
+        }
+        best
+    }
+
+    /// Depth of a world point (0 when outside).
+    pub fn depth(&self, p: Vec3) -> f32 {
+        self.depth_and_exit(|_| Quat::IDENTITY, p)
+            .map_or(0.0, |(d, _)| d)
+    }
+}
+
+impl Volumes {
+    /// The volumes in the pose `world`, for many queries.
+    pub fn posed<'v>(&'v self, skeleton: &Skeleton, world: &[Affine3A]) -> PosedVolumes<'v> {
+        let frame = |joint: usize| -> Affine3A {
+            // neutral = c + inverse(world) · p
+            let inv = world[joint].inverse();
+            Affine3A::from_translation(skeleton.centres()[joint]) * inv
+        };
+        let frames = [
+            self.torso.as_ref().map(|t| {
+                let (c, r) = t.bounds();
+                (frame(t.joint), c, r)
+            }),
+            self.head.as_ref().map(|h| {
+                let (c, r) = h.bounds();
+                (frame(h.joint), c, r)
+            }),
+            self.neck.as_ref().map(|n| {
+                (
+                    frame(n.joint),
+                    (n.a + n.b) * 0.5,
+                    (n.b - n.a).length() * 0.5 + n.radius,
+                )
+            }),
+        ];
+        PosedVolumes { v: self, frames }
+    }
+
+    /// How deep the world point `p` is inside any volume in the pose `world` (0 when
+    /// outside all of them).
+    pub fn depth(&self, skeleton: &Skeleton, world: &[Affine3A], p: Vec3) -> f32 {
+        let mut d = 0.0f32;
+        if let Some(t) = &self.torso {
+            d = d.max(t.depth_neutral(to_neutral(skeleton, world, t.joint, p)));
+        }
+        if let Some(h) = &self.head {
+            d = d.max(h.depth_neutral(to_neutral(skeleton, world, h.joint, p)));
+        }
+        if let Some(n) = &self.neck {
+            d = d.max(n.depth_neutral(to_neutral(skeleton, world, n.joint, p)));
+        }
+        d
+    }
+
+    /// Like [`Volumes::depth`], and the outward direction (world) to leave the deepest
+    /// volume by the shortest way, when `p` is inside one.
+    pub fn depth_and_exit(
+        &self,
+        skeleton: &Skeleton,
+        world: &[Affine3A],
+        p: Vec3,
+    ) -> Option<(f32, Vec3)> {
+        let mut best: Option<(f32, Vec3)> = None;
+        let mut consider = |depth: f32, out_neutral: Vec3, joint: usize| {
+            if depth > 0.0 && best.is_none_or(|(d, _)| depth > d) {
+                let dir = world[joint]
+                    .transform_vector3(out_neutral)
+                    .normalize_or_zero();
+                best = Some((depth, dir));
+            }
+        };
+        if let Some(t) = &self.torso {
+            let q = to_neutral(skeleton, world, t.joint, p);
+            let d = t.depth_neutral(q);
+            if d > 0.0 {
+                let k = t
+                    .sections
+                    .partition_point(|(c, _)| c.y <= q.y)
+                    .clamp(1, t.sections.len() - 1);
+                let c = t.sections[k].0;
+                let out = Vec3::new(q.x - c.x, 0.0, q.z - c.z).normalize_or(Vec3::Z);
+                consider(d, out, t.joint);
+            }
+        }
+        if let Some(h) = &self.head {
+            let q = to_neutral(skeleton, world, h.joint, p);
+            let d = h.depth_neutral(q);
+            consider(d, (q - h.centre).normalize_or(Vec3::Z), h.joint);
+        }
+        if let Some(n) = &self.neck {
+            let q = to_neutral(skeleton, world, n.joint, p);
+            let d = n.depth_neutral(q);
+            let ab = n.b - n.a;
+            let t = ((q - n.a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+            consider(d, (q - (n.a + ab * t)).normalize_or(Vec3::Z), n.joint);
+        }
+        best
+    }
+}
