@@ -212,6 +212,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
     let mut close = Vec::new();
     let mut insane = Vec::new();
     let mut compiled = 0;
+    let mut worst: Vec<(f32, String)> = Vec::new();
     for s in signs {
         let Ok(tl) = compile_sign(s, avatar, &body, &limits) else {
             continue;
@@ -226,6 +227,9 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
             }
         }
         for (d, gap, p) in contact_errors(&tl, avatar, &body) {
+            if p == notation::target::Proximity::Touch {
+                worst.push((d, s.file.file_name().unwrap().to_string_lossy().into_owned()));
+            }
             match p {
                 notation::target::Proximity::Touch => touch.push(d),
                 _ => close.push((d - gap).abs() / body.measures.arm_length),
@@ -239,6 +243,18 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
     eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {} signs fail pose sanity", med * 100.0, p95 * 100.0, close_med, insane.len());
     for e in insane.iter().take(15) {
         eprintln!("  {e}");
+    }
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for (d, f) in worst.iter().take(12) {
+        eprintln!("  contact {:.1} cm: {f}", d * 100.0);
+    }
+    let mut kinds = std::collections::BTreeMap::<String, usize>::new();
+    for e in &insane {
+        let k: String = e.split(": ").nth(2).unwrap_or("").chars().filter(|c| !c.is_ascii_digit() && *c != '.').take(40).collect();
+        *kinds.entry(k).or_default() += 1;
+    }
+    for (k, n) in kinds.iter() {
+        eprintln!("  {n:5} × {k}");
     }
     assert!(n_touch > 500, "{name}: only {n_touch} touch contacts");
     assert!(

@@ -32,6 +32,9 @@ pub struct ArmRig {
     f0: Vec3,
     h0: Vec3,
     beta0: f32,
+    /// The neutral forearm's tilt out of the hinge's plane (sine).
+    sin_alpha: f32,
+    fp: Vec3,
     ids: [Option<JointId>; 4],
 }
 
@@ -69,14 +72,12 @@ impl ArmRig {
         let l2 = f.length().max(1e-3);
         let u0 = u / l1;
         let f0 = f / l2;
-        let bent = u0.cross(f0);
-        let h0 = if bent.length() > 0.03 {
-            bent.normalize()
-        } else {
-            u0.cross(Vec3::Z).normalize_or(Vec3::NEG_X)
-        };
+        // The elbow's hinge: across the body, perpendicular to the upper arm (flexion
+        // brings the forearm forward), whatever small bend the neutral pose has.
+        let h0 = u0.cross(Vec3::Z).normalize_or(Vec3::NEG_X);
         let fp = (f0 - h0 * f0.dot(h0)).normalize_or(u0);
         let beta0 = signed_angle(u0, fp, h0);
+        let sin_alpha = f0.dot(h0).clamp(-0.5, 0.5);
         let ids = [
             ch.clavicle.and_then(|x| sk.joint_ids()[x]),
             sk.joint_ids()[ch.shoulder],
@@ -101,6 +102,8 @@ impl ArmRig {
             f0,
             h0,
             beta0,
+            sin_alpha,
+            fp,
             ids,
         }
     }
@@ -288,11 +291,17 @@ pub fn solve(
     let w_pos = s_pos + d_vec;
     let u = (e_pos - s_pos) / rig.l1;
     let f = ((w_pos - e_pos) / rig.l2).normalize_or(u);
+    // The hinge: perpendicular to the upper arm, tilted so that the neutral forearm's own
+    // small tilt out of the hinge plane is kept.
     let hc = u.cross(f);
-    let h = if hc.length() > 1e-4 {
-        hc.normalize()
+    let h_perp = if hc.length() > 1e-4 { hc.normalize() } else { e_dir.cross(u).normalize_or(rig.h0) };
+    let w_dir = f - u * u.dot(f);
+    let sin_theta = w_dir.length();
+    let h = if sin_theta > 1e-3 {
+        let sd = (rig.sin_alpha / sin_theta).clamp(-1.0, 1.0);
+        h_perp * (1.0 - sd * sd).sqrt() + (w_dir / sin_theta) * sd
     } else {
-        e_dir.cross(u).normalize_or(rig.h0)
+        h_perp
     };
 
     // 3. Rotations: the upper arm maps (u0, h0) to (u, h).
@@ -300,11 +309,14 @@ pub fn solve(
         let y = (y - x * y.dot(x)).normalize_or(x.any_orthonormal_vector());
         hanim::Mat3::from_cols(x, y, x.cross(y))
     };
-    let r_s_world =
-        Quat::from_mat3(&(frame_of(u, h) * frame_of(rig.u0, rig.h0).transpose())).normalize();
+    let r_s_world = Quat::from_mat3(&(frame_of(u, h) * frame_of(rig.u0, rig.h0).transpose())).normalize();
     let mut shoulder = (parent_rot.inverse() * r_s_world).normalize();
-    let beta = signed_angle(u, f, h);
-    let flex = Quat::from_axis_angle(rig.h0, beta - rig.beta0);
+    // The hinge angle that brings the neutral forearm onto f.
+    let cos_alpha = (1.0 - rig.sin_alpha * rig.sin_alpha).sqrt();
+    let fp_target = r_s_world.inverse() * ((f - h * rig.sin_alpha) / cos_alpha.max(1e-3));
+    let gamma = signed_angle(rig.fp, fp_target, rig.h0);
+    let flex = Quat::from_axis_angle(rig.h0, gamma);
+    let _ = rig.beta0;
     // Forearm twist takes the hand's roll about the forearm.
     let elbow_world_untwisted = r_s_world * flex;
     let wrist_need = elbow_world_untwisted.inverse() * hand_rot;

@@ -422,6 +422,25 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         let centres = self.body.skeleton.centres();
+        let Some(gi) = governing(&ctx.loc, t, |s| s.t0) else {
+            // Before its first location the arm stays as the base animation has it.
+            let r = |j: Option<usize>| j.map_or(Quat::IDENTITY, |j| pose.rotations[j]);
+            let ap = ArmPose {
+                clavicle: r(ctx.arm.clavicle),
+                shoulder: r(Some(ctx.arm.shoulder)),
+                elbow: r(Some(ctx.arm.elbow)),
+                wrist: r(Some(ctx.arm.wrist)),
+                elbow_pos: Vec3::ZERO,
+                wrist_pos: Vec3::ZERO,
+                hand_rot: Quat::IDENTITY,
+                miss: 0.0,
+                turn_miss: 0.0,
+                clamped: false,
+                out_of_reach: 0.0,
+            };
+            return (ap, fingers);
+        };
+        let _ = gi;
         if let Some(i) = governing(&ctx.loc, t, |s| s.t0) {
             if let Mode::Joint { from, to } = &ctx.loc[i].mode {
                 let s = &ctx.loc[i];
@@ -1210,7 +1229,8 @@ impl<'a> Resolver<'a> {
         let arm = body.measures.arm_length;
         let dom = c.dominant;
         let other = dom.other();
-        let world1 = self.world_for(other, t1);
+        // The other hand solved (its parts are what the dominant hand goes to).
+        let world1 = if self.hc(other).loc.is_empty() { self.base_sample(t1).1 } else { self.sample(t1).1 };
         let rot = self.torso_rot(&world1);
         // The direction from the other hand's contact toward the dominant one's.
         let mut n = rot * (Vec3::X * dom.sign());
@@ -1254,7 +1274,7 @@ impl<'a> Resolver<'a> {
             self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch);
         } else {
             // The other hand stays; the dominant one comes to it.
-            let wo = self.wrist_at(other, t1, &world1);
+            let wo = Vec3::from(world1[self.hc(other).hand.chain.wrist].translation);
             let contact = wo + eo;
             let wd = contact + n * g - ed;
             let s_pos = Vec3::from(world1[self.hc(dom).arm.shoulder].translation);
@@ -1535,4 +1555,35 @@ pub(crate) fn resolve(
 #[inline]
 pub(crate) fn rot_of(a: &Affine3A) -> Quat {
     Quat::from_mat3a(&a.matrix3).normalize()
+}
+
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+    use crate::{compile, CompileOptions};
+    use hanim::body::BodyInput;
+    use notation::NotationParser;
+
+    #[test]
+    fn first_reach_turns_the_arm_from_rest() {
+        let text = r#"<sigml><hamgestural_sign gloss="X"><sign_manual>
+            <handconfig handshape="fist" thumbpos="out"/><handconfig extfidir="uo"/><handconfig palmor="d"/>
+            <location_bodyarm location="shoulders" second_location="shoulders" side="right_at"/>
+            </sign_manual></hamgestural_sign></sigml>"#;
+        let score = notation::sigml::Sigml.parse("x", text).unwrap();
+        let sk = hanim::Skeleton::canonical(3);
+        let body = Body::build(&BodyInput { skeleton: &sk, sites: &[], probe: None });
+        let limits = LimitTable::anatomical();
+        let tl = compile(&score, &sk, &CompileOptions { limits: Some(&limits), action: None, body: Some(&body) }).unwrap();
+        let el = sk.find("r_elbow").unwrap();
+        let mut pose = sk.neutral_pose();
+        let mut prev = Quat::IDENTITY;
+        for k in 0..=15 {
+            let t = 0.45 * k as f32 / 15.0;
+            tl.sample(t, &mut pose);
+            let q = pose.rotations[el];
+            assert!(q.angle_between(prev) < 25f32.to_radians(), "t={t}: the elbow jumps {:.0}°", q.angle_between(prev).to_degrees());
+            prev = q;
+        }
+    }
 }

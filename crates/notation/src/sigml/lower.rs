@@ -168,6 +168,8 @@ struct St {
     active: [bool; 2],
     ever: [bool; 2],
     last_pair: Option<(Option<HandSpot>, Option<HandSpot>)>,
+    /// The last location goal of each hand.
+    last_goal: [Option<Goal>; 2],
     /// Durations are multiplied by this (the sign's `speed`).
     time_scale: f32,
 }
@@ -704,8 +706,22 @@ fn posture_actions(
     span: Span,
 ) -> Vec<Node> {
     let mut out = Vec::new();
+    // A contact written as a hand constellation in a one-handed sign, naming no hand
+    // parts: the hand comes into contact with where it is placed.
+    let lone = ch.pair.as_ref().is_some_and(|(c, _)| {
+        c.dominant.is_none()
+            && c.other.is_none()
+            && c.at.is_none()
+            && st.last_pair.is_none()
+            && !st.both
+            && !st.ever[st.other().index()]
+            && st.last_goal[st.dom.index()].is_some()
+    });
     for h in [st.dom, st.other()] {
         let i = h.index();
+        if lone && h != st.dom && ch.goal[i].is_none() && !ch.shape[i] && !ch.orient[i] {
+            continue;
+        }
         if ch.shape[i] {
             out.push(action(
                 None,
@@ -740,13 +756,21 @@ fn posture_actions(
                 })
             };
             out.push(reach(h, g, a, halt, d, span));
+            st.last_goal[i] = Some(g.clone());
         }
-        if ch.touched[i] {
+        if ch.touched[i] && !(lone && h != st.dom) {
             st.active[i] = true;
             st.ever[i] = true;
         }
     }
     if let Some((c, both_move)) = &ch.pair {
+        if lone {
+            if let Some(g) = st.last_goal[st.dom.index()].clone() {
+                let g = Goal { proximity: c.contact.unwrap_or(Proximity::Touch), ..g };
+                out.push(reach(st.dom, &g, arc, halt, d, span));
+                return out;
+            }
+        }
         let (dspot, ospot) = match (&c.dominant, &c.other) {
             (None, None) => st.last_pair.clone().unwrap_or((None, None)),
             (d, o) => (d.as_ref().map(spot), o.as_ref().map(spot)),
@@ -1387,14 +1411,12 @@ fn lower_manual(m: &Manual, st: &mut St, first: bool, last: bool, lw: &mut Lower
     let holdover = f.holdover && !first;
     // The hands this part uses.
     let mut uses_other = f.both_hands;
-    let mut scan = |p: &Posture| {
-        matches!(
-            p,
-            Posture::SplitHand(..)
-                | Posture::SplitLoc(..)
-                | Posture::Constellation(_)
-                | Posture::Loc(Loc::Hand(_))
-        )
+    // Postures that involve the other hand (a constellation naming no hand parts and no
+    // place, in an otherwise one-handed sign, is a contact with the body).
+    let mut scan = |p: &Posture| match p {
+        Posture::SplitHand(..) | Posture::SplitLoc(..) | Posture::Loc(Loc::Hand(_)) => true,
+        Posture::Constellation(c) => c.dominant.is_some() || c.other.is_some() || c.at.is_some(),
+        _ => false,
     };
     let mut in_motions = false;
     fn any_split(m: &Motion, f: &mut dyn FnMut(&Posture) -> bool) -> bool {
@@ -1823,6 +1845,7 @@ pub fn lower_sign(sign: &GSign, lw: &mut Lowerer) -> Option<Node> {
         active: [false, false],
         ever: [false, false],
         last_pair: None,
+        last_goal: [None, None],
         time_scale,
     };
     let manual = sign
