@@ -128,6 +128,17 @@ enum Mode {
     Joint { from: [Quat; 4], to: [Quat; 4] },
 }
 
+/// The hand part in contact during a segment and the way out of the body there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pivot {
+    /// Rig joint index of the part, or `None` for the wrist.
+    joint: Option<usize>,
+    /// Offset from that joint's neutral centre.
+    offset: Vec3,
+    /// The target's outward direction, in the torso's axes.
+    out: Vec3,
+}
+
 #[derive(Clone, Debug)]
 struct LocSeg {
     t0: f32,
@@ -138,6 +149,9 @@ struct LocSeg {
     bulge: Option<(Vec3, f32)>,
     halt: bool,
     touch: bool,
+    /// The hand part in contact (rig joint index or `None` for the wrist, offset from that
+    /// joint's neutral centre): a hand that would be inside the body turns about it.
+    pivot: Option<Pivot>,
     mode: Mode,
 }
 
@@ -466,9 +480,11 @@ impl<'a> Resolver<'a> {
         }
         let target = self.wrist_at(side, t, world);
         let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
-        let touch = governing(&ctx.loc, t, |s| s.t0).is_some_and(|i| ctx.loc[i].touch);
+        let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
+        let touch = seg.is_some_and(|s| s.touch);
+        let pivot = seg.and_then(|s| s.pivot);
         let fk = hand_fk(self.body, ctx, &fingers);
-        let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch);
+        let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
         (ap, fingers)
     }
 
@@ -485,6 +501,7 @@ impl<'a> Resolver<'a> {
         hand_rot: Quat,
         fk: &[(Vec3, Quat)],
         touch: bool,
+        pivot: Option<Pivot>,
     ) -> ArmPose {
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
@@ -599,6 +616,38 @@ impl<'a> Resolver<'a> {
                 }
             }
         }
+        // The hand inside the body while a part of it touches: turn the hand about that
+        // part (keeping the contact) until it is out.
+        if let Some(pv) = pivot {
+            let pl = match pv.joint {
+                Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
+                None => pv.offset,
+            };
+            let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
+            let mut rot = hand_rot;
+            for _ in 0..8 {
+                let (depth, _) = hand_depth(&best);
+                if depth <= allowance + 1e-4 {
+                    break;
+                }
+                // Swing the hand about the part in contact, its wrist side toward the
+                // outside, 10° a step.
+                let p_world = best.wrist_pos + best.hand_rot * pl;
+                let lever = best.wrist_pos - p_world;
+                let axis = lever.cross(out);
+                if axis.length_squared() < 1e-10 || lever.length() < 1e-3 {
+                    break;
+                }
+                let angle = lever.angle_between(out).min(10.0 * DEG);
+                if angle < 1e-3 {
+                    break;
+                }
+                let r = Quat::from_axis_angle(axis.normalize(), angle);
+                rot = (r * rot).normalize();
+                goal = p_world + r * lever;
+                best = ik::solve(&ctx.arm, frame, centres, goal, rot, best_sw, self.limits, ctx.clavicle_free);
+            }
+        }
         // The hand inside the body: move the wrist out and solve again.
         for _round in 0..3 {
             let (depth, dir) = hand_depth(&best);
@@ -608,6 +657,9 @@ impl<'a> Resolver<'a> {
             } else {
                 break;
             }
+        }
+        if std::env::var_os("GEBAAR_DEBUG").is_some() && ((goal - target).length() > 0.03 || best.miss > 0.03) {
+            eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}°", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees());
         }
         ctx.last_swivel.set(Some(best_sw));
         best
@@ -937,6 +989,7 @@ impl<'a> Resolver<'a> {
         arc: Option<notation::target::Arc>,
         halt: bool,
         touch: bool,
+        pivot: Option<Pivot>,
     ) {
         let body = self.body;
         let first = self.hc(side).loc.is_empty();
@@ -970,6 +1023,7 @@ impl<'a> Resolver<'a> {
                 hand_rot,
                 &fk,
                 touch,
+                pivot,
             );
             let from_q = self.arm_locals_at(side, t0);
             Mode::Joint {
@@ -988,9 +1042,55 @@ impl<'a> Resolver<'a> {
             bulge,
             halt,
             touch,
+            pivot,
             mode,
         });
         ctx.used = true;
+    }
+
+    /// How far hands (each `(side, wrist, time)`, with its orientation and shape then)
+    /// must move along `away` to be out of the body (0 when they are).
+    fn clear_distance(&self, world: &[Affine3A], hands: &[(BodySide, Vec3, f32)], away: Vec3) -> f32 {
+        let body = self.body;
+        let vols = body.volumes.posed(&body.skeleton, world);
+        let centres = body.skeleton.centres();
+        let mut pts: Vec<Vec3> = Vec::new();
+        for &(side, w, t) in hands {
+            let ctx = self.hc(side);
+            let fingers = self.shape_at(side, t);
+            let fk = hand_fk(body, ctx, &fingers);
+            let q = self.torso_rot(world) * self.orient_rel_at(side, t);
+            let wc = centres[ctx.hand.chain.wrist];
+            for &(k, off) in &ctx.points {
+                let l = match k {
+                    Some(i) => fk[i].0 + fk[i].1 * off - wc,
+                    None => off,
+                };
+                pts.push(w + q * l);
+            }
+        }
+        let mut d = 0.0;
+        for _ in 0..30 {
+            let worst = pts.iter().map(|p| vols.depth(*p + away * d)).fold(0.0, f32::max);
+            if worst <= 0.0 {
+                break;
+            }
+            d += worst.max(0.005) + 0.005;
+        }
+        d
+    }
+
+    /// A hand site as a pivot for contact: its rig joint and offset.
+    /// A hand site as a pivot for contact (`out`: the target's outward direction, world,
+    /// in the pose `world`).
+    fn pivot_of(&self, side: BodySide, site: &HandSite, out: Vec3, world: &[Affine3A]) -> Pivot {
+        let ctx = self.hc(side);
+        let c = self.body.skeleton.centres();
+        let out = rot_of(&world[self.body.torso_joint]).inverse() * out;
+        match ctx.rig.joints.iter().position(|&(j, _)| j == site.joint) {
+            Some(i) => Pivot { joint: Some(i), offset: site.position - c[site.joint], out },
+            None => Pivot { joint: None, offset: site.position - c[ctx.hand.chain.wrist], out },
+        }
     }
 
     fn warn_reach(&mut self, side: BodySide, by: f32, what: &str, span: Span) {
@@ -1025,7 +1125,15 @@ impl<'a> Resolver<'a> {
     fn build_locations(&mut self, goals: &[GoalEvent<'_>]) {
         let body = self.body;
         let arm = body.measures.arm_length;
-        for g in goals {
+        // Goals that go to the other hand come after that hand's goals starting together.
+        let depends = |g: &GoalEvent| match &g.action.kind {
+            ActionKind::Reach(r) => matches!(r.place, Place::OtherHand { .. } | Place::OtherArm { .. }),
+            ActionKind::Constellation(c) => !c.both_move,
+            _ => false,
+        };
+        let mut order: Vec<&GoalEvent> = goals.iter().collect();
+        order.sort_by(|a, b| a.start.total_cmp(&b.start).then(depends(a).cmp(&depends(b))));
+        for g in order {
             let (t0, t1) = (g.start, g.end);
             let span = g.action.span;
             match &g.action.kind {
@@ -1049,6 +1157,7 @@ impl<'a> Resolver<'a> {
                                 bulge: None,
                                 halt: false,
                                 touch: false,
+                                pivot: None,
                                 mode: Mode::Joint {
                                     from,
                                     to: [Quat::IDENTITY; 4],
@@ -1075,6 +1184,7 @@ impl<'a> Resolver<'a> {
                                 r.arc,
                                 r.halt,
                                 false,
+                                None,
                             );
                         }
                         place => {
@@ -1111,9 +1221,11 @@ impl<'a> Resolver<'a> {
                                             n += body.posed_dir(&world1, s.joint, s.normal);
                                         }
                                         let k = sites.len() as f32;
+                                        let normal = (n / k).normalize_or(Vec3::Z);
                                         Some(Spot {
                                             point: p / k,
-                                            normal: (n / k).normalize_or(Vec3::Z),
+                                            normal,
+                                            away: normal,
                                             joint: sites[0].joint,
                                             head: false,
                                         })
@@ -1140,13 +1252,17 @@ impl<'a> Resolver<'a> {
                             };
                             let (e, _en, sites) =
                                 self.effector(side, t1, &world1, r.effector.as_ref(), -spot.normal);
-                            let p = spot.point + spot.normal * g_m;
-                            let wrist = p - e;
-                            let anchor_joint = if two_hands { spot.joint } else { spot.joint };
+                            let p = spot.point + spot.away * g_m;
+                            let mut wrist = p - e;
+                            if !two_hands && r.proximity != Proximity::Touch {
+                                wrist += spot.away * self.clear_distance(&world1, &[(side, wrist, t1)], spot.away);
+                            }
+                            let anchor_joint = spot.joint;
                             // Reach check.
                             let s_pos = Vec3::from(world1[self.hc(side).arm.shoulder].translation);
                             let over = (wrist - s_pos).length() - self.hc(side).arm.reach();
                             self.warn_reach(side, over, &Self::place_name(place), span);
+                            let pivot = sites.first().filter(|_| matches!(r.proximity, Proximity::Touch | Proximity::Close)).map(|s| self.pivot_of(side, s, spot.away, &world1));
                             self.push_loc(
                                 side,
                                 t0,
@@ -1157,6 +1273,7 @@ impl<'a> Resolver<'a> {
                                 r.arc,
                                 r.halt,
                                 r.proximity == Proximity::Touch,
+                                pivot,
                             );
                             if matches!(r.proximity, Proximity::Touch | Proximity::Close) {
                                 if let Some(site) = sites.first() {
@@ -1233,14 +1350,17 @@ impl<'a> Resolver<'a> {
         let world1 = if self.hc(other).loc.is_empty() { self.base_sample(t1).1 } else { self.sample(t1).1 };
         let rot = self.torso_rot(&world1);
         // The direction from the other hand's contact toward the dominant one's.
-        let mut n = rot * (Vec3::X * dom.sign());
+        let n0 = rot * (Vec3::X * dom.sign());
+        let mut n = n0;
         let mut picks = None;
         for _ in 0..2 {
             let (ed, end, sd) = self.effector(dom, t1, &world1, c.dominant_spot.as_ref(), -n);
             let (eo, eon, so) = self.effector(other, t1, &world1, c.other_spot.as_ref(), n);
             picks = Some((ed, eo, sd, so));
+            // The parts face each other: the separation follows their normals, but the
+            // hands keep to their own sides.
             let m = eon - end;
-            if m.length() > 0.6 {
+            if m.length() > 0.6 && m.normalize().dot(n0) > -0.2 {
                 n = m.normalize();
             } else {
                 break;
@@ -1248,30 +1368,41 @@ impl<'a> Resolver<'a> {
         }
         let (ed, eo, sd, so) = picks.unwrap();
         let g = place::pair_gap(c.proximity, arm);
-        let placed = c.place.as_ref().and_then(|(at, second, prox)| {
-            place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| {
-                let d = place::gap(*prox, s.head, arm);
-                (s.point + s.normal * d, s.joint)
-            })
+        let placed_spot = c.place.as_ref().and_then(|(at, second, prox)| place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| (s, *prox)));
+        let placed_away = placed_spot.map(|(s, _)| s.away);
+        let placed = placed_spot.map(|(s, prox)| {
+            let d = place::gap(prox, s.head, arm);
+            (s.point + s.away * d, s.joint)
         });
         let touch = c.proximity == Proximity::Touch;
         if c.both_move || !self.hc(other).used {
             let (centre, joint) = placed.unwrap_or_else(|| {
                 let s = place::neutral(body, &world1, dom, true);
                 (
-                    s.point + s.normal * place::gap(Proximity::Default, false, arm),
+                    s.point + s.away * place::gap(Proximity::Default, false, arm),
                     s.joint,
                 )
             });
             let wd = centre + n * (g * 0.5) - ed;
             let wo = centre - n * (g * 0.5) - eo;
+            // The pair is held in front of the body: move it out of the body if a hand would
+            // be inside.
+            let away = placed_away.unwrap_or(rot * Vec3::Z);
+            let shift = self.clear_distance(&world1, &[(dom, wd, t1), (other, wo, t1)], away);
+            let (wd, wo) = (wd + away * shift, wo + away * shift);
+            if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                eprintln!("pair t1={t1} centre {centre} n {n} ed {ed} eo {eo} wd {wd} wo {wo}");
+            }
             for (side, w) in [(dom, wd), (other, wo)] {
                 let s_pos = Vec3::from(world1[self.hc(side).arm.shoulder].translation);
                 let over = (w - s_pos).length() - self.hc(side).arm.reach();
                 self.warn_reach(side, over, "the other hand", span);
             }
-            self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch);
-            self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch);
+            let away = placed_away.unwrap_or(rot * Vec3::Z);
+            let po = so.first().map(|s| self.pivot_of(other, s, away, &world1));
+            let pd = sd.first().map(|s| self.pivot_of(dom, s, away, &world1));
+            self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch, po);
+            self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch, pd);
         } else {
             // The other hand stays; the dominant one comes to it.
             let wo = Vec3::from(world1[self.hc(other).hand.chain.wrist].translation);
@@ -1285,7 +1416,8 @@ impl<'a> Resolver<'a> {
                 span,
             );
             let other_wrist = self.hc(other).hand.chain.wrist;
-            self.push_loc(dom, t0, t1, wd, other_wrist, &world1, None, false, touch);
+            let pd = sd.first().map(|s| self.pivot_of(dom, s, rot * Vec3::Z, &world1));
+            self.push_loc(dom, t0, t1, wd, other_wrist, &world1, None, false, touch, pd);
         }
         if let (Some(a), Some(b)) = (sd.first(), so.first()) {
             self.report.contacts.push(ContactCheck {

@@ -32,10 +32,29 @@ pub const NEUTRAL_SIDE: f32 = 0.18;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spot {
     pub point: Vec3,
+    /// The surface's outward normal there.
     pub normal: Vec3,
+    /// The way a hand "close to" or "in front of" it is placed: forward from the body for
+    /// most locations, outward from the ears and cheeks, up from the top of the head.
+    pub away: Vec3,
     pub joint: usize,
     /// On the head (for default distances).
     pub head: bool,
+}
+
+/// The direction (body frame) a hand near `location` keeps its distance along.
+pub fn away_from(location: Location, side: Option<BodySide>) -> Vec3 {
+    let lat = Vec3::X * side.map_or(0.0, |s| s.sign());
+    match location {
+        Location::HeadTop => Vec3::Y,
+        Location::UnderChin => Vec3::new(0.0, -0.6, 0.8).normalize(),
+        Location::Ear | Location::Earlobe => (lat + Vec3::Z * 0.3).normalize_or(Vec3::Z),
+        Location::Cheek => (lat + Vec3::Z).normalize_or(Vec3::Z),
+        Location::ShoulderTop => (Vec3::Z + Vec3::Y * 0.5).normalize(),
+        Location::UpperArm => (lat + Vec3::Z * 0.3).normalize_or(Vec3::Z),
+        Location::Elbow => (Vec3::NEG_Z + lat * 0.3).normalize(),
+        _ => Vec3::Z,
+    }
 }
 
 pub fn gap(p: Proximity, head: bool, arm: f32) -> f32 {
@@ -72,6 +91,9 @@ fn posed(body: &Body, world: &[Affine3A], s: &BodySite) -> Spot {
         normal: body
             .posed_dir(world, s.joint, s.normal)
             .normalize_or(Vec3::Z),
+        away: body
+            .posed_dir(world, body.torso_joint, away_from(s.location, s.side))
+            .normalize_or(Vec3::Z),
         joint: s.joint,
         head: s.location.is_head(),
     }
@@ -107,6 +129,7 @@ pub fn body_point(body: &Body, world: &[Affine3A], p: &BodyPoint, hand: BodySide
             s.point += outward * extra;
             if p.location.is_head() || p.location.is_bilateral() {
                 s.normal = (s.normal + outward).normalize();
+                s.away = (s.away + outward).normalize();
             }
         }
         Some(Lateral::Behind) => {
@@ -119,6 +142,7 @@ pub fn body_point(body: &Body, world: &[Affine3A], p: &BodyPoint, hand: BodySide
             };
             s.point -= fwd * depth;
             s.normal = (s.normal - fwd * 2.0 * s.normal.dot(fwd)).normalize_or(-fwd);
+            s.away = (s.away - fwd * 2.0 * s.away.dot(fwd)).normalize_or(-fwd);
         }
         Some(Lateral::Front) => s.point += s.normal * 0.04 * m.arm_length,
         _ => {}
@@ -139,6 +163,7 @@ pub fn body_place(
         Some(b) => Some(Spot {
             point: (a.point + b.point) * 0.5,
             normal: (a.normal + b.normal).normalize_or(a.normal),
+            away: (a.away + b.away).normalize_or(a.away),
             joint: a.joint,
             head: a.head && b.head,
         }),
@@ -172,6 +197,7 @@ pub fn neutral(body: &Body, world: &[Affine3A], hand: BodySide, centred: bool) -
     Spot {
         point: p + rot * Vec3::new(side, 0.0, 0.0),
         normal: rot * Vec3::Z,
+        away: rot * Vec3::Z,
         joint: j,
         head: false,
     }
