@@ -1,0 +1,301 @@
+//! Files, pipes and standard input read through a byte limit.
+
+use crate::human_bytes;
+use std::fmt;
+use std::fs::File;
+use std::io::{self, Read};
+use std::path::Path;
+
+/// How standard input is named in messages.
+pub const STDIN_NAME: &str = "<stdin>";
+
+/// Whether `path` means standard input (`-`).
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The name of an input for messages: the path as given, or [`STDIN_NAME`] for `-`.
+pub fn display_name(path: &Path) -> String {
+    if is_stdin(path) {
+        STDIN_NAME.to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// Why an input was not read.
+#[derive(Debug)]
+pub enum ReadError {
+    /// Opening or reading failed (missing file, no permission, I/O error).
+    Io(io::Error),
+    /// The path names a directory.
+    Directory,
+    /// A character device, block device or socket (`/dev/zero`, a disk, a terminal): never
+    /// opened, since reading it may have effects or never end.
+    Device(&'static str),
+    /// More bytes than the limit.  `size` is the file system's size when that alone showed
+    /// it; `None` when the bytes were counted as they were read (pipes, `/proc`, stdin).
+    TooLarge { limit: u64, size: Option<u64> },
+    /// Gzip data that does not decompress.
+    CorruptGzip(io::Error),
+    /// Gzip data that decompresses to more than the limit.
+    DecompressesTooLarge { limit: u64 },
+    /// Memory for the bytes read so far could not be had.
+    OutOfMemory { bytes: u64 },
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "cannot read: {e}"),
+            ReadError::Directory => write!(f, "is a directory, not a file"),
+            ReadError::Device(kind) => write!(
+                f,
+                "is a {kind}, not a file; devices are not read (give a file, a pipe or `-` for standard input)"
+            ),
+            ReadError::TooLarge {
+                limit,
+                size: Some(size),
+            } => write!(
+                f,
+                "file is {size} bytes, more than the limit of {limit} bytes ({})",
+                human_bytes(*limit)
+            ),
+            ReadError::TooLarge { limit, size: None } => write!(
+                f,
+                "input is more than the limit of {limit} bytes ({}); reading stopped there",
+                human_bytes(*limit)
+            ),
+            ReadError::CorruptGzip(e) => write!(f, "gzip data is corrupt or truncated: {e}"),
+            ReadError::DecompressesTooLarge { limit } => write!(
+                f,
+                "gzip data decompresses to more than the limit of {limit} bytes ({}); decompression stopped there",
+                human_bytes(*limit)
+            ),
+            ReadError::OutOfMemory { bytes } => write!(
+                f,
+                "not enough memory to hold {} of input",
+                human_bytes(*bytes)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+/// The kind of a special file that is never read, if `meta` is one.
+fn device_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_char_device() {
+            return Some("character device");
+        }
+        if t.is_block_device() {
+            return Some("block device");
+        }
+        if t.is_socket() {
+            return Some("socket");
+        }
+    }
+    let _ = meta;
+    None
+}
+
+/// Reads a whole input: the file at `path`, or standard input when `path` is `-`.  At most
+/// `limit` bytes are accepted, counted as they are read; a regular file whose reported size
+/// is already over the limit is refused without reading.  See the crate documentation for
+/// devices, directories and FIFOs.
+pub fn read(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+    if is_stdin(path) {
+        let stdin = io::stdin();
+        let lock = stdin.lock();
+        return read_from(lock, limit, 0);
+    }
+    // Follow symbolic links, look before opening: opening a device may have effects.
+    let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
+    if meta.is_dir() {
+        return Err(ReadError::Directory);
+    }
+    if let Some(kind) = device_kind(&meta) {
+        return Err(ReadError::Device(kind));
+    }
+    let file = File::open(path).map_err(ReadError::Io)?;
+    // Look again at what was opened (the path may have been swapped in between).
+    let meta = file.metadata().map_err(ReadError::Io)?;
+    if meta.is_dir() {
+        return Err(ReadError::Directory);
+    }
+    if let Some(kind) = device_kind(&meta) {
+        return Err(ReadError::Device(kind));
+    }
+    let hint = if meta.is_file() {
+        if meta.len() > limit {
+            return Err(ReadError::TooLarge {
+                limit,
+                size: Some(meta.len()),
+            });
+        }
+        meta.len()
+    } else {
+        0
+    };
+    read_from(file, limit, hint)
+}
+
+/// First allocation when the size is unknown.
+const FIRST_CHUNK: usize = 64 << 10;
+
+/// Reads `reader` to its end, accepting at most `limit` bytes.  `size_hint` (a regular
+/// file's reported size, or 0) sizes the first allocation; the buffer then grows by doubling
+/// but never past `limit + 1` bytes, and a failed allocation is an error, not an abort.
+pub fn read_from(mut reader: impl Read, limit: u64, size_hint: u64) -> Result<Vec<u8>, ReadError> {
+    // One byte past the limit tells "exactly the limit" from "more".
+    let cap = limit.saturating_add(1);
+    let first = if size_hint > 0 {
+        size_hint.saturating_add(1).min(cap)
+    } else {
+        (FIRST_CHUNK as u64).min(cap)
+    };
+    let mut buf: Vec<u8> = Vec::new();
+    buf.try_reserve_exact(to_usize(first))
+        .map_err(|_| ReadError::OutOfMemory { bytes: first })?;
+    loop {
+        if buf.len() == buf.capacity() {
+            let len = buf.len() as u64;
+            if len >= cap {
+                break;
+            }
+            let target = len.saturating_mul(2).max(FIRST_CHUNK as u64).min(cap);
+            buf.try_reserve_exact(to_usize(target - len))
+                .map_err(|_| ReadError::OutOfMemory { bytes: target })?;
+        }
+        let room = (buf.capacity() - buf.len()) as u64;
+        // `take` stops `read_to_end` at the spare capacity, so it never reallocates.
+        let n = (&mut reader)
+            .take(room)
+            .read_to_end(&mut buf)
+            .map_err(ReadError::Io)?;
+        if (n as u64) < room {
+            break; // end of input
+        }
+    }
+    if buf.len() as u64 > limit {
+        return Err(ReadError::TooLarge { limit, size: None });
+    }
+    Ok(buf)
+}
+
+fn to_usize(n: u64) -> usize {
+    usize::try_from(n).unwrap_or(usize::MAX)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("gebaar-bounded-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn reads_up_to_and_including_the_limit() {
+        let data = vec![7u8; 1000];
+        assert_eq!(read_from(&data[..], 1000, 0).unwrap(), data);
+        let e = read_from(&data[..], 999, 0).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ReadError::TooLarge {
+                    limit: 999,
+                    size: None
+                }
+            ),
+            "{e}"
+        );
+        assert_eq!(read_from(&b""[..], 0, 0).unwrap(), b"");
+    }
+
+    /// A reader that never ends stops at the limit, holding at most limit + 1 bytes.
+    #[test]
+    fn an_endless_reader_stops_at_the_limit() {
+        let limit = 5 << 20;
+        let e = read_from(io::repeat(0), limit, 0).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("more than the limit of 5242880 bytes (5 MiB)"),
+            "{e}"
+        );
+    }
+
+    /// A wrong size hint (a /proc file says 0, a growing file says less) changes nothing.
+    #[test]
+    fn the_size_hint_only_sizes_the_first_allocation() {
+        let data: Vec<u8> = (0..300_000u32).map(|i| i as u8).collect();
+        assert_eq!(read_from(&data[..], 1 << 20, 10).unwrap(), data);
+        assert_eq!(read_from(&data[..], 1 << 20, 1 << 40).unwrap(), data);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_and_directories_are_refused_unopened() {
+        let e = read(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "is a character device, not a file; devices are not read (give a file, a pipe or `-` for standard input)"
+        );
+        let e = read(Path::new("/"), 1 << 20).unwrap_err();
+        assert!(matches!(e, ReadError::Directory));
+    }
+
+    #[test]
+    fn a_sparse_file_over_the_limit_is_refused_by_its_size() {
+        let d = scratch("sparse");
+        let p = d.join("big");
+        let f = File::create(&p).unwrap();
+        f.set_len(2_000_000_000).unwrap();
+        let e = read(&p, 1 << 20).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ReadError::TooLarge {
+                    size: Some(2_000_000_000),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    /// `/proc` files report size 0 and are read through the limit.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn proc_files_are_read_through_the_limit() {
+        let text = read(Path::new("/proc/self/status"), 1 << 20).unwrap();
+        assert!(text.starts_with(b"Name:"));
+        let e = read(Path::new("/proc/self/status"), 10).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ReadError::TooLarge {
+                    limit: 10,
+                    size: None
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn missing_files_say_why() {
+        let e = read(Path::new("/nonexistent/x"), 10).unwrap_err();
+        assert!(e.to_string().starts_with("cannot read: "), "{e}");
+        assert_eq!(display_name(Path::new("-")), "<stdin>");
+        assert_eq!(display_name(Path::new("a/b")), "a/b");
+    }
+}
