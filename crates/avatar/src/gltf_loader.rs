@@ -336,6 +336,7 @@ pub fn load(
     let mut warnings = Vec::new();
     // Buffers.
     let mut buffers: Vec<Vec<u8>> = Vec::new();
+    let mut external_bytes = 0u64;
     for b in gltf.document.buffers() {
         let data = match b.source() {
             gltf::buffer::Source::Bin => gltf.blob.clone().unwrap_or_default(),
@@ -350,13 +351,17 @@ pub fn load(
                     let path = base_dir
                         .map(|d| d.join(uri))
                         .unwrap_or_else(|| Path::new(uri).to_path_buf());
-                    std::fs::read(&path).map_err(|e| {
+                    // Through the avatar file limit, all external buffers together.
+                    let budget = crate::MAX_FILE_BYTES.saturating_sub(external_bytes);
+                    let data = bounded::read(&path, budget).map_err(|e| {
                         err(format!(
-                            "buffer {} (\"{uri}\"): cannot read {}: {e}",
+                            "buffer {} (\"{uri}\"): {}: {e}",
                             b.index(),
                             path.display()
                         ))
-                    })?
+                    })?;
+                    external_bytes += data.len() as u64;
+                    data
                 }
             }
         };

@@ -18,7 +18,6 @@ pub use scene::Limits;
 pub use x3d_xml::X3dXml;
 
 use diag::{Diagnostic, Diagnostics};
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// What a loader gets besides the text.
@@ -48,7 +47,9 @@ pub fn loaders() -> &'static [&'static dyn AvatarLoader] {
     &ALL
 }
 
-/// Largest avatar file read (after decompression), in bytes.
+/// Largest avatar file read (after decompression), in bytes.  The same limit applies to
+/// each file an avatar names (Inline, EXTERNPROTO, glTF buffers) and is counted as the
+/// bytes are read and decompressed (see the `bounded` crate), whatever the file system says.
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// An avatar file read into memory: decompressed and decoded.
@@ -57,119 +58,171 @@ pub struct ReadFile {
     pub gzip: bool,
 }
 
-/// Reads a file, undoing gzip (detected by magic bytes) and a UTF-8 byte-order mark;
-/// Latin-1 text (some old VRML) is converted with a warning.
-pub fn read_file(path: &Path, warnings: &mut Vec<Diagnostic>) -> Result<ReadFile, Diagnostic> {
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
-    if meta.is_dir() {
-        return Err(Diagnostic::error(
-            None,
-            "is a directory, not an avatar file",
-        ));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(Diagnostic::error(
-            None,
-            format!(
-                "file is {} bytes, more than the limit of {MAX_FILE_BYTES}",
-                meta.len()
-            ),
-        ));
-    }
-    let raw =
-        std::fs::read(path).map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
-    let (bytes, gzip) = if raw.starts_with(&[0x1f, 0x8b]) {
-        let mut out = Vec::new();
-        let mut d = flate2::read::MultiGzDecoder::new(&raw[..]).take(MAX_FILE_BYTES + 1);
-        d.read_to_end(&mut out).map_err(|e| {
-            Diagnostic::error(None, format!("gzip data is corrupt or truncated: {e}"))
-        })?;
-        if out.len() as u64 > MAX_FILE_BYTES {
-            return Err(Diagnostic::error(
-                None,
-                format!("decompresses to more than {MAX_FILE_BYTES} bytes"),
-            ));
+/// Reads a file's bytes (standard input for `-`) through [`MAX_FILE_BYTES`]; devices are
+/// refused, FIFOs and pipes read through the limit.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, Diagnostic> {
+    bounded::read(path, MAX_FILE_BYTES).map_err(|e| match e {
+        bounded::ReadError::Directory => {
+            Diagnostic::error(None, "is a directory, not an avatar file")
         }
-        (out, true)
+        e => Diagnostic::error(None, e.to_string()),
+    })
+}
+
+/// Undoes gzip compression (detected by its magic bytes) through [`MAX_FILE_BYTES`].
+pub fn gunzip_if_compressed(raw: Vec<u8>) -> Result<(Vec<u8>, bool), Diagnostic> {
+    if bounded::is_gzip(&raw) {
+        let out = bounded::gunzip(&raw, MAX_FILE_BYTES)
+            .map_err(|e| Diagnostic::error(None, e.to_string()))?;
+        Ok((out, true))
     } else {
-        (raw, false)
-    };
+        Ok((raw, false))
+    }
+}
+
+/// The encoding an XML declaration at the start of `bytes` names, lower-cased.
+fn declared_xml_encoding(bytes: &[u8]) -> Option<String> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let head = bytes.strip_prefix(b"<?xml")?;
+    let end = memchr::memmem::find(&head[..head.len().min(512)], b"?>")?;
+    let decl = std::str::from_utf8(&head[..end]).ok()?;
+    let at = decl.find("encoding")?;
+    let rest = decl[at + "encoding".len()..]
+        .trim_start()
+        .strip_prefix('=')?
+        .trim_start();
+    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = rest[1..].split(quote).next()?;
+    Some(value.trim().to_ascii_lowercase())
+}
+
+/// Windows-1252's characters for bytes 0x80..=0x9F (the rest are Latin-1's).
+const CP1252_80: [char; 32] = [
+    '\u{20AC}', '\u{81}', '\u{201A}', '\u{192}', '\u{201E}', '\u{2026}', '\u{2020}', '\u{2021}',
+    '\u{2C6}', '\u{2030}', '\u{160}', '\u{2039}', '\u{152}', '\u{8D}', '\u{17D}', '\u{8F}',
+    '\u{90}', '\u{2018}', '\u{2019}', '\u{201C}', '\u{201D}', '\u{2022}', '\u{2013}', '\u{2014}',
+    '\u{2DC}', '\u{2122}', '\u{161}', '\u{203A}', '\u{153}', '\u{9D}', '\u{17E}', '\u{178}',
+];
+
+/// Decodes a (decompressed) file: UTF-8 with or without a byte-order mark; Latin-1 or
+/// Windows-1252 when an XML declaration says so (silently); other text that is not UTF-8
+/// as Latin-1, with a warning.  UTF-16 and empty files are errors.
+pub fn decode_text(
+    bytes: Vec<u8>,
+    gzip: bool,
+    warnings: &mut Vec<Diagnostic>,
+) -> Result<ReadFile, Diagnostic> {
     if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
         return Err(Diagnostic::error(
             diag::Span::new(0, 1, 1),
             "the file is UTF-16; avatar files are read as UTF-8",
         ));
     }
-    let text = match String::from_utf8(bytes) {
-        Ok(mut s) => {
-            if s.starts_with('\u{feff}') {
-                s.drain(..3);
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        let what = if bytes.is_empty() {
+            "the file is empty (0 bytes)"
+        } else {
+            "the file is empty (only white space)"
+        };
+        return Err(Diagnostic::error(
+            None,
+            format!("{what}; expected an avatar (VRML97, X3D or glTF)"),
+        ));
+    }
+    let declared = declared_xml_encoding(&bytes);
+    let text = match declared.as_deref() {
+        Some("iso-8859-1" | "iso8859-1" | "iso_8859-1" | "latin1" | "latin-1" | "l1") => {
+            bytes.iter().map(|&b| b as char).collect()
+        }
+        Some("windows-1252" | "cp1252") => bytes
+            .iter()
+            .map(|&b| match b {
+                0x80..=0x9F => CP1252_80[(b - 0x80) as usize],
+                _ => b as char,
+            })
+            .collect(),
+        _ => match String::from_utf8(bytes) {
+            Ok(mut s) => {
+                if s.starts_with('\u{feff}') {
+                    s.drain(..3);
+                }
+                s
             }
-            s
-        }
-        Err(e) => {
-            let valid = e.utf8_error().valid_up_to();
-            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
-            let span = diag::LineTracker::new(prefix).span(valid);
-            warnings.push(Diagnostic::warning(
-                span,
-                "the file is not valid UTF-8; it is read as Latin-1 (ISO 8859-1)",
-            ));
-            e.into_bytes().iter().map(|&b| b as char).collect()
-        }
+            Err(e) => {
+                let valid = e.utf8_error().valid_up_to();
+                let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
+                let span = diag::LineTracker::new(prefix).span(valid);
+                warnings.push(Diagnostic::warning(
+                    span,
+                    "the file is not valid UTF-8; it is read as Latin-1 (ISO 8859-1)",
+                ));
+                e.into_bytes().iter().map(|&b| b as char).collect()
+            }
+        },
     };
     Ok(ReadFile { text, gzip })
 }
 
-/// Loads an avatar file of any supported format.  Errors carry spans into the file's
+/// Reads a file through the limits, undoing gzip (detected by magic bytes) and a UTF-8
+/// byte-order mark; see [`decode_text`] for other encodings.
+pub fn read_file(path: &Path, warnings: &mut Vec<Diagnostic>) -> Result<ReadFile, Diagnostic> {
+    let (bytes, gzip) = gunzip_if_compressed(read_bytes(path)?)?;
+    decode_text(bytes, gzip, warnings)
+}
+
+/// Loads an avatar file of any supported format (standard input for `-`, whose relative
+/// URLs resolve against the current folder).  Errors carry spans into the file's
 /// (decompressed) text; `read_file` gives that text for rendering them.
 pub fn load_path(
     path: &Path,
     limits: Limits,
 ) -> Result<(Avatar, ReadFile), (Diagnostics, Option<ReadFile>)> {
+    let raw = read_bytes(path).map_err(|d| (Diagnostics::from(d), None))?;
+    let name = bounded::display_name(path);
+    let stem = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .filter(|_| !bounded::is_stdin(path))
+        .map(|n| n.split('.').next().unwrap_or(n).to_string())
+        .unwrap_or_else(|| "avatar".to_string());
+    let base_dir = if bounded::is_stdin(path) {
+        Some(PathBuf::from("."))
+    } else {
+        path.parent().map(Path::to_path_buf)
+    };
+    load_bytes(raw, &name, &stem, base_dir, limits)
+}
+
+/// Loads an avatar from a file's bytes already read (compressed or not, any format).
+/// `name` is used in messages and to pick a classic encoding for a file without its header
+/// line; `default_name` names a humanoid that has no name; relative URLs resolve against
+/// `base_dir`.
+pub fn load_bytes(
+    raw: Vec<u8>,
+    name: &str,
+    default_name: &str,
+    base_dir: Option<PathBuf>,
+    limits: Limits,
+) -> Result<(Avatar, ReadFile), (Diagnostics, Option<ReadFile>)> {
     let mut warnings = Vec::new();
+    let (bytes, gzip) = gunzip_if_compressed(raw).map_err(|d| (Diagnostics::from(d), None))?;
     // glTF is binary (GLB) or JSON: detected from the first bytes, read as bytes.
-    let mut head = [0u8; 4096];
-    let head_len = std::fs::File::open(path)
-        .and_then(|mut f| f.read(&mut head))
-        .unwrap_or(0);
-    if gltf_loader::recognises(&head[..head_len]) {
-        let fail = |m: String| (Diagnostics::from(Diagnostic::error(None, m)), None);
-        let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-        if meta.len() > MAX_FILE_BYTES {
-            return Err(fail(format!(
-                "file is {} bytes, more than the limit of {MAX_FILE_BYTES}",
-                meta.len()
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-        let stem = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .map(|n| n.split('.').next().unwrap_or(n).to_string())
-            .unwrap_or_default();
-        let a = gltf_loader::load(&bytes, &path.display().to_string(), &stem, path.parent())
+    if gltf_loader::recognises(&bytes[..bytes.len().min(4096)]) {
+        let a = gltf_loader::load(&bytes, name, default_name, base_dir.as_deref())
             .map_err(|d| (d, None))?;
         return Ok((
             a,
             ReadFile {
                 text: String::new(),
-                gzip: false,
+                gzip,
             },
         ));
     }
-    let file = read_file(path, &mut warnings).map_err(|d| (Diagnostics::from(d), None))?;
-    let name = path.display().to_string();
-    let stem = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .map(|n| n.split('.').next().unwrap_or(n).to_string())
-        .unwrap_or_default();
+    let file = decode_text(bytes, gzip, &mut warnings).map_err(|d| (Diagnostics::from(d), None))?;
     let ctx = LoadContext {
-        source_name: &name,
-        default_name: &stem,
-        base_dir: path.parent().map(Path::to_path_buf),
+        source_name: name,
+        default_name,
+        base_dir,
         limits,
     };
     let head = file.text.as_bytes();

@@ -15,7 +15,7 @@ pub(crate) const MAX_SCRIPT_BYTES: u64 = 256 << 20;
 
 #[derive(Args)]
 pub(crate) struct ScriptArgs {
-    /// The script (SignSTEP .signstep.xml).
+    /// The script (SignSTEP .signstep.xml, or gzip-compressed), `-` for standard input.
     pub(crate) script: PathBuf,
     /// Play this named action instead of the script's start action.
     #[arg(long)]
@@ -26,7 +26,8 @@ pub(crate) struct ScriptArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub(crate) json: bool,
-    /// Animate this avatar (VRML97, X3D, glTF/VRM).  Default: the embedded avatar.
+    /// Animate this avatar (VRML97, X3D, glTF/VRM; `-` for standard input).  Default: the
+    /// embedded avatar.
     #[arg(long)]
     pub(crate) avatar: Option<PathBuf>,
 }
@@ -41,31 +42,78 @@ pub(crate) struct Loaded {
     pub(crate) score: Score,
 }
 
+/// How an input is named in messages (`<stdin>` for `-`).
 pub(crate) fn display_name(path: &Path) -> String {
-    path.display().to_string()
+    bounded::display_name(path)
 }
 
+/// Standard input, read once through the given limit and kept: the viewer reloads its
+/// inputs, and standard input cannot be read twice.
+fn stdin_bytes(limit: u64) -> Result<Vec<u8>, String> {
+    static STDIN: std::sync::OnceLock<Result<Vec<u8>, String>> = std::sync::OnceLock::new();
+    let kept =
+        STDIN.get_or_init(|| bounded::read(Path::new("-"), limit).map_err(|e| e.to_string()));
+    match kept {
+        Ok(b) if b.len() as u64 <= limit => Ok(b.clone()),
+        Ok(_) => Err(bounded::ReadError::TooLarge { limit, size: None }.to_string()),
+        Err(e) => Err(e.clone()),
+    }
+}
+
+/// Reads an input's bytes through `limit`: a file, a pipe, or standard input for `-`.
+/// `Err` is the message for a `FILE: error: ...` line.
+pub(crate) fn read_input(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
+    if bounded::is_stdin(path) {
+        stdin_bytes(limit)
+    } else {
+        bounded::read(path, limit).map_err(|e| match e {
+            bounded::ReadError::Directory => format!("is a directory, not {what}"),
+            e => e.to_string(),
+        })
+    }
+}
+
+/// Refuses `-` for more than one input of a command: standard input is one stream.
+pub(crate) fn one_stdin(paths: &[Option<&Path>]) -> Result<(), Failure> {
+    let n = paths
+        .iter()
+        .flatten()
+        .filter(|p| bounded::is_stdin(p))
+        .count();
+    if n > 1 {
+        eprintln!(
+            "error: `-` (standard input) can be given for only one input; give the others as files"
+        );
+        return Err(Failure);
+    }
+    Ok(())
+}
+
+/// Reads a script's text: through [`MAX_SCRIPT_BYTES`] (counted as read, and again after
+/// gzip decompression), UTF-8 with or without a byte-order mark.
 pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostic> {
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
-    if meta.is_dir() {
-        return Err(Diagnostic::error(None, "is a directory, not a script"));
-    }
-    if meta.len() > MAX_SCRIPT_BYTES {
-        return Err(Diagnostic::error(
-            None,
-            format!(
-                "file is {} bytes, more than the limit of {MAX_SCRIPT_BYTES} bytes",
-                meta.len()
-            ),
-        ));
-    }
-    let bytes =
-        std::fs::read(path).map_err(|e| Diagnostic::error(None, format!("cannot read: {e}")))?;
+    let raw =
+        read_input(path, MAX_SCRIPT_BYTES, "a script").map_err(|e| Diagnostic::error(None, e))?;
+    let bytes = if bounded::is_gzip(&raw) {
+        bounded::gunzip(&raw, MAX_SCRIPT_BYTES)
+            .map_err(|e| Diagnostic::error(None, e.to_string()))?
+    } else {
+        raw
+    };
     if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
         return Err(Diagnostic::error(
             diag::Span::new(0, 1, 1),
             "the file is UTF-16; SignSTEP scripts are read as UTF-8 (save the file as UTF-8)",
+        ));
+    }
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(Diagnostic::error(
+            None,
+            if bytes.is_empty() {
+                "the file is empty (0 bytes); expected a script"
+            } else {
+                "the file is empty (only white space); expected a script"
+            },
         ));
     }
     match String::from_utf8(bytes) {
@@ -109,7 +157,12 @@ pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> 
             return Err(Failure);
         }
     };
-    let parser: &dyn NotationParser = match notation::detect(Some(path), &text) {
+    // A compressed script is told by the name it has without `.gz`.
+    let plain = path
+        .to_str()
+        .and_then(|p| p.strip_suffix(".gz"))
+        .map_or(path, Path::new);
+    let parser: &dyn NotationParser = match notation::detect(Some(plain), &text) {
         Some(p) => p,
         None => {
             let known: Vec<&str> = notation::parsers().iter().map(|p| p.name()).collect();
@@ -148,6 +201,7 @@ pub(crate) fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {
 pub(crate) fn compile_script(
     args: &ScriptArgs,
 ) -> Result<(Loaded, (usize, usize), Avatar, Timeline), Failure> {
+    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
     let stderr = std::io::stderr();
     let mut err = stderr.lock();
     let loaded = load(&args.script, &mut err)?;
@@ -203,7 +257,8 @@ pub(crate) fn load_avatar(path: Option<&Path>, out: &mut dyn Write) -> Result<Av
         return Ok(avatar::default_avatar::default_avatar());
     };
     let name = display_name(path);
-    match avatar::load_path(path, avatar::Limits::default()) {
+    let loaded = read_avatar(path);
+    match loaded {
         Ok((a, file)) => {
             print_diagnostics(out, &name, &file.text, a.warnings.iter());
             Ok(a)
@@ -214,6 +269,25 @@ pub(crate) fn load_avatar(path: Option<&Path>, out: &mut dyn Write) -> Result<Av
             Err(Failure)
         }
     }
+}
+
+/// Loads an avatar file, or standard input for `-` (its relative URLs resolve against the
+/// current folder).
+pub(crate) fn read_avatar(
+    path: &Path,
+) -> Result<(Avatar, avatar::ReadFile), (diag::Diagnostics, Option<avatar::ReadFile>)> {
+    if !bounded::is_stdin(path) {
+        return avatar::load_path(path, avatar::Limits::default());
+    }
+    let raw = read_input(path, avatar::MAX_FILE_BYTES, "an avatar file")
+        .map_err(|e| (Diagnostic::error(None, e).into(), None))?;
+    avatar::load_bytes(
+        raw,
+        &display_name(path),
+        "avatar",
+        Some(PathBuf::from(".")),
+        avatar::Limits::default(),
+    )
 }
 
 /// Writes to a temporary file beside `path` and renames it into place, so an interrupted

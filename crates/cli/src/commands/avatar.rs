@@ -20,7 +20,8 @@ pub(crate) enum AvatarCommand {
     /// JSON (--json): {"format": "vrml97"|"x3d-xml"|"x3d-classic"|"gltf"|"builtin", "name": s,
     /// "hanim_version": s, "joints": n, "joint_names": [...], "loa": n, "segments": n,
     /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "warnings": [...]}, joint
-    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar.
+    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar, or `-`
+    /// for standard input.
     Info {
         file: PathBuf,
         #[arg(long)]
@@ -53,7 +54,7 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
             let (a, text) = if file.as_os_str() == "default" {
                 (avatar::default_avatar::default_avatar(), String::new())
             } else {
-                match avatar::load_path(file, avatar::Limits::default()) {
+                match read_avatar(file) {
                     Ok((a, f)) => (a, f.text),
                     Err((diags, f)) => {
                         let text = f.map(|f| f.text).unwrap_or_default();

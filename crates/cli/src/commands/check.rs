@@ -10,16 +10,17 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 pub(crate) struct CheckArgs {
-    /// The script (SignSTEP .signstep.xml).
+    /// The script (SignSTEP .signstep.xml, or gzip-compressed), `-` for standard input.
     script: PathBuf,
     /// Check the script against this avatar (VRML97 .wrl, X3D .x3d/.x3dv, glTF .gltf/.glb/.vrm):
     /// a warning for every joint the script moves that the avatar lacks.  Default: the
-    /// embedded avatar.
+    /// embedded avatar; `-` reads it from standard input.
     #[arg(long)]
     avatar: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
+    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let loaded = load(&args.script, &mut out)?;

@@ -34,10 +34,13 @@ pub(crate) struct ViewArgs {
 
 pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
     let script = args.script;
+    one_stdin(&[Some(&script.script), script.avatar.as_deref()])?;
+    // Standard input is read once (and kept for reloads); files are watched.
     let mut watch = vec![script.script.clone()];
     if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
         watch.push(a);
     }
+    watch.retain(|p| !bounded::is_stdin(p));
     let title = format!("gebaar view {}", display_name(&script.script));
     let loader: viewer::Loader = Box::new(move || {
         // The same loading as the other commands; its messages become the window's.
