@@ -112,7 +112,7 @@ fn sample_loa4_pose(bencher: divan::Bencher) {
     bencher.bench_local(|| {
         // Step through the animation by a prime fraction so every segment state is hit.
         i = i.wrapping_add(1);
-        let t = (i % 997) as f32 / 997.0 * d;
+        let t = (i % 997) as f64 / 997.0 * d;
         tl.sample(divan::black_box(t), &mut pose);
     });
     divan::black_box(&pose);

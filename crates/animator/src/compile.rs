@@ -21,7 +21,9 @@ pub struct CompileOptions<'a> {
 
 struct Pending<'s> {
     action: &'s Action,
-    start: f32,
+    /// On the global clock, in f64: a long script's many short actions add up exactly
+    /// enough (f32 loses a second in 10^6 holds of 1 ms).
+    start: f64,
 }
 
 /// Compiles the score's played action against `skeleton` into a [`Timeline`].
@@ -89,7 +91,7 @@ pub fn compile(
         let first = segments.len();
         let mut rot = Quat::IDENTITY;
         let mut trans = Vec3::ZERO;
-        let mut max_end = f32::NEG_INFINITY;
+        let mut max_end = f64::NEG_INFINITY;
         let id = skeleton.joint_ids()[joint];
         let limit = id.and_then(|id| options.limits.and_then(|l| l.get(id)));
         for &i in list {
@@ -180,12 +182,12 @@ pub fn compile(
                 inv_duration: 1.0 / a.duration,
                 op,
                 max_end_before: max_end,
-                min_start_after: f32::INFINITY,
+                min_start_after: f64::INFINITY,
                 rotation_after: rot,
                 translation_after: trans,
             });
         }
-        let mut min_start = f32::INFINITY;
+        let mut min_start = f64::INFINITY;
         for s in segments[first..].iter_mut().rev() {
             min_start = min_start.min(s.start);
             s.min_start_after = min_start;
@@ -209,10 +211,10 @@ pub fn compile(
 /// Places `node` starting at `start` on its block's local clock; returns when it ends.
 fn schedule<'s>(
     node: &'s Node,
-    start: f32,
+    start: f64,
     depth: usize,
     out: &mut Vec<Pending<'s>>,
-) -> Result<f32, Diagnostics> {
+) -> Result<f64, Diagnostics> {
     if depth > MAX_NESTING {
         return Err(Diagnostic::error(
             node.span(),

@@ -10,8 +10,9 @@ pub struct Scheduled {
     pub joint: Option<JointId>,
     /// `"turn"`, `"trans"` or `"hold"`.
     pub kind: &'static str,
-    pub start: f32,
-    pub end: f32,
+    /// Seconds on the global clock.
+    pub start: f64,
+    pub end: f64,
     pub span: Span,
     /// False when the skeleton lacks the joint (the action is scheduled but moves nothing).
     pub articulated: bool,
@@ -30,14 +31,14 @@ pub(crate) enum Op {
 /// A timed piece of one joint's track.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Segment {
-    pub start: f32,
-    pub end: f32,
-    pub inv_duration: f32,
+    pub start: f64,
+    pub end: f64,
+    pub inv_duration: f64,
     pub op: Op,
     /// Largest `end` of this and all earlier segments of the track (document order).
-    pub max_end_before: f32,
+    pub max_end_before: f64,
     /// Smallest `start` of this and all later segments of the track.
-    pub min_start_after: f32,
+    pub min_start_after: f64,
     /// The joint's rotation and translation once this and every earlier segment of the track
     /// are complete.
     pub rotation_after: Quat,
@@ -54,7 +55,7 @@ pub(crate) struct Track {
 /// A compiled animation: per-joint tracks of timed segments on one global clock.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timeline {
-    pub(crate) duration: f32,
+    pub(crate) duration: f64,
     pub(crate) joints: usize,
     pub(crate) schedule: Vec<Scheduled>,
     pub(crate) tracks: Vec<Track>,
@@ -71,7 +72,7 @@ pub fn ease(f: f32) -> f32 {
 
 impl Timeline {
     /// Length in seconds: when the last action ends.
-    pub fn duration(&self) -> f32 {
+    pub fn duration(&self) -> f64 {
         self.duration
     }
 
@@ -102,7 +103,7 @@ impl Timeline {
     /// A joint's rotation is the composition, in document order, of its segments, each at
     /// its eased progress: relative turns multiply on the left (`q = q_turn^f · q`), absolute
     /// turns slerp from the current value toward their target, translations add.
-    pub fn sample(&self, t: f32, pose: &mut Pose) {
+    pub fn sample(&self, t: f64, pose: &mut Pose) {
         assert_eq!(
             pose.len(),
             self.joints,
@@ -124,14 +125,15 @@ impl Timeline {
 
     /// Samples at `fps` frames per second: frame `i` is at `i / fps` seconds, from 0 up to
     /// the first frame at or after the end.
-    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f32> {
+    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f64> {
+        let fps = f64::from(fps);
         let n = (self.duration * fps - 1e-4).ceil().max(0.0) as usize;
-        (0..=n).map(move |i| i as f32 / fps)
+        (0..=n).map(move |i| i as f64 / fps)
     }
 }
 
 #[inline]
-fn eval_track(segs: &[Segment], t: f32) -> (Quat, Vec3) {
+fn eval_track(segs: &[Segment], t: f64) -> (Quat, Vec3) {
     // Segments before `first` are all complete at `t`: start from their folded result.
     let first = segs.partition_point(|s| s.max_end_before <= t);
     let (mut r, mut tr) = if first == 0 {
@@ -147,7 +149,7 @@ fn eval_track(segs: &[Segment], t: f32) -> (Quat, Vec3) {
         if t <= s.start {
             continue;
         }
-        let f = ease((t - s.start) * s.inv_duration);
+        let f = ease(((t - s.start) * s.inv_duration) as f32);
         match s.op {
             Op::Relative { axis, angle } => r = Quat::from_axis_angle(axis, angle * f) * r,
             Op::Absolute { target } => r = r.slerp(target, f),

@@ -34,13 +34,13 @@ fn sign(name: &str) -> Sign {
 }
 
 impl Sign {
-    fn at(&self, t: f32, joint: &str) -> Vec3 {
+    fn at(&self, t: f64, joint: &str) -> Vec3 {
         let mut pose = self.skeleton.neutral_pose();
         self.tl.sample(t, &mut pose);
         self.skeleton.world_positions(&pose)[self.skeleton.find(joint).unwrap()]
     }
     /// Wrist-to-`joint` distance relative to the open hand's: 1 straight, smaller curled.
-    fn curl(&self, t: f32, joint: &str) -> f32 {
+    fn curl(&self, t: f64, joint: &str) -> f32 {
         let neutral = self.skeleton.centres();
         let (j, w) = (
             self.skeleton.find(joint).unwrap(),
@@ -52,7 +52,7 @@ impl Sign {
 
     /// Outward normal of the palm (from the back of the hand through the palm), from the
     /// hand's rotation: in the neutral pose the left palm faces -x, the right +x.
-    fn palm(&self, t: f32, side: char) -> Vec3 {
+    fn palm(&self, t: f64, side: char) -> Vec3 {
         let mut pose = self.skeleton.neutral_pose();
         self.tl.sample(t, &mut pose);
         let mut m = vec![hanim::Affine3A::IDENTITY; self.skeleton.len()];

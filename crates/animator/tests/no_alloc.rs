@@ -50,7 +50,7 @@ fn sampling_does_not_allocate() {
     let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
     let before = ALLOCS.load(Ordering::Relaxed);
     for i in 0..1000 {
-        tl.sample(i as f32 * 0.004, &mut pose);
+        tl.sample(i as f64 * 0.004, &mut pose);
         skeleton.world_transforms(&pose, &mut world);
     }
     let after = ALLOCS.load(Ordering::Relaxed);

@@ -29,7 +29,7 @@ fn turn(part: &str, axis: &str, angle: f32, speed: &str) -> String {
     )
 }
 
-fn rot_at(tl: &Timeline, joint: &str, t: f32) -> Quat {
+fn rot_at(tl: &Timeline, joint: &str, t: f64) -> Quat {
     let s = Skeleton::loa4();
     let mut pose = s.neutral_pose();
     tl.sample(t, &mut pose);
@@ -54,7 +54,7 @@ fn nested_seq_and_par_have_exact_start_and_end_times() {
         f = turn("skullbase", "y", 0.2, "very_slow"),
     );
     let tl = timeline(&body, true);
-    let got: Vec<(&str, f32, f32, u32)> = tl
+    let got: Vec<(&str, f64, f64, u32)> = tl
         .schedule()
         .iter()
         .map(|s| (s.joint.unwrap().name(), s.start, s.end, s.span.line))
@@ -118,7 +118,7 @@ fn relative_turns_compose_on_the_left_with_easing() {
     // Past the end the last pose holds; before the start, neutral.
     assert_quat_eq(rot_at(&tl, "l_shoulder", 99.0), qy * qx);
     assert_quat_eq(rot_at(&tl, "l_shoulder", -1.0), Quat::IDENTITY);
-    assert_quat_eq(rot_at(&tl, "l_shoulder", f32::NAN), Quat::IDENTITY);
+    assert_quat_eq(rot_at(&tl, "l_shoulder", f64::NAN), Quat::IDENTITY);
 }
 
 #[test]
@@ -231,7 +231,7 @@ fn no_gimbal_lock_through_ninety_degrees_of_pitch() {
     );
     let mut prev = rot_at(&three, "humanoid_root", 0.0);
     for i in 1..=600 {
-        let q = rot_at(&three, "humanoid_root", i as f32 / 200.0);
+        let q = rot_at(&three, "humanoid_root", i as f64 / 200.0);
         assert!((q.length() - 1.0).abs() < 1e-5);
         // smoothstep peaks at 1.5x the mean speed: π rad/s * 1.5 / 200 fps.
         assert!(
@@ -385,9 +385,9 @@ fn articulation_check_warns_once_per_missing_joint_with_the_loa() {
 #[test]
 fn frame_times_cover_the_whole_animation() {
     let tl = timeline(&turn("l_elbow", "x", -0.5, "intermedia"), true);
-    let t: Vec<f32> = tl.frame_times(4.0).collect();
+    let t: Vec<f64> = tl.frame_times(4.0).collect();
     assert_eq!(t, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
-    let t: Vec<f32> = tl.frame_times(3.0).collect();
+    let t: Vec<f64> = tl.frame_times(3.0).collect();
     assert_eq!(t.len(), 4);
     assert!(*t.last().unwrap() >= 1.0 - 1e-6);
 }

@@ -59,7 +59,7 @@ pub struct Action {
     pub joint: Option<JointId>,
     pub kind: ActionKind,
     /// Seconds, finite and positive.
-    pub duration: f32,
+    pub duration: f64,
     /// Where the action is written, for messages (limit warnings name this line).
     pub span: Span,
 }

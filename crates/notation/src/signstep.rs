@@ -44,9 +44,19 @@ pub const MAX_ANGLE: f32 = std::f32::consts::TAU;
 /// Largest accepted translation distance in metres.
 pub const MAX_DISTANCE: f32 = 10.0;
 /// Longest accepted action, in seconds.
-pub const MAX_DURATION: f32 = 3600.0;
+pub const MAX_DURATION: f64 = 3600.0;
 /// Seconds per beat accepted by `set_tempo`.
-pub const TEMPO_RANGE: (f32, f32) = (0.001, 60.0);
+pub const TEMPO_RANGE: (f64, f64) = (0.001, 60.0);
+
+/// A number for a message: plain where short, in exponent form where huge or tiny
+/// (`1e300`, not 301 digits).
+fn fmt_num(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
 
 /// Body-part names of the thesis DTD that are not H-Anim names: `humanoid` (the whole
 /// body, moved at its root) and the two-joint neck of H-Anim LOA 2 (`vc4` below, `vc2`
@@ -62,7 +72,7 @@ pub fn dtd_joint(name: &str) -> Option<JointId> {
 }
 
 /// Beats per `<speed value>` word.
-pub fn speed_beats(word: &str) -> Option<f32> {
+pub fn speed_beats(word: &str) -> Option<f64> {
     Some(match word {
         "very_fast" => 0.25,
         "fast" => 0.5,
@@ -147,19 +157,19 @@ enum Frame {
         world: bool,
         start: bool,
     },
-    Library(Library, f32, bool),
+    Library(Library, f64, bool),
     Action {
         name: Option<String>,
         span: Span,
         body: Option<Node>,
-        tempo: f32,
+        tempo: f64,
         any_child: bool,
     },
     Block {
         par: bool,
         children: Vec<Node>,
         span: Span,
-        tempo: f32,
+        tempo: f64,
         any_child: bool,
     },
     Leaf(LeafBuilder),
@@ -192,12 +202,12 @@ struct LeafBuilder {
     joint: Option<JointId>,
     joint_ok: bool,
     mode: TurnMode,
-    duration: Option<f32>,
+    duration: Option<f64>,
     timing_seen: bool,
     /// (axis, amount) from `rotation` or `dir`.
     motion: Option<(Vec3, f32)>,
     motion_seen: bool,
-    tempo: f32,
+    tempo: f64,
 }
 
 struct Parser<'a> {
@@ -209,7 +219,7 @@ struct Parser<'a> {
     libraries: Vec<Library>,
     world: Option<String>,
     start: Option<(String, Option<String>, Span)>,
-    head_tempo: f32,
+    head_tempo: f64,
     errors: Vec<Diagnostic>,
     warnings: Vec<Diagnostic>,
     actions: usize,
@@ -328,7 +338,7 @@ impl<'a> Parser<'a> {
         );
     }
 
-    fn current_tempo(&self) -> f32 {
+    fn current_tempo(&self) -> f64 {
         for f in self.stack.iter().rev() {
             match f {
                 Frame::Block { tempo, .. }
@@ -618,8 +628,10 @@ impl<'a> Parser<'a> {
                             self.error_at(
                                 vspan,
                                 format!(
-                                    "tempo {t} seconds per beat is out of range; expected {} to {}",
-                                    TEMPO_RANGE.0, TEMPO_RANGE.1
+                                    "tempo {} seconds per beat is out of range; expected {} to {}",
+                                    fmt_num(t),
+                                    TEMPO_RANGE.0,
+                                    TEMPO_RANGE.1
                                 ),
                             );
                         } else {
@@ -837,13 +849,13 @@ impl<'a> Parser<'a> {
                         } else {
                             (MAX_DISTANCE, "metres")
                         };
-                        if n.abs() > max {
+                        if n.abs() > f64::from(max) {
                             self.error_at(
                                 am.span,
-                                format!("{amount_key} {n} {unit} is absurd; at most {max} {unit} is accepted"),
+                                format!("{amount_key} {} {unit} is absurd; at most {max} {unit} is accepted", fmt_num(n)),
                             );
                         } else if let Some(a) = axis {
-                            motion = Some((a, n));
+                            motion = Some((a, n as f32));
                         }
                     }
                 }
@@ -867,14 +879,14 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn current_leaf_tempo(&self) -> f32 {
+    fn current_leaf_tempo(&self) -> f64 {
         match self.stack.last() {
             Some(Frame::Leaf(l)) => l.tempo,
             _ => self.current_tempo(),
         }
     }
 
-    fn set_tempo(&mut self, t: f32) {
+    fn set_tempo(&mut self, t: f64) {
         match self.stack.last_mut() {
             Some(Frame::Head { .. }) => self.head_tempo = t,
             Some(
@@ -886,15 +898,19 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn check_duration(&mut self, d: f32, span: usize) -> Option<f32> {
+    fn check_duration(&mut self, d: f64, span: usize) -> Option<f64> {
         if d.is_nan() || d <= 0.0 {
-            self.error_at(span, format!("duration must be positive, not {d} seconds"));
+            self.error_at(
+                span,
+                format!("duration must be positive, not {} seconds", fmt_num(d)),
+            );
             None
         } else if d > MAX_DURATION {
             self.error_at(
                 span,
                 format!(
-                    "duration {d} seconds is absurd; at most {MAX_DURATION} seconds is accepted"
+                    "duration {} seconds is absurd; at most {MAX_DURATION} seconds is accepted",
+                    fmt_num(d)
                 ),
             );
             None
@@ -903,9 +919,12 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn number(&mut self, s: &str, span: usize, what: &str) -> Option<f32> {
+    /// A written number, in f64 (callers check its range, then narrow it).  Only `inf`,
+    /// `NaN` and the like are "not finite"; a finite number too large for any use is out
+    /// of range, said by the caller's range check.
+    fn number(&mut self, s: &str, span: usize, what: &str) -> Option<f64> {
         match s.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() && (v as f32).is_finite() => Some(v as f32),
+            Ok(v) if v.is_finite() => Some(v),
             Ok(_) => {
                 self.error_at(span, format!("{what} must be a finite number, not `{s}`"));
                 None

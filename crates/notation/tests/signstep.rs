@@ -10,7 +10,7 @@ fn parse(text: &str) -> Score {
     }
 }
 
-fn durations(node: &Node) -> Vec<f32> {
+fn durations(node: &Node) -> Vec<f64> {
     let mut out = Vec::new();
     node.for_each_action(&mut |a| out.push(a.duration));
     out

@@ -104,7 +104,7 @@ struct App {
     /// Counts successful loads: the GPU rebuilds its index buffer on a new scene.
     scene_id: u64,
     orbit: Option<Orbit>,
-    t: f32,
+    t: f64,
     playing: bool,
     looping: bool,
     speed: f32,
@@ -191,7 +191,7 @@ impl App {
             return None;
         };
         if self.playing {
-            self.t += dt * self.speed;
+            self.t += f64::from(dt * self.speed);
             let d = s.timeline.duration();
             if self.t > d {
                 if self.looping && d > 0.0 {
@@ -535,7 +535,7 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         drawing_with: String::new(),
         scene_id: 0,
         orbit,
-        t: paused_at.unwrap_or(0.0).max(0.0),
+        t: f64::from(paused_at.unwrap_or(0.0).max(0.0)),
         playing: paused_at.is_none(),
         looping: true,
         speed: 1.0,

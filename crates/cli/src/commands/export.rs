@@ -27,7 +27,7 @@ struct ExportJson {
     bytes: usize,
     frames: usize,
     joints: usize,
-    duration: f32,
+    duration: f64,
     seconds: f64,
 }
 
@@ -56,7 +56,7 @@ pub(crate) fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
             .iter()
             .map(|&t| {
                 let mut p = skeleton.neutral_pose();
-                tl.sample(t, &mut p);
+                tl.sample(f64::from(t), &mut p);
                 p
             })
             .collect()
@@ -67,7 +67,8 @@ pub(crate) fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
     };
     let (bytes, frames) = match format {
         "bvh" | "pose" => {
-            let times: Vec<f32> = tl.frame_times(args.fps).collect();
+            // BVH and .pose store frames at a rate; their times need no more than f32.
+            let times: Vec<f32> = tl.frame_times(args.fps).map(|t| t as f32).collect();
             let motion = export::Motion {
                 skeleton,
                 fps: args.fps,
@@ -84,10 +85,13 @@ pub(crate) fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
             }
         }
         _ => {
+            // glTF key times are f32 by the format.
             let times = export::key_times(
-                tl.duration(),
+                tl.duration() as f32,
                 args.fps,
-                tl.schedule().iter().flat_map(|s| [s.start, s.end]),
+                tl.schedule()
+                    .iter()
+                    .flat_map(|s| [s.start as f32, s.end as f32]),
             );
             let name = loaded.score.libraries[action.0].actions[action.1]
                 .name

@@ -24,13 +24,13 @@ pub(crate) struct PosesArgs {
 #[derive(Serialize)]
 struct PosesJson<'a> {
     fps: f32,
-    duration: f32,
+    duration: f64,
     frames: Vec<FrameJson<'a>>,
 }
 
 #[derive(Serialize)]
 struct FrameJson<'a> {
-    t: f32,
+    t: f64,
     joints: BTreeMap<&'a str, JointJson>,
 }
 

@@ -107,10 +107,10 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
     if let Some(f) = args.fov {
         camera.fov_y = f.to_radians();
     }
-    let times: Vec<f32> = match out_kind {
+    let times: Vec<f64> = match out_kind {
         Some(OutKind::Png) => vec![args
             .at
-            .unwrap_or(tl.duration() * 0.5)
+            .map_or(tl.duration() * 0.5, f64::from)
             .clamp(0.0, tl.duration())],
         _ => tl.frame_times(args.fps).collect(),
     };
@@ -166,13 +166,13 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         }
     }
     if let Some(sheet) = &args.contact_sheet {
-        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !kept.is_empty() {
+        let (sheet_times, sheet_frames): (Vec<f64>, Vec<render::Image>) = if !kept.is_empty() {
             kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
         } else {
             // No animation was written (only the sheet, or one PNG): draw just the sheet's
             // frames — its picks of the animation, or 12 across the sign.
-            let t: Vec<f32> = if sheet_picks.is_empty() {
-                (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect()
+            let t: Vec<f64> = if sheet_picks.is_empty() {
+                (0..12).map(|k| tl.duration() * k as f64 / 11.0).collect()
             } else {
                 sheet_picks.iter().map(|&i| times[i]).collect()
             };
@@ -186,7 +186,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         };
         let list: Vec<(f32, &render::Image)> = sheet_times
             .iter()
-            .copied()
+            .map(|&t| t as f32)
             .zip(sheet_frames.iter())
             .collect();
         let cols = if list.len() >= 9 { 4 } else { 3 };
@@ -204,7 +204,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
 fn stream_frames(
     target: render::stream::Target<'_>,
     (avatar, tl, camera): (&Avatar, &Timeline, &render::Camera),
-    times: &[f32],
+    times: &[f64],
     size: (u32, u32),
     threads: usize,
     keep: impl Fn(usize) -> bool + Sync,
@@ -251,7 +251,7 @@ fn render_frames(
     avatar: &Avatar,
     tl: &Timeline,
     camera: &render::Camera,
-    times: &[f32],
+    times: &[f64],
     size: (u32, u32),
     threads: usize,
 ) -> std::io::Result<Vec<render::Image>> {

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 #[derive(Serialize)]
 struct TimelineJson<'a> {
-    duration: f32,
+    duration: f64,
     action: String,
     actions: Vec<ActionJson<'a>>,
 }
@@ -16,8 +16,8 @@ struct TimelineJson<'a> {
 struct ActionJson<'a> {
     joint: Option<&'a str>,
     kind: &'a str,
-    start: f32,
-    end: f32,
+    start: f64,
+    end: f64,
     line: u32,
 }
 
