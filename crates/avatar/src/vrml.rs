@@ -899,6 +899,13 @@ impl Parser<'_> {
         bind: Option<&Bindings>,
     ) -> PResult<()> {
         let (t, s, e) = self.peek(lex)?;
+        // `NaN` and `inf` are words to the lexer but numbers to the writer: read them as
+        // part of the value, which then fails its finiteness check with a clear warning.
+        let t = if t == Tok::Ident && non_finite_word(lex.text(s, e)) {
+            Tok::Num
+        } else {
+            t
+        };
         match t {
             Tok::Ident => {
                 let w = lex.text(s, e);
@@ -1018,8 +1025,10 @@ impl Parser<'_> {
                 let mut end = e;
                 if first == Tok::Num {
                     loop {
-                        let (t2, _, e2) = self.peek(lex)?;
-                        if t2 != Tok::Num {
+                        let (t2, s2, e2) = self.peek(lex)?;
+                        if t2 != Tok::Num
+                            && !(t2 == Tok::Ident && non_finite_word(lex.text(s2, e2)))
+                        {
                             break;
                         }
                         lex.next().ok();
@@ -1270,4 +1279,11 @@ fn describe(lex: &Lexer, t: Tok, s: usize, e: usize) -> String {
             format!("`{text}`")
         }
     }
+}
+
+/// Words a writer may have meant as a non-finite number (`0 NaN 0`).
+fn non_finite_word(w: &str) -> bool {
+    ["nan", "inf", "infinity"]
+        .iter()
+        .any(|n| w.eq_ignore_ascii_case(n))
 }

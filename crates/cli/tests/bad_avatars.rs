@@ -1,6 +1,8 @@
-//! The hostile-avatar corpus in `tests/bad-avatars/`: each file has `FILE.expected` with
-//! the first diagnostic `gebaar avatar info` must print (`LINE:COL: error|warning: ...`, or
-//! `error: ...` for whole-file problems).  Errors exit 1, warnings 0; nothing panics.
+//! The hostile-avatar corpus in `tests/bad-avatars/`: each file has `FILE.expected` whose
+//! lines say what `gebaar avatar info` must print: a diagnostic (`LINE:COL: error|warning:
+//! ...`, or `error: ...` for whole-file problems) that must start an output line, `+TEXT`
+//! that must appear somewhere, or `!TEXT` that must appear nowhere.  Any expected error
+//! means exit 1, else 0; nothing panics.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -18,7 +20,11 @@ fn every_bad_avatar_gives_its_expected_diagnostic() {
     let mut failures = Vec::new();
     for case in &cases {
         let expected = std::fs::read_to_string(format!("{}.expected", case.display())).unwrap();
-        let expected = expected.trim();
+        let lines: Vec<&str> = expected
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
         let out = Command::new(env!("CARGO_BIN_EXE_gebaar"))
             .args(["avatar", "info"])
             .arg(case)
@@ -29,7 +35,12 @@ fn every_bad_avatar_gives_its_expected_diagnostic() {
             String::from_utf8_lossy(&out.stdout),
             String::from_utf8_lossy(&out.stderr)
         );
-        let want_code = if expected.contains(": error: ") || expected.starts_with("error: ") {
+        let diagnostic = |l: &&&str| !l.starts_with('!') && !l.starts_with('+');
+        let want_code = if lines
+            .iter()
+            .filter(diagnostic)
+            .any(|l| l.contains(": error: ") || l.starts_with("error: "))
+        {
             1
         } else {
             0
@@ -42,21 +53,41 @@ fn every_bad_avatar_gives_its_expected_diagnostic() {
             ));
             continue;
         }
-        let want = format!(
-            "{}:{}{}",
-            case.display(),
-            if expected.starts_with("error") || expected.starts_with("warning") {
-                " "
-            } else {
-                ""
-            },
-            expected
-        );
-        if !all.lines().any(|l| l.starts_with(&want)) {
-            failures.push(format!(
-                "{}: expected a line starting `{want}` in\n{all}",
-                case.display()
-            ));
+        for line in &lines {
+            if let Some(absent) = line.strip_prefix('!') {
+                if all.contains(absent) {
+                    failures.push(format!(
+                        "{}: `{absent}` must not be printed, but is in\n{all}",
+                        case.display()
+                    ));
+                }
+                continue;
+            }
+            if let Some(present) = line.strip_prefix('+') {
+                if !all.contains(present) {
+                    failures.push(format!(
+                        "{}: expected `{present}` in\n{all}",
+                        case.display()
+                    ));
+                }
+                continue;
+            }
+            let want = format!(
+                "{}:{}{}",
+                case.display(),
+                if line.starts_with("error") || line.starts_with("warning") {
+                    " "
+                } else {
+                    ""
+                },
+                line
+            );
+            if !all.lines().any(|l| l.starts_with(&want)) {
+                failures.push(format!(
+                    "{}: expected a line starting `{want}` in\n{all}",
+                    case.display()
+                ));
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));

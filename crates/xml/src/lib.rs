@@ -359,6 +359,14 @@ impl<'a> Tokenizer<'a> {
                 }
             } else if let Some(i) = find_cdata_end(t.as_bytes()) {
                 return self.fail(start + i, "`]]>` is not allowed in text");
+            } else {
+                // References in text are checked as in attribute values.
+                for i in memchr::memchr_iter(b'&', t.as_bytes()) {
+                    if let Err(e) = reference(&t[i..], start + i) {
+                        self.done = true;
+                        return Some(Err(e));
+                    }
+                }
             }
             return Some(Ok(Token::Text {
                 text: t,
@@ -811,6 +819,25 @@ mod tests {
         assert!(a("& x").value().is_err());
         assert!(a("&#99999999999;").value().is_err());
         assert_eq!(decode_text("a&amp;b", 0).unwrap(), "a&b");
+    }
+
+    /// An unknown entity in text content is the same error as in an attribute value.
+    #[test]
+    fn text_references_are_checked_like_attribute_references() {
+        let e = err("<a>ok &amp; &#65; then &bogus; here</a>");
+        assert_eq!(e.offset, 23);
+        assert!(
+            e.message.contains("unknown entity `&bogus;`"),
+            "{}",
+            e.message
+        );
+        let e = err("<a>a & b</a>");
+        assert!(
+            e.message.contains("must start a reference"),
+            "{}",
+            e.message
+        );
+        assert!(tokens("<a>&lt;&#x41;&quot;</a>").is_ok());
     }
 
     #[test]

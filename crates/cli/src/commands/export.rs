@@ -16,7 +16,7 @@ pub(crate) struct ExportArgs {
     out: PathBuf,
     /// Frames per second: the BVH and .pose frame rate, and the glTF sampling rate of eased
     /// motion between the script's segment boundaries (0 < N <= 240).
-    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 30.0, value_parser = parse_render_fps)]
     fps: f32,
 }
 

@@ -13,7 +13,7 @@ pub(crate) struct PosesArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Frames per second (0 < N <= 1000).
-    #[arg(long, value_parser = parse_fps)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_fps)]
     fps: f32,
     /// Also give each listed joint's world position ("position": [x, y, z], metres, on the
     /// canonical H-Anim skeleton with default joint centres).

@@ -16,31 +16,31 @@ pub(crate) struct RenderArgs {
     #[arg(short = 'o', long = "output")]
     out: Option<PathBuf>,
     /// Frames per second (0 < N <= 240).
-    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 30.0, value_parser = parse_render_fps)]
     fps: f32,
     /// Frame size WIDTHxHEIGHT (16..=8192 each).
-    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    #[arg(long, allow_hyphen_values = true, default_value = "640x480", value_parser = parse_size)]
     size: (u32, u32),
     /// Camera preset: front, left, right, three-quarter or top.
     #[arg(long, default_value = "front")]
     camera: String,
     /// Explicit camera position x,y,z (metres); overrides --camera.
-    #[arg(long, value_parser = parse_vec3, requires = "look_at")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, requires = "look_at")]
     camera_pos: Option<[f32; 3]>,
     /// Point the explicit camera looks at, x,y,z.
-    #[arg(long, value_parser = parse_vec3, requires = "camera_pos")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, requires = "camera_pos")]
     look_at: Option<[f32; 3]>,
     /// Vertical field of view of the camera, degrees (1..=170).
-    #[arg(long, value_parser = parse_fov)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_fov)]
     fov: Option<f32>,
     /// For a single .png: the time in seconds (default: the middle of the animation).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", value_parser = parse_at)]
     at: Option<f32>,
     /// Also write a contact sheet (a grid of frames with time stamps) to this PNG.
     #[arg(long)]
     contact_sheet: Option<PathBuf>,
     /// Rendering threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     threads: Option<usize>,
 }
 

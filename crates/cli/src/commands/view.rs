@@ -13,13 +13,18 @@ pub(crate) struct ViewArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Window size WIDTHxHEIGHT.
-    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    #[arg(long, allow_hyphen_values = true, default_value = "800x600", value_parser = parse_size)]
     size: (u32, u32),
     /// For automated tests: save the window's content as PNG after --frames frames and quit.
     #[arg(long)]
     screenshot: Option<PathBuf>,
     /// With --screenshot: how many frames to show first.
-    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value_t = 5,
+        requires = "screenshot"
+    )]
     frames: u32,
     /// How to draw: `gpu` (wgpu on any adapter, Mesa's software lavapipe/llvmpipe
     /// included), `cpu` (Gebaar's CPU renderer through softbuffer), or `auto` (wgpu on a
@@ -28,7 +33,7 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value = "auto", value_parser = parse_renderer)]
     renderer: viewer::Renderer,
     /// Start paused at this time (seconds) instead of playing from the start.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_at)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", value_parser = parse_at)]
     at: Option<f32>,
 }
 
