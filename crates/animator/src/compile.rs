@@ -3,12 +3,17 @@
 
 use crate::limits::LimitTable;
 use crate::timeline::{Op, Scheduled, Segment, Timeline, Track};
-use diag::{Diagnostic, Diagnostics};
+use diag::{Capped, Diagnostic, Diagnostics};
 use hanim::{JointId, Quat, Skeleton, Vec3};
 use notation::{Action, ActionKind, Node, Score, TurnMode};
 
 /// Deepest block nesting the animator accepts (parsers have their own, smaller limits).
 pub const MAX_NESTING: usize = 1024;
+
+/// Warnings a timeline keeps in full; the rest are counted by kind
+/// ([`Timeline::more_warnings`]), so a script with millions of limit violations costs no
+/// more than the checking itself.
+pub const MAX_WARNINGS: usize = 100;
 
 /// How to compile.
 #[derive(Clone, Debug, Default)]
@@ -50,7 +55,7 @@ pub fn compile(
     let mut pending = Vec::new();
     let duration = schedule(body, 0.0, 0, &mut pending)?;
 
-    let mut warnings = Vec::new();
+    let mut warnings = Capped::new(MAX_WARNINGS);
     let mut missing_reported = [false; hanim::tables::JOINT_COUNT];
     let mut by_joint: Vec<Vec<usize>> = vec![Vec::new(); skeleton.len()];
     let mut out_schedule = Vec::with_capacity(pending.len());
@@ -60,7 +65,7 @@ pub fn compile(
         let index = a.joint.and_then(|j| skeleton.index_of(j));
         if let (Some(j), None) = (a.joint, index) {
             if !std::mem::replace(&mut missing_reported[j.index()], true) {
-                warnings.push(articulation_warning(j, a, skeleton));
+                warnings.push_with("missing joint", || articulation_warning(j, a, skeleton));
             }
         }
         out_schedule.push(Scheduled {
@@ -119,10 +124,10 @@ pub fn compile(
             // The animation tracker: check the joint's rotation after this action.
             if let (Some(limit), Op::Relative { .. } | Op::Absolute { .. }) = (limit, op) {
                 if let Some((clamped, v)) = limit.clamp(rot) {
-                    let name = skeleton.name(joint);
-                    let axis = ["x", "y", "z"][v.axis];
-                    let side = if v.value > v.bound { "upper" } else { "lower" };
-                    warnings.push(
+                    warnings.push_with("joint limit", || {
+                        let name = skeleton.name(joint);
+                        let axis = ["x", "y", "z"][v.axis];
+                        let side = if v.value > v.bound { "upper" } else { "lower" };
                         Diagnostic::warning(
                             a.span,
                             format!(
@@ -136,8 +141,8 @@ pub fn compile(
                         .with_help(format!(
                             "{name} may rotate {} (rotation vector, radians, parent axes x y z)",
                             fmt_limit(limit)
-                        )),
-                    );
+                        ))
+                    });
                     rot = clamped;
                     op = match op {
                         Op::Relative { .. } => {
@@ -158,20 +163,22 @@ pub fn compile(
                     limit.clamp(q).map(|(_, v)| v)
                 });
                 if let Some(v) = outside {
-                    let name = skeleton.name(joint);
-                    let ax = ["x", "y", "z"][v.axis];
                     let mut delta = (rot * before.inverse()).normalize();
                     if delta.w < 0.0 {
                         delta = -delta;
                     }
                     let (axis, angle) = delta.to_axis_angle();
-                    warnings.push(Diagnostic::warning(
-                        a.span,
-                        format!(
-                            "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
-                            v.value, v.bound, angle
-                        ),
-                    ));
+                    warnings.push_with("limit on the way", || {
+                        let name = skeleton.name(joint);
+                        let ax = ["x", "y", "z"][v.axis];
+                        Diagnostic::warning(
+                            a.span,
+                            format!(
+                                "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
+                                v.value, v.bound, angle
+                            ),
+                        )
+                    });
                     op = Op::Relative { axis, angle };
                 }
             }
@@ -204,7 +211,8 @@ pub fn compile(
         schedule: out_schedule,
         tracks,
         segments,
-        warnings,
+        warnings: warnings.kept,
+        more_warnings: warnings.overflow,
     })
 }
 

@@ -13,6 +13,6 @@ mod compile;
 pub mod limits;
 mod timeline;
 
-pub use compile::{compile, CompileOptions, MAX_NESTING};
+pub use compile::{compile, CompileOptions, MAX_NESTING, MAX_WARNINGS};
 pub use limits::{JointLimit, LimitTable};
 pub use timeline::{ease, Scheduled, Timeline};

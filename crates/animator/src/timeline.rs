@@ -1,6 +1,6 @@
 //! The compiled timeline and its sampling.
 
-use diag::{Diagnostic, Span};
+use diag::{Diagnostic, Overflow, Span};
 use hanim::{JointId, Pose, Quat, Vec3};
 
 /// One action as scheduled on the global clock.
@@ -61,6 +61,7 @@ pub struct Timeline {
     pub(crate) tracks: Vec<Track>,
     pub(crate) segments: Vec<Segment>,
     pub(crate) warnings: Vec<Diagnostic>,
+    pub(crate) more_warnings: Overflow,
 }
 
 /// Ease-in/ease-out: the smoothstep curve, zero velocity at both ends.
@@ -81,9 +82,15 @@ impl Timeline {
         &self.schedule
     }
 
-    /// Joint-limit and articulation warnings found while compiling.
+    /// Joint-limit and articulation warnings found while compiling: the first
+    /// [`crate::MAX_WARNINGS`] in full (each with its [`Diagnostic::kind`]).
     pub fn warnings(&self) -> &[Diagnostic] {
         &self.warnings
+    }
+
+    /// Warnings past [`crate::MAX_WARNINGS`], counted by kind.
+    pub fn more_warnings(&self) -> &Overflow {
+        &self.more_warnings
     }
 
     /// Number of skeleton joints the timeline was compiled for (the pose size it fills).

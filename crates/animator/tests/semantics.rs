@@ -391,3 +391,25 @@ fn frame_times_cover_the_whole_animation() {
     assert_eq!(t.len(), 4);
     assert!(*t.last().unwrap() >= 1.0 - 1e-6);
 }
+
+/// A flood of limit violations (issue 13, item 5): the first `MAX_WARNINGS` are kept in
+/// full, the rest only counted by kind; the animation is clamped all the same.
+#[test]
+fn a_flood_of_limit_warnings_keeps_the_first_and_counts_the_rest() {
+    let body = format!(
+        "<seq>{}</seq>",
+        turn("l_elbow", "x", 3.0, "very_fast").repeat(5000)
+    );
+    let tl = timeline(&body, true);
+    assert_eq!(tl.warnings().len(), animator::MAX_WARNINGS);
+    assert!(tl.warnings().iter().all(|w| w.kind == "joint limit"));
+    let more: Vec<_> = tl.more_warnings().iter().collect();
+    assert_eq!(more, [("joint limit", 5000 - animator::MAX_WARNINGS)]);
+    // Clamped to the limit at the end, as when every warning was kept.
+    let q = rot_at(&tl, "l_elbow", tl.duration());
+    let lim = LimitTable::anatomical();
+    assert!(lim
+        .get(hanim::JointId::from_name("l_elbow").unwrap())
+        .unwrap()
+        .contains(q));
+}

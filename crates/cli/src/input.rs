@@ -137,15 +137,30 @@ pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostic> {
     }
 }
 
+/// Prints diagnostics for a person: identical messages grouped, at most
+/// [`diag::MAX_PRINTED`] in full, the rest summarised by kind.
 pub(crate) fn print_diagnostics<'a>(
     out: &mut dyn Write,
     name: &str,
     text: &str,
     diags: impl IntoIterator<Item = &'a Diagnostic>,
 ) {
-    for d in diags {
-        let _ = write!(out, "{}", d.render(name, text));
-    }
+    print_report(out, name, text, diags, &diag::Overflow::default());
+}
+
+/// [`print_diagnostics`] with diagnostics that were only counted (`more`) in the summary.
+pub(crate) fn print_report<'a>(
+    out: &mut dyn Write,
+    name: &str,
+    text: &str,
+    diags: impl IntoIterator<Item = &'a Diagnostic>,
+    more: &diag::Overflow,
+) {
+    let _ = write!(
+        out,
+        "{}",
+        diag::render_report(name, text, diags, more, diag::MAX_PRINTED)
+    );
 }
 
 pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> {
@@ -231,7 +246,13 @@ pub(crate) fn compile_script(
     };
     match compile(score, skeleton, &opts) {
         Ok(tl) => {
-            print_diagnostics(&mut err, &loaded.name, &loaded.text, tl.warnings().iter());
+            print_report(
+                &mut err,
+                &loaded.name,
+                &loaded.text,
+                tl.warnings(),
+                tl.more_warnings(),
+            );
             Ok((loaded, action, avatar, tl))
         }
         Err(errs) => {

@@ -44,3 +44,73 @@ fn negative_numbers_after_flags_are_values() {
         stderr(&out)
     );
 }
+
+fn flood_script(turns: usize) -> String {
+    let mut s = String::from("<signstep><library name=\"t\"><action name=\"flood\"><seq>\n");
+    for _ in 0..turns {
+        s.push_str("<turn part=\"l_elbow\"><rotation axis=\"x\" angle=\"3\"/><time value=\"0.01\" unit=\"second\"/></turn>\n");
+    }
+    s.push_str("</seq></action></library></signstep>\n");
+    s
+}
+
+/// 10^4 turns past a joint limit: 100 warnings printed, the rest summarised by kind, every
+/// one counted; `timeline` (warnings on stderr) caps the same way.
+#[test]
+fn warning_floods_are_capped_and_summarised() {
+    let d = scratch("flood");
+    let p = d.join("flood.signstep.xml");
+    std::fs::write(&p, flood_script(10_000)).unwrap();
+    let out = gebaar(&["check", path_str(&p)]);
+    let s = ok(&out);
+    // The first 100 are kept; the same message at several lines is printed once.
+    let printed = s.lines().filter(|l| l.contains(": warning: ")).count();
+    assert!((1..=100).contains(&printed), "{printed}");
+    assert!(
+        s.contains("  = note: the same warning at 49 more places: "),
+        "{s}"
+    );
+    assert!(
+        s.contains(": note: 9900 more diagnostics not shown (9900 joint limit)\n"),
+        "{s}"
+    );
+    assert!(
+        s.contains(": ok: 1 action, plays `t/flood` (100.000 s), 10000 warnings"),
+        "{s}"
+    );
+    assert!(s.len() < 20_000, "{} bytes printed", s.len());
+    let out = gebaar(&["timeline", path_str(&p), "--json"]);
+    let e = stderr(&out);
+    assert!(
+        e.contains(": note: 9900 more diagnostics not shown (9900 joint limit)"),
+        "{e}"
+    );
+    assert!(e.len() < 20_000, "{} bytes printed", e.len());
+}
+
+/// The same warning at several places of an avatar file is printed once.
+#[test]
+fn repeated_avatar_warnings_are_grouped() {
+    let f = repo().join("tests/bad-avatars/repeated-warnings.wrl");
+    let out = gebaar(&["avatar", "info", path_str(&f)]);
+    let s = ok(&out);
+    assert_eq!(s.matches("has a zero axis").count(), 1, "{s}");
+    // Rendering with it: the same on standard error.
+    let png = scratch("grouped").join("g.png");
+    let out = gebaar(&[
+        "render",
+        &example("hello.signstep.xml"),
+        "--avatar",
+        path_str(&f),
+        "--size",
+        "64x64",
+        "-o",
+        path_str(&png),
+    ]);
+    assert_eq!(
+        stderr(&out).matches("has a zero axis").count(),
+        1,
+        "{}",
+        stderr(&out)
+    );
+}

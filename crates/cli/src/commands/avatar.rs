@@ -110,9 +110,7 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
                     "  bounds [{:.3} {:.3} {:.3}] .. [{:.3} {:.3} {:.3}] m",
                     lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
                 );
-                for w in &a.warnings {
-                    let _ = write!(out, "{}", w.render(&name, &text));
-                }
+                print_diagnostics(&mut out, &name, &text, &a.warnings);
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -29,6 +29,8 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     let skeleton = load_avatar(args.avatar.as_deref(), &mut out)?.skeleton;
     let limits = LimitTable::anatomical();
     let mut warnings: Vec<Diagnostic> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut more = diag::Overflow::default();
     let mut actions = 0;
     for (li, lib) in score.libraries.iter().enumerate() {
         for ai in 0..lib.actions.len() {
@@ -40,10 +42,11 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             match compile(score, &skeleton, &opts) {
                 Ok(tl) => {
                     for w in tl.warnings() {
-                        if !warnings.contains(w) {
+                        if seen.insert((w.span, w.message.clone())) {
                             warnings.push(w.clone());
                         }
                     }
+                    more.merge(tl.more_warnings());
                 }
                 Err(errs) => {
                     print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
@@ -52,8 +55,8 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             }
         }
     }
-    print_diagnostics(&mut out, &loaded.name, &loaded.text, warnings.iter());
-    let n_warn = warnings.len() + score.warnings.len();
+    print_report(&mut out, &loaded.name, &loaded.text, &warnings, &more);
+    let n_warn = warnings.len() + more.total() + score.warnings.len();
     let tl = compile(
         score,
         &skeleton,

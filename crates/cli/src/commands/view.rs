@@ -66,7 +66,13 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
             };
             match compile(&loaded.score, &avatar.skeleton, &opts) {
                 Ok(tl) => {
-                    print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
+                    print_report(
+                        &mut text,
+                        &loaded.name,
+                        &loaded.text,
+                        tl.warnings(),
+                        tl.more_warnings(),
+                    );
                     Ok((avatar, tl))
                 }
                 Err(e) => {
