@@ -5,6 +5,7 @@
 
 pub mod default_avatar;
 pub mod geometry;
+mod gltf_check;
 pub mod gltf_loader;
 mod model;
 mod scene;
