@@ -56,6 +56,11 @@ struct MeshFrag {
 struct JointFrag {
     name: String,
     centre: Vec3,
+    /// The file's pose of this joint: the joints' own transforms (rotation, translation,
+    /// scale) from here up, in the fragment's coordinates.  Everything rigidly attached to
+    /// the joint is at `pose` times where it is with every joint transform at identity (the
+    /// skin's bind pose), so a skinned humanoid is un-posed with its inverse.
+    pose: Affine3A,
     parent: Option<usize>,
     limit: Option<FileLimit>,
     skin_index: Vec<i32>,
@@ -110,8 +115,10 @@ impl Fragment {
         for mesh in &mut self.meshes {
             mesh.data = Rc::new(mesh.data.transformed(m));
         }
+        let inv = m.inverse();
         for j in &mut self.joints {
             j.centre = m.transform_point3(j.centre);
+            j.pose = *m * j.pose * inv;
         }
         for s in &mut self.sites {
             s.position = m.transform_point3(s.position);
@@ -1065,6 +1072,7 @@ impl Scene {
         out.joints.push(JointFrag {
             name,
             centre,
+            pose: Affine3A::IDENTITY,
             parent: None,
             limit,
             skin_index,
@@ -1113,6 +1121,11 @@ impl Scene {
         out.nodes = f.nodes;
         let m = self.transform_of(frame);
         out.transform(&m);
+        // A joint's own transform is part of the pose of it and everything below it (the
+        // conjugation above is right for plain Transforms, not for joints).
+        for j in &mut out.joints {
+            j.pose = j.pose * m;
+        }
         out
     }
 
@@ -1184,6 +1197,49 @@ impl Scene {
         out
     }
 
+    /// A skin is given in its bind pose, every joint transform at identity (the same skin
+    /// coordinates serve a file whose joints carry rotations and its twin whose joints do
+    /// not).  Joint transforms in such a file are an initial pose, not the neutral one: the
+    /// joint centres, sites and rigid meshes are put back where they are in the bind pose,
+    /// so that they agree with the skin.
+    fn unpose_for_skin(&mut self, body: &mut Fragment, at: Option<Span>) {
+        // Joints whose own transform is not at rest (the pose of a parent is in its children's).
+        let posed = body
+            .joints
+            .iter()
+            .filter(|j| {
+                let parent = j.parent.and_then(|p| body.joints.get(p));
+                let own = parent.map_or(j.pose, |p| p.pose.inverse() * j.pose);
+                !own.abs_diff_eq(Affine3A::IDENTITY, 1e-6)
+            })
+            .count();
+        if posed == 0 {
+            return;
+        }
+        let inverse: Vec<Affine3A> = body.joints.iter().map(|j| j.pose.inverse()).collect();
+        for (j, inv) in body.joints.iter_mut().zip(&inverse) {
+            j.centre = inv.transform_point3(j.centre);
+            j.pose = Affine3A::IDENTITY;
+        }
+        for m in &mut body.meshes {
+            if let Some(inv) = m.joint.and_then(|j| inverse.get(j)) {
+                m.data = Rc::new(m.data.transformed(inv));
+            }
+        }
+        for site in &mut body.sites {
+            if let Some(inv) = site.joint.and_then(|j| inverse.get(j)) {
+                site.position = inv.transform_point3(site.position);
+            }
+        }
+        self.warn(
+            at,
+            format!(
+                "{posed} joint{} of this skinned humanoid carry a rotation or translation (an initial pose); the skin's bind pose, with every joint at rest, is used as the neutral pose",
+                if posed == 1 { "" } else { "s" }
+            ),
+        );
+    }
+
     /// Finishes the scene into an avatar.
     pub(crate) fn finish(mut self, default_name: &str) -> Result<Avatar, Diagnostics> {
         while !self.stack.is_empty() {
@@ -1234,6 +1290,9 @@ impl Scene {
             }
         };
         body.viewpoints.extend(std::mem::take(&mut root.viewpoints));
+        if !skin_shapes.is_empty() {
+            self.unpose_for_skin(&mut body, hspan);
+        }
         if body.joints.is_empty() {
             return Err(Diagnostic::error(hspan, "the humanoid has no joints").into());
         }
