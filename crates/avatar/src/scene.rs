@@ -1124,7 +1124,7 @@ impl Scene {
         // A joint's own transform is part of the pose of it and everything below it (the
         // conjugation above is right for plain Transforms, not for joints).
         for j in &mut out.joints {
-            j.pose = j.pose * m;
+            j.pose *= m;
         }
         out
     }
