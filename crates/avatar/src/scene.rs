@@ -61,6 +61,10 @@ struct JointFrag {
     /// the joint is at `pose` times where it is with every joint transform at identity (the
     /// skin's bind pose), so a skinned humanoid is un-posed with its inverse.
     pose: Affine3A,
+    /// The node's DEF name, if any.
+    def: Option<String>,
+    /// True when the file gave no `name` and the DEF name is used.
+    unnamed: bool,
     parent: Option<usize>,
     limit: Option<FileLimit>,
     skin_index: Vec<i32>,
@@ -333,8 +337,6 @@ pub(crate) struct Scene {
     errors: Vec<Diagnostic>,
     unknown_reported: HashSet<String>,
     nodes: usize,
-    unnamed_joints: Vec<String>,
-    unnamed_joint_span: Option<Span>,
     files: Vec<String>,
 }
 
@@ -351,8 +353,6 @@ impl Scene {
             errors: Vec::new(),
             unknown_reported: HashSet::new(),
             nodes: 0,
-            unnamed_joints: Vec::new(),
-            unnamed_joint_span: None,
             files: Vec::new(),
         }
     }
@@ -1027,19 +1027,13 @@ impl Scene {
             }
         }
         let raw_name = self.string(frame, "name").unwrap_or_default();
-        let name = if raw_name.is_empty() {
-            let n = frame
+        let unnamed = raw_name.is_empty();
+        let name = if unnamed {
+            frame
                 .def
                 .clone()
                 .map(|d| d.trim_start_matches("hanim_").to_string())
-                .unwrap_or_default();
-            if !n.is_empty() {
-                if self.unnamed_joints.is_empty() {
-                    self.unnamed_joint_span = Some(frame.span);
-                }
-                self.unnamed_joints.push(n.clone());
-            }
-            n
+                .unwrap_or_default()
         } else {
             raw_name
         };
@@ -1073,6 +1067,8 @@ impl Scene {
             name,
             centre,
             pose: Affine3A::IDENTITY,
+            def: frame.def.clone(),
+            unnamed,
             parent: None,
             limit,
             skin_index,
@@ -1280,6 +1276,17 @@ impl Scene {
                         format!("the file has {n} humanoids; the first is used"),
                     );
                 }
+                if !root.joints.is_empty() {
+                    let n = root.joints.len();
+                    self.warn(
+                        root.joints[0].span,
+                        format!(
+                            "{n} Joint node{} outside the humanoid {} not part of its skeleton; left out",
+                            if n == 1 { "" } else { "s" },
+                            if n == 1 { "is" } else { "are" }
+                        ),
+                    );
+                }
                 let h = root.humanoids.swap_remove(0);
                 let name = if h.name.is_empty() {
                     default_name.to_string()
@@ -1345,19 +1352,37 @@ impl Scene {
                     unknown_names.push(jname.clone());
                 }
             }
-            let canonical =
+            let mut canonical =
                 JointId::from_name(&jname).map_or(jname.clone(), |id| id.name().to_string());
-            if let Some(&existing) = seen_names.get(&canonical) {
+            if seen_names.contains_key(&canonical) {
+                // A second joint of that name (a right hand named `l_...` by mistake): kept as
+                // a joint of its own where the file puts it, under its DEF name; which side
+                // was meant is not guessed.
+                let taken = |n: &str| {
+                    seen_names.contains_key(n)
+                        || JointId::from_name(n)
+                            .is_some_and(|id| seen_names.contains_key(id.name()))
+                };
+                let own = j
+                    .def
+                    .clone()
+                    .filter(|d| !d.is_empty() && !taken(d))
+                    .unwrap_or_else(|| {
+                        (2..)
+                            .map(|k| format!("{}#{k}", j.name))
+                            .find(|n| !taken(n))
+                            .unwrap_or_default()
+                    });
                 let span = j.span;
                 self.warn(
                     span,
                     format!(
-                        "joint {} appears twice; the second is merged into the first",
+                        "joint {} appears twice; the second is kept as a separate joint named `{own}`, attached where the file puts it (scripts move it only by that name)",
                         j.name
                     ),
                 );
-                new_index[i] = existing;
-                continue;
+                jname = own.clone();
+                canonical = own;
             }
             match b.add(&jname, parent, j.centre) {
                 Ok(k) => {
@@ -1411,13 +1436,18 @@ impl Scene {
                 ),
             );
         }
-        if !self.unnamed_joints.is_empty() {
-            let n = self.unnamed_joints.len();
-            let shown = self
-                .unnamed_joints
+        let unnamed: Vec<&str> = order
+            .iter()
+            .filter(|&&i| new_index[i] != usize::MAX && body.joints[i].unnamed)
+            .map(|&i| body.joints[i].name.as_str())
+            .filter(|n| !n.is_empty())
+            .collect();
+        if !unnamed.is_empty() {
+            let n = unnamed.len();
+            let shown = unnamed
                 .iter()
                 .take(8)
-                .cloned()
+                .copied()
                 .collect::<Vec<_>>()
                 .join(", ");
             let more = if n > 8 {
@@ -1425,7 +1455,10 @@ impl Scene {
             } else {
                 String::new()
             };
-            let first = self.unnamed_joint_span;
+            let first = order
+                .iter()
+                .find(|&&i| body.joints[i].unnamed)
+                .map(|&i| body.joints[i].span);
             self.warn(
                 first,
                 format!(

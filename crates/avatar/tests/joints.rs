@@ -1,0 +1,44 @@
+//! How joints the file gets wrong are kept (issue 13, items 3 and 4).
+
+use avatar::{load_path, Limits};
+use std::path::PathBuf;
+
+fn corpus(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/bad-avatars")
+        .join(name)
+}
+
+/// A second joint with an existing name stays a joint of its own, under its DEF name, at
+/// the place in the tree the file gives it, with its geometry.
+#[test]
+fn a_duplicate_joint_name_stays_a_separate_joint_where_the_file_puts_it() {
+    let (a, _) = load_path(&corpus("duplicate-joint-names.wrl"), Limits::default())
+        .unwrap_or_else(|(d, _)| panic!("{d}"));
+    let s = &a.skeleton;
+    let left = s.find("l_index1").expect("l_index1");
+    let right = s
+        .find("hanim_r_index1")
+        .expect("the right hand's joint, by its DEF name");
+    assert_eq!(s.parent(left), s.find("l_wrist"));
+    assert_eq!(s.parent(right), s.find("r_wrist"));
+    assert!(s.centres()[right].x < -0.7, "{:?}", s.centres()[right]);
+    // Each glove on its own finger joint.
+    let on = |j: usize| a.meshes.iter().filter(|m| m.joint == j).count();
+    assert_eq!((on(left), on(right)), (1, 1));
+    assert_eq!(s.len(), 9);
+}
+
+/// Joint placeholders outside the humanoid: not part of the skeleton, and one warning that
+/// says so (not that their DEF names are used).
+#[test]
+fn placeholder_joints_outside_the_humanoid_are_left_out_with_one_line() {
+    let (a, _) = load_path(&corpus("placeholder-joints.wrl"), Limits::default())
+        .unwrap_or_else(|(d, _)| panic!("{d}"));
+    assert_eq!(a.skeleton.len(), 1);
+    let w: Vec<&str> = a.warnings.iter().map(|w| w.message.as_str()).collect();
+    assert_eq!(
+        w,
+        ["3 Joint nodes outside the humanoid are not part of its skeleton; left out"]
+    );
+}
