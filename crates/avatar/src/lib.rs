@@ -4,6 +4,7 @@
 //! gzip-compressed files are recognised whatever their name.
 
 pub mod default_avatar;
+pub mod figure;
 pub mod geometry;
 mod gltf_check;
 pub mod gltf_loader;
@@ -209,8 +210,9 @@ pub fn load_bytes(
     let (bytes, gzip) = gunzip_if_compressed(raw).map_err(|d| (Diagnostics::from(d), None))?;
     // glTF is binary (GLB) or JSON: detected from the first bytes, read as bytes.
     if gltf_loader::recognises(&bytes[..bytes.len().min(4096)]) {
-        let a = gltf_loader::load(&bytes, name, default_name, base_dir.as_deref())
+        let mut a = gltf_loader::load(&bytes, name, default_name, base_dir.as_deref())
             .map_err(|d| (d, None))?;
+        note_no_geometry(&mut a);
         return Ok((
             a,
             ReadFile {
@@ -261,12 +263,29 @@ pub fn load_bytes(
         Ok(mut a) => {
             warnings.append(&mut a.warnings);
             a.warnings = warnings;
+            note_no_geometry(&mut a);
             Ok((a, file))
         }
         Err(mut d) => {
             d.0.extend(warnings);
             Err((d, Some(file)))
         }
+    }
+}
+
+/// Says when an avatar has nothing to draw (only joints and sites).
+fn note_no_geometry(a: &mut Avatar) {
+    if figure::has_no_geometry(a) {
+        a.warnings.push(Diagnostic::warning(
+            None,
+            format!(
+                "the file has no geometry, only a skeleton ({} joint{}, {} site{}); renderings draw the skeleton as joints and bones",
+                a.skeleton.len(),
+                if a.skeleton.len() == 1 { "" } else { "s" },
+                a.sites.len(),
+                if a.sites.len() == 1 { "" } else { "s" },
+            ),
+        ));
     }
 }
 
@@ -286,7 +305,9 @@ pub fn load_str(text: &str, source_name: &str, limits: Limits) -> Result<Avatar,
         .ok_or_else(|| {
             Diagnostics::from(Diagnostic::error(None, "not a recognised avatar format"))
         })?;
-    loader.load(text, &ctx)
+    let mut a = loader.load(text, &ctx)?;
+    note_no_geometry(&mut a);
+    Ok(a)
 }
 
 /// A local file named by a URL, relative to `base_dir`; `None` for remote URLs (never

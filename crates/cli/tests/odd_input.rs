@@ -114,3 +114,39 @@ fn repeated_avatar_warnings_are_grouped() {
         stderr(&out)
     );
 }
+
+/// Pixels of `img` that differ from its top-left (background) pixel.
+fn drawn_pixels(png: &std::path::Path) -> usize {
+    let img = render::write::read_png(png).unwrap();
+    let bg = img.pixel(0, 0);
+    (0..img.height)
+        .flat_map(|y| (0..img.width).map(move |x| (x, y)))
+        .filter(|&(x, y)| img.pixel(x, y) != bg)
+        .count()
+}
+
+/// A file of joints and a site, no geometry: a note, and a rendering of its skeleton
+/// (balls and bones) instead of a blank image.
+#[test]
+fn a_skeleton_without_geometry_renders_as_joints_and_bones() {
+    let f = repo().join("tests/bad-avatars/skeleton-only.x3d");
+    let png = scratch("skeleton-only").join("s.png");
+    let out = gebaar(&[
+        "render",
+        &example("hello.signstep.xml"),
+        "--avatar",
+        path_str(&f),
+        "--size",
+        "160x160",
+        "-o",
+        path_str(&png),
+    ]);
+    ok(&out);
+    assert!(
+        stderr(&out).contains("warning: the file has no geometry, only a skeleton (6 joints, 1 site); renderings draw the skeleton as joints and bones"),
+        "{}",
+        stderr(&out)
+    );
+    let n = drawn_pixels(&png);
+    assert!(n > 300, "only {n} pixels drawn");
+}

@@ -35,7 +35,14 @@ impl Camera {
 
     /// View to clip space; depth 0 at the near plane, 1 at the far plane.
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        let (near, far) = (0.05f32, 100.0f32);
+        // 5 cm to 100 m at signing distance; further out for cameras backed off from a
+        // large (or oddly scaled) avatar, so that it is not clipped.
+        let d = (self.target - self.eye).length();
+        let (near, far) = if d.is_finite() {
+            ((0.02 * d).max(0.05), (40.0 * d).max(100.0))
+        } else {
+            (0.05, 100.0)
+        };
         let f = 1.0 / (self.fov_y * 0.5).tan();
         let r = far / (near - far);
         Mat4::from_cols(
@@ -74,12 +81,27 @@ impl Camera {
         };
         let dist = fit(half_h, half_w) + 0.15;
         let up = if name == "top" { Vec3::NEG_Z } else { up };
-        Some(Camera {
+        let mut cam = Camera {
             eye: centre + dir * dist,
             target: centre,
             up,
             fov_y,
-        })
+        };
+        // An eye inside the avatar's bounds (a non-humanoid or oddly scaled file, a scene
+        // with a floor) sees nothing useful: back off along the same direction until the
+        // whole bounding sphere fits the narrower field of view.
+        let (lo, hi) = avatar.bounds();
+        let margin = (hi - lo) * 0.01;
+        let inside = cam.eye.cmpge(lo - margin).all() && cam.eye.cmple(hi + margin).all();
+        if inside && (hi - lo).is_finite() {
+            let c = (lo + hi) * 0.5;
+            let r = ((hi - lo) * 0.5).length().max(1e-3);
+            let fov_x = 2.0 * ((fov_y * 0.5).tan() * aspect).atan();
+            let half = 0.5 * fov_y.min(fov_x);
+            cam.target = c;
+            cam.eye = c + dir * (r / half.sin() * 1.05);
+        }
+        Some(cam)
     }
 }
 
@@ -109,4 +131,43 @@ pub fn signing_space(avatar: &Avatar) -> (Vec3, Vec3) {
         ((hi.z - lo.z) * 0.5 + 0.25).max(0.3),
     );
     (centre, half)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn avatar(box_size: f32) -> Avatar {
+        let text = format!(
+            "#VRML V2.0 utf8\nDEF h Humanoid {{ name \"h\" humanoidBody [ DEF r Joint {{ name \"humanoid_root\" center 0 0.9 0 children [ Shape {{ geometry Box {{ size {box_size} {box_size} {box_size} }} }} ] }} ] }}\n"
+        );
+        avatar::load_str(&text, "t.wrl", avatar::Limits::default()).unwrap()
+    }
+
+    fn inside(a: &Avatar, p: Vec3) -> bool {
+        let (lo, hi) = a.bounds();
+        p.cmpge(lo).all() && p.cmple(hi).all()
+    }
+
+    /// A camera that would stand inside the avatar's bounds backs off to frame them all.
+    #[test]
+    fn presets_back_off_from_inside_the_bounds() {
+        let small = avatar(0.5);
+        for name in PRESETS {
+            let c = Camera::preset(name, &small, 4.0 / 3.0).unwrap();
+            assert!(!inside(&small, c.eye), "{name}");
+        }
+        // 40 m across: every preset's signing-space eye would be inside.
+        let big = avatar(40.0);
+        for name in PRESETS {
+            let c = Camera::preset(name, &big, 4.0 / 3.0).unwrap();
+            assert!(!inside(&big, c.eye), "{name}: {:?}", c.eye);
+            let (lo, hi) = big.bounds();
+            let r = ((hi - lo) * 0.5).length();
+            assert!((c.eye - c.target).length() > r, "{name}");
+            // Not clipped by the far plane either.
+            let clip = c.projection(4.0 / 3.0) * c.view() * hanim::Vec4::from((lo, 1.0));
+            assert!(clip.z / clip.w <= 1.0, "{name}: {clip:?}");
+        }
+    }
 }

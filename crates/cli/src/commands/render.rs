@@ -82,7 +82,9 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         eprintln!("error: writing video needs ffmpeg, which is not installed (Debian: apt-get install ffmpeg); write .gif or .png instead");
         return Err(Failure);
     }
-    let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
+    let (_loaded, _action, mut avatar, tl) = compile_script(&args.script)?;
+    // A file of joints and sites only is drawn as its skeleton (its load said so).
+    avatar::figure::add_skeleton_figure(&mut avatar);
     let (w, h) = args.size;
     let aspect = w as f32 / h as f32;
     let mut camera = match (args.camera_pos, args.look_at) {

@@ -58,7 +58,8 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
                 &loaded.text,
                 loaded.score.warnings.iter(),
             );
-            let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            let mut avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            avatar::figure::add_skeleton_figure(&mut avatar);
             let limits = LimitTable::anatomical();
             let opts = CompileOptions {
                 limits: Some(&limits),
