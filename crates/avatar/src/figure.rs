@@ -41,7 +41,7 @@ pub fn add_skeleton_figure(avatar: &mut Avatar) -> bool {
     };
     let bone_colour = Material {
         diffuse: [0.3, 0.36, 0.48],
-        ..joint_colour.clone()
+        ..joint_colour
     };
     let mut meshes = Vec::with_capacity(2 * s.len());
     for (j, &c) in centres.iter().enumerate() {
@@ -67,7 +67,7 @@ fn mesh(joint: usize, d: MeshData, material: &Material) -> Mesh {
         normals: d.normals,
         colors: None,
         triangles: d.triangles,
-        material: material.clone(),
+        material: *material,
     }
 }
 
