@@ -109,9 +109,7 @@ fn device_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
 /// devices, directories and FIFOs.
 pub fn read(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
     if is_stdin(path) {
-        let stdin = io::stdin();
-        let lock = stdin.lock();
-        return read_from(lock, limit, 0);
+        return read_stdin(limit);
     }
     // Follow symbolic links, look before opening: opening a device may have effects.
     let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
@@ -142,6 +140,45 @@ pub fn read(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
         0
     };
     read_from(file, limit, hint)
+}
+
+/// Standard input: when it is a regular file (`< file`), its size decides at once as for a
+/// path; a pipe or terminal is counted as read.
+fn read_stdin(limit: u64) -> Result<Vec<u8>, ReadError> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        if let Ok(fd) = io::stdin().as_fd().try_clone_to_owned() {
+            let file = File::from(fd);
+            if let Ok(meta) = file.metadata() {
+                if meta.is_dir() {
+                    return Err(ReadError::Directory);
+                }
+                if let Some(kind) = device_kind(&meta) {
+                    // A terminal is read (someone typing); other devices are not.
+                    if kind != "character device" || !is_terminal(&file) {
+                        return Err(ReadError::Device(kind));
+                    }
+                }
+                if meta.is_file() {
+                    if meta.len() > limit {
+                        return Err(ReadError::TooLarge {
+                            limit,
+                            size: Some(meta.len()),
+                        });
+                    }
+                    return read_from(file, limit, meta.len());
+                }
+            }
+        }
+    }
+    read_from(io::stdin().lock(), limit, 0)
+}
+
+#[cfg(unix)]
+fn is_terminal(f: &File) -> bool {
+    use std::io::IsTerminal;
+    f.is_terminal()
 }
 
 /// First allocation when the size is unknown.
