@@ -262,6 +262,16 @@ pub(crate) fn compile_script(
     }
 }
 
+/// A time for JSON output: the f64 clock rounded to the nanosecond, so that sums of written
+/// values print as written (`2.45`, not `2.4499999999999997`).
+pub(crate) fn seconds_json(t: f64) -> f64 {
+    if t.is_finite() {
+        (t * 1e9).round() / 1e9
+    } else {
+        t
+    }
+}
+
 pub(crate) fn write_json(out: &mut dyn Write, value: &impl Serialize) -> Result<(), Failure> {
     let mut w = std::io::BufWriter::new(out);
     serde_json::to_writer(&mut w, value).map_err(|e| {

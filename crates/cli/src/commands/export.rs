@@ -124,7 +124,7 @@ pub(crate) fn run(args: &ExportArgs) -> Result<ExitCode, Failure> {
                 bytes: bytes.len(),
                 frames,
                 joints: skeleton.len(),
-                duration: tl.duration(),
+                duration: seconds_json(tl.duration()),
                 seconds,
             },
         )?;

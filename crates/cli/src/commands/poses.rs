@@ -71,13 +71,16 @@ pub(crate) fn run(args: &PosesArgs) -> Result<ExitCode, Failure> {
                     )
                 })
                 .collect();
-            frames.push(FrameJson { t, joints });
+            frames.push(FrameJson {
+                t: seconds_json(t),
+                joints,
+            });
         }
         write_json(
             &mut out,
             &PosesJson {
                 fps: args.fps,
-                duration: tl.duration(),
+                duration: seconds_json(tl.duration()),
                 frames,
             },
         )?;

@@ -27,7 +27,7 @@ pub(crate) fn run(args: &ScriptArgs) -> Result<ExitCode, Failure> {
     let mut out = stdout.lock();
     if args.json {
         let json = TimelineJson {
-            duration: tl.duration(),
+            duration: seconds_json(tl.duration()),
             action: played_name(&loaded.score, action),
             actions: tl
                 .schedule()
@@ -35,8 +35,8 @@ pub(crate) fn run(args: &ScriptArgs) -> Result<ExitCode, Failure> {
                 .map(|s| ActionJson {
                     joint: s.joint.map(|j| j.name()),
                     kind: s.kind,
-                    start: s.start,
-                    end: s.end,
+                    start: seconds_json(s.start),
+                    end: seconds_json(s.end),
                     line: s.span.line,
                 })
                 .collect(),
