@@ -1377,8 +1377,9 @@ impl Scene {
                 self.warn(
                     span,
                     format!(
-                        "joint {} appears twice; the second is kept as a separate joint named `{own}`, attached where the file puts it (scripts move it only by that name)",
-                        j.name
+                        "joint {} appears twice; the second is kept as a separate joint named `{}`, attached where the file puts it (scripts move it only by that name)",
+                        diag::clip(&j.name, 64),
+                        diag::clip(&own, 64)
                     ),
                 );
                 jname = own.clone();
@@ -1412,9 +1413,12 @@ impl Scene {
             let shown: Vec<String> = unknown_names
                 .iter()
                 .take(8)
-                .map(|n| match JointId::suggest(n, 1).first() {
-                    Some(s) => format!("`{n}` (did you mean {s}?)"),
-                    None => format!("`{n}`"),
+                .map(|n| {
+                    let shown = diag::clip(n, 64);
+                    match JointId::suggest(n, 1).first() {
+                        Some(s) => format!("`{shown}` (did you mean {s}?)"),
+                        None => format!("`{shown}`"),
+                    }
                 })
                 .collect();
             let more = if unknown_names.len() > 8 {

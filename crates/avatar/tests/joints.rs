@@ -42,3 +42,34 @@ fn placeholder_joints_outside_the_humanoid_are_left_out_with_one_line() {
         ["3 Joint nodes outside the humanoid are not part of its skeleton; left out"]
     );
 }
+
+/// Found by the `avatar` fuzz target (issue 13): joints with very long names made the
+/// "did you mean" suggestions cost seconds each (edit distance against every H-Anim name),
+/// and the warning printed the names whole.  Eight 200 KB names load at once now, listed
+/// clipped.
+#[test]
+fn long_unknown_joint_names_cost_little_and_are_clipped() {
+    let mut text = String::from(
+        "#VRML V2.0 utf8\nHumanoid { humanoidBody [ Joint { name \"humanoid_root\" children [\n",
+    );
+    for i in 0..8 {
+        text.push_str(&format!(
+            "Joint {{ name \"{}{i}\" }}\n",
+            "x".repeat(200_000)
+        ));
+    }
+    text.push_str("] } ] }\n");
+    let a = avatar::load_str(&text, "long.wrl", Limits::default()).unwrap();
+    assert_eq!(a.skeleton.len(), 9);
+    let w = a
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("outside the H-Anim vocabulary"))
+        .unwrap();
+    assert!(w.message.len() < 2000, "{} bytes", w.message.len());
+    assert!(
+        w.message.contains("... (200001 bytes)"),
+        "{}",
+        &w.message[..300]
+    );
+}

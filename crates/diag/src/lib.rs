@@ -196,6 +196,17 @@ impl fmt::Display for Diagnostics {
 
 impl std::error::Error for Diagnostics {}
 
+/// `text` for a message: whole when at most `max` characters, else its first `max`
+/// characters and how long it was (a hostile 1 MB name must not flood the terminal).
+pub fn clip(text: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(max) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some((end, _)) => {
+            std::borrow::Cow::Owned(format!("{}... ({} bytes)", &text[..end], text.len()))
+        }
+    }
+}
+
 /// Levenshtein edit distance between two strings (over Unicode scalar values); used for
 /// "did you mean" suggestions.
 pub fn edit_distance(a: &str, b: &str) -> usize {
@@ -453,6 +464,12 @@ mod tests {
             r,
             "f.xml:2:3: error: unknown element <b>\n  |\n2 |   <b x=\"1\"/>\n  |   ^\n  = help: try <c>\n"
         );
+    }
+
+    #[test]
+    fn long_text_is_clipped_for_messages() {
+        assert_eq!(clip("l_elbow", 64), "l_elbow");
+        assert_eq!(clip(&"é".repeat(100), 3), "ééé... (200 bytes)");
     }
 
     #[test]

@@ -108,15 +108,24 @@ impl JointId {
 
     /// Up to `max` known names (canonical or alias) closest to `name` by edit distance,
     /// nearest first; for "did you mean" help.
+    /// Costs at most a few microseconds whatever `name` is: names far longer than any
+    /// joint name get no suggestion, and names whose length alone puts them out of reach
+    /// are not compared.
     pub fn suggest(name: &str, max: usize) -> Vec<&'static str> {
+        const LONGEST: usize = 64;
+        let target_chars = name.chars().count();
+        if target_chars > 2 * LONGEST {
+            return Vec::new();
+        }
         let target = name.to_ascii_lowercase();
+        let limit = (target.len() / 2).max(3);
         let mut scored: Vec<(usize, &'static str)> = JOINTS
             .iter()
             .flat_map(|j| std::iter::once(j.name).chain(j.aliases.iter().copied()))
+            .filter(|n| n.len().abs_diff(target_chars) <= limit)
             .map(|n| (edit_distance(&target, &n.to_ascii_lowercase()), n))
             .collect();
         scored.sort();
-        let limit = (target.len() / 2).max(3);
         let mut out: Vec<&'static str> = Vec::new();
         for (d, n) in scored {
             if d > limit || out.len() >= max {
@@ -166,6 +175,13 @@ mod tests {
         let s = JointId::suggest("r_wirst", 3);
         assert!(s.contains(&"r_wrist"), "{s:?}");
         assert!(JointId::suggest("zzzzzzzzzzzzzzzzzzzzzzzzz", 3).is_empty());
+        // Found by fuzzing: a 9 KB joint name took seconds per suggestion (issue 13).
+        let t0 = std::time::Instant::now();
+        for n in [1_000, 100_000, 10_000_000] {
+            assert!(JointId::suggest(&"l_elbow".repeat(n / 7), 3).is_empty());
+        }
+        assert!(t0.elapsed().as_millis() < 500, "{:?}", t0.elapsed());
+        assert_eq!(JointId::suggest("l_elbowx", 1), ["l_elbow"]);
     }
 
     #[test]

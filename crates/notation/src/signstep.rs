@@ -719,7 +719,8 @@ impl<'a> Parser<'a> {
                         None => {
                             joint_ok = false;
                             let (v, s) = (a.value.clone(), a.span);
-                            let d = self.error_at(s, format!("unknown joint `{v}`"));
+                            let d =
+                                self.error_at(s, format!("unknown joint `{}`", diag::clip(&v, 64)));
                             let near = JointId::suggest(&v, 3);
                             if !near.is_empty() {
                                 d.help.push(format!("did you mean {}?", list(&near)));
