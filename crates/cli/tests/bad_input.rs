@@ -111,6 +111,13 @@ fn many_errors_are_capped() {
     let out = gebaar().arg("check").arg(&p).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1));
-    assert_eq!(stdout.matches(": error: unknown joint").count(), 100);
+    // 100 errors kept; the same message at 100 places is printed once with the others listed.
+    assert_eq!(stdout.matches(": error: unknown joint").count(), 1);
+    assert!(
+        stdout.contains(
+            "  = note: the same error at 99 more places: 3:13, 4:13, 5:13, 6:13, 7:13 and 94 more"
+        ),
+        "{stdout}"
+    );
     assert!(stdout.contains("too many errors; stopped"));
 }

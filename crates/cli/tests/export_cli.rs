@@ -191,7 +191,7 @@ fn bad_output_leaves_no_file() {
     assert_eq!(o.status.code(), Some(1));
     assert!(!out.exists());
     // No temporary files are left beside the outputs.
-    let leftovers: Vec<_> = std::fs::read_dir(tmp("").parent().unwrap())
+    let leftovers: Vec<_> = std::fs::read_dir(tmp("x").parent().unwrap())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".tmp"))
