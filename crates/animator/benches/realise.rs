@@ -87,7 +87,7 @@ fn sample_resolved_frame(bencher: divan::Bencher) {
     let mut i = 0u32;
     bencher.bench_local(|| {
         i = (i + 1) % 60;
-        tl.sample(tl.duration() * i as f32 / 60.0, &mut pose);
+        tl.sample(tl.duration() * i as f64 / 60.0, &mut pose);
         divan::black_box(&pose);
     });
 }

@@ -4,12 +4,17 @@
 use crate::limits::LimitTable;
 use crate::resolve::{self, GoalEvent, GoalReport};
 use crate::timeline::{Op, Scheduled, Segment, Timeline, Track};
-use diag::{Diagnostic, Diagnostics};
+use diag::{Capped, Diagnostic, Diagnostics};
 use hanim::{Body, JointId, Quat, Skeleton, Vec3};
 use notation::{Action, ActionKind, Node, Score, TurnMode};
 
 /// Deepest block nesting the animator accepts (parsers have their own, smaller limits).
 pub const MAX_NESTING: usize = 1024;
+
+/// Warnings a timeline keeps in full; the rest are counted by kind
+/// ([`Timeline::more_warnings`]), so a script with millions of limit violations costs no
+/// more than the checking itself.
+pub const MAX_WARNINGS: usize = 100;
 
 /// How to compile.
 #[derive(Clone, Debug, Default)]
@@ -25,7 +30,9 @@ pub struct CompileOptions<'a> {
 
 struct Pending<'s> {
     action: &'s Action,
-    start: f32,
+    /// On the global clock, in f64: a long script's many short actions add up exactly
+    /// enough (f32 loses a second in 10^6 holds of 1 ms).
+    start: f64,
 }
 
 /// Compiles the score's played action against `skeleton` into a [`Timeline`].
@@ -52,7 +59,7 @@ pub fn compile(
     let mut pending = Vec::new();
     let duration = schedule(body, 0.0, 0, &mut pending)?;
 
-    let mut warnings = Vec::new();
+    let mut warnings = Capped::new(MAX_WARNINGS);
     let mut missing_reported = [false; hanim::tables::JOINT_COUNT];
     let mut by_joint: Vec<Vec<usize>> = vec![Vec::new(); skeleton.len()];
     let mut out_schedule = Vec::with_capacity(pending.len());
@@ -62,7 +69,7 @@ pub fn compile(
         let index = a.joint.and_then(|j| skeleton.index_of(j));
         if let (Some(j), None) = (a.joint, index) {
             if !std::mem::replace(&mut missing_reported[j.index()], true) {
-                warnings.push(articulation_warning(j, a, skeleton));
+                warnings.push_with("missing joint", || articulation_warning(j, a, skeleton));
             }
         }
         out_schedule.push(Scheduled {
@@ -108,8 +115,9 @@ pub fn compile(
         .iter()
         .filter(|p| p.action.kind.is_goal())
         .map(|p| GoalEvent {
-            start: p.start,
-            end: p.start + p.action.duration,
+            // The resolver works in f32 seconds within a goal's span.
+            start: p.start as f32,
+            end: (p.start + p.action.duration) as f32,
             action: p.action,
         })
         .collect();
@@ -130,7 +138,7 @@ pub fn compile(
             Vec::new(),
             &per_joint,
             Vec::new(),
-            Vec::new(),
+            Capped::new(0),
             GoalReport::default(),
         );
         let moved: Vec<bool> = per_joint.iter().map(|v| !v.is_empty()).collect();
@@ -146,6 +154,7 @@ pub fn compile(
             let trans = per_joint[joint]
                 .last()
                 .map_or(Vec3::ZERO, |s| s.translation_after);
+            let (start, end) = (f64::from(start), f64::from(end));
             per_joint[joint].push(Segment {
                 start,
                 end: end.max(start),
@@ -165,13 +174,15 @@ pub fn compile(
                 joint: skeleton.joint_ids()[joint],
                 kind: "turn",
                 hand: None,
-                start,
-                end,
+                start: f64::from(start),
+                end: f64::from(end),
                 span,
                 articulated: true,
             });
         }
-        warnings.extend(resolved.warnings);
+        for w in resolved.warnings {
+            warnings.push(w);
+        }
         report = resolved.report;
         out_schedule.sort_by(|a, b| {
             a.start
@@ -193,12 +204,12 @@ pub fn compile(
 
 /// Flattens per-joint segment lists into a timeline.
 fn assemble(
-    duration: f32,
+    duration: f64,
     joints: usize,
     schedule: Vec<Scheduled>,
     per_joint: &[Vec<Segment>],
     keys: Vec<(f32, Quat)>,
-    warnings: Vec<Diagnostic>,
+    warnings: Capped,
     report: GoalReport,
 ) -> Timeline {
     let mut tracks = Vec::new();
@@ -208,14 +219,14 @@ fn assemble(
             continue;
         }
         let first = segments.len();
-        let mut max_end = f32::NEG_INFINITY;
+        let mut max_end = f64::NEG_INFINITY;
         for s in list {
             max_end = max_end.max(s.end);
             let mut s = *s;
             s.max_end_before = max_end;
             segments.push(s);
         }
-        let mut min_start = f32::INFINITY;
+        let mut min_start = f64::INFINITY;
         for s in segments[first..].iter_mut().rev() {
             min_start = min_start.min(s.start);
             s.min_start_after = min_start;
@@ -232,7 +243,8 @@ fn assemble(
         tracks,
         segments,
         keys,
-        warnings,
+        warnings: warnings.kept,
+        more_warnings: warnings.overflow,
         report,
     }
 }
@@ -244,7 +256,7 @@ fn joint_segments(
     list: &[usize],
     pending: &[Pending<'_>],
     limits: Option<&LimitTable>,
-    warnings: &mut Vec<Diagnostic>,
+    warnings: &mut Capped,
 ) -> Vec<Segment> {
     let mut out = Vec::with_capacity(list.len());
     let mut rot = Quat::IDENTITY;
@@ -277,10 +289,10 @@ fn joint_segments(
         // The animation tracker: check the joint's rotation after this action.
         if let (Some(limit), Op::Relative { .. } | Op::Absolute { .. }) = (limit, op) {
             if let Some((clamped, v)) = limit.clamp(rot) {
-                let name = skeleton.name(joint);
-                let axis = ["x", "y", "z", "its twist axis y"][v.axis];
-                let side = if v.value > v.bound { "upper" } else { "lower" };
-                warnings.push(
+                warnings.push_with("joint limit", || {
+                    let name = skeleton.name(joint);
+                    let axis = ["x", "y", "z", "its twist axis y"][v.axis];
+                    let side = if v.value > v.bound { "upper" } else { "lower" };
                     Diagnostic::warning(
                         a.span,
                         format!(
@@ -291,8 +303,8 @@ fn joint_segments(
                             v.bound.to_degrees()
                         ),
                     )
-                    .with_help(format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit))),
-                );
+                    .with_help(format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit)))
+                });
                 rot = clamped;
                 op = match op {
                     Op::Relative { .. } => {
@@ -313,20 +325,22 @@ fn joint_segments(
                 limit.clamp(q).map(|(_, v)| v)
             });
             if let Some(v) = outside {
-                let name = skeleton.name(joint);
-                let ax = ["x", "y", "z", "its twist axis y"][v.axis];
                 let mut delta = (rot * before.inverse()).normalize();
                 if delta.w < 0.0 {
                     delta = -delta;
                 }
                 let (axis, angle) = delta.to_axis_angle();
-                warnings.push(Diagnostic::warning(
-                    a.span,
-                    format!(
-                        "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
-                        v.value, v.bound, angle
-                    ),
-                ));
+                warnings.push_with("limit on the way", || {
+                    let name = skeleton.name(joint);
+                    let ax = ["x", "y", "z", "its twist axis y"][v.axis];
+                    Diagnostic::warning(
+                        a.span,
+                        format!(
+                            "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
+                            v.value, v.bound, angle
+                        ),
+                    )
+                });
                 op = Op::Relative { axis, angle };
             }
         }
@@ -347,10 +361,10 @@ fn joint_segments(
 /// Places `node` starting at `start` on its block's local clock; returns when it ends.
 fn schedule<'s>(
     node: &'s Node,
-    start: f32,
+    start: f64,
     depth: usize,
     out: &mut Vec<Pending<'s>>,
-) -> Result<f32, Diagnostics> {
+) -> Result<f64, Diagnostics> {
     if depth > MAX_NESTING {
         return Err(Diagnostic::error(
             node.span(),

@@ -14,7 +14,7 @@ pub mod limits;
 pub mod resolve;
 mod timeline;
 
-pub use compile::{compile, CompileOptions, MAX_NESTING};
+pub use compile::{compile, CompileOptions, MAX_NESTING, MAX_WARNINGS};
 pub use limits::{JointLimit, LimitTable};
 pub use resolve::{ContactCheck, GoalReport, OrientCheck, PathCheck};
 pub use timeline::{ease, Scheduled, Timeline};

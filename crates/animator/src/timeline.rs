@@ -1,7 +1,7 @@
 //! The compiled timeline and its sampling.
 
 use crate::resolve::GoalReport;
-use diag::{Diagnostic, Span};
+use diag::{Diagnostic, Overflow, Span};
 use hanim::{BodySide, JointId, Pose, Quat, Vec3};
 
 /// One action as scheduled on the global clock.
@@ -14,8 +14,9 @@ pub struct Scheduled {
     pub kind: &'static str,
     /// The hand a goal moves (`None` for joint actions).
     pub hand: Option<BodySide>,
-    pub start: f32,
-    pub end: f32,
+    /// Seconds on the global clock.
+    pub start: f64,
+    pub end: f64,
     pub span: Span,
     /// False when the skeleton lacks the joint (the action is scheduled but moves nothing).
     pub articulated: bool,
@@ -37,14 +38,14 @@ pub(crate) enum Op {
 /// A timed piece of one joint's track.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Segment {
-    pub start: f32,
-    pub end: f32,
-    pub inv_duration: f32,
+    pub start: f64,
+    pub end: f64,
+    pub inv_duration: f64,
     pub op: Op,
     /// Largest `end` of this and all earlier segments of the track (document order).
-    pub max_end_before: f32,
+    pub max_end_before: f64,
     /// Smallest `start` of this and all later segments of the track.
-    pub min_start_after: f32,
+    pub min_start_after: f64,
     /// The joint's rotation and translation once this and every earlier segment of the track
     /// are complete.
     pub rotation_after: Quat,
@@ -61,7 +62,7 @@ pub(crate) struct Track {
 /// A compiled animation: per-joint tracks of timed segments on one global clock.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timeline {
-    pub(crate) duration: f32,
+    pub(crate) duration: f64,
     pub(crate) joints: usize,
     pub(crate) schedule: Vec<Scheduled>,
     pub(crate) tracks: Vec<Track>,
@@ -69,6 +70,7 @@ pub struct Timeline {
     /// Keys of `Op::Curve` segments: `(time, rotation)`.
     pub(crate) keys: Vec<(f32, Quat)>,
     pub(crate) warnings: Vec<Diagnostic>,
+    pub(crate) more_warnings: Overflow,
     pub(crate) report: GoalReport,
 }
 
@@ -81,7 +83,7 @@ pub fn ease(f: f32) -> f32 {
 
 impl Timeline {
     /// Length in seconds: when the last action ends.
-    pub fn duration(&self) -> f32 {
+    pub fn duration(&self) -> f64 {
         self.duration
     }
 
@@ -90,9 +92,15 @@ impl Timeline {
         &self.schedule
     }
 
-    /// Joint-limit and articulation warnings found while compiling.
+    /// Joint-limit and articulation warnings found while compiling: the first
+    /// [`crate::MAX_WARNINGS`] in full (each with its [`Diagnostic::kind`]).
     pub fn warnings(&self) -> &[Diagnostic] {
         &self.warnings
+    }
+
+    /// Warnings past [`crate::MAX_WARNINGS`], counted by kind.
+    pub fn more_warnings(&self) -> &Overflow {
+        &self.more_warnings
     }
 
     /// What the goal resolver did (contacts, orientations and paths, for checks).
@@ -117,7 +125,7 @@ impl Timeline {
     /// A joint's rotation is the composition, in document order, of its segments, each at
     /// its eased progress: relative turns multiply on the left (`q = q_turn^f · q`), absolute
     /// turns slerp from the current value toward their target, translations add.
-    pub fn sample(&self, t: f32, pose: &mut Pose) {
+    pub fn sample(&self, t: f64, pose: &mut Pose) {
         assert_eq!(
             pose.len(),
             self.joints,
@@ -139,14 +147,15 @@ impl Timeline {
 
     /// Samples at `fps` frames per second: frame `i` is at `i / fps` seconds, from 0 up to
     /// the first frame at or after the end.
-    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f32> {
+    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f64> {
+        let fps = f64::from(fps);
         let n = (self.duration * fps - 1e-4).ceil().max(0.0) as usize;
-        (0..=n).map(move |i| i as f32 / fps)
+        (0..=n).map(move |i| i as f64 / fps)
     }
 }
 
 #[inline]
-fn eval_track(segs: &[Segment], keys: &[(f32, Quat)], t: f32) -> (Quat, Vec3) {
+fn eval_track(segs: &[Segment], keys: &[(f32, Quat)], t: f64) -> (Quat, Vec3) {
     // Segments before `first` are all complete at `t`: start from their folded result.
     let first = segs.partition_point(|s| s.max_end_before <= t);
     let (mut r, mut tr) = if first == 0 {
@@ -162,13 +171,14 @@ fn eval_track(segs: &[Segment], keys: &[(f32, Quat)], t: f32) -> (Quat, Vec3) {
         if t <= s.start {
             continue;
         }
-        let f = ease((t - s.start) * s.inv_duration);
+        let f = ease(((t - s.start) * s.inv_duration) as f32);
         match s.op {
             Op::Relative { axis, angle } => r = Quat::from_axis_angle(axis, angle * f) * r,
             Op::Absolute { target } => r = r.slerp(target, f),
             Op::Trans { displacement } => tr += displacement * f,
             Op::Curve { first, len } => {
-                r = eval_curve(&keys[first as usize..(first + len) as usize], t)
+                // Curve keys are f32 (resolved goals); the clock is f64.
+                r = eval_curve(&keys[first as usize..(first + len) as usize], t as f32)
             }
         }
     }

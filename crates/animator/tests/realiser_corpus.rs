@@ -148,7 +148,7 @@ fn pose_sanity(
                 }
             }
         }
-        let touching = touch_times.iter().any(|&c| (t - c).abs() < 0.2);
+        let touching = touch_times.iter().any(|&c| (t - f64::from(c)).abs() < 0.2);
         for h in &body.hands {
             let s = Vec3A(world[h.chain.shoulder].translation.into());
             let w = Vec3A(world[h.chain.wrist].translation.into());
@@ -188,7 +188,7 @@ fn contact_errors(
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
     let mut out = Vec::new();
     for c in &tl.goal_report().contacts {
-        tl.sample(c.time, &mut pose);
+        tl.sample(f64::from(c.time), &mut pose);
         sk.world_transforms(&pose, &mut world);
         let e = body.posed(&world, c.effector.0, c.effector.1);
         let t = body.posed(&world, c.target.0, c.target.1);

@@ -38,7 +38,7 @@ fn debug_one_sign() {
     let mut pose = avatar.skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()];
     for c in &tl.goal_report().contacts {
-        tl.sample(c.time, &mut pose);
+        tl.sample(f64::from(c.time), &mut pose);
         avatar.skeleton.world_transforms(&pose, &mut world);
         let e = body.posed(&world, c.effector.0, c.effector.1);
         let t = body.posed(&world, c.target.0, c.target.1);

@@ -221,6 +221,7 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
     // malformed files that it then indexes into.
     let v: serde_json::Value = serde_json::from_slice(json)
         .map_err(|e| format!("not a valid glTF file: the JSON is malformed: {e}"))?;
+    crate::gltf_check::accessors(&v)?;
     let accessors = v["accessors"].as_array().map_or(0, |a| a.len());
     // A view's stride must hold one element of every accessor on it (the crate asserts it).
     let views = v["bufferViews"].as_array();
@@ -336,6 +337,7 @@ pub fn load(
     let mut warnings = Vec::new();
     // Buffers.
     let mut buffers: Vec<Vec<u8>> = Vec::new();
+    let mut external_bytes = 0u64;
     for b in gltf.document.buffers() {
         let data = match b.source() {
             gltf::buffer::Source::Bin => gltf.blob.clone().unwrap_or_default(),
@@ -350,13 +352,17 @@ pub fn load(
                     let path = base_dir
                         .map(|d| d.join(uri))
                         .unwrap_or_else(|| Path::new(uri).to_path_buf());
-                    std::fs::read(&path).map_err(|e| {
+                    // Through the avatar file limit, all external buffers together.
+                    let budget = crate::MAX_FILE_BYTES.saturating_sub(external_bytes);
+                    let data = bounded::read(&path, budget).map_err(|e| {
                         err(format!(
-                            "buffer {} (\"{uri}\"): cannot read {}: {e}",
+                            "buffer {} (\"{uri}\"): {}: {e}",
                             b.index(),
                             path.display()
                         ))
-                    })?
+                    })?;
+                    external_bytes += data.len() as u64;
+                    data
                 }
             }
         };

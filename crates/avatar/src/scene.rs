@@ -56,6 +56,15 @@ struct MeshFrag {
 struct JointFrag {
     name: String,
     centre: Vec3,
+    /// The file's pose of this joint: the joints' own transforms (rotation, translation,
+    /// scale) from here up, in the fragment's coordinates.  Everything rigidly attached to
+    /// the joint is at `pose` times where it is with every joint transform at identity (the
+    /// skin's bind pose), so a skinned humanoid is un-posed with its inverse.
+    pose: Affine3A,
+    /// The node's DEF name, if any.
+    def: Option<String>,
+    /// True when the file gave no `name` and the DEF name is used.
+    unnamed: bool,
     parent: Option<usize>,
     limit: Option<FileLimit>,
     skin_index: Vec<i32>,
@@ -110,8 +119,10 @@ impl Fragment {
         for mesh in &mut self.meshes {
             mesh.data = Rc::new(mesh.data.transformed(m));
         }
+        let inv = m.inverse();
         for j in &mut self.joints {
             j.centre = m.transform_point3(j.centre);
+            j.pose = *m * j.pose * inv;
         }
         for s in &mut self.sites {
             s.position = m.transform_point3(s.position);
@@ -326,8 +337,6 @@ pub(crate) struct Scene {
     errors: Vec<Diagnostic>,
     unknown_reported: HashSet<String>,
     nodes: usize,
-    unnamed_joints: Vec<String>,
-    unnamed_joint_span: Option<Span>,
     files: Vec<String>,
 }
 
@@ -344,8 +353,6 @@ impl Scene {
             errors: Vec::new(),
             unknown_reported: HashSet::new(),
             nodes: 0,
-            unnamed_joints: Vec::new(),
-            unnamed_joint_span: None,
             files: Vec::new(),
         }
     }
@@ -1020,19 +1027,13 @@ impl Scene {
             }
         }
         let raw_name = self.string(frame, "name").unwrap_or_default();
-        let name = if raw_name.is_empty() {
-            let n = frame
+        let unnamed = raw_name.is_empty();
+        let name = if unnamed {
+            frame
                 .def
                 .clone()
                 .map(|d| d.trim_start_matches("hanim_").to_string())
-                .unwrap_or_default();
-            if !n.is_empty() {
-                if self.unnamed_joints.is_empty() {
-                    self.unnamed_joint_span = Some(frame.span);
-                }
-                self.unnamed_joints.push(n.clone());
-            }
-            n
+                .unwrap_or_default()
         } else {
             raw_name
         };
@@ -1065,6 +1066,9 @@ impl Scene {
         out.joints.push(JointFrag {
             name,
             centre,
+            pose: Affine3A::IDENTITY,
+            def: frame.def.clone(),
+            unnamed,
             parent: None,
             limit,
             skin_index,
@@ -1113,6 +1117,11 @@ impl Scene {
         out.nodes = f.nodes;
         let m = self.transform_of(frame);
         out.transform(&m);
+        // A joint's own transform is part of the pose of it and everything below it (the
+        // conjugation above is right for plain Transforms, not for joints).
+        for j in &mut out.joints {
+            j.pose *= m;
+        }
         out
     }
 
@@ -1184,6 +1193,49 @@ impl Scene {
         out
     }
 
+    /// A skin is given in its bind pose, every joint transform at identity (the same skin
+    /// coordinates serve a file whose joints carry rotations and its twin whose joints do
+    /// not).  Joint transforms in such a file are an initial pose, not the neutral one: the
+    /// joint centres, sites and rigid meshes are put back where they are in the bind pose,
+    /// so that they agree with the skin.
+    fn unpose_for_skin(&mut self, body: &mut Fragment, at: Option<Span>) {
+        // Joints whose own transform is not at rest (the pose of a parent is in its children's).
+        let posed = body
+            .joints
+            .iter()
+            .filter(|j| {
+                let parent = j.parent.and_then(|p| body.joints.get(p));
+                let own = parent.map_or(j.pose, |p| p.pose.inverse() * j.pose);
+                !own.abs_diff_eq(Affine3A::IDENTITY, 1e-6)
+            })
+            .count();
+        if posed == 0 {
+            return;
+        }
+        let inverse: Vec<Affine3A> = body.joints.iter().map(|j| j.pose.inverse()).collect();
+        for (j, inv) in body.joints.iter_mut().zip(&inverse) {
+            j.centre = inv.transform_point3(j.centre);
+            j.pose = Affine3A::IDENTITY;
+        }
+        for m in &mut body.meshes {
+            if let Some(inv) = m.joint.and_then(|j| inverse.get(j)) {
+                m.data = Rc::new(m.data.transformed(inv));
+            }
+        }
+        for site in &mut body.sites {
+            if let Some(inv) = site.joint.and_then(|j| inverse.get(j)) {
+                site.position = inv.transform_point3(site.position);
+            }
+        }
+        self.warn(
+            at,
+            format!(
+                "{posed} joint{} of this skinned humanoid carry a rotation or translation (an initial pose); the skin's bind pose, with every joint at rest, is used as the neutral pose",
+                if posed == 1 { "" } else { "s" }
+            ),
+        );
+    }
+
     /// Finishes the scene into an avatar.
     pub(crate) fn finish(mut self, default_name: &str) -> Result<Avatar, Diagnostics> {
         while !self.stack.is_empty() {
@@ -1224,6 +1276,17 @@ impl Scene {
                         format!("the file has {n} humanoids; the first is used"),
                     );
                 }
+                if !root.joints.is_empty() {
+                    let n = root.joints.len();
+                    self.warn(
+                        root.joints[0].span,
+                        format!(
+                            "{n} Joint node{} outside the humanoid {} not part of its skeleton; left out",
+                            if n == 1 { "" } else { "s" },
+                            if n == 1 { "is" } else { "are" }
+                        ),
+                    );
+                }
                 let h = root.humanoids.swap_remove(0);
                 let name = if h.name.is_empty() {
                     default_name.to_string()
@@ -1234,6 +1297,9 @@ impl Scene {
             }
         };
         body.viewpoints.extend(std::mem::take(&mut root.viewpoints));
+        if !skin_shapes.is_empty() {
+            self.unpose_for_skin(&mut body, hspan);
+        }
         if body.joints.is_empty() {
             return Err(Diagnostic::error(hspan, "the humanoid has no joints").into());
         }
@@ -1286,19 +1352,38 @@ impl Scene {
                     unknown_names.push(jname.clone());
                 }
             }
-            let canonical =
+            let mut canonical =
                 JointId::from_name(&jname).map_or(jname.clone(), |id| id.name().to_string());
-            if let Some(&existing) = seen_names.get(&canonical) {
+            if seen_names.contains_key(&canonical) {
+                // A second joint of that name (a right hand named `l_...` by mistake): kept as
+                // a joint of its own where the file puts it, under its DEF name; which side
+                // was meant is not guessed.
+                let taken = |n: &str| {
+                    seen_names.contains_key(n)
+                        || JointId::from_name(n)
+                            .is_some_and(|id| seen_names.contains_key(id.name()))
+                };
+                let own = j
+                    .def
+                    .clone()
+                    .filter(|d| !d.is_empty() && !taken(d))
+                    .unwrap_or_else(|| {
+                        (2..)
+                            .map(|k| format!("{}#{k}", j.name))
+                            .find(|n| !taken(n))
+                            .unwrap_or_default()
+                    });
                 let span = j.span;
                 self.warn(
                     span,
                     format!(
-                        "joint {} appears twice; the second is merged into the first",
-                        j.name
+                        "joint {} appears twice; the second is kept as a separate joint named `{}`, attached where the file puts it (scripts move it only by that name)",
+                        diag::clip(&j.name, 64),
+                        diag::clip(&own, 64)
                     ),
                 );
-                new_index[i] = existing;
-                continue;
+                jname = own.clone();
+                canonical = own;
             }
             match b.add(&jname, parent, j.centre) {
                 Ok(k) => {
@@ -1328,9 +1413,12 @@ impl Scene {
             let shown: Vec<String> = unknown_names
                 .iter()
                 .take(8)
-                .map(|n| match JointId::suggest(n, 1).first() {
-                    Some(s) => format!("`{n}` (did you mean {s}?)"),
-                    None => format!("`{n}`"),
+                .map(|n| {
+                    let shown = diag::clip(n, 64);
+                    match JointId::suggest(n, 1).first() {
+                        Some(s) => format!("`{shown}` (did you mean {s}?)"),
+                        None => format!("`{shown}`"),
+                    }
                 })
                 .collect();
             let more = if unknown_names.len() > 8 {
@@ -1352,13 +1440,18 @@ impl Scene {
                 ),
             );
         }
-        if !self.unnamed_joints.is_empty() {
-            let n = self.unnamed_joints.len();
-            let shown = self
-                .unnamed_joints
+        let unnamed: Vec<&str> = order
+            .iter()
+            .filter(|&&i| new_index[i] != usize::MAX && body.joints[i].unnamed)
+            .map(|&i| body.joints[i].name.as_str())
+            .filter(|n| !n.is_empty())
+            .collect();
+        if !unnamed.is_empty() {
+            let n = unnamed.len();
+            let shown = unnamed
                 .iter()
                 .take(8)
-                .cloned()
+                .copied()
                 .collect::<Vec<_>>()
                 .join(", ");
             let more = if n > 8 {
@@ -1366,7 +1459,10 @@ impl Scene {
             } else {
                 String::new()
             };
-            let first = self.unnamed_joint_span;
+            let first = order
+                .iter()
+                .find(|&&i| body.joints[i].unnamed)
+                .map(|&i| body.joints[i].span);
             self.warn(
                 first,
                 format!(

@@ -673,7 +673,7 @@ impl<'a> Resolver<'a> {
         pose: &mut Pose,
         world: &mut [Affine3A],
     ) -> [Option<(ArmPose, Vec<Quat>)>; 2] {
-        self.base.sample(t, pose);
+        self.base.sample(f64::from(t), pose);
         if self.base_still {
             world.copy_from_slice(&self.neutral_world);
         } else {
@@ -840,7 +840,7 @@ impl<'a> Resolver<'a> {
     /// The base animation's pose at `t` (no hands solved): enough for body sites.
     fn base_sample(&self, t: f32) -> (Pose, Vec<Affine3A>) {
         let mut pose = self.body.skeleton.neutral_pose();
-        self.base.sample(t, &mut pose);
+        self.base.sample(f64::from(t), &mut pose);
         let world = if self.base_still {
             self.neutral_world.clone()
         } else {

@@ -10,16 +10,17 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 pub(crate) struct CheckArgs {
-    /// The script (SignSTEP .signstep.xml).
+    /// The script (SignSTEP .signstep.xml, or gzip-compressed), `-` for standard input.
     script: PathBuf,
     /// Check the script against this avatar (VRML97 .wrl, X3D .x3d/.x3dv, glTF .gltf/.glb/.vrm):
     /// a warning for every joint the script moves that the avatar lacks.  Default: the
-    /// embedded avatar.
+    /// embedded avatar; `-` reads it from standard input.
     #[arg(long)]
     avatar: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
+    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let loaded = load(&args.script, &mut out)?;
@@ -29,10 +30,12 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     let limits = LimitTable::anatomical();
     let mut body = None;
     let mut warnings: Vec<Diagnostic> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut more = diag::Overflow::default();
     let mut actions = 0;
     let mut failed = false;
     let mut durations = std::collections::HashMap::new();
-    let mut total = 0.0f32;
+    let mut total = 0.0f64;
     for (li, lib) in score.libraries.iter().enumerate() {
         for (ai, a) in lib.actions.iter().enumerate() {
             if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
@@ -45,10 +48,11 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                     durations.insert((li, ai), tl.duration());
                     total += tl.duration();
                     for w in tl.warnings() {
-                        if !warnings.contains(w) {
+                        if seen.insert((w.span, w.message.clone())) {
                             warnings.push(w.clone());
                         }
                     }
+                    more.merge(tl.more_warnings());
                 }
                 Err(errs) => {
                     print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
@@ -57,11 +61,11 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             }
         }
     }
-    print_diagnostics(&mut out, &loaded.name, &loaded.text, warnings.iter());
+    print_report(&mut out, &loaded.name, &loaded.text, &warnings, &more);
     if failed {
         return Err(Failure);
     }
-    let n_warn = warnings.len() + score.warnings.len();
+    let n_warn = warnings.len() + more.total() + score.warnings.len();
     let duration = durations.get(&score.start).copied().unwrap_or(total);
     let _ = writeln!(
         out,

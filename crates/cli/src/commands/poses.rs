@@ -13,7 +13,7 @@ pub(crate) struct PosesArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Frames per second (0 < N <= 1000).
-    #[arg(long, value_parser = parse_fps)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_fps)]
     fps: f32,
     /// Also give each listed joint's world position ("position": [x, y, z], metres, on the
     /// canonical H-Anim skeleton with default joint centres).
@@ -24,13 +24,13 @@ pub(crate) struct PosesArgs {
 #[derive(Serialize)]
 struct PosesJson<'a> {
     fps: f32,
-    duration: f32,
+    duration: f64,
     frames: Vec<FrameJson<'a>>,
 }
 
 #[derive(Serialize)]
 struct FrameJson<'a> {
-    t: f32,
+    t: f64,
     joints: BTreeMap<&'a str, JointJson>,
 }
 
@@ -71,13 +71,16 @@ pub(crate) fn run(args: &PosesArgs) -> Result<ExitCode, Failure> {
                     )
                 })
                 .collect();
-            frames.push(FrameJson { t, joints });
+            frames.push(FrameJson {
+                t: seconds_json(t),
+                joints,
+            });
         }
         write_json(
             &mut out,
             &PosesJson {
                 fps: args.fps,
-                duration: tl.duration(),
+                duration: seconds_json(tl.duration()),
                 frames,
             },
         )?;

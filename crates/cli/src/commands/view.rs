@@ -13,13 +13,18 @@ pub(crate) struct ViewArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Window size WIDTHxHEIGHT.
-    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    #[arg(long, allow_hyphen_values = true, default_value = "800x600", value_parser = parse_size)]
     size: (u32, u32),
     /// For automated tests: save the window's content as PNG after --frames frames and quit.
     #[arg(long)]
     screenshot: Option<PathBuf>,
     /// With --screenshot: how many frames to show first.
-    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value_t = 5,
+        requires = "screenshot"
+    )]
     frames: u32,
     /// How to draw: `gpu` (wgpu on any adapter, Mesa's software lavapipe/llvmpipe
     /// included), `cpu` (Gebaar's CPU renderer through softbuffer), or `auto` (wgpu on a
@@ -28,16 +33,19 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value = "auto", value_parser = parse_renderer)]
     renderer: viewer::Renderer,
     /// Start paused at this time (seconds) instead of playing from the start.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_at)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", value_parser = parse_at)]
     at: Option<f32>,
 }
 
 pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
     let script = args.script;
+    one_stdin(&[Some(&script.script), script.avatar.as_deref()])?;
+    // Standard input is read once (and kept for reloads); files are watched.
     let mut watch = vec![script.script.clone()];
     if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
         watch.push(a);
     }
+    watch.retain(|p| !bounded::is_stdin(p));
     let title = format!("gebaar view {}", display_name(&script.script));
     let loader: viewer::Loader = Box::new(move || {
         // The same loading as the other commands; its messages become the window's.
@@ -50,7 +58,8 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
                 &loaded.text,
                 loaded.score.warnings.iter(),
             );
-            let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            let mut avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            avatar::figure::add_skeleton_figure(&mut avatar);
             let limits = LimitTable::anatomical();
             let mut body = None;
             match compile_for(
@@ -61,7 +70,13 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
                 &mut body,
             ) {
                 Ok(tl) => {
-                    print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
+                    print_report(
+                        &mut text,
+                        &loaded.name,
+                        &loaded.text,
+                        tl.warnings(),
+                        tl.more_warnings(),
+                    );
                     Ok((avatar, tl))
                 }
                 Err(e) => {

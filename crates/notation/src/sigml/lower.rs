@@ -225,7 +225,7 @@ fn action(joint: Option<JointId>, kind: ActionKind, duration: f32, span: Span) -
     Node::Action(Action {
         joint,
         kind,
-        duration: duration.max(1e-3),
+        duration: f64::from(duration.max(1e-3)),
         span,
     })
 }
@@ -243,7 +243,7 @@ pub fn duration(n: &Node) -> f32 {
     match n {
         Node::Seq(b) => b.children.iter().map(duration).sum(),
         Node::Par(b) => b.children.iter().map(duration).fold(0.0, f32::max),
-        Node::Action(a) => a.duration,
+        Node::Action(a) => a.duration as f32,
     }
 }
 
@@ -252,7 +252,7 @@ pub fn stretch(n: &mut Node, f: f32) {
     match n {
         Node::Seq(b) | Node::Par(b) => b.children.iter_mut().for_each(|c| stretch(c, f)),
         Node::Action(a) => {
-            a.duration *= f;
+            a.duration *= f64::from(f);
             if let ActionKind::Reach(Reach {
                 place: Place::Earlier { seconds },
                 ..
@@ -1313,7 +1313,7 @@ fn strip_paths(n: &mut Node, placed: [bool; 2]) {
                 if placed[p.hand.index()]
                     && matches!(p.kind, PathKind::Straight { .. } | PathKind::Circle { .. })
                 {
-                    *n = hand_hold(p.hand, a.span, a.duration);
+                    *n = hand_hold(p.hand, a.span, a.duration as f32);
                 }
             }
         }
