@@ -1,3 +1,3 @@
-<sigml>
-  <hns_sign/>
-</sigml>
+<html>
+  <body/>
+</html>

@@ -228,7 +228,10 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
         }
         for (d, gap, p) in contact_errors(&tl, avatar, &body) {
             if p == notation::target::Proximity::Touch {
-                worst.push((d, s.file.file_name().unwrap().to_string_lossy().into_owned()));
+                worst.push((
+                    d,
+                    s.file.file_name().unwrap().to_string_lossy().into_owned(),
+                ));
             }
             match p {
                 notation::target::Proximity::Touch => touch.push(d),
@@ -250,7 +253,14 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
     }
     let mut kinds = std::collections::BTreeMap::<String, usize>::new();
     for e in &insane {
-        let k: String = e.split(": ").nth(2).unwrap_or("").chars().filter(|c| !c.is_ascii_digit() && *c != '.').take(40).collect();
+        let k: String = e
+            .split(": ")
+            .nth(2)
+            .unwrap_or("")
+            .chars()
+            .filter(|c| !c.is_ascii_digit() && *c != '.')
+            .take(40)
+            .collect();
         *kinds.entry(k).or_default() += 1;
     }
     for (k, n) in kinds.iter() {

@@ -62,12 +62,24 @@ fn debug_one_sign() {
     }
     if let Ok(j) = std::env::var("JOINT") {
         let ji = avatar.skeleton.find(&j).unwrap();
-        let l = limits.get(avatar.skeleton.joint_ids()[ji].unwrap()).copied();
+        let l = limits
+            .get(avatar.skeleton.joint_ids()[ji].unwrap())
+            .copied();
         for t in tl.frame_times(30.0) {
             tl.sample(t, &mut pose);
             let q = pose.rotations[ji];
             let q = if q.w < 0.0 { -q } else { q };
-            let viol = l.and_then(|l| l.clamp(q)).map(|(_, v)| format!("VIOLATION axis {} {:.1} vs {:.1}", v.axis, v.value.to_degrees(), v.bound.to_degrees())).unwrap_or_default();
+            let viol = l
+                .and_then(|l| l.clamp(q))
+                .map(|(_, v)| {
+                    format!(
+                        "VIOLATION axis {} {:.1} vs {:.1}",
+                        v.axis,
+                        v.value.to_degrees(),
+                        v.bound.to_degrees()
+                    )
+                })
+                .unwrap_or_default();
             eprintln!("{j} t={t:.3} rv {:.1} {viol}", q.to_scaled_axis() * 57.2958);
         }
     }

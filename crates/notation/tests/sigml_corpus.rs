@@ -54,5 +54,23 @@ fn ngt_corpus_parses() {
     }
     eprintln!("{ok} of {} files parse", files.len());
     assert!(files.len() >= 2200);
-    assert_eq!(ok, files.len(), "every NGT file parses");
+    // Four files of the corpus are defective, and say so at the defect.
+    let known: std::collections::BTreeSet<&str> = [
+        "GEVEN-DI{1_3A}.sigml",
+        "TEL_1-GR.sigml",
+        "TOT_ZIENS-SQ.sigml",
+        "ZIEK.sigml",
+    ]
+    .into();
+    let failed: std::collections::BTreeSet<String> = failures
+        .values()
+        .flatten()
+        .map(|f| f.split(':').next().unwrap().to_string())
+        .collect();
+    let failed: std::collections::BTreeSet<&str> = failed.iter().map(String::as_str).collect();
+    assert_eq!(
+        failed, known,
+        "the defective files of the corpus, and only they, fail"
+    );
+    assert_eq!(ok, files.len() - known.len());
 }

@@ -188,7 +188,13 @@ fn recognises_by_content() {
     assert!(!SignStep.recognises(""));
     let p = notation::detect(None, "<signstep/>").unwrap();
     assert_eq!(p.name(), "signstep");
-    assert!(notation::detect(Some(std::path::Path::new("a.sigml")), "<sigml/>").is_none());
+    assert_eq!(
+        notation::detect(Some(std::path::Path::new("a.sigml")), "<sigml/>")
+            .unwrap()
+            .name(),
+        "sigml"
+    );
+    assert!(notation::detect(Some(std::path::Path::new("a.xml")), "<html/>").is_none());
 }
 
 #[test]

@@ -458,7 +458,7 @@ fn single(
                 let (s, e) = rig.ranges[d];
                 if let Some(i) = (s..e).find(|&i| rig.roles[i] == Role::Mcp) {
                     let dir = if toward < digit { 1.0 } else { -1.0 };
-                    rot[i] = rot[i] * Quat::from_axis_angle(rig.spread_axis[i], dir * 10.0 * DEG);
+                    rot[i] *= Quat::from_axis_angle(rig.spread_axis[i], dir * 10.0 * DEG);
                 }
             }
         }
@@ -487,7 +487,7 @@ fn single(
         let [kn, mi, en] = bend_amounts(b);
         let amounts = [kn * 40.0 * DEG, mi * 50.0 * DEG, en * 70.0 * DEG];
         for (k, i) in (s..e).enumerate() {
-            rot[i] = rot[i] * Quat::from_axis_angle(rig.flex_axis[i], amounts[k.min(2)]);
+            rot[i] *= Quat::from_axis_angle(rig.flex_axis[i], amounts[k.min(2)]);
         }
     }
     rot

@@ -209,7 +209,7 @@ pub fn solve(
         let mut parent_c = centres[rig.anchor];
         for (k, &j) in rig.chain.iter().enumerate().take(upto + 1) {
             pos += rot * (centres[j] - parent_c);
-            rot = rot * locals(k);
+            rot *= locals(k);
             parent_c = centres[j];
         }
         (pos, rot)
@@ -217,7 +217,7 @@ pub fn solve(
     let base_local = |k: usize| frame.local[rig.chain[k]];
 
     // 1. Shoulder girdle: raised for high targets, brought forward for far and crossing ones.
-    let mut clav = rig.kc.map(|k| base_local(k)).unwrap_or(Quat::IDENTITY);
+    let mut clav = rig.kc.map(&base_local).unwrap_or(Quat::IDENTITY);
     if let (Some(_), true) = (rig.kc, clavicle_free) {
         let (s0, _) = fk(
             &|k| {
@@ -294,7 +294,11 @@ pub fn solve(
     // The hinge: perpendicular to the upper arm, tilted so that the neutral forearm's own
     // small tilt out of the hinge plane is kept.
     let hc = u.cross(f);
-    let h_perp = if hc.length() > 1e-4 { hc.normalize() } else { e_dir.cross(u).normalize_or(rig.h0) };
+    let h_perp = if hc.length() > 1e-4 {
+        hc.normalize()
+    } else {
+        e_dir.cross(u).normalize_or(rig.h0)
+    };
     let w_dir = f - u * u.dot(f);
     let sin_theta = w_dir.length();
     let h = if sin_theta > 1e-3 {
@@ -309,7 +313,8 @@ pub fn solve(
         let y = (y - x * y.dot(x)).normalize_or(x.any_orthonormal_vector());
         hanim::Mat3::from_cols(x, y, x.cross(y))
     };
-    let r_s_world = Quat::from_mat3(&(frame_of(u, h) * frame_of(rig.u0, rig.h0).transpose())).normalize();
+    let r_s_world =
+        Quat::from_mat3(&(frame_of(u, h) * frame_of(rig.u0, rig.h0).transpose())).normalize();
     let mut shoulder = (parent_rot.inverse() * r_s_world).normalize();
     // The hinge angle that brings the neutral forearm onto f.
     let cos_alpha = (1.0 - rig.sin_alpha * rig.sin_alpha).sqrt();

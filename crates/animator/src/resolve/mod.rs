@@ -234,6 +234,9 @@ struct Resolver<'a> {
     report: GoalReport,
 }
 
+/// Each hand's arm solution and finger rotations at a sample (`None`: not moved).
+type HandSolutions = [Option<(ArmPose, Vec<Quat>)>; 2];
+
 /// Eased fraction of a segment at `t`.
 fn frac(t0: f32, t1: f32, t: f32) -> f32 {
     if t1 <= t0 {
@@ -361,7 +364,7 @@ impl<'a> Resolver<'a> {
                     }
                     let phase = (d as f32 - 2.0) * 0.22;
                     let wave = 0.5 - 0.5 * (std::f32::consts::TAU * (p.cycles * f - phase)).cos();
-                    v[i] = v[i] * play_flex(&ctx.rig, i, 0.35 * wave * env);
+                    v[i] *= play_flex(&ctx.rig, i, 0.35 * wave * env);
                 }
             }
         }
@@ -382,7 +385,7 @@ impl<'a> Resolver<'a> {
         let f = ctx.hand.frame;
         for o in &ctx.osc {
             if t > o.t0 && t < o.t1 {
-                q = q * path::wrist_turn(
+                q *= path::wrist_turn(
                     o.motion,
                     o.amplitude,
                     o.cycles,
@@ -645,7 +648,16 @@ impl<'a> Resolver<'a> {
                 let r = Quat::from_axis_angle(axis.normalize(), angle);
                 rot = (r * rot).normalize();
                 goal = p_world + r * lever;
-                best = ik::solve(&ctx.arm, frame, centres, goal, rot, best_sw, self.limits, ctx.clavicle_free);
+                best = ik::solve(
+                    &ctx.arm,
+                    frame,
+                    centres,
+                    goal,
+                    rot,
+                    best_sw,
+                    self.limits,
+                    ctx.clavicle_free,
+                );
             }
         }
         // The hand inside the body: move the wrist out and solve again.
@@ -658,7 +670,9 @@ impl<'a> Resolver<'a> {
                 break;
             }
         }
-        if std::env::var_os("GEBAAR_DEBUG").is_some() && ((goal - target).length() > 0.03 || best.miss > 0.03) {
+        if std::env::var_os("GEBAAR_DEBUG").is_some()
+            && ((goal - target).length() > 0.03 || best.miss > 0.03)
+        {
             eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}°", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees());
         }
         ctx.last_swivel.set(Some(best_sw));
@@ -667,12 +681,7 @@ impl<'a> Resolver<'a> {
 
     /// Samples the whole body at `t`: the base animation, then both hands (a hand that
     /// reaches the other one after it), written into `pose` and `world`.
-    fn pose_at(
-        &self,
-        t: f32,
-        pose: &mut Pose,
-        world: &mut [Affine3A],
-    ) -> [Option<(ArmPose, Vec<Quat>)>; 2] {
+    fn pose_at(&self, t: f32, pose: &mut Pose, world: &mut [Affine3A]) -> HandSolutions {
         self.base.sample(f64::from(t), pose);
         if self.base_still {
             world.copy_from_slice(&self.neutral_world);
@@ -830,7 +839,7 @@ impl<'a> Resolver<'a> {
     }
 
     /// A whole-body sample at `t` in fresh buffers.
-    fn sample(&self, t: f32) -> (Pose, Vec<Affine3A>, [Option<(ArmPose, Vec<Quat>)>; 2]) {
+    fn sample(&self, t: f32) -> (Pose, Vec<Affine3A>, HandSolutions) {
         let mut pose = self.body.skeleton.neutral_pose();
         let mut world = vec![Affine3A::IDENTITY; self.body.skeleton.len()];
         let arms = self.pose_at(t, &mut pose, &mut world);
@@ -1050,7 +1059,12 @@ impl<'a> Resolver<'a> {
 
     /// How far hands (each `(side, wrist, time)`, with its orientation and shape then)
     /// must move along `away` to be out of the body (0 when they are).
-    fn clear_distance(&self, world: &[Affine3A], hands: &[(BodySide, Vec3, f32)], away: Vec3) -> f32 {
+    fn clear_distance(
+        &self,
+        world: &[Affine3A],
+        hands: &[(BodySide, Vec3, f32)],
+        away: Vec3,
+    ) -> f32 {
         let body = self.body;
         let vols = body.volumes.posed(&body.skeleton, world);
         let centres = body.skeleton.centres();
@@ -1071,7 +1085,10 @@ impl<'a> Resolver<'a> {
         }
         let mut d = 0.0;
         for _ in 0..30 {
-            let worst = pts.iter().map(|p| vols.depth(*p + away * d)).fold(0.0, f32::max);
+            let worst = pts
+                .iter()
+                .map(|p| vols.depth(*p + away * d))
+                .fold(0.0, f32::max);
             if worst <= 0.0 {
                 break;
             }
@@ -1088,8 +1105,16 @@ impl<'a> Resolver<'a> {
         let c = self.body.skeleton.centres();
         let out = rot_of(&world[self.body.torso_joint]).inverse() * out;
         match ctx.rig.joints.iter().position(|&(j, _)| j == site.joint) {
-            Some(i) => Pivot { joint: Some(i), offset: site.position - c[site.joint], out },
-            None => Pivot { joint: None, offset: site.position - c[ctx.hand.chain.wrist], out },
+            Some(i) => Pivot {
+                joint: Some(i),
+                offset: site.position - c[site.joint],
+                out,
+            },
+            None => Pivot {
+                joint: None,
+                offset: site.position - c[ctx.hand.chain.wrist],
+                out,
+            },
         }
     }
 
@@ -1127,12 +1152,18 @@ impl<'a> Resolver<'a> {
         let arm = body.measures.arm_length;
         // Goals that go to the other hand come after that hand's goals starting together.
         let depends = |g: &GoalEvent| match &g.action.kind {
-            ActionKind::Reach(r) => matches!(r.place, Place::OtherHand { .. } | Place::OtherArm { .. }),
+            ActionKind::Reach(r) => {
+                matches!(r.place, Place::OtherHand { .. } | Place::OtherArm { .. })
+            }
             ActionKind::Constellation(c) => !c.both_move,
             _ => false,
         };
         let mut order: Vec<&GoalEvent> = goals.iter().collect();
-        order.sort_by(|a, b| a.start.total_cmp(&b.start).then(depends(a).cmp(&depends(b))));
+        order.sort_by(|a, b| {
+            a.start
+                .total_cmp(&b.start)
+                .then(depends(a).cmp(&depends(b)))
+        });
         for g in order {
             let (t0, t1) = (g.start, g.end);
             let span = g.action.span;
@@ -1255,14 +1286,20 @@ impl<'a> Resolver<'a> {
                             let p = spot.point + spot.away * g_m;
                             let mut wrist = p - e;
                             if !two_hands && r.proximity != Proximity::Touch {
-                                wrist += spot.away * self.clear_distance(&world1, &[(side, wrist, t1)], spot.away);
+                                wrist += spot.away
+                                    * self.clear_distance(&world1, &[(side, wrist, t1)], spot.away);
                             }
                             let anchor_joint = spot.joint;
                             // Reach check.
                             let s_pos = Vec3::from(world1[self.hc(side).arm.shoulder].translation);
                             let over = (wrist - s_pos).length() - self.hc(side).arm.reach();
                             self.warn_reach(side, over, &Self::place_name(place), span);
-                            let pivot = sites.first().filter(|_| matches!(r.proximity, Proximity::Touch | Proximity::Close)).map(|s| self.pivot_of(side, s, spot.away, &world1));
+                            let pivot = sites
+                                .first()
+                                .filter(|_| {
+                                    matches!(r.proximity, Proximity::Touch | Proximity::Close)
+                                })
+                                .map(|s| self.pivot_of(side, s, spot.away, &world1));
                             self.push_loc(
                                 side,
                                 t0,
@@ -1347,7 +1384,11 @@ impl<'a> Resolver<'a> {
         let dom = c.dominant;
         let other = dom.other();
         // The other hand solved (its parts are what the dominant hand goes to).
-        let world1 = if self.hc(other).loc.is_empty() { self.base_sample(t1).1 } else { self.sample(t1).1 };
+        let world1 = if self.hc(other).loc.is_empty() {
+            self.base_sample(t1).1
+        } else {
+            self.sample(t1).1
+        };
         let rot = self.torso_rot(&world1);
         // The direction from the other hand's contact toward the dominant one's.
         let n0 = rot * (Vec3::X * dom.sign());
@@ -1368,7 +1409,9 @@ impl<'a> Resolver<'a> {
         }
         let (ed, eo, sd, so) = picks.unwrap();
         let g = place::pair_gap(c.proximity, arm);
-        let placed_spot = c.place.as_ref().and_then(|(at, second, prox)| place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| (s, *prox)));
+        let placed_spot = c.place.as_ref().and_then(|(at, second, prox)| {
+            place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| (s, *prox))
+        });
         let placed_away = placed_spot.map(|(s, _)| s.away);
         let placed = placed_spot.map(|(s, prox)| {
             let d = place::gap(prox, s.head, arm);
@@ -1416,8 +1459,21 @@ impl<'a> Resolver<'a> {
                 span,
             );
             let other_wrist = self.hc(other).hand.chain.wrist;
-            let pd = sd.first().map(|s| self.pivot_of(dom, s, rot * Vec3::Z, &world1));
-            self.push_loc(dom, t0, t1, wd, other_wrist, &world1, None, false, touch, pd);
+            let pd = sd
+                .first()
+                .map(|s| self.pivot_of(dom, s, rot * Vec3::Z, &world1));
+            self.push_loc(
+                dom,
+                t0,
+                t1,
+                wd,
+                other_wrist,
+                &world1,
+                None,
+                false,
+                touch,
+                pd,
+            );
         }
         if let (Some(a), Some(b)) = (sd.first(), so.first()) {
             self.report.contacts.push(ContactCheck {
@@ -1704,17 +1760,34 @@ mod debug_tests {
             </sign_manual></hamgestural_sign></sigml>"#;
         let score = notation::sigml::Sigml.parse("x", text).unwrap();
         let sk = hanim::Skeleton::canonical(3);
-        let body = Body::build(&BodyInput { skeleton: &sk, sites: &[], probe: None });
+        let body = Body::build(&BodyInput {
+            skeleton: &sk,
+            sites: &[],
+            probe: None,
+        });
         let limits = LimitTable::anatomical();
-        let tl = compile(&score, &sk, &CompileOptions { limits: Some(&limits), action: None, body: Some(&body) }).unwrap();
+        let tl = compile(
+            &score,
+            &sk,
+            &CompileOptions {
+                limits: Some(&limits),
+                action: None,
+                body: Some(&body),
+            },
+        )
+        .unwrap();
         let el = sk.find("r_elbow").unwrap();
         let mut pose = sk.neutral_pose();
         let mut prev = Quat::IDENTITY;
         for k in 0..=15 {
             let t = 0.45 * k as f32 / 15.0;
-            tl.sample(t, &mut pose);
+            tl.sample(f64::from(t), &mut pose);
             let q = pose.rotations[el];
-            assert!(q.angle_between(prev) < 25f32.to_radians(), "t={t}: the elbow jumps {:.0}°", q.angle_between(prev).to_degrees());
+            assert!(
+                q.angle_between(prev) < 25f32.to_radians(),
+                "t={t}: the elbow jumps {:.0}°",
+                q.angle_between(prev).to_degrees()
+            );
             prev = q;
         }
     }

@@ -1000,7 +1000,7 @@ fn body_sites(
         menton.position - fwd * 0.018 * s,
         under_n,
         derived,
-        format!("{}", menton.from),
+        menton.from.to_string(),
         hp,
         0.04 * s,
     );
@@ -1341,7 +1341,7 @@ fn volumes(ctx: &Ctx, m: &Measures, sites: &[BodySite], torso: usize, head: usiz
     for (la, row) in radii.iter_mut().enumerate() {
         for (a, r) in row.iter_mut().enumerate() {
             let dir = RadialBall::direction(la, a);
-            let rzz = if dir.z >= 0.0 { rz * 0.95 } else { rz * 0.95 };
+            let rzz = rz * 0.95;
             let est =
                 1.0 / ((dir.x / rx).powi(2) + (dir.y / ry).powi(2) + (dir.z / rzz).powi(2)).sqrt();
             *r = est * 0.92;

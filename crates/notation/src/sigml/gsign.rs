@@ -152,6 +152,7 @@ pub struct ConstellationSpec {
 
 /// A posture element.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // short-lived parse values; boxing buys nothing
 pub enum Posture {
     Hand(HandConfig),
     SplitHand(HandConfig, HandConfig),

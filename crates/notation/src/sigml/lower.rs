@@ -510,9 +510,9 @@ fn reach(hand: Hand, g: &Goal, arc: Option<Arc>, halt: bool, d: f32, span: Span)
 
 /// Applies the shape fields of a handconfig to a shape.
 fn apply_shape(cur: &ShapeSpec, f: &ShapeFields, cfg: &HandConfig) -> ShapeSpec {
-    let mut s = if f.base.is_some() {
+    let mut s = if let Some(base) = f.base {
         // A new base handshape: its modifiers are the ones written with it.
-        let mut s = ShapeSpec::base(f.base.unwrap());
+        let mut s = ShapeSpec::base(base);
         s.exempt = cfg.exempt.unwrap_or(Digits::NONE);
         s.opposed = cfg.opposed;
         s.contact_pair = cfg.contact_pair;
@@ -766,7 +766,10 @@ fn posture_actions(
     if let Some((c, both_move)) = &ch.pair {
         if lone {
             if let Some(g) = st.last_goal[st.dom.index()].clone() {
-                let g = Goal { proximity: c.contact.unwrap_or(Proximity::Touch), ..g };
+                let g = Goal {
+                    proximity: c.contact.unwrap_or(Proximity::Touch),
+                    ..g
+                };
                 out.push(reach(st.dom, &g, arc, halt, d, span));
                 return out;
             }
@@ -1427,10 +1430,10 @@ fn lower_manual(m: &Manual, st: &mut St, first: bool, last: bool, lw: &mut Lower
             }
             Motion::Repeat { motion, .. } => any_split(motion, f),
             Motion::Target { motion, target, .. } => {
-                target.iter().any(|p| f(p)) || any_split(motion, f)
+                target.iter().any(&mut *f) || any_split(motion, f)
             }
             Motion::Directed { target, .. } | Motion::Circular { target, .. } => {
-                target.iter().any(|p| f(p))
+                target.iter().any(&mut *f)
             }
             _ => false,
         }
