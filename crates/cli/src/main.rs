@@ -45,7 +45,7 @@ enum Command {
     ///
     /// Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
     /// play/pause, Left/Right step 0.1 s, Home to the start, L loop, + and - speed
-    /// (0.25x to 2x), 1-5 camera presets (front, left, right, three-quarter, top), R reload,
+    /// (0.25x to 2x), 1-7 camera presets (signing, signing-3q, front, left, right, three-quarter, top), R reload,
     /// W show/hide warnings, Q or Esc quit.  The script and the avatar reload when their
     /// files change; while the last reload failed its error is written in a red panel at
     /// the top (the last good animation keeps playing), and warnings (joint limits,

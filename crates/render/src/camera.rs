@@ -13,8 +13,16 @@ pub struct Camera {
     pub fov_y: f32,
 }
 
-/// The named camera presets.
-pub const PRESETS: &[&str] = &["front", "left", "right", "three-quarter", "top"];
+/// The named camera presets (`signing` is the default of `gebaar render` and `view`).
+pub const PRESETS: &[&str] = &[
+    "signing",
+    "signing-3q",
+    "front",
+    "left",
+    "right",
+    "three-quarter",
+    "top",
+];
 
 impl Camera {
     /// World to view (right-handed, looking down -z).
@@ -49,7 +57,15 @@ impl Camera {
     /// A preset framing the signing space of `avatar`: from the waist to above the head,
     /// and as wide as both arms' reach to the sides, in front of the body.
     /// `left` and `right` are the avatar's left and right side.
+    ///
+    /// `signing` and `signing-3q` (a slight three-quarter view from the avatar's right)
+    /// frame the signer as interpreters are filmed: from above the head to the hips, with
+    /// the whole signing space in front of the body, so that the face (hairline to chin)
+    /// fills at least a fifth of the frame's height.
     pub fn preset(name: &str, avatar: &Avatar, aspect: f32) -> Option<Camera> {
+        if let Some(c) = signing_camera(name, avatar, aspect) {
+            return Some(c);
+        }
         let (centre, half) = signing_space(avatar);
         let fov_y = 30f32.to_radians();
         // Distance so that the box fits both vertically and horizontally.
@@ -109,4 +125,52 @@ pub fn signing_space(avatar: &Avatar) -> (Vec3, Vec3) {
         ((hi.z - lo.z) * 0.5 + 0.25).max(0.3),
     );
     (centre, half)
+}
+
+/// The `signing` and `signing-3q` cameras.
+fn signing_camera(name: &str, avatar: &Avatar, aspect: f32) -> Option<Camera> {
+    let dir = match name {
+        "signing" => Vec3::new(0.0, 0.04, 1.0).normalize(),
+        // About 22° toward the avatar's right (its dominant hand for most signers).
+        "signing-3q" => Vec3::new(-0.37, 0.04, 0.93).normalize(),
+        _ => return None,
+    };
+    let s = &avatar.skeleton;
+    let (lo, hi) = avatar.bounds();
+    let c = |n: &str| s.find(n).map(|i| s.centres()[i]);
+    let height = (hi.y - lo.y).max(0.1);
+    // Top of the head (the highest geometry, or where a head of H-Anim proportions ends),
+    // and the hips.
+    let top = hi.y;
+    let hips = c("l_hip")
+        .zip(c("r_hip"))
+        .map(|(l, r)| (l.y + r.y) * 0.5)
+        .or(c("sacroiliac").map(|p| p.y))
+        .unwrap_or(lo.y + height * 0.53);
+    let y0 = hips - height * 0.015;
+    let y1 = top + height * 0.02;
+    let half_h = ((y1 - y0) * 0.5).max(0.05);
+    // Width: both hands' reach in front of the chest (elbows bent), with a margin.
+    let half_w = match (c("l_shoulder"), c("r_shoulder")) {
+        (Some(l), Some(r)) => ((l.x - r.x).abs() * 0.5 + (height * 0.2)).max(half_h * 0.6),
+        _ => (hi.x - lo.x) * 0.35,
+    };
+    let mid_x = match (c("l_shoulder"), c("r_shoulder")) {
+        (Some(l), Some(r)) => (l.x + r.x) * 0.5,
+        _ => (lo.x + hi.x) * 0.5,
+    };
+    // The plane the frame is fitted in: the front of the chest, where the hands sign.
+    let front = c("skullbase").map_or(hi.z, |p| p.z + height * 0.05);
+    let centre = Vec3::new(mid_x, (y0 + y1) * 0.5, front);
+    let fov_y = 24f32.to_radians();
+    let t = (fov_y * 0.5).tan();
+    let d_v = half_h / t;
+    let d_h = half_w / (t * aspect.max(0.1));
+    let dist = d_v.max(d_h);
+    Some(Camera {
+        eye: centre + dir * dist,
+        target: centre,
+        up: Vec3::Y,
+        fov_y,
+    })
 }

@@ -6,7 +6,7 @@
 //!
 //! Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
 //! play/pause, ←/→ step 0.1 s, Home to the start, L loop on/off, +/− speed (0.25×–2×),
-//! 1–5 camera presets (front, left, right, three-quarter, top), R reload, W show/hide
+//! 1–7 camera presets (signing, signing-3q, front, left, right, three-quarter, top), R reload, W show/hide
 //! warnings, Q or Esc quit.  The script and avatar reload when their files change on disk;
 //! while a reload fails the last good animation stays on screen under a red panel with
 //! the error written in it (and in the title); warnings (joint limits, articulation) are
@@ -133,7 +133,7 @@ impl App {
             Ok(s) => {
                 if self.orbit.is_none() {
                     let (w, h) = self.opts.size;
-                    self.orbit = Camera::preset("front", &s.avatar, w as f32 / h as f32)
+                    self.orbit = Camera::preset("signing", &s.avatar, w as f32 / h as f32)
                         .map(|c| Orbit::from_camera(&c));
                 }
                 self.t = self.t.min(s.timeline.duration());
@@ -439,11 +439,13 @@ impl ApplicationHandler for App {
                         "-" | "_" => self.speed = (self.speed / 2.0).max(0.25),
                         "r" | "R" => self.reload(),
                         "w" | "W" => self.show_warnings = !self.show_warnings,
-                        "1" => self.preset("front"),
-                        "2" => self.preset("left"),
-                        "3" => self.preset("right"),
-                        "4" => self.preset("three-quarter"),
-                        "5" => self.preset("top"),
+                        "1" => self.preset("signing"),
+                        "2" => self.preset("signing-3q"),
+                        "3" => self.preset("front"),
+                        "4" => self.preset("left"),
+                        "5" => self.preset("right"),
+                        "6" => self.preset("three-quarter"),
+                        "7" => self.preset("top"),
                         _ => {}
                     },
                     _ => {}
@@ -520,7 +522,7 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
     let (w, h) = opts.size;
     let orbit = first
         .as_ref()
-        .and_then(|f| Camera::preset("front", &f.avatar, w as f32 / h as f32))
+        .and_then(|f| Camera::preset("signing", &f.avatar, w as f32 / h as f32))
         .map(|c| Orbit::from_camera(&c));
     let stamps_now = stamps(&opts.watch);
     let paused_at = opts.paused_at;

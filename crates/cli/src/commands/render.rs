@@ -21,8 +21,10 @@ pub(crate) struct RenderArgs {
     /// Frame size WIDTHxHEIGHT (16..=8192 each).
     #[arg(long, default_value = "640x480", value_parser = parse_size)]
     size: (u32, u32),
-    /// Camera preset: front, left, right, three-quarter or top.
-    #[arg(long, default_value = "front")]
+    /// Camera preset: signing (head to hips, the face at least a fifth of the frame),
+    /// signing-3q (the same from slightly to the avatar's right), front, left, right,
+    /// three-quarter or top (these frame the whole signing space from the waist up).
+    #[arg(long, default_value = "signing")]
     camera: String,
     /// Explicit camera position x,y,z (metres); overrides --camera.
     #[arg(long, value_parser = parse_vec3, requires = "look_at")]
