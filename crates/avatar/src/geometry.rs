@@ -10,6 +10,8 @@ pub struct MeshData {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub colors: Option<Vec<[f32; 3]>>,
+    /// Texture coordinates per vertex, when the geometry has them.
+    pub uvs: Option<Vec<[f32; 2]>>,
     pub triangles: Vec<[u32; 3]>,
     /// For each output vertex, the index of the input coordinate it came from (used to map
     /// H-Anim skin weights, which are given per coordinate).
@@ -34,6 +36,7 @@ impl MeshData {
                 .map(|n| Vec3::from(normal_m * hanim::Vec3A::from(*n)).normalize_or_zero())
                 .collect(),
             colors: self.colors.clone(),
+            uvs: self.uvs.clone(),
             triangles: if mirror {
                 self.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()
             } else {
@@ -63,6 +66,10 @@ pub struct FaceSet<'a> {
     pub colors: Option<&'a [[f32; 3]]>,
     pub color_index: &'a [i32],
     pub color_per_vertex: bool,
+    /// Texture coordinates (always per vertex), by `tex_coord_index` per corner or, when
+    /// that is empty, by coordinate.
+    pub tex_coords: Option<&'a [[f32; 2]]>,
+    pub tex_coord_index: &'a [i32],
 }
 
 /// Problems found while building a face set (reported as warnings by the caller).
@@ -264,10 +271,27 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         fs.colors.is_none() || (fs.color_per_vertex && fs.color_index.is_empty());
     let normal_per_coord =
         smooth || (given_normals && fs.normal_per_vertex && fs.normal_index.is_empty());
+    // Texture coordinates by coordinate keep per-coordinate sharing possible too.
+    let tex_per_coord = fs.tex_coords.is_none() || fs.tex_coord_index.is_empty();
+    let mut uvs: Vec<[f32; 2]> = Vec::new();
+    let tex_of = |fi: usize, c: u32| -> [f32; 2] {
+        let Some(tc) = fs.tex_coords else {
+            return [0.0; 2];
+        };
+        let i = if fs.tex_coord_index.is_empty() {
+            Some(corners[c as usize] as usize)
+        } else {
+            let (s0, _, _, first) = faces[fi];
+            fs.tex_coord_index
+                .get(first as usize + (c - s0) as usize)
+                .and_then(|&i| usize::try_from(i).ok())
+        };
+        i.and_then(|i| tc.get(i)).copied().unwrap_or([0.0; 2])
+    };
 
     let mut out = MeshData::default();
     let mut colors: Vec<[f32; 3]> = Vec::new();
-    if normal_per_coord && colour_per_coord {
+    if normal_per_coord && colour_per_coord && tex_per_coord {
         // One output vertex per used coordinate.
         let mut map = vec![u32::MAX; n_coords];
         let mut sums = if smooth {
@@ -298,12 +322,13 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                     });
                     out.source_index.push(coord);
                     colors.push(colour_of(fi as usize, c).unwrap_or([0.8; 3]));
+                    uvs.push(tex_of(fi as usize, c));
                 }
                 tri[k] = map[coord as usize];
             }
             out.triangles.push(tri);
         }
-    } else if flat && fs.colors.is_none() {
+    } else if flat && fs.colors.is_none() && tex_per_coord {
         // Flat faces: the vertices of one face are shared within it only.
         let mut last_face = u32::MAX;
         let mut local: Vec<(u32, u32)> = Vec::new();
@@ -322,6 +347,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                         out.positions.push(fs.coords[coord as usize]);
                         out.normals.push(face_normals[fi as usize]);
                         out.source_index.push(coord);
+                        uvs.push(tex_of(fi as usize, c));
                         local.push((coord, v));
                         v
                     }
@@ -330,7 +356,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
             out.triangles.push(tri);
         }
-    } else if !given_normals && !flat && fs.colors.is_none() {
+    } else if !given_normals && !flat && fs.colors.is_none() && tex_per_coord {
         // Crease angle between 0 and π, no colours: per coordinate, faces whose averaged
         // normals come out equal share a vertex.  Compressed rows of the faces around each
         // coordinate, with the vertex each (coordinate, face) pair uses.
@@ -371,6 +397,9 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                         out.positions.push(fs.coords[coord]);
                         out.normals.push(n);
                         out.source_index.push(coord as u32);
+                        if let Some(tc) = fs.tex_coords {
+                            uvs.push(tc.get(coord).copied().unwrap_or([0.0; 2]));
+                        }
                         (out.positions.len() - 1) as u32
                     }
                 };
@@ -408,7 +437,8 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 }
             }
         }
-        let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3]), u32, FxBuild> = HashMap::default();
+        let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3], [u32; 2]), u32, FxBuild> =
+            HashMap::default();
         for &(t, fi) in &tris {
             let fi = fi as usize;
             let mut tri = [0u32; 3];
@@ -432,16 +462,19 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                     sum.try_normalize().unwrap_or(fnorm)
                 };
                 let color = colour_of(fi, c);
+                let uv = tex_of(fi, c);
                 let key = (
                     coord,
                     n.to_array().map(f32::to_bits),
                     color.unwrap_or([0.0; 3]).map(f32::to_bits),
+                    uv.map(f32::to_bits),
                 );
                 let v = *dedupe.entry(key).or_insert_with(|| {
                     out.positions.push(fs.coords[coord as usize]);
                     out.normals.push(n);
                     out.source_index.push(coord);
                     colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
+                    uvs.push(uv);
                     (out.positions.len() - 1) as u32
                 });
                 tri[k] = v;
@@ -452,7 +485,36 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
     if fs.colors.is_some() {
         out.colors = Some(colors);
     }
+    if fs.tex_coords.is_some() {
+        out.uvs = Some(uvs);
+    }
     (out, issues)
+}
+
+/// Default texture coordinates of a face set without any (VRML97 §6.24, X3D §13.3.6):
+/// s along the longest side of the box around it, t along the second longest, scaled by
+/// the longest so that the texture keeps its aspect.
+pub fn box_texture_coordinates(positions: &[Vec3]) -> Vec<[f32; 2]> {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for p in positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let size = (hi - lo).max(Vec3::ZERO);
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|&a, &b| size[b].total_cmp(&size[a]).then(a.cmp(&b)));
+    let (s_axis, t_axis) = (axes[0], axes[1]);
+    let len = size[s_axis].max(1e-12);
+    positions
+        .iter()
+        .map(|p| {
+            [
+                (p[s_axis] - lo[s_axis]) / len,
+                (p[t_axis] - lo[t_axis]) / len,
+            ]
+        })
+        .collect()
 }
 
 /// Newell's polygon normal (length = twice the area); robust for concave polygons.

@@ -522,6 +522,83 @@ pub fn load(
         warnings.push(Diagnostic::warning(None, format!("{} of {} joints could not be identified as H-Anim joints (they {why}): {shown}{more}", unidentified.len(), skeleton.len())));
     }
 
+    // Textures: each image decoded once per pair of wrap modes, on first use.
+    let mut textures: Vec<crate::model::Texture> = Vec::new();
+    let mut texture_of: HashMap<(usize, bool, bool), Option<u32>> = HashMap::new();
+    let mut texture = |info: &gltf::texture::Info, warnings: &mut Vec<Diagnostic>| -> Option<u32> {
+        let tex = info.texture();
+        let sampler = tex.sampler();
+        let rep = |m: gltf::texture::WrappingMode| m != gltf::texture::WrappingMode::ClampToEdge;
+        let (rs, rt) = (rep(sampler.wrap_s()), rep(sampler.wrap_t()));
+        let image = tex.source();
+        let key = (image.index(), rs, rt);
+        if let Some(&t) = texture_of.get(&key) {
+            return t;
+        }
+        let decoded = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let start = view.offset();
+                let end = start.saturating_add(view.length());
+                match buffers
+                    .get(view.buffer().index())
+                    .and_then(|b| b.get(start..end))
+                {
+                    Some(bytes) => {
+                        crate::texture::decode(bytes, &format!("image {}", image.index()))
+                    }
+                    None => Err("its buffer view is outside the buffer".into()),
+                }
+            }
+            gltf::image::Source::Uri { uri, .. } => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    match rest
+                        .split_once(";base64,")
+                        .and_then(|(_, p)| base64_decode(p))
+                    {
+                        Some(bytes) => {
+                            crate::texture::decode(&bytes, &format!("image {}", image.index()))
+                        }
+                        None => Err("unsupported data URI".into()),
+                    }
+                } else {
+                    match crate::texture::local_path(base_dir, uri) {
+                        Some(path) => crate::texture::read(&path)
+                            .map_err(|e| format!("{}: {e}", path.display())),
+                        None => Err("a network URL (never fetched)".into()),
+                    }
+                }
+            }
+        };
+        let r = match decoded {
+            Ok(mut t) => {
+                if let gltf::image::Source::Uri { uri, .. } = image.source() {
+                    if !uri.starts_with("data:") {
+                        t.source = uri.to_string();
+                    }
+                }
+                t.repeat_s = rs;
+                t.repeat_t = rt;
+                textures.push(t);
+                Some((textures.len() - 1) as u32)
+            }
+            Err(e) => {
+                let name = match image.source() {
+                    gltf::image::Source::Uri { uri, .. } if !uri.starts_with("data:") => {
+                        format!("\"{uri}\"")
+                    }
+                    _ => format!("{}", image.index()),
+                };
+                warnings.push(Diagnostic::warning(
+                    None,
+                    format!("texture image {name} cannot be used ({e}); the surfaces using it are drawn without it"),
+                ));
+                None
+            }
+        };
+        texture_of.insert(key, r);
+        r
+    };
+
     // Meshes.
     let mut meshes = Vec::new();
     let mut skins = Vec::new();
@@ -616,12 +693,55 @@ pub fn load(
                         .map(|v| (v * sp.specular_factor()).clamp(0.0, 1.0))
                 })
                 .unwrap_or([0.0; 3]);
+            // Base colour texture, through its texture coordinates (glTF's v runs down
+            // the image, ours up) and KHR_texture_transform.
+            let mut tex = None;
+            let mut uvs = None;
+            if let Some(info) = pbr.base_color_texture() {
+                if let Some(t) = texture(&info, &mut warnings) {
+                    let tt = info.texture_transform();
+                    let set = tt
+                        .as_ref()
+                        .and_then(|t| t.tex_coord())
+                        .unwrap_or(info.tex_coord());
+                    if let Some(tc) = reader.read_tex_coords(set) {
+                        let v: Vec<[f32; 2]> = tc.into_f32().collect();
+                        if v.len() == positions.len() {
+                            let (off, rot, sc) = tt
+                                .map(|t| (t.offset(), t.rotation(), t.scale()))
+                                .unwrap_or(([0.0; 2], 0.0, [1.0; 2]));
+                            let (sn, cs) = rot.sin_cos();
+                            uvs = Some(
+                                v.into_iter()
+                                    .map(|[u, w]| {
+                                        let (u, w) = (u * sc[0], w * sc[1]);
+                                        let (u, w) = (cs * u + sn * w, -sn * u + cs * w);
+                                        [u + off[0], 1.0 - (w + off[1])]
+                                    })
+                                    .collect(),
+                            );
+                            tex = Some(t);
+                        } else {
+                            warnings.push(Diagnostic::warning(
+                                None,
+                                format!(
+                                    "mesh {}: {} texture coordinates for {} positions; drawn without its texture",
+                                    mesh.index(),
+                                    v.len(),
+                                    positions.len()
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
             let material = Material {
                 diffuse: [c[0], c[1], c[2]],
                 transparency: 1.0 - c[3],
                 double_sided: mat.double_sided(),
                 specular,
                 shininess: ((1.0 - pbr.roughness_factor()) / 0.8).clamp(0.0, 1.0),
+                texture: tex,
             };
             // One normal per position, or computed ones (with a warning when the file's
             // NORMAL accessor has a different count).
@@ -691,6 +811,7 @@ pub fn load(
                         positions: out_p,
                         normals: out_n,
                         colors: None,
+                        uvs,
                         triangles,
                         material,
                         influences,
@@ -708,6 +829,7 @@ pub fn load(
                             .map(|x| nm.transform_vector3(*x).normalize_or_zero())
                             .collect(),
                         colors: None,
+                        uvs,
                         triangles: if m.determinant() < 0.0 {
                             triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()
                         } else {
@@ -760,6 +882,9 @@ pub fn load(
         skins,
         sites,
         viewpoints: Vec::new(),
+        textures,
+        rest_pose: crate::model::RestPose::Neutral,
+        skinning: crate::model::Skinning::Linear,
         warnings,
     })
 }

@@ -8,12 +8,16 @@ pub mod geometry;
 pub mod gltf_loader;
 mod model;
 mod scene;
+pub mod texture;
 pub mod values;
 mod vrml;
 pub mod write_x3d;
 mod x3d_xml;
 
-pub use model::{Avatar, FileLimit, Format, Influences, Material, Mesh, Site, Skin, Viewpoint};
+pub use model::{
+    Avatar, FileLimit, Format, Influences, Material, Mesh, RestPose, Site, Skin, Skinning, Texture,
+    Viewpoint,
+};
 pub use scene::Limits;
 pub use x3d_xml::X3dXml;
 

@@ -49,6 +49,9 @@ pub struct Material {
     /// Both faces of each triangle are visible (VRML/X3D `solid FALSE`, glTF
     /// `doubleSided`); otherwise back faces may be culled.
     pub double_sided: bool,
+    /// Index into [`Avatar::textures`] of the image that colours the surface (multiplied
+    /// by `diffuse`), read through the mesh's texture coordinates.
+    pub texture: Option<u32>,
 }
 
 impl Default for Material {
@@ -60,8 +63,92 @@ impl Default for Material {
             shininess: 0.2,
             transparency: 0.0,
             double_sided: false,
+            texture: None,
         }
     }
+}
+
+/// A decoded texture image: sRGB RGBA, 8 bits a channel, rows top to bottom (the image's
+/// first row is `t` = 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    /// Where it came from (a file name, or a description of embedded data).
+    pub source: String,
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+    /// Texture coordinates outside 0–1 repeat (otherwise they are clamped).
+    pub repeat_s: bool,
+    pub repeat_t: bool,
+}
+
+impl Texture {
+    /// The colour at texture coordinates (`s`, `t`), bilinearly filtered, as sRGB 0–1.
+    pub fn sample(&self, s: f32, t: f32) -> [f32; 4] {
+        let (w, h) = (self.width.max(1) as usize, self.height.max(1) as usize);
+        if self.rgba.len() < w * h * 4 {
+            return [1.0; 4];
+        }
+        let wrap = |x: f32, n: usize, repeat: bool| -> f32 {
+            let x = if x.is_finite() { x } else { 0.0 };
+            let x = if repeat {
+                x - x.floor()
+            } else {
+                x.clamp(0.0, 1.0)
+            };
+            x * n as f32 - 0.5
+        };
+        let fx = wrap(s, w, self.repeat_s);
+        // t = 1 is the first row.
+        let fy = wrap(1.0 - t, h, self.repeat_t);
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (ax, ay) = (fx - x0, fy - y0);
+        let idx = |x: f32, n: usize, repeat: bool| -> usize {
+            let i = x as i64;
+            if repeat {
+                i.rem_euclid(n as i64) as usize
+            } else {
+                i.clamp(0, n as i64 - 1) as usize
+            }
+        };
+        let (xa, xb) = (idx(x0, w, self.repeat_s), idx(x0 + 1.0, w, self.repeat_s));
+        let (ya, yb) = (idx(y0, h, self.repeat_t), idx(y0 + 1.0, h, self.repeat_t));
+        let px = |x: usize, y: usize, c: usize| self.rgba[(y * w + x) * 4 + c] as f32 / 255.0;
+        let mut out = [0.0; 4];
+        for (c, o) in out.iter_mut().enumerate() {
+            let top = px(xa, ya, c) * (1.0 - ax) + px(xb, ya, c) * ax;
+            let bottom = px(xa, yb, c) * (1.0 - ax) + px(xb, yb, c) * ax;
+            *o = top * (1.0 - ay) + bottom * ay;
+        }
+        out
+    }
+}
+
+/// Whether the avatar's geometry came in the H-Anim neutral pose or was brought to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RestPose {
+    /// The file's bind pose is the neutral pose.
+    Neutral,
+    /// The file's bind pose (a T- or A-pose) was turned into the neutral pose on load.
+    Normalised,
+}
+
+impl RestPose {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RestPose::Neutral => "neutral",
+            RestPose::Normalised => "normalised",
+        }
+    }
+}
+
+/// How skins blend their joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Skinning {
+    /// Linear blend skinning (H-Anim, glTF).
+    Linear,
+    /// Dual-quaternion skinning (keeps the volume of twisted wrists and elbows).
+    DualQuaternion,
 }
 
 /// A triangle mesh rigidly attached to one joint.
@@ -76,6 +163,8 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     /// Per-vertex colours, when the file gives them (they replace the diffuse colour).
     pub colors: Option<Vec<[f32; 3]>>,
+    /// Texture coordinates (s, t), one per position, when the mesh is textured.
+    pub uvs: Option<Vec<[f32; 2]>>,
     /// Counter-clockwise triangles (front faces).
     pub triangles: Vec<[u32; 3]>,
     pub material: Material,
@@ -91,6 +180,8 @@ pub struct Skin {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub colors: Option<Vec<[f32; 3]>>,
+    /// Texture coordinates, one per position, when the skin is textured.
+    pub uvs: Option<Vec<[f32; 2]>>,
     pub triangles: Vec<[u32; 3]>,
     pub material: Material,
     /// One entry per position.
@@ -141,6 +232,11 @@ pub struct Avatar {
     pub skins: Vec<Skin>,
     pub sites: Vec<Site>,
     pub viewpoints: Vec<Viewpoint>,
+    /// Texture images, referred to by [`Material::texture`].
+    pub textures: Vec<Texture>,
+    /// Whether the file was in the neutral pose or was brought to it.
+    pub rest_pose: RestPose,
+    pub skinning: Skinning,
     /// What the loader noticed (unknown nodes, unresolved Inlines, ...).
     pub warnings: Vec<Diagnostic>,
 }

@@ -8,11 +8,12 @@
 //! is kept.
 
 use crate::geometry::{self, FaceSet, MeshData};
-use crate::model::{Avatar, FileLimit, Format, Material, Mesh, Site, Skin, Viewpoint};
+use crate::model::{Avatar, FileLimit, Format, Material, Mesh, Site, Skin, Texture, Viewpoint};
 use crate::values::{self, ValueError};
 use diag::{Diagnostic, Diagnostics, Span};
 use hanim::{Affine3A, JointId, Quat, SkeletonBuilder, Vec3};
 use std::collections::{HashMap, HashSet};
+use std::path::PathBuf;
 use std::rc::Rc;
 
 /// Resource limits for loading.
@@ -96,6 +97,11 @@ pub(crate) struct Fragment {
     coords: Option<Rc<Vec<Vec3>>>,
     normals: Option<Rc<Vec<Vec3>>>,
     colors: Option<Rc<Vec<[f32; 3]>>>,
+    /// A texture node's image (index into the scene's textures; `None` inside when the
+    /// image could not be read), an Appearance's texture transform, texture coordinates.
+    texture: Option<Option<u32>>,
+    tex_transform: Option<TexTransform>,
+    tex_coords: Option<Rc<Vec<[f32; 2]>>>,
     /// Joint names referenced by USE in a humanoid's `joints` list.
     referenced_joints: Vec<String>,
     /// Node count, for the expansion limit.
@@ -209,6 +215,10 @@ enum Kind {
     Normal,
     Color,
     Viewpoint,
+    /// ImageTexture, PixelTexture.
+    Texture,
+    TextureTransform,
+    TextureCoordinate,
     /// Parsed and deliberately ignored (sensors, interpolators, scripts, lights, ...).
     Ignored,
     Unknown,
@@ -239,6 +249,9 @@ fn kind_of(name: &str) -> Kind {
         "Normal" => Kind::Normal,
         "Color" | "ColorRGBA" => Kind::Color,
         "Viewpoint" | "OrthoViewpoint" => Kind::Viewpoint,
+        "ImageTexture" | "PixelTexture" => Kind::Texture,
+        "TextureTransform" => Kind::TextureTransform,
+        "TextureCoordinate" => Kind::TextureCoordinate,
         "WorldInfo"
         | "NavigationInfo"
         | "Background"
@@ -264,10 +277,6 @@ fn kind_of(name: &str) -> Kind {
         | "Sound"
         | "AudioClip"
         | "MovieTexture"
-        | "ImageTexture"
-        | "PixelTexture"
-        | "TextureCoordinate"
-        | "TextureTransform"
         | "MultiTexture"
         | "Text"
         | "FontStyle"
@@ -329,6 +338,36 @@ pub(crate) struct Scene {
     unnamed_joints: Vec<String>,
     unnamed_joint_span: Option<Span>,
     files: Vec<String>,
+    /// The folder texture URLs resolve against: the main file's, then each Inline'd
+    /// file's while it is read.
+    base_dirs: Vec<Option<PathBuf>>,
+    textures: Vec<Texture>,
+    /// Loaded texture files (path, repeatS, repeatT) → texture, `None` when it failed.
+    texture_files: HashMap<(PathBuf, bool, bool), Option<u32>>,
+}
+
+/// An X3D TextureTransform: `Tc' = −C × S × R × C × T × Tc`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TexTransform {
+    center: [f32; 2],
+    rotation: f32,
+    scale: [f32; 2],
+    translation: [f32; 2],
+}
+
+impl TexTransform {
+    fn apply(&self, uv: [f32; 2]) -> [f32; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let p = [
+            uv[0] + self.translation[0] + self.center[0],
+            uv[1] + self.translation[1] + self.center[1],
+        ];
+        let r = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
+        [
+            r[0] * self.scale[0] - self.center[0],
+            r[1] * self.scale[1] - self.center[1],
+        ]
+    }
 }
 
 impl Scene {
@@ -347,6 +386,144 @@ impl Scene {
             unnamed_joints: Vec::new(),
             unnamed_joint_span: None,
             files: Vec::new(),
+            base_dirs: Vec::new(),
+            textures: Vec::new(),
+            texture_files: HashMap::new(),
+        }
+    }
+
+    /// The folder the main file's texture URLs resolve against.
+    pub(crate) fn set_base_dir(&mut self, dir: Option<&std::path::Path>) {
+        self.base_dirs = vec![dir.map(PathBuf::from)];
+    }
+
+    /// The texture an ImageTexture's URLs name: the first local file that decodes
+    /// (network URLs are never fetched).  One warning per file that cannot be used.
+    fn image_texture(&mut self, frame: &Frame) -> Option<u32> {
+        let urls = match frame.fields.get("url") {
+            Some((t, _)) => {
+                let v = values::strings(t);
+                if v.is_empty() && !t.trim().is_empty() {
+                    vec![t.trim().to_string()]
+                } else {
+                    v
+                }
+            }
+            None => Vec::new(),
+        };
+        let repeat_s = self.boolean(frame, "repeatS", true);
+        let repeat_t = self.boolean(frame, "repeatT", true);
+        let base = self.base_dirs.last().cloned().flatten();
+        let mut tried = Vec::new();
+        for u in &urls {
+            let Some(path) = crate::texture::local_path(base.as_deref(), u) else {
+                continue;
+            };
+            let key = (path.clone(), repeat_s, repeat_t);
+            if let Some(&r) = self.texture_files.get(&key) {
+                if r.is_some() {
+                    return r;
+                }
+                continue;
+            }
+            match crate::texture::read(&path) {
+                Ok(mut t) => {
+                    t.source = u.clone();
+                    t.repeat_s = repeat_s;
+                    t.repeat_t = repeat_t;
+                    self.textures.push(t);
+                    let i = (self.textures.len() - 1) as u32;
+                    self.texture_files.insert(key, Some(i));
+                    return Some(i);
+                }
+                Err(e) => {
+                    self.texture_files.insert(key, None);
+                    tried.push(format!("\"{u}\" ({}: {e})", path.display()));
+                }
+            }
+        }
+        if !tried.is_empty() {
+            let remote = urls.len() - tried.len();
+            let also = if remote > 0 {
+                format!(
+                    "; {remote} network URL{} not fetched",
+                    if remote == 1 { "" } else { "s" }
+                )
+            } else {
+                String::new()
+            };
+            self.warn(
+                frame.span,
+                format!(
+                    "texture {} cannot be used{also}; the surfaces using it are drawn without it",
+                    tried.join(", ")
+                ),
+            );
+        } else if !urls.is_empty()
+            && urls
+                .iter()
+                .all(|u| crate::texture::local_path(None, u).is_none())
+        {
+            self.warn(
+                frame.span,
+                format!(
+                    "texture {} is not a local file (network URLs are never fetched); the surfaces using it are drawn without it",
+                    urls.iter().map(|u| format!("\"{u}\"")).collect::<Vec<_>>().join(", ")
+                ),
+            );
+        }
+        None
+    }
+
+    fn pixel_texture(&mut self, frame: &Frame) -> Option<u32> {
+        let (t, _) = frame.fields.get("image")?;
+        let mut vals = Vec::new();
+        for w in t.split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']') {
+            if w.is_empty() {
+                continue;
+            }
+            let v = if let Some(h) = w.strip_prefix("0x").or_else(|| w.strip_prefix("0X")) {
+                u64::from_str_radix(h, 16).ok().map(|v| v as f64)
+            } else {
+                w.parse::<f64>().ok()
+            };
+            match v {
+                Some(v) => vals.push(v),
+                None => {
+                    self.warn(
+                        frame.span,
+                        format!(
+                            "PixelTexture image: `{w}` is not a number; the texture is not used"
+                        ),
+                    );
+                    return None;
+                }
+            }
+            if vals.len() > crate::texture::MAX_PIXELS as usize + 3 {
+                break;
+            }
+        }
+        match crate::texture::pixel_image(&vals) {
+            Ok(mut tex) => {
+                tex.repeat_s = self.boolean(frame, "repeatS", true);
+                tex.repeat_t = self.boolean(frame, "repeatT", true);
+                self.textures.push(tex);
+                Some((self.textures.len() - 1) as u32)
+            }
+            Err(e) => {
+                self.warn(
+                    frame.span,
+                    format!("PixelTexture image: {e}; the texture is not used"),
+                );
+                None
+            }
+        }
+    }
+
+    fn vec2(&mut self, frame: &Frame, name: &str, default: [f32; 2]) -> [f32; 2] {
+        match self.floats(frame, name) {
+            Some(v) if v.len() >= 2 && v[0].is_finite() && v[1].is_finite() => [v[0], v[1]],
+            _ => default,
         }
     }
 
@@ -354,10 +531,18 @@ impl Scene {
     /// the text (their spans would point into the wrong file).
     pub(crate) fn enter_file(&mut self, name: &str) {
         self.files.push(name.to_string());
+        self.base_dirs.push(
+            std::path::Path::new(name)
+                .parent()
+                .map(std::path::Path::to_path_buf),
+        );
     }
 
     pub(crate) fn leave_file(&mut self) {
         self.files.pop();
+        if self.base_dirs.len() > 1 {
+            self.base_dirs.pop();
+        }
     }
 
     fn locate(&self, span: Option<Span>, msg: String) -> (Option<Span>, String) {
@@ -751,6 +936,7 @@ impl Scene {
                 let mut geometry = None;
                 let mut solid = true;
                 let mut material = Material::default();
+                let mut tex_transform = None;
                 for (field, child, kind) in children {
                     match (field.as_str(), kind) {
                         ("geometry", _) => {
@@ -761,12 +947,35 @@ impl Scene {
                             if let Some(m) = child.material {
                                 material = m;
                             }
+                            tex_transform = child.tex_transform;
                         }
                         _ => {}
                     }
                 }
                 let mut f = Fragment::default();
                 material.double_sided = !solid;
+                if let (Some(g), Some(_)) = (&mut geometry, material.texture) {
+                    // Texture coordinates: the geometry's, or the default mapping over the
+                    // box around it (VRML97 §6.24); then the Appearance's transform.
+                    let mut data = (**g).clone();
+                    let mut uvs = data
+                        .uvs
+                        .take()
+                        .unwrap_or_else(|| geometry::box_texture_coordinates(&data.positions));
+                    if let Some(tt) = tex_transform {
+                        for uv in &mut uvs {
+                            *uv = tt.apply(*uv);
+                        }
+                    }
+                    data.uvs = Some(uvs);
+                    *g = Rc::new(data);
+                } else if let Some(g) = &mut geometry {
+                    if g.uvs.is_some() {
+                        let mut data = (**g).clone();
+                        data.uvs = None;
+                        *g = Rc::new(data);
+                    }
+                }
                 if let Some(g) = geometry {
                     if !g.is_empty() {
                         f.meshes.push(MeshFrag {
@@ -781,9 +990,13 @@ impl Scene {
             }
             Kind::Appearance => {
                 let mut f = Fragment::default();
+                let mut texture = None;
                 for (field, child, _) in children {
-                    if field == "material" {
-                        f.material = child.material;
+                    match field.as_str() {
+                        "material" => f.material = child.material,
+                        "texture" => texture = child.texture.flatten(),
+                        "textureTransform" => f.tex_transform = child.tex_transform,
+                        _ => {}
                     }
                 }
                 if f.material.is_none() {
@@ -793,7 +1006,47 @@ impl Scene {
                         ..Material::default()
                     });
                 }
+                if let (Some(m), Some(t)) = (&mut f.material, texture) {
+                    // An RGB texture replaces the diffuse colour (VRML97 §4.14, X3D
+                    // lighting model).
+                    m.texture = Some(t);
+                    m.diffuse = [1.0, 1.0, 1.0];
+                }
                 f
+            }
+            Kind::Texture => {
+                let t = if frame.type_name == "PixelTexture" {
+                    self.pixel_texture(&frame)
+                } else {
+                    self.image_texture(&frame)
+                };
+                Fragment {
+                    texture: Some(t),
+                    ..Default::default()
+                }
+            }
+            Kind::TextureTransform => {
+                let tt = TexTransform {
+                    center: self.vec2(&frame, "center", [0.0, 0.0]),
+                    rotation: self.scalar(&frame, "rotation", 0.0),
+                    scale: self.vec2(&frame, "scale", [1.0, 1.0]),
+                    translation: self.vec2(&frame, "translation", [0.0, 0.0]),
+                };
+                Fragment {
+                    tex_transform: Some(tt),
+                    ..Default::default()
+                }
+            }
+            Kind::TextureCoordinate => {
+                let v = self.floats(&frame, "point").unwrap_or_default();
+                let pts: Vec<[f32; 2]> = v
+                    .chunks_exact(2)
+                    .map(|c| [c[0], c[1]].map(|x| if x.is_finite() { x } else { 0.0 }))
+                    .collect();
+                Fragment {
+                    tex_coords: Some(Rc::new(pts)),
+                    ..Default::default()
+                }
             }
             Kind::Material => {
                 let mut m = Material::default();
@@ -940,12 +1193,13 @@ impl Scene {
         frame: &Frame,
         children: Vec<(String, Fragment, Kind)>,
     ) -> Fragment {
-        let (mut coords, mut normals, mut colors) = (None, None, None);
+        let (mut coords, mut normals, mut colors, mut tex_coords) = (None, None, None, None);
         for (field, child, _) in children {
             match field.as_str() {
                 "coord" => coords = child.coords,
                 "normal" => normals = child.normals,
                 "color" => colors = child.colors,
+                "texCoord" => tex_coords = child.tex_coords,
                 _ => {}
             }
         }
@@ -977,6 +1231,11 @@ impl Scene {
         } else {
             Vec::new()
         };
+        let tex_coord_index = if frame.kind == Kind::FaceSet {
+            self.ints(frame, "texCoordIndex").unwrap_or_default()
+        } else {
+            Vec::new()
+        };
         let fs = FaceSet {
             coords: &coords,
             coord_index: &coord_index,
@@ -992,6 +1251,8 @@ impl Scene {
             colors: colors.as_deref().map(Vec::as_slice),
             color_index: &color_index,
             color_per_vertex: self.boolean(frame, "colorPerVertex", true),
+            tex_coords: tex_coords.as_deref().map(Vec::as_slice),
+            tex_coord_index: &tex_coord_index,
         };
         let (data, issues) = geometry::face_set(&fs);
         if issues.out_of_range > 0 {
@@ -1396,6 +1657,7 @@ impl Scene {
                 positions: data.positions,
                 normals: data.normals,
                 colors: data.colors,
+                uvs: data.uvs,
                 triangles: data.triangles,
                 material: m.material,
             });
@@ -1448,6 +1710,7 @@ impl Scene {
                     positions: data.positions,
                     normals: data.normals,
                     colors: data.colors,
+                    uvs: data.uvs,
                     triangles: data.triangles,
                     material,
                     influences,
@@ -1464,6 +1727,9 @@ impl Scene {
             skins,
             sites,
             viewpoints: body.viewpoints,
+            textures: self.textures,
+            rest_pose: crate::model::RestPose::Neutral,
+            skinning: crate::model::Skinning::Linear,
             warnings: self.warnings,
         })
     }
@@ -1509,6 +1775,9 @@ fn default_container(kind: Kind) -> &'static str {
         Kind::Coordinate => "coord",
         Kind::Normal => "normal",
         Kind::Color => "color",
+        Kind::Texture => "texture",
+        Kind::TextureTransform => "textureTransform",
+        Kind::TextureCoordinate => "texCoord",
         _ => "children",
     }
 }

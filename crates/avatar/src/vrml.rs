@@ -42,6 +42,7 @@ impl AvatarLoader for Classic {
 
     fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
         let mut scene = Scene::new(ctx.source_name, self.format, ctx.limits);
+        scene.set_base_dir(ctx.base_dir.as_deref());
         let mut inline_stack = vec![PathBuf::from(ctx.source_name)];
         if let Err(e) = feed(
             &mut scene,

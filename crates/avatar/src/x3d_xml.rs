@@ -38,6 +38,7 @@ impl AvatarLoader for X3dXml {
 
     fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
         let mut scene = Scene::new(ctx.source_name, Format::X3dXml, ctx.limits);
+        scene.set_base_dir(ctx.base_dir.as_deref());
         let main = std::path::Path::new(ctx.source_name);
         let mut stack = vec![main.canonicalize().unwrap_or_else(|_| main.to_path_buf())];
         feed(&mut scene, text, ctx.base_dir.as_deref(), &mut stack).map_err(Diagnostics::from)?;

@@ -140,6 +140,7 @@ fn several_skeleton_roots_share_one_parent() {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: vec![Vec3::Z; 3],
             colors: None,
+            uvs: None,
             triangles: tri,
             material: avatar::Material::default(),
             influences: vec![
@@ -150,6 +151,9 @@ fn several_skeleton_roots_share_one_parent() {
         }],
         sites: Vec::new(),
         viewpoints: Vec::new(),
+        textures: Vec::new(),
+        rest_pose: avatar::RestPose::Neutral,
+        skinning: avatar::Skinning::Linear,
         warnings: Vec::new(),
         skeleton,
     };

@@ -16,8 +16,8 @@ pub use camera::{signing_space, Camera, PRESETS};
 pub use raster::{linear_to_srgb, srgb_to_linear, DrawMesh, Image, Raster, Style};
 pub use shade::{camera_lights, Lights};
 
-use avatar::Avatar;
-use hanim::{Affine3A, Mat4, Vec3};
+use avatar::{Avatar, Skinning};
+use hanim::{Affine3A, Mat4, Quat, Vec3, Vec4};
 
 /// Per-frame vertex buffers of a posed avatar, reused between frames (one per thread).
 #[derive(Default)]
@@ -25,6 +25,37 @@ pub struct Posed {
     meshes: Vec<(Vec<Vec3>, Vec<Vec3>)>,
     skins: Vec<(Vec<Vec3>, Vec<Vec3>)>,
     matrices: Vec<Mat4>,
+    /// Per joint, the same rigid transform as a unit dual quaternion (real, dual part).
+    duals: Vec<(Vec4, Vec4)>,
+}
+
+/// A rigid transform (rotation `q`, then translation `t`) as a dual quaternion.
+fn dual_quat(q: Quat, t: Vec3) -> (Vec4, Vec4) {
+    let r = Vec4::from(q);
+    // dual = ½ · (t, 0) · q
+    let (x, y, z) = (t.x, t.y, t.z);
+    let d = Vec4::new(
+        0.5 * (x * q.w + y * q.z - z * q.y),
+        0.5 * (-x * q.z + y * q.w + z * q.x),
+        0.5 * (x * q.y - y * q.x + z * q.w),
+        0.5 * (-x * q.x - y * q.y - z * q.z),
+    );
+    (r, d)
+}
+
+/// Applies a blended (not yet normalised) dual quaternion to a point and a normal.
+#[inline]
+fn apply_dual(real: Vec4, dual: Vec4, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let len = real.length();
+    if len < 1e-12 {
+        return (p, n);
+    }
+    let (r, d) = (real / len, dual / len);
+    let q = Quat::from_vec4(r);
+    // translation = 2 · dual · conj(real)
+    let (rv, dv) = (Vec3::new(r.x, r.y, r.z), Vec3::new(d.x, d.y, d.z));
+    let t = 2.0 * (dv * r.w - rv * d.w + rv.cross(dv));
+    (q * p + t, q * n)
 }
 
 /// The colour of a material as linear RGB (materials hold sRGB-style 0–1 values, as
@@ -60,6 +91,39 @@ impl Posed {
             n.extend(m.normals.iter().map(|v| s.transform_vector3(*v)));
         }
         self.skins.resize_with(avatar.skins.len(), Default::default);
+        if avatar.skinning == Skinning::DualQuaternion {
+            self.duals.clear();
+            self.duals.extend(self.matrices.iter().map(|m| {
+                let (_, r, t) = m.to_scale_rotation_translation();
+                dual_quat(r.normalize(), t)
+            }));
+            for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
+                p.clear();
+                n.clear();
+                for ((v, nv), inf) in sk.positions.iter().zip(&sk.normals).zip(&sk.influences) {
+                    let (mut real, mut dual) = (Vec4::ZERO, Vec4::ZERO);
+                    let mut pivot = None;
+                    for &(j, w) in inf {
+                        if w > 0.0 {
+                            let (r, d) = self
+                                .duals
+                                .get(j as usize)
+                                .copied()
+                                .unwrap_or((Vec4::W, Vec4::ZERO));
+                            // The shorter way round: the same hemisphere as the first.
+                            let first = *pivot.get_or_insert(r);
+                            let w = if r.dot(first) < 0.0 { -w } else { w };
+                            real += r * w;
+                            dual += d * w;
+                        }
+                    }
+                    let (pp, nn) = apply_dual(real, dual, *v, *nv);
+                    p.push(pp);
+                    n.push(nn);
+                }
+            }
+            return;
+        }
         for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
             p.clear();
             n.clear();
@@ -91,6 +155,8 @@ impl Posed {
                 triangles: &m.triangles,
                 colour: linear(m.material.diffuse),
                 colors: m.colors.as_deref(),
+                uvs: m.uvs.as_deref(),
+                texture: texture_of(avatar, &m.material, m.uvs.as_deref()),
                 specular: m.material.specular.iter().sum::<f32>() / 3.0,
                 shininess: m.material.shininess,
                 double_sided: m.material.double_sided,
@@ -103,6 +169,8 @@ impl Posed {
                 triangles: &s.triangles,
                 colour: linear(s.material.diffuse),
                 colors: s.colors.as_deref(),
+                uvs: s.uvs.as_deref(),
+                texture: texture_of(avatar, &s.material, s.uvs.as_deref()),
                 specular: s.material.specular.iter().sum::<f32>() / 3.0,
                 shininess: s.material.shininess,
                 double_sided: s.material.double_sided,
@@ -110,6 +178,16 @@ impl Posed {
         }
         out
     }
+}
+
+/// The texture a material shows, when the mesh has texture coordinates for it.
+fn texture_of<'a>(
+    avatar: &'a Avatar,
+    m: &avatar::Material,
+    uvs: Option<&[[f32; 2]]>,
+) -> Option<&'a avatar::Texture> {
+    uvs?;
+    avatar.textures.get(m.texture? as usize)
 }
 
 /// Renders one frame of `avatar` in the pose `world` (joint frames) into `out`.

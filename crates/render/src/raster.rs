@@ -44,6 +44,9 @@ pub struct DrawMesh<'a> {
     /// Linear RGB.
     pub colour: [f32; 3],
     pub colors: Option<&'a [[f32; 3]]>,
+    /// Texture coordinates and the texture they read (which multiplies the colour).
+    pub uvs: Option<&'a [[f32; 2]]>,
+    pub texture: Option<&'a avatar::Texture>,
     pub specular: f32,
     pub shininess: f32,
     /// Draw back faces too (otherwise they are culled).
@@ -400,7 +403,7 @@ impl Raster {
         self.meshes.clear();
         self.meshes.extend(meshes.iter().map(|m| MeshShade {
             colour: m.colour,
-            vertex_colours: m.colors.is_some(),
+            vertex_colours: m.colors.is_some() || (m.texture.is_some() && m.uvs.is_some()),
             specular: 0.04 + m.specular,
             exponent: 4.0 + m.shininess * 96.0,
         }));
@@ -670,18 +673,33 @@ impl Raster {
         let base = if s.vertex_colours {
             let t = &self.tris[id as usize - 1];
             let m = &frame.meshes[s.mesh as usize];
-            let c = m.colors.unwrap_or_default();
             let tri = m.triangles[s.index as usize];
-            let (ka, kb, kc) = (c[tri[0] as usize], c[tri[1] as usize], c[tri[2] as usize]);
             let e0 = (t.e0 + t.e0x * dx + t.e0y * dy).max(0.0);
             let e1 = (t.e1 + t.e1x * dx + t.e1y * dy).max(0.0);
             let e2 = (1.0 - e0 - e1).max(0.0);
             let (b0, b1, b2) = (e0 * s.inv_w[0], e1 * s.inv_w[1], e2 * s.inv_w[2]);
             let inv = 1.0 / (b0 + b1 + b2);
+            let (ia, ib, ic) = (tri[0] as usize, tri[1] as usize, tri[2] as usize);
             // Vertex colours are given like material colours (sRGB-ish): square to linear.
-            let mix =
-                |k: usize| (ka[k] * ka[k] * b0 + kb[k] * kb[k] * b1 + kc[k] * kc[k] * b2) * inv;
-            [mix(0), mix(1), mix(2)]
+            let mut c = match m.colors {
+                Some(c) => {
+                    let (ka, kb, kc) = (c[ia], c[ib], c[ic]);
+                    let mix = |k: usize| {
+                        (ka[k] * ka[k] * b0 + kb[k] * kb[k] * b1 + kc[k] * kc[k] * b2) * inv
+                    };
+                    [mix(0), mix(1), mix(2)]
+                }
+                None => s.colour,
+            };
+            if let (Some(uv), Some(tex)) = (m.uvs, m.texture) {
+                let (ua, ub, uc) = (uv[ia], uv[ib], uv[ic]);
+                let st = |k: usize| (ua[k] * b0 + ub[k] * b1 + uc[k] * b2) * inv;
+                let texel = tex.sample(st(0), st(1));
+                for k in 0..3 {
+                    c[k] *= texel[k] * texel[k];
+                }
+            }
+            c
         } else {
             s.colour
         };

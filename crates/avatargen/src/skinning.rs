@@ -1,0 +1,177 @@
+//! Skin weights.
+//!
+//! A vertex takes its weights from the shapes near it: each shape within a few blend
+//! widths of the nearest counts `exp(−Δd / τ)` toward its joint, with τ a third of the
+//! nearest shape's thickness (so weights change over a short distance on a finger and a
+//! long one on the trunk).  Then rules for the face: below the lips' meeting line the jaw
+//! takes the skin (sharply at the lips, gradually over the cheeks and under the chin), and
+//! the skin of the brows follows the brow joints.  Weights are smoothed over the mesh
+//! (except at the mouth) and the four largest kept.
+
+use crate::body::Body;
+use crate::face::brow_line;
+use crate::sdf::smoothstep;
+use avatar::Influences;
+use hanim::{Skeleton, Vec3};
+
+fn add(list: &mut Vec<(u16, f32)>, j: u16, w: f32) {
+    if let Some(e) = list.iter_mut().find(|e| e.0 == j) {
+        e.1 += w;
+    } else {
+        list.push((j, w));
+    }
+}
+
+fn normalise(list: &mut Vec<(u16, f32)>) {
+    list.retain(|e| e.1 > 1e-4);
+    let s: f32 = list.iter().map(|e| e.1).sum();
+    for e in list.iter_mut() {
+        e.1 /= s;
+    }
+}
+
+/// How much the jaw takes the skin at `p` (0..1).
+pub fn jaw_weight(body: &Body, p: Vec3) -> f32 {
+    let (sy, half, _) = body.stomion;
+    if p.z < -0.02 || p.y > 1.64 || p.y < 1.44 {
+        return 0.0;
+    }
+    let ax = p.x.abs();
+    // The line the jaw's skin starts below: the lips' meeting line, rising beyond the
+    // mouth corners toward the jaw joint in front of the ear.
+    let bow = sy - 0.0012 * (p.x / half).min(1.0).powi(2);
+    let line = if ax <= half {
+        bow
+    } else {
+        bow + (ax - half) * 0.8
+    };
+    let width = if ax <= half - 0.002 {
+        0.0007
+    } else {
+        0.0007 + (ax - (half - 0.002)) * 0.6
+    };
+    let mut w = smoothstep(line + width, line - width, p.y);
+    // Fading toward the ear and down the throat.
+    w *= smoothstep(-0.02, 0.03, p.z);
+    w *= smoothstep(1.47, 1.525, p.y).max(if p.z > 0.05 { 1.0 } else { 0.0 });
+    w
+}
+
+pub fn weights(
+    body: &Body,
+    skeleton: &Skeleton,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+) -> Vec<Influences> {
+    let n = positions.len();
+    let jaw = skeleton.find("temporomandibular").unwrap() as u16;
+    let skull = skeleton.find("skullbase").unwrap() as u16;
+    let brows: Vec<(u16, Vec<(Vec3, Vec3, f32)>)> = ["l_eyebrow_joint", "r_eyebrow_joint"]
+        .iter()
+        .enumerate()
+        .map(|(s, j)| (skeleton.find(j).unwrap() as u16, brow_line(body, s)))
+        .collect();
+    let mut w: Vec<Vec<(u16, f32)>> = Vec::with_capacity(n);
+    let mut fixed = vec![false; n];
+    for (vi, &p) in positions.iter().enumerate() {
+        let ds: Vec<f32> = (0..body.prims.len())
+            .map(|i| body.prims[i].shape.distance(p))
+            .collect();
+        let (imin, dmin) =
+            ds.iter().enumerate().fold(
+                (0, f32::INFINITY),
+                |b, (i, &d)| if d < b.1 { (i, d) } else { b },
+            );
+        let tau = (body.prims[imin].shape.radius() * 0.33).clamp(0.002, 0.02);
+        let mut list = Vec::new();
+        for (i, &d) in ds.iter().enumerate() {
+            let dd = d - dmin;
+            if dd < 5.0 * tau {
+                add(&mut list, body.prims[i].joint as u16, (-dd / tau).exp());
+            }
+        }
+        normalise(&mut list);
+        // The face.
+        let jw = jaw_weight(body, p);
+        if jw > 0.0 {
+            let head: f32 = list
+                .iter()
+                .filter(|e| e.0 == jaw || e.0 == skull)
+                .map(|e| e.1)
+                .sum();
+            if head > 0.5 {
+                list.retain(|e| e.0 != jaw && e.0 != skull);
+                add(&mut list, jaw, head * jw);
+                add(&mut list, skull, head * (1.0 - jw));
+                if p.x.abs() < body.stomion.1 + 0.004 && (p.y - body.stomion.0).abs() < 0.01 {
+                    fixed[vi] = true;
+                }
+            }
+        } else if list.iter().any(|e| e.0 == jaw) && p.y > body.stomion.0 - 0.002 {
+            // Above the lips the jaw has no hold (the upper lip and the cheeks stay).
+            let jv: f32 = list.iter().filter(|e| e.0 == jaw).map(|e| e.1).sum();
+            list.retain(|e| e.0 != jaw);
+            add(&mut list, skull, jv);
+        }
+        for (bj, line) in &brows {
+            let d = line
+                .iter()
+                .map(|(c, _, _)| (p - *c).length())
+                .fold(f32::INFINITY, f32::min);
+            if d < 0.02 {
+                let b = smoothstep(0.016, 0.005, d);
+                let head: f32 = list.iter().filter(|e| e.0 == skull).map(|e| e.1).sum();
+                if b > 0.0 && head > 0.0 {
+                    list.retain(|e| e.0 != skull);
+                    add(&mut list, *bj, head * b);
+                    add(&mut list, skull, head * (1.0 - b));
+                }
+            }
+        }
+        normalise(&mut list);
+        w.push(list);
+    }
+    // Smoothing over the mesh's edges.
+    let mut nb: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            nb[a as usize].push(b);
+            nb[b as usize].push(a);
+        }
+    }
+    for l in &mut nb {
+        l.sort_unstable();
+        l.dedup();
+    }
+    for _ in 0..2 {
+        let mut next = w.clone();
+        for v in 0..n {
+            if fixed[v] || nb[v].is_empty() {
+                continue;
+            }
+            let mut list: Vec<(u16, f32)> = w[v].iter().map(|e| (e.0, e.1 * 0.5)).collect();
+            let share = 0.5 / nb[v].len() as f32;
+            for &u in &nb[v] {
+                for e in &w[u as usize] {
+                    add(&mut list, e.0, e.1 * share);
+                }
+            }
+            normalise(&mut list);
+            next[v] = list;
+        }
+        w = next;
+    }
+    w.into_iter()
+        .map(|mut list| {
+            list.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+            list.truncate(4);
+            normalise(&mut list);
+            let mut out = [(0u16, 0.0f32); 4];
+            for (k, e) in list.into_iter().enumerate() {
+                out[k] = e;
+            }
+            out
+        })
+        .collect()
+}
