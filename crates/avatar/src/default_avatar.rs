@@ -14,6 +14,10 @@
 use crate::model::{Avatar, Format, Skinning, Viewpoint};
 use hanim::{Quat, Vec3};
 
+/// The rotation of `l_/r_eyelid_joint` about x (radians) that closes the default avatar's
+/// eyes.
+pub const LID_CLOSED: f32 = 1.22;
+
 /// The asset's bytes (binary glTF, written by `cargo run --release -p gebaar-avatargen`).
 pub const ASSET: &[u8] = include_bytes!("../assets/default-avatar.glb");
 

@@ -822,7 +822,11 @@ pub fn load(
                     let nm = Mat4::from_mat3(glam_mat3(m).inverse().transpose());
                     meshes.push(Mesh {
                         joint: owner_joint,
-                        segment: None,
+                        // Gebaar names a segment's node after the H-Anim segment.
+                        segment: node
+                            .name()
+                            .filter(|n| hanim::tables::SEGMENTS.iter().any(|g| g.name == *n))
+                            .map(str::to_string),
                         positions: positions.iter().map(|p| m.transform_point3(*p)).collect(),
                         normals: normals
                             .iter()

@@ -7,6 +7,7 @@ pub mod default_avatar;
 pub mod geometry;
 pub mod gltf_loader;
 mod model;
+pub mod rest_pose;
 mod scene;
 pub mod texture;
 pub mod values;
@@ -153,8 +154,9 @@ pub fn load_path(
             .and_then(|n| n.to_str())
             .map(|n| n.split('.').next().unwrap_or(n).to_string())
             .unwrap_or_default();
-        let a = gltf_loader::load(&bytes, &path.display().to_string(), &stem, path.parent())
+        let mut a = gltf_loader::load(&bytes, &path.display().to_string(), &stem, path.parent())
             .map_err(|d| (d, None))?;
+        rest_pose::normalise(&mut a);
         return Ok((
             a,
             ReadFile {
@@ -209,6 +211,7 @@ pub fn load_path(
     };
     match loader.load(&file.text, &ctx) {
         Ok(mut a) => {
+            rest_pose::normalise(&mut a);
             warnings.append(&mut a.warnings);
             a.warnings = warnings;
             Ok((a, file))
@@ -236,7 +239,9 @@ pub fn load_str(text: &str, source_name: &str, limits: Limits) -> Result<Avatar,
         .ok_or_else(|| {
             Diagnostics::from(Diagnostic::error(None, "not a recognised avatar format"))
         })?;
-    loader.load(text, &ctx)
+    let mut a = loader.load(text, &ctx)?;
+    rest_pose::normalise(&mut a);
+    Ok(a)
 }
 
 /// A local file named by a URL, relative to `base_dir`; `None` for remote URLs (never

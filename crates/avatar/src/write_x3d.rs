@@ -1,6 +1,7 @@
-//! Writes an avatar as X3D 4.0 XML with native HAnim nodes (rigid segments; skins are not
-//! written yet).  The loader in this crate reads the result back to the same skeleton and
-//! meshes.
+//! Writes an avatar as X3D 4.0 XML with native HAnim nodes: rigid segments under their
+//! joints, and skins as the humanoid's `skin` shapes over one shared `skinCoord` with each
+//! joint's `skinCoordIndex`/`skinCoordWeight`.  The loader in this crate reads the result
+//! back to the same skeleton, meshes, skins and sites.
 
 use crate::model::Avatar;
 use std::fmt::Write;
@@ -90,7 +91,30 @@ pub fn to_x3d(a: &Avatar) -> String {
             esc(name)
         );
         floats(out, s.centres()[i].to_array());
-        let _ = writeln!(out, "' containerField='{container}'>");
+        out.push('\'');
+        // Skin weights: (coordinate, weight) over every skin, in the shared coordinates.
+        let mut idx = String::new();
+        let mut wts = String::new();
+        let mut base = 0usize;
+        for sk in &a.skins {
+            for (v, inf) in sk.influences.iter().enumerate() {
+                for &(j, w) in inf {
+                    if j as usize == i && w > 0.0 {
+                        if !idx.is_empty() {
+                            idx.push(' ');
+                            wts.push(' ');
+                        }
+                        let _ = write!(idx, "{}", base + v);
+                        let _ = write!(wts, "{w}");
+                    }
+                }
+            }
+            base += sk.positions.len();
+        }
+        if !idx.is_empty() {
+            let _ = write!(out, " skinCoordIndex='{idx}' skinCoordWeight='{wts}'");
+        }
+        let _ = writeln!(out, " containerField='{container}'>");
         let meshes: Vec<_> = a.meshes.iter().filter(|m| m.joint == i).collect();
         if !meshes.is_empty() {
             let seg = meshes[0]
@@ -168,6 +192,58 @@ pub fn to_x3d(a: &Avatar) -> String {
             "      <HAnimJoint USE='hanim_{}' containerField='joints'/>",
             def_name(s.name(i))
         );
+    }
+    // Skins: one shape per skin over the shared coordinates and normals.
+    if a.skins.iter().any(|k| !k.triangles.is_empty()) {
+        out.push_str("      <Coordinate DEF='hanim_skin_coord' containerField='skinCoord' point='");
+        floats(
+            &mut out,
+            a.skins
+                .iter()
+                .flat_map(|k| k.positions.iter().flat_map(|p| p.to_array())),
+        );
+        out.push_str(
+            "'/>\n      <Normal DEF='hanim_skin_normal' containerField='skinNormal' vector='",
+        );
+        floats(
+            &mut out,
+            a.skins
+                .iter()
+                .flat_map(|k| k.normals.iter().flat_map(|p| p.to_array())),
+        );
+        out.push_str("'/>\n");
+        let mut base = 0u32;
+        for sk in &a.skins {
+            let mat = &sk.material;
+            out.push_str(
+                "      <Shape containerField='skin'>\n        <Appearance><Material diffuseColor='",
+            );
+            floats(&mut out, mat.diffuse);
+            out.push_str("' specularColor='");
+            floats(&mut out, mat.specular);
+            let _ = writeln!(
+                out,
+                "' shininess='{}' transparency='{}'/></Appearance>",
+                mat.shininess, mat.transparency
+            );
+            let _ = write!(
+                out,
+                "        <IndexedTriangleSet normalPerVertex='true' solid='{}' index='",
+                !mat.double_sided
+            );
+            let mut first = true;
+            for t in &sk.triangles {
+                for &v in t {
+                    if !first {
+                        out.push(' ');
+                    }
+                    first = false;
+                    let _ = write!(out, "{}", v + base);
+                }
+            }
+            out.push_str("'>\n          <Coordinate USE='hanim_skin_coord'/>\n          <Normal USE='hanim_skin_normal'/>\n        </IndexedTriangleSet>\n      </Shape>\n");
+            base += sk.positions.len() as u32;
+        }
     }
     out.push_str("    </HAnimHumanoid>\n  </Scene>\n</X3D>\n");
     out

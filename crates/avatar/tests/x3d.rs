@@ -55,7 +55,31 @@ fn default_avatar_round_trips_through_x3d() {
             }
         }
     }
-    assert_eq!(b.sites.len(), a.sites.len());
+    // Skins: the same surfaces, weights and materials.
+    assert!(a.is_skinned());
+    assert_eq!(b.skins.len(), a.skins.len());
+    for (k, l) in a.skins.iter().zip(&b.skins) {
+        assert_eq!(k.material, l.material);
+        assert_eq!(k.triangles, l.triangles);
+        assert_eq!(k.positions, l.positions);
+        for (p, q) in k.normals.iter().zip(&l.normals) {
+            assert!((*p - *q).length() < 1e-6);
+        }
+        for (p, q) in k.influences.iter().zip(&l.influences) {
+            for (x, y) in p.iter().zip(q) {
+                assert!(
+                    x.1 == 0.0 && y.1 == 0.0 || (x.0 == y.0 && (x.1 - y.1).abs() < 1e-5),
+                    "{p:?} {q:?}"
+                );
+            }
+        }
+    }
+    let sorted = |v: &[avatar::Site]| {
+        let mut v = v.to_vec();
+        v.sort_by(|x, y| x.name.cmp(&y.name));
+        v
+    };
+    assert_eq!(sorted(&b.sites), sorted(&a.sites));
     assert_eq!(b.viewpoints.len(), a.viewpoints.len());
     assert_eq!(b.loa(), 3);
 }

@@ -75,6 +75,17 @@ impl Default for Shape {
     }
 }
 
+/// Which part of the body a primitive belongs to (for skin weights: shapes of parts that
+/// only touch never share a vertex).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PartId {
+    Core,
+    Arm(u8),
+    Palm(u8),
+    Digit(u8, u8),
+    Leg(u8),
+}
+
 pub struct Body {
     pub skeleton: Skeleton,
     pub prims: Vec<Prim>,
@@ -801,7 +812,7 @@ impl Body {
             let tilt = 0.09f32;
             side.fissure = Shape::oriented_ellipsoid(
                 eye + v(0.0005 * s, 0.0008, 0.0110),
-                v(0.0145, 0.0066, 0.0120),
+                v(0.0150, 0.0072, 0.0120),
                 v(-tilt.sin() * s, tilt.cos(), 0.0),
                 v(0.12 * s, 0.0, 1.0),
             );
@@ -816,6 +827,46 @@ impl Body {
             sides,
             eye_radius: EYE_RADIUS,
             stomion,
+        }
+    }
+
+    /// The part each primitive belongs to.
+    pub fn part_of(&self) -> Vec<PartId> {
+        let mut out = vec![PartId::Core; self.prims.len()];
+        for (si, side) in self.sides.iter().enumerate() {
+            let s = si as u8;
+            for &i in &side.arm.prims {
+                out[i] = PartId::Arm(s);
+            }
+            for &i in &side.palm.prims {
+                out[i] = PartId::Palm(s);
+            }
+            for (k, d) in side.digits.iter().enumerate() {
+                for &i in &d.prims {
+                    out[i] = PartId::Digit(s, k as u8);
+                }
+            }
+            for &i in &side.leg.prims {
+                out[i] = PartId::Leg(s);
+            }
+        }
+        out
+    }
+
+    /// How much shapes of part `b` may weigh on a vertex of part `a` at `p` (0–1): as much
+    /// as the surfaces blend there.
+    pub fn shares(&self, a: PartId, b: PartId, p: Vec3) -> f32 {
+        use PartId::*;
+        match (a, b) {
+            _ if a == b => 1.0,
+            (Core, Arm(s)) | (Arm(s), Core) => {
+                let y = self.sides[s as usize].shoulder_y;
+                smoothstep(y - 0.10, y - 0.03, p.y)
+            }
+            (Arm(s), Palm(t)) | (Palm(t), Arm(s)) if s == t => 1.0,
+            (Palm(s), Digit(t, _)) | (Digit(t, _), Palm(s)) if s == t => 1.0,
+            (Core, Leg(_)) | (Leg(_), Core) => 1.0,
+            _ => 0.0,
         }
     }
 

@@ -12,14 +12,14 @@ use avatar::{Material, Mesh};
 use hanim::{Skeleton, SkeletonBuilder, Vec3};
 
 /// The eyelid joint's rotation about x that closes the eye (radians).
-pub const LID_CLOSED: f32 = 1.1;
+pub use avatar::default_avatar::LID_CLOSED;
 /// Elevation of the open upper lid's edge above the eye's axis (radians).
-const LID_EDGE: f32 = 0.58;
+const LID_EDGE: f32 = 0.66;
 
 const EYE_WHITE: [f32; 3] = [0.93, 0.92, 0.89];
 const IRIS: [f32; 3] = [0.28, 0.18, 0.10];
 const PUPIL: [f32; 3] = [0.03, 0.03, 0.03];
-const BROW: [f32; 3] = [0.14, 0.09, 0.06];
+const BROW: [f32; 3] = [0.19, 0.12, 0.08];
 const LID: [f32; 3] = [0.74, 0.53, 0.42];
 
 fn mat(c: [f32; 3], shininess: f32, specular: f32) -> Material {
@@ -114,7 +114,7 @@ pub fn brow_line(body: &Body, side: usize) -> Vec<(Vec3, Vec3, f32)> {
                 - 0.004 * t * t;
             let hit = body.cast(Vec3::new(x * s, y, 0.25), Vec3::NEG_Z)?;
             let nrm = body.gradient(hit, None);
-            let half = 0.0027 * (1.0 - t) + 0.0011 * t;
+            let half = 0.0021 * (1.0 - t) + 0.0008 * t;
             Some((hit, nrm, half))
         })
         .collect()
@@ -228,7 +228,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
         // Upper lid.
         add(
             &format!("{pre}_eyelid_joint"),
-            sphere_patch(eye, r + 0.0010, (LID_EDGE, 1.75), 1.05, (10, 16)),
+            sphere_patch(eye, r + 0.0010, (LID_EDGE, 1.75), 1.40, (10, 20)),
             mat(LID, 0.3, 0.1),
             &format!("{pre}_eyelid"),
         );

@@ -22,16 +22,16 @@ pub fn mesh(body: &Body, h: f32) -> Raw {
     // Blocks whose every grid value is evaluated: where an approximation missed the
     // surface (then the whole thing runs again with them).
     let mut forced: std::collections::HashSet<(i32, i32, i32)> = Default::default();
+    let mut fallback = false;
     loop {
-        match try_mesh(body, h, &forced) {
+        match try_mesh(body, h, &forced, fallback) {
             Ok(raw) => return raw,
             Err(blocks) => {
                 let before = forced.len();
                 forced.extend(blocks);
-                assert!(
-                    forced.len() > before,
-                    "surface nets: cells missing in exact blocks"
-                );
+                // Still missing with every block around evaluated exactly: make the few
+                // missing cells' vertices on the spot.
+                fallback = forced.len() == before;
             }
         }
     }
@@ -41,6 +41,7 @@ fn try_mesh(
     body: &Body,
     h: f32,
     forced: &std::collections::HashSet<(i32, i32, i32)>,
+    fallback: bool,
 ) -> Result<Raw, Vec<(i32, i32, i32)>> {
     let (lo, hi) = body.bounds();
     let lo = lo - Vec3::splat(2.0 * h);
@@ -52,15 +53,17 @@ fn try_mesh(
     let mut blocks: HashMap<(i32, i32, i32), (Vec<f32>, Vec<bool>)> = HashMap::new();
     let mut order = Vec::new();
     let n_prims = body.prims.len();
+    let boxes: Vec<(Vec3, Vec3)> = body.prims.iter().map(|p| p.shape.bounds()).collect();
     for bi in 0..nb.x {
         for bj in 0..nb.y {
             for bk in 0..nb.z {
                 let c = point(bi * B, bj * B, bk * B) + Vec3::splat(B as f32 * h * 0.5);
                 let mut active = vec![false; n_prims];
                 let mut any = false;
-                for (i, p) in body.prims.iter().enumerate() {
-                    let d = p.shape.distance(c);
-                    if d < half_diag * 1.6 + 0.07 {
+                for (i, b) in boxes.iter().enumerate() {
+                    // Distance to the shape's box: never more than to the shape.
+                    let d = (b.0 - c).max(c - b.1).max(Vec3::ZERO).length();
+                    if d < half_diag + 0.07 {
                         active[i] = true;
                         any = true;
                     }
@@ -249,6 +252,17 @@ fn try_mesh(
                         let mut q = [0u32; 4];
                         let mut ok = true;
                         for (n, c) in cells.iter().enumerate() {
+                            if fallback && !cell_vertex.contains_key(c) {
+                                let centre = point(c.0, c.1, c.2) + Vec3::splat(h * 0.5);
+                                let p = body.project(centre, None);
+                                let p = if (p - centre).length() < h && p.is_finite() {
+                                    p
+                                } else {
+                                    centre
+                                };
+                                cell_vertex.insert(*c, positions.len() as u32);
+                                positions.push(p);
+                            }
                             match cell_vertex.get(c) {
                                 Some(&vi) => q[n] = vi,
                                 None => {

@@ -71,8 +71,10 @@ pub fn weights(
         .enumerate()
         .map(|(s, j)| (skeleton.find(j).unwrap() as u16, brow_line(body, s)))
         .collect();
+    let parts = body.part_of();
     let mut w: Vec<Vec<(u16, f32)>> = Vec::with_capacity(n);
     let mut fixed = vec![false; n];
+    let mut homes = Vec::with_capacity(n);
     for (vi, &p) in positions.iter().enumerate() {
         let ds: Vec<f32> = (0..body.prims.len())
             .map(|i| body.prims[i].shape.distance(p))
@@ -84,10 +86,19 @@ pub fn weights(
             );
         let tau = (body.prims[imin].shape.radius() * 0.33).clamp(0.002, 0.02);
         let mut list = Vec::new();
+        let home = parts[imin];
+        homes.push(home);
         for (i, &d) in ds.iter().enumerate() {
             let dd = d - dmin;
             if dd < 5.0 * tau {
-                add(&mut list, body.prims[i].joint as u16, (-dd / tau).exp());
+                let share = body.shares(home, parts[i], p);
+                if share > 0.0 {
+                    add(
+                        &mut list,
+                        body.prims[i].joint as u16,
+                        share * (-dd / tau).exp(),
+                    );
+                }
             }
         }
         normalise(&mut list);
@@ -153,7 +164,13 @@ pub fn weights(
             let mut list: Vec<(u16, f32)> = w[v].iter().map(|e| (e.0, e.1 * 0.5)).collect();
             let share = 0.5 / nb[v].len() as f32;
             for &u in &nb[v] {
-                for e in &w[u as usize] {
+                // Only from vertices of a part that blends with this one here.
+                let from = if body.shares(homes[v], homes[u as usize], positions[v]) > 0.0 {
+                    &w[u as usize]
+                } else {
+                    &w[v]
+                };
+                for e in from {
                     add(&mut list, e.0, e.1 * share);
                 }
             }

@@ -253,10 +253,12 @@ fn gpu_viewer_matches_the_cpu_renderer() {
         render::write::read_png(&cpu).unwrap(),
     );
     assert_eq!((a.width, a.height), (b.width, b.height));
-    let diffs: Vec<i32> = a
-        .rgba
+    // Above the viewer's HUD band (the render has none).
+    let (band, ..) = viewer::hud::layout(a.width, a.height);
+    let rows = (band * a.width * 4) as usize;
+    let diffs: Vec<i32> = a.rgba[..rows]
         .chunks(4)
-        .zip(b.rgba.chunks(4))
+        .zip(b.rgba[..rows].chunks(4))
         .map(|(p, q)| {
             (0..3)
                 .map(|k| (p[k] as i32 - q[k] as i32).abs())
@@ -284,4 +286,140 @@ fn gpu_viewer_matches_the_cpu_renderer() {
     for f in [gpu, cpu] {
         let _ = std::fs::remove_file(f);
     }
+}
+
+/// Runs `xdotool ARGS` on `display`; its standard output.
+fn xdotool(display: u32, args: &[&str]) -> Option<String> {
+    let o = Command::new("xdotool")
+        .args(args)
+        .env("DISPLAY", format!(":{display}"))
+        .output()
+        .ok()?;
+    o.status
+        .success()
+        .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
+
+/// The viewer's HUD is on screen (a dark band along the bottom with light text and the
+/// timeline bar), and a click on its timeline bar moves the time there: the window title,
+/// which carries the time, says so.
+#[test]
+fn viewer_hud_shows_and_a_click_on_the_timeline_scrubs() {
+    let Some((_server, display)) = xvfb(2) else {
+        return;
+    };
+    let (w, h) = (640u32, 480u32);
+    let size = format!("{w}x{h}");
+    // The HUD in a screenshot.
+    let shot = std::env::temp_dir().join(format!("gebaar-view-hud-{}.png", std::process::id()));
+    let (status, err) = gebaar_on(
+        display,
+        &[
+            "view",
+            &example(),
+            "--renderer",
+            "cpu",
+            "--at",
+            "1",
+            "--size",
+            &size,
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--frames",
+            "3",
+        ],
+    );
+    assert!(status.success(), "viewer failed: {err}");
+    let img = render::write::read_png(&shot).unwrap();
+    let (band, left, bar_y, bar_w, bar_h) = viewer::hud::layout(w, h);
+    let row = |y: u32| &img.rgba[(y * w * 4) as usize..((y + 1) * w * 4) as usize];
+    let dark = row(band + 1)
+        .chunks(4)
+        .filter(|p| p[0] < 60 && p[1] < 60 && p[2] < 70)
+        .count();
+    assert!(dark > w as usize / 2, "no HUD band: {dark} dark pixels");
+    let text = (band..bar_y)
+        .flat_map(|y| row(y).chunks(4).map(|p| p[0]).collect::<Vec<_>>())
+        .filter(|&r| r > 200)
+        .count();
+    assert!(text > 200, "no HUD text: {text} light pixels");
+    // The played part of the bar (amber) reaches a third of the way at 1 s of 3.5 s.
+    let bar = row(bar_y + bar_h - 1);
+    let amber = |x: u32| {
+        let p = &bar[(x * 4) as usize..];
+        p[0] > 200 && p[1] > 150 && p[2] < 110
+    };
+    assert!(amber(left + bar_w / 5) && !amber(left + bar_w / 2));
+    let _ = std::fs::remove_file(&shot);
+
+    if xdotool(display, &["version"]).is_none() {
+        eprintln!("SKIPPED (the click): xdotool is not installed (.ci/run installs it)");
+        return;
+    }
+    struct Kill(Child);
+    impl Drop for Kill {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let _viewer = Kill(
+        Command::new(env!("CARGO_BIN_EXE_gebaar"))
+            .args([
+                "view",
+                &example(),
+                "--renderer",
+                "cpu",
+                "--at",
+                "0",
+                "--size",
+                &size,
+            ])
+            .env("DISPLAY", format!(":{display}"))
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let start = Instant::now();
+    let mut window = None;
+    while window.is_none() && start.elapsed() < Duration::from_secs(60) {
+        window = xdotool(display, &["search", "--name", "gebaar view"])
+            .and_then(|s| s.lines().next().map(str::to_string));
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let window = window.expect("the viewer window did not appear");
+    let title = || xdotool(display, &["getwindowname", &window]).unwrap_or_default();
+    // "gebaar view home.signstep.xml — T/D s ×1 paused ..."
+    let time_of = |t: &str| -> Option<(f32, f32)> {
+        let part = t.split(" — ").nth(1)?;
+        let (a, b) = part.split_once('/')?;
+        Some((
+            a.trim().parse().ok()?,
+            b.split_whitespace().next()?.parse().ok()?,
+        ))
+    };
+    let mut first = None;
+    while first.is_none() && start.elapsed() < Duration::from_secs(60) {
+        first = time_of(&title());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let (t0, duration) = first.expect("the title has no time");
+    assert!(t0 < 0.01, "starts at {t0}");
+    let (x, y) = (left + bar_w * 3 / 4, bar_y + bar_h / 2);
+    let mut moved = None;
+    while moved.is_none() && start.elapsed() < Duration::from_secs(90) {
+        let (xs, ys) = (x.to_string(), y.to_string());
+        xdotool(
+            display,
+            &["mousemove", "--window", &window, &xs, &ys, "click", "1"],
+        );
+        std::thread::sleep(Duration::from_millis(400));
+        moved = time_of(&title()).filter(|(t, _)| *t > 0.01).map(|(t, _)| t);
+    }
+    let t = moved.expect("a click on the timeline did not move the time");
+    assert!(
+        (t - 0.75 * duration).abs() < 0.05 * duration,
+        "clicked at 75 % of {duration} s, the time is {t}"
+    );
 }

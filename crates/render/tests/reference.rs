@@ -75,6 +75,21 @@ fn check(name: &str, img: &Image) {
 }
 
 #[test]
+fn default_avatar_signing_cameras() {
+    let a = default_avatar();
+    check("default-signing", &render(&a, &[], "signing", (160, 120)));
+    let rot = [
+        ("r_shoulder", Quat::from_rotation_x(-0.5)),
+        ("r_elbow", Quat::from_rotation_x(-1.6)),
+        ("r_wrist", Quat::from_rotation_y(-0.6)),
+    ];
+    check(
+        "default-signing-3q",
+        &render(&a, &rot, "signing-3q", (160, 120)),
+    );
+}
+
+#[test]
 fn default_avatar_neutral_front() {
     check(
         "default-neutral-front",
@@ -112,14 +127,14 @@ fn default_avatar_every_preset_draws_the_avatar() {
     }
 }
 
-/// JinLOA4 from the test data, or `None` (and a SKIPPED line) when it is missing.
-fn jin() -> Option<Avatar> {
+/// An avatar from the test data, or `None` (and a SKIPPED line) when it is missing.
+fn testdata_avatar(rel: &str) -> Option<Avatar> {
     let dir = std::env::var_os("GEBAAR_TESTDATA")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
             PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
         });
-    let path = dir.join("avatars/x3d/jin/JinLOA4.x3d");
+    let path = dir.join(rel);
     if !path.is_file() {
         eprintln!(
             "SKIPPED: {} is missing (set GEBAAR_TESTDATA)",
@@ -130,6 +145,37 @@ fn jin() -> Option<Avatar> {
     let (a, _) =
         avatar::load_path(&path, avatar::Limits::default()).unwrap_or_else(|(d, _)| panic!("{d}"));
     Some(a)
+}
+
+/// JinLOA4 from the test data (with its texture atlas), or `None`.
+fn jin() -> Option<Avatar> {
+    let a = testdata_avatar("avatars/x3d/jin/JinLOA4.x3d")?;
+    assert_eq!(a.textures.len(), 1, "{:?}", a.warnings);
+    Some(a)
+}
+
+#[test]
+fn textured_cesium_man() {
+    let Some(a) = testdata_avatar("avatars/gltf/CesiumMan_khronos/CesiumMan.glb") else {
+        return;
+    };
+    assert_eq!(a.textures.len(), 1);
+    check("cesiumman-front", &render(&a, &[], "front", (160, 120)));
+}
+
+#[test]
+fn textured_vrm_in_the_neutral_pose() {
+    let Some(a) = testdata_avatar(
+        "avatars/gltf/vrm_spec_samples/VRMC_vrm_expressions_isBinary_Overrides.vrm",
+    ) else {
+        return;
+    };
+    assert_eq!(a.rest_pose, avatar::RestPose::Normalised);
+    assert!(!a.textures.is_empty());
+    check(
+        "vrm-expressions-front",
+        &render(&a, &[], "front", (160, 120)),
+    );
 }
 
 #[test]

@@ -6,11 +6,13 @@
 //!
 //! Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms.  Keys: Space
 //! play/pause, ←/→ step 0.1 s, Home to the start, L loop on/off, +/− speed (0.25×–2×),
-//! 1–7 camera presets (signing, signing-3q, front, left, right, three-quarter, top), R reload, W show/hide
-//! warnings, Q or Esc quit.  The script and avatar reload when their files change on disk;
-//! while a reload fails the last good animation stays on screen under a red panel with
-//! the error written in it (and in the title); warnings (joint limits, articulation) are
-//! written in an amber panel along the bottom.
+//! 1–7 camera presets (signing, signing-3q, front, left, right, three-quarter, top), R
+//! reload, W lists or collapses the warnings, H shows the keys, Q or Esc quit; click or drag
+//! the timeline bar to scrub.  A heads-up display along the bottom ([`hud`]) shows the
+//! timeline with each sign's span, the time, play state, speed and sign name, and the
+//! warnings' count.  The script and avatar reload when their files change on disk; while a
+//! reload fails the last good animation stays on screen under a red panel with the error
+//! written in it (and in the title).
 
 use animator::Timeline;
 use avatar::Avatar;
@@ -27,7 +29,9 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 mod gpu;
+pub mod hud;
 pub use gpu::Renderer;
+pub use hud::SignSpan;
 
 /// What the viewer shows: produced by the caller's loader, again on every reload.
 pub struct Scene {
@@ -35,6 +39,8 @@ pub struct Scene {
     pub timeline: Timeline,
     /// Warnings to show (first one in the title).
     pub messages: Vec<String>,
+    /// The signs (or their parts) on the clock, for the timeline bar.
+    pub spans: Vec<SignSpan>,
 }
 
 /// Loads (or reloads) the scene; `Err` is the message to show.
@@ -117,7 +123,13 @@ struct App {
     posed: Posed,
     frames: u32,
     exit_error: Option<String>,
+    /// Warnings listed in full (otherwise one line with their count).
     show_warnings: bool,
+    help: bool,
+    /// The pointer is dragging on the timeline.
+    scrubbing: bool,
+    /// Movement start and end times of the loaded timeline (the bar's ticks).
+    ticks: Vec<f32>,
 }
 
 fn stamps(paths: &[PathBuf]) -> Vec<Option<SystemTime>> {
@@ -137,6 +149,7 @@ impl App {
                         .map(|c| Orbit::from_camera(&c));
                 }
                 self.t = self.t.min(s.timeline.duration());
+                self.ticks = ticks(&s.timeline);
                 self.scene = Some(s);
                 self.scene_id += 1;
                 self.error = None;
@@ -211,11 +224,51 @@ impl App {
         Some(orbit.camera())
     }
 
-    fn warnings(&self) -> Option<&[String]> {
-        if self.show_warnings {
-            self.scene.as_ref().map(|s| s.messages.as_slice())
-        } else {
-            None
+    /// Draws the HUD (and error panel) into `img`.
+    fn hud(&self, img: &mut Image) {
+        let empty: &[String] = &[];
+        let (duration, spans, warnings) = match &self.scene {
+            Some(s) => (
+                s.timeline.duration(),
+                s.spans.as_slice(),
+                s.messages.as_slice(),
+            ),
+            None => (0.0, &[][..], empty),
+        };
+        hud::draw(
+            img,
+            &hud::Hud {
+                t: self.t,
+                duration,
+                playing: self.playing,
+                speed: self.speed,
+                looping: self.looping,
+                spans,
+                ticks: &self.ticks,
+                warnings,
+                warnings_open: self.show_warnings,
+                help: self.help,
+                error: self.error.as_deref(),
+            },
+        );
+    }
+
+    /// Moves the clock to the time under the pointer when it is on the timeline bar.
+    fn scrub(&mut self, x: f64, y: f64, start: bool) -> bool {
+        let (Some(w), Some(s)) = (&self.window, &self.scene) else {
+            return false;
+        };
+        let size = w.inner_size();
+        let at = hud::time_at(size.width, size.height, x, y, s.timeline.duration());
+        match at {
+            Some(t) if start || self.scrubbing => {
+                self.t = t;
+                self.playing = false;
+                self.scrubbing = true;
+                self.update_title();
+                true
+            }
+            _ => false,
         }
     }
 
@@ -264,17 +317,16 @@ impl App {
         screenshot: bool,
     ) -> Result<Option<Image>, String> {
         let style = Style::default();
-        // Panels are drawn on transparent pixels and blended over the frame.
-        let overlay = (self.error.is_some() || self.warnings().is_some_and(|w| !w.is_empty()))
-            .then(|| {
-                let mut img = Image {
-                    width: size.0,
-                    height: size.1,
-                    rgba: vec![0; (size.0 * size.1 * 4) as usize],
-                };
-                overlay(&mut img, self.error.as_deref(), self.warnings());
-                img
-            });
+        // The HUD is drawn on transparent pixels and blended over the frame.
+        let overlay = {
+            let mut img = Image {
+                width: size.0,
+                height: size.1,
+                rgba: vec![0; (size.0 * size.1 * 4) as usize],
+            };
+            self.hud(&mut img);
+            Some(img)
+        };
         let meshes = match &self.scene {
             Some(s) => self.posed.draw_list(&s.avatar),
             None => Vec::new(),
@@ -312,7 +364,7 @@ impl App {
                 }
             }
         }
-        overlay(&mut img, self.error.as_deref(), self.warnings());
+        self.hud(&mut img);
         let mut buf = self.surface.as_mut()?.buffer_mut().ok()?;
         for (dst, px) in buf.iter_mut().zip(img.rgba.chunks_exact(4)) {
             *dst = (px[0] as u32) << 16 | (px[1] as u32) << 8 | px[2] as u32;
@@ -385,10 +437,26 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor));
+                let pressed = state == ElementState::Pressed;
+                if !pressed {
+                    self.scrubbing = false;
+                }
+                if pressed
+                    && button == MouseButton::Left
+                    && self.scrub(self.cursor.0, self.cursor.1, true)
+                {
+                    self.drag = None;
+                    return;
+                }
+                self.drag = pressed.then_some((button, self.cursor));
             }
             WindowEvent::CursorMoved { position, .. } => {
                 let (x, y) = (position.x, position.y);
+                if self.scrubbing {
+                    self.cursor = (x, y);
+                    let _ = self.scrub(x, y, false);
+                    return;
+                }
                 if let (Some((button, (px, py))), Some(o)) = (self.drag, self.orbit.as_mut()) {
                     let (dx, dy) = ((x - px) as f32, (y - py) as f32);
                     match button {
@@ -439,6 +507,7 @@ impl ApplicationHandler for App {
                         "-" | "_" => self.speed = (self.speed / 2.0).max(0.25),
                         "r" | "R" => self.reload(),
                         "w" | "W" => self.show_warnings = !self.show_warnings,
+                        "h" | "H" | "?" => self.help = !self.help,
                         "1" => self.preset("signing"),
                         "2" => self.preset("signing-3q"),
                         "3" => self.preset("front"),
@@ -507,6 +576,18 @@ pub fn overlay(img: &mut Image, error: Option<&str>, warnings: Option<&[String]>
     }
 }
 
+/// Where joints start or stop moving, for the timeline bar.
+fn ticks(tl: &Timeline) -> Vec<f32> {
+    let mut t: Vec<f32> = tl
+        .schedule()
+        .iter()
+        .flat_map(|s| [s.start, s.end])
+        .collect();
+    t.sort_by(f32::total_cmp);
+    t.dedup_by(|a, b| (*a - *b).abs() < 0.02);
+    t
+}
+
 /// Opens the viewer and runs until the window closes.  When the first load fails the
 /// window still opens, shows the error and waits for the files to be fixed.  An error is
 /// returned when no window can be opened (no display), or when the window closes without
@@ -550,8 +631,16 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
         posed: Posed::default(),
         frames: 0,
         exit_error: None,
-        show_warnings: true,
+        show_warnings: false,
+        help: false,
+        scrubbing: false,
+        ticks: Vec::new(),
     };
+    app.ticks = app
+        .scene
+        .as_ref()
+        .map(|s| ticks(&s.timeline))
+        .unwrap_or_default();
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("the window failed: {e}"))?;

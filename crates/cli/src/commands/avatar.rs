@@ -19,8 +19,10 @@ pub(crate) enum AvatarCommand {
     ///
     /// JSON (--json): {"format": "vrml97"|"x3d-xml"|"x3d-classic"|"gltf"|"builtin", "name": s,
     /// "hanim_version": s, "joints": n, "joint_names": [...], "loa": n, "segments": n,
-    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "warnings": [...]}, joint
-    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar.
+    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "textures": n,
+    /// "rest_pose": "neutral"|"normalised", "warnings": [...]}, joint names canonical H-Anim
+    /// 2.0; "normalised" means the file's bind pose (a T- or A-pose) was brought to the
+    /// H-Anim neutral pose on load.  FILE may be `default` for the embedded avatar.
     Info {
         file: PathBuf,
         #[arg(long)]
@@ -43,6 +45,8 @@ struct AvatarInfoJson<'a> {
     triangles: usize,
     sites: usize,
     limits: usize,
+    textures: usize,
+    rest_pose: &'a str,
     warnings: Vec<String>,
 }
 
@@ -87,6 +91,8 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
                         triangles: a.triangle_count(),
                         sites: a.sites.len(),
                         limits: a.limit_count(),
+                        textures: a.textures.len(),
+                        rest_pose: a.rest_pose.as_str(),
                         warnings,
                     },
                 )?;

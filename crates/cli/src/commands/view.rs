@@ -42,8 +42,10 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
     let loader: viewer::Loader = Box::new(move || {
         // The same loading as the other commands; its messages become the window's.
         let mut text = Vec::new();
+        let mut score_spans = Vec::new();
         let result = (|| -> Result<(Avatar, Timeline), Failure> {
             let loaded = load(&script.script, &mut text)?;
+            score_spans = played_parts(&loaded.score);
             print_diagnostics(
                 &mut text,
                 &loaded.name,
@@ -76,10 +78,12 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
         match result {
             Ok((avatar, timeline)) => {
                 eprint!("{text}");
+                let spans = sign_spans(&score_spans, timeline.duration());
                 Ok(viewer::Scene {
                     avatar,
                     timeline,
                     messages: headlines,
+                    spans,
                 })
             }
             Err(Failure) => {
@@ -106,4 +110,36 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
             Err(Failure)
         }
     }
+}
+
+/// Duration of a node of the animation queue (seconds).
+fn node_duration(n: &notation::Node) -> f32 {
+    use notation::Node;
+    match n {
+        Node::Seq(b) => b.children.iter().map(node_duration).sum(),
+        Node::Par(b) => b.children.iter().map(node_duration).fold(0.0, f32::max),
+        Node::Action(a) => a.duration,
+    }
+}
+
+/// The played action's name, and its parts when it is a sequence: (name, start, end).
+fn played_parts(score: &notation::Score) -> Vec<(String, f32, f32)> {
+    let (l, a) = score.start;
+    let Some(action) = score.libraries.get(l).and_then(|l| l.actions.get(a)) else {
+        return Vec::new();
+    };
+    let name = action.name.clone().unwrap_or_else(|| "(unnamed)".into());
+    let d = node_duration(&action.body);
+    vec![(name, 0.0, d)]
+}
+
+fn sign_spans(parts: &[(String, f32, f32)], duration: f32) -> Vec<viewer::SignSpan> {
+    parts
+        .iter()
+        .map(|(n, a, b)| viewer::SignSpan {
+            name: n.clone(),
+            start: a.min(duration),
+            end: b.min(duration),
+        })
+        .collect()
 }

@@ -1,0 +1,261 @@
+//! The default signer's geometry: a closed surface, weights everywhere, wrists that keep
+//! their volume under a twist, brows that move with the brow joints, lids that close over
+//! the eyes, a jaw that opens.
+
+use animator::{compile, CompileOptions};
+use avatar::{default_avatar::default_avatar, Avatar, Skinning};
+use hanim::{Affine3A, Pose, Quat, Vec3};
+use notation::signstep::SignStep;
+use notation::NotationParser;
+use std::collections::HashMap;
+
+/// Posed vertices: rigid meshes first, then skins (as `render::Posed::draw_list` lists them).
+fn posed(a: &Avatar, pose: &Pose) -> Vec<Vec<Vec3>> {
+    let mut world = vec![Affine3A::IDENTITY; a.skeleton.len()];
+    a.skeleton.world_transforms(pose, &mut world);
+    let mut p = render::Posed::default();
+    p.update(a, &world);
+    p.draw_list(a)
+        .iter()
+        .map(|m| m.positions.to_vec())
+        .collect()
+}
+
+fn skin_positions(a: &Avatar, pose: &Pose) -> Vec<Vec<Vec3>> {
+    posed(a, pose).split_off(a.meshes.len())
+}
+
+#[test]
+fn the_surface_is_closed_and_every_vertex_is_weighted() {
+    let a = default_avatar();
+    assert!(a.triangle_count() <= 60_000, "{}", a.triangle_count());
+    // Weld the skins (split by material) by position; every edge then has two triangles.
+    let mut id: HashMap<[u32; 3], u32> = HashMap::new();
+    let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+    for s in &a.skins {
+        let ids: Vec<u32> = s
+            .positions
+            .iter()
+            .map(|p| {
+                let n = id.len() as u32;
+                *id.entry(p.to_array().map(f32::to_bits)).or_insert(n)
+            })
+            .collect();
+        for t in &s.triangles {
+            for k in 0..3 {
+                let (x, y) = (ids[t[k] as usize], ids[t[(k + 1) % 3] as usize]);
+                // +1 one way, −1 the other: a closed, consistently wound surface sums to 0.
+                *edges.entry((x.min(y), x.max(y))).or_default() += if x < y { 1 } else { -1 };
+            }
+        }
+        for inf in &s.influences {
+            let sum: f32 = inf.iter().map(|x| x.1).sum();
+            assert!((sum - 1.0).abs() < 1e-3, "weights {inf:?}");
+            assert!(inf
+                .iter()
+                .all(|x| x.1 >= 0.0 && (x.0 as usize) < a.skeleton.len()));
+        }
+    }
+    let open: Vec<_> = edges.iter().filter(|(_, &n)| n != 0).collect();
+    assert!(open.is_empty(), "{} edges without a partner", open.len());
+}
+
+/// Area of the cross-section of the skin near `centre` by the plane through it normal to
+/// `axis` (triangles within `radius` only), from the oriented segments where the
+/// triangles cross the plane.
+fn section_area(a: &Avatar, skins: &[Vec<Vec3>], centre: Vec3, axis: Vec3, radius: f32) -> f32 {
+    let mut area = 0.0;
+    for (s, pos) in a.skins.iter().zip(skins) {
+        for t in &s.triangles {
+            let p = t.map(|i| pos[i as usize]);
+            if p.iter().any(|q| (*q - centre).length() > radius) {
+                continue;
+            }
+            let d = p.map(|q| (q - centre).dot(axis));
+            let mut pts = Vec::new();
+            for k in 0..3 {
+                let (i, j) = (k, (k + 1) % 3);
+                if (d[i] < 0.0) != (d[j] < 0.0) {
+                    let u = d[i] / (d[i] - d[j]);
+                    pts.push((p[i] + (p[j] - p[i]) * u, d[i] < 0.0));
+                }
+            }
+            if pts.len() == 2 {
+                // From the edge going up through the plane to the one coming down.
+                let (x, y) = if pts[0].1 {
+                    (pts[1].0, pts[0].0)
+                } else {
+                    (pts[0].0, pts[1].0)
+                };
+                area += 0.5 * (x - centre).cross(y - centre).dot(axis);
+            }
+        }
+    }
+    area.abs()
+}
+
+#[test]
+fn the_wrist_keeps_its_section_under_a_quarter_turn() {
+    let mut a = default_avatar();
+    let s = &a.skeleton;
+    let (el, wr) = (s.find("r_elbow").unwrap(), s.find("r_wrist").unwrap());
+    let (ce, cw) = (s.centres()[el], s.centres()[wr]);
+    let axis = (cw - ce).normalize();
+    // Just above the wrist joint, where the forearm's skin meets the hand's.
+    let at = cw - axis * 0.012;
+    let mut pose = a.skeleton.neutral_pose();
+    let before = section_area(&a, &skin_positions(&a, &pose), at, axis, 0.05);
+    pose.rotations[wr] = Quat::from_axis_angle(axis, std::f32::consts::FRAC_PI_2);
+    let dq = section_area(&a, &skin_positions(&a, &pose), at, axis, 0.05);
+    a.skinning = Skinning::Linear;
+    let lbs = section_area(&a, &skin_positions(&a, &pose), at, axis, 0.05);
+    eprintln!(
+        "wrist section {:.1} cm²; twisted 90°: dual quaternions {:.0} %, linear {:.0} %",
+        before * 1e4,
+        dq / before * 100.0,
+        lbs / before * 100.0
+    );
+    assert!(before > 8e-4, "{before}");
+    assert!(dq >= 0.8 * before, "{dq} of {before}");
+}
+
+fn score(script: &str) -> (animator::Timeline, Avatar) {
+    let a = default_avatar();
+    let s = SignStep.parse("test.signstep.xml", script).unwrap();
+    let tl = compile(
+        &s,
+        &a.skeleton,
+        &CompileOptions {
+            limits: None,
+            action: None,
+        },
+    )
+    .unwrap();
+    (tl, a)
+}
+
+#[test]
+fn brows_follow_the_brow_joints() {
+    let (tl, a) = score(
+        r#"<signstep><library><action name="raise"><par>
+        <trans part="l_eyebrow_joint"><dir axis="y" distance="0.01"/><time value="1" unit="second"/></trans>
+        <trans part="r_eyebrow_joint"><dir axis="y" distance="0.01"/><time value="1" unit="second"/></trans>
+        </par></action></library></signstep>"#,
+    );
+    let mut pose = a.skeleton.neutral_pose();
+    let rest = posed(&a, &pose);
+    tl.sample(1.0, &mut pose);
+    let up = posed(&a, &pose);
+    for side in ["l", "r"] {
+        let j = a.skeleton.find(&format!("{side}_eyebrow_joint")).unwrap();
+        let brow = a.meshes.iter().position(|m| m.joint == j).expect("a brow");
+        let moved: Vec<f32> = rest[brow]
+            .iter()
+            .zip(&up[brow])
+            .map(|(p, q)| q.y - p.y)
+            .collect();
+        assert!(moved.iter().all(|&d| d >= 0.008), "{side} brow: {moved:?}");
+        // The skin under the brow's middle goes with it.
+        let c = a.skeleton.centres()[j];
+        let k = a.meshes.len();
+        let mut best = (f32::INFINITY, 0.0);
+        for (si, s) in a.skins.iter().enumerate() {
+            for (v, p) in s.positions.iter().enumerate() {
+                let d = (*p - c).length();
+                if d < best.0 {
+                    best = (d, up[k + si][v].y - rest[k + si][v].y);
+                }
+            }
+        }
+        assert!(
+            best.0 < 0.004 && best.1 >= 0.008,
+            "{side} skin under the brow: {best:?}"
+        );
+    }
+}
+
+/// Pixels of the frame in the colour of the eyes' whites or irises.
+fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
+    let mut world = vec![Affine3A::IDENTITY; a.skeleton.len()];
+    a.skeleton.world_transforms(pose, &mut world);
+    let eye = a.skeleton.centres()[a.skeleton.find("l_eyeball_joint").unwrap()];
+    let cam = render::Camera {
+        eye: Vec3::new(0.0, eye.y, 0.45),
+        target: Vec3::new(0.0, eye.y, 0.0),
+        up: Vec3::Y,
+        fov_y: 12f32.to_radians(),
+    };
+    let mut img = render::Image::new(320, 160);
+    render::render_frame(
+        a,
+        &world,
+        &cam,
+        &render::Style::default(),
+        &mut render::Raster::default(),
+        &mut render::Posed::default(),
+        &mut img,
+    );
+    // Rows within 9 mm of the eyes' centres (1.95 pixels a millimetre here): the brows
+    // and hair, as dark as irises, stay out.
+    let rows = 160 / 2 - 17..160 / 2 + 17;
+    img.rgba
+        .chunks_exact(4)
+        .enumerate()
+        .filter(|(i, _)| rows.contains(&(i / 320)))
+        .map(|(_, p)| p)
+        .filter(|p| {
+            let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+            // Whites: bright and grey; irises: dark brown, much darker than skin.
+            (r > 200 && g > 200 && b > 190 && (r - b) < 30) || (r < 95 && g < 70 && b < 50)
+        })
+        .count()
+}
+
+#[test]
+fn lids_close_over_the_eyes() {
+    let a = default_avatar();
+    let mut pose = a.skeleton.neutral_pose();
+    let open = eye_pixels(&a, &pose);
+    for side in ["l", "r"] {
+        let j = a.skeleton.find(&format!("{side}_eyelid_joint")).unwrap();
+        pose.rotations[j] = Quat::from_rotation_x(avatar::default_avatar::LID_CLOSED);
+    }
+    let closed = eye_pixels(&a, &pose);
+    eprintln!("eye pixels: open {open}, closed {closed}");
+    assert!(open > 400, "{open}");
+    assert!(closed * 50 < open, "{closed} of {open}");
+}
+
+#[test]
+fn the_jaw_opens_the_mouth() {
+    let a = default_avatar();
+    let mut pose = a.skeleton.neutral_pose();
+    let rest = skin_positions(&a, &pose);
+    let j = a.skeleton.find("temporomandibular").unwrap();
+    pose.rotations[j] = Quat::from_rotation_x(0.2);
+    let open = skin_positions(&a, &pose);
+    let st = a
+        .sites
+        .iter()
+        .find(|s| s.name == "supramenton")
+        .unwrap()
+        .position;
+    // The lower lip drops; the upper lip stays.
+    let mut lower = 0.0f32;
+    let mut upper = 0.0f32;
+    for (si, s) in a.skins.iter().enumerate() {
+        for (v, p) in s.positions.iter().enumerate() {
+            if p.x.abs() < 0.004 && p.z > st.z - 0.01 {
+                let dy = open[si][v].y - rest[si][v].y;
+                if (p.y - (st.y + 0.015)).abs() < 0.003 {
+                    lower = lower.min(dy);
+                }
+                if (p.y - (st.y + 0.03)).abs() < 0.003 {
+                    upper = upper.min(dy);
+                }
+            }
+        }
+    }
+    assert!(lower < -0.008, "lower lip {lower}");
+    assert!(upper > -0.001, "upper lip {upper}");
+}
