@@ -22,6 +22,10 @@ struct VertexIn {
     @location(2) colour: vec3<f32>,
     // x: specular factor (0.04 + specular), y: highlight exponent.
     @location(3) material: vec2<f32>,
+    // Texture coordinates (t = 1 is the image's first row), and the texture's rectangle
+    // in the atlas (texels; width 0: untextured).
+    @location(4) uv: vec2<f32>,
+    @location(5) rect: vec4<f32>,
 };
 
 struct VertexOut {
@@ -29,7 +33,27 @@ struct VertexOut {
     @location(0) normal: vec3<f32>,
     @location(1) colour: vec3<f32>,
     @location(2) material: vec2<f32>,
+    @location(3) uv: vec2<f32>,
+    @location(4) @interpolate(flat) rect: vec4<f32>,
 };
+
+@group(0) @binding(2) var atlas: texture_2d<f32>;
+
+// The texture's colour (linear) at `uv`, bilinear, repeating, as the CPU renderer samples.
+fn texel(rect: vec4<f32>, uv: vec2<f32>) -> vec3<f32> {
+    let st = vec2<f32>(fract(uv.x), fract(1.0 - uv.y)) * rect.zw - 0.5;
+    let f = floor(st);
+    let a = st - f;
+    let lo = vec2<i32>(rect.xy);
+    let hi = lo + vec2<i32>(rect.zw) - 1;
+    let p0 = clamp(vec2<i32>(f) + lo, lo, hi);
+    let p1 = clamp(vec2<i32>(f) + lo + 1, lo, hi);
+    let c00 = textureLoad(atlas, p0, 0).rgb;
+    let c10 = textureLoad(atlas, vec2<i32>(p1.x, p0.y), 0).rgb;
+    let c01 = textureLoad(atlas, vec2<i32>(p0.x, p1.y), 0).rgb;
+    let c11 = textureLoad(atlas, p1, 0).rgb;
+    return mix(mix(c00, c10, a.x), mix(c01, c11, a.x), a.y);
+}
 
 @vertex
 fn vs_avatar(v: VertexIn) -> VertexOut {
@@ -38,6 +62,8 @@ fn vs_avatar(v: VertexIn) -> VertexOut {
     o.normal = v.normal;
     o.colour = v.colour;
     o.material = v.material;
+    o.uv = v.uv;
+    o.rect = v.rect;
     return o;
 }
 
@@ -64,7 +90,11 @@ fn fs_avatar(v: VertexOut) -> @location(0) vec4<f32> {
         }
     }
     let s = spec * v.material.x;
-    return vec4<f32>(min(v.colour * diffuse + vec3<f32>(s), vec3<f32>(1.0)), 1.0);
+    var base = v.colour;
+    if v.rect.z > 0.0 {
+        base = base * texel(v.rect, v.uv);
+    }
+    return vec4<f32>(min(base * diffuse + vec3<f32>(s), vec3<f32>(1.0)), 1.0);
 }
 
 // The background: one triangle over the whole screen, a vertical gradient.

@@ -21,6 +21,36 @@ struct Vertex {
     normal: [f32; 3],
     colour: [f32; 3],
     material: [f32; 2],
+    /// Texture coordinates, and the texture's place in the atlas (x, y, width, height in
+    /// texels; width 0: untextured).
+    uv: [f32; 2],
+    rect: [f32; 4],
+}
+
+/// Every texture of the scene packed into one image (rows of textures, left to right).
+struct Atlas {
+    scene: u64,
+    view: wgpu::TextureView,
+    /// Texture (by address in the draw list's avatar) → its rectangle.
+    rects: Vec<(*const avatar::Texture, [f32; 4])>,
+}
+
+/// Places textures in rows no wider than `width`: (x, y) of each, and the atlas size.
+fn pack(sizes: &[(u32, u32)], width: u32) -> (Vec<(u32, u32)>, (u32, u32)) {
+    let (mut x, mut y, mut row_h, mut w_used) = (0u32, 0u32, 0u32, 1u32);
+    let mut at = Vec::with_capacity(sizes.len());
+    for &(w, h) in sizes {
+        if x > 0 && x + w > width {
+            x = 0;
+            y += row_h + 1;
+            row_h = 0;
+        }
+        at.push((x, y));
+        x += w + 1;
+        row_h = row_h.max(h);
+        w_used = w_used.max(x);
+    }
+    (at, (w_used.max(1), (y + row_h).max(1)))
 }
 
 #[repr(C)]
@@ -65,6 +95,7 @@ pub(crate) struct Gpu {
     uniforms: wgpu::Buffer,
     targets: Option<Targets>,
     geometry: Option<(u64, Geometry)>,
+    atlas: Option<Atlas>,
     staging: Vec<Vertex>,
     failure: Arc<Mutex<Option<String>>>,
 }
@@ -186,6 +217,16 @@ impl Gpu {
                     },
                     count: None,
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
             ],
         });
         let pipelines = Pipelines::new(&device, &shader, &layout, view_format);
@@ -217,6 +258,7 @@ impl Gpu {
             uniforms,
             targets: None,
             geometry: None,
+            atlas: None,
             staging: Vec::new(),
             failure,
         })
@@ -306,7 +348,79 @@ impl Gpu {
 
     /// Uploads the uniforms, the posed vertices, the index buffer (new scene) and the
     /// overlay, and (re)creates the size-dependent targets.
+    /// Packs the scene's textures into the atlas when the scene is new.
+    fn atlas_for(&mut self, input: &FrameInput<'_>) {
+        if self
+            .atlas
+            .as_ref()
+            .is_some_and(|a| a.scene == input.scene_id)
+        {
+            return;
+        }
+        let mut textures: Vec<&avatar::Texture> = Vec::new();
+        for m in input.meshes {
+            if let (Some(t), Some(_)) = (m.texture, m.uvs) {
+                if !textures.iter().any(|x| std::ptr::eq(*x, t)) {
+                    textures.push(t);
+                }
+            }
+        }
+        let max = self.device.limits().max_texture_dimension_2d;
+        let sizes: Vec<(u32, u32)> = textures.iter().map(|t| (t.width, t.height)).collect();
+        let widest = sizes.iter().map(|s| s.0).max().unwrap_or(1);
+        let (at, (aw, ah)) = pack(&sizes, widest.max(2048).min(max));
+        let mut rects = Vec::new();
+        let (aw, ah) = (aw.min(max), ah.min(max));
+        let texture = self.texture(
+            "atlas",
+            (aw, ah),
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        for (t, &(x, y)) in textures.iter().zip(&at) {
+            // Textures that do not fit the largest texture the device takes stay plain.
+            if x + t.width > aw
+                || y + t.height > ah
+                || t.rgba.len() < (t.width * t.height * 4) as usize
+            {
+                continue;
+            }
+            self.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &t.rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(t.width * 4),
+                    rows_per_image: Some(t.height),
+                },
+                wgpu::Extent3d {
+                    width: t.width,
+                    height: t.height,
+                    depth_or_array_layers: 1,
+                },
+            );
+            rects.push((
+                *t as *const avatar::Texture,
+                [x as f32, y as f32, t.width as f32, t.height as f32],
+            ));
+        }
+        self.atlas = Some(Atlas {
+            scene: input.scene_id,
+            view: texture.create_view(&Default::default()),
+            rects,
+        });
+        // The frame's bind group names the atlas: make it again.
+        self.targets = None;
+    }
+
     fn prepare(&mut self, w: u32, h: u32, input: &FrameInput<'_>) {
+        self.atlas_for(input);
         if self.targets.as_ref().map(|t| t.size) != Some((w, h)) {
             self.targets = Some(self.targets_for(w, h));
         }
@@ -367,18 +481,31 @@ impl Gpu {
             let single = input.meshes.iter().filter(|m| !m.double_sided);
             single.chain(input.meshes.iter().filter(|m| m.double_sided))
         };
+        let rects = self
+            .atlas
+            .as_ref()
+            .map(|a| a.rects.as_slice())
+            .unwrap_or(&[]);
         for m in order() {
             let spec = 0.04 + m.specular;
             let exponent = 4.0 + m.shininess * 96.0;
+            let rect = m
+                .texture
+                .and_then(|t| rects.iter().find(|(p, _)| std::ptr::eq(*p, t)))
+                .filter(|_| m.uvs.is_some())
+                .map_or([0.0; 4], |(_, r)| *r);
             for (i, (p, n)) in m.positions.iter().zip(m.normals).enumerate() {
                 // Vertex colours are given like material colours (sRGB-ish): square to
                 // linear, as the CPU renderer does.
                 let colour = m.colors.map_or(m.colour, |c| c[i].map(|x| x * x));
+                let uv = m.uvs.and_then(|u| u.get(i)).copied().unwrap_or([0.0; 2]);
                 self.staging.push(Vertex {
                     position: p.to_array(),
                     normal: n.to_array(),
                     colour,
                     material: [spec, exponent],
+                    uv,
+                    rect,
                 });
             }
         }
@@ -481,6 +608,13 @@ impl Gpu {
             1,
             wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         );
+        let placeholder = texture(
+            "no atlas",
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+        .create_view(&Default::default());
         let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout: &self.layout,
@@ -494,6 +628,13 @@ impl Gpu {
                     resource: wgpu::BindingResource::TextureView(
                         &overlay.create_view(&Default::default()),
                     ),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(match &self.atlas {
+                        Some(a) => &a.view,
+                        None => &placeholder,
+                    }),
                 },
             ],
         });
@@ -653,7 +794,8 @@ impl Pipelines {
             immediate_size: 0,
         });
         let attributes = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x2
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x2, 4 => Float32x2,
+            5 => Float32x4
         ];
         let vertex_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<Vertex>() as u64,
