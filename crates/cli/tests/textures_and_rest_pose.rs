@@ -125,3 +125,26 @@ fn the_signing_camera_shows_the_face_at_a_fifth_of_the_frame_or_more() {
         }
     }
 }
+
+#[test]
+fn textures_are_carried_into_gltf_export() {
+    let Some(data) = testdata("textures_in_gltf_export") else {
+        return;
+    };
+    let dir = scratch("textures_export");
+    let jin = data.join("avatars/x3d/jin/JinLOA4.x3d");
+    for out in ["jin.glb", "jin.gltf"] {
+        let out = dir.join(out);
+        ok(&gebaar(&[
+            "export",
+            &example("hello.signstep.xml"),
+            "--avatar",
+            path_str(&jin),
+            "-o",
+            path_str(&out),
+        ]));
+        let j = json(&gebaar(&["avatar", "info", "--json", path_str(&out)]));
+        assert_eq!(j["textures"], 1, "{}", out.display());
+        assert!(j["warnings"].as_array().unwrap().is_empty(), "{j}");
+    }
+}

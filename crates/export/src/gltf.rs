@@ -100,6 +100,20 @@ impl Builder {
     }
 
     /// An index accessor for triangles.
+    /// TEXCOORD_0 for a textured mesh (glTF's v runs down the image: v = 1 − t).
+    fn uvs(&mut self, attrs: &mut Value, uvs: Option<&[[f32; 2]]>, m: &Material, count: usize) {
+        let (Some(uv), Some(_)) = (uvs, m.texture) else {
+            return;
+        };
+        let flat: Vec<f32> = (0..count)
+            .flat_map(|i| {
+                let [s, t] = uv.get(i).copied().unwrap_or([0.0; 2]);
+                [s, 1.0 - t]
+            })
+            .collect();
+        attrs["TEXCOORD_0"] = json!(self.floats(&flat, 2, Some(ARRAY_BUFFER), false));
+    }
+
     fn indices(&mut self, triangles: &[[u32; 3]]) -> usize {
         let idx: Vec<u8> = triangles
             .iter()
@@ -116,7 +130,20 @@ impl Builder {
     }
 }
 
-fn material_json(m: &Material) -> Value {
+/// A texture as a PNG file's bytes.
+fn png_bytes(t: &avatar::Texture) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut out, t.width, t.height);
+        e.set_color(png::ColorType::Rgba);
+        e.set_depth(png::BitDepth::Eight);
+        let mut w = e.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(&t.rgba).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+fn material_json(m: &Material, texture: Option<usize>) -> Value {
     let alpha = (1.0 - m.transparency).clamp(0.0, 1.0);
     let mut v = json!({
         "pbrMetallicRoughness": {
@@ -126,6 +153,9 @@ fn material_json(m: &Material) -> Value {
             "roughnessFactor": (1.0 - 0.8 * m.shininess.clamp(0.0, 1.0)),
         }
     });
+    if let Some(t) = texture {
+        v["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": t});
+    }
     if m.double_sided {
         v["doubleSided"] = json!(true);
     }
@@ -240,6 +270,7 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
                 "NORMAL": b.vec3s(&unit_normals(&m.normals, pos.len()), Some(ARRAY_BUFFER), false),
             });
             b.colors(&mut attrs, m.colors.as_deref(), pos.len());
+            b.uvs(&mut attrs, m.uvs.as_deref(), &m.material, pos.len());
             let ia = b.indices(&m.triangles);
             prims.push(json!({"attributes": attrs, "indices": ia, "material": material_index(&m.material)}));
         }
@@ -323,6 +354,7 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
             let mut attrs =
                 json!({"POSITION": pos, "NORMAL": nor, "JOINTS_0": ja, "WEIGHTS_0": wa});
             b.colors(&mut attrs, skin.colors.as_deref(), count);
+            b.uvs(&mut attrs, skin.uvs.as_deref(), &skin.material, count);
             let ia = b.indices(&skin.triangles);
             meshes.push(json!({"name": format!("skin_{k}"), "primitives": [{"attributes": attrs, "indices": ia, "material": material_index(&skin.material)}]}));
             nodes.push(json!({"name": format!("skin_{k}"), "mesh": meshes.len() - 1, "skin": 0}));
@@ -386,6 +418,33 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
             }
         }
     }
+    // Textures: each avatar texture used by a material, as an embedded PNG.
+    let mut gl_textures: Vec<Value> = Vec::new();
+    let mut images: Vec<Value> = Vec::new();
+    let mut tex_samplers: Vec<Value> = Vec::new();
+    let mut tex_of: Vec<(u32, usize)> = Vec::new();
+    for m in &materials {
+        let Some(ti) = m.texture else { continue };
+        if tex_of.iter().any(|(i, _)| *i == ti) {
+            continue;
+        }
+        let Some(t) = avatar.textures.get(ti as usize) else {
+            continue;
+        };
+        let view = b.view(&png_bytes(t)?, None);
+        images.push(json!({"bufferView": view, "mimeType": "image/png"}));
+        let wrap = |r: bool| if r { 10497 } else { 33071 };
+        let sampler = json!({"magFilter": 9729, "minFilter": 9729, "wrapS": wrap(t.repeat_s), "wrapT": wrap(t.repeat_t)});
+        let si = match tex_samplers.iter().position(|x| *x == sampler) {
+            Some(k) => k,
+            None => {
+                tex_samplers.push(sampler);
+                tex_samplers.len() - 1
+            }
+        };
+        gl_textures.push(json!({"source": images.len() - 1, "sampler": si}));
+        tex_of.push((ti, gl_textures.len() - 1));
+    }
     while b.bin.len() % 4 != 0 {
         b.bin.push(0);
     }
@@ -408,7 +467,21 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
         }
     };
     put("meshes", meshes);
-    put("materials", materials.iter().map(material_json).collect());
+    put(
+        "materials",
+        materials
+            .iter()
+            .map(|m| {
+                let t = m
+                    .texture
+                    .and_then(|ti| tex_of.iter().find(|(i, _)| *i == ti).map(|x| x.1));
+                material_json(m, t)
+            })
+            .collect(),
+    );
+    put("textures", gl_textures);
+    put("images", images);
+    put("samplers", tex_samplers);
     put("skins", skins);
     if materials
         .iter()
