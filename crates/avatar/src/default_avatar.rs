@@ -16,7 +16,7 @@ use hanim::{Quat, Vec3};
 
 /// The rotation of `l_/r_eyelid_joint` about x (radians) that closes the default avatar's
 /// eyes.
-pub const LID_CLOSED: f32 = 1.22;
+pub const LID_CLOSED: f32 = 1.30;
 
 /// The asset's bytes (binary glTF, written by `cargo run --release -p gebaar-avatargen`).
 pub const ASSET: &[u8] = include_bytes!("../assets/default-avatar.glb");
@@ -85,6 +85,6 @@ mod tests {
         let (lo, hi) = a.bounds();
         assert!(lo.y < 0.02 && (1.70..1.85).contains(&hi.y), "{lo} {hi}");
         assert!((20_000..=60_000).contains(&a.triangle_count()));
-        assert_eq!(a.sites.len(), 77);
+        assert_eq!(a.sites.len(), 82);
     }
 }

@@ -15,11 +15,13 @@ use hanim::{Skeleton, SkeletonBuilder, Vec3};
 pub use avatar::default_avatar::LID_CLOSED;
 /// Elevation of the open upper lid's edge above the eye's axis (radians).
 const LID_EDGE: f32 = 0.66;
+/// How far the open lid's edge dips at the corners (radians of elevation).
+const LID_CORNER_DIP: f32 = 0.5;
 
 const EYE_WHITE: [f32; 3] = [0.93, 0.92, 0.89];
 const IRIS: [f32; 3] = [0.28, 0.18, 0.10];
 const PUPIL: [f32; 3] = [0.03, 0.03, 0.03];
-const BROW: [f32; 3] = [0.19, 0.12, 0.08];
+const BROW: [f32; 3] = [0.23, 0.15, 0.10];
 const LID: [f32; 3] = [0.74, 0.53, 0.42];
 
 fn mat(c: [f32; 3], shininess: f32, specular: f32) -> Material {
@@ -46,9 +48,12 @@ fn sphere_patch(
     let (mut p, mut nn, mut t) = (Vec::new(), Vec::new(), Vec::new());
     let (ne, na) = n;
     for i in 0..=ne {
-        let e = el.0 + (el.1 - el.0) * i as f32 / ne as f32;
         for j in 0..=na {
             let a = -az + 2.0 * az * j as f32 / na as f32;
+            // The lower edge dips toward the corners of the eye, which the lid's turn
+            // about x sweeps least.
+            let low = el.0 - LID_CORNER_DIP * (a / az).powi(2);
+            let e = low + (el.1 - low) * i as f32 / ne as f32;
             let d = Vec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos());
             p.push(c + d * r);
             nn.push(d);
@@ -114,7 +119,7 @@ pub fn brow_line(body: &Body, side: usize) -> Vec<(Vec3, Vec3, f32)> {
                 - 0.004 * t * t;
             let hit = body.cast(Vec3::new(x * s, y, 0.25), Vec3::NEG_Z)?;
             let nrm = body.gradient(hit, None);
-            let half = 0.0021 * (1.0 - t) + 0.0008 * t;
+            let half = 0.0018 * (1.0 - t) + 0.0007 * t;
             Some((hit, nrm, half))
         })
         .collect()
@@ -228,7 +233,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
         // Upper lid.
         add(
             &format!("{pre}_eyelid_joint"),
-            sphere_patch(eye, r + 0.0010, (LID_EDGE, 1.75), 1.40, (10, 20)),
+            sphere_patch(eye, r + 0.0010, (LID_EDGE, 1.75), 1.57, (10, 24)),
             mat(LID, 0.3, 0.1),
             &format!("{pre}_eyelid"),
         );

@@ -29,9 +29,10 @@ pub fn mesh(body: &Body, h: f32) -> Raw {
             Err(blocks) => {
                 let before = forced.len();
                 forced.extend(blocks);
-                // Still missing with every block around evaluated exactly: make the few
-                // missing cells' vertices on the spot.
-                fallback = forced.len() == before;
+                // Once more with the blocks around evaluated exactly, and the few cells
+                // still missing made on the spot (one more pass at most).
+                let _ = before;
+                fallback = true;
             }
         }
     }

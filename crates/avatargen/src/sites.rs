@@ -100,6 +100,10 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
         "neck_base" => proj(v(0.062, 1.49, -0.03)),
         "navel" => cast(v(0.0, 1.097, 0.3), Vec3::NEG_Z),
         "dactylion" => tip(2),
+        "glabella" => cast(v(0.0, eye.y + 0.017, 0.3), Vec3::NEG_Z),
+        "ectocanthus" => proj(v(eye.x.abs() + 0.0150, eye.y + 0.0012, eye.z + 0.006)),
+        "menton" => proj(v(0.0, 1.512, 0.070)),
+        "opisthocranion" => cast(v(0.0, 1.672, -0.4), Vec3::Z),
         _ => {
             if let Some(k) = base.strip_prefix("carpal_distal_phalanx_") {
                 let k: usize = k.parse().ok()?;
@@ -153,5 +157,40 @@ pub fn place(body: &Body, skeleton: &Skeleton) -> Vec<Site> {
             position,
         });
     }
+    // Feature points H-Anim names without a default position that signing needs (the
+    // forehead, the eye corners, the chin, the back of the head).
+    for name in EXTRA {
+        let s = SITES
+            .iter()
+            .find(|s| s.name == *name)
+            .expect("an H-Anim site");
+        let seg = SEGMENTS
+            .iter()
+            .find(|g| g.name == s.segment)
+            .expect("its segment");
+        let mut id = JointId::from_name(JOINTS[seg.joint as usize].name);
+        while let Some(j) = id {
+            if skeleton.find(j.name()).is_some() {
+                break;
+            }
+            id = j.parent();
+        }
+        let joint = id.and_then(|j| skeleton.find(j.name())).expect("a joint");
+        let position = rule(body, name).expect("a rule for every extra site");
+        out.push(Site {
+            name: name.to_string(),
+            joint,
+            position,
+        });
+    }
     out
 }
+
+/// Sites added to the H-Anim defaults.
+pub const EXTRA: &[&str] = &[
+    "glabella",
+    "l_ectocanthus",
+    "r_ectocanthus",
+    "menton",
+    "opisthocranion",
+];

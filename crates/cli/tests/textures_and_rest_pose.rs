@@ -83,7 +83,7 @@ fn every_vrm_avatar_stands_in_the_neutral_pose() {
 fn the_default_avatar_is_in_the_neutral_pose_with_sites_on_the_skin() {
     let j = json(&gebaar(&["avatar", "info", "--json", "default"]));
     assert_eq!(j["rest_pose"], "neutral");
-    assert_eq!(j["sites"], 77);
+    assert_eq!(j["sites"], 82);
     assert_eq!(j["format"], "builtin");
 }
 

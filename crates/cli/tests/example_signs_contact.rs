@@ -1,0 +1,285 @@
+//! The example signs on the default signer, sampled at 30 frames a second: no hand or
+//! finger goes more than 5 mm into the body or into the other hand, except where the sign
+//! is written to touch; and where it touches, the touching part is within 1 cm of the
+//! place it touches.
+//!
+//! The body is the default avatar's own shape description (the generator's capsules and
+//! ellipsoids, each carried rigidly by its joint), the hands are its posed skin.
+
+use animator::{compile, CompileOptions, LimitTable};
+use avatar::default_avatar::default_avatar;
+use gebaar_avatargen::body::{Body, PartId};
+use hanim::{Affine3A, Vec3};
+use notation::signstep::SignStep;
+use notation::NotationParser;
+
+/// Where a sign is written to touch, in a time window.
+struct Contact {
+    from: f32,
+    to: f32,
+    /// The site that touches (on the right hand unless it says `l_`).
+    site: &'static str,
+    /// What it touches: the body, or the other hand.
+    on: Target,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Target {
+    Body,
+    OtherHand,
+}
+
+fn contacts(sign: &str) -> Vec<Contact> {
+    match sign {
+        // Fingertips on the chin.
+        "thank-you" => vec![Contact {
+            from: 0.9,
+            to: 1.2,
+            site: "r_carpal_distal_phalanx_3",
+            on: Target::Body,
+        }],
+        // Fingertips on the forehead (KNOW).
+        "dont-know" => vec![Contact {
+            from: 0.95,
+            to: 1.15,
+            site: "r_carpal_distal_phalanx_3",
+            on: Target::Body,
+        }],
+        // The fingertips meet like a roof, twice.
+        "home" => vec![
+            Contact {
+                from: 0.75,
+                to: 0.85,
+                site: "r_carpal_distal_phalanx_3",
+                on: Target::OtherHand,
+            },
+            Contact {
+                from: 1.55,
+                to: 1.65,
+                site: "r_carpal_distal_phalanx_3",
+                on: Target::OtherHand,
+            },
+        ],
+        _ => Vec::new(),
+    }
+}
+
+struct Posed {
+    /// World transforms of the joints.
+    world: Vec<Affine3A>,
+    /// Per primitive: world to rest-pose transform, and its bounding sphere in the world.
+    inv: Vec<Affine3A>,
+    spheres: Vec<(Vec3, f32)>,
+}
+
+impl Posed {
+    fn new(body: &Body, world: Vec<Affine3A>) -> Posed {
+        let c = body.skeleton.centres();
+        let mut inv = Vec::new();
+        let mut spheres = Vec::new();
+        for prim in &body.prims {
+            let w = world[prim.joint];
+            let (lo, hi) = prim.shape.bounds();
+            let mid = (lo + hi) * 0.5;
+            spheres.push((
+                w.transform_point3(mid - c[prim.joint]),
+                (hi - lo).length() * 0.5,
+            ));
+            inv.push(Affine3A::from_translation(c[prim.joint]) * w.inverse());
+        }
+        Posed {
+            world,
+            inv,
+            spheres,
+        }
+    }
+}
+
+/// Signed distance from `p` to the primitives of `body` that `take` accepts, each carried
+/// by its joint's world transform.
+fn distance(
+    body: &Body,
+    parts: &[PartId],
+    posed: &Posed,
+    p: Vec3,
+    take: impl Fn(PartId) -> bool,
+) -> f32 {
+    let mut d = f32::INFINITY;
+    for (i, prim) in body.prims.iter().enumerate() {
+        let (c, r) = posed.spheres[i];
+        if (p - c).length() - r > d.min(0.05) || !take(parts[i]) {
+            continue;
+        }
+        d = d.min(prim.shape.distance(posed.inv[i].transform_point3(p)));
+    }
+    d
+}
+
+fn check(sign: &str) {
+    let a = default_avatar();
+    let body = Body::new();
+    let parts = body.part_of();
+    let path = format!(
+        "{}/../../examples/signs/{sign}.signstep.xml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let score = SignStep.parse(&path, &text).unwrap();
+    let limits = LimitTable::anatomical();
+    let tl = compile(
+        &score,
+        &a.skeleton,
+        &CompileOptions {
+            limits: Some(&limits),
+            action: None,
+        },
+    )
+    .unwrap();
+    assert!(tl.warnings().is_empty(), "{sign}: {:?}", tl.warnings());
+    let s = &a.skeleton;
+    // Which side's hand each joint belongs to.
+    let hand_root = [
+        s.find("l_radiocarpal").unwrap(),
+        s.find("r_radiocarpal").unwrap(),
+    ];
+    let side_of = |mut j: usize| -> Option<usize> {
+        loop {
+            if let Some(k) = hand_root.iter().position(|&h| h == j) {
+                return Some(k);
+            }
+            j = s.parent(j)?;
+        }
+    };
+    let joint_side: Vec<Option<usize>> = (0..s.len()).map(side_of).collect();
+    let contacts = contacts(sign);
+    let mut met = vec![f32::INFINITY; contacts.len()];
+    let mut worst = (0.0f32, 0.0f32, String::new());
+    let mut pose = s.neutral_pose();
+    let mut rp = render::Posed::default();
+    let frames = (tl.duration() * 30.0).ceil() as usize;
+    for f in 0..=frames {
+        let t = (f as f32 / 30.0).min(tl.duration());
+        pose.reset();
+        tl.sample(t, &mut pose);
+        let mut world = vec![Affine3A::IDENTITY; s.len()];
+        s.world_transforms(&pose, &mut world);
+        rp.update(&a, &world);
+        let list = rp.draw_list(&a);
+        let posed = Posed::new(&body, world);
+        let site_at = |name: &str| {
+            let site = a.sites.iter().find(|x| x.name == name).unwrap();
+            let w = posed.world[site.joint];
+            w.transform_point3(site.position - s.centres()[site.joint])
+        };
+        // Contacts.
+        for (k, c) in contacts.iter().enumerate() {
+            if t < c.from || t > c.to {
+                continue;
+            }
+            let p = site_at(c.site);
+            let side = usize::from(!c.site.starts_with("l_"));
+            let other = 1 - side as u8;
+            let d = match c.on {
+                Target::Body => distance(&body, &parts, &posed, p, |q| {
+                    matches!(q, PartId::Core | PartId::Leg(_))
+                }),
+                Target::OtherHand => distance(
+                    &body,
+                    &parts,
+                    &posed,
+                    p,
+                    |q| matches!(q, PartId::Palm(x) | PartId::Digit(x, _) if x == other),
+                ),
+            };
+            met[k] = met[k].min(d.abs());
+        }
+        // Penetration by every hand vertex.
+        for (sk, m) in a.skins.iter().zip(&list[a.meshes.len()..]) {
+            for (v, inf) in sk.influences.iter().enumerate() {
+                let Some(side) = joint_side[inf[0].0 as usize] else {
+                    continue;
+                };
+                let p = m.positions[v];
+                let me = side as u8;
+                let in_body = -distance(&body, &parts, &posed, p, |q| match q {
+                    PartId::Core | PartId::Leg(_) => true,
+                    PartId::Arm(x) => x != me,
+                    _ => false,
+                });
+                let in_hand = -distance(
+                    &body,
+                    &parts,
+                    &posed,
+                    p,
+                    |q| matches!(q, PartId::Palm(x) | PartId::Digit(x, _) if x != me),
+                );
+                // At a written contact, the touching part may press in (up to 12 mm).
+                let touching = contacts.iter().any(|c| {
+                    t >= c.from - 0.1
+                        && t <= c.to + 0.1
+                        && (p - site_at(c.site)).length() < 0.025
+                        && (c.on == Target::OtherHand
+                            || usize::from(!c.site.starts_with("l_")) == side)
+                });
+                let limit = if touching { 0.012 } else { 0.005 };
+                for (depth, what) in [(in_body, "the body"), (in_hand, "the other hand")] {
+                    if depth - limit > worst.0 - worst.1 {
+                        worst = (
+                            depth,
+                            limit,
+                            format!(
+                                "t = {t:.2} s: a vertex of the {} hand {:.1} mm into {what}",
+                                ["left", "right"][side],
+                                depth * 1000.0
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(worst.0 <= worst.1, "{sign}: {}", worst.2);
+    for (k, c) in contacts.iter().enumerate() {
+        assert!(
+            met[k] <= 0.01,
+            "{sign}: {} comes no nearer than {:.1} mm to its contact between {} and {} s",
+            c.site,
+            met[k] * 1000.0,
+            c.from,
+            c.to
+        );
+    }
+}
+
+#[test]
+fn hello() {
+    check("hello");
+}
+#[test]
+fn thank_you() {
+    check("thank-you");
+}
+#[test]
+fn yes() {
+    check("yes");
+}
+#[test]
+fn no() {
+    check("no");
+}
+#[test]
+fn dont_know() {
+    check("dont-know");
+}
+#[test]
+fn home() {
+    check("home");
+}
+#[test]
+fn weight() {
+    check("weight");
+}
+#[test]
+fn maybe() {
+    check("maybe");
+}
