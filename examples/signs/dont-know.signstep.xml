@@ -12,11 +12,12 @@
       <seq>
         <!-- Fingertips to the forehead. -->
         <par>
-          <turn part="r_shoulder"><rotation axis="y" angle="0.35"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="x" angle="-1.35"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="y" angle="0.2"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-1.3"/><speed value="intermedia"/></turn>
           <turn part="r_shoulder"><rotation axis="z" angle="-0.2"/><speed value="intermedia"/></turn>
-          <turn part="r_elbow"><rotation axis="x" angle="-2.1"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="x" angle="-2.3"/><speed value="intermedia"/></turn>
           <turn part="r_wrist"><rotation axis="y" angle="-0.6"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="z" angle="0.2"/><speed value="intermedia"/></turn>
         </par>
         <hold><time value="0.15" unit="second"/></hold>
         <!-- Away from the head, palm turning down, with a shrug and a shake. -->

@@ -18,8 +18,8 @@
         <!-- Upper arms turn inward about their length, come forward and out a little; the
              elbows bend so the forearms slope in toward the midline and the fingertips meet. -->
         <par>
-          <turn part="l_shoulder"><rotation axis="y" angle="-0.58"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="y" angle="0.58"/><speed value="intermedia"/></turn>
+          <turn part="l_shoulder"><rotation axis="y" angle="-0.53"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="y" angle="0.53"/><speed value="intermedia"/></turn>
           <turn part="l_shoulder"><rotation axis="x" angle="-0.65"/><speed value="intermedia"/></turn>
           <turn part="r_shoulder"><rotation axis="x" angle="-0.65"/><speed value="intermedia"/></turn>
           <turn part="l_shoulder"><rotation axis="z" angle="0.3"/><speed value="intermedia"/></turn>

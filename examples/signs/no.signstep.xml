@@ -18,7 +18,9 @@
           <turn part="r_ring2"><rotation axis="z" angle="1.6"/><speed value="intermedia"/></turn>
           <turn part="r_pinky1"><rotation axis="z" angle="1.4"/><speed value="intermedia"/></turn>
           <turn part="r_pinky2"><rotation axis="z" angle="1.6"/><speed value="intermedia"/></turn>
-          <turn part="r_thumb1"><rotation axis="y" angle="-0.4"/><speed value="intermedia"/></turn>
+          <!-- The thumb comes forward under the index and middle fingers, to meet them. -->
+          <turn part="r_thumb1"><rotation axis="z" angle="0.35"/><speed value="intermedia"/></turn>
+          <turn part="r_thumb2"><rotation axis="z" angle="0.3"/><speed value="intermedia"/></turn>
         </par>
         <!-- Snap shut and open, twice, with the head shaking left and right. -->
         <par>

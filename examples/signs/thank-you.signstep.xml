@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   THANK YOU, American Sign Language (ASL) (thesis figure 5.1.2).  The right flat hand, palm
-  toward the face, touches the chin with the fingertips, then moves forward and down toward
+  toward the face, touches the chin with the fingertips (the B hand: fingers together,
+  thumb along the index), then moves forward and down toward
   the person thanked, ending palm up.  A smile goes with it in ASL; H-Anim has no smile, so
   the head gives a small nod instead.
   Written by the Gebaar authors.
@@ -13,20 +14,24 @@
       <seq>
         <!-- Bring the flat hand up to the chin. -->
         <par>
-          <turn part="r_shoulder"><rotation axis="y" angle="1.05"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="x" angle="-0.35"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="z" angle="0.2"/><speed value="intermedia"/></turn>
-          <turn part="r_elbow"><rotation axis="x" angle="-2.5"/><speed value="intermedia"/></turn>
-          <turn part="r_wrist"><rotation axis="y" angle="-0.6"/><speed value="intermedia"/></turn>
-          <turn part="r_wrist"><rotation axis="z" angle="-0.25"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="y" angle="0.46"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-0.64"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="x" angle="-2.44"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="y" angle="-1.1"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="z" angle="0.8"/><speed value="intermedia"/></turn>
+          <!-- A flat B hand: the fingers together, the thumb along the index. -->
+          <turn part="r_index1"><rotation axis="x" angle="0.05"/><speed value="intermedia"/></turn>
+          <turn part="r_ring1"><rotation axis="x" angle="-0.05"/><speed value="intermedia"/></turn>
+          <turn part="r_pinky1"><rotation axis="x" angle="-0.11"/><speed value="intermedia"/></turn>
         </par>
         <hold><time value="0.2" unit="second"/></hold>
         <!-- Forward and down, turning the palm up; a small nod. -->
         <par>
-          <turn part="r_shoulder"><rotation axis="y" angle="-0.7"/><speed value="intermedia"/></turn>
-          <turn part="r_shoulder"><rotation axis="x" angle="-0.45"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="y" angle="-0.25"/><speed value="intermedia"/></turn>
+          <turn part="r_shoulder"><rotation axis="x" angle="-0.1"/><speed value="intermedia"/></turn>
           <turn part="r_elbow"><rotation axis="x" angle="1.25"/><speed value="intermedia"/></turn>
-          <turn part="r_wrist"><rotation axis="y" angle="-0.9"/><speed value="intermedia"/></turn>
+          <turn part="r_wrist"><rotation axis="y" angle="-0.45"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="y" angle="-0.8"/><speed value="intermedia"/></turn>
           <seq>
             <turn part="skullbase"><rotation axis="x" angle="0.15"/><speed value="fast"/></turn>
             <turn part="skullbase"><rotation axis="x" angle="-0.15"/><speed value="fast"/></turn>

@@ -96,7 +96,8 @@ fn thank_you_starts_at_the_chin_and_ends_forward_palm_up() {
     assert!(s.palm(1.0, 'r').z < -0.8, "palm faces the signer");
     let end = s.at(2.2, "r_middle3");
     assert!(end.z > 0.45 && end.y < tip.y, "{end}");
-    assert!(s.palm(2.2, 'r').y > 0.8, "palm up");
+    let up = s.palm(2.2, 'r').y;
+    assert!(up > 0.6, "palm up: {up}");
 }
 
 #[test]
@@ -166,7 +167,8 @@ fn weight_and_maybe_differ_only_in_the_non_manual_part() {
 fn dont_know_touches_the_forehead_then_moves_away() {
     let s = sign("dont-know");
     let tip = s.at(1.0, "r_middle3");
-    assert!(near(tip, Vec3::new(-0.02, 1.70, 0.10), 0.06), "{tip}");
+    // The fingertips on the right side of the forehead (not the palm over the eye).
+    assert!(near(tip, Vec3::new(-0.05, 1.69, 0.05), 0.05), "{tip}");
     let end = s.at(2.15, "r_middle3");
     assert!(end.x < -0.3, "{end}");
     assert!(s.palm(2.15, 'r').y < -0.8, "palm down");

@@ -215,11 +215,17 @@ fn check(sign: &str) {
                 );
                 // At a written contact, the touching part may press in (up to 12 mm).
                 let touching = contacts.iter().any(|c| {
+                    let near = |name: &str| (p - site_at(name)).length() < 0.025;
+                    let mirror = c.site.replacen("r_", "l_", 1);
                     t >= c.from - 0.1
                         && t <= c.to + 0.1
-                        && (p - site_at(c.site)).length() < 0.025
-                        && (c.on == Target::OtherHand
-                            || usize::from(!c.site.starts_with("l_")) == side)
+                        && match c.on {
+                            // Both hands' touching parts.
+                            Target::OtherHand => near(c.site) || near(&mirror),
+                            Target::Body => {
+                                near(c.site) && usize::from(!c.site.starts_with("l_")) == side
+                            }
+                        }
                 });
                 let limit = if touching { 0.012 } else { 0.005 };
                 for (depth, what) in [(in_body, "the body"), (in_hand, "the other hand")] {
@@ -228,7 +234,7 @@ fn check(sign: &str) {
                             depth,
                             limit,
                             format!(
-                                "t = {t:.2} s: a vertex of the {} hand {:.1} mm into {what}",
+                                "t = {t:.2} s: a vertex of the {} hand (at {p:.3}) {:.1} mm into {what}",
                                 ["left", "right"][side],
                                 depth * 1000.0
                             ),
@@ -282,4 +288,132 @@ fn weight() {
 #[test]
 fn maybe() {
     check("maybe");
+}
+
+/// For tuning signs: `PROBE=sign:t cargo test -p gebaar --test example_signs_contact probe
+/// -- --ignored --nocapture` prints where the hands' sites are against the face's.
+#[test]
+#[ignore]
+fn probe() {
+    let Ok(spec) = std::env::var("PROBE") else {
+        return;
+    };
+    let (sign, t) = spec.split_once(':').unwrap();
+    let t: f32 = t.parse().unwrap();
+    let a = default_avatar();
+    let path = format!(
+        "{}/../../examples/signs/{sign}.signstep.xml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let score = SignStep.parse(&path, &text).unwrap();
+    let tl = compile(
+        &score,
+        &a.skeleton,
+        &CompileOptions {
+            limits: None,
+            action: None,
+        },
+    )
+    .unwrap();
+    let s = &a.skeleton;
+    let mut pose = s.neutral_pose();
+    tl.sample(t, &mut pose);
+    let mut world = vec![Affine3A::IDENTITY; s.len()];
+    s.world_transforms(&pose, &mut world);
+    for site in &a.sites {
+        let w = world[site.joint];
+        let p = w.transform_point3(site.position - s.centres()[site.joint]);
+        if site.name.contains("carpal_distal_phalanx")
+            || [
+                "supramenton",
+                "glabella",
+                "sellion",
+                "menton",
+                "skull_vertex",
+            ]
+            .contains(&site.name.as_str())
+        {
+            println!("{:32} {:7.3} {:7.3} {:7.3}", site.name, p.x, p.y, p.z);
+        }
+    }
+    for j in ["r_radiocarpal", "r_elbow"] {
+        let p = world[s.find(j).unwrap()].transform_point3(hanim::Vec3::ZERO);
+        println!("{j:32} {:7.3} {:7.3} {:7.3}", p.x, p.y, p.z);
+    }
+    let body = Body::new();
+    let parts = body.part_of();
+    let posed = Posed::new(&body, world);
+    for name in ["r_carpal_distal_phalanx_3", "r_carpal_distal_phalanx_1"] {
+        let site = a.sites.iter().find(|x| x.name == name).unwrap();
+        let p = posed.world[site.joint].transform_point3(site.position - s.centres()[site.joint]);
+        let d = distance(&body, &parts, &posed, p, |q| matches!(q, PartId::Core));
+        println!("{name} to the body: {:.1} mm", d * 1000.0);
+    }
+}
+
+/// For tuning THANK YOU's first pose: a small random search for the shoulder, elbow and
+/// wrist turns that put the middle fingertip on the chin with the wrist clear of the chest.
+#[test]
+#[ignore]
+fn fit_thank_you() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let chin = a
+        .sites
+        .iter()
+        .find(|x| x.name == "supramenton")
+        .unwrap()
+        .position
+        + Vec3::new(0.0, 0.003, 0.006);
+    let tip = a
+        .sites
+        .iter()
+        .find(|x| x.name == "r_carpal_distal_phalanx_3")
+        .unwrap();
+    let j = |n: &str| s.find(n).unwrap();
+    let (sh, el, wr) = (j("r_shoulder"), j("r_elbow"), j("r_wrist"));
+    let eval = |p: &[f32; 5]| {
+        let mut pose = s.neutral_pose();
+        pose.rotations[sh] = hanim::Quat::from_axis_angle(Vec3::X, p[1])
+            * hanim::Quat::from_axis_angle(Vec3::Y, p[0]);
+        pose.rotations[el] = hanim::Quat::from_axis_angle(Vec3::X, p[2]);
+        pose.rotations[wr] = hanim::Quat::from_axis_angle(Vec3::Z, p[4])
+            * hanim::Quat::from_axis_angle(Vec3::Y, p[3]);
+        let mut world = vec![Affine3A::IDENTITY; s.len()];
+        s.world_transforms(&pose, &mut world);
+        let t = world[tip.joint].transform_point3(tip.position - s.centres()[tip.joint]);
+        let w = world[wr].transform_point3(Vec3::ZERO);
+        (t - chin).length() + (0.14 - w.z).max(0.0) * 2.0 + (p[4] - 0.8).max(0.0)
+    };
+    let mut best = ([0.95f32, -0.28, -2.5, -0.6, 0.25], f32::INFINITY);
+    best.1 = eval(&best.0);
+    let mut seed = 12345u32;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        (seed as f32 / u32::MAX as f32) * 2.0 - 1.0
+    };
+    for k in 0..20000 {
+        let scale = 0.3 * (1.0 - k as f32 / 20000.0) + 0.01;
+        let mut p = best.0;
+        for v in &mut p {
+            *v += rnd() * scale;
+        }
+        p[2] = p[2].clamp(-2.6, 0.0);
+        let e = eval(&p);
+        if e < best.1 {
+            best = (p, e);
+        }
+    }
+    println!(
+        "shoulder y {:.2} x {:.2}, elbow x {:.2}, wrist y {:.2} z {:.2}: {:.1} mm",
+        best.0[0],
+        best.0[1],
+        best.0[2],
+        best.0[3],
+        best.0[4],
+        best.1 * 1000.0
+    );
 }
