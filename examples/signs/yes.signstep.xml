@@ -28,10 +28,10 @@
           <turn part="r_pinky2"><rotation axis="z" angle="1.6"/><speed value="intermedia"/></turn>
           <turn part="r_pinky3"><rotation axis="z" angle="1.0"/><speed value="intermedia"/></turn>
           <!-- The S hand: the thumb across the front of the curled fingers, not up. -->
-          <turn part="r_thumb1"><rotation axis="z" angle="0.55"/><speed value="intermedia"/></turn>
-          <turn part="r_thumb1"><rotation axis="x" angle="0.45"/><speed value="intermedia"/></turn>
-          <turn part="r_thumb2"><rotation axis="z" angle="0.5"/><speed value="intermedia"/></turn>
-          <turn part="r_thumb3"><rotation axis="z" angle="0.4"/><speed value="intermedia"/></turn>
+          <turn part="r_thumb1"><rotation axis="z" angle="-0.22"/><speed value="intermedia"/></turn>
+          <turn part="r_thumb1"><rotation axis="x" angle="0.73"/><speed value="intermedia"/></turn>
+          <turn part="r_thumb2"><rotation axis="z" angle="1.39"/><speed value="intermedia"/></turn>
+          <turn part="r_thumb3"><rotation axis="z" angle="1.39"/><speed value="intermedia"/></turn>
         </par>
         <!-- Nod twice: the wrist and the head together. -->
         <par>

@@ -417,3 +417,74 @@ fn fit_thank_you() {
         best.1 * 1000.0
     );
 }
+
+/// For tuning YES's S hand: the thumb turns that lay the thumb's tip across the front of
+/// the curled index and middle fingers.
+#[test]
+#[ignore]
+fn fit_yes_thumb() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let path = format!(
+        "{}/../../examples/signs/yes.signstep.xml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let score = SignStep.parse(&path, &text).unwrap();
+    let opts = CompileOptions {
+        limits: None,
+        action: None,
+    };
+    let tl = compile(&score, s, &opts).unwrap();
+    let mut base = s.neutral_pose();
+    tl.sample(1.0, &mut base);
+    let tip = a
+        .sites
+        .iter()
+        .find(|x| x.name == "r_carpal_distal_phalanx_1")
+        .unwrap();
+    let j = |n: &str| s.find(n).unwrap();
+    let (t1, t2, t3) = (j("r_thumb1"), j("r_thumb2"), j("r_thumb3"));
+    let eval = |p: &[f32; 4]| {
+        let mut pose = base.clone();
+        pose.rotations[t1] = hanim::Quat::from_axis_angle(Vec3::X, p[1])
+            * hanim::Quat::from_axis_angle(Vec3::Z, p[0]);
+        pose.rotations[t2] = hanim::Quat::from_axis_angle(Vec3::Z, p[2]);
+        pose.rotations[t3] = hanim::Quat::from_axis_angle(Vec3::Z, p[3]);
+        let mut world = vec![Affine3A::IDENTITY; s.len()];
+        s.world_transforms(&pose, &mut world);
+        let at = |n: &str| world[j(n)].transform_point3(Vec3::ZERO);
+        let palm = world[j("r_wrist")].transform_vector3(Vec3::X).normalize();
+        let target = (at("r_index3") + at("r_middle3")) * 0.5 + palm * 0.014;
+        let t = world[tip.joint].transform_point3(tip.position - s.centres()[tip.joint]);
+        (t - target).length() + p.iter().map(|v| (v.abs() - 1.4).max(0.0)).sum::<f32>()
+    };
+    let mut best = ([0.55f32, 0.45, 0.5, 0.4], f32::INFINITY);
+    best.1 = eval(&best.0);
+    let mut seed = 777u32;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        (seed as f32 / u32::MAX as f32) * 2.0 - 1.0
+    };
+    for k in 0..20000 {
+        let scale = 0.5 * (1.0 - k as f32 / 20000.0) + 0.01;
+        let mut p = best.0;
+        for v in &mut p {
+            *v += rnd() * scale;
+        }
+        let e = eval(&p);
+        if e < best.1 {
+            best = (p, e);
+        }
+    }
+    println!(
+        "thumb1 z {:.2} x {:.2}, thumb2 z {:.2}, thumb3 z {:.2}: {:.1} mm",
+        best.0[0],
+        best.0[1],
+        best.0[2],
+        best.0[3],
+        best.1 * 1000.0
+    );
+}
