@@ -190,3 +190,10 @@ fn jin_vrml97(b: divan::Bencher) {
 fn synthetic_vrml_50mb(b: divan::Bencher) {
     bench_file(b, synthetic_path());
 }
+
+/// The embedded default avatar, from its glTF asset to the finished model (target: at most
+/// 10 ms, docs/performance.md).
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn default_avatar(b: divan::Bencher) {
+    b.bench(|| divan::black_box(avatar::default_avatar::default_avatar()));
+}
