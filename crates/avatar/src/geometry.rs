@@ -108,6 +108,9 @@ impl std::hash::Hasher for Fx {
 
 type FxBuild = std::hash::BuildHasherDefault<Fx>;
 
+/// A face corner's vertex: coordinate, normal, colour and texture coordinates, as bits.
+type CornerKey = (u32, [u32; 3], [u32; 3], [u32; 2]);
+
 /// Builds triangles, normals and colours from an indexed face set.
 ///
 /// Vertices are shared where the file shares them: per coordinate when normals are smooth
@@ -437,8 +440,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 }
             }
         }
-        let mut dedupe: HashMap<(u32, [u32; 3], [u32; 3], [u32; 2]), u32, FxBuild> =
-            HashMap::default();
+        let mut dedupe: HashMap<CornerKey, u32, FxBuild> = HashMap::default();
         for &(t, fi) in &tris {
             let fi = fi as usize;
             let mut tri = [0u32; 3];

@@ -181,8 +181,8 @@ pub fn normalise(a: &mut Avatar) -> bool {
         site.position = t.transform_point3(site.position);
     }
     let mut b = SkeletonBuilder::new();
-    for j in 0..n {
-        let centre = world[j].transform_point3(Vec3::ZERO);
+    for (j, w) in world.iter().enumerate() {
+        let centre = w.transform_point3(Vec3::ZERO);
         b.add(s.name(j), s.parent(j), centre)
             .expect("the same names and parents");
     }

@@ -299,6 +299,12 @@ pub fn hand_dir(s: usize, d: Vec3) -> Vec3 {
     }
 }
 
+impl Default for Body {
+    fn default() -> Body {
+        Body::new()
+    }
+}
+
 impl Body {
     pub fn new() -> Body {
         let skeleton = skeleton();

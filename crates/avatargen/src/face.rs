@@ -286,12 +286,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
                 tri.swap(1, 2);
             }
         }
-        // Flat-ish normals for the thin strip: the skin's normal on the outer face.
-        let n = n
-            .iter()
-            .enumerate()
-            .map(|(i, v)| if i % 4 >= 2 { *v } else { *v })
-            .collect();
+
         add(
             &format!("{pre}_eyebrow_joint"),
             (p, n, t),

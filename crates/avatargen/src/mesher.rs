@@ -9,6 +9,9 @@ use std::collections::HashMap;
 const B: i32 = 16;
 const N: usize = (B + 1) as usize;
 
+/// A block's grid values and the primitives active in it.
+type Block = (Vec<f32>, Vec<bool>);
+
 pub struct Raw {
     pub positions: Vec<Vec3>,
     pub triangles: Vec<[u32; 3]>,
@@ -51,7 +54,7 @@ fn try_mesh(
     let half_diag = (B as f32 * h) * 0.5 * 3f32.sqrt();
     let point = |i: i32, j: i32, k: i32| lo + Vec3::new(i as f32, j as f32, k as f32) * h;
     // Values per block near the surface.
-    let mut blocks: HashMap<(i32, i32, i32), (Vec<f32>, Vec<bool>)> = HashMap::new();
+    let mut blocks: HashMap<(i32, i32, i32), Block> = HashMap::new();
     let mut order = Vec::new();
     let n_prims = body.prims.len();
     let boxes: Vec<(Vec3, Vec3)> = body.prims.iter().map(|p| p.shape.bounds()).collect();

@@ -14,6 +14,9 @@ use crate::sdf::smoothstep;
 use avatar::Influences;
 use hanim::{Skeleton, Vec3};
 
+/// A brow's line on the skin: points, normals, half widths.
+type BrowLine = Vec<(Vec3, Vec3, f32)>;
+
 fn add(list: &mut Vec<(u16, f32)>, j: u16, w: f32) {
     if let Some(e) = list.iter_mut().find(|e| e.0 == j) {
         e.1 += w;
@@ -66,7 +69,7 @@ pub fn weights(
     let n = positions.len();
     let jaw = skeleton.find("temporomandibular").unwrap() as u16;
     let skull = skeleton.find("skullbase").unwrap() as u16;
-    let brows: Vec<(u16, Vec<(Vec3, Vec3, f32)>)> = ["l_eyebrow_joint", "r_eyebrow_joint"]
+    let brows: Vec<(u16, BrowLine)> = ["l_eyebrow_joint", "r_eyebrow_joint"]
         .iter()
         .enumerate()
         .map(|(s, j)| (skeleton.find(j).unwrap() as u16, brow_line(body, s)))

@@ -85,9 +85,8 @@ fn fill(img: &mut Image, x0: u32, y0: u32, w: u32, h: u32, c: [u8; 3], alpha: u8
                 img.rgba[i + 3] = alpha;
             } else {
                 let k = alpha as u32;
-                for ch in 0..3 {
-                    img.rgba[i + ch] =
-                        ((img.rgba[i + ch] as u32 * (255 - k) + c[ch] as u32 * k) / 255) as u8;
+                for (dst, &src) in img.rgba[i..i + 3].iter_mut().zip(&c) {
+                    *dst = ((*dst as u32 * (255 - k) + src as u32 * k) / 255) as u8;
                 }
                 img.rgba[i + 3] = a.max(alpha);
             }
