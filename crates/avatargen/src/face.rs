@@ -233,7 +233,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
         // Upper lid.
         add(
             &format!("{pre}_eyelid_joint"),
-            sphere_patch(eye, r + 0.0010, (LID_EDGE, 1.75), 1.57, (10, 24)),
+            sphere_patch(eye, r + 0.0010, (LID_EDGE, 2.3), 1.57, (12, 24)),
             mat(LID, 0.3, 0.1),
             &format!("{pre}_eyelid"),
         );

@@ -306,8 +306,60 @@ fn try_mesh(
         missing.dedup();
         return Err(missing);
     }
+    fill_holes(body, &mut positions, &mut triangles);
     Ok(Raw {
         positions,
         triangles,
     })
+}
+
+/// Closes the few holes the grid leaves where two surfaces nearly touch: each loop of
+/// edges with one triangle gets a fan around a new vertex on the surface.
+fn fill_holes(body: &Body, positions: &mut Vec<Vec3>, triangles: &mut Vec<[u32; 3]>) {
+    let mut count: HashMap<(u32, u32), i32> = HashMap::new();
+    for t in triangles.iter() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *count.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    // Directed boundary edges, as the hole must run: opposite to its triangle's.
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    for t in triangles.iter() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if count[&(a.min(b), a.max(b))] == 1 {
+                next.insert(b, a);
+            }
+        }
+    }
+    let mut starts: Vec<u32> = next.keys().copied().collect();
+    starts.sort_unstable();
+    for s in starts {
+        if !next.contains_key(&s) {
+            continue;
+        }
+        let mut lp = vec![s];
+        let mut v = s;
+        while let Some(&n) = next.get(&v) {
+            next.remove(&v);
+            if n == s {
+                break;
+            }
+            lp.push(n);
+            v = n;
+            if lp.len() > 64 {
+                break;
+            }
+        }
+        if lp.len() < 3 {
+            continue;
+        }
+        let c = lp.iter().map(|&i| positions[i as usize]).sum::<Vec3>() / lp.len() as f32;
+        let ci = positions.len() as u32;
+        positions.push(body.project(c, None));
+        for k in 0..lp.len() {
+            triangles.push([lp[k], lp[(k + 1) % lp.len()], ci]);
+        }
+    }
 }

@@ -36,9 +36,12 @@ fn export_default_and_info_json() {
     assert_eq!(v["joints"], 94);
     assert_eq!(v["joint_names"].as_array().unwrap().len(), 94);
     assert_eq!(v["joint_names"][0], "humanoid_root");
-    assert_eq!(v["skinned"], false);
-    assert!(v["triangles"].as_u64().unwrap() > 5000);
-    assert!(v["segments"].as_u64().unwrap() > 40);
+    // One skinned surface; eyes, lids and brows are rigid segments.
+    assert_eq!(v["skinned"], true);
+    assert!((20_000..=60_000).contains(&v["triangles"].as_u64().unwrap()));
+    assert_eq!(v["segments"], 6);
+    assert_eq!(v["rest_pose"], "neutral");
+    assert_eq!(v["textures"], 0);
     assert_eq!(v["limits"], 0);
     assert_eq!(v["warnings"].as_array().unwrap().len(), 0);
     // The embedded avatar describes itself the same way, as "builtin".

@@ -138,7 +138,10 @@ fn poses_json_contract() {
         "--world",
     ]));
     let p = &v["frames"][0]["joints"]["l_shoulder"]["position"];
-    assert!((p[0].as_f64().unwrap() - 0.2029).abs() < 1e-4, "{p}");
+    // The default avatar's own shoulder centre.
+    let a = avatar::default_avatar::default_avatar();
+    let c = a.skeleton.centres()[a.skeleton.find("l_shoulder").unwrap()];
+    assert!((p[0].as_f64().unwrap() - c.x as f64).abs() < 1e-4, "{p}");
 }
 
 #[test]

@@ -16,7 +16,7 @@ pub(crate) struct PosesArgs {
     #[arg(long, value_parser = parse_fps)]
     fps: f32,
     /// Also give each listed joint's world position ("position": [x, y, z], metres, on the
-    /// canonical H-Anim skeleton with default joint centres).
+    /// avatar's skeleton: the embedded default avatar's unless --avatar).
     #[arg(long)]
     world: bool,
 }
