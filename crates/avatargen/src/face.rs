@@ -234,7 +234,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
         add(
             &format!("{pre}_eyelid_joint"),
             sphere_patch(eye, r + 0.0010, (LID_EDGE, 2.3), 1.57, (12, 24)),
-            mat(LID, 0.3, 0.1),
+            mat(LID, 0.1, 0.0),
             &format!("{pre}_eyelid"),
         );
         // Brow: a thin strip on the skin, 0.4–1.4 mm proud of it.

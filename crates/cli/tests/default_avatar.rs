@@ -201,12 +201,19 @@ fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
     img.rgba
         .chunks_exact(4)
         .enumerate()
-        .filter(|(i, _)| rows.contains(&(i / 320)))
+        // ... and columns within 16 mm of the eyes' centres (32 mm apart from the middle).
+        .filter(|(i, _)| {
+            let dx = ((i % 320) as i32 - 160).abs();
+            rows.contains(&(i / 320)) && (62 - 32..=62 + 32).contains(&dx)
+        })
         .map(|(_, p)| p)
         .filter(|p| {
             let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
-            // Whites: bright and grey; irises: dark brown, much darker than skin.
-            (r > 200 && g > 200 && b > 190 && (r - b) < 30) || (r < 95 && g < 70 && b < 50)
+            // Whites: bright and grey; irises: dark brown with far less blue than skin
+            // in shadow has; pupils: black.
+            (r > 200 && g > 200 && b > 190 && (r - b) < 30)
+                || (r < 130 && b * 100 < r * 45)
+                || (r < 35 && g < 35 && b < 35)
         })
         .count()
 }
