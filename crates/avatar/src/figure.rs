@@ -66,6 +66,7 @@ fn mesh(joint: usize, d: MeshData, material: &Material) -> Mesh {
         positions: d.positions,
         normals: d.normals,
         colors: None,
+        uvs: None,
         triangles: d.triangles,
         material: *material,
     }

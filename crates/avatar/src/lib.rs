@@ -10,13 +10,18 @@ pub mod geometry;
 mod gltf_check;
 pub mod gltf_loader;
 mod model;
+pub mod rest_pose;
 mod scene;
+pub mod texture;
 pub mod values;
 mod vrml;
 pub mod write_x3d;
 mod x3d_xml;
 
-pub use model::{Avatar, FileLimit, Format, Influences, Material, Mesh, Site, Skin, Viewpoint};
+pub use model::{
+    Avatar, FileLimit, Format, Influences, Material, Mesh, RestPose, Site, Skin, Skinning, Texture,
+    Viewpoint,
+};
 pub use scene::Limits;
 pub use x3d_xml::X3dXml;
 
@@ -214,6 +219,7 @@ pub fn load_bytes(
         let mut a = gltf_loader::load(&bytes, name, default_name, base_dir.as_deref())
             .map_err(|d| (d, None))?;
         note_no_geometry(&mut a);
+        rest_pose::normalise(&mut a);
         return Ok((
             a,
             ReadFile {
@@ -262,6 +268,7 @@ pub fn load_bytes(
     };
     match loader.load(&file.text, &ctx) {
         Ok(mut a) => {
+            rest_pose::normalise(&mut a);
             warnings.append(&mut a.warnings);
             a.warnings = warnings;
             note_no_geometry(&mut a);
@@ -308,6 +315,7 @@ pub fn load_str(text: &str, source_name: &str, limits: Limits) -> Result<Avatar,
         })?;
     let mut a = loader.load(text, &ctx)?;
     note_no_geometry(&mut a);
+    rest_pose::normalise(&mut a);
     Ok(a)
 }
 
