@@ -54,15 +54,18 @@ enum Command {
     /// Print the schedule: when each action starts and ends.
     ///
     /// JSON (--json): {"duration": s, "action": name, "actions": [{"joint": name|null,
-    /// "kind": "turn"|"trans"|"hold", "start": s, "end": s, "line": n}, ...]}, joints by
-    /// canonical H-Anim 2.0 name, sorted by start then line.  "joint" is null only for a
-    /// whole-body hold.
+    /// "kind": "turn"|"trans"|"hold"|"reach"|"handshape"|"orient"|"path"|"constellation",
+    /// "hand": "right"|"left" (goals only), "start": s, "end": s, "line": n}, ...]}, joints
+    /// by canonical H-Anim 2.0 name, sorted by start then line.  "joint" is null for a
+    /// whole-body hold and for goals (where and how a hand goes, as SiGML writes signs);
+    /// the joint turns a goal resolves to on the avatar are listed as ordinary "turn"
+    /// actions with the goal's line.
     Timeline(input::ScriptArgs),
     /// Print sampled local joint rotations and translations.
     ///
     /// JSON (--json): {"fps": N, "duration": s, "frames": [{"t": s, "joints": {name:
     /// {"rotation": [x, y, z, w], "translation": [x, y, z]}}}, ...]}, listing every joint
-    /// the script moves.  Rotations are unit quaternions in the parent joint's axes,
+    /// the script moves (every joint of the avatar with --all-joints).  Rotations are unit quaternions in the parent joint's axes,
     /// relative to the neutral pose; translations are metres from the neutral place.
     /// Frame i is at i/fps seconds, up to the first frame at or after the end.
     Poses(poses::PosesArgs),
@@ -78,6 +81,14 @@ enum Command {
     /// "glb"|"gltf"|"bvh"|"pose", "bytes": n, "frames": n, "joints": n, "duration": s,
     /// "seconds": s}.
     Export(export::ExportArgs),
+    /// Report which signs of files or folders can be realised on an avatar.
+    ///
+    /// For each sign: ok, or the features that stop it with line:col; then the totals and
+    /// a table of features by the number of signs they stop.  JSON (--json): {"total": n,
+    /// "ok": n, "signs": [{"file", "gloss", "ok", "errors": [{"line", "col", "feature",
+    /// "message"}]}], "features": [{"feature", "signs"}]}.  Exit 0 when every sign is ok,
+    /// 1 otherwise.
+    Coverage(coverage::CoverageArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,6 +101,7 @@ fn main() -> ExitCode {
         Command::Timeline(a) => timeline::run(&a),
         Command::Poses(a) => poses::run(&a),
         Command::Export(a) => export::run(&a),
+        Command::Coverage(a) => coverage::run(&a),
     };
     match result {
         Ok(code) => code,

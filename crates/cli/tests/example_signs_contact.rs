@@ -161,7 +161,7 @@ fn check(sign: &str) {
     for f in 0..=frames {
         let t = (f as f64 / 30.0).min(tl.duration());
         pose.reset();
-        tl.sample(f64::from(t), &mut pose);
+        tl.sample(t, &mut pose);
         let mut world = vec![Affine3A::IDENTITY; s.len()];
         s.world_transforms(&pose, &mut world);
         rp.update(&a, &world);

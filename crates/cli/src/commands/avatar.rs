@@ -1,4 +1,4 @@
-//! `gebaar avatar info | export-default`.
+//! `gebaar avatar info | sites | export-default`.
 
 use crate::input::*;
 use clap::{Args, Subcommand};
@@ -29,8 +29,73 @@ pub(crate) enum AvatarCommand {
         #[arg(long)]
         json: bool,
     },
+    /// List the body locations the sign realiser uses on an avatar.
+    ///
+    /// Every SiGML location (`headtop`, `forehead`, `chin`, `chest`, …; the bilateral ones
+    /// as `ear_left`, `ear_right`, …) with its position in the neutral pose (metres) and
+    /// where it came from: `file` (a Site node of the file), `hanim-default` (the H-Anim
+    /// default feature point, carried by its joint and scaled to the avatar) or `derived`
+    /// (from other sites and joint centres, moved onto the avatar's surface).  JSON
+    /// (--json): {"sites": [{"name", "position": [x, y, z], "source", "from"}]}, "from"
+    /// naming the H-Anim sites or joints used.  FILE may be `default` or `-`.
+    Sites {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
     /// Write the embedded default avatar as X3D XML with HAnim nodes.
     ExportDefault { out: PathBuf },
+}
+
+#[derive(Serialize)]
+struct SiteJson {
+    name: String,
+    position: [f32; 3],
+    source: &'static str,
+    from: String,
+}
+
+#[derive(Serialize)]
+struct SitesJson {
+    sites: Vec<SiteJson>,
+}
+
+fn sites_command(file: &std::path::Path, json: bool) -> Result<ExitCode, Failure> {
+    let a = load_avatar(Some(file), &mut std::io::stderr())?;
+    let body = avatar::body::body(&a);
+    let sites: Vec<SiteJson> = body
+        .sites_sorted()
+        .into_iter()
+        .map(|s| SiteJson {
+            name: match s.side {
+                Some(side) => format!("{}_{}", s.location.name(), side.name()),
+                None => s.location.name().to_string(),
+            },
+            position: s.position.to_array(),
+            source: s.source.as_str(),
+            from: s.from.clone(),
+        })
+        .collect();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if json {
+        write_json(&mut out, &SitesJson { sites })?;
+    } else {
+        let _ = writeln!(
+            out,
+            "{:<16} {:>24}  {:<13} from",
+            "location", "position (m)", "source"
+        );
+        for s in &sites {
+            let p = s.position;
+            let _ = writeln!(
+                out,
+                "{:<16} [{:+.3} {:+.3} {:+.3}]  {:<13} {}",
+                s.name, p[0], p[1], p[2], s.source, s.from
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(Serialize)]
@@ -120,6 +185,7 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        AvatarCommand::Sites { file, json } => sites_command(file, *json),
         AvatarCommand::ExportDefault { out } => {
             let text = avatar::write_x3d::to_x3d(&avatar::default_avatar::default_avatar());
             write_atomically(out, text.as_bytes())?;

@@ -19,6 +19,10 @@ pub(crate) struct PosesArgs {
     /// avatar's skeleton: the embedded default avatar's unless --avatar).
     #[arg(long)]
     world: bool,
+    /// List every joint of the avatar, not only those the script moves (with --world: the
+    /// whole posed skeleton).
+    #[arg(long)]
+    all_joints: bool,
 }
 
 #[derive(Serialize)]
@@ -45,7 +49,11 @@ struct JointJson {
 pub(crate) fn run(args: &PosesArgs) -> Result<ExitCode, Failure> {
     let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
     let skeleton = &avatar.skeleton;
-    let moved: Vec<usize> = tl.moved_joints().collect();
+    let moved: Vec<usize> = if args.all_joints {
+        (0..skeleton.len()).collect()
+    } else {
+        tl.moved_joints().collect()
+    };
     let mut pose = skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
     let stdout = std::io::stdout();

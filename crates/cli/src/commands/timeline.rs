@@ -16,6 +16,9 @@ struct TimelineJson<'a> {
 struct ActionJson<'a> {
     joint: Option<&'a str>,
     kind: &'a str,
+    /// The hand a goal moves; absent for joint actions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    hand: Option<&'a str>,
     start: f64,
     end: f64,
     line: u32,
@@ -35,6 +38,7 @@ pub(crate) fn run(args: &ScriptArgs) -> Result<ExitCode, Failure> {
                 .map(|s| ActionJson {
                     joint: s.joint.map(|j| j.name()),
                     kind: s.kind,
+                    hand: s.hand.map(|h| h.name()),
                     start: seconds_json(s.start),
                     end: seconds_json(s.end),
                     line: s.span.line,

@@ -478,3 +478,149 @@ fn read_sign(e: &Element<'_>, errors: &mut Vec<Diagnostic>) -> Option<GSign> {
         nonmanual,
     })
 }
+
+/// One sign of a file read on its own (for coverage reports): its name, where it starts,
+/// and its score (one action) or the errors that stop it.
+#[derive(Debug)]
+pub struct SignResult {
+    /// The file the sign is in (an included file's name for signs of `signing_ref`s).
+    pub source: String,
+    pub name: String,
+    pub span: Span,
+    pub result: Result<Score, Vec<Diagnostic>>,
+}
+
+/// Reads every sign of a file separately, so one defective sign does not hide the others.
+/// Errors that concern the whole file (not well-formed XML, not SiGML) are the `Err`.
+pub fn parse_signs(
+    source_name: &str,
+    text: &str,
+    includes: &mut dyn Includes,
+    limits: &Limits,
+) -> Result<Vec<SignResult>, Diagnostics> {
+    let mut out = Vec::new();
+    signs_of(source_name, text, includes, limits, 0, &mut out)?;
+    Ok(out)
+}
+
+fn signs_of(
+    source_name: &str,
+    text: &str,
+    includes: &mut dyn Includes,
+    limits: &Limits,
+    depth: usize,
+    out: &mut Vec<SignResult>,
+) -> Result<(), Diagnostics> {
+    if text.len() > limits.max_bytes {
+        return Err(Diagnostic::error(
+            None,
+            format!(
+                "the file is {} bytes, more than the limit of {} bytes",
+                text.len(),
+                limits.max_bytes
+            ),
+        )
+        .into());
+    }
+    let root = tree::parse(text, limits).map_err(Diagnostics::from)?;
+    if root.name != "sigml" {
+        return Err(Diagnostic::error(
+            root.span,
+            format!(
+                "the root element is <{}>; a SiGML file's root element is <sigml>",
+                root.name
+            ),
+        )
+        .into());
+    }
+    let mut root_errors = Vec::new();
+    schema::check(&root, &mut root_errors);
+    if let Some(e) = root_errors.into_iter().next() {
+        return Err(e.into());
+    }
+    let stem = std::path::Path::new(source_name)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("sign")
+        .to_string();
+    for (i, e) in root.children.iter().enumerate() {
+        if out.len() >= limits.max_signs {
+            return Err(Diagnostic::error(
+                e.span,
+                format!("more than {} signs in one file", limits.max_signs),
+            )
+            .into());
+        }
+        match e.name {
+            "signing_ref" => {
+                let Some(r) = e.value("ref").or_else(|| e.value("href")) else {
+                    continue;
+                };
+                if depth >= limits.max_include_depth {
+                    continue;
+                }
+                if let Ok((n, t)) = includes.read(source_name, r) {
+                    if let Err(d) = signs_of(&n, &t, includes, limits, depth + 1, out) {
+                        out.push(SignResult {
+                            source: n,
+                            name: r.to_string(),
+                            span: e.span,
+                            result: Err(d.iter().cloned().collect()),
+                        });
+                    }
+                }
+            }
+            _ => {
+                let name = e
+                    .value("gloss")
+                    .map(str::to_string)
+                    .filter(|g| !g.trim().is_empty())
+                    .unwrap_or_else(|| format!("{stem}#{}", i + 1));
+                let mut errors = Vec::new();
+                e.walk(&mut |x| {
+                    if errors.len() <= limits.max_diagnostics {
+                        schema::check(x, &mut errors);
+                    }
+                });
+                if e.name == "hns_sign" && errors.is_empty() {
+                    errors.push(Diagnostic::error(e.span, "<hns_sign> (HamNoSys tokens) is not read by this version; write the sign as <hamgestural_sign>").with_kind("hns_sign"));
+                }
+                let mut warnings = Vec::new();
+                let mut body = None;
+                if errors.is_empty() {
+                    if let Some(g) = read_sign(e, &mut errors) {
+                        let mut lw = lower::Lowerer::new(&mut warnings, &mut errors);
+                        body = lower::lower_sign(&g, &mut lw);
+                        lw.finish();
+                    }
+                }
+                let result = match (errors.is_empty(), body) {
+                    (true, Some(body)) => Ok(Score {
+                        source_name: source_name.to_string(),
+                        notation: "sigml",
+                        world: None,
+                        libraries: vec![Library {
+                            name: None,
+                            actions: vec![NamedAction {
+                                name: Some(name.clone()),
+                                body,
+                                span: e.span,
+                            }],
+                            span: e.span,
+                        }],
+                        start: (0, 0),
+                        warnings,
+                    }),
+                    _ => Err(errors),
+                };
+                out.push(SignResult {
+                    source: source_name.to_string(),
+                    name,
+                    span: e.span,
+                    result,
+                });
+            }
+        }
+    }
+    Ok(())
+}

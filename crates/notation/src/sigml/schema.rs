@@ -828,6 +828,7 @@ pub fn check(e: &Element<'_>, out: &mut Vec<Diagnostic>) {
             .find(|(n, _)| *n == a.name);
         match dom {
             None => {
+                let start = out.len();
                 let names: Vec<&str> = r
                     .attrs
                     .iter()
@@ -853,10 +854,13 @@ pub fn check(e: &Element<'_>, out: &mut Vec<Diagnostic>) {
                         )
                     },
                 ));
+                for d in &mut out[start..] {
+                    d.kind = "unknown attribute";
+                }
             }
-            Some((_, d)) => {
+            Some((name, d)) => {
                 if let Err(m) = check_value(a.name, &a.value, *d) {
-                    out.push(Diagnostic::error(a.value_span, m));
+                    out.push(Diagnostic::error(a.value_span, m).with_kind(name));
                 }
             }
         }
@@ -888,6 +892,9 @@ pub fn check(e: &Element<'_>, out: &mut Vec<Diagnostic>) {
                     )
                 },
             ));
+            if let Some(d) = out.last_mut() {
+                d.kind = rule(c.name).map_or("unknown element", |r| r.name);
+            }
         }
     }
 }

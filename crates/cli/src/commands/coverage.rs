@@ -1,0 +1,282 @@
+//! `gebaar coverage`: which signs of a collection this build can realise on an avatar, and
+//! which features stop the others.
+
+use crate::input::*;
+use animator::LimitTable;
+use clap::Args;
+use diag::Diagnostic;
+use notation::Score;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub(crate) struct CoverageArgs {
+    /// Sign files and folders (folders are walked for files of the known notations:
+    /// `.sigml`, `.signstep.xml`, `.signstep`).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Realise the signs on this avatar.  Default: the embedded avatar.
+    #[arg(long)]
+    avatar: Option<PathBuf>,
+    /// Print JSON instead of a report.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct ErrorJson {
+    line: u32,
+    col: u32,
+    feature: String,
+    message: String,
+}
+
+#[derive(Serialize)]
+struct SignJson {
+    file: String,
+    gloss: String,
+    ok: bool,
+    errors: Vec<ErrorJson>,
+}
+
+#[derive(Serialize)]
+struct FeatureJson {
+    feature: String,
+    signs: usize,
+}
+
+#[derive(Serialize)]
+struct CoverageJson {
+    total: usize,
+    ok: usize,
+    signs: Vec<SignJson>,
+    features: Vec<FeatureJson>,
+}
+
+/// What stopped a sign: the diagnostic's kind, else the first element it names.
+fn feature_of(d: &Diagnostic) -> String {
+    if !d.kind.is_empty() {
+        return d.kind.to_string();
+    }
+    if let Some(i) = d.message.find('<') {
+        if let Some(j) = d.message[i + 1..].find('>') {
+            let name = &d.message[i + 1..i + 1 + j];
+            if !name.is_empty() && name.len() < 40 && !name.contains(' ') {
+                return name.to_string();
+            }
+        }
+    }
+    "error".to_string()
+}
+
+fn error_json(d: &Diagnostic) -> ErrorJson {
+    ErrorJson {
+        line: d.span.map_or(0, |s| s.line),
+        col: d.span.map_or(0, |s| s.col),
+        feature: feature_of(d),
+        message: d.message.clone(),
+    }
+}
+
+/// The files the inputs name: files as given, folders walked (bounded).
+fn files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+    let mut out = Vec::new();
+    let mut dirs = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            dirs.push(p.clone());
+        } else {
+            out.push(p.clone());
+        }
+    }
+    if !dirs.is_empty() {
+        let exts: Vec<&str> = notation::parsers()
+            .iter()
+            .flat_map(|p| p.extensions().iter().copied())
+            .collect();
+        let walked = bounded::walk(&dirs, &bounded::WalkLimits::default(), |p| {
+            let n = p
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            exts.iter().any(|e| n.ends_with(e))
+        })
+        .map_err(|e| e.to_string())?;
+        out.extend(walked.files.into_iter().map(|e| e.path));
+    }
+    Ok(out)
+}
+
+pub(crate) fn run(args: &CoverageArgs) -> Result<ExitCode, Failure> {
+    let stderr = std::io::stderr();
+    let avatar = load_avatar(args.avatar.as_deref(), &mut stderr.lock())?;
+    let list = match files(&args.inputs) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Err(Failure);
+        }
+    };
+    let limits = LimitTable::anatomical();
+    let mut body = None;
+    let mut signs: Vec<SignJson> = Vec::new();
+    let compile_one =
+        |file: &str, gloss: String, score: &Score, body: &mut Option<hanim::Body>| -> SignJson {
+            let mut errors = Vec::new();
+            for (li, lib) in score.libraries.iter().enumerate() {
+                for (ai, a) in lib.actions.iter().enumerate() {
+                    if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
+                        continue;
+                    }
+                    if let Err(d) = compile_for(score, &avatar, &limits, (li, ai), body) {
+                        errors.extend(d.iter().map(error_json));
+                    }
+                }
+            }
+            SignJson {
+                file: file.to_string(),
+                gloss,
+                ok: errors.is_empty(),
+                errors,
+            }
+        };
+    for path in &list {
+        let name = display_name(path);
+        let text = match read_text(path) {
+            Ok(t) => t,
+            Err(d) => {
+                signs.push(SignJson {
+                    file: name.clone(),
+                    gloss: String::new(),
+                    ok: false,
+                    errors: vec![error_json(&d.with_kind("file"))],
+                });
+                continue;
+            }
+        };
+        let Some(parser) = notation::detect(Some(path), &text) else {
+            let d =
+                Diagnostic::error(None, "cannot tell which notation this is").with_kind("notation");
+            signs.push(SignJson {
+                file: name.clone(),
+                gloss: String::new(),
+                ok: false,
+                errors: vec![error_json(&d)],
+            });
+            continue;
+        };
+        let mut includes = FileIncludes::new(path);
+        if parser.name() == "sigml" {
+            // Each sign on its own, so one defective sign does not hide the others.
+            match notation::sigml::parse_signs(
+                &name,
+                &text,
+                &mut includes,
+                &notation::sigml::Limits::default(),
+            ) {
+                Ok(list) => {
+                    for s in list {
+                        match s.result {
+                            Ok(score) => {
+                                signs.push(compile_one(&s.source, s.name, &score, &mut body))
+                            }
+                            Err(errs) => signs.push(SignJson {
+                                file: s.source,
+                                gloss: s.name,
+                                ok: false,
+                                errors: errs.iter().map(error_json).collect(),
+                            }),
+                        }
+                    }
+                }
+                Err(d) => signs.push(SignJson {
+                    file: name.clone(),
+                    gloss: String::new(),
+                    ok: false,
+                    errors: d.iter().map(error_json).collect(),
+                }),
+            }
+        } else {
+            match parser.parse_with(&name, &text, &mut includes) {
+                Ok(score) => {
+                    let gloss = score.played().name.clone().unwrap_or_default();
+                    signs.push(compile_one(&name, gloss, &score, &mut body));
+                }
+                Err(d) => signs.push(SignJson {
+                    file: name.clone(),
+                    gloss: String::new(),
+                    ok: false,
+                    errors: d.iter().map(error_json).collect(),
+                }),
+            }
+        }
+    }
+    let total = signs.len();
+    let ok = signs.iter().filter(|s| s.ok).count();
+    let mut by_feature: BTreeMap<String, usize> = BTreeMap::new();
+    for s in &signs {
+        let mut seen: Vec<&str> = s.errors.iter().map(|e| e.feature.as_str()).collect();
+        seen.sort_unstable();
+        seen.dedup();
+        for f in seen {
+            *by_feature.entry(f.to_string()).or_default() += 1;
+        }
+    }
+    let mut features: Vec<FeatureJson> = by_feature
+        .into_iter()
+        .map(|(feature, signs)| FeatureJson { feature, signs })
+        .collect();
+    features.sort_by(|a, b| b.signs.cmp(&a.signs).then(a.feature.cmp(&b.feature)));
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        write_json(
+            &mut out,
+            &CoverageJson {
+                total,
+                ok,
+                signs,
+                features,
+            },
+        )?;
+    } else {
+        for s in &signs {
+            let gloss = if s.gloss.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", s.gloss)
+            };
+            if s.ok {
+                let _ = writeln!(out, "{}:{gloss}: ok", s.file);
+            }
+            for e in &s.errors {
+                let _ = writeln!(
+                    out,
+                    "{}:{}:{}:{gloss}: {}: {}",
+                    s.file, e.line, e.col, e.feature, e.message
+                );
+            }
+        }
+        let pct = if total == 0 {
+            0.0
+        } else {
+            100.0 * ok as f64 / total as f64
+        };
+        let _ = writeln!(out, "\n{ok} of {total} signs realised ({pct:.1} %)");
+        if !features.is_empty() {
+            let _ = writeln!(out, "\nfeatures that stop signs:\n{:>6}  feature", "signs");
+            for f in &features {
+                let _ = writeln!(out, "{:>6}  {}", f.signs, f.feature);
+            }
+        }
+    }
+    Ok(if ok == total {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
