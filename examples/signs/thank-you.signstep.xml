@@ -25,13 +25,14 @@
           <turn part="r_pinky1"><rotation axis="x" angle="-0.11"/><speed value="intermedia"/></turn>
         </par>
         <hold><time value="0.2" unit="second"/></hold>
-        <!-- Forward and down, turning the palm up; a small nod. -->
+        <!-- Forward and down, turning the palm up; a small nod.  The forearm twists about its
+             own axis as it ends (the elbow flexed by 1.19 rad: axis 0 cos1.19 -sin1.19). -->
         <par>
           <turn part="r_shoulder"><rotation axis="y" angle="-0.25"/><speed value="intermedia"/></turn>
           <turn part="r_shoulder"><rotation axis="x" angle="-0.1"/><speed value="intermedia"/></turn>
           <turn part="r_elbow"><rotation axis="x" angle="1.25"/><speed value="intermedia"/></turn>
           <turn part="r_wrist"><rotation axis="y" angle="-0.45"/><speed value="intermedia"/></turn>
-          <turn part="r_elbow"><rotation axis="y" angle="-0.8"/><speed value="intermedia"/></turn>
+          <turn part="r_elbow"><rotation axis="0 0.3717 -0.9284" angle="-0.8"/><speed value="intermedia"/></turn>
           <seq>
             <turn part="skullbase"><rotation axis="x" angle="0.15"/><speed value="fast"/></turn>
             <turn part="skullbase"><rotation axis="x" angle="-0.15"/><speed value="fast"/></turn>

@@ -14,7 +14,7 @@ fuzz_target!(|data: &[u8]| {
             for w in &score.warnings {
                 let _ = w.render("fuzz", text);
             }
-            let opts = animator::CompileOptions { limits: Some(&limits), action: None };
+            let opts = animator::CompileOptions { limits: Some(&limits), action: None, body: None };
             if let Ok(tl) = animator::compile(&score, &skeleton, &opts) {
                 let mut pose = skeleton.neutral_pose();
                 for t in [0.0, tl.duration() * 0.5, tl.duration()] {

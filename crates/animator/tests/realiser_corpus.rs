@@ -244,7 +244,8 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], sanity: bool)
     let p95 = percentile(&mut touch, 0.95);
     let close_med = percentile(&mut close, 0.5);
     eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {} signs fail pose sanity", med * 100.0, p95 * 100.0, close_med, insane.len());
-    for e in insane.iter().take(15) {
+    let shown = if std::env::var_os("REALISER_ALL").is_some() { insane.len() } else { 15 };
+    for e in insane.iter().take(shown) {
         eprintln!("  {e}");
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));

@@ -18,7 +18,7 @@ pub mod ik;
 pub mod path;
 pub mod place;
 
-use crate::limits::LimitTable;
+use crate::limits::{JointLimit, LimitTable};
 use crate::timeline::Timeline;
 use diag::{Diagnostic, Span};
 use handshape::HandRig;
@@ -620,52 +620,161 @@ impl<'a> Resolver<'a> {
             }
         }
         // The hand inside the body while a part of it touches: turn the hand about that
-        // part (keeping the contact) until it is out.
+        // part (keeping the contact) until it is out.  The part stays on the point it was
+        // sent to: after each solve the wrist goal is corrected by where the part actually
+        // is (a wrist held at its limit turns the hand less than asked, which would move
+        // the part off its target).
+        let mut cur_rot = hand_rot;
         if let Some(pv) = pivot {
             let pl = match pv.joint {
                 Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
                 None => pv.offset,
             };
+            let contact = target + hand_rot * pl;
             let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
-            let mut rot = hand_rot;
-            for _ in 0..8 {
-                let (depth, _) = hand_depth(&best);
-                if depth <= allowance + 1e-4 {
-                    break;
+            let rot = hand_rot;
+            let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat| {
+                for _ in 0..3 {
+                    let err = contact - (best.wrist_pos + best.hand_rot * pl);
+                    if err.length() < 5e-4 {
+                        break;
+                    }
+                    *goal += err;
+                    *best = ik::solve(
+                        &ctx.arm,
+                        frame,
+                        centres,
+                        *goal,
+                        rot,
+                        best_sw,
+                        self.limits,
+                        ctx.clavicle_free,
+                    );
                 }
-                // Swing the hand about the part in contact, its wrist side toward the
-                // outside, 10° a step.
-                let p_world = best.wrist_pos + best.hand_rot * pl;
-                let lever = best.wrist_pos - p_world;
-                let axis = lever.cross(out);
-                if axis.length_squared() < 1e-10 || lever.length() < 1e-3 {
-                    break;
+            };
+            correct(&mut best, &mut goal, rot);
+            let (depth0, _) = hand_depth(&best);
+            if depth0 > allowance + 1e-4 {
+                // Turn the hand, as a rigid body about the part in contact, to the nearest
+                // orientation that takes it out of the body: candidate turns about the
+                // torso's axes and about the axis that swings the wrist outward, a few
+                // degrees at a time; the least deep wins, small turns preferred.
+                let rigid_depth = |rot_c: Quat| -> f32 {
+                    let wrist = contact - rot_c * pl;
+                    let mut worst = 0.0f32;
+                    for l in &locals {
+                        if let Some((d, _)) = vols.depth_and_exit(wrot, wrist + rot_c * *l) {
+                            worst = worst.max(d);
+                        }
+                    }
+                    worst
+                };
+                let achieved = best.hand_rot;
+                let torso = rot_of(&frame.world[body.torso_joint]);
+                let lever = best.wrist_pos - contact;
+                let swing = lever.cross(out).normalize_or_zero();
+                let mut axes = vec![swing, -swing];
+                for ax in [Vec3::X, Vec3::Y, Vec3::Z] {
+                    axes.push(torso * ax);
+                    axes.push(-(torso * ax));
                 }
-                let angle = lever.angle_between(out).min(10.0 * DEG);
-                if angle < 1e-3 {
-                    break;
+                let score = |d: f32, angle: f32| (d - allowance).max(0.0) + 0.01 * angle;
+                let mut cands: Vec<(f32, Quat)> = Vec::new();
+                for ax in axes {
+                    if ax.length_squared() < 0.5 {
+                        continue;
+                    }
+                    for k in 1..=10 {
+                        let angle = k as f32 * 6.0 * DEG;
+                        let rc = (Quat::from_axis_angle(ax, angle) * achieved).normalize();
+                        let d = rigid_depth(rc);
+                        cands.push((score(d, angle), rc));
+                        if d <= allowance {
+                            break;
+                        }
+                    }
                 }
-                let r = Quat::from_axis_angle(axis.normalize(), angle);
-                rot = (r * rot).normalize();
-                goal = p_world + r * lever;
+                cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // The best few, solved: limits decide which of them the arm can take.
+                let mut pick = (depth0, best, goal, rot);
+                for &(_, rc) in cands.iter().take(4) {
+                    let mut g = contact - rc * pl;
+                    let mut ap = ik::solve(
+                        &ctx.arm,
+                        frame,
+                        centres,
+                        g,
+                        rc,
+                        best_sw,
+                        self.limits,
+                        ctx.clavicle_free,
+                    );
+                    correct(&mut ap, &mut g, rc);
+                    let d = hand_depth(&ap).0;
+                    if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                        eprintln!(
+                            "  cand rigid {:.4} solved {d:.4} turn {:.0}° clamped {} miss {:.3}",
+                            rigid_depth(rc),
+                            ap.turn_miss.to_degrees(),
+                            ap.clamped,
+                            ap.miss
+                        );
+                    }
+                    if d + 5e-4 < pick.0 {
+                        pick = (d, ap, g, rc);
+                        if d <= allowance {
+                            break;
+                        }
+                    }
+                }
+                best = pick.1;
+                goal = pick.2;
+                cur_rot = pick.3;
+                if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                    eprintln!("pivot depth {depth0:.4} -> {:.4}", hand_depth(&best).0);
+                    for (k, l) in locals.iter().enumerate() {
+                        let w = best.wrist_pos + best.hand_rot * *l;
+                        let d = vols.depth(w);
+                        if d > 0.003 {
+                            eprintln!("  point {k} {:?} depth {d:.4}", ctx.points[k]);
+                        }
+                    }
+                }
+            }
+        }
+        // The hand or forearm inside the body: move the wrist out and solve again.
+        let forearm_exit = |ap: &ArmPose| -> (f32, Vec3) {
+            let mut worst = (0.0f32, Vec3::ZERO);
+            for f in [0.35, 0.65, 0.9] {
+                let p = ap.elbow_pos.lerp(ap.wrist_pos, f);
+                if let Some((d, dir)) = vols.depth_and_exit(wrot, p) {
+                    if d > worst.0 {
+                        worst = (d, dir);
+                    }
+                }
+            }
+            worst
+        };
+        for _round in 0..3 {
+            let (hd, hdir) = hand_depth(&best);
+            let (fd, fdir) = forearm_exit(&best);
+            let (depth, dir, allow) = if fd > hd {
+                (fd, fdir, 0.0)
+            } else {
+                (hd, hdir, allowance)
+            };
+            if depth > allow + 1e-4 && dir.length_squared() > 0.5 {
+                goal += dir * (depth - allow + if touch { 0.0 } else { 0.008 });
                 best = ik::solve(
                     &ctx.arm,
                     frame,
                     centres,
                     goal,
-                    rot,
+                    cur_rot,
                     best_sw,
                     self.limits,
                     ctx.clavicle_free,
                 );
-            }
-        }
-        // The hand inside the body: move the wrist out and solve again.
-        for _round in 0..3 {
-            let (depth, dir) = hand_depth(&best);
-            if depth > allowance + 1e-4 && dir.length_squared() > 0.5 {
-                goal += dir * (depth - allowance + if touch { 0.0 } else { 0.008 });
-                best = solve(goal, best_sw);
             } else {
                 break;
             }
@@ -1538,6 +1647,47 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
     out
 }
 
+/// Keys with clamped ones inserted where the interpolation between two keys (each within
+/// `limit`) would leave it: a swing–twist bound is not convex in the quaternions, so a
+/// slerp between two rotations at the bound can pass outside it.
+fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
+    fn split(
+        a: (f32, Quat),
+        b: (f32, Quat),
+        limit: &JointLimit,
+        depth: u32,
+        out: &mut Vec<(f32, Quat)>,
+    ) {
+        if depth == 0 {
+            return;
+        }
+        // The worst of three interior points.
+        let mut worst: Option<(f32, f32, Quat)> = None;
+        for f in [0.25f32, 0.5, 0.75] {
+            let q = a.1.slerp(b.1, f);
+            if let Some((c, v)) = limit.clamp(q) {
+                let over = (v.value - v.bound).abs();
+                if over > 0.002 && worst.is_none_or(|w| over > w.0) {
+                    worst = Some((over, f, c));
+                }
+            }
+        }
+        if let Some((_, f, c)) = worst {
+            let m = (a.0 + (b.0 - a.0) * f, c);
+            split(a, m, limit, depth - 1, out);
+            out.push(m);
+            split(m, b, limit, depth - 1, out);
+        }
+    }
+    let mut out = Vec::with_capacity(keys.len());
+    for w in keys.windows(2) {
+        out.push(w[0]);
+        split(w[0], w[1], limit, 4, &mut out);
+    }
+    out.extend(keys.last().copied());
+    out
+}
+
 /// Resolves the goals against `body`, sampling `base` (the animation of everything else)
 /// for the body's pose.
 pub(crate) fn resolve(
@@ -1692,7 +1842,13 @@ pub(crate) fn resolve(
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
         if !k.is_empty() {
-            curves.push((j, decimate(&k, &boundaries)));
+            let mut k = decimate(&k, &boundaries);
+            if let Some(l) =
+                limits.and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
+            {
+                k = within_limit(&k, l);
+            }
+            curves.push((j, k));
         }
     }
 

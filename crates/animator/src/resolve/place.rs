@@ -161,7 +161,9 @@ pub fn body_place(
     let a = body_point(body, world, at, hand)?;
     match second.and_then(|b| body_point(body, world, b, hand)) {
         Some(b) => Some(Spot {
-            point: (a.point + b.point) * 0.5,
+            // Halfway between two points of a convex surface is inside it: the midpoint is
+            // moved out onto the body's surface.
+            point: onto_surface(body, world, (a.point + b.point) * 0.5),
             normal: (a.normal + b.normal).normalize_or(a.normal),
             away: (a.away + b.away).normalize_or(a.away),
             joint: a.joint,
@@ -169,6 +171,19 @@ pub fn body_place(
         }),
         None => Some(a),
     }
+}
+
+/// `p` moved out of the body's volumes (a few steps: the exit directions are local).
+fn onto_surface(body: &Body, world: &[Affine3A], mut p: Vec3) -> Vec3 {
+    let vols = body.volumes.posed(&body.skeleton, world);
+    let rot = |j: usize| super::rot_of(&world[j]);
+    for _ in 0..4 {
+        match vols.depth_and_exit(rot, p) {
+            Some((d, dir)) if d > 1e-4 && dir.length_squared() > 0.5 => p += dir * d,
+            _ => break,
+        }
+    }
+    p
 }
 
 /// Neutral signing space for `hand` (`centred`: on the midline), posed.
