@@ -174,7 +174,7 @@ fn signing_camera(name: &str, avatar: &Avatar, aspect: f32) -> Option<Camera> {
     let half_h = ((y1 - y0) * 0.5).max(0.05);
     // Width: both hands' reach in front of the chest (elbows bent), with a margin.
     let half_w = match (c("l_shoulder"), c("r_shoulder")) {
-        (Some(l), Some(r)) => ((l.x - r.x).abs() * 0.5 + (height * 0.2)).max(half_h * 0.6),
+        (Some(l), Some(r)) => ((l.x - r.x).abs() * 0.5 + (height * 0.15)).max(half_h * 0.6),
         _ => (hi.x - lo.x) * 0.35,
     };
     let mid_x = match (c("l_shoulder"), c("r_shoulder")) {

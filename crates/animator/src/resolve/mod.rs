@@ -51,6 +51,9 @@ pub struct ContactCheck {
     pub span: Span,
     /// Between the two hands (a constellation or a reach to the other hand).
     pub two_hands: bool,
+    /// Until when the contact is held: the start of the hand's next location (or of its
+    /// return to rest); infinite when nothing follows.
+    pub until: f32,
 }
 
 /// An orientation the realiser was asked for (body frame), held from `time`.
@@ -1434,6 +1437,7 @@ impl<'a> Resolver<'a> {
                                         gap: g_m,
                                         span,
                                         two_hands,
+                                        until: f32::INFINITY,
                                     });
                                 }
                             }
@@ -1594,6 +1598,7 @@ impl<'a> Resolver<'a> {
                 gap: g,
                 span,
                 two_hands: true,
+                until: f32::INFINITY,
             });
         }
     }
@@ -1770,6 +1775,15 @@ pub(crate) fn resolve(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
+    // Each contact is held until its hand's next location begins.
+    for c in &mut r.report.contacts {
+        c.until = r.hands[c.hand.index()]
+            .loc
+            .iter()
+            .map(|s| s.t0)
+            .filter(|&t0| t0 >= c.time - 1e-4)
+            .fold(f32::INFINITY, f32::min);
+    }
 
     // Sample times: every goal boundary, and RATE (half for simple movements) samples a
     // second while goals run.
