@@ -223,7 +223,7 @@ const TARGET: Bounds = Bounds {
     insane: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 6.5 cm, 201 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 6.4 cm, 201 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {

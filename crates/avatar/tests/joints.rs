@@ -22,7 +22,14 @@ fn a_duplicate_joint_name_stays_a_separate_joint_where_the_file_puts_it() {
         .expect("the right hand's joint, by its DEF name");
     assert_eq!(s.parent(left), s.find("l_wrist"));
     assert_eq!(s.parent(right), s.find("r_wrist"));
-    assert!(s.centres()[right].x < -0.7, "{:?}", s.centres()[right]);
+    // Where the file puts it: beside the right wrist (the file's T-pose arms are brought
+    // down to the neutral pose on load, so compare with the wrist, not a fixed place).
+    let rw = s.centres()[s.find("r_wrist").unwrap()];
+    let c = s.centres()[right];
+    assert!(
+        c.x < 0.0 && (c - rw).length() < 0.15,
+        "{c:?} vs r_wrist {rw:?}"
+    );
     // Each glove on its own finger joint.
     let on = |j: usize| a.meshes.iter().filter(|m| m.joint == j).count();
     assert_eq!((on(left), on(right)), (1, 1));

@@ -129,7 +129,7 @@ fn bad_render_arguments() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains(
-        "unknown camera preset `sideways`; presets are front, left, right, three-quarter, top"
+        "unknown camera preset `sideways`; presets are signing, signing-3q, front, left, right, three-quarter, top"
     ));
     for bad in [
         ["--size", "0x10"],

@@ -127,8 +127,16 @@ impl Anchor {
 enum Mode {
     /// The wrist follows the location channel; the arm is solved at each sample.
     Cartesian,
-    /// The arm's joints turn directly from one pose to another (from rest, back to rest).
-    Joint { from: [Quat; 4], to: [Quat; 4] },
+    /// From rest and back to rest: the arm's joints turn from one pose through a pose
+    /// with the hand in front of the body (`via`, solved at the middle of the way) to the
+    /// next, so that the hands rise and fall in front of the body (turning straight from
+    /// rest to the end pose swings them out to the sides; solving the arm all the way
+    /// from a straight arm leaves its swivel and twist undetermined).
+    Joint {
+        from: [Quat; 4],
+        via: [Quat; 4],
+        to: [Quat; 4],
+    },
 }
 
 /// The hand part in contact during a segment and the way out of the body there.
@@ -460,29 +468,30 @@ impl<'a> Resolver<'a> {
             };
             return (ap, fingers);
         };
-        let _ = gi;
-        if let Some(i) = governing(&ctx.loc, t, |s| s.t0) {
-            if let Mode::Joint { from, to } = &ctx.loc[i].mode {
-                let s = &ctx.loc[i];
-                let e = path::progress(frac(s.t0, s.t1, t), false);
-                let q: Vec<Quat> = (0..4)
-                    .map(|k| from[k].slerp(to[k], e).normalize())
-                    .collect();
-                let ap = ArmPose {
-                    clavicle: q[0],
-                    shoulder: q[1],
-                    elbow: q[2],
-                    wrist: q[3],
-                    elbow_pos: Vec3::ZERO,
-                    wrist_pos: Vec3::ZERO,
-                    hand_rot: Quat::IDENTITY,
-                    miss: 0.0,
-                    turn_miss: 0.0,
-                    clamped: false,
-                    out_of_reach: 0.0,
-                };
-                return (ap, fingers);
-            }
+        if let Mode::Joint { from, via, to } = &ctx.loc[gi].mode {
+            let s = &ctx.loc[gi];
+            let e = path::progress(frac(s.t0, s.t1, t), false);
+            let q = |k: usize| {
+                if e < 0.5 {
+                    from[k].slerp(via[k], e * 2.0).normalize()
+                } else {
+                    via[k].slerp(to[k], e * 2.0 - 1.0).normalize()
+                }
+            };
+            let ap = ArmPose {
+                clavicle: q(0),
+                shoulder: q(1),
+                elbow: q(2),
+                wrist: q(3),
+                elbow_pos: Vec3::ZERO,
+                wrist_pos: Vec3::ZERO,
+                hand_rot: Quat::IDENTITY,
+                miss: 0.0,
+                turn_miss: 0.0,
+                clamped: false,
+                out_of_reach: 0.0,
+            };
+            return (ap, fingers);
         }
         let target = self.wrist_at(side, t, world);
         let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
@@ -699,7 +708,13 @@ impl<'a> Resolver<'a> {
                 }
                 cands.sort_by(|a, b| a.0.total_cmp(&b.0));
                 // The best few, solved: limits decide which of them the arm can take.
-                let mut pick = (depth0, best, goal, rot);
+                // Each is judged by how deep the hand stays plus how far the part ends up
+                // from its target (an arm that cannot take the turn misses the contact).
+                let judge = |ap: &ArmPose| -> f32 {
+                    let miss = (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
+                    (hand_depth(ap).0 - allowance).max(0.0) + miss
+                };
+                let mut pick = (judge(&best), best, goal, rot);
                 for &(_, rc) in cands.iter().take(4) {
                     let mut g = contact - rc * pl;
                     let mut ap = ik::solve(
@@ -713,19 +728,19 @@ impl<'a> Resolver<'a> {
                         ctx.clavicle_free,
                     );
                     correct(&mut ap, &mut g, rc);
-                    let d = hand_depth(&ap).0;
+                    let j = judge(&ap);
                     if std::env::var_os("GEBAAR_DEBUG").is_some() {
                         eprintln!(
-                            "  cand rigid {:.4} solved {d:.4} turn {:.0}° clamped {} miss {:.3}",
+                            "  cand rigid {:.4} judged {j:.4} turn {:.0}° clamped {} miss {:.3}",
                             rigid_depth(rc),
                             ap.turn_miss.to_degrees(),
                             ap.clamped,
                             ap.miss
                         );
                     }
-                    if d + 5e-4 < pick.0 {
-                        pick = (d, ap, g, rc);
-                        if d <= allowance {
+                    if j + 5e-4 < pick.0 {
+                        pick = (j, ap, g, rc);
+                        if j <= 1e-3 {
                             break;
                         }
                     }
@@ -760,7 +775,13 @@ impl<'a> Resolver<'a> {
         };
         for _round in 0..3 {
             let (hd, hdir) = hand_depth(&best);
-            let (fd, fdir) = forearm_exit(&best);
+            // A touching hand keeps its contact: the swivel search keeps its forearm
+            // out where it can.
+            let (fd, fdir) = if touch {
+                (0.0, Vec3::ZERO)
+            } else {
+                forearm_exit(&best)
+            };
             let (depth, dir, allow) = if fd > hd {
                 (fd, fdir, 0.0)
             } else {
@@ -1096,6 +1117,52 @@ impl<'a> Resolver<'a> {
         ]
     }
 
+    /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
+    /// hand's orientation and shape at `t`: clavicle, shoulder, elbow, wrist.
+    fn solve_at(
+        &self,
+        side: BodySide,
+        t: f32,
+        wrist: Vec3,
+        touch: bool,
+        pivot: Option<Pivot>,
+    ) -> [Quat; 4] {
+        let (pose, world) = self.base_sample(t);
+        let ctx = self.hc(side);
+        let frame = Frame {
+            world: &world,
+            local: &pose.rotations,
+        };
+        let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
+        let fk = hand_fk(self.body, ctx, &self.shape_at(side, t));
+        let ap = self.arm_with_body(
+            ctx,
+            &frame,
+            self.body.skeleton.centres(),
+            wrist,
+            hand_rot,
+            &fk,
+            touch,
+            pivot,
+        );
+        [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
+    }
+
+    /// Where the wrist passes on its way between rest (`a`) and a place (`b`): halfway up,
+    /// still near the rest position's side (so that the forearm comes forward before it
+    /// turns inward), and 0.3 of the arm's length in front of the nearer of the two.
+    fn via_point(&self, side: BodySide, a: Vec3, b: Vec3, t0: f32, t1: f32) -> Vec3 {
+        let (_, world) = self.base_sample((t0 + t1) * 0.5);
+        let _ = side;
+        let rot = self.torso_rot(&world);
+        let o = Vec3::from(world[self.body.torso_joint].translation);
+        let (la, lb) = (rot.inverse() * (a - o), rot.inverse() * (b - o));
+        let mut v = (la + lb) * 0.5;
+        v.x = la.x * 0.75 + lb.x * 0.25;
+        v.z = la.z.max(lb.z) + 0.3 * self.body.measures.arm_length;
+        o + rot * v
+    }
+
     /// Adds a location segment for `side` from wherever it is at `t0` to the wrist
     /// position `to` (world at `t1`, attached to `joint`).
     #[allow(clippy::too_many_arguments)]
@@ -1113,7 +1180,6 @@ impl<'a> Resolver<'a> {
         pivot: Option<Pivot>,
     ) {
         let body = self.body;
-        let first = self.hc(side).loc.is_empty();
         let world0 = self.world_for(side, t0);
         let from_world = self.wrist_at(side, t0, &world0);
         let from = Anchor::at(body, &world0, body.torso_joint, from_world);
@@ -1124,33 +1190,20 @@ impl<'a> Resolver<'a> {
             None if dist > 0.12 => Some((hanim::Vec3::Z, 0.12 * dist)),
             None => None,
         };
-        let mode = if first {
-            // From rest: the arm's joints turn straight to the solved end pose.
-            let rot = self.torso_rot(world_t1);
-            let hand_rot = rot * self.orient_rel_at(side, t1);
-            let (pose1, _) = self.base_sample(t1);
-            let ctx = self.hc(side);
-            let frame = Frame {
-                world: world_t1,
-                local: &pose1.rotations,
-            };
-            let fingers = self.shape_at(side, t1);
-            let fk = hand_fk(body, ctx, &fingers);
-            let ap = self.arm_with_body(
-                ctx,
-                &frame,
-                body.skeleton.centres(),
-                to_world,
-                hand_rot,
-                &fk,
-                touch,
-                pivot,
+        // From rest the wrist rises along its channel (bulging forward) with the arm solved
+        // at each sample, as a signer lifts the hands in front of the body; turning the
+        // joints straight to the end pose swung the hands out to the sides.
+        let mode = if self.hc(side).loc.is_empty() {
+            let from = self.arm_locals_at(side, t0);
+            let via = self.solve_at(
+                side,
+                (t0 + t1) * 0.5,
+                self.via_point(side, from_world, to_world, t0, t1),
+                false,
+                None,
             );
-            let from_q = self.arm_locals_at(side, t0);
-            Mode::Joint {
-                from: from_q,
-                to: [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist],
-            }
+            let to = self.solve_at(side, t1, to_world, touch, pivot);
+            Mode::Joint { from, via, to }
         } else {
             Mode::Cartesian
         };
@@ -1288,14 +1341,24 @@ impl<'a> Resolver<'a> {
                             let world0 = self.world_for(side, t0);
                             let fw = self.wrist_at(side, t0, &world0);
                             let a = Anchor::at(body, &world0, body.torso_joint, fw);
+                            let wrist = self.hc(side).hand.chain.wrist;
+                            let (_, world1) = self.base_sample(t1);
+                            let rest_w = Vec3::from(world1[wrist].translation);
+                            let via = self.solve_at(
+                                side,
+                                (t0 + t1) * 0.5,
+                                self.via_point(side, fw, rest_w, t0, t1),
+                                false,
+                                None,
+                            );
                             let ctx = &mut self.hands[side.index()];
                             ctx.loc.push(LocSeg {
                                 t0,
                                 t1,
                                 from: a,
                                 to: Anchor {
-                                    joint: ctx.hand.chain.wrist,
-                                    p: body.skeleton.centres()[ctx.hand.chain.wrist],
+                                    joint: wrist,
+                                    p: body.skeleton.centres()[wrist],
                                 },
                                 bulge: None,
                                 halt: false,
@@ -1303,6 +1366,7 @@ impl<'a> Resolver<'a> {
                                 pivot: None,
                                 mode: Mode::Joint {
                                     from,
+                                    via,
                                     to: [Quat::IDENTITY; 4],
                                 },
                             });
@@ -1953,6 +2017,13 @@ mod debug_tests {
             let t = 0.45 * k as f32 / 15.0;
             tl.sample(f64::from(t), &mut pose);
             let q = pose.rotations[el];
+            if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                eprintln!(
+                    "t={t:.2} elbow {:?} step {:.0}°",
+                    q.to_scaled_axis() * 57.3,
+                    q.angle_between(prev).to_degrees()
+                );
+            }
             assert!(
                 q.angle_between(prev) < 25f32.to_radians(),
                 "t={t}: the elbow jumps {:.0}°",
