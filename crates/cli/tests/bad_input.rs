@@ -58,6 +58,85 @@ fn every_bad_input_fails_with_its_expected_message() {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
+/// The SiGML part of the corpus, `tests/bad-input/sigml/NAME.sigml` with `NAME.expected`
+/// (the same rules): unknown elements, values and attributes, a missing attribute, an
+/// empty sign, absurd numbers, misplaced elements, broken XML, includes that are URLs or
+/// missing, the token form this version does not read.
+#[test]
+fn every_bad_sigml_fails_with_its_expected_message() {
+    let dir = corpus().join("sigml");
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "sigml"))
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 12, "corpus has only {} cases", cases.len());
+    let mut failures = Vec::new();
+    for case in &cases {
+        let expected = std::fs::read_to_string(case.with_extension("expected"))
+            .unwrap_or_else(|_| panic!("{} has no .expected file", case.display()));
+        let out = gebaar().arg("check").arg(case).output().unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if out.status.code() != Some(1) || stderr.contains("panicked") {
+            failures.push(format!(
+                "{}: exit status {:?}\n{stdout}{stderr}",
+                case.display(),
+                out.status.code()
+            ));
+            continue;
+        }
+        for line in expected.lines().filter(|l| !l.trim().is_empty()) {
+            let want = format!("{}:{line}", case.display());
+            if !stdout.lines().any(|l| l.starts_with(&want)) {
+                failures.push(format!(
+                    "{}: expected `{line}` in\n{stdout}",
+                    case.display()
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// 100,000 nested elements and a file over the script limit: clear errors, no stack
+/// overflow, no unbounded read.
+#[test]
+fn deep_and_huge_sigml_are_errors() {
+    let mut s = String::from("<sigml><hamgestural_sign gloss=\"X\"><sign_manual>");
+    for _ in 0..100_000 {
+        s.push_str("<par_motion>");
+    }
+    let p = temp_file("deep.sigml", s.as_bytes());
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("nested more than"), "{stdout}");
+
+    // 257 MiB of a valid-looking file: refused at the 256 MiB limit as it is read.
+    let p = std::env::temp_dir().join(format!("gebaar-huge-{}.sigml", std::process::id()));
+    {
+        use std::io::Write;
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        f.write_all(b"<sigml>\n<!-- ").unwrap();
+        let chunk = vec![b'x'; 1 << 20];
+        for _ in 0..257 {
+            f.write_all(&chunk).unwrap();
+        }
+        f.write_all(b" -->\n</sigml>\n").unwrap();
+    }
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let _ = std::fs::remove_file(&p);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(
+        format!("{stdout}{stderr}").contains("256 MiB"),
+        "{stdout}{stderr}"
+    );
+}
+
 fn temp_file(name: &str, contents: &[u8]) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gebaar-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

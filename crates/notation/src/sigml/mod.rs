@@ -360,7 +360,16 @@ pub(crate) fn read_posture(e: &Element<'_>, errors: &mut Vec<Diagnostic>) -> Opt
             }
             Posture::SplitHand(v[0].clone(), v[1].clone())
         }
-        "location_bodyarm" | "location_hand" => Posture::Loc(location::loc(e)),
+        "location_bodyarm" | "location_hand" => {
+            if e.name == "location_bodyarm" && e.value("location").is_none() {
+                errors.push(Diagnostic::error(
+                    e.span,
+                    "<location_bodyarm> needs a location (attribute `location`, e.g. `location=\"chin\"`); leave the element out for neutral space",
+                ));
+                return None;
+            }
+            Posture::Loc(location::loc(e))
+        }
         "split_location" => {
             let v: Vec<_> = e.children.iter().map(location::loc).collect();
             if v.len() != 2 {

@@ -788,9 +788,11 @@ fn check_value(name: &str, v: &str, d: Domain) -> Result<(), String> {
                 ))
             }
         }
-        Domain::Number(lo, hi) => match v.trim().parse::<f32>() {
-            Ok(x) if x.is_finite() && (lo..=hi).contains(&x) => Ok(()),
-            Ok(x) if x.is_finite() => Err(format!(
+        Domain::Number(lo, hi) => match v.trim().parse::<f64>() {
+            Ok(x) if (f64::from(lo)..=f64::from(hi)).contains(&x) => Ok(()),
+            // Finite, or written as a number too large for any float: out of range either
+            // way (`1e39`, `1e400`), not "not a number".
+            Ok(x) if !x.is_nan() && !v.trim().to_ascii_lowercase().contains("inf") => Err(format!(
                 "{name} {v} is out of range; it must be from {lo} to {hi}"
             )),
             _ => Err(format!(
