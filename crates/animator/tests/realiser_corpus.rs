@@ -355,3 +355,94 @@ fn load(p: &Path) -> avatar::Avatar {
         .unwrap()
         .0
 }
+
+/// Angle between two directions, degrees.
+fn angle_deg(a: hanim::Vec3, b: hanim::Vec3) -> f32 {
+    a.normalize_or_zero()
+        .dot(b.normalize_or_zero())
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+/// Whether a joint's rotation is at (or within a hair of) its limit: turned 2 % further
+/// it would be clamped.
+fn at_limit(limits: &LimitTable, sk: &hanim::Skeleton, j: usize, q: hanim::Quat) -> bool {
+    let Some(l) = sk.joint_ids()[j].and_then(|id| limits.get(id)) else {
+        return false;
+    };
+    let (axis, angle) = q.to_axis_angle();
+    let further = hanim::Quat::from_axis_angle(axis, angle * 1.02 + 0.005);
+    l.clamp(further).is_some()
+}
+
+/// Orientation at each hold: the finger axis (wrist toward the fingers) against the
+/// written extended-finger direction, the palm normal against the written palm
+/// orientation (made perpendicular to the finger direction, as a hand can only take it),
+/// both in the body's frame.  Holds where the elbow or wrist is at a joint limit are
+/// counted and reported separately.
+#[test]
+fn orientations_at_the_holds_follow_the_notation() {
+    let Some(files) = ngt_files() else { return };
+    let (signs, _) = parse_all(&files);
+    let a = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&a);
+    let limits = LimitTable::anatomical();
+    let sk = &a.skeleton;
+    let (mut finger, mut palm) = (Vec::new(), Vec::new());
+    let mut clamped = 0usize;
+    let mut turned = 0usize;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    for s in &signs {
+        let Ok(tl) = compile_sign(s, &a, &body, &limits) else {
+            continue;
+        };
+        let report = tl.goal_report();
+        for o in &report.orientations {
+            // A hand touching the body or the other hand then may be turned about the part
+            // in contact to keep it out of the body: counted apart.
+            let contact = report.contacts.iter().any(|c| {
+                c.proximity == notation::target::Proximity::Touch
+                    && (c.time - o.time).abs() < 1e-3
+            });
+            pose.reset();
+            tl.sample(f64::from(o.time), &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            let h = body.hand(o.hand);
+            let torso = hanim::Quat::from_mat3a(&world[body.torso_joint].matrix3).normalize();
+            let to_body = |d: hanim::Vec3| torso.inverse() * body.posed_dir(&world, h.chain.wrist, d);
+            let f = to_body(h.frame.finger);
+            let p = to_body(h.frame.palm);
+            let want_f = o.finger.normalize_or_zero();
+            let want_p = (o.palm - want_f * o.palm.dot(want_f)).normalize_or_zero();
+            if want_f == hanim::Vec3::ZERO || want_p == hanim::Vec3::ZERO {
+                continue;
+            }
+            let (ef, ep) = (angle_deg(f, want_f), angle_deg(p, want_p));
+            let limited = [h.chain.elbow, h.chain.wrist]
+                .iter()
+                .any(|&j| at_limit(&limits, sk, j, pose.rotations[j]));
+            if limited && (ef > 15.0 || ep > 20.0) {
+                clamped += 1;
+                continue;
+            }
+            if contact && (ef > 15.0 || ep > 20.0) {
+                turned += 1;
+                continue;
+            }
+            if std::env::var_os("REALISER_ALL").is_some() && (ef > 25.0 || ep > 30.0) {
+                eprintln!("  {}: t={:.2} {:?} finger {ef:.0}° palm {ep:.0}° want f {want_f} p {want_p} got f {f} p {p}", s.file.file_name().unwrap().to_string_lossy(), o.time, o.hand);
+            }
+            finger.push(ef);
+            palm.push(ep);
+        }
+    }
+    let n = finger.len();
+    let (fm, f95) = (percentile(&mut finger, 0.5), percentile(&mut finger, 0.95));
+    let (pm, p95) = (percentile(&mut palm, 0.5), percentile(&mut palm, 0.95));
+    eprintln!("orientations: {n} holds; finger axis median {fm:.1}°, p95 {f95:.1}°; palm median {pm:.1}°, p95 {p95:.1}°; {clamped} holds at a joint limit and {turned} turned at a touch (not counted)");
+    assert!(n > 1500, "only {n} holds");
+    assert!(fm <= 10.0 && f95 <= 15.0, "finger axis median {fm:.1}°, p95 {f95:.1}°");
+    assert!(pm <= 15.0 && p95 <= 20.0, "palm median {pm:.1}°, p95 {p95:.1}°");
+}
