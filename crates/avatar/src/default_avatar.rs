@@ -16,7 +16,7 @@ use hanim::{Quat, Vec3};
 
 /// The rotation of `l_/r_eyelid_joint` about x (radians) that closes the default avatar's
 /// eyes.
-pub const LID_CLOSED: f32 = 1.30;
+pub const LID_CLOSED: f32 = 1.45;
 
 /// The asset's bytes (binary glTF, written by `cargo run --release -p gebaar-avatargen`).
 pub const ASSET: &[u8] = include_bytes!("../assets/default-avatar.glb");

@@ -2,8 +2,9 @@
 //!
 //! * Eyeballs (white, iris, pupil) turn with `l_/r_eyeball_joint` about their centre.
 //! * Each upper lid is a thin spherical shell just outside the eyeball, on
-//!   `l_/r_eyelid_joint` (at the eye's centre): open, its edge is the rim of the upper lid;
-//!   turned about +x by [`LID_CLOSED`] it covers the opening down to the lower lid.
+//!   `l_/r_eyelid_joint` (at the eye's centre), cut to the eye's opening in the skin slice
+//!   by slice: open, its edge is the rim of the upper lid; turned about +x by
+//!   [`LID_CLOSED`] it covers the whole opening down past the lower lid.
 //! * Brows lie on the brow ridge, on `l_/r_eyebrow_joint` (placed at the middle of the brow
 //!   on the skin); the skin under them is weighted to the same joint, so they move together.
 
@@ -13,10 +14,6 @@ use hanim::{Skeleton, SkeletonBuilder, Vec3};
 
 /// The eyelid joint's rotation about x that closes the eye (radians).
 pub use avatar::default_avatar::LID_CLOSED;
-/// Elevation of the open upper lid's edge above the eye's axis (radians).
-const LID_EDGE: f32 = 0.66;
-/// How far the open lid's edge dips at the corners (radians of elevation).
-const LID_CORNER_DIP: f32 = 0.5;
 
 const EYE_WHITE: [f32; 3] = [0.93, 0.92, 0.89];
 const IRIS: [f32; 3] = [0.28, 0.18, 0.10];
@@ -35,38 +32,101 @@ fn mat(c: [f32; 3], shininess: f32, specular: f32) -> Material {
     }
 }
 
-/// A piece of sphere around `c` of radius `r`: elevations `el0..el1` and azimuths
-/// `-az..az` around the forward (+z) axis, or (with `cap`) a cap of polar angle `polar`
-/// around +z.  Normals point outward.
-fn sphere_patch(
-    c: Vec3,
-    r: f32,
-    el: (f32, f32),
-    az: f32,
-    n: (usize, usize),
-) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+/// The lid's sphere around the eye's centre, in coordinates that suit a turn about x:
+/// `alpha` is the angle out of the eye's median (yz) plane, `phi` the angle about x from
+/// straight ahead (+z), positive upward.  The eyelid joint's turn about x by `theta`
+/// moves a point from `phi` to `phi - theta` and leaves `alpha` alone.
+fn lid_point(c: Vec3, r: f32, alpha: f32, phi: f32) -> (Vec3, Vec3) {
+    let d = Vec3::new(
+        alpha.sin(),
+        alpha.cos() * phi.sin(),
+        alpha.cos() * phi.cos(),
+    );
+    (c + d * r, d)
+}
+
+/// The upper lid: a piece of the sphere of radius `r` around the eye's centre `c`, shaped
+/// after the eye's opening in the skin.  For each slice `alpha` the opening is found on
+/// the sphere itself (where the body's distance field is outside the skin); open, the
+/// lid's edge lies at the opening's upper border and the rest of it under the skin above;
+/// turned down by [`LID_CLOSED`] it reaches past the opening's lower border, so every
+/// ray through the opening meets it.  Where an opening is taller than the turn can cover
+/// (only near the corners) the open lid droops over its top.
+fn upper_lid(body: &Body, c: Vec3, r: f32) -> (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>) {
+    // Slices out to 82° from the median plane; the opening's corners lie beyond the
+    // eyeball there (its pink inside shows, not the white).
+    let (na, nphi) = (32usize, 24usize);
+    let alpha_max = 1.43f32;
+    // Margins (radians): the open edge sits a little below the opening's top (a lid
+    // margin over the top of the iris), the closed edge well under the lower border, the
+    // lid's back well under the skin above.
+    let (edge_in, below, behind) = (0.04f32, 0.10f32, 0.15f32);
+    // The opening on each slice: the run of angles around straight ahead where the
+    // sphere is outside the skin.
+    let steps = 720;
+    let phi_at = |k: usize| -1.5 + 3.0 * k as f32 / steps as f32;
+    let mut bounds: Vec<Option<(f32, f32)>> = (0..=na)
+        .map(|i| {
+            let alpha = -alpha_max + 2.0 * alpha_max * i as f32 / na as f32;
+            let open: Vec<bool> = (0..=steps)
+                .map(|k| body.distance(lid_point(c, r, alpha, phi_at(k)).0, None) > -0.0004)
+                .collect();
+            // The run nearest straight ahead (phi = 0).
+            let mid = steps / 2;
+            let start = (0..=steps / 2)
+                .flat_map(|d| [mid + d, mid - d])
+                .find(|&k| open[k])?;
+            let (mut lo, mut hi) = (start, start);
+            while lo > 0 && open[lo - 1] {
+                lo -= 1;
+            }
+            while hi < steps && open[hi + 1] {
+                hi += 1;
+            }
+            Some((phi_at(lo), phi_at(hi)))
+        })
+        .collect();
+    // Slices without an opening (under the skin) take their neighbours' borders.
+    for i in 0..bounds.len() {
+        if bounds[i].is_none() {
+            let near = (1..bounds.len()).find_map(|d| {
+                [i.checked_sub(d), Some(i + d)]
+                    .into_iter()
+                    .flatten()
+                    .find_map(|j| bounds.get(j).copied().flatten())
+            });
+            bounds[i] = Some(near.unwrap_or((0.0, 0.5)));
+        }
+    }
     let (mut p, mut nn, mut t) = (Vec::new(), Vec::new(), Vec::new());
-    let (ne, na) = n;
-    for i in 0..=ne {
-        for j in 0..=na {
-            let a = -az + 2.0 * az * j as f32 / na as f32;
-            // The lower edge dips toward the corners of the eye, which the lid's turn
-            // about x sweeps least.
-            let low = el.0 - LID_CORNER_DIP * (a / az).powi(2);
-            let e = low + (el.1 - low) * i as f32 / ne as f32;
-            let d = Vec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos());
-            p.push(c + d * r);
+    for (i, b) in bounds.iter().enumerate() {
+        let (low, up) = b.expect("filled");
+        let alpha = -alpha_max + 2.0 * alpha_max * i as f32 / na as f32;
+        let edge = (up - edge_in).min(low + LID_CLOSED - below);
+        let back = up + LID_CLOSED + behind;
+        for k in 0..=nphi {
+            let phi = edge + (back - edge) * k as f32 / nphi as f32;
+            let (q, d) = lid_point(c, r, alpha, phi);
+            p.push(q);
             nn.push(d);
         }
     }
-    for i in 0..ne {
-        for j in 0..na {
-            let a = (i * (na + 1) + j) as u32;
+    for i in 0..na {
+        for k in 0..nphi {
+            let a = (i * (nphi + 1) + k) as u32;
             let b = a + 1;
-            let cc = a + (na + 1) as u32;
+            let cc = a + (nphi + 1) as u32;
             let d = cc + 1;
-            t.push([a, b, d]);
-            t.push([a, d, cc]);
+            // Outward: alpha grows toward +x, phi toward +y.
+            t.push([a, d, b]);
+            t.push([a, cc, d]);
+        }
+    }
+    // Wind every triangle outward from the eye.
+    for tri in &mut t {
+        let (x, y, z) = (p[tri[0] as usize], p[tri[1] as usize], p[tri[2] as usize]);
+        if (y - x).cross(z - x).dot(x - c) < 0.0 {
+            tri.swap(1, 2);
         }
     }
     (p, nn, t)
@@ -233,7 +293,7 @@ pub fn pieces(body: &Body, skeleton: &Skeleton) -> Vec<Mesh> {
         // Upper lid.
         add(
             &format!("{pre}_eyelid_joint"),
-            sphere_patch(eye, r + 0.0010, (LID_EDGE, 2.3), 1.57, (12, 24)),
+            upper_lid(body, eye, r + 0.0010),
             mat(LID, 0.1, 0.0),
             &format!("{pre}_eyelid"),
         );

@@ -175,11 +175,23 @@ fn brows_follow_the_brow_joints() {
     }
 }
 
-/// Pixels of the frame in the colour of the eyes' whites or irises.
+/// Pixels of a close-up of the eyes where an eyeball shows: the eyeballs (whites, irises,
+/// pupils) are painted pure matte green, a colour nothing else on the avatar has.
 fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
+    let mut a = a.clone();
+    let balls = ["l_eyeball_joint", "r_eyeball_joint"].map(|j| a.skeleton.find(j).unwrap());
+    let mut painted = 0;
+    for m in a.meshes.iter_mut().filter(|m| balls.contains(&m.joint)) {
+        m.material.diffuse = [0.0, 1.0, 0.0];
+        m.material.specular = [0.0; 3];
+        m.material.texture = None;
+        m.colors = None;
+        painted += 1;
+    }
+    assert!(painted >= 2, "the eyeballs are meshes of their own");
     let mut world = vec![Affine3A::IDENTITY; a.skeleton.len()];
     a.skeleton.world_transforms(pose, &mut world);
-    let eye = a.skeleton.centres()[a.skeleton.find("l_eyeball_joint").unwrap()];
+    let eye = a.skeleton.centres()[balls[0]];
     let cam = render::Camera {
         eye: Vec3::new(0.0, eye.y, 0.45),
         target: Vec3::new(0.0, eye.y, 0.0),
@@ -188,7 +200,7 @@ fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
     };
     let mut img = render::Image::new(320, 160);
     render::render_frame(
-        a,
+        &a,
         &world,
         &cam,
         &render::Style::default(),
@@ -196,31 +208,16 @@ fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
         &mut render::Posed::default(),
         &mut img,
     );
-    // Rows within 9 mm of the eyes' centres (1.95 pixels a millimetre here): the brows
-    // and hair, as dark as irises, stay out.
-    let rows = 160 / 2 - 17..160 / 2 + 17;
     img.rgba
         .chunks_exact(4)
-        .enumerate()
-        // ... and columns within 16 mm of the eyes' centres (32 mm apart from the middle).
-        .filter(|(i, _)| {
-            let dx = ((i % 320) as i32 - 160).abs();
-            rows.contains(&(i / 320)) && (62 - 32..=62 + 32).contains(&dx)
-        })
-        .map(|(_, p)| p)
         .filter(|p| {
             let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
-            // Whites: bright and grey; irises: dark brown with far less blue than skin
-            // in shadow has; pupils: black.
-            (r > 200 && g > 200 && b > 190 && (r - b) < 30)
-                || (r < 130 && b * 100 < r * 45)
-                || (r < 35 && g < 35 && b < 35)
+            g > 40 && r * 2 < g && b * 2 < g
         })
         .count()
 }
 
 #[test]
-#[ignore = "not met yet: closed, the lids still leave about 30 % of the eye's pixels showing at the top (open 312, closed 97); run with --ignored"]
 fn lids_close_over_the_eyes() {
     let a = default_avatar();
     let mut pose = a.skeleton.neutral_pose();
