@@ -6,6 +6,7 @@
 use crate::model::{Avatar, Format, Material, Mesh, Skin};
 use diag::{Diagnostic, Diagnostics};
 use hanim::{JointId, Mat4, SkeletonBuilder, Vec3};
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -126,11 +127,11 @@ fn json_chunk(bytes: &[u8]) -> Option<&[u8]> {
 }
 
 /// Node index → H-Anim joint from a VRM extension, and whether the model faces -z (VRM 0.x).
-fn vrm_bones(bytes: &[u8]) -> (HashMap<usize, &'static str>, bool, Option<&'static str>) {
+fn vrm_bones(
+    v: Option<&serde_json::Value>,
+) -> (HashMap<usize, &'static str>, bool, Option<&'static str>) {
     let mut map = HashMap::new();
-    let Some(v) =
-        json_chunk(bytes).and_then(|j| serde_json::from_slice::<serde_json::Value>(j).ok())
-    else {
+    let Some(v) = v else {
         return (map, false, None);
     };
     let ext = &v["extensions"];
@@ -190,7 +191,9 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 
 /// Checks what the `gltf` crate's validation indexes without checking first (1.4: a
 /// primitive's POSITION accessor), so that hostile files get an error, not a panic.
-fn precheck(bytes: &[u8]) -> Result<(), String> {
+/// Returns the file's JSON (parsed once here for the VRM extensions too), or `None` for a
+/// broken GLB header, which the gltf crate then reports.
+fn precheck(bytes: &[u8]) -> Result<Option<serde_json::Value>, String> {
     use serde_json::Value;
     // GLB header: the declared length must cover the header and fit the file (the crate
     // subtracts without checking).
@@ -215,7 +218,7 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
         }
     }
     let Some(json) = json_chunk(bytes) else {
-        return Ok(()); // a broken GLB header: the gltf crate reports it
+        return Ok(None); // a broken GLB header: the gltf crate reports it
     };
     // Strict JSON (UTF-8 throughout, as glTF requires): the gltf crate tolerates some
     // malformed files that it then indexes into.
@@ -320,7 +323,7 @@ fn precheck(bytes: &[u8]) -> Result<(), String> {
             }
         }
     }
-    Ok(())
+    Ok(Some(v))
 }
 
 /// Loads a glTF/GLB/VRM file's bytes.
@@ -331,23 +334,35 @@ pub fn load(
     base_dir: Option<&Path>,
 ) -> Result<Avatar, Diagnostics> {
     let err = |m: String| Diagnostics::from(Diagnostic::error(None, m));
-    precheck(bytes).map_err(err)?;
-    let gltf =
-        gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("not a valid glTF file: {e}")))?;
+    let json = precheck(bytes).map_err(err)?;
+    let invalid = |e: gltf::Error| err(format!("not a valid glTF file: {e}"));
+    // A GLB's chunks are read in place (the gltf crate's `Gltf::from_slice` would copy the
+    // binary chunk).
+    let glb = if bytes.starts_with(b"glTF") {
+        Some(gltf::Glb::from_slice(bytes).map_err(invalid)?)
+    } else {
+        None
+    };
+    let gltf = gltf::Gltf::from_slice(glb.as_ref().map_or(bytes, |g| &g.json)).map_err(invalid)?;
     let mut warnings = Vec::new();
     // Buffers.
-    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    let mut buffers: Vec<Cow<[u8]>> = Vec::new();
     let mut external_bytes = 0u64;
     for b in gltf.document.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().unwrap_or_default(),
+            // The one binary chunk a GLB may have, where it lies.
+            gltf::buffer::Source::Bin => {
+                Cow::Borrowed(glb.as_ref().and_then(|g| g.bin.as_deref()).unwrap_or(&[]))
+            }
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(rest) = uri.strip_prefix("data:") {
                     let payload = rest.split_once(";base64,").map(|x| x.1).ok_or_else(|| {
                         err(format!("buffer {}: unsupported data URI", b.index()))
                     })?;
-                    base64_decode(payload)
-                        .ok_or_else(|| err(format!("buffer {}: bad base64 data", b.index())))?
+                    Cow::Owned(
+                        base64_decode(payload)
+                            .ok_or_else(|| err(format!("buffer {}: bad base64 data", b.index())))?,
+                    )
                 } else {
                     let path = base_dir
                         .map(|d| d.join(uri))
@@ -362,7 +377,7 @@ pub fn load(
                         ))
                     })?;
                     external_bytes += data.len() as u64;
-                    data
+                    Cow::Owned(data)
                 }
             }
         };
@@ -377,7 +392,7 @@ pub fn load(
         buffers.push(data);
     }
     let doc = &gltf.document;
-    let (vrm, faces_back, vrm_version) = vrm_bones(bytes);
+    let (vrm, faces_back, vrm_version) = vrm_bones(json.as_ref());
     // VRM 0.x models face -z; turn them to face +z like H-Anim.
     let root_fix = if faces_back {
         Mat4::from_rotation_y(std::f32::consts::PI)
@@ -614,7 +629,7 @@ pub fn load(
         let skin = node.skin();
         let (ibms, skin_joints): (Vec<Mat4>, Vec<usize>) = match &skin {
             Some(s) => {
-                let reader = s.reader(|bf| buffers.get(bf.index()).map(|v| v.as_slice()));
+                let reader = s.reader(|bf| buffers.get(bf.index()).map(|v| &**v));
                 let joints: Vec<usize> = s.joints().map(|j| j.index()).collect();
                 let ibms: Vec<Mat4> = match reader.read_inverse_bind_matrices() {
                     Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
@@ -635,17 +650,38 @@ pub fn load(
             joint_of_node[owner]
         };
         for prim in mesh.primitives() {
-            let reader = prim.reader(|bf| buffers.get(bf.index()).map(|v| v.as_slice()));
-            let Some(pos) = reader.read_positions() else {
-                continue;
+            use gltf::accessor::{DataType, Dimensions};
+            use gltf::Semantic;
+            let reader = prim.reader(|bf| buffers.get(bf.index()).map(|v| &**v));
+            let vec3s = |sem: Semantic| -> Option<Vec<Vec3>> {
+                let raw = packed(prim.get(&sem), &buffers, DataType::F32, Dimensions::Vec3)?;
+                Some(
+                    words::<3, f32, 4>(raw, f32::from_le_bytes)
+                        .into_iter()
+                        .map(Vec3::from)
+                        .collect(),
+                )
             };
-            let positions: Vec<Vec3> = pos.map(Vec3::from).collect();
-            let normals: Option<Vec<Vec3>> =
-                reader.read_normals().map(|n| n.map(Vec3::from).collect());
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(ix) => ix.into_u32().collect(),
-                None => (0..positions.len() as u32).collect(),
+            let positions: Vec<Vec3> = match vec3s(Semantic::Positions) {
+                Some(p) => p,
+                None => match reader.read_positions() {
+                    Some(pos) => pos.map(Vec3::from).collect(),
+                    None => continue,
+                },
             };
+            let normals: Option<Vec<Vec3>> = vec3s(Semantic::Normals)
+                .or_else(|| reader.read_normals().map(|n| n.map(Vec3::from).collect()));
+            let indices: Vec<u32> =
+                match packed(prim.indices(), &buffers, DataType::U32, Dimensions::Scalar) {
+                    Some(raw) => words::<1, u32, 4>(raw, u32::from_le_bytes)
+                        .into_iter()
+                        .map(|[i]| i)
+                        .collect(),
+                    None => match reader.read_indices() {
+                        Some(ix) => ix.into_u32().collect(),
+                        None => (0..positions.len() as u32).collect(),
+                    },
+                };
             let triangles: Vec<[u32; 3]> = match prim.mode() {
                 gltf::mesh::Mode::Triangles => indices
                     .chunks_exact(3)
@@ -769,8 +805,49 @@ pub fn load(
             };
             match (&skin, reader.read_joints(0), reader.read_weights(0)) {
                 (Some(_), Some(js), Some(ws)) => {
-                    let js: Vec<[u16; 4]> = js.into_u16().collect();
-                    let ws: Vec<[f32; 4]> = ws.into_f32().collect();
+                    let js: Vec<[u16; 4]> = match packed(
+                        prim.get(&Semantic::Joints(0)),
+                        &buffers,
+                        DataType::U16,
+                        Dimensions::Vec4,
+                    ) {
+                        Some(raw) => raw
+                            .chunks_exact(8)
+                            .map(|c| [0, 2, 4, 6].map(|k| u16::from_le_bytes([c[k], c[k + 1]])))
+                            .collect(),
+                        None => js.into_u16().collect(),
+                    };
+                    let ws: Vec<[f32; 4]> = match packed(
+                        prim.get(&Semantic::Weights(0)),
+                        &buffers,
+                        DataType::F32,
+                        Dimensions::Vec4,
+                    ) {
+                        Some(raw) => words::<4, f32, 4>(raw, f32::from_le_bytes),
+                        None => ws.into_f32().collect(),
+                    };
+                    // Per skin joint, once: its bind transform (world × inverse bind
+                    // matrix) and the skeleton joint it moves with — a skin joint that
+                    // did not become a skeleton joint (outside the scene, or refused)
+                    // moves with its nearest joint ancestor.
+                    let bound: Vec<(Mat4, u16)> = skin_joints
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &node_i)| {
+                            let bind =
+                                world[node_i] * ibms.get(k).copied().unwrap_or(Mat4::IDENTITY);
+                            let mut owner = node_i;
+                            while owner != usize::MAX && joint_of_node[owner] == usize::MAX {
+                                owner = parent[owner];
+                            }
+                            let joint = if owner == usize::MAX {
+                                0
+                            } else {
+                                joint_of_node[owner]
+                            };
+                            (bind, joint as u16)
+                        })
+                        .collect();
                     let mut out_p = Vec::with_capacity(positions.len());
                     let mut out_n = Vec::with_capacity(positions.len());
                     let mut influences = Vec::with_capacity(positions.len());
@@ -783,7 +860,7 @@ pub fn load(
                         let mut inf = [(0u16, 0.0f32); 4];
                         let sum: f32 = w.iter().sum();
                         for k in 0..4 {
-                            let Some(&node_i) = skin_joints.get(j[k] as usize) else {
+                            let Some(&(bind, joint)) = bound.get(j[k] as usize) else {
                                 continue;
                             };
                             let wk = if sum > 0.0 {
@@ -793,21 +870,10 @@ pub fn load(
                             } else {
                                 0.0
                             };
-                            m += (world[node_i]
-                                * ibms.get(j[k] as usize).copied().unwrap_or(Mat4::IDENTITY))
-                                * wk;
-                            // A skin joint that did not become a skeleton joint (outside
-                            // the scene, or refused) moves with its nearest joint ancestor.
-                            let mut owner = node_i;
-                            while owner != usize::MAX && joint_of_node[owner] == usize::MAX {
-                                owner = parent[owner];
+                            if wk != 0.0 {
+                                m += bind * wk;
                             }
-                            let joint = if owner == usize::MAX {
-                                0
-                            } else {
-                                joint_of_node[owner]
-                            };
-                            inf[k] = (joint as u16, wk);
+                            inf[k] = (joint, wk);
                         }
                         out_p.push(m.transform_point3(*p));
                         out_n.push(m.transform_vector3(*nrm).normalize_or_zero());
@@ -880,7 +946,10 @@ pub fn load(
         });
     }
     let _ = source_name;
-    let name = vrm_name(bytes).unwrap_or_else(|| default_name.to_string());
+    let name = json
+        .as_ref()
+        .and_then(vrm_name)
+        .unwrap_or_else(|| default_name.to_string());
     let limits = vec![None; skeleton.len()];
     Ok(Avatar {
         name,
@@ -904,14 +973,69 @@ fn b_has(b: &SkeletonBuilder, name: &str) -> bool {
 }
 
 /// The model's name from VRM metadata, when it has one.
-fn vrm_name(bytes: &[u8]) -> Option<String> {
-    let v: serde_json::Value = serde_json::from_slice(json_chunk(bytes)?).ok()?;
+fn vrm_name(v: &serde_json::Value) -> Option<String> {
     let ext = &v["extensions"];
     ext["VRMC_vrm"]["meta"]["name"]
         .as_str()
         .or_else(|| ext["VRM"]["meta"]["title"].as_str())
         .map(str::to_string)
         .filter(|s| !s.is_empty())
+}
+
+/// The bytes of an accessor whose elements (`dims` components of type `ty`) lie tightly
+/// packed in one buffer view, the layout writers use; `None` for anything else (sparse,
+/// strided, another type, out of the view), which the gltf crate's element-by-element
+/// readers then handle.  Reading these bytes in bulk is several times faster.
+fn packed<'b>(
+    acc: Option<gltf::Accessor>,
+    buffers: &'b [Cow<[u8]>],
+    ty: gltf::accessor::DataType,
+    dims: gltf::accessor::Dimensions,
+) -> Option<&'b [u8]> {
+    let acc = acc?;
+    if acc.sparse().is_some() || acc.data_type() != ty || acc.dimensions() != dims {
+        return None;
+    }
+    let view = acc.view()?;
+    let elem = acc.size();
+    if view.stride().is_some_and(|s| s != elem) {
+        return None;
+    }
+    let len = acc.count().checked_mul(elem)?;
+    if acc.offset().checked_add(len)? > view.length() {
+        return None;
+    }
+    let start = view.offset().checked_add(acc.offset())?;
+    buffers
+        .get(view.buffer().index())?
+        .get(start..start.checked_add(len)?)
+}
+
+/// Tightly packed little-endian numbers as `N`-tuples (copied in bulk on little-endian
+/// machines).
+fn words<const N: usize, T: bytemuck::Pod + Default, const B: usize>(
+    bytes: &[u8],
+    from_le: fn([u8; B]) -> T,
+) -> Vec<[T; N]>
+where
+    [T; N]: bytemuck::Pod,
+{
+    if cfg!(target_endian = "little") {
+        return bytes
+            .chunks_exact(B * N)
+            .map(bytemuck::pod_read_unaligned)
+            .collect();
+    }
+    bytes
+        .chunks_exact(B * N)
+        .map(|c| {
+            let mut out = [T::default(); N];
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = from_le(c[B * k..B * k + B].try_into().expect("B bytes"));
+            }
+            out
+        })
+        .collect()
 }
 
 fn glam_mat3(m: Mat4) -> hanim::Mat3 {
