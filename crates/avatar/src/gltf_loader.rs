@@ -951,6 +951,20 @@ pub fn load(
         .and_then(vrm_name)
         .unwrap_or_else(|| default_name.to_string());
     let limits = vec![None; skeleton.len()];
+    // Skins blend linearly, as glTF defines, unless the file says it was made for dual
+    // quaternions (as Gebaar's export of such an avatar does).
+    let dual = json.as_ref().is_some_and(|v| {
+        v["skins"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .any(|k| k["extras"]["gebaar_skinning"].as_str() == Some("dual-quaternion"))
+    });
+    let skinning = if dual && !skins.is_empty() {
+        crate::model::Skinning::DualQuaternion
+    } else {
+        crate::model::Skinning::Linear
+    };
     Ok(Avatar {
         name,
         hanim_version: String::new(),
@@ -963,7 +977,7 @@ pub fn load(
         viewpoints: Vec::new(),
         textures,
         rest_pose: crate::model::RestPose::Neutral,
-        skinning: crate::model::Skinning::Linear,
+        skinning,
         warnings,
     })
 }

@@ -190,11 +190,12 @@ fn bad_output_leaves_no_file() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(!out.exists());
-    // No temporary files are left beside the outputs.
+    // No temporary files are left beside this test's outputs (the other tests of this
+    // file write into the same folder at the same time, through temporaries of their own).
     let leftovers: Vec<_> = std::fs::read_dir(tmp("x").parent().unwrap())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp"))
+        .filter(|n| n.ends_with(".tmp") && (n.starts_with(".x.obj.") || n.starts_with(".bad.glb.")))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }

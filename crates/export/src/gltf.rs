@@ -6,7 +6,10 @@
 //! * Rigid meshes hang from their joint as child nodes (one node per H-Anim segment, one
 //!   primitive per material), with vertices relative to the joint centre.
 //! * Skinned meshes become glTF skins over all joint nodes, with inverse bind matrices
-//!   from the neutral pose; their nodes sit at the scene root, as the spec asks.
+//!   from the neutral pose; their nodes sit at the scene root, as the spec asks.  An
+//!   avatar that blends dual quaternions (the default signer) says so in the skin's
+//!   `extras` (`"gebaar_skinning": "dual-quaternion"`); other readers blend linearly, as
+//!   glTF defines, with the same weights.
 //! * The animation has one rotation channel per moved joint and a translation channel per
 //!   joint that is displaced, each with its own keyframes: the sampled poses minus every
 //!   key that linear interpolation of its neighbours reproduces (within 0.0005 of a unit
@@ -27,6 +30,10 @@ const UNSIGNED_INT: u32 = 5125;
 /// Rotation tolerance (quaternion components) and translation tolerance (metres) when
 /// dropping keys that interpolation reproduces.
 const ROT_TOLERANCE: f32 = 5e-4;
+/// The skin's `extras` member that names the blending an avatar is made for, and its
+/// value for dual quaternions (what `avatar`'s glTF loader reads back).
+pub const SKINNING_EXTRA: &str = "gebaar_skinning";
+pub const DUAL_QUATERNION: &str = "dual-quaternion";
 const POS_TOLERANCE: f32 = 1e-4;
 /// Most samples one pair of kept keys may span (a hold keeps a key every 256 samples).
 const MAX_SPAN: usize = 256;
@@ -307,7 +314,13 @@ fn build(avatar: &Avatar, anim: &Keyframes, embed_uri: bool) -> Result<(Value, V
             .flat_map(|c| hanim::Mat4::from_translation(-*c).to_cols_array())
             .collect();
         let ibm = b.floats(&ibm, 16, None, false);
-        skins.push(json!({"name": "skin", "joints": (0..n).collect::<Vec<_>>(), "skeleton": skeleton_root, "inverseBindMatrices": ibm}));
+        let mut skin = json!({"name": "skin", "joints": (0..n).collect::<Vec<_>>(), "skeleton": skeleton_root, "inverseBindMatrices": ibm});
+        if avatar.skinning == avatar::Skinning::DualQuaternion {
+            // glTF blends linearly; this tells Gebaar (and any reader that looks) that the
+            // avatar is meant to blend dual quaternions, so a round trip draws the same.
+            skin["extras"] = json!({ SKINNING_EXTRA: DUAL_QUATERNION });
+        }
+        skins.push(skin);
         for (k, skin) in avatar.skins.iter().enumerate() {
             if skin.triangles.is_empty() || skin.positions.is_empty() {
                 continue;

@@ -196,3 +196,24 @@ fn several_skeleton_roots_share_one_parent() {
     );
     assert_eq!(j, [[0, 2, 0, 0], [1, 0, 0, 0], [2, 0, 0, 0]]);
 }
+
+/// An avatar made for dual-quaternion blending (the default signer) reads back as one:
+/// the skin's `extras` says so, and Gebaar's loader honours it; linear stays linear.
+#[test]
+fn the_skinning_method_survives_a_round_trip() {
+    let anim = Keyframes {
+        name: "neutral",
+        times: Vec::new(),
+        frames: Vec::new(),
+        joints: Vec::new(),
+    };
+    let mut a = avatar::default_avatar::default_avatar();
+    for mode in [avatar::Skinning::DualQuaternion, avatar::Skinning::Linear] {
+        a.skinning = mode;
+        let glb = export::gltf::to_glb(&a, &anim).unwrap();
+        let (b, _) = avatar::load_bytes(glb, "x.glb", "x", None, avatar::Limits::default())
+            .ok()
+            .unwrap();
+        assert_eq!(b.skinning, mode);
+    }
+}
