@@ -136,6 +136,9 @@ enum Mode {
         from: [Quat; 4],
         via: [Quat; 4],
         to: [Quat; 4],
+        /// Back to rest: the arm stays in `to` after the segment.  Otherwise, after it the
+        /// wrist follows its channel (the movements of the sign) with the arm solved.
+        settle: bool,
     },
 }
 
@@ -445,11 +448,6 @@ impl<'a> Resolver<'a> {
     ) -> (ArmPose, Vec<Quat>) {
         let ctx = self.hc(side);
         let fingers = self.shape_at(side, t);
-        let frame = Frame {
-            world,
-            local: &pose.rotations,
-        };
-        let centres = self.body.skeleton.centres();
         let Some(gi) = governing(&ctx.loc, t, |s| s.t0) else {
             // Before its first location the arm stays as the base animation has it.
             let r = |j: Option<usize>| j.map_or(Quat::IDENTITY, |j| pose.rotations[j]);
@@ -468,8 +466,17 @@ impl<'a> Resolver<'a> {
             };
             return (ap, fingers);
         };
-        if let Mode::Joint { from, via, to } = &ctx.loc[gi].mode {
+        if let Mode::Joint {
+            from,
+            via,
+            to,
+            settle,
+        } = &ctx.loc[gi].mode
+        {
             let s = &ctx.loc[gi];
+            if t > s.t1 && !settle {
+                return self.solve_cartesian(side, t, pose, world, fingers);
+            }
             let e = path::progress(frac(s.t0, s.t1, t), false);
             let q = |k: usize| {
                 if e < 0.5 {
@@ -493,6 +500,24 @@ impl<'a> Resolver<'a> {
             };
             return (ap, fingers);
         }
+        self.solve_cartesian(side, t, pose, world, fingers)
+    }
+
+    /// The arm solved for the wrist channel at `t` (body avoidance, contact turns).
+    fn solve_cartesian(
+        &self,
+        side: BodySide,
+        t: f32,
+        pose: &Pose,
+        world: &[Affine3A],
+        fingers: Vec<Quat>,
+    ) -> (ArmPose, Vec<Quat>) {
+        let ctx = self.hc(side);
+        let frame = Frame {
+            world,
+            local: &pose.rotations,
+        };
+        let centres = self.body.skeleton.centres();
         let target = self.wrist_at(side, t, world);
         let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
@@ -1203,7 +1228,12 @@ impl<'a> Resolver<'a> {
                 None,
             );
             let to = self.solve_at(side, t1, to_world, touch, pivot);
-            Mode::Joint { from, via, to }
+            Mode::Joint {
+                from,
+                via,
+                to,
+                settle: false,
+            }
         } else {
             Mode::Cartesian
         };
@@ -1368,6 +1398,7 @@ impl<'a> Resolver<'a> {
                                     from,
                                     via,
                                     to: [Quat::IDENTITY; 4],
+                                    settle: true,
                                 },
                             });
                             ctx.used = true;
