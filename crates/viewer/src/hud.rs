@@ -50,7 +50,7 @@ Q / Esc  quit";
 /// bar width, bar height, text scale).
 pub fn layout(width: u32, height: u32) -> (u32, u32, u32, u32, u32) {
     let s = if width >= 640 { 2 } else { 1 };
-    let band = (text::LINE_H * s + 14 * s).min(height);
+    let band = (text::LINE_H * s + 10 * s).min(height);
     let top = height - band;
     let margin = 6 * s;
     let bar_h = 5 * s;
@@ -160,7 +160,7 @@ pub fn draw(img: &mut Image, hud: &Hud<'_>) {
         if hud.looping { "  loop" } else { "" },
         current
     );
-    let ty = (top + 3 * s) as i32;
+    let ty = (top + 2 * s) as i32;
     text::draw(img, left as i32, ty, s, [235, 235, 240], &state);
     let right = if hud.warnings.is_empty() {
         "H: keys".to_string()
