@@ -214,6 +214,8 @@ struct Bounds {
     p95: f32,
     /// Most signs allowed to fail pose sanity (`None`: not checked).
     insane: Option<usize>,
+    /// `close` gaps: median error, arm lengths.
+    close: f32,
 }
 
 /// The issue's targets: median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane.
@@ -221,6 +223,7 @@ const TARGET: Bounds = Bounds {
     median: 0.005,
     p95: 0.02,
     insane: Some(0),
+    close: 0.05,
 };
 
 /// What the realiser reaches today on the default avatar (p95 6.4 cm, 236 of 2,199 signs
@@ -230,6 +233,7 @@ const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.068,
     insane: Some(240),
+    close: 0.05,
 };
 
 fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Bounds) {
@@ -311,7 +315,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         p95 * 100.0
     );
     assert!(
-        close_med < 0.05,
+        close_med < bounds.close,
         "{name}: close gaps off by {close_med} arm lengths (median)"
     );
     if let Some(most) = bounds.insane {
@@ -348,7 +352,61 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
     );
 }
 
-#[allow(dead_code)]
+/// Contacts on avatars of other proportions (§5.1.2 of the thesis: a sign made on one
+/// avatar misses its contacts on another): JinLOA4 (X3D, a cartoon figure with a short
+/// neck and large head), the H-Anim 1.1 dork figure (VRML), and a VRM bone rig brought to
+/// the neutral pose on load.  Floors at today's figures; the targets are the default
+/// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
+#[test]
+fn contacts_on_other_avatars_do_not_regress() {
+    let Some(files) = ngt_files() else { return };
+    let Some(data) = testdata("other avatars") else {
+        return;
+    };
+    let (signs, _) = parse_all(&files);
+    for (path, bounds) in [
+        (
+            "avatars/x3d/jin/JinLOA4.x3d",
+            Bounds {
+                median: 0.005,
+                p95: JIN_P95,
+                insane: None,
+                close: 0.05,
+            },
+        ),
+        (
+            "avatars/vrml/freewrl_hanim/dork-proto.wrl",
+            Bounds {
+                median: DORK_MEDIAN,
+                p95: DORK_P95,
+                insane: None,
+                close: 0.06,
+            },
+        ),
+        (
+            "avatars/gltf/vrm_spec_samples/VRMC_materials_mtoon_UV_Animation_Test.vrm",
+            Bounds {
+                median: 0.005,
+                p95: VRM_P95,
+                insane: None,
+                close: 0.05,
+            },
+        ),
+    ] {
+        let a = load(&data.join(path));
+        realise_on(&a, path, &signs, &bounds);
+    }
+}
+
+/// Today: JinLOA4 median 0.04 cm, p95 17.3 cm; the VRM rig median 0.03 cm, p95 22.2 cm;
+/// dork median 18.5 cm, p95 71.8 cm (its
+/// shoulders are at chin height and it has no clavicles: face contacts are out of the
+/// arm's reach without bending the neck or shrugging, which the realiser does not do).
+const JIN_P95: f32 = 0.18;
+const DORK_MEDIAN: f32 = 0.19;
+const DORK_P95: f32 = 0.73;
+const VRM_P95: f32 = 0.23;
+
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())
         .map_err(|_| ())
@@ -600,7 +658,11 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // Today's figures as the floor (the issue asks for every movement within its
     // tolerance; the rest are moves the body or a joint limit cut short, and
     // lr-symmetric signs whose hands meet the body differently).
-    assert!(s20 >= 0.88, "straight moves within ±20 %: {:.1} %", s20 * 100.0);
+    assert!(
+        s20 >= 0.88,
+        "straight moves within ±20 %: {:.1} %",
+        s20 * 100.0
+    );
     assert!(c25 >= 0.9, "circles within ±25 %: {:.1} %", c25 * 100.0);
     assert!(reps_ok > 200 && reps_bad.len() <= 3, "{reps_bad:?}");
     assert!(

@@ -1602,6 +1602,16 @@ impl Scene {
             let mut jname = j.name.clone();
             if JointId::from_name(&jname).is_none() {
                 let squeezed: String = jname.chars().filter(|c| !c.is_whitespace()).collect();
+                // The DEF-name prefix written into the name field (`hanim_HumanoidRoot`,
+                // as H-Anim 1.1 figures such as dork have it): the rest is the name.
+                let unprefixed = jname
+                    .split_once('_')
+                    .map(|(_, rest)| rest.to_string())
+                    .filter(|rest| {
+                        JointId::from_name(rest).is_some()
+                            && !jname.starts_with("l_")
+                            && !jname.starts_with("r_")
+                    });
                 if squeezed != jname && JointId::from_name(&squeezed).is_some() {
                     let span = j.span;
                     self.warn(
@@ -1609,6 +1619,16 @@ impl Scene {
                         format!("joint name `{jname}` has stray spaces; read as {squeezed}"),
                     );
                     jname = squeezed;
+                } else if let Some(rest) = unprefixed {
+                    let span = j.span;
+                    self.warn(
+                        span,
+                        format!(
+                            "joint name `{}` carries a DEF-name prefix; read as {rest}",
+                            diag::clip(&jname, 64)
+                        ),
+                    );
+                    jname = rest;
                 } else {
                     unknown_names.push(jname.clone());
                 }
