@@ -402,6 +402,67 @@ fn contacts_on_other_avatars_do_not_regress() {
 /// dork median 18.5 cm, p95 71.8 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
+/// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 5.0 / 11.4 cm, JinLOA4 8.4 / 25.6
+/// cm, VRM 13.1 / 32.2 cm (medians ≤ 0.12 cm); dork median 2.8 / 33.9 cm.  The floors
+/// below are those figures; long arms overshoot contacts near the body most (the
+/// elbow cannot fold far enough and the body pushes the hand out).
+#[test]
+fn contacts_with_the_arms_scaled_do_not_regress() {
+    let Some(files) = ngt_files() else { return };
+    let Some(data) = testdata("other avatars") else {
+        return;
+    };
+    let (signs, _) = parse_all(&files);
+    let avatars =
+        [
+            (
+                "default avatar".to_string(),
+                avatar::default_avatar::default_avatar(),
+                (0.005, SCALED_DEFAULT_P95, 0.05),
+            ),
+            (
+                "JinLOA4".to_string(),
+                load(&data.join("avatars/x3d/jin/JinLOA4.x3d")),
+                (0.005, SCALED_JIN_P95, 0.05),
+            ),
+            (
+                "dork".to_string(),
+                load(&data.join("avatars/vrml/freewrl_hanim/dork-proto.wrl")),
+                (SCALED_DORK_MEDIAN, SCALED_DORK_P95, 0.30),
+            ),
+            (
+                "VRM".to_string(),
+                load(&data.join(
+                    "avatars/gltf/vrm_spec_samples/VRMC_materials_mtoon_UV_Animation_Test.vrm",
+                )),
+                (0.005, SCALED_VRM_P95, 0.05),
+            ),
+        ];
+    for (name, a, (median, p95, close)) in &avatars {
+        for k in [0.8f32, 1.2] {
+            let scaled = avatar::proportions::with_arms_scaled(a, k);
+            realise_on(
+                &scaled,
+                &format!("{name}, arms ×{k}"),
+                &signs,
+                &Bounds {
+                    median: *median,
+                    p95: *p95,
+                    insane: None,
+                    close: *close,
+                },
+            );
+        }
+    }
+}
+
+const SCALED_DEFAULT_P95: f32 = 0.12;
+const SCALED_JIN_P95: f32 = 0.26;
+const SCALED_DORK_MEDIAN: f32 = 0.35;
+const SCALED_DORK_P95: f32 = 0.95;
+const SCALED_VRM_P95: f32 = 0.33;
+
 const JIN_P95: f32 = 0.18;
 const DORK_MEDIAN: f32 = 0.19;
 const DORK_P95: f32 = 0.73;

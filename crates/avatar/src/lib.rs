@@ -10,6 +10,7 @@ pub mod geometry;
 mod gltf_check;
 pub mod gltf_loader;
 mod model;
+pub mod proportions;
 pub mod rest_pose;
 mod scene;
 pub mod texture;
