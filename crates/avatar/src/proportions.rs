@@ -28,9 +28,9 @@ pub fn with_arms_scaled(avatar: &Avatar, k: f32) -> Avatar {
         }
     };
     let mut b = SkeletonBuilder::new();
-    for j in 0..sk.len() {
+    for (j, &centre) in c.iter().enumerate() {
         // Names are unique and parents come first in the source skeleton.
-        b.add(sk.name(j), sk.parent(j), scaled(j, c[j]))
+        b.add(sk.name(j), sk.parent(j), scaled(j, centre))
             .expect("a valid skeleton stays valid");
     }
     let skeleton: Skeleton = b.build();
