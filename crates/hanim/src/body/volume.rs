@@ -7,6 +7,9 @@ use glam::{Affine3A, Quat, Vec3};
 
 /// Directions around the vertical axis at which radii are sampled.
 pub const AROUND: usize = 16;
+/// Points this far outside a volume's largest radius get that bound as their (negative)
+/// depth without the angle lookups.
+const FAR: f32 = 0.02;
 /// Latitudes of the head's radial surface, from straight down to straight up.
 pub const LATITUDES: usize = 9;
 
@@ -65,8 +68,22 @@ fn interp_around(radii: &[f32; AROUND], angle: f32) -> f32 {
 }
 
 impl RadialStack {
+    /// The largest radius of any section.
+    pub fn max_radius(&self) -> f32 {
+        self.sections
+            .iter()
+            .flat_map(|(_, r)| r.iter())
+            .copied()
+            .fold(0.0, f32::max)
+    }
+
     /// Signed depth of a neutral-frame point (positive inside).
     pub fn depth_neutral(&self, q: Vec3) -> f32 {
+        self.depth_within(q, self.max_radius())
+    }
+
+    /// [`Self::depth_neutral`] given [`Self::max_radius`] (computed once for many queries).
+    pub fn depth_within(&self, q: Vec3, rmax: f32) -> f32 {
         let s = &self.sections;
         if s.len() < 2 || q.y < s[0].0.y || q.y > s[s.len() - 1].0.y {
             return f32::NEG_INFINITY;
@@ -77,9 +94,16 @@ impl RadialStack {
         let t = ((q.y - c0.y) / (c1.y - c0.y).max(1e-6)).clamp(0.0, 1.0);
         let c = c0.lerp(*c1, t);
         let v = Vec3::new(q.x - c.x, 0.0, q.z - c.z);
+        // Far outside every radius of both sections: no angle needed.  The bound is only
+        // returned when it is at least `FAR` outside, so that callers testing near the
+        // surface see exact values.
+        let len = v.length();
+        if rmax - len < -FAR {
+            return rmax - len;
+        }
         let a = around_angle(v);
         let r = interp_around(r0, a) * (1.0 - t) + interp_around(r1, a) * t;
-        r - v.length()
+        r - len
     }
 
     /// The surface radius at a neutral-frame height and direction (for tests and tools).
@@ -103,12 +127,29 @@ impl RadialBall {
         Vec3::new(phi.cos() * theta.sin(), phi.sin(), phi.cos() * theta.cos())
     }
 
+    /// The largest radius in any direction.
+    pub fn max_radius(&self) -> f32 {
+        self.radii
+            .iter()
+            .flat_map(|r| r.iter())
+            .copied()
+            .fold(0.0, f32::max)
+    }
+
     /// Signed depth of a neutral-frame point (positive inside).
     pub fn depth_neutral(&self, q: Vec3) -> f32 {
+        self.depth_within(q, self.max_radius())
+    }
+
+    /// [`Self::depth_neutral`] given [`Self::max_radius`].
+    pub fn depth_within(&self, q: Vec3, rmax: f32) -> f32 {
         let v = q - self.centre;
         let d = v.length();
         if d < 1e-6 {
             return self.radii[LATITUDES / 2][0];
+        }
+        if rmax - d < -FAR {
+            return rmax - d;
         }
         let phi = (v.y / d).clamp(-1.0, 1.0).asin();
         let la =
@@ -138,6 +179,8 @@ pub struct PosedVolumes<'v> {
     /// `(world → neutral, bounding centre (neutral), bounding radius)` per volume: torso,
     /// head, neck.
     frames: [Option<(Affine3A, Vec3, f32)>; 3],
+    /// The torso's and the head's largest radii.
+    maxr: [f32; 2],
 }
 
 impl RadialStack {
@@ -176,7 +219,7 @@ impl<'v> PosedVolumes<'v> {
         if let (Some(t), Some((inv, c, r))) = (&self.v.torso, &self.frames[0]) {
             let q = inv.transform_point3(p);
             if (q - *c).length_squared() < r * r {
-                let d = t.depth_neutral(q);
+                let d = t.depth_within(q, self.maxr[0]);
                 if d > 0.0 {
                     let k = t
                         .sections
@@ -191,7 +234,7 @@ impl<'v> PosedVolumes<'v> {
         if let (Some(h), Some((inv, c, r))) = (&self.v.head, &self.frames[1]) {
             let q = inv.transform_point3(p);
             if (q - *c).length_squared() < r * r {
-                let d = h.depth_neutral(q);
+                let d = h.depth_within(q, self.maxr[1]);
                 if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
                     best = Some((
                         d,
@@ -249,7 +292,15 @@ impl Volumes {
                 )
             }),
         ];
-        PosedVolumes { v: self, frames }
+        let maxr = [
+            self.torso.as_ref().map_or(0.0, |t| t.max_radius()),
+            self.head.as_ref().map_or(0.0, |h| h.max_radius()),
+        ];
+        PosedVolumes {
+            v: self,
+            frames,
+            maxr,
+        }
     }
 
     /// How deep the world point `p` is inside any volume in the pose `world` (0 when
