@@ -35,6 +35,12 @@ struct Pending<'s> {
     start: f64,
 }
 
+/// A resolver time (f32) as the `f64` of its shortest decimal form, as the notations'
+/// written times are (0.45, not 0.449999988).
+fn seconds(x: f32) -> f64 {
+    format!("{x}").parse().unwrap_or(f64::from(x))
+}
+
 /// Compiles the score's played action against `skeleton` into a [`Timeline`].
 ///
 /// Timing: `seq` children run one after another on the block's local clock; `par`
@@ -174,8 +180,8 @@ pub fn compile(
                 joint: skeleton.joint_ids()[joint],
                 kind: "turn",
                 hand: None,
-                start: f64::from(start),
-                end: f64::from(end),
+                start: seconds(start),
+                end: seconds(end),
                 span,
                 articulated: true,
             });

@@ -224,8 +224,11 @@ fn every_example_sign_parses() {
     let mut n = 0;
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
-        let text = std::fs::read_to_string(&p).unwrap();
         let name = p.display().to_string();
+        if !name.ends_with(".signstep.xml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
         let s = SignStep
             .parse(&name, &text)
             .unwrap_or_else(|d| panic!("{}", d.render(&name, &text)));

@@ -14,6 +14,12 @@ use diag::{Diagnostic, Span};
 use hanim::{BodySide, Digits, Face, HandPart, JointId, Location, Quat, Vec3};
 use std::collections::BTreeMap;
 
+/// A duration computed in `f32` as the `f64` of its shortest decimal form (0.45 s, not
+/// 0.449999988 s), so that the clock and `timeline --json` show the written values.
+fn seconds(x: f32) -> f64 {
+    format!("{x}").parse().unwrap_or(f64::from(x))
+}
+
 /// Default durations, seconds (before manner and speed factors).
 pub mod timing {
     /// From rest to the sign's first posture.
@@ -225,7 +231,7 @@ fn action(joint: Option<JointId>, kind: ActionKind, duration: f32, span: Span) -
     Node::Action(Action {
         joint,
         kind,
-        duration: f64::from(duration.max(1e-3)),
+        duration: seconds(duration.max(1e-3)),
         span,
     })
 }
@@ -252,7 +258,7 @@ pub fn stretch(n: &mut Node, f: f32) {
     match n {
         Node::Seq(b) | Node::Par(b) => b.children.iter_mut().for_each(|c| stretch(c, f)),
         Node::Action(a) => {
-            a.duration *= f64::from(f);
+            a.duration = seconds((a.duration * f64::from(f)) as f32);
             if let ActionKind::Reach(Reach {
                 place: Place::Earlier { seconds },
                 ..
