@@ -69,3 +69,20 @@ pub(crate) fn parse_fps(s: &str) -> Result<f32, String> {
         Err(format!("fps must be more than 0 and at most 1000, not {s}"))
     }
 }
+
+pub(crate) fn parse_dither(s: &str) -> Result<render::quantize::Dither, String> {
+    match s {
+        "none" => Ok(render::quantize::Dither::None),
+        "ordered" => Ok(render::quantize::Dither::Ordered),
+        _ => Err(format!("expected `none` or `ordered`, not `{s}`")),
+    }
+}
+
+pub(crate) fn parse_png_compression(s: &str) -> Result<render::write::PngCompression, String> {
+    render::write::PngCompression::from_name(s).ok_or_else(|| {
+        format!(
+            "expected {}, not `{s}`",
+            render::write::PngCompression::NAMES.join(", ")
+        )
+    })
+}

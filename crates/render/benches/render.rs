@@ -127,7 +127,7 @@ fn ninety_frames_all_cores() -> usize {
 fn gif_encode_ninety_frames_one_core(b: divan::Bencher) {
     let f = frames(2);
     let path = std::env::temp_dir().join("gebaar-bench.gif");
-    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, 1).unwrap());
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, Default::default(), 1).unwrap());
 }
 
 #[divan::bench(sample_count = 3, sample_size = 1)]
@@ -135,7 +135,7 @@ fn gif_encode_ninety_frames_all_cores(b: divan::Bencher) {
     let f = frames(2);
     let path = std::env::temp_dir().join("gebaar-bench.gif");
     let n = std::thread::available_parallelism().map_or(1, |n| n.get());
-    b.bench_local(|| render::write::gif(&path, &f, 30.0, 10, n).unwrap());
+    b.bench_local(|| render::write::gif(&path, &f, 30.0, Default::default(), n).unwrap());
 }
 
 /// Every tile drawn afresh (as for a single picture, or a sign where everything moves).
@@ -163,4 +163,43 @@ fn pose_only(b: divan::Bencher) {
         i = (i + 1) % p.len();
         posed.update(&a, &p[i]);
     });
+}
+
+/// A palette from 12 of the 90 frames, as `gebaar render` chooses a GIF's.
+fn palette_of(f: &[Image]) -> render::quantize::Palette {
+    let mut h = render::quantize::Histogram::default();
+    for img in f.iter().step_by(f.len().div_ceil(12)) {
+        h.add(img);
+    }
+    render::quantize::Palette::from_histogram(&h, render::quantize::MAX_COLOURS)
+}
+
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn gif_palette_from_12_frames(b: divan::Bencher) {
+    let f = frames(2);
+    b.bench_local(|| palette_of(&f).colours.len());
+}
+
+/// Mapping a frame to the palette (one `Mapper` for all 90 frames, as one thread does).
+fn bench_map(b: divan::Bencher, dither: render::quantize::Dither) {
+    let f = frames(2);
+    let p = palette_of(&f);
+    let mut m = render::quantize::Mapper::new(&p);
+    let mut out = Vec::new();
+    let mut i = 0;
+    b.counter(divan::counter::ItemsCount::new(640usize * 480))
+        .bench_local(|| {
+            i = (i + 1) % f.len();
+            m.map(&f[i], dither, &mut out);
+        });
+}
+
+#[divan::bench(sample_count = 30)]
+fn gif_map_frame_no_dither(b: divan::Bencher) {
+    bench_map(b, render::quantize::Dither::None);
+}
+
+#[divan::bench(sample_count = 30)]
+fn gif_map_frame_ordered_dither(b: divan::Bencher) {
+    bench_map(b, render::quantize::Dither::Ordered);
 }

@@ -6,6 +6,9 @@
 //! The renderer reads only the avatar model and joint transforms; it knows no notation.
 
 mod camera;
+mod gif_frame;
+mod lzw;
+pub mod quantize;
 mod raster;
 mod shade;
 pub mod stream;

@@ -1,31 +1,49 @@
 //! Animations streamed to their file: frames are drawn on several threads into recycled
-//! buffers, prepared for the file on those threads too (GIF quantisation and compression,
-//! PNG compression), and written in order by the calling thread.  Memory stays bounded
-//! however long the animation (a few frames per thread are in flight), encoding overlaps
-//! drawing, and the output is the same on any number of threads.
+//! buffers, prepared for the file on those threads too (GIF colour mapping and
+//! compression, PNG compression), and written in order by the calling thread.  Memory
+//! stays bounded however long the animation (a few frames per thread are in flight),
+//! encoding overlaps drawing, and the output is the same on any number of threads.
+//!
+//! A GIF gets one palette for the whole animation, so colours do not flicker from frame to
+//! frame: before the frames are drawn for the file, up to [`PALETTE_SAMPLES`] frames spread
+//! over the animation are drawn and their colours counted (on the same threads), and the
+//! palette is chosen from those counts.  Each GIF frame then holds only the rectangle that
+//! changed since the frame before, with unchanged pixels in it transparent: the thread
+//! that encodes frame `i` waits for frame `i − 1`'s palette indices (published as soon as
+//! that frame is mapped, before it is compressed), so compression still runs in parallel.
 //!
 //! What a frame shows is the caller's business (`draw`), so this module knows no
 //! notation or timeline.
 
-use crate::write::{atomically, ffmpeg_video, png_bytes};
+use crate::gif_frame::{self, GifFrame};
+use crate::lzw::Lzw;
+use crate::quantize::{Dither, Histogram, Mapper, Palette, MAX_COLOURS, TRANSPARENT};
+use crate::write::{atomically, ffmpeg_video, png_bytes, replace, PngCompression};
 use crate::Image;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
+
+/// How many frames, spread over the animation, a GIF's palette is chosen from.
+pub const PALETTE_SAMPLES: usize = 12;
 
 /// Where the frames go.
 #[derive(Clone, Copy, Debug)]
 pub enum Target<'a> {
-    /// An animated, looping GIF; `speed` is the quantiser's (1 best … 30 fastest).
+    /// An animated, looping GIF with one palette, dithered or not.
     Gif {
         path: &'a Path,
         fps: f32,
-        speed: i32,
+        dither: Dither,
     },
     /// MP4 (H.264) or WebM (VP9) by the extension, through ffmpeg.
     Video { path: &'a Path, fps: f32 },
     /// A folder of numbered PNGs (`frame_00000.png`, ...).
-    Folder { path: &'a Path },
+    Folder {
+        path: &'a Path,
+        compression: PngCompression,
+    },
     /// Nowhere (for benchmarks, or when only kept frames are wanted).
     Discard,
 }
@@ -40,7 +58,7 @@ pub struct Job {
 
 /// A frame made ready for its file on a drawing thread.
 enum Prepared {
-    Gif(gif::Frame<'static>),
+    Gif(GifFrame),
     Png(Vec<u8>),
     /// Video takes the pixels as they are.
     Raw,
@@ -53,7 +71,8 @@ type Done = (usize, std::io::Result<Prepared>, Image);
 /// Draws the job's frames on its threads with `draw(state, i, image)` (each
 /// thread's `state` made by `init`, so renderers and pose buffers are reused from frame to
 /// frame), writes them to `target` in order, calls `progress(n)` as frames complete, and
-/// returns copies of the frames `keep` asks for (for contact sheets).
+/// returns copies of the frames `keep` asks for (for contact sheets).  For a GIF, `draw`
+/// is also called for the palette's sample frames first (see the module's notes).
 pub fn animation<S>(
     target: Target<'_>,
     job: Job,
@@ -70,7 +89,18 @@ pub fn animation<S>(
     if frames == 0 {
         return Err(std::io::Error::other("no frames"));
     }
+    let gif = matches!(target, Target::Gif { .. });
+    if size.0 == 0 || size.1 == 0 || (gif && size.0.max(size.1) > u16::MAX as u32) {
+        return Err(std::io::Error::other(format!(
+            "cannot write frames of {}x{}",
+            size.0, size.1
+        )));
+    }
     let threads = threads.clamp(1, frames);
+    let palette = match target {
+        Target::Gif { .. } => Some(palette_of(frames, size, threads, &init, &draw)),
+        _ => None,
+    };
     // Frames in flight: twice the threads, fewer for huge frames (about 512 MB at most,
     // but always one per thread).
     let frame_bytes = (size.0 as usize * size.1 as usize * 4).max(1);
@@ -84,48 +114,24 @@ pub fn animation<S>(
         Mutex::new(Progress {
             written: 0,
             stopped: false,
+            indices: BTreeMap::new(),
         }),
         Condvar::new(),
     );
     let pool: Mutex<Vec<Image>> = Mutex::new(Vec::new());
     let (tx, rx) = std::sync::mpsc::channel::<Done>();
-    let delay = |fps: f32| (100.0 / fps).round().max(1.0) as u16;
-    let prepare = |img: &Image| -> std::io::Result<Prepared> {
-        Ok(match target {
-            Target::Gif { fps, speed, .. } => {
-                let (w, h) = (img.width as u16, img.height as u16);
-                let mut rgba = img.rgba.clone();
-                let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, speed.clamp(1, 30));
-                frame.delay = delay(fps);
-                frame.make_lzw_pre_encoded();
-                Prepared::Gif(frame)
-            }
-            Target::Folder { .. } => {
-                let mut bytes = Vec::new();
-                png_bytes(img, &mut bytes)?;
-                Prepared::Png(bytes)
-            }
-            Target::Video { .. } => Prepared::Raw,
-            Target::Discard => Prepared::None,
-        })
-    };
-    let gif = matches!(target, Target::Gif { .. });
-    if size.0 == 0 || size.1 == 0 || (gif && size.0.max(size.1) > u16::MAX as u32) {
-        return Err(std::io::Error::other(format!(
-            "cannot write frames of {}x{}",
-            size.0, size.1
-        )));
-    }
+    let (w, h) = (size.0 as usize, size.1 as usize);
     std::thread::scope(|scope| {
         for _ in 0..threads {
             let tx = tx.clone();
             let (next, shared, pool) = (&next, &shared, &pool);
-            let (init, draw, prepare) = (&init, &draw, &prepare);
+            let (init, draw, palette) = (&init, &draw, palette.as_ref());
             scope.spawn(move || {
                 // A panic in `draw` stops the others and the writer instead of leaving
                 // them waiting for this thread's frames.
                 let _stop = StopOnPanic(shared);
                 let mut state = init();
+                let mut gif = palette.map(|p| (Mapper::new(p), Lzw::default(), Vec::new()));
                 loop {
                     let i = {
                         let mut n = next.lock().unwrap_or_else(|p| p.into_inner());
@@ -151,8 +157,38 @@ pub fn animation<S>(
                         .filter(|im| (im.width, im.height) == size)
                         .unwrap_or_else(|| Image::new(size.0, size.1));
                     draw(&mut state, i, &mut img);
-                    let p = prepare(&img);
-                    if tx.send((i, p, img)).is_err() {
+                    let prepared = match (target, &mut gif) {
+                        (Target::Gif { dither, .. }, Some((mapper, lzw, scratch))) => {
+                            let mut idx = Vec::new();
+                            mapper.map(&img, dither, &mut idx);
+                            let idx = Arc::new(idx);
+                            let Some(prev) = publish_and_wait(shared, i, &idx) else {
+                                break;
+                            };
+                            let frame = gif_frame::encode(
+                                lzw,
+                                prev.as_ref().map(|p| p.as_slice()),
+                                &idx,
+                                (w, h),
+                                scratch,
+                            );
+                            if i > 0 {
+                                let (m, _) = shared;
+                                m.lock()
+                                    .unwrap_or_else(|p| p.into_inner())
+                                    .indices
+                                    .remove(&(i - 1));
+                            }
+                            Ok(Prepared::Gif(frame))
+                        }
+                        (Target::Folder { compression, .. }, _) => {
+                            let mut bytes = Vec::new();
+                            png_bytes(&img, compression, &mut bytes).map(|_| Prepared::Png(bytes))
+                        }
+                        (Target::Video { .. }, _) => Ok(Prepared::Raw),
+                        _ => Ok(Prepared::None),
+                    };
+                    if tx.send((i, prepared, img)).is_err() {
                         break;
                     }
                 }
@@ -162,12 +198,21 @@ pub fn animation<S>(
         // A panic here (in `keep`, `progress` or an encoder) stops the drawing threads,
         // so that the scope can join them and pass the panic on.
         let _stop = StopOnPanic(&shared);
-        let result = write_in_order(target, size, frames, &rx, &keep, &progress, |img| {
-            pool.lock().unwrap_or_else(|p| p.into_inner()).push(img);
-            let (m, cv) = &shared;
-            m.lock().unwrap_or_else(|p| p.into_inner()).written += 1;
-            cv.notify_all();
-        });
+        let result = write_in_order(
+            target,
+            size,
+            frames,
+            palette.as_ref(),
+            &rx,
+            &keep,
+            &progress,
+            |img| {
+                pool.lock().unwrap_or_else(|p| p.into_inner()).push(img);
+                let (m, cv) = &shared;
+                m.lock().unwrap_or_else(|p| p.into_inner()).written += 1;
+                cv.notify_all();
+            },
+        );
         if result.is_err() {
             // Stop the drawing threads (they may be waiting for the writer).
             stop(&shared);
@@ -177,10 +222,76 @@ pub fn animation<S>(
     })
 }
 
-/// The writer's progress as the drawing threads see it.
+/// The palette of an animation: up to [`PALETTE_SAMPLES`] frames spread over it are drawn
+/// on `threads` threads and their colours counted.
+fn palette_of<S>(
+    frames: usize,
+    size: (u32, u32),
+    threads: usize,
+    init: &(impl Fn() -> S + Sync),
+    draw: &(impl Fn(&mut S, usize, &mut Image) + Sync),
+) -> Palette {
+    let n = frames.min(PALETTE_SAMPLES);
+    let picks: Vec<usize> = (0..n)
+        .map(|k| if n > 1 { k * (frames - 1) / (n - 1) } else { 0 })
+        .collect();
+    let next = Mutex::new(0usize);
+    let counts = Mutex::new(Histogram::default());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(n) {
+            let (next, counts, picks) = (&next, &counts, &picks);
+            scope.spawn(move || {
+                let mut state = init();
+                let mut img = Image::new(size.0, size.1);
+                loop {
+                    let k = {
+                        let mut k = next.lock().unwrap_or_else(|p| p.into_inner());
+                        *k += 1;
+                        *k - 1
+                    };
+                    let Some(&i) = picks.get(k) else { break };
+                    draw(&mut state, i, &mut img);
+                    counts.lock().unwrap_or_else(|p| p.into_inner()).add(&img);
+                }
+            });
+        }
+    });
+    let counts = counts.into_inner().unwrap_or_else(|p| p.into_inner());
+    Palette::from_histogram(&counts, MAX_COLOURS)
+}
+
+/// Publishes frame `i`'s palette indices and waits for frame `i − 1`'s (which the GIF
+/// frame is encoded against): `Some(None)` for the first frame, `None` when the
+/// animation was stopped.
+#[allow(clippy::type_complexity)]
+fn publish_and_wait(
+    (m, cv): &(Mutex<Progress>, Condvar),
+    i: usize,
+    idx: &Arc<Vec<u8>>,
+) -> Option<Option<Arc<Vec<u8>>>> {
+    let mut p = m.lock().unwrap_or_else(|p| p.into_inner());
+    p.indices.insert(i, idx.clone());
+    cv.notify_all();
+    if i == 0 {
+        return Some(None);
+    }
+    loop {
+        if p.stopped {
+            return None;
+        }
+        if let Some(prev) = p.indices.get(&(i - 1)) {
+            return Some(Some(prev.clone()));
+        }
+        p = cv.wait(p).unwrap_or_else(|p| p.into_inner());
+    }
+}
+
+/// The writer's progress as the drawing threads see it, and the GIF frames' palette
+/// indices that a later frame still needs.
 struct Progress {
     written: usize,
     stopped: bool,
+    indices: BTreeMap<usize, Arc<Vec<u8>>>,
 }
 
 /// Stops every thread: set under the lock, so that no thread can miss the wake-up
@@ -207,6 +318,7 @@ fn write_in_order(
     target: Target<'_>,
     size: (u32, u32),
     frames: usize,
+    palette: Option<&Palette>,
     rx: &std::sync::mpsc::Receiver<Done>,
     keep: &(impl Fn(usize) -> bool + Sync),
     progress: &(impl Fn(usize) + Sync),
@@ -238,29 +350,46 @@ fn write_in_order(
         Ok(())
     };
     match target {
-        Target::Gif { path, .. } => atomically(path, |f| {
+        Target::Gif { path, fps, .. } => atomically(path, |f| {
+            let table = palette
+                .map(Palette::gif_table)
+                .unwrap_or_else(|| vec![0; 768]);
             let mut enc = gif::Encoder::new(
                 std::io::BufWriter::new(f),
                 size.0 as u16,
                 size.1 as u16,
-                &[],
+                &table,
             )
             .map_err(std::io::Error::other)?;
             enc.set_repeat(gif::Repeat::Infinite)
                 .map_err(std::io::Error::other)?;
+            let delay = (100.0 / fps).round().max(1.0) as u16;
             each(&mut |_, p, _| match p {
-                Prepared::Gif(frame) => enc
-                    .write_lzw_pre_encoded_frame(&frame)
-                    .map_err(std::io::Error::other),
+                Prepared::Gif(g) => {
+                    let frame = gif::Frame {
+                        left: g.left,
+                        top: g.top,
+                        width: g.width,
+                        height: g.height,
+                        delay,
+                        dispose: gif::DisposalMethod::Keep,
+                        transparent: g.transparent.then_some(TRANSPARENT),
+                        buffer: std::borrow::Cow::Owned(g.data),
+                        ..gif::Frame::default()
+                    };
+                    enc.write_lzw_pre_encoded_frame(&frame)
+                        .map_err(std::io::Error::other)
+                }
                 _ => unreachable!("GIF frames are prepared as GIF"),
-            })
+            })?;
+            enc.into_inner().map_err(std::io::Error::other)?.flush()
         })?,
-        Target::Folder { path } => {
+        Target::Folder { path, .. } => {
             std::fs::create_dir_all(path)?;
             each(&mut |n, p, _| match p {
                 Prepared::Png(bytes) => {
                     let file: PathBuf = path.join(format!("frame_{n:05}.png"));
-                    atomically(&file, |f| f.write_all(&bytes))
+                    replace(&file, false, |f| f.write_all(&bytes))
                 }
                 _ => unreachable!("folder frames are prepared as PNG"),
             })?

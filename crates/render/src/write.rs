@@ -21,16 +21,31 @@ fn beside(path: &Path, name: impl Fn(&str) -> String) -> std::path::PathBuf {
     dir.join(name(&file))
 }
 
-/// Writes through a temporary file and renames it into place.
+/// Writes through a temporary file, flushes it to disk and renames it into place.
 pub fn atomically(
     path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    replace(path, true, write)
+}
+
+/// Writes through a temporary file and renames it into place; `sync` flushes the file to
+/// disk first.  Frames of a PNG folder are not flushed one by one (a flush took 4.5 ms a
+/// file on the project's machine, more than drawing and compressing a frame): like any
+/// ordinary file they reach the disk when the system writes them back, and a frame
+/// appears under its name only once it is completely written.
+pub(crate) fn replace(
+    path: &Path,
+    sync: bool,
     write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let tmp = beside(path, |name| format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         write(&mut f)?;
-        f.sync_all()?;
+        if sync {
+            f.sync_all()?;
+        }
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
@@ -39,19 +54,84 @@ pub fn atomically(
     result
 }
 
-pub(crate) fn png_bytes(img: &Image, out: &mut impl Write) -> std::io::Result<()> {
+/// How hard PNG files are compressed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngCompression {
+    /// fdeflate with the Paeth filter: about 2 ms for a 640×480 frame, files about 20 %
+    /// larger than `Balanced`.
+    #[default]
+    Fast,
+    /// zlib level 6 with the Sub filter: about 12× slower than `Fast`.
+    Balanced,
+    /// zlib level 9 with the Sub filter: the smallest files, about twice `Balanced`'s time.
+    Best,
+}
+
+impl PngCompression {
+    /// The names the command line takes.
+    pub const NAMES: [&'static str; 3] = ["fast", "balanced", "best"];
+
+    /// By name (`fast`, `balanced`, `best`).
+    pub fn from_name(name: &str) -> Option<PngCompression> {
+        match name {
+            "fast" => Some(PngCompression::Fast),
+            "balanced" => Some(PngCompression::Balanced),
+            "best" => Some(PngCompression::Best),
+            _ => None,
+        }
+    }
+}
+
+/// `img` as a PNG: RGB when every pixel is opaque (it decodes to the same RGBA pixels),
+/// else RGBA.
+pub(crate) fn png_bytes(
+    img: &Image,
+    compression: PngCompression,
+    out: &mut impl Write,
+) -> std::io::Result<()> {
+    let opaque = img.rgba.chunks_exact(4).all(|p| p[3] == 255);
     let mut enc = png::Encoder::new(out, img.width, img.height);
-    enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
+    let (deflate, filter) = match compression {
+        PngCompression::Fast => (
+            png::DeflateCompression::FdeflateUltraFast,
+            png::Filter::Paeth,
+        ),
+        PngCompression::Balanced => (png::DeflateCompression::Level(6), png::Filter::Sub),
+        PngCompression::Best => (png::DeflateCompression::Level(9), png::Filter::Sub),
+    };
+    enc.set_deflate_compression(deflate);
+    enc.set_filter(filter);
+    let rgb: Vec<u8>;
+    let data: &[u8] = if opaque {
+        enc.set_color(png::ColorType::Rgb);
+        rgb = img
+            .rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        &rgb
+    } else {
+        enc.set_color(png::ColorType::Rgba);
+        &img.rgba
+    };
     let mut w = enc.write_header().map_err(std::io::Error::other)?;
-    w.write_image_data(&img.rgba)
-        .map_err(std::io::Error::other)?;
+    w.write_image_data(data).map_err(std::io::Error::other)?;
     w.finish().map_err(std::io::Error::other)
 }
 
-/// One PNG.
+/// One PNG (compressed `Fast`).
 pub fn png(path: &Path, img: &Image) -> std::io::Result<()> {
-    atomically(path, |f| png_bytes(img, &mut std::io::BufWriter::new(f)))
+    png_with(path, img, PngCompression::Fast)
+}
+
+/// One PNG, compressed as asked.
+pub fn png_with(path: &Path, img: &Image, compression: PngCompression) -> std::io::Result<()> {
+    atomically(path, |f| {
+        let mut w = std::io::BufWriter::new(f);
+        png_bytes(img, compression, &mut w)?;
+        w.flush()
+    })
 }
 
 /// Reads a PNG (RGBA or RGB, 8 bits) back, for reference-image tests.
@@ -100,24 +180,35 @@ fn from_memory(target: Target<'_>, frames: &[Image], threads: usize) -> std::io:
 }
 
 /// A folder of numbered PNGs (`frame_00000.png`, ...).
-pub fn png_sequence(dir: &Path, frames: &[Image]) -> std::io::Result<Vec<PathBuf>> {
-    from_memory(Target::Folder { path: dir }, frames, 1)?;
+pub fn png_sequence(
+    dir: &Path,
+    frames: &[Image],
+    compression: PngCompression,
+) -> std::io::Result<Vec<PathBuf>> {
+    from_memory(
+        Target::Folder {
+            path: dir,
+            compression,
+        },
+        frames,
+        1,
+    )?;
     Ok((0..frames.len())
         .map(|i| dir.join(format!("frame_{i:05}.png")))
         .collect())
 }
 
-/// An animated, looping GIF at `fps`.  `speed` is the gif crate's quantiser speed
-/// (1 best … 30 fastest).  Frames are quantised and LZW-compressed on `threads` threads
+/// An animated, looping GIF at `fps` with one palette for all frames (see
+/// [`stream`]).  Frames are mapped to the palette and LZW-compressed on `threads` threads
 /// and written in order: the file is the same whatever the thread count.
 pub fn gif(
     path: &Path,
     frames: &[Image],
     fps: f32,
-    speed: i32,
+    dither: crate::quantize::Dither,
     threads: usize,
 ) -> std::io::Result<()> {
-    from_memory(Target::Gif { path, fps, speed }, frames, threads)
+    from_memory(Target::Gif { path, fps, dither }, frames, threads)
 }
 
 /// Whether `ffmpeg` can be run.
@@ -305,8 +396,9 @@ mod tests {
             dir.join(format!("gebaar-gif-1-{id}.gif")),
             dir.join(format!("gebaar-gif-3-{id}.gif")),
         );
-        gif(&one, &frames, 10.0, 10, 1).unwrap();
-        gif(&many, &frames, 10.0, 10, 3).unwrap();
+        let d = crate::quantize::Dither::Ordered;
+        gif(&one, &frames, 10.0, d, 1).unwrap();
+        gif(&many, &frames, 10.0, d, 3).unwrap();
         let (a, b) = (std::fs::read(&one).unwrap(), std::fs::read(&many).unwrap());
         assert!(a == b, "the files differ");
         let mut opts = ::gif::DecodeOptions::new();

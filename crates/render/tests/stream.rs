@@ -2,7 +2,9 @@
 //! files are the same on any thread count, kept frames are the right ones, and a failing
 //! write ends the run with an error instead of a hang.
 
+use render::quantize::Dither;
 use render::stream::{animation, Job, Target};
+use render::write::PngCompression;
 use render::Image;
 
 /// Frame `i`: a colour of its own and a marker column at x = i.
@@ -30,7 +32,10 @@ fn folder_frames_arrive_in_order_from_many_threads() {
     let dir = temp("folder");
     let size = (24, 16);
     let kept = animation(
-        Target::Folder { path: &dir },
+        Target::Folder {
+            path: &dir,
+            compression: PngCompression::Fast,
+        },
         Job {
             frames: 23,
             threads: 3,
@@ -62,7 +67,7 @@ fn gif_is_the_same_on_any_number_of_threads() {
         let target = Target::Gif {
             path,
             fps: 25.0,
-            speed: 10,
+            dither: Dither::Ordered,
         };
         animation(
             target,
@@ -83,7 +88,7 @@ fn gif_is_the_same_on_any_number_of_threads() {
     // And it is the same file as the in-memory writer makes.
     let frames: Vec<Image> = (0..17).map(|i| expected(i, (30, 20))).collect();
     let mem = temp("mem.gif");
-    render::write::gif(&mem, &frames, 25.0, 10, 2).unwrap();
+    render::write::gif(&mem, &frames, 25.0, Dither::Ordered, 2).unwrap();
     assert!(std::fs::read(&mem).unwrap() == a);
     for p in [one, four, mem] {
         let _ = std::fs::remove_file(p);
@@ -116,7 +121,10 @@ fn a_failing_write_is_an_error_not_a_hang() {
     std::fs::write(&file, b"x").unwrap();
     let dir = file.join("frames");
     let r = animation(
-        Target::Folder { path: &dir },
+        Target::Folder {
+            path: &dir,
+            compression: PngCompression::Fast,
+        },
         Job {
             frames: 200,
             threads: 3,

@@ -42,6 +42,14 @@ pub(crate) struct RenderArgs {
     /// Rendering threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// GIF: how colours between the palette's 255 show: `ordered` (an 8x8 Bayer pattern,
+    /// smooth gradients) or `none` (each pixel its nearest palette colour).
+    #[arg(long, default_value = "ordered", value_parser = parse_dither, value_name = "none|ordered")]
+    dither: render::quantize::Dither,
+    /// PNG (one frame, a folder, a contact sheet): `fast` (fdeflate), `balanced` (zlib 6)
+    /// or `best` (zlib 9; the smallest files, the slowest).
+    #[arg(long, default_value = "fast", value_parser = parse_png_compression, value_name = "fast|balanced|best")]
+    png_compression: render::write::PngCompression,
 }
 
 enum OutKind {
@@ -134,19 +142,22 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         let name = display_name(path);
         let result = match kind {
             OutKind::Png => render_frames(&avatar, &tl, &camera, &times, (w, h), 1)
-                .and_then(|frames| render::write::png(path, &frames[0])),
+                .and_then(|frames| render::write::png_with(path, &frames[0], args.png_compression)),
             _ => {
                 let target = match kind {
                     OutKind::Gif => render::stream::Target::Gif {
                         path,
                         fps: args.fps,
-                        speed: 10,
+                        dither: args.dither,
                     },
                     OutKind::Video => render::stream::Target::Video {
                         path,
                         fps: args.fps,
                     },
-                    _ => render::stream::Target::Folder { path },
+                    _ => render::stream::Target::Folder {
+                        path,
+                        compression: args.png_compression,
+                    },
                 };
                 stream_frames(
                     target,
@@ -191,7 +202,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
             .collect();
         let cols = if list.len() >= 9 { 4 } else { 3 };
         let img = render::write::contact_sheet(&list, cols);
-        if let Err(e) = render::write::png(sheet, &img) {
+        if let Err(e) = render::write::png_with(sheet, &img, args.png_compression) {
             eprintln!("{}: error: cannot write: {e}", display_name(sheet));
             return Err(Failure);
         }
