@@ -8,6 +8,7 @@ pub mod geometry;
 pub mod gltf_loader;
 mod model;
 mod scene;
+pub mod synthetic;
 pub mod values;
 mod vrml;
 pub mod write_x3d;

@@ -59,13 +59,28 @@ impl Default for Histogram {
 impl Histogram {
     /// Counts every pixel of `img` (alpha is ignored).
     pub fn add(&mut self, img: &Image) {
-        for px in img.rgba.chunks_exact(4) {
-            let b = &mut self.bins[cell(px[0], px[1], px[2])];
-            b[0] += 1;
-            b[1] += px[0] as u64;
-            b[2] += px[1] as u64;
-            b[3] += px[2] as u64;
+        // Runs of one colour (backgrounds) are counted at once.
+        let mut run = (u32::MAX, 0u64);
+        let flush = |bins: &mut [[u64; 4]], (c, n): (u32, u64)| {
+            if n > 0 {
+                let (r, g, b) = (c as u8, (c >> 8) as u8, (c >> 16) as u8);
+                let bin = &mut bins[cell(r, g, b)];
+                bin[0] += n;
+                bin[1] += n * r as u64;
+                bin[2] += n * g as u64;
+                bin[3] += n * b as u64;
+            }
+        };
+        for p in img.rgba.chunks_exact(4) {
+            let c = u32::from_le_bytes([p[0], p[1], p[2], p[3]]) & 0x00ff_ffff;
+            if c == run.0 {
+                run.1 += 1;
+            } else {
+                flush(&mut self.bins, run);
+                run = (c, 1);
+            }
         }
+        flush(&mut self.bins, run);
     }
 
     /// Adds another histogram's counts.
@@ -319,6 +334,9 @@ pub struct Mapper<'p> {
     /// 64 indices a block (one per exact colour of its cell), [`TRANSPARENT`] until
     /// computed.
     blocks: Vec<u8>,
+    /// The last image mapped (its pixels and indices, with its dithering): pixels that
+    /// did not change since take their index from it.
+    prev: Option<(Vec<u8>, Vec<u8>, u32, Dither)>,
 }
 
 const SINGLE: u32 = 1 << 31;
@@ -331,6 +349,7 @@ impl<'p> Mapper<'p> {
             candidates: Vec::new(),
             lists: Vec::new(),
             blocks: Vec::new(),
+            prev: None,
         }
     }
 
@@ -414,15 +433,35 @@ impl<'p> Mapper<'p> {
         self.exact(block, [r, g, b])
     }
 
-    /// `img`'s pixels as palette indices (row by row) into `out`.
+    /// `img`'s pixels as palette indices (row by row) into `out`.  Each pixel gets the
+    /// same index whatever was mapped before; what was mapped before only makes it faster
+    /// (unchanged pixels are copied).
     pub fn map(&mut self, img: &Image, dither: Dither, out: &mut Vec<u8>) {
+        let mut prev = self.prev.take();
+        let same = prev
+            .as_ref()
+            .filter(|(rgba, _, w, d)| {
+                rgba.len() == img.rgba.len() && *w == img.width && *d == dither
+            })
+            .map(|(rgba, idx, _, _)| (rgba.as_slice(), idx.as_slice()));
         match dither {
-            Dither::None => self.map_with::<false>(img, out),
-            Dither::Ordered => self.map_with::<true>(img, out),
+            Dither::None => self.map_with::<false>(img, same, out),
+            Dither::Ordered => self.map_with::<true>(img, same, out),
         }
+        let (mut rgba, mut idx) = prev.take().map(|(a, b, _, _)| (a, b)).unwrap_or_default();
+        rgba.clear();
+        rgba.extend_from_slice(&img.rgba);
+        idx.clear();
+        idx.extend_from_slice(out);
+        self.prev = Some((rgba, idx, img.width, dither));
     }
 
-    fn map_with<const DITHER: bool>(&mut self, img: &Image, out: &mut Vec<u8>) {
+    fn map_with<const DITHER: bool>(
+        &mut self,
+        img: &Image,
+        prev: Option<(&[u8], &[u8])>,
+        out: &mut Vec<u8>,
+    ) {
         let w = img.width as usize;
         let n = img.rgba.len() / 4;
         out.clear();
@@ -430,9 +469,10 @@ impl<'p> Mapper<'p> {
         if w == 0 {
             return;
         }
-        // Eight pixels equal to the eight before them (which had the same dither offsets)
-        // copy their indices, and a pixel equal to the last one with the same offset gets
-        // its index: backgrounds and flat areas cost a comparison.
+        // Eight pixels equal to the same eight of the previous image, or to the eight
+        // before them (which had the same dither offsets), copy those indices; a pixel
+        // equal to the last one with the same offset gets its index.  Unchanged,
+        // background and flat areas cost a comparison.
         let offsets = self.palette.dither;
         for (y, (row, idx)) in img
             .rgba
@@ -440,26 +480,30 @@ impl<'p> Mapper<'p> {
             .zip(out.chunks_exact_mut(w))
             .enumerate()
         {
+            let before = prev
+                .map(|(rgba, idx)| (&rgba[4 * w * y..4 * w * (y + 1)], &idx[w * y..w * (y + 1)]));
             let o = &offsets[(y & 7) * 8..(y & 7) * 8 + 8];
             let (mut last, mut last_index) = ([u32::MAX; 8], [0u8; 8]);
-            for x0 in (0..w).step_by(8) {
-                if x0 >= 8 && x0 + 8 <= w && row[4 * x0..4 * x0 + 32] == row[4 * x0 - 32..4 * x0] {
-                    idx.copy_within(x0 - 8..x0, x0);
-                    for k in 0..8 {
-                        last[k] = u32::from_le_bytes(
-                            row[4 * (x0 + k)..4 * (x0 + k) + 4].try_into().unwrap(),
-                        ) & 0x00ff_ffff;
-                    }
-                    if !DITHER {
-                        last[0] = last[7];
-                    }
-                    last_index.copy_from_slice(&idx[x0..x0 + 8]);
-                    if !DITHER {
-                        last_index[0] = last_index[7];
-                    }
-                    continue;
-                }
+            let mut x0 = 0;
+            while x0 < w {
                 let end = (x0 + 8).min(w);
+                if end == x0 + 8 {
+                    let group = words(&row[4 * x0..4 * x0 + 32]);
+                    if let Some((prow, pidx)) = before {
+                        if group == words(&prow[4 * x0..4 * x0 + 32]) {
+                            let same: [u8; 8] = pidx[x0..x0 + 8].try_into().unwrap();
+                            idx[x0..x0 + 8].copy_from_slice(&same);
+                            x0 = end;
+                            continue;
+                        }
+                    }
+                    if x0 >= 8 && group == words(&row[4 * x0 - 32..4 * x0]) {
+                        let same: [u8; 8] = idx[x0 - 8..x0].try_into().unwrap();
+                        idx[x0..x0 + 8].copy_from_slice(&same);
+                        x0 = end;
+                        continue;
+                    }
+                }
                 for x in x0..end {
                     let p = &row[4 * x..4 * x + 4];
                     let c = u32::from_le_bytes([p[0], p[1], p[2], p[3]]) & 0x00ff_ffff;
@@ -477,9 +521,17 @@ impl<'p> Mapper<'p> {
                     let k = self.index(r, g, b);
                     (last[slot], last_index[slot], idx[x]) = (c, k, k);
                 }
+                x0 = end;
             }
         }
     }
+}
+
+/// 32 bytes (eight pixels) as four words, for comparing without a `memcmp` call.
+#[inline(always)]
+fn words(b: &[u8]) -> [u64; 4] {
+    let w = |k: usize| u64::from_le_bytes(b[8 * k..8 * k + 8].try_into().unwrap());
+    [w(0), w(1), w(2), w(3)]
 }
 
 #[cfg(test)]

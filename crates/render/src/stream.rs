@@ -97,10 +97,15 @@ pub fn animation<S>(
         )));
     }
     let threads = threads.clamp(1, frames);
-    let palette = match target {
-        Target::Gif { .. } => Some(palette_of(frames, size, threads, &init, &draw)),
-        _ => None,
+    let (palette, samples) = match target {
+        Target::Gif { .. } => {
+            let (p, s) = palette_of(frames, size, threads, &init, &draw);
+            (Some(p), s)
+        }
+        _ => (None, BTreeMap::new()),
     };
+    // The sample frames, already drawn, are written without drawing them again.
+    let samples = Mutex::new(samples);
     // Frames in flight: twice the threads, fewer for huge frames (about 512 MB at most,
     // but always one per thread).
     let frame_bytes = (size.0 as usize * size.1 as usize * 4).max(1);
@@ -124,7 +129,7 @@ pub fn animation<S>(
     std::thread::scope(|scope| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, shared, pool) = (&next, &shared, &pool);
+            let (next, shared, pool, samples) = (&next, &shared, &pool, &samples);
             let (init, draw, palette) = (&init, &draw, palette.as_ref());
             scope.spawn(move || {
                 // A panic in `draw` stops the others and the writer instead of leaving
@@ -152,11 +157,18 @@ pub fn animation<S>(
                             break;
                         }
                     }
-                    let recycled = pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
-                    let mut img = recycled
-                        .filter(|im| (im.width, im.height) == size)
-                        .unwrap_or_else(|| Image::new(size.0, size.1));
-                    draw(&mut state, i, &mut img);
+                    let sample = samples.lock().unwrap_or_else(|p| p.into_inner()).remove(&i);
+                    let img = match sample {
+                        Some(img) => img,
+                        None => {
+                            let recycled = pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
+                            let mut img = recycled
+                                .filter(|im| (im.width, im.height) == size)
+                                .unwrap_or_else(|| Image::new(size.0, size.1));
+                            draw(&mut state, i, &mut img);
+                            img
+                        }
+                    };
                     let prepared = match (target, &mut gif) {
                         (Target::Gif { dither, .. }, Some((mapper, lzw, scratch))) => {
                             let mut idx = Vec::new();
@@ -222,21 +234,27 @@ pub fn animation<S>(
     })
 }
 
+/// Sample frames kept for writing, at most this many bytes of them (else they are drawn
+/// again).
+const SAMPLES_KEPT: usize = 24 << 20;
+
 /// The palette of an animation: up to [`PALETTE_SAMPLES`] frames spread over it are drawn
-/// on `threads` threads and their colours counted.
+/// on `threads` threads and their colours counted.  Returns the sample frames too, by
+/// index, when they fit in [`SAMPLES_KEPT`].
 fn palette_of<S>(
     frames: usize,
     size: (u32, u32),
     threads: usize,
     init: &(impl Fn() -> S + Sync),
     draw: &(impl Fn(&mut S, usize, &mut Image) + Sync),
-) -> Palette {
+) -> (Palette, BTreeMap<usize, Image>) {
     let n = frames.min(PALETTE_SAMPLES);
     let picks: Vec<usize> = (0..n)
         .map(|k| if n > 1 { k * (frames - 1) / (n - 1) } else { 0 })
         .collect();
+    let keep = n * size.0 as usize * size.1 as usize * 4 <= SAMPLES_KEPT;
     let next = Mutex::new(0usize);
-    let counts = Mutex::new(Histogram::default());
+    let counts = Mutex::new((Histogram::default(), BTreeMap::new()));
     std::thread::scope(|scope| {
         for _ in 0..threads.min(n) {
             let (next, counts, picks) = (&next, &counts, &picks);
@@ -251,13 +269,17 @@ fn palette_of<S>(
                     };
                     let Some(&i) = picks.get(k) else { break };
                     draw(&mut state, i, &mut img);
-                    counts.lock().unwrap_or_else(|p| p.into_inner()).add(&img);
+                    let mut c = counts.lock().unwrap_or_else(|p| p.into_inner());
+                    c.0.add(&img);
+                    if keep {
+                        c.1.insert(i, std::mem::replace(&mut img, Image::new(size.0, size.1)));
+                    }
                 }
             });
         }
     });
-    let counts = counts.into_inner().unwrap_or_else(|p| p.into_inner());
-    Palette::from_histogram(&counts, MAX_COLOURS)
+    let (counts, kept) = counts.into_inner().unwrap_or_else(|p| p.into_inner());
+    (Palette::from_histogram(&counts, MAX_COLOURS), kept)
 }
 
 /// Publishes frame `i`'s palette indices and waits for frame `i − 1`'s (which the GIF
