@@ -60,8 +60,9 @@ pub struct Job {
 enum Prepared {
     Gif(GifFrame),
     Png(Vec<u8>),
-    /// Video takes the pixels as they are.
-    Raw,
+    /// Video frames as YUV 4:2:0 (what the encoders take), converted here rather than by
+    /// ffmpeg (whose conversion runs on one thread, before the encoder).
+    Yuv(Vec<u8>),
     None,
 }
 
@@ -197,7 +198,11 @@ pub fn animation<S>(
                             let mut bytes = Vec::new();
                             png_bytes(&img, compression, &mut bytes).map(|_| Prepared::Png(bytes))
                         }
-                        (Target::Video { .. }, _) => Ok(Prepared::Raw),
+                        (Target::Video { .. }, _) => {
+                            let mut yuv = Vec::new();
+                            crate::write::yuv420(&img, &mut yuv);
+                            Ok(Prepared::Yuv(yuv))
+                        }
                         _ => Ok(Prepared::None),
                     };
                     if tx.send((i, prepared, img)).is_err() {
@@ -418,7 +423,10 @@ fn write_in_order(
         }
         Target::Video { path, fps } => {
             let mut video = ffmpeg_video(path, size, fps)?;
-            let r = each(&mut |_, _, img| video.frame(img));
+            let r = each(&mut |_, p, _| match p {
+                Prepared::Yuv(yuv) => video.frame(&yuv),
+                _ => unreachable!("video frames are prepared as YUV"),
+            });
             video.finish(r)?
         }
         Target::Discard => each(&mut |_, _, _| Ok(()))?,

@@ -221,22 +221,64 @@ pub fn ffmpeg_available() -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as raw RGBA.
+/// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as YUV 4:2:0.
 pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
     from_memory(Target::Video { path, fps }, frames, 1)
 }
 
-/// An ffmpeg process encoding raw RGBA frames into a temporary file beside the video.
+/// `img` as YUV 4:2:0 for video, cropped to even width and height: the Y plane, then
+/// Cb and Cr (each 2×2 block's mean colour), BT.601 limited range — the conversion ffmpeg
+/// makes by default for `rgba` to `yuv420p`.
+pub(crate) fn yuv420(img: &Image, out: &mut Vec<u8>) {
+    let (w, h) = (img.width as usize & !1, img.height as usize & !1);
+    let stride = img.width as usize * 4;
+    out.clear();
+    out.resize(w * h * 3 / 2, 0);
+    let (y_plane, chroma) = out.split_at_mut(w * h);
+    let (cb_plane, cr_plane) = chroma.split_at_mut(w * h / 4);
+    // 16-bit fixed-point BT.601 coefficients (×65536).
+    let luma = |r: i32, g: i32, b: i32| {
+        ((16829 * r + 33039 * g + 6416 * b + (16 << 16) + 32768) >> 16) as u8
+    };
+    for cy in 0..h / 2 {
+        let rows = [
+            &img.rgba[(2 * cy) * stride..(2 * cy) * stride + 4 * w],
+            &img.rgba[(2 * cy + 1) * stride..(2 * cy + 1) * stride + 4 * w],
+        ];
+        for (k, row) in rows.iter().enumerate() {
+            let ys = &mut y_plane[(2 * cy + k) * w..(2 * cy + k + 1) * w];
+            for (y, p) in ys.iter_mut().zip(row.chunks_exact(4)) {
+                *y = luma(p[0] as i32, p[1] as i32, p[2] as i32);
+            }
+        }
+        let cbs = &mut cb_plane[cy * w / 2..(cy + 1) * w / 2];
+        let crs = &mut cr_plane[cy * w / 2..(cy + 1) * w / 2];
+        for (cx, (cb, cr)) in cbs.iter_mut().zip(crs.iter_mut()).enumerate() {
+            let (a, b) = (&rows[0][8 * cx..8 * cx + 8], &rows[1][8 * cx..8 * cx + 8]);
+            let sum = |k: usize| a[k] as i32 + a[k + 4] as i32 + b[k] as i32 + b[k + 4] as i32;
+            let (r, g, bl) = (sum(0), sum(1), sum(2));
+            // Sums of four: the shift is 18 bits.
+            *cb = ((-9714 * r - 19071 * g + 28784 * bl + (128 << 18) + (1 << 17)) >> 18) as u8;
+            *cr = ((28784 * r - 24103 * g - 4681 * bl + (128 << 18) + (1 << 17)) >> 18) as u8;
+        }
+    }
+}
+
+/// An ffmpeg process encoding YUV 4:2:0 frames into a temporary file beside the video.
 pub(crate) struct Video {
     child: std::process::Child,
     stdin: Option<std::process::ChildStdin>,
     tmp: PathBuf,
     path: PathBuf,
-    size: (u32, u32),
+    frame_bytes: usize,
 }
 
-/// Starts ffmpeg for a video of `size` at `fps` (H.264 in MP4, or VP9 in WebM by the
-/// extension), written to a temporary name and renamed into place by [`Video::finish`].
+/// Starts ffmpeg for a video of `size` (cropped to even sides) at `fps`: H.264 in MP4
+/// (x264 `veryfast`, CRF 20) or VP9 in WebM (libvpx real-time mode at speed 6, CRF 28:
+/// the same PSNR as its default two-pass-quality mode at CRF 32, in a tenth of the time)
+/// by the extension, on two encoder threads (a fixed number, so the file is the same on
+/// every machine), written to a temporary name and renamed into place by
+/// [`Video::finish`].
 pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::Result<Video> {
     let ext = path
         .extension()
@@ -244,7 +286,20 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
         .unwrap_or("")
         .to_ascii_lowercase();
     let codec: &[&str] = match ext.as_str() {
-        "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"],
+        "webm" => &[
+            "-c:v",
+            "libvpx-vp9",
+            "-b:v",
+            "0",
+            "-crf",
+            "28",
+            "-deadline",
+            "realtime",
+            "-cpu-used",
+            "6",
+            "-row-mt",
+            "1",
+        ],
         _ => &["-c:v", "libx264", "-preset", "veryfast", "-crf", "20"],
     };
     // The extension stays last: ffmpeg picks the container by it.
@@ -258,21 +313,20 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
             "-f",
             "rawvideo",
             "-pix_fmt",
-            "rgba",
+            "yuv420p",
             "-s",
-            &format!("{}x{}", size.0, size.1),
+            &format!("{w}x{h}"),
             "-r",
             &fps.to_string(),
             "-i",
             "-",
         ])
-        .args(["-vf", &format!("crop={w}:{h}:0:0")])
         .args(codec)
         .args([
             "-pix_fmt",
             "yuv420p",
             "-threads",
-            "1",
+            "2",
             "-fflags",
             "+bitexact",
             "-flags:v",
@@ -293,18 +347,18 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
         stdin,
         tmp,
         path: path.to_path_buf(),
-        size,
+        frame_bytes: w as usize * h as usize * 3 / 2,
     })
 }
 
 impl Video {
-    /// Sends one frame (of the video's size) to ffmpeg.
-    pub(crate) fn frame(&mut self, img: &Image) -> std::io::Result<()> {
-        if (img.width, img.height) != self.size {
+    /// Sends one frame (YUV 4:2:0 of the video's size, from [`yuv420`]) to ffmpeg.
+    pub(crate) fn frame(&mut self, yuv: &[u8]) -> std::io::Result<()> {
+        if yuv.len() != self.frame_bytes {
             return Err(std::io::Error::other("frames of different sizes"));
         }
         match &mut self.stdin {
-            Some(s) => s.write_all(&img.rgba),
+            Some(s) => s.write_all(yuv),
             None => Err(std::io::Error::other("ffmpeg's input is closed")),
         }
     }
