@@ -47,7 +47,7 @@ impl Severity {
 }
 
 /// One problem found in an input file.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Diagnostic {
     pub severity: Severity,
     /// Where the problem is; `None` when it concerns the file as a whole.

@@ -37,6 +37,30 @@ impl LineCursor {
             *self = LineCursor::default();
         }
         let chunk = &text[self.pos..offset];
+        if chunk.len() <= 256 {
+            let (lines, last_nl, ascii) = newlines_short(chunk);
+            match last_nl {
+                Some(nl) => {
+                    self.line = self.line.saturating_add(lines);
+                    let tail = &chunk[nl + 1..];
+                    self.col = 1 + if ascii {
+                        tail.len() as u32
+                    } else {
+                        count_chars(tail)
+                    };
+                }
+                None => {
+                    let n = if ascii {
+                        chunk.len() as u32
+                    } else {
+                        count_chars(chunk)
+                    };
+                    self.col = self.col.saturating_add(n);
+                }
+            }
+            self.pos = offset;
+            return Span::new(offset, self.line, self.col);
+        }
         let mut last_nl = None;
         let mut lines = 0u32;
         for i in memchr::memchr_iter(b'\n', chunk) {
@@ -78,12 +102,87 @@ impl<'a> LineTracker<'a> {
 
 /// Number of UTF-8 scalar values in `bytes` (continuation bytes are not counted).
 fn count_chars(bytes: &[u8]) -> u32 {
+    if bytes.is_ascii() {
+        return bytes.len() as u32;
+    }
     bytes.iter().filter(|&&b| (b as i8) >= -0x40).count() as u32
+}
+
+const ONES: u64 = 0x0101_0101_0101_0101;
+const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+
+/// The newlines of a short chunk (the usual distance between two spans asked for), eight
+/// bytes at a time: their number, the index of the last, and whether the chunk is ASCII.
+/// A call of `memchr` costs more than the whole count at these lengths.
+fn newlines_short(b: &[u8]) -> (u32, Option<usize>, bool) {
+    let (mut n, mut last, mut high) = (0u32, None, 0u64);
+    let mut at = 0;
+    let mut count = |word: u64, at: usize| {
+        high |= word;
+        let y = word ^ (ONES * b'\n' as u64);
+        // The high bit of each byte of `y` that is zero (exact: no borrows between bytes).
+        let zero = !(((y & LOW7) + LOW7) | y | LOW7);
+        if zero != 0 {
+            n += zero.count_ones();
+            last = Some(at + (63 - zero.leading_zeros() as usize) / 8);
+        }
+    };
+    let mut words = b.chunks_exact(8);
+    for w in words.by_ref() {
+        count(u64::from_le_bytes(w.try_into().unwrap()), at);
+        at += 8;
+    }
+    let rest = words.remainder();
+    if !rest.is_empty() {
+        // Zero bytes are neither newlines nor non-ASCII.
+        let mut w = [0u8; 8];
+        w[..rest.len()].copy_from_slice(rest);
+        count(u64::from_le_bytes(w), at);
+    }
+    (n, last, high & (ONES * 0x80) == 0)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_and_long_chunks_count_the_same() {
+        // Newlines at every distance from word boundaries, some non-ASCII text, and
+        // chunks on both sides of the short-chunk limit.
+        let mut text = String::new();
+        for i in 0..400 {
+            text.push_str(&"x".repeat(i % 11));
+            if i % 3 == 0 {
+                text.push('é');
+            }
+            text.push('\n');
+        }
+        let mut slow_line = 1;
+        let mut slow_col = 1;
+        let mut offsets: Vec<usize> = (0..text.len()).step_by(7).collect();
+        offsets.extend((0..text.len()).step_by(301));
+        offsets.sort();
+        offsets.dedup();
+        offsets.retain(|&o| text.is_char_boundary(o));
+        let mut t = LineTracker::new(&text);
+        let mut prev = 0;
+        for &o in &offsets {
+            for c in text[prev..o].chars() {
+                if c == '\n' {
+                    slow_line += 1;
+                    slow_col = 1;
+                } else {
+                    slow_col += 1;
+                }
+            }
+            prev = o;
+            assert_eq!(t.span(o), Span::new(o, slow_line, slow_col), "offset {o}");
+        }
+        let mut jump = LineTracker::new(&text);
+        let end = *offsets.last().unwrap();
+        assert_eq!(jump.span(end), t.span(end));
+    }
 
     #[test]
     fn lines_and_columns() {

@@ -19,14 +19,40 @@ pub enum Side {
     Centre,
 }
 
+/// A fast hash for short ASCII names (FNV-1a on eight bytes at a time): names come from
+/// our own table and from the files being read, which can only make a lookup slower, not
+/// wrong.  SipHash, the standard one, cost more than the rest of a lookup.
+#[derive(Default)]
+struct NameHasher(u64);
+
+impl std::hash::Hasher for NameHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        let mut h = self.0 ^ 0xcbf2_9ce4_8422_2325;
+        let mut words = bytes.chunks_exact(8);
+        for w in words.by_ref() {
+            h = (h ^ u64::from_le_bytes(w.try_into().unwrap())).wrapping_mul(0x0000_0100_0000_01b3);
+            h ^= h >> 29;
+        }
+        for &b in words.remainder() {
+            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self.0 = h ^ (h >> 32);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type Names<K> = HashMap<K, u16, std::hash::BuildHasherDefault<NameHasher>>;
+
 /// Exact names, and lower-cased names, to joint indices.
-type NameMaps = (HashMap<&'static str, u16>, HashMap<String, u16>);
+type NameMaps = (Names<&'static str>, Names<String>);
 
 fn lookup() -> &'static NameMaps {
     static MAP: OnceLock<NameMaps> = OnceLock::new();
     MAP.get_or_init(|| {
-        let mut exact = HashMap::new();
-        let mut folded = HashMap::new();
+        let mut exact = Names::default();
+        let mut folded = Names::default();
         for (i, j) in JOINTS.iter().enumerate() {
             let i = i as u16;
             for name in std::iter::once(&j.name).chain(j.aliases.iter()) {

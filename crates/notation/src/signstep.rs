@@ -904,7 +904,8 @@ impl<'a> Parser<'a> {
     }
 
     fn number(&mut self, s: &str, span: usize, what: &str) -> Option<f32> {
-        match s.trim().parse::<f64>() {
+        let t = s.trim();
+        match plain_decimal(t).map_or_else(|| t.parse::<f64>(), Ok) {
             Ok(v) if v.is_finite() && (v as f32).is_finite() => Some(v as f32),
             Ok(_) => {
                 self.error_at(span, format!("{what} must be a finite number, not `{s}`"));
@@ -934,19 +935,17 @@ impl<'a> Parser<'a> {
         if named.is_some() {
             return named;
         }
-        let parts = t
-            .split(|c: char| c.is_whitespace() || c == ',')
-            .filter(|p| !p.is_empty());
-        if parts.clone().count() != 3 {
+        let Some([a, b, c]) = three_fields(t) else {
             self.error_at(
                 span,
                 format!("expected an axis `x y z` (three numbers) or `x`, `y`, `z`; found `{s}`"),
             );
             return None;
-        }
+        };
         let mut v = [0f32; 3];
-        for (slot, p) in v.iter_mut().zip(parts) {
-            match p.parse::<f32>() {
+        for (slot, p) in v.iter_mut().zip([a, b, c]) {
+            let n = plain_decimal_f32(p).map_or_else(|| p.parse::<f32>(), Ok);
+            match n {
                 Ok(n) if n.is_finite() => *slot = n,
                 _ => {
                     self.error_at(span, format!("axis component `{p}` is not a finite number"));
@@ -1213,6 +1212,93 @@ const ELEMENTS: &[&str] = &[
 ];
 const SPEEDS: &[&str] = &["very_fast", "fast", "intermedia", "slow", "very_slow"];
 
+/// Exactly three fields separated by whitespace and/or commas.  ASCII text (all of it in
+/// practice) is split byte by byte, with the separators `char::is_whitespace` has in
+/// ASCII; other text by characters.
+fn three_fields<'t>(t: &'t str) -> Option<[&'t str; 3]> {
+    let mut out: [&'t str; 3] = [""; 3];
+    let mut n = 0;
+    let mut put = |p: &'t str| {
+        if n < 3 {
+            out[n] = p;
+        }
+        n += 1;
+    };
+    if t.is_ascii() {
+        let b = t.as_bytes();
+        let sep = |c: u8| matches!(c, b' ' | b'\t' | b'\n' | 0x0b | 0x0c | b'\r' | b',');
+        let mut i = 0;
+        while i < b.len() {
+            while i < b.len() && sep(b[i]) {
+                i += 1;
+            }
+            let start = i;
+            while i < b.len() && !sep(b[i]) {
+                i += 1;
+            }
+            if i > start {
+                put(&t[start..i]);
+            }
+        }
+    } else {
+        t.split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|p| !p.is_empty())
+            .for_each(&mut put);
+    }
+    (n == 3).then_some(out)
+}
+
+/// `[-+]digits[.digits]` as its sign, digits (without the point) and number of decimals,
+/// when it has at most 18 digits; `None` for anything else (exponents, `inf`, ...).
+fn plain_digits(s: &str) -> Option<(bool, u64, usize)> {
+    let b = s.as_bytes();
+    let (neg, b) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        Some(b'+') => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let (mut m, mut digits, mut decimals, mut point) = (0u64, 0usize, 0usize, false);
+    for &c in b {
+        match c {
+            b'0'..=b'9' => {
+                m = m * 10 + (c - b'0') as u64;
+                digits += 1;
+                decimals += point as usize;
+            }
+            b'.' if !point => point = true,
+            _ => return None,
+        }
+    }
+    (digits > 0 && digits <= 18).then_some((neg, m, decimals))
+}
+
+/// A plain decimal as `f64`, exactly as `str::parse` gives it: the digits and the power of
+/// ten are both exact in `f64`, so one correctly rounded division is the right answer
+/// (the fast path of every correct parser, without the general machinery around it).
+fn plain_decimal(s: &str) -> Option<f64> {
+    const P10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let (neg, m, k) = plain_digits(s)?;
+    if m >= 1 << 53 || k >= P10.len() {
+        return None;
+    }
+    let v = m as f64 / P10[k];
+    Some(if neg { -v } else { v })
+}
+
+/// The same for `f32` (digits below 2^24, at most 10 decimals).
+fn plain_decimal_f32(s: &str) -> Option<f32> {
+    const P10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+    let (neg, m, k) = plain_digits(s)?;
+    if m >= 1 << 24 || k >= P10.len() {
+        return None;
+    }
+    let v = m as f32 / P10[k];
+    Some(if neg { -v } else { v })
+}
+
 fn list(items: &[&str]) -> String {
     match items {
         [] => String::new(),
@@ -1296,4 +1382,61 @@ pub fn synthetic_script(bytes: usize) -> String {
     }
     s.push_str("</signstep>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_decimals_parse_exactly_as_the_standard_library() {
+        let mut cases: Vec<String> = [
+            "0",
+            "-0",
+            "+1",
+            "1.",
+            ".5",
+            "0.1",
+            "-0.100",
+            "123456789012345678",
+            "3.14159265358979",
+            "16777217",
+            "0.30000000000000004",
+            "1e5",
+            "",
+            "-",
+            ".",
+            "1.2.3",
+            "nan",
+            "12a",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut x = 7u64;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let digits = (x >> 20) % 10_000_000_000;
+            let point = ((x >> 8) % 12) as usize;
+            let mut s = digits.to_string();
+            if point < s.len() {
+                s.insert(s.len() - point, '.');
+            }
+            if x & 1 == 1 {
+                s.insert(0, '-');
+            }
+            cases.push(s);
+        }
+        for s in &cases {
+            if let Some(v) = plain_decimal(s) {
+                assert_eq!(v.to_bits(), s.parse::<f64>().unwrap().to_bits(), "{s}");
+            }
+            if let Some(v) = plain_decimal_f32(s) {
+                assert_eq!(v.to_bits(), s.parse::<f32>().unwrap().to_bits(), "{s}");
+            }
+            if s.parse::<f64>().is_err() {
+                assert!(plain_decimal(s).is_none(), "{s}");
+            }
+        }
+    }
 }

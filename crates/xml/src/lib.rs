@@ -229,7 +229,7 @@ impl<'a> Iterator for Attrs<'a> {
         }
         let q = b[i];
         let vstart = i + 1;
-        let vend = vstart + memchr::memchr(q, &b[vstart..]).expect("validated");
+        let vend = vstart + find(q, &b[vstart..]).expect("validated");
         let attr = Attr {
             name,
             name_offset: self.offset + name_start,
@@ -345,7 +345,7 @@ impl<'a> Tokenizer<'a> {
             return None;
         }
         if bytes[start] != b'<' {
-            let end = memchr::memchr(b'<', &bytes[start..]).map_or(bytes.len(), |i| start + i);
+            let end = find(b'<', &bytes[start..]).map_or(bytes.len(), |i| start + i);
             self.pos = end;
             let t = &text[start..end];
             if self.stack.is_empty() {
@@ -586,13 +586,13 @@ impl<'a> Tokenizer<'a> {
                         }
                     };
                     let vs = i + 1;
-                    let Some(len) = memchr::memchr(q, &b[vs..]) else {
+                    let Some(len) = find(q, &b[vs..]) else {
                         return Err(Error::new(
                             i,
                             format!("the value of attribute `{name}` is not closed"),
                         ));
                     };
-                    if let Some(lt) = memchr::memchr(b'<', &b[vs..vs + len]) {
+                    if let Some(lt) = find(b'<', &b[vs..vs + len]) {
                         return Err(Error::new(
                             vs + lt,
                             format!("`<` is not allowed in attribute values (in `{name}`)"),
@@ -677,7 +677,30 @@ impl<'a> Tokenizer<'a> {
 
 /// Position of `]]>` in `b` (cheap when there is no `]`, the usual case).
 fn find_cdata_end(b: &[u8]) -> Option<usize> {
-    memchr::memchr_iter(b']', b).find(|&i| b[i..].starts_with(b"]]>"))
+    let mut from = 0;
+    while let Some(i) = find(b']', &b[from..]) {
+        if b[from + i..].starts_with(b"]]>") {
+            return Some(from + i);
+        }
+        from += i + 1;
+    }
+    None
+}
+
+/// The first `c` in `b`.  Attribute values and the text between tags are mostly a few
+/// bytes long, where a plain loop is cheaper than a call of `memchr`; longer ones are
+/// searched with it after the first 16 bytes.
+#[inline]
+fn find(c: u8, b: &[u8]) -> Option<usize> {
+    let head = &b[..b.len().min(16)];
+    if let Some(i) = head.iter().position(|&x| x == c) {
+        return Some(i);
+    }
+    if b.len() > 16 {
+        memchr::memchr(c, &b[16..]).map(|i| i + 16)
+    } else {
+        None
+    }
 }
 
 fn name_end(b: &[u8], from: usize) -> usize {
