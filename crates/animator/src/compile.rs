@@ -201,6 +201,7 @@ pub fn compile(
         joints: skeleton.len(),
         schedule: out_schedule,
         tracks,
+        keys: crate::timeline::keys_of(&segments),
         segments,
         warnings,
     })

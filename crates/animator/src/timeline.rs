@@ -44,6 +44,30 @@ pub(crate) struct Segment {
     pub translation_after: Vec3,
 }
 
+/// What sampling reads of the segments to find a track's active ones, kept apart from the
+/// segments themselves (96 bytes each): the binary search reads only `ends` (4 bytes a
+/// segment, a track's on one or two cache lines), the forward scan `windows`.  With the
+/// segments alone a sample touched about six cache lines a joint; on a shared machine,
+/// whose caches other work keeps evicting, each was a miss.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Keys {
+    /// `max_end_before` of each segment.
+    pub ends: Vec<f32>,
+    /// `(min_start_after, start)` of each segment.
+    pub windows: Vec<(f32, f32)>,
+}
+
+/// The keys of `segments`.
+pub(crate) fn keys_of(segments: &[Segment]) -> Keys {
+    Keys {
+        ends: segments.iter().map(|s| s.max_end_before).collect(),
+        windows: segments
+            .iter()
+            .map(|s| (s.min_start_after, s.start))
+            .collect(),
+    }
+}
+
 /// All segments of one skeleton joint, in document order.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Track {
@@ -59,6 +83,8 @@ pub struct Timeline {
     pub(crate) schedule: Vec<Scheduled>,
     pub(crate) tracks: Vec<Track>,
     pub(crate) segments: Vec<Segment>,
+    /// `keys_of(&segments)`.
+    pub(crate) keys: Keys,
     pub(crate) warnings: Vec<Diagnostic>,
 }
 
@@ -115,8 +141,13 @@ impl Timeline {
         };
         pose.reset();
         for track in &self.tracks {
-            let segs = &self.segments[track.segments.start as usize..track.segments.end as usize];
-            let (r, tr) = eval_track(segs, t);
+            let range = track.segments.start as usize..track.segments.end as usize;
+            let (r, tr) = eval_track(
+                &self.keys.ends[range.clone()],
+                &self.keys.windows[range.clone()],
+                &self.segments[range],
+                t,
+            );
             pose.rotations[track.joint as usize] = r;
             pose.translations[track.joint as usize] = tr;
         }
@@ -131,20 +162,20 @@ impl Timeline {
 }
 
 #[inline]
-fn eval_track(segs: &[Segment], t: f32) -> (Quat, Vec3) {
+fn eval_track(ends: &[f32], windows: &[(f32, f32)], segs: &[Segment], t: f32) -> (Quat, Vec3) {
     // Segments before `first` are all complete at `t`: start from their folded result.
-    let first = segs.partition_point(|s| s.max_end_before <= t);
+    let first = ends.partition_point(|&e| e <= t);
     let (mut r, mut tr) = if first == 0 {
         (Quat::IDENTITY, Vec3::ZERO)
     } else {
         let s = &segs[first - 1];
         (s.rotation_after, s.translation_after)
     };
-    for s in &segs[first..] {
-        if s.min_start_after > t {
+    for (&(min_start_after, start), s) in windows[first..].iter().zip(&segs[first..]) {
+        if min_start_after > t {
             break;
         }
-        if t <= s.start {
+        if t <= start {
             continue;
         }
         let f = ease((t - s.start) * s.inv_duration);
