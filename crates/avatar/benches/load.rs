@@ -1,7 +1,8 @@
 //! Avatar load throughput (MB/s to the finished avatar model) and peak heap:
 //! JinLOA4 in X3D XML, X3D classic and VRML97 (from `../shared/testdata`, skipped when
 //! missing) and a generated 50 MB VRML97 H-Anim avatar with dense meshes.
-//! Run: `cargo bench -p gebaar-avatar --bench load`.  Target: >= 150 MB/s.
+//! Run: `cargo bench -p gebaar-avatar --bench load`.  Targets: >= 150 MB/s; the default
+//! avatar in <= 10 ms.
 
 use avatar::{load_path, Limits};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -125,4 +126,11 @@ fn jin_vrml97(b: divan::Bencher) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn synthetic_vrml_50mb(b: divan::Bencher) {
     bench_file(b, synthetic_path());
+}
+
+/// The embedded default avatar, built from its description (what every command that takes
+/// no `--avatar` does first).  Target: <= 10 ms.
+#[divan::bench(sample_count = 20)]
+fn default_avatar() -> usize {
+    avatar::default_avatar::default_avatar().triangle_count()
 }

@@ -266,6 +266,12 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         smooth || (given_normals && fs.normal_per_vertex && fs.normal_index.is_empty());
 
     let mut out = MeshData::default();
+    // At least a vertex per coordinate, one triangle per triangle: reserved, not grown by
+    // copying.
+    out.positions.reserve(n_coords);
+    out.normals.reserve(n_coords);
+    out.source_index.reserve(n_coords);
+    out.triangles.reserve(tris.len());
     let mut colors: Vec<[f32; 3]> = Vec::new();
     if normal_per_coord && colour_per_coord {
         // One output vertex per used coordinate.
@@ -353,6 +359,15 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         let mut vert = vec![u32::MAX; corners.len()];
         for coord in 0..n_coords {
             let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
+            if let Some(n) = one_normal(&adj[r0..r1], &face_normals, cos_crease - 1e-6) {
+                // Every face here is within the crease angle of every other: one vertex
+                // (what the general loop below finds, with fewer products).
+                out.positions.push(fs.coords[coord]);
+                out.normals.push(n);
+                out.source_index.push(coord as u32);
+                vert[r0..r1].fill((out.positions.len() - 1) as u32);
+                continue;
+            }
             let first_vertex = out.positions.len();
             for slot in r0..r1 {
                 let fnorm = face_normals[adj[slot] as usize];
@@ -453,6 +468,26 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         out.colors = Some(colors);
     }
     (out, issues)
+}
+
+/// When the faces `around` a coordinate are all pairwise within the crease (`min_dot`), the
+/// normal every one of them gets there: their normals' sum, normalised, summed in the
+/// same order as the general crease loop sums it (so the result is the same to the bit).
+/// `None` when some pair is not, when there are no faces, or when the sum is zero.
+fn one_normal(around: &[u32], face_normals: &[Vec3], min_dot: f32) -> Option<Vec3> {
+    for (k, &a) in around.iter().enumerate() {
+        let na = face_normals[a as usize];
+        for &b in &around[k..] {
+            if face_normals[b as usize].dot(na) < min_dot {
+                return None;
+            }
+        }
+    }
+    let mut sum = Vec3::ZERO;
+    for &f in around {
+        sum += face_normals[f as usize];
+    }
+    sum.try_normalize()
 }
 
 /// Newell's polygon normal (length = twice the area); robust for concave polygons.

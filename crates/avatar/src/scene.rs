@@ -1194,6 +1194,10 @@ impl Scene {
             all.extend(self.warnings);
             return Err(Diagnostics(all));
         }
+        // Parsing is over: drop the DEF table, whose copies of every DEF'd node's meshes
+        // would otherwise make each mesh below a copy instead of a move (and double the
+        // memory of an avatar whose joints are all DEF'd, as H-Anim files are).
+        self.defs = HashMap::new();
         let mut root = std::mem::take(&mut self.root);
         let (name, version, mut body, skin_shapes, hspan) = match root.humanoids.len() {
             0 => {

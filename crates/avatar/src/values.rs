@@ -25,7 +25,9 @@ fn is_sep(b: u8) -> bool {
 }
 
 /// Splits `text` into number tokens, skipping classic-encoding `#` comments (a VRML MF
-/// value may carry comments between its numbers).
+/// value may carry comments between its numbers).  The reference for [`scan`], which
+/// reads the same tokens faster.
+#[cfg(test)]
 fn tokens(text: &str) -> impl Iterator<Item = &str> {
     let b = text.as_bytes();
     let mut i = 0;
@@ -56,15 +58,19 @@ fn tokens(text: &str) -> impl Iterator<Item = &str> {
 /// All numbers in `text`; `[`/`]` brackets are ignored (VRML MF fields).
 pub fn floats(text: &str, max: usize) -> Result<Vec<f32>, ValueError> {
     let mut out = Vec::with_capacity(text.len() / 6);
-    for t in tokens(text) {
-        let t = strip_brackets(t);
-        if t.is_empty() {
-            continue;
-        }
+    let mut at = 0;
+    while let Some(t) = next_token(text, &mut at) {
         if out.len() >= max {
             return Err(ValueError::TooMany(max));
         }
-        out.push(parse_f32(t).ok_or_else(|| ValueError::NotANumber(t.chars().take(40).collect()))?);
+        out.push(match t {
+            Token::Plain {
+                neg, mant, frac, ..
+            } => plain_f32(neg, mant, frac),
+            Token::Other(t) => {
+                parse_f32(t).ok_or_else(|| ValueError::NotANumber(t.chars().take(40).collect()))?
+            }
+        });
     }
     Ok(out)
 }
@@ -72,14 +78,24 @@ pub fn floats(text: &str, max: usize) -> Result<Vec<f32>, ValueError> {
 /// All integers in `text` (decimal or VRML `0x` hexadecimal).
 pub fn ints(text: &str, max: usize) -> Result<Vec<i32>, ValueError> {
     let mut out = Vec::with_capacity(text.len() / 3);
-    for t in tokens(text) {
-        let t = strip_brackets(t);
-        if t.is_empty() {
-            continue;
-        }
+    let mut at = 0;
+    while let Some(t) = next_token(text, &mut at) {
         if out.len() >= max {
             return Err(ValueError::TooMany(max));
         }
+        let t = match t {
+            Token::Plain {
+                neg,
+                mant,
+                point: false,
+                ..
+            } if mant <= i32::MAX as u64 => {
+                out.push(if neg { -(mant as i32) } else { mant as i32 });
+                continue;
+            }
+            Token::Plain { span, .. } => &text[span.0..span.1],
+            Token::Other(t) => t,
+        };
         if let Some(v) = fast_int(t) {
             out.push(v);
             continue;
@@ -95,6 +111,118 @@ pub fn ints(text: &str, max: usize) -> Result<Vec<i32>, ValueError> {
         }
     }
     Ok(out)
+}
+
+/// A number token: a plain decimal already read (`[-]digits[.digits]`, the mantissa below
+/// 2^53 and at most 22 decimals), or any other token, brackets stripped, for the general
+/// parsers.
+enum Token<'a> {
+    Plain {
+        neg: bool,
+        mant: u64,
+        frac: u32,
+        /// Whether it had a decimal point (`1.` is a float, not an integer).
+        point: bool,
+        /// Where the token is, brackets stripped.
+        span: (usize, usize),
+    },
+    Other(&'a str),
+}
+
+/// A plain decimal as `f32`, exactly as [`parse_f32`] reads it.
+#[inline]
+fn plain_f32(neg: bool, mant: u64, frac: u32) -> f32 {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let v = (mant as f64 / POW10[frac as usize]) as f32;
+    if neg {
+        -v
+    } else {
+        v
+    }
+}
+
+/// The next number token of `text` from byte `*at` on, in one pass: separators, `#`
+/// comments and `[`/`]` around tokens are skipped, and plain decimals (nearly every number
+/// in an avatar file) are read on the way, so most numbers cost a few instructions a
+/// digit.  Tokens are those of `tokens` (in the tests) with brackets trimmed as
+/// [`strip_brackets`] does.
+#[inline(always)]
+fn next_token<'a>(text: &'a str, at: &mut usize) -> Option<Token<'a>> {
+    let b = text.as_bytes();
+    let n = b.len();
+    let mut i = *at;
+    loop {
+        // Separators and comments.
+        while i < n && is_sep(b[i]) {
+            i += 1;
+        }
+        if i >= n {
+            *at = i;
+            return None;
+        }
+        if b[i] == b'#' {
+            while i < n && b[i] != b'\n' && b[i] != b'\r' {
+                i += 1;
+            }
+            continue;
+        }
+        let start = i;
+        // The fast path: `[`s, [-] digits [. digits], `]`s, then a separator (brackets
+        // that `strip_brackets` would trim the same way).
+        let mut j = i;
+        while j < n && b[j] == b'[' {
+            j += 1;
+        }
+        let neg = j < n && b[j] == b'-';
+        j += neg as usize;
+        let number = j - neg as usize;
+        let (mut mant, mut frac, mut point) = (0u64, 0u32, false);
+        let d0 = j;
+        while j < n && b[j].is_ascii_digit() {
+            mant = mant.wrapping_mul(10).wrapping_add((b[j] - b'0') as u64);
+            j += 1;
+        }
+        let mut digits = (j - d0) as u32;
+        if digits > 0 && j < n && b[j] == b'.' {
+            point = true;
+            j += 1;
+            let f0 = j;
+            while j < n && b[j].is_ascii_digit() {
+                mant = mant.wrapping_mul(10).wrapping_add((b[j] - b'0') as u64);
+                j += 1;
+            }
+            frac = (j - f0) as u32;
+            digits += frac;
+        }
+        let number_end = j;
+        while j < n && b[j] == b']' {
+            j += 1;
+        }
+        let ends = j >= n || is_sep(b[j]) || b[j] == b'#';
+        if ends && digits > 0 && digits <= 15 {
+            *at = j;
+            return Some(Token::Plain {
+                neg,
+                mant,
+                frac,
+                point,
+                span: (number, number_end),
+            });
+        }
+        // Anything else: the whole token for the general parsers.
+        i = start;
+        while i < n && !is_sep(b[i]) && b[i] != b'#' {
+            i += 1;
+        }
+        let t = strip_brackets(&text[start..i]);
+        if !t.is_empty() {
+            *at = i;
+            return Some(Token::Other(t));
+        }
+    }
 }
 
 #[inline]
@@ -268,6 +396,95 @@ fn slow(t: &str) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-pass scanner reads exactly what splitting into tokens and parsing each did.
+    #[test]
+    fn the_scanner_reads_what_the_tokens_say() {
+        let reference_floats = |text: &str| -> Result<Vec<f32>, ValueError> {
+            let mut out = Vec::new();
+            for t in tokens(text) {
+                let t = strip_brackets(t);
+                if !t.is_empty() {
+                    out.push(parse_f32(t).ok_or_else(|| ValueError::NotANumber(t.into()))?);
+                }
+            }
+            Ok(out)
+        };
+        let pieces = [
+            "0",
+            "-0",
+            "1.",
+            "12.5",
+            "-3.25",
+            "[1",
+            "2]",
+            "[",
+            "]",
+            "[[4.5]]",
+            "1e3",
+            "-.5",
+            "+2",
+            "0x1F",
+            "7#c\n",
+            "# note\n",
+            "2147483647",
+            "-2147483648",
+            "2147483648",
+            "123456789012345678",
+            "0.000000000000000000000001",
+            "1.5.2",
+            "abc",
+            ",",
+            " ",
+            "\t",
+            "\n",
+            "9]8",
+            "]3[",
+        ];
+        let mut x = 1u64;
+        for _ in 0..3000 {
+            let mut text = String::new();
+            for _ in 0..(x % 7) {
+                x = x
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1442695040888963407);
+                text.push_str(pieces[(x >> 33) as usize % pieces.len()]);
+                if x & 4 != 0 {
+                    text.push(' ');
+                }
+            }
+            x = x.wrapping_add(3);
+            let got =
+                floats(&text, 1000).map(|v| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>());
+            let want =
+                reference_floats(&text).map(|v| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>());
+            assert_eq!(
+                got.is_ok(),
+                want.is_ok(),
+                "floats of {text:?}: {got:?} vs {want:?}"
+            );
+            if let (Ok(g), Ok(w)) = (&got, &want) {
+                assert_eq!(g, w, "floats of {text:?}");
+            }
+            let ints_ref = |text: &str| -> Option<Vec<i32>> {
+                let mut out = Vec::new();
+                for t in tokens(text) {
+                    let t = strip_brackets(t);
+                    if t.is_empty() {
+                        continue;
+                    }
+                    let v = if let Some(h) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+                        i64::from_str_radix(h, 16).ok()
+                    } else {
+                        t.parse::<i64>().ok()
+                    }?;
+                    out.push(i32::try_from(v).ok()?);
+                }
+                Some(out)
+            };
+            assert_eq!(ints(&text, 1000).ok(), ints_ref(&text), "ints of {text:?}");
+        }
+    }
 
     #[test]
     fn comments_between_numbers() {

@@ -300,7 +300,7 @@ fn cases(gebaar: &Path, dir: &Path) -> Vec<Case> {
         avatar::synthetic::vrml(50 << 20, 4)
     });
     let loa3 = generated(dir, "synthetic-loa3-48mb.wrl", || {
-        avatar::synthetic::vrml(42 << 20, 3)
+        avatar::synthetic::vrml(42_700_000, 3)
     });
     let x3d = generated(dir, "synthetic-loa4.x3d", || {
         let (a, _) = avatar::load_path(&loa4, avatar::Limits::default())
