@@ -53,6 +53,7 @@ fn compile_10mb_every_action(bencher: divan::Bencher) {
                 let opts = CompileOptions {
                     limits: Some(&limits),
                     action: Some((li, ai)),
+                    ..Default::default()
                 };
                 n += compile(&score, &skeleton, &opts).unwrap().schedule().len();
             }
@@ -70,6 +71,7 @@ fn compile_10mb_one_timeline(bencher: divan::Bencher) {
     let opts = CompileOptions {
         limits: Some(&limits),
         action: None,
+        ..Default::default()
     };
     bencher.bench_local(|| compile(&score, &skeleton, &opts).unwrap());
 }
@@ -112,7 +114,7 @@ fn sample_loa4_pose(bencher: divan::Bencher) {
     bencher.bench_local(|| {
         // Step through the animation by a prime fraction so every segment state is hit.
         i = i.wrapping_add(1);
-        let t = (i % 997) as f32 / 997.0 * d;
+        let t = (i % 997) as f64 / 997.0 * d;
         tl.sample(divan::black_box(t), &mut pose);
     });
     divan::black_box(&pose);

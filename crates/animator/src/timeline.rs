@@ -1,17 +1,22 @@
 //! The compiled timeline and its sampling.
 
-use diag::{Diagnostic, Span};
-use hanim::{JointId, Pose, Quat, Vec3};
+use crate::resolve::GoalReport;
+use diag::{Diagnostic, Overflow, Span};
+use hanim::{BodySide, JointId, Pose, Quat, Vec3};
 
 /// One action as scheduled on the global clock.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scheduled {
     /// The H-Anim joint, `None` for a whole-body hold.
     pub joint: Option<JointId>,
-    /// `"turn"`, `"trans"` or `"hold"`.
+    /// `"turn"`, `"trans"`, `"hold"`, or a goal: `"reach"`, `"handshape"`, `"orient"`,
+    /// `"path"`, `"constellation"`.
     pub kind: &'static str,
-    pub start: f32,
-    pub end: f32,
+    /// The hand a goal moves (`None` for joint actions).
+    pub hand: Option<BodySide>,
+    /// Seconds on the global clock.
+    pub start: f64,
+    pub end: f64,
     pub span: Span,
     /// False when the skeleton lacks the joint (the action is scheduled but moves nothing).
     pub articulated: bool,
@@ -25,19 +30,22 @@ pub(crate) enum Op {
     Absolute { target: Quat },
     /// Displace by this vector.
     Trans { displacement: Vec3 },
+    /// Follow keyed rotations (a resolved goal): `keys[first..first + len]`, linear
+    /// (slerp) between keys, absolute.
+    Curve { first: u32, len: u32 },
 }
 
 /// A timed piece of one joint's track.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Segment {
-    pub start: f32,
-    pub end: f32,
-    pub inv_duration: f32,
+    pub start: f64,
+    pub end: f64,
+    pub inv_duration: f64,
     pub op: Op,
     /// Largest `end` of this and all earlier segments of the track (document order).
-    pub max_end_before: f32,
+    pub max_end_before: f64,
     /// Smallest `start` of this and all later segments of the track.
-    pub min_start_after: f32,
+    pub min_start_after: f64,
     /// The joint's rotation and translation once this and every earlier segment of the track
     /// are complete.
     pub rotation_after: Quat,
@@ -45,21 +53,21 @@ pub(crate) struct Segment {
 }
 
 /// What sampling reads of the segments to find a track's active ones, kept apart from the
-/// segments themselves (96 bytes each): the binary search reads only `ends` (4 bytes a
-/// segment, a track's on one or two cache lines), the forward scan `windows`.  With the
+/// segments themselves (over 100 bytes each): the binary search reads only `ends` (8 bytes
+/// a segment, a track's on one or two cache lines), the forward scan `windows`.  With the
 /// segments alone a sample touched about six cache lines a joint; on a shared machine,
 /// whose caches other work keeps evicting, each was a miss.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub(crate) struct Keys {
+pub(crate) struct SegmentIndex {
     /// `max_end_before` of each segment.
-    pub ends: Vec<f32>,
+    pub ends: Vec<f64>,
     /// `(min_start_after, start)` of each segment.
-    pub windows: Vec<(f32, f32)>,
+    pub windows: Vec<(f64, f64)>,
 }
 
-/// The keys of `segments`.
-pub(crate) fn keys_of(segments: &[Segment]) -> Keys {
-    Keys {
+/// The index of `segments`.
+pub(crate) fn index_of(segments: &[Segment]) -> SegmentIndex {
+    SegmentIndex {
         ends: segments.iter().map(|s| s.max_end_before).collect(),
         windows: segments
             .iter()
@@ -78,14 +86,18 @@ pub(crate) struct Track {
 /// A compiled animation: per-joint tracks of timed segments on one global clock.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Timeline {
-    pub(crate) duration: f32,
+    pub(crate) duration: f64,
     pub(crate) joints: usize,
     pub(crate) schedule: Vec<Scheduled>,
     pub(crate) tracks: Vec<Track>,
     pub(crate) segments: Vec<Segment>,
-    /// `keys_of(&segments)`.
-    pub(crate) keys: Keys,
+    /// `index_of(&segments)`.
+    pub(crate) index: SegmentIndex,
+    /// Keys of `Op::Curve` segments: `(time, rotation)`.
+    pub(crate) keys: Vec<(f32, Quat)>,
     pub(crate) warnings: Vec<Diagnostic>,
+    pub(crate) more_warnings: Overflow,
+    pub(crate) report: GoalReport,
 }
 
 /// Ease-in/ease-out: the smoothstep curve, zero velocity at both ends.
@@ -97,7 +109,7 @@ pub fn ease(f: f32) -> f32 {
 
 impl Timeline {
     /// Length in seconds: when the last action ends.
-    pub fn duration(&self) -> f32 {
+    pub fn duration(&self) -> f64 {
         self.duration
     }
 
@@ -106,9 +118,20 @@ impl Timeline {
         &self.schedule
     }
 
-    /// Joint-limit and articulation warnings found while compiling.
+    /// Joint-limit and articulation warnings found while compiling: the first
+    /// [`crate::MAX_WARNINGS`] in full (each with its [`Diagnostic::kind`]).
     pub fn warnings(&self) -> &[Diagnostic] {
         &self.warnings
+    }
+
+    /// Warnings past [`crate::MAX_WARNINGS`], counted by kind.
+    pub fn more_warnings(&self) -> &Overflow {
+        &self.more_warnings
+    }
+
+    /// What the goal resolver did (contacts, orientations and paths, for checks).
+    pub fn goal_report(&self) -> &GoalReport {
+        &self.report
     }
 
     /// Number of skeleton joints the timeline was compiled for (the pose size it fills).
@@ -128,7 +151,7 @@ impl Timeline {
     /// A joint's rotation is the composition, in document order, of its segments, each at
     /// its eased progress: relative turns multiply on the left (`q = q_turn^f · q`), absolute
     /// turns slerp from the current value toward their target, translations add.
-    pub fn sample(&self, t: f32, pose: &mut Pose) {
+    pub fn sample(&self, t: f64, pose: &mut Pose) {
         assert_eq!(
             pose.len(),
             self.joints,
@@ -143,9 +166,10 @@ impl Timeline {
         for track in &self.tracks {
             let range = track.segments.start as usize..track.segments.end as usize;
             let (r, tr) = eval_track(
-                &self.keys.ends[range.clone()],
-                &self.keys.windows[range.clone()],
+                &self.index.ends[range.clone()],
+                &self.index.windows[range.clone()],
                 &self.segments[range],
+                &self.keys,
                 t,
             );
             pose.rotations[track.joint as usize] = r;
@@ -155,14 +179,21 @@ impl Timeline {
 
     /// Samples at `fps` frames per second: frame `i` is at `i / fps` seconds, from 0 up to
     /// the first frame at or after the end.
-    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f32> {
+    pub fn frame_times(&self, fps: f32) -> impl Iterator<Item = f64> {
+        let fps = f64::from(fps);
         let n = (self.duration * fps - 1e-4).ceil().max(0.0) as usize;
-        (0..=n).map(move |i| i as f32 / fps)
+        (0..=n).map(move |i| i as f64 / fps)
     }
 }
 
 #[inline]
-fn eval_track(ends: &[f32], windows: &[(f32, f32)], segs: &[Segment], t: f32) -> (Quat, Vec3) {
+fn eval_track(
+    ends: &[f64],
+    windows: &[(f64, f64)],
+    segs: &[Segment],
+    keys: &[(f32, Quat)],
+    t: f64,
+) -> (Quat, Vec3) {
     // Segments before `first` are all complete at `t`: start from their folded result.
     let first = ends.partition_point(|&e| e <= t);
     let (mut r, mut tr) = if first == 0 {
@@ -178,14 +209,34 @@ fn eval_track(ends: &[f32], windows: &[(f32, f32)], segs: &[Segment], t: f32) ->
         if t <= start {
             continue;
         }
-        let f = ease((t - s.start) * s.inv_duration);
+        let f = ease(((t - start) * s.inv_duration) as f32);
         match s.op {
             Op::Relative { axis, angle } => r = Quat::from_axis_angle(axis, angle * f) * r,
             Op::Absolute { target } => r = r.slerp(target, f),
             Op::Trans { displacement } => tr += displacement * f,
+            Op::Curve { first, len } => {
+                // Curve keys are f32 (resolved goals); the clock is f64.
+                r = eval_curve(&keys[first as usize..(first + len) as usize], t as f32)
+            }
         }
     }
     (r.normalize(), tr)
+}
+
+/// A keyed curve at `t` (held at its ends).
+#[inline]
+fn eval_curve(keys: &[(f32, Quat)], t: f32) -> Quat {
+    let i = keys.partition_point(|k| k.0 <= t);
+    if i == 0 {
+        return keys[0].1;
+    }
+    if i >= keys.len() {
+        return keys[keys.len() - 1].1;
+    }
+    let (t0, q0) = keys[i - 1];
+    let (t1, q1) = keys[i];
+    let f = (t - t0) / (t1 - t0).max(1e-9);
+    q0.slerp(q1, f)
 }
 
 #[cfg(test)]

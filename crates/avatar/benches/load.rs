@@ -128,9 +128,9 @@ fn synthetic_vrml_50mb(b: divan::Bencher) {
     bench_file(b, synthetic_path());
 }
 
-/// The embedded default avatar, built from its description (what every command that takes
-/// no `--avatar` does first).  Target: <= 10 ms.
-#[divan::bench(sample_count = 20)]
-fn default_avatar() -> usize {
-    avatar::default_avatar::default_avatar().triangle_count()
+/// The embedded default avatar, from its glTF asset to the finished model (target: at most
+/// 10 ms, docs/performance.md).
+#[divan::bench(sample_count = 20, sample_size = 1)]
+fn default_avatar(b: divan::Bencher) {
+    b.bench(|| divan::black_box(avatar::default_avatar::default_avatar()));
 }

@@ -8,11 +8,12 @@
 //! is kept.
 
 use crate::geometry::{self, FaceSet, MeshData};
-use crate::model::{Avatar, FileLimit, Format, Material, Mesh, Site, Skin, Viewpoint};
+use crate::model::{Avatar, FileLimit, Format, Material, Mesh, Site, Skin, Texture, Viewpoint};
 use crate::values::{self, ValueError};
 use diag::{Diagnostic, Diagnostics, Span};
 use hanim::{Affine3A, JointId, Quat, SkeletonBuilder, Vec3};
 use std::collections::{HashMap, HashSet};
+use std::path::PathBuf;
 use std::rc::Rc;
 
 /// Resource limits for loading.
@@ -56,6 +57,15 @@ struct MeshFrag {
 struct JointFrag {
     name: String,
     centre: Vec3,
+    /// The file's pose of this joint: the joints' own transforms (rotation, translation,
+    /// scale) from here up, in the fragment's coordinates.  Everything rigidly attached to
+    /// the joint is at `pose` times where it is with every joint transform at identity (the
+    /// skin's bind pose), so a skinned humanoid is un-posed with its inverse.
+    pose: Affine3A,
+    /// The node's DEF name, if any.
+    def: Option<String>,
+    /// True when the file gave no `name` and the DEF name is used.
+    unnamed: bool,
     parent: Option<usize>,
     limit: Option<FileLimit>,
     skin_index: Vec<i32>,
@@ -96,6 +106,11 @@ pub(crate) struct Fragment {
     coords: Option<Rc<Vec<Vec3>>>,
     normals: Option<Rc<Vec<Vec3>>>,
     colors: Option<Rc<Vec<[f32; 3]>>>,
+    /// A texture node's image (index into the scene's textures; `None` inside when the
+    /// image could not be read), an Appearance's texture transform, texture coordinates.
+    texture: Option<Option<u32>>,
+    tex_transform: Option<TexTransform>,
+    tex_coords: Option<Rc<Vec<[f32; 2]>>>,
     /// Joint names referenced by USE in a humanoid's `joints` list.
     referenced_joints: Vec<String>,
     /// Node count, for the expansion limit.
@@ -110,8 +125,10 @@ impl Fragment {
         for mesh in &mut self.meshes {
             mesh.data = Rc::new(mesh.data.transformed(m));
         }
+        let inv = m.inverse();
         for j in &mut self.joints {
             j.centre = m.transform_point3(j.centre);
+            j.pose = *m * j.pose * inv;
         }
         for s in &mut self.sites {
             s.position = m.transform_point3(s.position);
@@ -209,6 +226,10 @@ enum Kind {
     Normal,
     Color,
     Viewpoint,
+    /// ImageTexture, PixelTexture.
+    Texture,
+    TextureTransform,
+    TextureCoordinate,
     /// Parsed and deliberately ignored (sensors, interpolators, scripts, lights, ...).
     Ignored,
     Unknown,
@@ -239,6 +260,9 @@ fn kind_of(name: &str) -> Kind {
         "Normal" => Kind::Normal,
         "Color" | "ColorRGBA" => Kind::Color,
         "Viewpoint" | "OrthoViewpoint" => Kind::Viewpoint,
+        "ImageTexture" | "PixelTexture" => Kind::Texture,
+        "TextureTransform" => Kind::TextureTransform,
+        "TextureCoordinate" => Kind::TextureCoordinate,
         "WorldInfo"
         | "NavigationInfo"
         | "Background"
@@ -264,10 +288,6 @@ fn kind_of(name: &str) -> Kind {
         | "Sound"
         | "AudioClip"
         | "MovieTexture"
-        | "ImageTexture"
-        | "PixelTexture"
-        | "TextureCoordinate"
-        | "TextureTransform"
         | "MultiTexture"
         | "Text"
         | "FontStyle"
@@ -326,9 +346,37 @@ pub(crate) struct Scene {
     errors: Vec<Diagnostic>,
     unknown_reported: HashSet<String>,
     nodes: usize,
-    unnamed_joints: Vec<String>,
-    unnamed_joint_span: Option<Span>,
     files: Vec<String>,
+    /// The folder texture URLs resolve against: the main file's, then each Inline'd
+    /// file's while it is read.
+    base_dirs: Vec<Option<PathBuf>>,
+    textures: Vec<Texture>,
+    /// Loaded texture files (path, repeatS, repeatT) → texture, `None` when it failed.
+    texture_files: HashMap<(PathBuf, bool, bool), Option<u32>>,
+}
+
+/// An X3D TextureTransform: `Tc' = −C × S × R × C × T × Tc`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TexTransform {
+    center: [f32; 2],
+    rotation: f32,
+    scale: [f32; 2],
+    translation: [f32; 2],
+}
+
+impl TexTransform {
+    fn apply(&self, uv: [f32; 2]) -> [f32; 2] {
+        let (s, c) = self.rotation.sin_cos();
+        let p = [
+            uv[0] + self.translation[0] + self.center[0],
+            uv[1] + self.translation[1] + self.center[1],
+        ];
+        let r = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
+        [
+            r[0] * self.scale[0] - self.center[0],
+            r[1] * self.scale[1] - self.center[1],
+        ]
+    }
 }
 
 impl Scene {
@@ -344,9 +392,145 @@ impl Scene {
             errors: Vec::new(),
             unknown_reported: HashSet::new(),
             nodes: 0,
-            unnamed_joints: Vec::new(),
-            unnamed_joint_span: None,
             files: Vec::new(),
+            base_dirs: Vec::new(),
+            textures: Vec::new(),
+            texture_files: HashMap::new(),
+        }
+    }
+
+    /// The folder the main file's texture URLs resolve against.
+    pub(crate) fn set_base_dir(&mut self, dir: Option<&std::path::Path>) {
+        self.base_dirs = vec![dir.map(PathBuf::from)];
+    }
+
+    /// The texture an ImageTexture's URLs name: the first local file that decodes
+    /// (network URLs are never fetched).  One warning per file that cannot be used.
+    fn image_texture(&mut self, frame: &Frame) -> Option<u32> {
+        let urls = match frame.fields.get("url") {
+            Some((t, _)) => {
+                let v = values::strings(t);
+                if v.is_empty() && !t.trim().is_empty() {
+                    vec![t.trim().to_string()]
+                } else {
+                    v
+                }
+            }
+            None => Vec::new(),
+        };
+        let repeat_s = self.boolean(frame, "repeatS", true);
+        let repeat_t = self.boolean(frame, "repeatT", true);
+        let base = self.base_dirs.last().cloned().flatten();
+        let mut tried = Vec::new();
+        for u in &urls {
+            let Some(path) = crate::texture::local_path(base.as_deref(), u) else {
+                continue;
+            };
+            let key = (path.clone(), repeat_s, repeat_t);
+            if let Some(&r) = self.texture_files.get(&key) {
+                if r.is_some() {
+                    return r;
+                }
+                continue;
+            }
+            match crate::texture::read(&path) {
+                Ok(mut t) => {
+                    t.source = u.clone();
+                    t.repeat_s = repeat_s;
+                    t.repeat_t = repeat_t;
+                    self.textures.push(t);
+                    let i = (self.textures.len() - 1) as u32;
+                    self.texture_files.insert(key, Some(i));
+                    return Some(i);
+                }
+                Err(e) => {
+                    self.texture_files.insert(key, None);
+                    tried.push(format!("\"{u}\" ({}: {e})", path.display()));
+                }
+            }
+        }
+        if !tried.is_empty() {
+            let remote = urls.len() - tried.len();
+            let also = if remote > 0 {
+                format!(
+                    "; {remote} network URL{} not fetched",
+                    if remote == 1 { "" } else { "s" }
+                )
+            } else {
+                String::new()
+            };
+            self.warn(
+                frame.span,
+                format!(
+                    "texture {} cannot be used{also}; the surfaces using it are drawn without it",
+                    tried.join(", ")
+                ),
+            );
+        } else if !urls.is_empty()
+            && urls
+                .iter()
+                .all(|u| crate::texture::local_path(None, u).is_none())
+        {
+            self.warn(
+                frame.span,
+                format!(
+                    "texture {} is not a local file (network URLs are never fetched); the surfaces using it are drawn without it",
+                    urls.iter().map(|u| format!("\"{u}\"")).collect::<Vec<_>>().join(", ")
+                ),
+            );
+        }
+        None
+    }
+
+    fn pixel_texture(&mut self, frame: &Frame) -> Option<u32> {
+        let (t, _) = frame.fields.get("image")?;
+        let mut vals = Vec::new();
+        for w in t.split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']') {
+            if w.is_empty() {
+                continue;
+            }
+            let v = if let Some(h) = w.strip_prefix("0x").or_else(|| w.strip_prefix("0X")) {
+                u64::from_str_radix(h, 16).ok().map(|v| v as f64)
+            } else {
+                w.parse::<f64>().ok()
+            };
+            match v {
+                Some(v) => vals.push(v),
+                None => {
+                    self.warn(
+                        frame.span,
+                        format!(
+                            "PixelTexture image: `{w}` is not a number; the texture is not used"
+                        ),
+                    );
+                    return None;
+                }
+            }
+            if vals.len() > crate::texture::MAX_PIXELS as usize + 3 {
+                break;
+            }
+        }
+        match crate::texture::pixel_image(&vals) {
+            Ok(mut tex) => {
+                tex.repeat_s = self.boolean(frame, "repeatS", true);
+                tex.repeat_t = self.boolean(frame, "repeatT", true);
+                self.textures.push(tex);
+                Some((self.textures.len() - 1) as u32)
+            }
+            Err(e) => {
+                self.warn(
+                    frame.span,
+                    format!("PixelTexture image: {e}; the texture is not used"),
+                );
+                None
+            }
+        }
+    }
+
+    fn vec2(&mut self, frame: &Frame, name: &str, default: [f32; 2]) -> [f32; 2] {
+        match self.floats(frame, name) {
+            Some(v) if v.len() >= 2 && v[0].is_finite() && v[1].is_finite() => [v[0], v[1]],
+            _ => default,
         }
     }
 
@@ -354,10 +538,18 @@ impl Scene {
     /// the text (their spans would point into the wrong file).
     pub(crate) fn enter_file(&mut self, name: &str) {
         self.files.push(name.to_string());
+        self.base_dirs.push(
+            std::path::Path::new(name)
+                .parent()
+                .map(std::path::Path::to_path_buf),
+        );
     }
 
     pub(crate) fn leave_file(&mut self) {
         self.files.pop();
+        if self.base_dirs.len() > 1 {
+            self.base_dirs.pop();
+        }
     }
 
     fn locate(&self, span: Option<Span>, msg: String) -> (Option<Span>, String) {
@@ -751,6 +943,7 @@ impl Scene {
                 let mut geometry = None;
                 let mut solid = true;
                 let mut material = Material::default();
+                let mut tex_transform = None;
                 for (field, child, kind) in children {
                     match (field.as_str(), kind) {
                         ("geometry", _) => {
@@ -761,12 +954,35 @@ impl Scene {
                             if let Some(m) = child.material {
                                 material = m;
                             }
+                            tex_transform = child.tex_transform;
                         }
                         _ => {}
                     }
                 }
                 let mut f = Fragment::default();
                 material.double_sided = !solid;
+                if let (Some(g), Some(_)) = (&mut geometry, material.texture) {
+                    // Texture coordinates: the geometry's, or the default mapping over the
+                    // box around it (VRML97 §6.24); then the Appearance's transform.
+                    let mut data = (**g).clone();
+                    let mut uvs = data
+                        .uvs
+                        .take()
+                        .unwrap_or_else(|| geometry::box_texture_coordinates(&data.positions));
+                    if let Some(tt) = tex_transform {
+                        for uv in &mut uvs {
+                            *uv = tt.apply(*uv);
+                        }
+                    }
+                    data.uvs = Some(uvs);
+                    *g = Rc::new(data);
+                } else if let Some(g) = &mut geometry {
+                    if g.uvs.is_some() {
+                        let mut data = (**g).clone();
+                        data.uvs = None;
+                        *g = Rc::new(data);
+                    }
+                }
                 if let Some(g) = geometry {
                     if !g.is_empty() {
                         f.meshes.push(MeshFrag {
@@ -781,9 +997,13 @@ impl Scene {
             }
             Kind::Appearance => {
                 let mut f = Fragment::default();
+                let mut texture = None;
                 for (field, child, _) in children {
-                    if field == "material" {
-                        f.material = child.material;
+                    match field.as_str() {
+                        "material" => f.material = child.material,
+                        "texture" => texture = child.texture.flatten(),
+                        "textureTransform" => f.tex_transform = child.tex_transform,
+                        _ => {}
                     }
                 }
                 if f.material.is_none() {
@@ -793,7 +1013,47 @@ impl Scene {
                         ..Material::default()
                     });
                 }
+                if let (Some(m), Some(t)) = (&mut f.material, texture) {
+                    // An RGB texture replaces the diffuse colour (VRML97 §4.14, X3D
+                    // lighting model).
+                    m.texture = Some(t);
+                    m.diffuse = [1.0, 1.0, 1.0];
+                }
                 f
+            }
+            Kind::Texture => {
+                let t = if frame.type_name == "PixelTexture" {
+                    self.pixel_texture(&frame)
+                } else {
+                    self.image_texture(&frame)
+                };
+                Fragment {
+                    texture: Some(t),
+                    ..Default::default()
+                }
+            }
+            Kind::TextureTransform => {
+                let tt = TexTransform {
+                    center: self.vec2(&frame, "center", [0.0, 0.0]),
+                    rotation: self.scalar(&frame, "rotation", 0.0),
+                    scale: self.vec2(&frame, "scale", [1.0, 1.0]),
+                    translation: self.vec2(&frame, "translation", [0.0, 0.0]),
+                };
+                Fragment {
+                    tex_transform: Some(tt),
+                    ..Default::default()
+                }
+            }
+            Kind::TextureCoordinate => {
+                let v = self.floats(&frame, "point").unwrap_or_default();
+                let pts: Vec<[f32; 2]> = v
+                    .chunks_exact(2)
+                    .map(|c| [c[0], c[1]].map(|x| if x.is_finite() { x } else { 0.0 }))
+                    .collect();
+                Fragment {
+                    tex_coords: Some(Rc::new(pts)),
+                    ..Default::default()
+                }
             }
             Kind::Material => {
                 let mut m = Material::default();
@@ -940,12 +1200,13 @@ impl Scene {
         frame: &Frame,
         children: Vec<(String, Fragment, Kind)>,
     ) -> Fragment {
-        let (mut coords, mut normals, mut colors) = (None, None, None);
+        let (mut coords, mut normals, mut colors, mut tex_coords) = (None, None, None, None);
         for (field, child, _) in children {
             match field.as_str() {
                 "coord" => coords = child.coords,
                 "normal" => normals = child.normals,
                 "color" => colors = child.colors,
+                "texCoord" => tex_coords = child.tex_coords,
                 _ => {}
             }
         }
@@ -977,6 +1238,11 @@ impl Scene {
         } else {
             Vec::new()
         };
+        let tex_coord_index = if frame.kind == Kind::FaceSet {
+            self.ints(frame, "texCoordIndex").unwrap_or_default()
+        } else {
+            Vec::new()
+        };
         let fs = FaceSet {
             coords: &coords,
             coord_index: &coord_index,
@@ -992,6 +1258,8 @@ impl Scene {
             colors: colors.as_deref().map(Vec::as_slice),
             color_index: &color_index,
             color_per_vertex: self.boolean(frame, "colorPerVertex", true),
+            tex_coords: tex_coords.as_deref().map(Vec::as_slice),
+            tex_coord_index: &tex_coord_index,
         };
         let (data, issues) = geometry::face_set(&fs);
         if issues.out_of_range > 0 {
@@ -1020,19 +1288,13 @@ impl Scene {
             }
         }
         let raw_name = self.string(frame, "name").unwrap_or_default();
-        let name = if raw_name.is_empty() {
-            let n = frame
+        let unnamed = raw_name.is_empty();
+        let name = if unnamed {
+            frame
                 .def
                 .clone()
                 .map(|d| d.trim_start_matches("hanim_").to_string())
-                .unwrap_or_default();
-            if !n.is_empty() {
-                if self.unnamed_joints.is_empty() {
-                    self.unnamed_joint_span = Some(frame.span);
-                }
-                self.unnamed_joints.push(n.clone());
-            }
-            n
+                .unwrap_or_default()
         } else {
             raw_name
         };
@@ -1065,6 +1327,9 @@ impl Scene {
         out.joints.push(JointFrag {
             name,
             centre,
+            pose: Affine3A::IDENTITY,
+            def: frame.def.clone(),
+            unnamed,
             parent: None,
             limit,
             skin_index,
@@ -1113,6 +1378,11 @@ impl Scene {
         out.nodes = f.nodes;
         let m = self.transform_of(frame);
         out.transform(&m);
+        // A joint's own transform is part of the pose of it and everything below it (the
+        // conjugation above is right for plain Transforms, not for joints).
+        for j in &mut out.joints {
+            j.pose *= m;
+        }
         out
     }
 
@@ -1184,6 +1454,49 @@ impl Scene {
         out
     }
 
+    /// A skin is given in its bind pose, every joint transform at identity (the same skin
+    /// coordinates serve a file whose joints carry rotations and its twin whose joints do
+    /// not).  Joint transforms in such a file are an initial pose, not the neutral one: the
+    /// joint centres, sites and rigid meshes are put back where they are in the bind pose,
+    /// so that they agree with the skin.
+    fn unpose_for_skin(&mut self, body: &mut Fragment, at: Option<Span>) {
+        // Joints whose own transform is not at rest (the pose of a parent is in its children's).
+        let posed = body
+            .joints
+            .iter()
+            .filter(|j| {
+                let parent = j.parent.and_then(|p| body.joints.get(p));
+                let own = parent.map_or(j.pose, |p| p.pose.inverse() * j.pose);
+                !own.abs_diff_eq(Affine3A::IDENTITY, 1e-6)
+            })
+            .count();
+        if posed == 0 {
+            return;
+        }
+        let inverse: Vec<Affine3A> = body.joints.iter().map(|j| j.pose.inverse()).collect();
+        for (j, inv) in body.joints.iter_mut().zip(&inverse) {
+            j.centre = inv.transform_point3(j.centre);
+            j.pose = Affine3A::IDENTITY;
+        }
+        for m in &mut body.meshes {
+            if let Some(inv) = m.joint.and_then(|j| inverse.get(j)) {
+                m.data = Rc::new(m.data.transformed(inv));
+            }
+        }
+        for site in &mut body.sites {
+            if let Some(inv) = site.joint.and_then(|j| inverse.get(j)) {
+                site.position = inv.transform_point3(site.position);
+            }
+        }
+        self.warn(
+            at,
+            format!(
+                "{posed} joint{} of this skinned humanoid carry a rotation or translation (an initial pose); the skin's bind pose, with every joint at rest, is used as the neutral pose",
+                if posed == 1 { "" } else { "s" }
+            ),
+        );
+    }
+
     /// Finishes the scene into an avatar.
     pub(crate) fn finish(mut self, default_name: &str) -> Result<Avatar, Diagnostics> {
         while !self.stack.is_empty() {
@@ -1228,6 +1541,17 @@ impl Scene {
                         format!("the file has {n} humanoids; the first is used"),
                     );
                 }
+                if !root.joints.is_empty() {
+                    let n = root.joints.len();
+                    self.warn(
+                        root.joints[0].span,
+                        format!(
+                            "{n} Joint node{} outside the humanoid {} not part of its skeleton; left out",
+                            if n == 1 { "" } else { "s" },
+                            if n == 1 { "is" } else { "are" }
+                        ),
+                    );
+                }
                 let h = root.humanoids.swap_remove(0);
                 let name = if h.name.is_empty() {
                     default_name.to_string()
@@ -1238,6 +1562,9 @@ impl Scene {
             }
         };
         body.viewpoints.extend(std::mem::take(&mut root.viewpoints));
+        if !skin_shapes.is_empty() {
+            self.unpose_for_skin(&mut body, hspan);
+        }
         if body.joints.is_empty() {
             return Err(Diagnostic::error(hspan, "the humanoid has no joints").into());
         }
@@ -1290,19 +1617,38 @@ impl Scene {
                     unknown_names.push(jname.clone());
                 }
             }
-            let canonical =
+            let mut canonical =
                 JointId::from_name(&jname).map_or(jname.clone(), |id| id.name().to_string());
-            if let Some(&existing) = seen_names.get(&canonical) {
+            if seen_names.contains_key(&canonical) {
+                // A second joint of that name (a right hand named `l_...` by mistake): kept as
+                // a joint of its own where the file puts it, under its DEF name; which side
+                // was meant is not guessed.
+                let taken = |n: &str| {
+                    seen_names.contains_key(n)
+                        || JointId::from_name(n)
+                            .is_some_and(|id| seen_names.contains_key(id.name()))
+                };
+                let own = j
+                    .def
+                    .clone()
+                    .filter(|d| !d.is_empty() && !taken(d))
+                    .unwrap_or_else(|| {
+                        (2..)
+                            .map(|k| format!("{}#{k}", j.name))
+                            .find(|n| !taken(n))
+                            .unwrap_or_default()
+                    });
                 let span = j.span;
                 self.warn(
                     span,
                     format!(
-                        "joint {} appears twice; the second is merged into the first",
-                        j.name
+                        "joint {} appears twice; the second is kept as a separate joint named `{}`, attached where the file puts it (scripts move it only by that name)",
+                        diag::clip(&j.name, 64),
+                        diag::clip(&own, 64)
                     ),
                 );
-                new_index[i] = existing;
-                continue;
+                jname = own.clone();
+                canonical = own;
             }
             match b.add(&jname, parent, j.centre) {
                 Ok(k) => {
@@ -1332,9 +1678,12 @@ impl Scene {
             let shown: Vec<String> = unknown_names
                 .iter()
                 .take(8)
-                .map(|n| match JointId::suggest(n, 1).first() {
-                    Some(s) => format!("`{n}` (did you mean {s}?)"),
-                    None => format!("`{n}`"),
+                .map(|n| {
+                    let shown = diag::clip(n, 64);
+                    match JointId::suggest(n, 1).first() {
+                        Some(s) => format!("`{shown}` (did you mean {s}?)"),
+                        None => format!("`{shown}`"),
+                    }
                 })
                 .collect();
             let more = if unknown_names.len() > 8 {
@@ -1356,13 +1705,18 @@ impl Scene {
                 ),
             );
         }
-        if !self.unnamed_joints.is_empty() {
-            let n = self.unnamed_joints.len();
-            let shown = self
-                .unnamed_joints
+        let unnamed: Vec<&str> = order
+            .iter()
+            .filter(|&&i| new_index[i] != usize::MAX && body.joints[i].unnamed)
+            .map(|&i| body.joints[i].name.as_str())
+            .filter(|n| !n.is_empty())
+            .collect();
+        if !unnamed.is_empty() {
+            let n = unnamed.len();
+            let shown = unnamed
                 .iter()
                 .take(8)
-                .cloned()
+                .copied()
                 .collect::<Vec<_>>()
                 .join(", ");
             let more = if n > 8 {
@@ -1370,7 +1724,10 @@ impl Scene {
             } else {
                 String::new()
             };
-            let first = self.unnamed_joint_span;
+            let first = order
+                .iter()
+                .find(|&&i| body.joints[i].unnamed)
+                .map(|&i| body.joints[i].span);
             self.warn(
                 first,
                 format!(
@@ -1400,6 +1757,7 @@ impl Scene {
                 positions: data.positions,
                 normals: data.normals,
                 colors: data.colors,
+                uvs: data.uvs,
                 triangles: data.triangles,
                 material: m.material,
             });
@@ -1452,6 +1810,7 @@ impl Scene {
                     positions: data.positions,
                     normals: data.normals,
                     colors: data.colors,
+                    uvs: data.uvs,
                     triangles: data.triangles,
                     material,
                     influences,
@@ -1468,6 +1827,9 @@ impl Scene {
             skins,
             sites,
             viewpoints: body.viewpoints,
+            textures: self.textures,
+            rest_pose: crate::model::RestPose::Neutral,
+            skinning: crate::model::Skinning::Linear,
             warnings: self.warnings,
         })
     }
@@ -1513,6 +1875,9 @@ fn default_container(kind: Kind) -> &'static str {
         Kind::Coordinate => "coord",
         Kind::Normal => "normal",
         Kind::Color => "color",
+        Kind::Texture => "texture",
+        Kind::TextureTransform => "textureTransform",
+        Kind::TextureCoordinate => "texCoord",
         _ => "children",
     }
 }

@@ -10,7 +10,7 @@ fn parse(text: &str) -> Score {
     }
 }
 
-fn durations(node: &Node) -> Vec<f32> {
+fn durations(node: &Node) -> Vec<f64> {
     let mut out = Vec::new();
     node.for_each_action(&mut |a| out.push(a.duration));
     out
@@ -188,7 +188,13 @@ fn recognises_by_content() {
     assert!(!SignStep.recognises(""));
     let p = notation::detect(None, "<signstep/>").unwrap();
     assert_eq!(p.name(), "signstep");
-    assert!(notation::detect(Some(std::path::Path::new("a.sigml")), "<sigml/>").is_none());
+    assert_eq!(
+        notation::detect(Some(std::path::Path::new("a.sigml")), "<sigml/>")
+            .unwrap()
+            .name(),
+        "sigml"
+    );
+    assert!(notation::detect(Some(std::path::Path::new("a.xml")), "<html/>").is_none());
 }
 
 #[test]

@@ -141,7 +141,7 @@ fn a_failing_write_is_an_error_not_a_hang() {
     let target = Target::Gif {
         path: &gif,
         fps: 10.0,
-        speed: 10,
+        dither: Dither::Ordered,
     };
     assert!(animation(
         target,

@@ -1,4 +1,4 @@
-//! `gebaar avatar info | export-default`.
+//! `gebaar avatar info | sites | export-default`.
 
 use crate::input::*;
 use clap::{Args, Subcommand};
@@ -19,15 +19,83 @@ pub(crate) enum AvatarCommand {
     ///
     /// JSON (--json): {"format": "vrml97"|"x3d-xml"|"x3d-classic"|"gltf"|"builtin", "name": s,
     /// "hanim_version": s, "joints": n, "joint_names": [...], "loa": n, "segments": n,
-    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "warnings": [...]}, joint
-    /// names canonical H-Anim 2.0.  FILE may be `default` for the embedded avatar.
+    /// "skinned": bool, "triangles": n, "sites": n, "limits": n, "textures": n,
+    /// "rest_pose": "neutral"|"normalised", "warnings": [...]}, joint names canonical H-Anim
+    /// 2.0; "normalised" means the file's bind pose (a T- or A-pose) was brought to the
+    /// H-Anim neutral pose on load.  FILE may be `default` for the embedded avatar,
+    /// or `-` for standard input.
     Info {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the body locations the sign realiser uses on an avatar.
+    ///
+    /// Every SiGML location (`headtop`, `forehead`, `chin`, `chest`, …; the bilateral ones
+    /// as `ear_left`, `ear_right`, …) with its position in the neutral pose (metres) and
+    /// where it came from: `file` (a Site node of the file), `hanim-default` (the H-Anim
+    /// default feature point, carried by its joint and scaled to the avatar) or `derived`
+    /// (from other sites and joint centres, moved onto the avatar's surface).  JSON
+    /// (--json): {"sites": [{"name", "position": [x, y, z], "source", "from"}]}, "from"
+    /// naming the H-Anim sites or joints used.  FILE may be `default` or `-`.
+    Sites {
         file: PathBuf,
         #[arg(long)]
         json: bool,
     },
     /// Write the embedded default avatar as X3D XML with HAnim nodes.
     ExportDefault { out: PathBuf },
+}
+
+#[derive(Serialize)]
+struct SiteJson {
+    name: String,
+    position: [f32; 3],
+    source: &'static str,
+    from: String,
+}
+
+#[derive(Serialize)]
+struct SitesJson {
+    sites: Vec<SiteJson>,
+}
+
+fn sites_command(file: &std::path::Path, json: bool) -> Result<ExitCode, Failure> {
+    let a = load_avatar(Some(file), &mut std::io::stderr())?;
+    let body = avatar::body::body(&a);
+    let sites: Vec<SiteJson> = body
+        .sites_sorted()
+        .into_iter()
+        .map(|s| SiteJson {
+            name: match s.side {
+                Some(side) => format!("{}_{}", s.location.name(), side.name()),
+                None => s.location.name().to_string(),
+            },
+            position: s.position.to_array(),
+            source: s.source.as_str(),
+            from: s.from.clone(),
+        })
+        .collect();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if json {
+        write_json(&mut out, &SitesJson { sites })?;
+    } else {
+        let _ = writeln!(
+            out,
+            "{:<16} {:>24}  {:<13} from",
+            "location", "position (m)", "source"
+        );
+        for s in &sites {
+            let p = s.position;
+            let _ = writeln!(
+                out,
+                "{:<16} [{:+.3} {:+.3} {:+.3}]  {:<13} {}",
+                s.name, p[0], p[1], p[2], s.source, s.from
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(Serialize)]
@@ -43,6 +111,8 @@ struct AvatarInfoJson<'a> {
     triangles: usize,
     sites: usize,
     limits: usize,
+    textures: usize,
+    rest_pose: &'a str,
     warnings: Vec<String>,
 }
 
@@ -53,7 +123,7 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
             let (a, text) = if file.as_os_str() == "default" {
                 (avatar::default_avatar::default_avatar(), String::new())
             } else {
-                match avatar::load_path(file, avatar::Limits::default()) {
+                match read_avatar(file) {
                     Ok((a, f)) => (a, f.text),
                     Err((diags, f)) => {
                         let text = f.map(|f| f.text).unwrap_or_default();
@@ -87,6 +157,8 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
                         triangles: a.triangle_count(),
                         sites: a.sites.len(),
                         limits: a.limit_count(),
+                        textures: a.textures.len(),
+                        rest_pose: a.rest_pose.as_str(),
                         warnings,
                     },
                 )?;
@@ -109,12 +181,11 @@ pub(crate) fn run(args: &AvatarArgs) -> Result<ExitCode, Failure> {
                     "  bounds [{:.3} {:.3} {:.3}] .. [{:.3} {:.3} {:.3}] m",
                     lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
                 );
-                for w in &a.warnings {
-                    let _ = write!(out, "{}", w.render(&name, &text));
-                }
+                print_diagnostics(&mut out, &name, &text, &a.warnings);
             }
             Ok(ExitCode::SUCCESS)
         }
+        AvatarCommand::Sites { file, json } => sites_command(file, *json),
         AvatarCommand::ExportDefault { out } => {
             let text = avatar::write_x3d::to_x3d(&avatar::default_avatar::default_avatar());
             write_atomically(out, text.as_bytes())?;

@@ -1,7 +1,7 @@
 //! `gebaar check`: parse and compile every action; print warnings and errors.
 
 use crate::input::*;
-use animator::{compile, CompileOptions, LimitTable};
+use animator::LimitTable;
 use clap::Args;
 use diag::Diagnostic;
 use std::io::Write;
@@ -10,71 +10,63 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 pub(crate) struct CheckArgs {
-    /// The script (SignSTEP .signstep.xml).
+    /// The script (SignSTEP .signstep.xml, or gzip-compressed), `-` for standard input.
     script: PathBuf,
     /// Check the script against this avatar (VRML97 .wrl, X3D .x3d/.x3dv, glTF .gltf/.glb/.vrm):
     /// a warning for every joint the script moves that the avatar lacks.  Default: the
-    /// embedded avatar.
+    /// embedded avatar; `-` reads it from standard input.
     #[arg(long)]
     avatar: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
+    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
     // Buffered: a script with thousands of warnings is not written a line at a time.
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let loaded = load(&args.script, &mut out)?;
     let score = &loaded.score;
     print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
-    let skeleton = load_avatar(args.avatar.as_deref(), &mut out)?.skeleton;
+    let avatar = load_avatar(args.avatar.as_deref(), &mut out)?;
     let limits = LimitTable::anatomical();
-    // Each warning once, in the order found (the same joint-limit warning can come from
-    // several actions).
+    let mut body = None;
     let mut warnings: Vec<Diagnostic> = Vec::new();
-    let mut seen: std::collections::HashSet<Diagnostic> = Default::default();
+    let mut seen = std::collections::HashSet::new();
+    let mut more = diag::Overflow::default();
     let mut actions = 0;
-    // The played action's length, from its compilation in the loop.
-    let mut played = None;
+    let mut failed = false;
+    let mut durations = std::collections::HashMap::new();
+    let mut total = 0.0f64;
     for (li, lib) in score.libraries.iter().enumerate() {
-        for ai in 0..lib.actions.len() {
+        for (ai, a) in lib.actions.iter().enumerate() {
+            if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
+                // The whole file in order: its parts are compiled one by one.
+                continue;
+            }
             actions += 1;
-            let opts = CompileOptions {
-                limits: Some(&limits),
-                action: Some((li, ai)),
-            };
-            match compile(score, &skeleton, &opts) {
+            match compile_for(score, &avatar, &limits, (li, ai), &mut body) {
                 Ok(tl) => {
-                    if (li, ai) == score.start {
-                        played = Some(tl.duration());
-                    }
+                    durations.insert((li, ai), tl.duration());
+                    total += tl.duration();
                     for w in tl.warnings() {
-                        if seen.insert(w.clone()) {
+                        if seen.insert((w.span, w.message.clone())) {
                             warnings.push(w.clone());
                         }
                     }
+                    more.merge(tl.more_warnings());
                 }
                 Err(errs) => {
                     print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
-                    let _ = out.flush();
-                    return Err(Failure);
+                    failed = true;
                 }
             }
         }
     }
-    print_diagnostics(&mut out, &loaded.name, &loaded.text, warnings.iter());
-    let n_warn = warnings.len() + score.warnings.len();
-    let duration = match played {
-        Some(d) => d,
-        None => compile(
-            score,
-            &skeleton,
-            &CompileOptions {
-                limits: Some(&limits),
-                action: None,
-            },
-        )
-        .map_err(|_| Failure)?
-        .duration(),
-    };
+    print_report(&mut out, &loaded.name, &loaded.text, &warnings, &more);
+    if failed {
+        return Err(Failure);
+    }
+    let n_warn = warnings.len() + more.total() + score.warnings.len();
+    let duration = durations.get(&score.start).copied().unwrap_or(total);
     let _ = writeln!(
         out,
         "{}: ok: {} action{}, plays `{}` ({:.3} s), {} warning{}",

@@ -13,24 +13,28 @@ pub(crate) struct PosesArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Frames per second (0 < N <= 1000).
-    #[arg(long, value_parser = parse_fps)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_fps)]
     fps: f32,
     /// Also give each listed joint's world position ("position": [x, y, z], metres, on the
-    /// canonical H-Anim skeleton with default joint centres).
+    /// avatar's skeleton: the embedded default avatar's unless --avatar).
     #[arg(long)]
     world: bool,
+    /// List every joint of the avatar, not only those the script moves (with --world: the
+    /// whole posed skeleton).
+    #[arg(long)]
+    all_joints: bool,
 }
 
 #[derive(Serialize)]
 struct PosesJson<'a> {
     fps: f32,
-    duration: f32,
+    duration: f64,
     frames: Vec<FrameJson<'a>>,
 }
 
 #[derive(Serialize)]
 struct FrameJson<'a> {
-    t: f32,
+    t: f64,
     joints: BTreeMap<&'a str, JointJson>,
 }
 
@@ -45,7 +49,11 @@ struct JointJson {
 pub(crate) fn run(args: &PosesArgs) -> Result<ExitCode, Failure> {
     let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
     let skeleton = &avatar.skeleton;
-    let moved: Vec<usize> = tl.moved_joints().collect();
+    let moved: Vec<usize> = if args.all_joints {
+        (0..skeleton.len()).collect()
+    } else {
+        tl.moved_joints().collect()
+    };
     let mut pose = skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
     let stdout = std::io::stdout();
@@ -71,13 +79,16 @@ pub(crate) fn run(args: &PosesArgs) -> Result<ExitCode, Failure> {
                     )
                 })
                 .collect();
-            frames.push(FrameJson { t, joints });
+            frames.push(FrameJson {
+                t: seconds_json(t),
+                joints,
+            });
         }
         write_json(
             &mut out,
             &PosesJson {
                 fps: args.fps,
-                duration: tl.duration(),
+                duration: seconds_json(tl.duration()),
                 frames,
             },
         )?;

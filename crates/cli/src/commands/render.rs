@@ -16,31 +16,33 @@ pub(crate) struct RenderArgs {
     #[arg(short = 'o', long = "output")]
     out: Option<PathBuf>,
     /// Frames per second (0 < N <= 240).
-    #[arg(long, default_value_t = 30.0, value_parser = parse_render_fps)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 30.0, value_parser = parse_render_fps)]
     fps: f32,
     /// Frame size WIDTHxHEIGHT (16..=8192 each).
-    #[arg(long, default_value = "640x480", value_parser = parse_size)]
+    #[arg(long, allow_hyphen_values = true, default_value = "640x480", value_parser = parse_size)]
     size: (u32, u32),
-    /// Camera preset: front, left, right, three-quarter or top.
-    #[arg(long, default_value = "front")]
+    /// Camera preset: signing (head to hips, the face at least a fifth of the frame),
+    /// signing-3q (the same from slightly to the avatar's right), front, left, right,
+    /// three-quarter or top (these frame the whole signing space from the waist up).
+    #[arg(long, default_value = "signing")]
     camera: String,
     /// Explicit camera position x,y,z (metres); overrides --camera.
-    #[arg(long, value_parser = parse_vec3, requires = "look_at")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, requires = "look_at")]
     camera_pos: Option<[f32; 3]>,
     /// Point the explicit camera looks at, x,y,z.
-    #[arg(long, value_parser = parse_vec3, requires = "camera_pos")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, requires = "camera_pos")]
     look_at: Option<[f32; 3]>,
     /// Vertical field of view of the camera, degrees (1..=170).
-    #[arg(long, value_parser = parse_fov)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_fov)]
     fov: Option<f32>,
     /// For a single .png: the time in seconds (default: the middle of the animation).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", value_parser = parse_at)]
     at: Option<f32>,
     /// Also write a contact sheet (a grid of frames with time stamps) to this PNG.
     #[arg(long)]
     contact_sheet: Option<PathBuf>,
     /// Rendering threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     threads: Option<usize>,
     /// GIF: how colours between the palette's 255 show: `ordered` (an 8x8 Bayer pattern,
     /// smooth gradients) or `none` (each pixel its nearest palette colour).
@@ -90,7 +92,9 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         eprintln!("error: writing video needs ffmpeg, which is not installed (Debian: apt-get install ffmpeg); write .gif or .png instead");
         return Err(Failure);
     }
-    let (_loaded, _action, avatar, tl) = compile_script(&args.script)?;
+    let (_loaded, _action, mut avatar, tl) = compile_script(&args.script)?;
+    // A file of joints and sites only is drawn as its skeleton (its load said so).
+    avatar::figure::add_skeleton_figure(&mut avatar);
     let (w, h) = args.size;
     let aspect = w as f32 / h as f32;
     let mut camera = match (args.camera_pos, args.look_at) {
@@ -115,10 +119,10 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
     if let Some(f) = args.fov {
         camera.fov_y = f.to_radians();
     }
-    let times: Vec<f32> = match out_kind {
+    let times: Vec<f64> = match out_kind {
         Some(OutKind::Png) => vec![args
             .at
-            .unwrap_or(tl.duration() * 0.5)
+            .map_or(tl.duration() * 0.5, f64::from)
             .clamp(0.0, tl.duration())],
         _ => tl.frame_times(args.fps).collect(),
     };
@@ -177,13 +181,13 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         }
     }
     if let Some(sheet) = &args.contact_sheet {
-        let (sheet_times, sheet_frames): (Vec<f32>, Vec<render::Image>) = if !kept.is_empty() {
+        let (sheet_times, sheet_frames): (Vec<f64>, Vec<render::Image>) = if !kept.is_empty() {
             kept.into_iter().map(|(i, img)| (times[i], img)).unzip()
         } else {
             // No animation was written (only the sheet, or one PNG): draw just the sheet's
             // frames — its picks of the animation, or 12 across the sign.
-            let t: Vec<f32> = if sheet_picks.is_empty() {
-                (0..12).map(|k| tl.duration() * k as f32 / 11.0).collect()
+            let t: Vec<f64> = if sheet_picks.is_empty() {
+                (0..12).map(|k| tl.duration() * k as f64 / 11.0).collect()
             } else {
                 sheet_picks.iter().map(|&i| times[i]).collect()
             };
@@ -197,7 +201,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
         };
         let list: Vec<(f32, &render::Image)> = sheet_times
             .iter()
-            .copied()
+            .map(|&t| t as f32)
             .zip(sheet_frames.iter())
             .collect();
         let cols = if list.len() >= 9 { 4 } else { 3 };
@@ -215,7 +219,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
 fn stream_frames(
     target: render::stream::Target<'_>,
     (avatar, tl, camera): (&Avatar, &Timeline, &render::Camera),
-    times: &[f32],
+    times: &[f64],
     size: (u32, u32),
     threads: usize,
     keep: impl Fn(usize) -> bool + Sync,
@@ -262,7 +266,7 @@ fn render_frames(
     avatar: &Avatar,
     tl: &Timeline,
     camera: &render::Camera,
-    times: &[f32],
+    times: &[f64],
     size: (u32, u32),
     threads: usize,
 ) -> std::io::Result<Vec<render::Image>> {

@@ -2,7 +2,7 @@
 
 use crate::args::*;
 use crate::input::*;
-use animator::{compile, CompileOptions, LimitTable, Timeline};
+use animator::{LimitTable, Timeline};
 use avatar::Avatar;
 use clap::Args;
 use std::path::PathBuf;
@@ -13,13 +13,18 @@ pub(crate) struct ViewArgs {
     #[command(flatten)]
     script: ScriptArgs,
     /// Window size WIDTHxHEIGHT.
-    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    #[arg(long, allow_hyphen_values = true, default_value = "800x600", value_parser = parse_size)]
     size: (u32, u32),
     /// For automated tests: save the window's content as PNG after --frames frames and quit.
     #[arg(long)]
     screenshot: Option<PathBuf>,
     /// With --screenshot: how many frames to show first.
-    #[arg(long, default_value_t = 5, requires = "screenshot")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value_t = 5,
+        requires = "screenshot"
+    )]
     frames: u32,
     /// How to draw: `gpu` (wgpu on any adapter, Mesa's software lavapipe/llvmpipe
     /// included), `cpu` (Gebaar's CPU renderer through softbuffer), or `auto` (wgpu on a
@@ -28,37 +33,52 @@ pub(crate) struct ViewArgs {
     #[arg(long, default_value = "auto", value_parser = parse_renderer)]
     renderer: viewer::Renderer,
     /// Start paused at this time (seconds) instead of playing from the start.
-    #[arg(long, value_name = "SECONDS", value_parser = parse_at)]
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS", value_parser = parse_at)]
     at: Option<f32>,
 }
 
 pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
     let script = args.script;
+    one_stdin(&[Some(&script.script), script.avatar.as_deref()])?;
+    // Standard input is read once (and kept for reloads); files are watched.
     let mut watch = vec![script.script.clone()];
     if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
         watch.push(a);
     }
+    watch.retain(|p| !bounded::is_stdin(p));
     let title = format!("gebaar view {}", display_name(&script.script));
     let loader: viewer::Loader = Box::new(move || {
         // The same loading as the other commands; its messages become the window's.
         let mut text = Vec::new();
+        let mut score_spans = Vec::new();
         let result = (|| -> Result<(Avatar, Timeline), Failure> {
             let loaded = load(&script.script, &mut text)?;
+            score_spans = played_parts(&loaded.score);
             print_diagnostics(
                 &mut text,
                 &loaded.name,
                 &loaded.text,
                 loaded.score.warnings.iter(),
             );
-            let avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            let mut avatar = load_avatar(script.avatar.as_deref(), &mut text)?;
+            avatar::figure::add_skeleton_figure(&mut avatar);
             let limits = LimitTable::anatomical();
-            let opts = CompileOptions {
-                limits: Some(&limits),
-                action: None,
-            };
-            match compile(&loaded.score, &avatar.skeleton, &opts) {
+            let mut body = None;
+            match compile_for(
+                &loaded.score,
+                &avatar,
+                &limits,
+                loaded.score.start,
+                &mut body,
+            ) {
                 Ok(tl) => {
-                    print_diagnostics(&mut text, &loaded.name, &loaded.text, tl.warnings().iter());
+                    print_report(
+                        &mut text,
+                        &loaded.name,
+                        &loaded.text,
+                        tl.warnings(),
+                        tl.more_warnings(),
+                    );
                     Ok((avatar, tl))
                 }
                 Err(e) => {
@@ -76,10 +96,12 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
         match result {
             Ok((avatar, timeline)) => {
                 eprint!("{text}");
+                let spans = sign_spans(&score_spans, timeline.duration() as f32);
                 Ok(viewer::Scene {
                     avatar,
                     timeline,
                     messages: headlines,
+                    spans,
                 })
             }
             Err(Failure) => {
@@ -106,4 +128,36 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
             Err(Failure)
         }
     }
+}
+
+/// Duration of a node of the animation queue (seconds).
+fn node_duration(n: &notation::Node) -> f32 {
+    use notation::Node;
+    match n {
+        Node::Seq(b) => b.children.iter().map(node_duration).sum(),
+        Node::Par(b) => b.children.iter().map(node_duration).fold(0.0, f32::max),
+        Node::Action(a) => a.duration as f32,
+    }
+}
+
+/// The played action's name, and its parts when it is a sequence: (name, start, end).
+fn played_parts(score: &notation::Score) -> Vec<(String, f32, f32)> {
+    let (l, a) = score.start;
+    let Some(action) = score.libraries.get(l).and_then(|l| l.actions.get(a)) else {
+        return Vec::new();
+    };
+    let name = action.name.clone().unwrap_or_else(|| "(unnamed)".into());
+    let d = node_duration(&action.body);
+    vec![(name, 0.0, d)]
+}
+
+fn sign_spans(parts: &[(String, f32, f32)], duration: f32) -> Vec<viewer::SignSpan> {
+    parts
+        .iter()
+        .map(|(n, a, b)| viewer::SignSpan {
+            name: n.clone(),
+            start: a.min(duration),
+            end: b.min(duration),
+        })
+        .collect()
 }
