@@ -1280,7 +1280,7 @@ fn plain_digits(s: &str) -> Option<(bool, u64, usize)> {
     let (mut m, mut digits, mut decimals, mut point) = (0u64, 0usize, 0usize, false);
     for &c in b {
         match c {
-            b'0'..=b'9' => {
+            b'0'..=b'9' if digits < 18 => {
                 m = m * 10 + (c - b'0') as u64;
                 digits += 1;
                 decimals += point as usize;
@@ -1289,7 +1289,7 @@ fn plain_digits(s: &str) -> Option<(bool, u64, usize)> {
             _ => return None,
         }
     }
-    (digits > 0 && digits <= 18).then_some((neg, m, decimals))
+    (digits > 0).then_some((neg, m, decimals))
 }
 
 /// A plain decimal as `f64`, exactly as `str::parse` gives it: the digits and the power of
@@ -1419,6 +1419,7 @@ mod tests {
             "0.1",
             "-0.100",
             "123456789012345678",
+            "1234567890123456789012345",
             "3.14159265358979",
             "16777217",
             "0.30000000000000004",
