@@ -143,15 +143,47 @@ fn remove(path: &Path) {
     }
 }
 
-/// A generated input, made once (kept between bench runs).
-fn generated(dir: &Path, name: &str, make: impl FnOnce() -> String) -> PathBuf {
+/// A generated input, made once (kept between bench runs) by a child process (this bench
+/// run again with `GEBAAR_BENCH_MAKE`), so that this process stays small: a child's peak
+/// memory as `wait4` reports it starts from its parent's, whose memory it shares until it
+/// starts the command.
+fn generated(dir: &Path, name: &str) -> PathBuf {
     let p = dir.join(name);
     if !p.is_file() {
-        let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, make()).unwrap();
-        std::fs::rename(&tmp, &p).unwrap();
+        let ok = Command::new(std::env::current_exe().unwrap())
+            .env("GEBAAR_BENCH_MAKE", name)
+            .arg(dir)
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(ok && p.is_file(), "cannot generate {name}");
     }
     p
+}
+
+/// The inputs `generated` makes, by name.
+const LOA4: &str = "synthetic-loa4-57mb.wrl";
+const LOA3: &str = "synthetic-loa3-48mb.wrl";
+const X3D: &str = "synthetic-loa4.x3d";
+const SCRIPT: &str = "synthetic-10mb.signstep.xml";
+const SHORT: &str = "short-turns-10mb.signstep.xml";
+
+/// In the child `generated` starts: writes input `name` into `dir`.
+fn make(name: &str, dir: &Path) {
+    let text = match name {
+        LOA4 => avatar::synthetic::vrml(50 << 20, 4),
+        LOA3 => avatar::synthetic::vrml(42_700_000, 3),
+        X3D => {
+            let (a, _) = avatar::load_path(&generated(dir, LOA4), avatar::Limits::default())
+                .unwrap_or_else(|(d, _)| panic!("{d}"));
+            avatar::write_x3d::to_x3d(&a)
+        }
+        SCRIPT => notation::signstep::synthetic_script(10 << 20),
+        SHORT => short_turns(10_700_000),
+        _ => panic!("no input {name}"),
+    };
+    let tmp = dir.join(format!(".{name}.tmp"));
+    std::fs::write(&tmp, text).unwrap();
+    std::fs::rename(&tmp, dir.join(name)).unwrap();
 }
 
 /// A SignSTEP script of about `bytes` bytes: one action of short turns, one a line, each
@@ -296,17 +328,9 @@ fn cases(gebaar: &Path, dir: &Path) -> Vec<Case> {
     );
 
     // Avatars.
-    let loa4 = generated(dir, "synthetic-loa4-57mb.wrl", || {
-        avatar::synthetic::vrml(50 << 20, 4)
-    });
-    let loa3 = generated(dir, "synthetic-loa3-48mb.wrl", || {
-        avatar::synthetic::vrml(42_700_000, 3)
-    });
-    let x3d = generated(dir, "synthetic-loa4.x3d", || {
-        let (a, _) = avatar::load_path(&loa4, avatar::Limits::default())
-            .unwrap_or_else(|(d, _)| panic!("{d}"));
-        avatar::write_x3d::to_x3d(&a)
-    });
+    let loa4 = generated(dir, LOA4);
+    let loa3 = generated(dir, LOA3);
+    let x3d = generated(dir, X3D);
     let coin = coin_reader(dir);
     for (name, file) in [("loa4-57mb", &loa4), ("loa3-48mb", &loa3)] {
         let bytes = size_of(file);
@@ -340,12 +364,8 @@ fn cases(gebaar: &Path, dir: &Path) -> Vec<Case> {
     });
 
     // Scripts.
-    let synthetic = generated(dir, "synthetic-10mb.signstep.xml", || {
-        notation::signstep::synthetic_script(10 << 20)
-    });
-    let short = generated(dir, "short-turns-10mb.signstep.xml", || {
-        short_turns(10_700_000)
-    });
+    let synthetic = generated(dir, SCRIPT);
+    let short = generated(dir, SHORT);
     for (name, file) in [("synthetic-10mb", &synthetic), ("short-turns-10mb", &short)] {
         cases.push(Case {
             name: format!("check-{name}"),
@@ -409,6 +429,11 @@ fn row(case: &Case, who: &str, runs: &[Run], size: Option<u64>) -> (String, bool
 }
 
 fn main() {
+    if let Some(name) = std::env::var_os("GEBAAR_BENCH_MAKE") {
+        let dir = PathBuf::from(std::env::args_os().nth(1).expect("a folder"));
+        make(&name.to_string_lossy(), &dir);
+        return;
+    }
     let filters: Vec<String> = std::env::args()
         .skip(1)
         .filter(|a| !a.starts_with("--"))
