@@ -207,7 +207,7 @@ fn short_turns(bytes: usize) -> String {
     let mut n = 0usize;
     while s.len() < bytes {
         let k = n / PARTS.len();
-        let angle = if k % 2 == 0 { 0.1 } else { -0.1 };
+        let angle = if k.is_multiple_of(2) { 0.1 } else { -0.1 };
         s.push_str(&format!(
             "<turn part=\"{}\"><rotation axis=\"{}\" angle=\"{angle:.3}\"/><speed value=\"{}\"/></turn>\n",
             PARTS[n % PARTS.len()],

@@ -217,8 +217,7 @@ pub fn animation<S>(
         let _stop = StopOnPanic(&shared);
         let result = write_in_order(
             target,
-            size,
-            frames,
+            job,
             palette.as_ref(),
             &rx,
             &keep,
@@ -343,8 +342,7 @@ impl Drop for StopOnPanic<'_> {
 /// each frame's buffer back once it is written.
 fn write_in_order(
     target: Target<'_>,
-    size: (u32, u32),
-    frames: usize,
+    Job { frames, size, .. }: Job,
     palette: Option<&Palette>,
     rx: &std::sync::mpsc::Receiver<Done>,
     keep: &(impl Fn(usize) -> bool + Sync),

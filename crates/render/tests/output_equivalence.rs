@@ -186,15 +186,18 @@ fn ordered_dithering_keeps_local_means_and_the_same_file_on_any_thread_count() {
     for (p, f) in d.pictures.iter().zip(&frames) {
         for by in 0..(H as usize / 8) {
             for bx in 0..(W as usize / 8) {
-                for k in 0..3 {
-                    let (mut a, mut b) = (0f64, 0f64);
-                    for y in by * 8..by * 8 + 8 {
-                        for x in bx * 8..bx * 8 + 8 {
-                            let i = y * W as usize + x;
-                            a += p[i][k] as f64;
-                            b += rgb(f, i)[k] as f64;
+                let (mut a, mut b) = ([0f64; 3], [0f64; 3]);
+                for y in by * 8..by * 8 + 8 {
+                    for x in bx * 8..bx * 8 + 8 {
+                        let i = y * W as usize + x;
+                        let drawn = rgb(f, i);
+                        for k in 0..3 {
+                            a[k] += p[i][k] as f64;
+                            b[k] += drawn[k] as f64;
                         }
                     }
+                }
+                for (a, b) in a.iter().zip(&b) {
                     worst = worst.max((a - b).abs() / 64.0);
                 }
             }
