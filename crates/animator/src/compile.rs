@@ -247,6 +247,7 @@ fn assemble(
         joints,
         schedule,
         tracks,
+        index: crate::timeline::index_of(&segments),
         segments,
         keys,
         warnings: warnings.kept,

@@ -13,6 +13,7 @@ mod model;
 pub mod proportions;
 pub mod rest_pose;
 mod scene;
+pub mod synthetic;
 pub mod texture;
 pub mod values;
 mod vrml;

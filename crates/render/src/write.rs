@@ -21,16 +21,31 @@ fn beside(path: &Path, name: impl Fn(&str) -> String) -> std::path::PathBuf {
     dir.join(name(&file))
 }
 
-/// Writes through a temporary file and renames it into place.
+/// Writes through a temporary file, flushes it to disk and renames it into place.
 pub fn atomically(
     path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    replace(path, true, write)
+}
+
+/// Writes through a temporary file and renames it into place; `sync` flushes the file to
+/// disk first.  Frames of a PNG folder are not flushed one by one (a flush took 4.5 ms a
+/// file on the project's machine, more than drawing and compressing a frame): like any
+/// ordinary file they reach the disk when the system writes them back, and a frame
+/// appears under its name only once it is completely written.
+pub(crate) fn replace(
+    path: &Path,
+    sync: bool,
     write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let tmp = beside(path, |name| format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         write(&mut f)?;
-        f.sync_all()?;
+        if sync {
+            f.sync_all()?;
+        }
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
@@ -39,19 +54,84 @@ pub fn atomically(
     result
 }
 
-pub(crate) fn png_bytes(img: &Image, out: &mut impl Write) -> std::io::Result<()> {
+/// How hard PNG files are compressed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngCompression {
+    /// fdeflate with the Paeth filter: about 2 ms for a 640×480 frame, files about 20 %
+    /// larger than `Balanced`.
+    #[default]
+    Fast,
+    /// zlib level 6 with the Sub filter: about 12× slower than `Fast`.
+    Balanced,
+    /// zlib level 9 with the Sub filter: the smallest files, about twice `Balanced`'s time.
+    Best,
+}
+
+impl PngCompression {
+    /// The names the command line takes.
+    pub const NAMES: [&'static str; 3] = ["fast", "balanced", "best"];
+
+    /// By name (`fast`, `balanced`, `best`).
+    pub fn from_name(name: &str) -> Option<PngCompression> {
+        match name {
+            "fast" => Some(PngCompression::Fast),
+            "balanced" => Some(PngCompression::Balanced),
+            "best" => Some(PngCompression::Best),
+            _ => None,
+        }
+    }
+}
+
+/// `img` as a PNG: RGB when every pixel is opaque (it decodes to the same RGBA pixels),
+/// else RGBA.
+pub(crate) fn png_bytes(
+    img: &Image,
+    compression: PngCompression,
+    out: &mut impl Write,
+) -> std::io::Result<()> {
+    let opaque = img.rgba.chunks_exact(4).all(|p| p[3] == 255);
     let mut enc = png::Encoder::new(out, img.width, img.height);
-    enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
+    let (deflate, filter) = match compression {
+        PngCompression::Fast => (
+            png::DeflateCompression::FdeflateUltraFast,
+            png::Filter::Paeth,
+        ),
+        PngCompression::Balanced => (png::DeflateCompression::Level(6), png::Filter::Sub),
+        PngCompression::Best => (png::DeflateCompression::Level(9), png::Filter::Sub),
+    };
+    enc.set_deflate_compression(deflate);
+    enc.set_filter(filter);
+    let rgb: Vec<u8>;
+    let data: &[u8] = if opaque {
+        enc.set_color(png::ColorType::Rgb);
+        rgb = img
+            .rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        &rgb
+    } else {
+        enc.set_color(png::ColorType::Rgba);
+        &img.rgba
+    };
     let mut w = enc.write_header().map_err(std::io::Error::other)?;
-    w.write_image_data(&img.rgba)
-        .map_err(std::io::Error::other)?;
+    w.write_image_data(data).map_err(std::io::Error::other)?;
     w.finish().map_err(std::io::Error::other)
 }
 
-/// One PNG.
+/// One PNG (compressed `Fast`).
 pub fn png(path: &Path, img: &Image) -> std::io::Result<()> {
-    atomically(path, |f| png_bytes(img, &mut std::io::BufWriter::new(f)))
+    png_with(path, img, PngCompression::Fast)
+}
+
+/// One PNG, compressed as asked.
+pub fn png_with(path: &Path, img: &Image, compression: PngCompression) -> std::io::Result<()> {
+    atomically(path, |f| {
+        let mut w = std::io::BufWriter::new(f);
+        png_bytes(img, compression, &mut w)?;
+        w.flush()
+    })
 }
 
 /// Reads a PNG (RGBA or RGB, 8 bits) back, for reference-image tests.
@@ -100,24 +180,35 @@ fn from_memory(target: Target<'_>, frames: &[Image], threads: usize) -> std::io:
 }
 
 /// A folder of numbered PNGs (`frame_00000.png`, ...).
-pub fn png_sequence(dir: &Path, frames: &[Image]) -> std::io::Result<Vec<PathBuf>> {
-    from_memory(Target::Folder { path: dir }, frames, 1)?;
+pub fn png_sequence(
+    dir: &Path,
+    frames: &[Image],
+    compression: PngCompression,
+) -> std::io::Result<Vec<PathBuf>> {
+    from_memory(
+        Target::Folder {
+            path: dir,
+            compression,
+        },
+        frames,
+        1,
+    )?;
     Ok((0..frames.len())
         .map(|i| dir.join(format!("frame_{i:05}.png")))
         .collect())
 }
 
-/// An animated, looping GIF at `fps`.  `speed` is the gif crate's quantiser speed
-/// (1 best … 30 fastest).  Frames are quantised and LZW-compressed on `threads` threads
+/// An animated, looping GIF at `fps` with one palette for all frames (see
+/// [`stream`]).  Frames are mapped to the palette and LZW-compressed on `threads` threads
 /// and written in order: the file is the same whatever the thread count.
 pub fn gif(
     path: &Path,
     frames: &[Image],
     fps: f32,
-    speed: i32,
+    dither: crate::quantize::Dither,
     threads: usize,
 ) -> std::io::Result<()> {
-    from_memory(Target::Gif { path, fps, speed }, frames, threads)
+    from_memory(Target::Gif { path, fps, dither }, frames, threads)
 }
 
 /// Whether `ffmpeg` can be run.
@@ -130,22 +221,64 @@ pub fn ffmpeg_available() -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as raw RGBA.
+/// MP4 (H.264) or WebM (VP9) through ffmpeg, frames piped as YUV 4:2:0.
 pub fn video(path: &Path, frames: &[Image], fps: f32) -> std::io::Result<()> {
     from_memory(Target::Video { path, fps }, frames, 1)
 }
 
-/// An ffmpeg process encoding raw RGBA frames into a temporary file beside the video.
+/// `img` as YUV 4:2:0 for video, cropped to even width and height: the Y plane, then
+/// Cb and Cr (each 2×2 block's mean colour), BT.601 limited range — the conversion ffmpeg
+/// makes by default for `rgba` to `yuv420p`.
+pub(crate) fn yuv420(img: &Image, out: &mut Vec<u8>) {
+    let (w, h) = (img.width as usize & !1, img.height as usize & !1);
+    let stride = img.width as usize * 4;
+    out.clear();
+    out.resize(w * h * 3 / 2, 0);
+    let (y_plane, chroma) = out.split_at_mut(w * h);
+    let (cb_plane, cr_plane) = chroma.split_at_mut(w * h / 4);
+    // 16-bit fixed-point BT.601 coefficients (×65536).
+    let luma = |r: i32, g: i32, b: i32| {
+        ((16829 * r + 33039 * g + 6416 * b + (16 << 16) + 32768) >> 16) as u8
+    };
+    for cy in 0..h / 2 {
+        let rows = [
+            &img.rgba[(2 * cy) * stride..(2 * cy) * stride + 4 * w],
+            &img.rgba[(2 * cy + 1) * stride..(2 * cy + 1) * stride + 4 * w],
+        ];
+        for (k, row) in rows.iter().enumerate() {
+            let ys = &mut y_plane[(2 * cy + k) * w..(2 * cy + k + 1) * w];
+            for (y, p) in ys.iter_mut().zip(row.chunks_exact(4)) {
+                *y = luma(p[0] as i32, p[1] as i32, p[2] as i32);
+            }
+        }
+        let cbs = &mut cb_plane[cy * w / 2..(cy + 1) * w / 2];
+        let crs = &mut cr_plane[cy * w / 2..(cy + 1) * w / 2];
+        for (cx, (cb, cr)) in cbs.iter_mut().zip(crs.iter_mut()).enumerate() {
+            let (a, b) = (&rows[0][8 * cx..8 * cx + 8], &rows[1][8 * cx..8 * cx + 8]);
+            let sum = |k: usize| a[k] as i32 + a[k + 4] as i32 + b[k] as i32 + b[k + 4] as i32;
+            let (r, g, bl) = (sum(0), sum(1), sum(2));
+            // Sums of four: the shift is 18 bits.
+            *cb = ((-9714 * r - 19071 * g + 28784 * bl + (128 << 18) + (1 << 17)) >> 18) as u8;
+            *cr = ((28784 * r - 24103 * g - 4681 * bl + (128 << 18) + (1 << 17)) >> 18) as u8;
+        }
+    }
+}
+
+/// An ffmpeg process encoding YUV 4:2:0 frames into a temporary file beside the video.
 pub(crate) struct Video {
     child: std::process::Child,
     stdin: Option<std::process::ChildStdin>,
     tmp: PathBuf,
     path: PathBuf,
-    size: (u32, u32),
+    frame_bytes: usize,
 }
 
-/// Starts ffmpeg for a video of `size` at `fps` (H.264 in MP4, or VP9 in WebM by the
-/// extension), written to a temporary name and renamed into place by [`Video::finish`].
+/// Starts ffmpeg for a video of `size` (cropped to even sides) at `fps`: H.264 in MP4
+/// (x264 `veryfast`, CRF 20) or VP9 in WebM (libvpx real-time mode at speed 6, CRF 28:
+/// the same PSNR as its default two-pass-quality mode at CRF 32, in a tenth of the time)
+/// by the extension, on two encoder threads (a fixed number, so the file is the same on
+/// every machine), written to a temporary name and renamed into place by
+/// [`Video::finish`].
 pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::Result<Video> {
     let ext = path
         .extension()
@@ -153,7 +286,20 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
         .unwrap_or("")
         .to_ascii_lowercase();
     let codec: &[&str] = match ext.as_str() {
-        "webm" => &["-c:v", "libvpx-vp9", "-b:v", "0", "-crf", "32"],
+        "webm" => &[
+            "-c:v",
+            "libvpx-vp9",
+            "-b:v",
+            "0",
+            "-crf",
+            "28",
+            "-deadline",
+            "realtime",
+            "-cpu-used",
+            "6",
+            "-row-mt",
+            "1",
+        ],
         _ => &["-c:v", "libx264", "-preset", "veryfast", "-crf", "20"],
     };
     // The extension stays last: ffmpeg picks the container by it.
@@ -167,21 +313,20 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
             "-f",
             "rawvideo",
             "-pix_fmt",
-            "rgba",
+            "yuv420p",
             "-s",
-            &format!("{}x{}", size.0, size.1),
+            &format!("{w}x{h}"),
             "-r",
             &fps.to_string(),
             "-i",
             "-",
         ])
-        .args(["-vf", &format!("crop={w}:{h}:0:0")])
         .args(codec)
         .args([
             "-pix_fmt",
             "yuv420p",
             "-threads",
-            "1",
+            "2",
             "-fflags",
             "+bitexact",
             "-flags:v",
@@ -202,18 +347,18 @@ pub(crate) fn ffmpeg_video(path: &Path, size: (u32, u32), fps: f32) -> std::io::
         stdin,
         tmp,
         path: path.to_path_buf(),
-        size,
+        frame_bytes: w as usize * h as usize * 3 / 2,
     })
 }
 
 impl Video {
-    /// Sends one frame (of the video's size) to ffmpeg.
-    pub(crate) fn frame(&mut self, img: &Image) -> std::io::Result<()> {
-        if (img.width, img.height) != self.size {
+    /// Sends one frame (YUV 4:2:0 of the video's size, from [`yuv420`]) to ffmpeg.
+    pub(crate) fn frame(&mut self, yuv: &[u8]) -> std::io::Result<()> {
+        if yuv.len() != self.frame_bytes {
             return Err(std::io::Error::other("frames of different sizes"));
         }
         match &mut self.stdin {
-            Some(s) => s.write_all(&img.rgba),
+            Some(s) => s.write_all(yuv),
             None => Err(std::io::Error::other("ffmpeg's input is closed")),
         }
     }
@@ -305,8 +450,9 @@ mod tests {
             dir.join(format!("gebaar-gif-1-{id}.gif")),
             dir.join(format!("gebaar-gif-3-{id}.gif")),
         );
-        gif(&one, &frames, 10.0, 10, 1).unwrap();
-        gif(&many, &frames, 10.0, 10, 3).unwrap();
+        let d = crate::quantize::Dither::Ordered;
+        gif(&one, &frames, 10.0, d, 1).unwrap();
+        gif(&many, &frames, 10.0, d, 3).unwrap();
         let (a, b) = (std::fs::read(&one).unwrap(), std::fs::read(&many).unwrap());
         assert!(a == b, "the files differ");
         let mut opts = ::gif::DecodeOptions::new();

@@ -21,8 +21,8 @@ pub(crate) struct CheckArgs {
 
 pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    // Buffered: a script with thousands of warnings is not written a line at a time.
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     let loaded = load(&args.script, &mut out)?;
     let score = &loaded.score;
     print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
@@ -78,5 +78,6 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         n_warn,
         if n_warn == 1 { "" } else { "s" }
     );
+    let _ = out.flush();
     Ok(ExitCode::SUCCESS)
 }
