@@ -27,8 +27,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static A: Counting = Counting;
 
+/// The tests of this file run one at a time: the allocation counter is global.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn sampling_does_not_allocate() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/signs/home.signstep.xml"
@@ -53,6 +57,41 @@ fn sampling_does_not_allocate() {
     for i in 0..1000 {
         tl.sample(i as f64 * 0.004, &mut pose);
         skeleton.world_transforms(&pose, &mut world);
+    }
+    let after = ALLOCS.load(Ordering::Relaxed);
+    assert_eq!(after - before, 0, "sampling allocated");
+}
+
+/// A resolved SiGML sign (keyed curves from the goals) samples without allocating too.
+#[test]
+fn sampling_a_resolved_sigml_sign_does_not_allocate() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/signs/think.sigml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let score = notation::sigml::Sigml.parse("think", &text).unwrap();
+    let a = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&a);
+    let limits = LimitTable::anatomical();
+    let tl = compile(
+        &score,
+        &a.skeleton,
+        &CompileOptions {
+            limits: Some(&limits),
+            action: None,
+            body: Some(&body),
+        },
+    )
+    .unwrap();
+    assert!(!tl.goal_report().contacts.is_empty());
+    let mut pose = a.skeleton.neutral_pose();
+    let mut world = vec![hanim::Affine3A::IDENTITY; a.skeleton.len()];
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for i in 0..1000 {
+        tl.sample(i as f64 * 0.0015, &mut pose);
+        a.skeleton.world_transforms(&pose, &mut world);
     }
     let after = ALLOCS.load(Ordering::Relaxed);
     assert_eq!(after - before, 0, "sampling allocated");
