@@ -24,6 +24,20 @@ pub(crate) struct CoverageArgs {
     /// Print JSON instead of a report.
     #[arg(long)]
     json: bool,
+    /// Threads that realise the signs (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+/// A sign read from the inputs: already judged (it could not be read or parsed), or to be
+/// realised.
+enum Job {
+    Done(SignJson),
+    Sign {
+        file: String,
+        gloss: String,
+        score: Score,
+    },
 }
 
 #[derive(Serialize)]
@@ -122,51 +136,30 @@ pub(crate) fn run(args: &CoverageArgs) -> Result<ExitCode, Failure> {
         }
     };
     let limits = LimitTable::anatomical();
-    let mut body = None;
-    let mut signs: Vec<SignJson> = Vec::new();
-    let compile_one =
-        |file: &str, gloss: String, score: &Score, body: &mut Option<hanim::Body>| -> SignJson {
-            let mut errors = Vec::new();
-            for (li, lib) in score.libraries.iter().enumerate() {
-                for (ai, a) in lib.actions.iter().enumerate() {
-                    if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
-                        continue;
-                    }
-                    if let Err(d) = compile_for(score, &avatar, &limits, (li, ai), body) {
-                        errors.extend(d.iter().map(error_json));
-                    }
-                }
-            }
-            SignJson {
-                file: file.to_string(),
-                gloss,
-                ok: errors.is_empty(),
-                errors,
-            }
-        };
+    let mut jobs: Vec<Job> = Vec::new();
     for path in &list {
         let name = display_name(path);
         let text = match read_text(path) {
             Ok(t) => t,
             Err(d) => {
-                signs.push(SignJson {
+                jobs.push(Job::Done(SignJson {
                     file: name.clone(),
                     gloss: String::new(),
                     ok: false,
                     errors: vec![error_json(&d.with_kind("file"))],
-                });
+                }));
                 continue;
             }
         };
         let Some(parser) = notation::detect(Some(path), &text) else {
             let d =
                 Diagnostic::error(None, "cannot tell which notation this is").with_kind("notation");
-            signs.push(SignJson {
+            jobs.push(Job::Done(SignJson {
                 file: name.clone(),
                 gloss: String::new(),
                 ok: false,
                 errors: vec![error_json(&d)],
-            });
+            }));
             continue;
         };
         let mut includes = FileIncludes::new(path);
@@ -181,37 +174,116 @@ pub(crate) fn run(args: &CoverageArgs) -> Result<ExitCode, Failure> {
                 Ok(list) => {
                     for s in list {
                         match s.result {
-                            Ok(score) => {
-                                signs.push(compile_one(&s.source, s.name, &score, &mut body))
-                            }
-                            Err(errs) => signs.push(SignJson {
+                            Ok(score) => jobs.push(Job::Sign {
+                                file: s.source,
+                                gloss: s.name,
+                                score,
+                            }),
+                            Err(errs) => jobs.push(Job::Done(SignJson {
                                 file: s.source,
                                 gloss: s.name,
                                 ok: false,
                                 errors: errs.iter().map(error_json).collect(),
-                            }),
+                            })),
                         }
                     }
                 }
-                Err(d) => signs.push(SignJson {
+                Err(d) => jobs.push(Job::Done(SignJson {
                     file: name.clone(),
                     gloss: String::new(),
                     ok: false,
                     errors: d.iter().map(error_json).collect(),
-                }),
+                })),
             }
         } else {
             match parser.parse_with(&name, &text, &mut includes) {
                 Ok(score) => {
                     let gloss = score.played().name.clone().unwrap_or_default();
-                    signs.push(compile_one(&name, gloss, &score, &mut body));
+                    jobs.push(Job::Sign {
+                        file: name.clone(),
+                        gloss,
+                        score,
+                    });
                 }
-                Err(d) => signs.push(SignJson {
+                Err(d) => jobs.push(Job::Done(SignJson {
                     file: name.clone(),
                     gloss: String::new(),
                     ok: false,
                     errors: d.iter().map(error_json).collect(),
-                }),
+                })),
+            }
+        }
+    }
+    // The body once, when a sign has goals; then the signs realised on all threads.
+    let needs_body = jobs.iter().any(|j| match j {
+        Job::Sign { score, .. } => score
+            .libraries
+            .iter()
+            .any(|l| l.actions.iter().any(|a| a.body.has_goals())),
+        Job::Done(_) => false,
+    });
+    let body = needs_body.then(|| avatar::body::body(&avatar));
+    let compile_one = |file: &str, gloss: &str, score: &Score| -> SignJson {
+        let mut errors = Vec::new();
+        for (li, lib) in score.libraries.iter().enumerate() {
+            for (ai, a) in lib.actions.iter().enumerate() {
+                if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
+                    continue;
+                }
+                let opts = animator::CompileOptions {
+                    limits: Some(&limits),
+                    action: Some((li, ai)),
+                    body: body.as_ref(),
+                };
+                if let Err(d) = animator::compile(score, &avatar.skeleton, &opts) {
+                    errors.extend(d.iter().map(error_json));
+                }
+            }
+        }
+        SignJson {
+            file: file.to_string(),
+            gloss: gloss.to_string(),
+            ok: errors.is_empty(),
+            errors,
+        }
+    };
+    let threads = match args.threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    }
+    .clamp(1, jobs.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut done: Vec<(usize, SignJson)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(job) = jobs.get(i) else { break };
+                        if let Job::Sign { file, gloss, score } = job {
+                            out.push((i, compile_one(file, gloss, score)));
+                        }
+                    }
+                    out
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    done.sort_by_key(|(i, _)| *i);
+    let mut done = done.into_iter().peekable();
+    let mut signs: Vec<SignJson> = Vec::with_capacity(jobs.len());
+    for (i, job) in jobs.into_iter().enumerate() {
+        match job {
+            Job::Done(s) => signs.push(s),
+            Job::Sign { .. } => {
+                if let Some((_, s)) = done.next_if(|(k, _)| *k == i) {
+                    signs.push(s);
+                }
             }
         }
     }
