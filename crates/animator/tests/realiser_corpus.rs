@@ -171,7 +171,7 @@ fn pose_sanity(
                 let pw = body.posed(&world, j, p);
                 let d = body.penetration(&world, pw);
                 if d > allowance {
-                    return Err(format!("t={t:.3}: a point of the {} hand/forearm (joint {}) is {:.1} cm inside the body", h.side.name(), sk.name(j), d * 100.0));
+                    return Err(format!("t={t:.3}: a point of the {} hand/forearm (joint {}) is {:.1} cm inside the body{}", h.side.name(), sk.name(j), d * 100.0, if touching { " at a touch" } else { "" }));
                 }
             }
         }
@@ -226,7 +226,7 @@ const TARGET: Bounds = Bounds {
     close: 0.05,
 };
 
-/// What the realiser reaches today on the default avatar (p95 6.4 cm, 236 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 6.5 cm, 218 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {

@@ -547,7 +547,7 @@ impl<'a> Resolver<'a> {
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
         let wc = centres[ctx.hand.chain.wrist];
-        let allowance = if touch { 0.004 } else { 0.0 };
+        let allowance = if touch { 0.002 } else { 0.0 };
         let vols = body.volumes.posed(&body.skeleton, frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
         // Hand points relative to the wrist (hand-local, posed fingers).
