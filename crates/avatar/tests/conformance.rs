@@ -55,10 +55,12 @@ const fn ok(format: Format, joints: usize, loa: u8, sites: usize) -> Expect {
 fn expectations() -> Vec<(&'static str, Expect)> {
     use Format::*;
     vec![
-        ("vrml/freewrl_hanim/dork-proto.wrl", ok(Vrml97, 41, 0, 1)),
+        // dork names its root `hanim_HumanoidRoot` (its DEF prefix in the name field): read
+        // as HumanoidRoot with a warning, which completes LOA 1.
+        ("vrml/freewrl_hanim/dork-proto.wrl", ok(Vrml97, 41, 1, 1)),
         (
             "vrml/freewrl_hanim/dork-extern.wrl",
-            Loads { format: Vrml97, joints: 41, loa: 0, sites: 1, limits: 0, skinned: false, warning: Some("EXTERNPROTO Joint: none of \"http://www.cs.tamu.edu/people/mmiller/hanim/proto/hanim-proto.wrl#Joint\" could be found; read as the H-Anim node of that name") },
+            Loads { format: Vrml97, joints: 41, loa: 1, sites: 1, limits: 0, skinned: false, warning: Some("EXTERNPROTO Joint: none of \"http://www.cs.tamu.edu/people/mmiller/hanim/proto/hanim-proto.wrl#Joint\" could be found; read as the H-Anim node of that name") },
         ),
         (
             "vrml/freewrl_hanim/joe_1.1.wrl",
