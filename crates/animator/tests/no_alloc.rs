@@ -1,25 +1,38 @@
-//! Sampling allocates nothing: counted with a global allocator in this test binary.
+//! Sampling allocates nothing: counted with a global allocator in this test binary, per
+//! thread (the test harness allocates on its own threads meanwhile).
 
 use animator::{compile, CompileOptions, LimitTable};
 use hanim::Skeleton;
 use notation::signstep::SignStep;
 use notation::NotationParser;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    /// Allocations made by this thread.
+    static MINE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn count() {
+    let _ = MINE.try_with(|c| c.set(c.get() + 1));
+}
+
+/// This thread's allocations so far.
+fn allocations() -> usize {
+    MINE.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -27,12 +40,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static A: Counting = Counting;
 
-/// The tests of this file run one at a time: the allocation counter is global.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 #[test]
 fn sampling_does_not_allocate() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/signs/home.signstep.xml"
@@ -53,19 +62,18 @@ fn sampling_does_not_allocate() {
     .unwrap();
     let mut pose = skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocations();
     for i in 0..1000 {
         tl.sample(i as f64 * 0.004, &mut pose);
         skeleton.world_transforms(&pose, &mut world);
     }
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = allocations();
     assert_eq!(after - before, 0, "sampling allocated");
 }
 
 /// A resolved SiGML sign (keyed curves from the goals) samples without allocating too.
 #[test]
 fn sampling_a_resolved_sigml_sign_does_not_allocate() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/signs/think.sigml"
@@ -88,11 +96,11 @@ fn sampling_a_resolved_sigml_sign_does_not_allocate() {
     assert!(!tl.goal_report().contacts.is_empty());
     let mut pose = a.skeleton.neutral_pose();
     let mut world = vec![hanim::Affine3A::IDENTITY; a.skeleton.len()];
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = allocations();
     for i in 0..1000 {
         tl.sample(i as f64 * 0.0015, &mut pose);
         a.skeleton.world_transforms(&pose, &mut world);
     }
-    let after = ALLOCS.load(Ordering::Relaxed);
+    let after = allocations();
     assert_eq!(after - before, 0, "sampling allocated");
 }
