@@ -137,12 +137,17 @@ impl<'a> Attr<'a> {
 /// Decodes the reference at the start of `s` (which begins with `&`); returns it and its
 /// length in bytes.
 fn reference(s: &str, offset: usize) -> Result<(char, usize), Error> {
-    let end = s[..s.len().min(40)].find(';').ok_or_else(|| {
-        Error::new(
-            offset,
-            "`&` must start a reference such as `&amp;` (write `&amp;` for a literal `&`)",
-        )
-    })?;
+    // Searched in bytes: 40 bytes may end inside a multi-byte character, and `;` is ASCII,
+    // so where it is found is a character boundary.
+    let end = s.as_bytes()[..s.len().min(40)]
+        .iter()
+        .position(|&b| b == b';')
+        .ok_or_else(|| {
+            Error::new(
+                offset,
+                "`&` must start a reference such as `&amp;` (write `&amp;` for a literal `&`)",
+            )
+        })?;
     let body = &s[1..end];
     let ch = match body {
         "lt" => '<',
@@ -754,6 +759,29 @@ mod tests {
 
     fn err(s: &str) -> Error {
         tokens(s).unwrap_err()
+    }
+
+    /// Found by the `signstep` fuzz target: an `&` with no `;` in the next 40 bytes, the
+    /// 40th inside a multi-byte character (here U+FEFF), sliced a `str` off a character
+    /// boundary and panicked.
+    #[test]
+    fn an_unterminated_reference_before_a_multibyte_character_is_an_error() {
+        for pad in 30..45 {
+            let value = format!("&{}\u{feff}\u{feff} rest", "x".repeat(pad));
+            let doc = format!("<a v=\"{value}\">&{}\u{feff}</a>", "y".repeat(pad));
+            let mut t = Tokenizer::new(&doc);
+            while let Some(r) = t.next() {
+                match r {
+                    Ok(Token::Start(s)) => {
+                        for a in s.attrs() {
+                            assert!(a.value().is_err());
+                        }
+                    }
+                    Ok(_) => {}
+                    Err(_) => break,
+                }
+            }
+        }
     }
 
     #[test]
