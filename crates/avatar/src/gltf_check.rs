@@ -150,9 +150,41 @@ pub(crate) fn accessors(v: &Value) -> Result<(), String> {
     Ok(())
 }
 
+/// Every image names its data: a `bufferView` with a `mimeType`, or a `uri` (the gltf
+/// crate unwraps them when the image is used).
+pub(crate) fn images(v: &Value) -> Result<(), String> {
+    for (k, im) in v["images"].as_array().into_iter().flatten().enumerate() {
+        if !im["bufferView"].is_null() {
+            if !im["mimeType"].is_string() {
+                return Err(format!(
+                    "images[{k}] is stored in a buffer view but has no mimeType (image/png or image/jpeg)"
+                ));
+            }
+        } else if !im["uri"].is_string() {
+            return Err(format!(
+                "images[{k}] has neither a uri nor a bufferView: where is the image?"
+            ));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn images_must_say_where_their_data_is() {
+        let ok: Value = serde_json::from_str(
+            r#"{"images": [{"uri": "a.png"}, {"bufferView": 0, "mimeType": "image/png"}]}"#,
+        )
+        .unwrap();
+        assert!(images(&ok).is_ok());
+        for bad in [r#"{"images": [{}]}"#, r#"{"images": [{"bufferView": 0}]}"#] {
+            let v: Value = serde_json::from_str(bad).unwrap();
+            assert!(images(&v).is_err(), "{bad}");
+        }
+    }
 
     fn doc(accessor: &str) -> Value {
         serde_json::from_str(&format!(

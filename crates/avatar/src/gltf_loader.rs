@@ -225,6 +225,7 @@ fn precheck(bytes: &[u8]) -> Result<Option<serde_json::Value>, String> {
     let v: serde_json::Value = serde_json::from_slice(json)
         .map_err(|e| format!("not a valid glTF file: the JSON is malformed: {e}"))?;
     crate::gltf_check::accessors(&v)?;
+    crate::gltf_check::images(&v)?;
     let accessors = v["accessors"].as_array().map_or(0, |a| a.len());
     // A view's stride must hold one element of every accessor on it (the crate asserts it).
     let views = v["bufferViews"].as_array();

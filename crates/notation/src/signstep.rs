@@ -94,7 +94,12 @@ impl NotationParser for SignStep {
 
     fn recognises(&self, text: &str) -> bool {
         // The root element is <signstep>; look past the prolog and comments.
-        let head = &text[..text.len().min(4096)];
+        // The first 4 KiB, cut at a character boundary.
+        let mut n = text.len().min(4096);
+        while !text.is_char_boundary(n) {
+            n -= 1;
+        }
+        let head = &text[..n];
         let mut rest = head.trim_start_matches('\u{feff}');
         loop {
             rest = rest.trim_start();

@@ -237,3 +237,17 @@ fn every_example_sign_parses() {
     }
     assert!(n >= 8, "only {n} example signs");
 }
+
+/// Found by the `signstep` fuzz target's neighbour check: detection looks at the first
+/// 4 KiB, which may end inside a multi-byte character; it must not panic there.
+#[test]
+fn detection_cuts_the_head_at_a_character_boundary() {
+    for pad in 4090..4100 {
+        let text = format!(
+            "<!--{}\u{feff}\u{20ac}-->\n<signstep/>",
+            "x".repeat(pad - 4)
+        );
+        let _ = SignStep.recognises(&text);
+        let _ = notation::detect(None, &text);
+    }
+}
