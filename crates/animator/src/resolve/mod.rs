@@ -584,18 +584,20 @@ impl<'a> Resolver<'a> {
                 + (forearm_depth(ap) * 60.0)
                 + (swivel - nat).abs() * 0.08
         };
-        let solve = |goal: Vec3, sw: f32| {
+        // The arm solved for the wrist at `goal` with the hand turned to `rot`.
+        let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
             ik::solve(
                 &ctx.arm,
                 frame,
                 centres,
                 goal,
-                hand_rot,
+                rot,
                 sw,
                 self.limits,
                 ctx.clavicle_free,
             )
         };
+        let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
         let mut goal = target;
         // Start where the previous sample ended when that is still near the natural swivel:
         // then a local search suffices; otherwise scan the whole range.
@@ -677,16 +679,7 @@ impl<'a> Resolver<'a> {
                         break;
                     }
                     *goal += err;
-                    *best = ik::solve(
-                        &ctx.arm,
-                        frame,
-                        centres,
-                        *goal,
-                        rot,
-                        best_sw,
-                        self.limits,
-                        ctx.clavicle_free,
-                    );
+                    *best = solve_with(*goal, rot, best_sw);
                 }
             };
             correct(&mut best, &mut goal, rot);
@@ -742,16 +735,7 @@ impl<'a> Resolver<'a> {
                 let mut pick = (judge(&best), best, goal, rot);
                 for &(_, rc) in cands.iter().take(4) {
                     let mut g = contact - rc * pl;
-                    let mut ap = ik::solve(
-                        &ctx.arm,
-                        frame,
-                        centres,
-                        g,
-                        rc,
-                        best_sw,
-                        self.limits,
-                        ctx.clavicle_free,
-                    );
+                    let mut ap = solve_with(g, rc, best_sw);
                     correct(&mut ap, &mut g, rc);
                     let j = judge(&ap);
                     if std::env::var_os("GEBAAR_DEBUG").is_some() {
@@ -814,16 +798,7 @@ impl<'a> Resolver<'a> {
             };
             if depth > allow + 1e-4 && dir.length_squared() > 0.5 {
                 goal += dir * (depth - allow + if touch { 0.0 } else { 0.008 });
-                best = ik::solve(
-                    &ctx.arm,
-                    frame,
-                    centres,
-                    goal,
-                    cur_rot,
-                    best_sw,
-                    self.limits,
-                    ctx.clavicle_free,
-                );
+                best = solve_with(goal, cur_rot, best_sw);
             } else {
                 break;
             }
@@ -1542,42 +1517,29 @@ impl<'a> Resolver<'a> {
                 ActionKind::Constellation(c) => self.constellation(c, t0, t1, span),
                 ActionKind::Path(p) => {
                     let ctx = &mut self.hands[p.hand.index()];
-                    match &p.kind {
-                        PathKind::Straight { length, .. } => {
-                            ctx.paths.push(PathSeg {
-                                t0,
-                                t1,
-                                kind: p.kind.clone(),
-                                phase: p.phase,
-                                halt: p.halt,
-                            });
-                            self.report.paths.push(PathCheck {
-                                start: t0,
-                                end: t1,
-                                hand: p.hand,
-                                kind: "straight",
-                                size: length * arm,
-                                span,
-                            });
-                        }
-                        PathKind::Circle { radius, .. } => {
-                            ctx.paths.push(PathSeg {
-                                t0,
-                                t1,
-                                kind: p.kind.clone(),
-                                phase: p.phase,
-                                halt: p.halt,
-                            });
-                            self.report.paths.push(PathCheck {
-                                start: t0,
-                                end: t1,
-                                hand: p.hand,
-                                kind: "circle",
-                                size: radius * arm,
-                                span,
-                            });
-                        }
-                        _ => {}
+                    // Straight and circular paths move the wrist channel (and are checked
+                    // for their size); wrist motions and finger play are oscillations.
+                    let checked = match &p.kind {
+                        PathKind::Straight { length, .. } => Some(("straight", *length)),
+                        PathKind::Circle { radius, .. } => Some(("circle", *radius)),
+                        _ => None,
+                    };
+                    if let Some((kind, size)) = checked {
+                        ctx.paths.push(PathSeg {
+                            t0,
+                            t1,
+                            kind: p.kind.clone(),
+                            phase: p.phase,
+                            halt: p.halt,
+                        });
+                        self.report.paths.push(PathCheck {
+                            start: t0,
+                            end: t1,
+                            hand: p.hand,
+                            kind,
+                            size: size * arm,
+                            span,
+                        });
                     }
                     ctx.used = true;
                 }
