@@ -85,11 +85,11 @@ impl JointLimit {
             };
             let swing = (q * t.inverse()).normalize();
             let swing = if swing.w < 0.0 { -swing } else { swing };
-            let mut angle = 2.0 * t.y.atan2(t.w);
+            let mut angle = 2.0 * hanim::math::fast_atan2(t.y, t.w);
             if angle > std::f32::consts::PI {
                 angle -= std::f32::consts::TAU;
             }
-            let sv = swing.to_scaled_axis();
+            let sv = hanim::math::fast_scaled_axis(swing);
             let lo = Vec3::new(self.lower.x, f32::NEG_INFINITY, self.lower.z);
             let hi = Vec3::new(self.upper.x, f32::INFINITY, self.upper.z);
             let sc = sv.clamp(lo, hi);
@@ -109,7 +109,7 @@ impl JointLimit {
             let clamped = (Quat::from_scaled_axis(sc) * Quat::from_rotation_y(tc)).normalize();
             return Some((clamped, Violation { axis, value, bound }));
         }
-        let v = q.to_scaled_axis();
+        let v = hanim::math::fast_scaled_axis(q);
         let clamped = v.clamp(self.lower, self.upper);
         let excess = (v - clamped).abs();
         let axis = if excess.x >= excess.y && excess.x >= excess.z {

@@ -8,6 +8,7 @@
 
 pub mod body;
 mod joint;
+pub mod math;
 mod pose;
 mod skeleton;
 #[rustfmt::skip]

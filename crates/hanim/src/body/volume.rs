@@ -55,16 +55,20 @@ fn to_neutral(skeleton: &Skeleton, world: &[Affine3A], joint: usize, p: Vec3) ->
 /// Angle around the vertical axis, 0 forward (+z), increasing toward +x.
 #[inline]
 pub fn around_angle(v: Vec3) -> f32 {
-    v.x.atan2(v.z)
+    crate::math::fast_atan2(v.x, v.z)
 }
 
 #[inline]
 fn interp_around(radii: &[f32; AROUND], angle: f32) -> f32 {
-    let step = std::f32::consts::TAU / AROUND as f32;
-    let a = angle.rem_euclid(std::f32::consts::TAU) / step;
-    let i = (a.floor() as usize) % AROUND;
-    let f = a - a.floor();
-    radii[i] * (1.0 - f) + radii[(i + 1) % AROUND] * f
+    // Angles come from `around_angle`, in [−π, π]; others are wrapped.
+    let mut a = angle * (AROUND as f32 / std::f32::consts::TAU);
+    if !(0.0..AROUND as f32).contains(&a) {
+        a = a.rem_euclid(AROUND as f32);
+    }
+    let i = (a as usize).min(AROUND - 1);
+    let f = a - i as f32;
+    let j = if i + 1 == AROUND { 0 } else { i + 1 };
+    radii[i] * (1.0 - f) + radii[j] * f
 }
 
 impl RadialStack {
