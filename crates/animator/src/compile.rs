@@ -54,6 +54,53 @@ pub fn compile(
     skeleton: &Skeleton,
     options: &CompileOptions<'_>,
 ) -> Result<Timeline, Diagnostics> {
+    match compile_or_probe(score, skeleton, options, None)? {
+        Compiled::Timeline(t) => Ok(t),
+        Compiled::Probed(_) => unreachable!("no probe times given"),
+    }
+}
+
+/// The world transforms of the skeleton at each of `times` (seconds), with the goals
+/// resolved as [`compile`] resolves them but solved only at those times: much cheaper than
+/// compiling when only a few poses are wanted (a sentence's transitions are timed from
+/// them).  Limits are not applied to these poses.
+pub fn probe_world(
+    score: &Score,
+    skeleton: &Skeleton,
+    options: &CompileOptions<'_>,
+    times: &[f64],
+) -> Result<Vec<Vec<hanim::Affine3A>>, Diagnostics> {
+    let t32: Vec<f32> = times.iter().map(|&t| t as f32).collect();
+    match compile_or_probe(score, skeleton, options, Some(&t32))? {
+        Compiled::Probed(p) => Ok(p),
+        Compiled::Timeline(tl) => {
+            // Nothing to resolve: the timeline itself.
+            let mut pose = skeleton.neutral_pose();
+            let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
+            Ok(times
+                .iter()
+                .map(|&t| {
+                    tl.sample(t, &mut pose);
+                    skeleton.world_transforms(&pose, &mut world);
+                    world.clone()
+                })
+                .collect())
+        }
+    }
+}
+
+#[allow(clippy::large_enum_variant)] // one value a compile, moved once
+enum Compiled {
+    Timeline(Timeline),
+    Probed(Vec<Vec<hanim::Affine3A>>),
+}
+
+fn compile_or_probe(
+    score: &Score,
+    skeleton: &Skeleton,
+    options: &CompileOptions<'_>,
+    probe: Option<&[f32]>,
+) -> Result<Compiled, Diagnostics> {
     let (li, ai) = options.action.unwrap_or(score.start);
     let body = score
         .libraries
@@ -138,6 +185,42 @@ pub fn compile(
                 Diagnostic::error(None, "the body does not belong to this skeleton").into(),
             );
         }
+        // Each hand a goal moves needs its arm: shoulder, elbow and wrist, one below the
+        // other.
+        for g in &goals {
+            let Some(side) = g.action.kind.hand() else {
+                continue;
+            };
+            let c = body_model.hand(side).chain;
+            let below = |j: usize, top: usize| {
+                let mut k = j;
+                for _ in 0..skeleton.len() {
+                    match skeleton.parent(k) {
+                        Some(p) if p == top => return true,
+                        Some(p) => k = p,
+                        None => return false,
+                    }
+                }
+                false
+            };
+            if c.shoulder == c.elbow
+                || c.elbow == c.wrist
+                || !below(c.elbow, c.shoulder)
+                || !below(c.wrist, c.elbow)
+            {
+                return Err(Diagnostic::error(
+                    g.action.span,
+                    format!(
+                        "the avatar has no {} arm this sign can move: its skeleton lacks a shoulder, elbow and wrist one below the other (H-Anim {}_shoulder, {}_elbow, {}_wrist, or names the loader maps to them)",
+                        side.name(),
+                        side.prefix().trim_end_matches('_'),
+                        side.prefix().trim_end_matches('_'),
+                        side.prefix().trim_end_matches('_'),
+                    ),
+                )
+                .into());
+            }
+        }
         let base = assemble(
             duration,
             skeleton.len(),
@@ -148,6 +231,16 @@ pub fn compile(
             GoalReport::default(),
         );
         let moved: Vec<bool> = per_joint.iter().map(|v| !v.is_empty()).collect();
+        if let Some(times) = probe {
+            return Ok(Compiled::Probed(resolve::probe(
+                &goals,
+                &base,
+                body_model,
+                options.limits,
+                &|j| moved[j],
+                times,
+            )));
+        }
         let resolved = resolve::resolve(&goals, &base, body_model, options.limits, &|j| moved[j]);
         for (joint, k) in resolved.curves {
             if k.is_empty() {
@@ -197,7 +290,7 @@ pub fn compile(
                 .then(a.span.offset.cmp(&b.span.offset))
         });
     }
-    Ok(assemble(
+    Ok(Compiled::Timeline(assemble(
         duration,
         skeleton.len(),
         out_schedule,
@@ -205,7 +298,7 @@ pub fn compile(
         keys,
         warnings,
         report,
-    ))
+    )))
 }
 
 /// Flattens per-joint segment lists into a timeline.

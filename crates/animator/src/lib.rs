@@ -12,9 +12,10 @@
 mod compile;
 pub mod limits;
 pub mod resolve;
+pub mod sentence;
 mod timeline;
 
-pub use compile::{compile, CompileOptions, MAX_NESTING, MAX_WARNINGS};
+pub use compile::{compile, probe_world, CompileOptions, MAX_NESTING, MAX_WARNINGS};
 pub use limits::{JointLimit, LimitTable};
 pub use resolve::{ContactCheck, GoalReport, OrientCheck, PathCheck};
 pub use timeline::{ease, Scheduled, Timeline};

@@ -14,11 +14,116 @@ use std::path::{Path, PathBuf};
 /// Largest script file read, in bytes.
 pub(crate) const MAX_SCRIPT_BYTES: u64 = 256 << 20;
 
+/// Where the signs come from: a script file, or a HamNoSys string.
+#[derive(Args, Clone)]
+pub(crate) struct SourceArgs {
+    /// The script: SignSTEP (.signstep.xml), SiGML (.sigml: gestural or HamNoSys-token
+    /// form), HamNoSys text (.hns), or gzip-compressed; `-` for standard input.
+    #[arg(required_unless_present_any = ["hamnosys", "gloss", "gloss_file"])]
+    pub(crate) script: Option<PathBuf>,
+    /// Play this HamNoSys string instead of a script: HamNoSys font code points
+    /// (U+E000–U+E0F1, as pasted from a dictionary) or ASCII symbol names separated by
+    /// spaces or commas (`hamflathand hamextfingeru hampalml hamchest hamtouch`; the `ham`
+    /// prefix may be left out).  Several signs: one per line, `GLOSS<TAB>STRING`.
+    #[arg(long, value_name = "STRING", conflicts_with = "script")]
+    pub(crate) hamnosys: Option<String>,
+    /// Play a sentence: glosses separated by spaces (`"HUIS BOOM GAAN@GAAN"`; quotes for
+    /// a gloss that contains a space; GLOSS@STEM picks one of several files with that
+    /// gloss), each looked up in --dictionary by its gloss (case-insensitive) or its
+    /// file's stem.  The hands go from sign to sign without returning to rest; a gloss
+    /// the dictionary lacks is fingerspelled (A–Z).  `timeline --json` lists the signs.
+    #[arg(long, value_name = "GLOSSES", conflicts_with_all = ["script", "hamnosys"])]
+    pub(crate) gloss: Option<String>,
+    /// Like --gloss, the glosses read from a file, one a line (`#` comments).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["script", "hamnosys", "gloss"])]
+    pub(crate) gloss_file: Option<PathBuf>,
+    /// The folder of sign files (any notation) --gloss looks glosses up in; its index is
+    /// cached under $XDG_CACHE_HOME/gebaar (never inside the folder).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) dictionary: Option<PathBuf>,
+    /// With --gloss: a gloss the dictionary lacks is an error, not fingerspelled.
+    #[arg(long)]
+    pub(crate) no_fingerspell: bool,
+}
+
+impl SourceArgs {
+    /// The file standard input could be (the script or the gloss file).
+    pub(crate) fn path(&self) -> Option<&Path> {
+        self.script.as_deref().or(self.gloss_file.as_deref())
+    }
+
+    /// How the source is named in messages and titles.
+    pub(crate) fn display(&self) -> String {
+        if let Some(p) = &self.script {
+            return display_name(p);
+        }
+        if self.hamnosys.is_some() {
+            return HAMNOSYS_NAME.to_string();
+        }
+        match &self.gloss_file {
+            Some(p) => display_name(p),
+            None => "--gloss".to_string(),
+        }
+    }
+}
+
+/// The name messages give a `--hamnosys` string.
+pub(crate) const HAMNOSYS_NAME: &str = "--hamnosys";
+
+/// Reads and parses the signs of a source.
+pub(crate) fn load_source(src: &SourceArgs, out: &mut dyn Write) -> Result<Loaded, Failure> {
+    if let Some(path) = &src.script {
+        return load(path, out);
+    }
+    if src.gloss.is_some() || src.gloss_file.is_some() {
+        let read = crate::sentence::read(
+            &crate::sentence::SentenceSource {
+                gloss: src.gloss.as_deref(),
+                gloss_file: src.gloss_file.as_deref(),
+                dictionary: src.dictionary.as_deref(),
+                fingerspell: !src.no_fingerspell,
+            },
+            out,
+        )?;
+        let (score, _) = notation::sentence::compose(&read.parts, None, &read.name);
+        return Ok(Loaded {
+            name: read.name,
+            text: read.text,
+            score,
+            sentence: Some(read.parts),
+            signs: None,
+            glosses: read.glosses,
+            read_warnings: read.warnings,
+        });
+    }
+    let text = src.hamnosys.clone().unwrap_or_default();
+    let name = HAMNOSYS_NAME.to_string();
+    if text.trim().is_empty() {
+        let d = Diagnostic::error(None, "the HamNoSys string is empty; expected HamNoSys symbols (e.g. `hamflathand hamextfingeru hampalml hamchest`)");
+        print_diagnostics(out, &name, &text, [&d]);
+        return Err(Failure);
+    }
+    match notation::hamnosys::HamNoSys.parse(&name, &text) {
+        Ok(score) => Ok(Loaded {
+            name,
+            text,
+            score,
+            sentence: None,
+            signs: None,
+            glosses: Vec::new(),
+            read_warnings: 0,
+        }),
+        Err(diags) => {
+            print_diagnostics(out, &name, &text, diags.iter());
+            Err(Failure)
+        }
+    }
+}
+
 #[derive(Args)]
 pub(crate) struct ScriptArgs {
-    /// The script: SignSTEP (.signstep.xml) or SiGML (.sigml), or gzip-compressed; `-` for
-    /// standard input.
-    pub(crate) script: PathBuf,
+    #[command(flatten)]
+    pub(crate) source: SourceArgs,
     /// Play this named action instead of the script's start action.
     #[arg(long)]
     pub(crate) action: Option<String>,
@@ -42,6 +147,15 @@ pub(crate) struct Loaded {
     pub(crate) name: String,
     pub(crate) text: String,
     pub(crate) score: Score,
+    /// For a sentence: its parts (the start action plays them with co-articulation).
+    pub(crate) sentence: Option<Vec<notation::sentence::Part>>,
+    /// For a compiled sentence: where each sign plays.
+    pub(crate) signs: Option<Vec<notation::sentence::Timing>>,
+    /// For a sentence: the glosses as written, by word.
+    pub(crate) glosses: Vec<String>,
+    /// Warnings already printed while reading that `score.warnings` does not hold (a
+    /// sentence's sign files' own), for the counts in summaries.
+    pub(crate) read_warnings: usize,
 }
 
 /// How an input is named in messages (`<stdin>` for `-`).
@@ -105,7 +219,7 @@ pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostic> {
     if bytes.starts_with(&[0xFF, 0xFE]) || bytes.starts_with(&[0xFE, 0xFF]) {
         return Err(Diagnostic::error(
             diag::Span::new(0, 1, 1),
-            "the file is UTF-16; SignSTEP scripts are read as UTF-8 (save the file as UTF-8)",
+            "the file is UTF-16; scripts are read as UTF-8 (save the file as UTF-8)",
         ));
     }
     if bytes.iter().all(u8::is_ascii_whitespace) {
@@ -131,9 +245,7 @@ pub(crate) fn read_text(path: &Path) -> Result<String, Diagnostic> {
             let span = diag::LineTracker::new(prefix).span(valid);
             Err(Diagnostic::error(
                 span,
-                format!(
-                    "the file is not valid UTF-8 (byte {valid}); SignSTEP scripts must be UTF-8"
-                ),
+                format!("the file is not valid UTF-8 (byte {valid}); scripts must be UTF-8"),
             ))
         }
     }
@@ -199,7 +311,15 @@ pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> 
     };
     let mut includes = FileIncludes::new(path);
     match parser.parse_with(&name, &text, &mut includes) {
-        Ok(score) => Ok(Loaded { name, text, score }),
+        Ok(score) => Ok(Loaded {
+            name,
+            text,
+            score,
+            sentence: None,
+            signs: None,
+            glosses: Vec::new(),
+            read_warnings: 0,
+        }),
         Err(diags) => {
             print_diagnostics(out, &name, &text, diags.iter());
             Err(Failure)
@@ -221,10 +341,10 @@ pub(crate) fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {
 pub(crate) fn compile_script(
     args: &ScriptArgs,
 ) -> Result<(Loaded, (usize, usize), Avatar, Timeline), Failure> {
-    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
+    one_stdin(&[args.source.path(), args.avatar.as_deref()])?;
     let stderr = std::io::stderr();
     let mut err = stderr.lock();
-    let loaded = load(&args.script, &mut err)?;
+    let loaded = load_source(&args.source, &mut err)?;
     let score = &loaded.score;
     print_diagnostics(&mut err, &loaded.name, &loaded.text, score.warnings.iter());
     let action = match &args.action {
@@ -245,7 +365,8 @@ pub(crate) fn compile_script(
     let avatar = load_avatar(args.avatar.as_deref(), &mut err)?;
     let limits = LimitTable::anatomical();
     let mut body = None;
-    match compile_for(score, &avatar, &limits, action, &mut body) {
+    let mut loaded = loaded;
+    match compile_loaded(&mut loaded, &avatar, &limits, action, &mut body) {
         Ok(tl) => {
             print_report(
                 &mut err,
@@ -333,6 +454,36 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Failure>
 
 /// Compiles one action of a score on an avatar, building the avatar's body (sites,
 /// measures) the first time a score with goals needs it.
+/// Compiles an action of a loaded input; a sentence's start action is composed with
+/// co-articulation on the avatar's body (its sign timings are kept in `loaded.signs`).
+pub(crate) fn compile_loaded(
+    loaded: &mut Loaded,
+    avatar: &Avatar,
+    limits: &LimitTable,
+    action: (usize, usize),
+    body: &mut Option<Body>,
+) -> Result<Timeline, Diagnostics> {
+    let Some(parts) = loaded
+        .sentence
+        .as_ref()
+        .filter(|_| action == loaded.score.start)
+    else {
+        return compile_for(&loaded.score, avatar, limits, action, body);
+    };
+    if body.is_none() {
+        *body = Some(avatar::body::body(avatar));
+    }
+    let opts = CompileOptions {
+        limits: Some(limits),
+        action: None,
+        body: body.as_ref(),
+    };
+    let s = animator::sentence::compile_sentence(parts, &loaded.name, &avatar.skeleton, &opts)?;
+    loaded.score = s.score;
+    loaded.signs = Some(s.timings);
+    Ok(s.timeline)
+}
+
 pub(crate) fn compile_for(
     score: &Score,
     avatar: &Avatar,

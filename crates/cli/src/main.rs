@@ -5,6 +5,7 @@
 mod args;
 mod commands;
 mod input;
+mod sentence;
 
 use clap::{Parser, Subcommand};
 use commands::*;
@@ -59,7 +60,10 @@ enum Command {
     /// by canonical H-Anim 2.0 name, sorted by start then line.  "joint" is null for a
     /// whole-body hold and for goals (where and how a hand goes, as SiGML writes signs);
     /// the joint turns a goal resolves to on the avatar are listed as ordinary "turn"
-    /// actions with the goal's line.
+    /// actions with the goal's line.  For a sentence (--gloss) also "signs": [{"gloss":
+    /// as written, "start": s, "end": s, "letters": [{"letter", "start", "end"}] (a
+    /// fingerspelled gloss only)}], from the start of each sign's approach to the end of
+    /// its last hold.
     Timeline(input::ScriptArgs),
     /// Print sampled local joint rotations and translations.
     ///
@@ -89,6 +93,26 @@ enum Command {
     /// "message"}]}], "features": [{"feature", "signs"}]}.  Exit 0 when every sign is ok,
     /// 1 otherwise.
     Coverage(coverage::CoverageArgs),
+    /// Convert signs between gestural SiGML, H-SiGML and HamNoSys text.
+    ///
+    /// IN is read by its content: SiGML (gestural <hamgestural_sign> or H-SiGML <hns_sign>
+    /// signs) or HamNoSys text (.hns: one sign a line, GLOSS<TAB>symbols).  The form
+    /// written is --to FORM, else OUT's ending: `.hns` HamNoSys text; a `.sigml` OUT and
+    /// `-o -` (standard output) need --to.  The forms: gestural, hns-sigml, hamnosys (code
+    /// points of the HamNoSys font), hamnosys-ascii (symbol names).
+    ///
+    /// The gestural form is written exactly.  HamNoSys says less than the gestural form:
+    /// what no symbol says (numeric bends and speeds, base shifts, directions between the
+    /// arrows, …) is written as the nearest value with a warning at its element, and the
+    /// text form leaves out the non-manual tiers (one warning per sign).  Warnings go to
+    /// standard error; exit 0 when the signs are written, 1 when the input has errors.
+    ///
+    /// Examples: `gebaar convert signs.sigml -o signs.hns` (HamNoSys text);
+    ///
+    /// `gebaar convert signs.hns -o signs.sigml --to gestural`;
+    ///
+    /// `gebaar convert sign.sigml -o - --to hns-sigml` (H-SiGML on standard output).
+    Convert(convert::ConvertArgs),
 }
 
 fn main() -> ExitCode {
@@ -102,6 +126,7 @@ fn main() -> ExitCode {
         Command::Poses(a) => poses::run(&a),
         Command::Export(a) => export::run(&a),
         Command::Coverage(a) => coverage::run(&a),
+        Command::Convert(a) => convert::run(&a),
     };
     match result {
         Ok(code) => code,

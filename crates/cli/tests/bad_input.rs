@@ -58,20 +58,21 @@ fn every_bad_input_fails_with_its_expected_message() {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
-/// The SiGML part of the corpus, `tests/bad-input/sigml/NAME.sigml` with `NAME.expected`
-/// (the same rules): unknown elements, values and attributes, a missing attribute, an
-/// empty sign, absurd numbers, misplaced elements, broken XML, includes that are URLs or
-/// missing, the token form this version does not read.
-#[test]
-fn every_bad_sigml_fails_with_its_expected_message() {
-    let dir = corpus().join("sigml");
-    let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
+/// Checks every `NAME.EXT` of a corpus folder against its `NAME.expected`: `check` exits
+/// with 1, no panic, and each expected line appears at the start of an output line after
+/// the file's name.
+fn corpus_fails_as_expected(dir: &Path, ext: &str, at_least: usize) {
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "sigml"))
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
         .collect();
     cases.sort();
-    assert!(cases.len() >= 12, "corpus has only {} cases", cases.len());
+    assert!(
+        cases.len() >= at_least,
+        "corpus has only {} cases",
+        cases.len()
+    );
     let mut failures = Vec::new();
     for case in &cases {
         let expected = std::fs::read_to_string(case.with_extension("expected"))
@@ -98,6 +99,50 @@ fn every_bad_sigml_fails_with_its_expected_message() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// The SiGML part of the corpus, `tests/bad-input/sigml/NAME.sigml` with `NAME.expected`
+/// (the same rules): unknown elements, values and attributes, a missing attribute, an
+/// empty sign, absurd numbers, misplaced elements, broken XML, includes that are URLs or
+/// missing, the token form this version does not read.
+#[test]
+fn every_bad_sigml_fails_with_its_expected_message() {
+    corpus_fails_as_expected(&corpus().join("sigml"), "sigml", 12);
+}
+
+/// The HamNoSys text part of the corpus, `tests/bad-input/hamnosys/NAME.hns` with
+/// `NAME.expected` (the same rules): an unknown symbol, a symbol out of place, unbalanced
+/// brackets, an empty sign, a 0-byte file, invalid code points, bytes that are not UTF-8.
+#[test]
+fn every_bad_hamnosys_text_fails_with_its_expected_message() {
+    corpus_fails_as_expected(&corpus().join("hamnosys"), "hns", 8);
+}
+
+/// A sign of 100,000 symbols (as text and as H-SiGML): refused at the symbol limit, fast.
+#[test]
+fn a_hundred_thousand_symbols_are_an_error() {
+    let mut text = String::from("X\thamflathand hamextfingeru hampalml");
+    for _ in 0..100_000 {
+        text.push_str(" hammoveo");
+    }
+    text.push('\n');
+    let p = temp_file("many.hns", text.as_bytes());
+    let t0 = std::time::Instant::now();
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("more than 10000 symbols"), "{stdout}");
+    assert!(t0.elapsed().as_secs() < 30);
+    let mut x = String::from("<sigml><hns_sign><hamnosys_manual><hamflathand/>");
+    for _ in 0..100_000 {
+        x.push_str("<hammoveo/>");
+    }
+    x.push_str("</hamnosys_manual></hns_sign></sigml>");
+    let p = temp_file("many.sigml", x.as_bytes());
+    let out = gebaar().arg("check").arg(&p).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("more than the limit of 10000"), "{stdout}");
 }
 
 /// 100,000 nested elements and a file over the script limit: clear errors, no stack

@@ -5,8 +5,14 @@
 //! leaves are timed joint actions.  Every input notation has its own parser implementing
 //! [`NotationParser`] that turns text into a `Score`; the animator reads only `Score`s, so a
 //! new notation is a new module here and nothing else.
+//!
+//! [`fingerspell`] is the one-handed manual alphabet A–Z that the project ships, written
+//! in SiGML and read by the SiGML parser, for spelling glosses a dictionary lacks.
 
+pub mod fingerspell;
+pub mod hamnosys;
 mod score;
+pub mod sentence;
 pub mod sigml;
 pub mod signstep;
 pub mod target;
@@ -66,7 +72,8 @@ impl Includes for NoIncludes {
 
 /// Every notation this build knows.
 pub fn parsers() -> &'static [&'static dyn NotationParser] {
-    static ALL: [&dyn NotationParser; 2] = [&signstep::SignStep, &sigml::Sigml];
+    static ALL: [&dyn NotationParser; 3] =
+        [&signstep::SignStep, &sigml::Sigml, &hamnosys::HamNoSys];
     &ALL
 }
 

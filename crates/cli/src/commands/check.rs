@@ -10,8 +10,8 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 pub(crate) struct CheckArgs {
-    /// The script (SignSTEP .signstep.xml, or gzip-compressed), `-` for standard input.
-    script: PathBuf,
+    #[command(flatten)]
+    source: SourceArgs,
     /// Check the script against this avatar (VRML97 .wrl, X3D .x3d/.x3dv, glTF .gltf/.glb/.vrm):
     /// a warning for every joint the script moves that the avatar lacks.  Default: the
     /// embedded avatar; `-` reads it from standard input.
@@ -20,15 +20,32 @@ pub(crate) struct CheckArgs {
 }
 
 pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
-    one_stdin(&[Some(&args.script), args.avatar.as_deref()])?;
+    one_stdin(&[args.source.path(), args.avatar.as_deref()])?;
     // Buffered: a script with thousands of warnings is not written a line at a time.
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    let loaded = load(&args.script, &mut out)?;
-    let score = &loaded.score;
-    print_diagnostics(&mut out, &loaded.name, &loaded.text, score.warnings.iter());
+    let mut loaded = load_source(&args.source, &mut out)?;
+    print_diagnostics(
+        &mut out,
+        &loaded.name,
+        &loaded.text,
+        loaded.score.warnings.iter(),
+    );
     let avatar = load_avatar(args.avatar.as_deref(), &mut out)?;
     let limits = LimitTable::anatomical();
     let mut body = None;
+    // A sentence plays with its transitions measured on the avatar.
+    let mut sentence = None;
+    if loaded.sentence.is_some() {
+        let start = loaded.score.start;
+        sentence = Some(compile_loaded(
+            &mut loaded,
+            &avatar,
+            &limits,
+            start,
+            &mut body,
+        ));
+    }
+    let score = &loaded.score;
     let mut warnings: Vec<Diagnostic> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     let mut more = diag::Overflow::default();
@@ -43,7 +60,16 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                 continue;
             }
             actions += 1;
-            match compile_for(score, &avatar, &limits, (li, ai), &mut body) {
+            let mine = if (li, ai) == score.start {
+                sentence.take()
+            } else {
+                None
+            };
+            let compiled = match mine {
+                Some(r) => r,
+                None => compile_for(score, &avatar, &limits, (li, ai), &mut body),
+            };
+            match compiled {
                 Ok(tl) => {
                     durations.insert((li, ai), tl.duration());
                     total += tl.duration();
@@ -65,7 +91,7 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     if failed {
         return Err(Failure);
     }
-    let n_warn = warnings.len() + more.total() + score.warnings.len();
+    let n_warn = warnings.len() + more.total() + score.warnings.len() + loaded.read_warnings;
     let duration = durations.get(&score.start).copied().unwrap_or(total);
     let _ = writeln!(
         out,

@@ -15,9 +15,25 @@ use std::process::ExitCode;
 #[derive(Args)]
 pub(crate) struct CoverageArgs {
     /// Sign files and folders (folders are walked for files of the known notations:
-    /// `.sigml`, `.signstep.xml`, `.signstep`).
-    #[arg(required = true)]
+    /// `.sigml`, `.signstep.xml`, `.signstep`, `.hns`).
+    #[arg(required_unless_present_any = ["hamnosys", "gloss", "gloss_file"])]
     inputs: Vec<PathBuf>,
+    /// Also report on this HamNoSys string (code points or ASCII names; one sign a line).
+    #[arg(long, value_name = "STRING")]
+    hamnosys: Option<String>,
+    /// Also report on a sentence: each gloss's sign from --dictionary (or fingerspelled),
+    /// and the sentence as a whole.
+    #[arg(long, value_name = "GLOSSES")]
+    gloss: Option<String>,
+    /// Like --gloss, the glosses read from a file, one a line.
+    #[arg(long, value_name = "FILE", conflicts_with = "gloss")]
+    gloss_file: Option<PathBuf>,
+    /// The sign folder --gloss looks glosses up in.
+    #[arg(long, value_name = "DIR")]
+    dictionary: Option<PathBuf>,
+    /// With --gloss: a gloss the dictionary lacks is an error, not fingerspelled.
+    #[arg(long)]
+    no_fingerspell: bool,
     /// Realise the signs on this avatar.  Default: the embedded avatar.
     #[arg(long)]
     avatar: Option<PathBuf>,
@@ -96,6 +112,12 @@ fn error_json(d: &Diagnostic) -> ErrorJson {
 }
 
 /// The files the inputs name: files as given, folders walked (bounded).
+fn read_name(src: &crate::sentence::SentenceSource<'_>) -> String {
+    src.gloss_file
+        .map(display_name)
+        .unwrap_or_else(|| "--gloss".to_string())
+}
+
 fn files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
     let mut out = Vec::new();
     let mut dirs = Vec::new();
@@ -163,14 +185,19 @@ pub(crate) fn run(args: &CoverageArgs) -> Result<ExitCode, Failure> {
             continue;
         };
         let mut includes = FileIncludes::new(path);
-        if parser.name() == "sigml" {
+        if parser.name() == "sigml" || parser.name() == "hamnosys" {
             // Each sign on its own, so one defective sign does not hide the others.
-            match notation::sigml::parse_signs(
-                &name,
-                &text,
-                &mut includes,
-                &notation::sigml::Limits::default(),
-            ) {
+            let signs = if parser.name() == "sigml" {
+                notation::sigml::parse_signs(
+                    &name,
+                    &text,
+                    &mut includes,
+                    &notation::sigml::Limits::default(),
+                )
+            } else {
+                notation::hamnosys::parse_signs(&name, &text)
+            };
+            match signs {
                 Ok(list) => {
                     for s in list {
                         match s.result {
@@ -212,6 +239,79 @@ pub(crate) fn run(args: &CoverageArgs) -> Result<ExitCode, Failure> {
                     errors: d.iter().map(error_json).collect(),
                 })),
             }
+        }
+    }
+    if let Some(h) = &args.hamnosys {
+        match notation::hamnosys::parse_signs(HAMNOSYS_NAME, h) {
+            Ok(list) => {
+                for s in list {
+                    jobs.push(match s.result {
+                        Ok(score) => Job::Sign {
+                            file: s.source,
+                            gloss: s.name,
+                            score,
+                        },
+                        Err(errs) => Job::Done(SignJson {
+                            file: s.source,
+                            gloss: s.name,
+                            ok: false,
+                            errors: errs.iter().map(error_json).collect(),
+                        }),
+                    });
+                }
+            }
+            Err(d) => jobs.push(Job::Done(SignJson {
+                file: HAMNOSYS_NAME.to_string(),
+                gloss: String::new(),
+                ok: false,
+                errors: d.iter().map(error_json).collect(),
+            })),
+        }
+    }
+    if args.gloss.is_some() || args.gloss_file.is_some() {
+        let src = crate::sentence::SentenceSource {
+            gloss: args.gloss.as_deref(),
+            gloss_file: args.gloss_file.as_deref(),
+            dictionary: args.dictionary.as_deref(),
+            fingerspell: !args.no_fingerspell,
+        };
+        match crate::sentence::read(&src, &mut stderr.lock()) {
+            Ok(read) => {
+                let (mut score, _) = notation::sentence::compose(&read.parts, None, &read.name);
+                for (i, a) in score.libraries[0].actions.iter().enumerate() {
+                    if i + 1 == score.libraries[0].actions.len() {
+                        break;
+                    }
+                    let mut one = score.clone();
+                    one.libraries[0].actions = vec![a.clone()];
+                    one.start = (0, 0);
+                    jobs.push(Job::Sign {
+                        file: read.name.clone(),
+                        gloss: a.name.clone().unwrap_or_default(),
+                        score: one,
+                    });
+                }
+                let whole = score.libraries[0].actions.pop().expect("the sentence");
+                score.libraries[0].actions = vec![whole];
+                score.start = (0, 0);
+                jobs.push(Job::Sign {
+                    file: read.name.clone(),
+                    gloss: notation::sentence::SENTENCE.to_string(),
+                    score,
+                });
+            }
+            Err(Failure) => jobs.push(Job::Done(SignJson {
+                file: read_name(&src),
+                gloss: String::new(),
+                ok: false,
+                errors: vec![error_json(
+                    &Diagnostic::error(
+                        None,
+                        "the sentence cannot be read (the messages above say why)",
+                    )
+                    .with_kind("sentence"),
+                )],
+            })),
         }
     }
     // The body once, when a sign has goals; then the signs realised on all threads.

@@ -2,6 +2,7 @@
 
 pub mod avatar;
 pub mod check;
+pub mod convert;
 pub mod coverage;
 pub mod export;
 pub mod poses;

@@ -5,7 +5,7 @@ use crate::input::*;
 use animator::{LimitTable, Timeline};
 use avatar::Avatar;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Args)]
@@ -39,20 +39,25 @@ pub(crate) struct ViewArgs {
 
 pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
     let script = args.script;
-    one_stdin(&[Some(&script.script), script.avatar.as_deref()])?;
+    one_stdin(&[script.source.path(), script.avatar.as_deref()])?;
     // Standard input is read once (and kept for reloads); files are watched.
-    let mut watch = vec![script.script.clone()];
+    let mut watch: Vec<PathBuf> = script
+        .source
+        .path()
+        .map(Path::to_path_buf)
+        .into_iter()
+        .collect();
     if let Some(a) = script.avatar.clone().filter(|p| p.as_os_str() != "default") {
         watch.push(a);
     }
     watch.retain(|p| !bounded::is_stdin(p));
-    let title = format!("gebaar view {}", display_name(&script.script));
+    let title = format!("gebaar view {}", script.source.display());
     let loader: viewer::Loader = Box::new(move || {
         // The same loading as the other commands; its messages become the window's.
         let mut text = Vec::new();
         let mut score_spans = Vec::new();
         let result = (|| -> Result<(Avatar, Timeline), Failure> {
-            let loaded = load(&script.script, &mut text)?;
+            let mut loaded = load_source(&script.source, &mut text)?;
             score_spans = played_parts(&loaded.score);
             print_diagnostics(
                 &mut text,
@@ -64,13 +69,8 @@ pub(crate) fn run(args: ViewArgs) -> Result<ExitCode, Failure> {
             avatar::figure::add_skeleton_figure(&mut avatar);
             let limits = LimitTable::anatomical();
             let mut body = None;
-            match compile_for(
-                &loaded.score,
-                &avatar,
-                &limits,
-                loaded.score.start,
-                &mut body,
-            ) {
+            let start = loaded.score.start;
+            match compile_loaded(&mut loaded, &avatar, &limits, start, &mut body) {
                 Ok(tl) => {
                     print_report(
                         &mut text,

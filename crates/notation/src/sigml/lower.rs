@@ -197,7 +197,17 @@ pub struct Lowerer<'a> {
     pub warnings: &'a mut Vec<Diagnostic>,
     pub errors: &'a mut Vec<Diagnostic>,
     groups: BTreeMap<&'static str, (Span, usize, &'static str)>,
+    /// Movements lowered for the current sign (repetitions lower their movement again).
+    work: usize,
 }
+
+/// Most movements one sign may lower to, its repetitions expanded: nested repetitions
+/// multiply, and a hostile sign must not take exponential time.
+pub const MAX_MOVEMENTS: usize = 256;
+
+/// Longest one sign may last, seconds (a reversed repetition doubles the time of what it
+/// repeats).
+pub const MAX_SIGN_SECONDS: f32 = 120.0;
 
 impl<'a> Lowerer<'a> {
     pub fn new(warnings: &'a mut Vec<Diagnostic>, errors: &'a mut Vec<Diagnostic>) -> Self {
@@ -205,6 +215,7 @@ impl<'a> Lowerer<'a> {
             warnings,
             errors,
             groups: BTreeMap::new(),
+            work: 0,
         }
     }
 
@@ -946,6 +957,16 @@ fn signed_angle(a: Vec3, b: Vec3, axis: Vec3) -> f32 {
 }
 
 fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
+    lw.work += 1;
+    if lw.work > MAX_MOVEMENTS {
+        if lw.work == MAX_MOVEMENTS + 1 {
+            lw.errors.push(Diagnostic::error(
+                m.span(),
+                format!("the sign's movements, with their repetitions expanded, are more than {MAX_MOVEMENTS} (repetitions nested in repetitions multiply)"),
+            ).with_kind("repetition"));
+        }
+        return hold(m.span(), 0.01);
+    }
     match m {
         Motion::Directed {
             span,
@@ -966,6 +987,7 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
             }
             let d = pick(*size, timing::DIRECTED) * manner_factor(manner) * st.time_scale;
             if !target.is_empty() {
+                // As a `tgt_motion` around the movement: its manner applies once.
                 return lower_target(
                     &Motion::Directed {
                         span: *span,
@@ -978,7 +1000,7 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
                         target: Vec::new(),
                     },
                     target,
-                    manner,
+                    &Manner::default(),
                     *span,
                     who,
                     st,
@@ -1145,7 +1167,25 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
             parts,
             manner,
         } => {
-            let children: Vec<Node> = parts.iter().map(|p| lower_motion(p, who, st, lw)).collect();
+            let mut children: Vec<Node> =
+                parts.iter().map(|p| lower_motion(p, who, st, lw)).collect();
+            // A movement made together with a `tgt_motion` that places the hand gives only
+            // the manner and the time: the target says where the hand ends (a new location
+            // cancels the running movement, as in a target's own movement).
+            for i in 0..children.len() {
+                if !matches!(parts[i], Motion::Target { .. }) {
+                    continue;
+                }
+                let mut placed = [false; 2];
+                placed_hands(&children[i], &mut placed);
+                if placed.iter().any(|&p| p) {
+                    for (j, c) in children.iter_mut().enumerate() {
+                        if j != i && !matches!(parts[j], Motion::Target { .. }) {
+                            strip_paths(c, placed);
+                        }
+                    }
+                }
+            }
             let mut n = par_stretched(children, *span);
             scale_manner(&mut n, manner);
             n
@@ -1314,6 +1354,26 @@ fn repeat(
 
 /// Replaces the straight and circular paths of the hands in `placed` by holds of the same
 /// time.
+/// The hands a lowered node sends to a place (a reach that is not back to rest or to an
+/// earlier place, or a constellation).
+fn placed_hands(n: &Node, placed: &mut [bool; 2]) {
+    match n {
+        Node::Seq(b) | Node::Par(b) => b.children.iter().for_each(|c| placed_hands(c, placed)),
+        Node::Action(a) => match &a.kind {
+            ActionKind::Reach(r) if !matches!(r.place, Place::Rest | Place::Earlier { .. }) => {
+                placed[r.hand.index()] = true;
+            }
+            ActionKind::Constellation(c) => {
+                placed[c.dominant.index()] = true;
+                if c.both_move {
+                    placed[c.dominant.other().index()] = true;
+                }
+            }
+            _ => {}
+        },
+    }
+}
+
 fn strip_paths(n: &mut Node, placed: [bool; 2]) {
     match n {
         Node::Seq(b) | Node::Par(b) => b.children.iter_mut().for_each(|c| strip_paths(c, placed)),
@@ -1845,6 +1905,7 @@ fn lower_nonmanual(tiers: &[Tier], total: f32, span: Span, lw: &mut Lowerer) -> 
 /// play.
 pub fn lower_sign(sign: &GSign, lw: &mut Lowerer) -> Option<Node> {
     let span = sign.span;
+    lw.work = 0;
     let time_scale = 1.0 / sign.speed.unwrap_or(1.0).clamp(0.05, 20.0);
     let mut st = St {
         dom: BodySide::Right,
@@ -1862,6 +1923,16 @@ pub fn lower_sign(sign: &GSign, lw: &mut Lowerer) -> Option<Node> {
         .as_ref()
         .map(|m| lower_manual(m, &mut st, true, true, lw));
     let total = manual.as_ref().map(duration).unwrap_or(1.0);
+    if total > MAX_SIGN_SECONDS {
+        lw.errors.push(
+            Diagnostic::error(
+                span,
+                format!("the sign lasts {total:.0} s with its repetitions, more than {MAX_SIGN_SECONDS:.0} s (repetitions nested in repetitions multiply)"),
+            )
+            .with_kind("repetition"),
+        );
+        return None;
+    }
     let nm = lower_nonmanual(
         &sign.nonmanual,
         (total - timing::BACK * time_scale).max(0.4),
@@ -1885,6 +1956,60 @@ pub fn lower_sign(sign: &GSign, lw: &mut Lowerer) -> Option<Node> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn kinds(n: &Node, out: &mut Vec<String>) {
+        match n {
+            Node::Seq(b) | Node::Par(b) => b.children.iter().for_each(|c| kinds(c, out)),
+            Node::Action(a) => out.push(match &a.kind {
+                ActionKind::Path(p) => format!("path {:?}", p.hand),
+                ActionKind::Reach(r) => format!("reach {:?}", r.hand),
+                k => format!("{k:?}")
+                    .split([' ', '('])
+                    .next()
+                    .unwrap()
+                    .to_string(),
+            }),
+        }
+    }
+
+    fn lowered(manual: &str) -> Vec<String> {
+        let text = format!(
+            "<sigml><hamgestural_sign gloss=\"T\"><sign_manual>\
+             <handconfig handshape=\"flat\"/><handconfig extfidir=\"u\" palmor=\"l\"/>\
+             <location_bodyarm location=\"chest\"/>{manual}</sign_manual></hamgestural_sign></sigml>"
+        );
+        let score = crate::NotationParser::parse(&crate::sigml::Sigml, "t.sigml", &text).unwrap();
+        let mut out = Vec::new();
+        for a in &score.libraries[0].actions {
+            kinds(&a.body, &mut out);
+        }
+        out
+    }
+
+    #[test]
+    fn a_movement_made_with_a_target_gives_only_its_manner() {
+        // Alone, the movement is a path of the right hand.
+        let alone = lowered("<directedmotion direction=\"u\"/>");
+        assert!(alone.iter().any(|k| k == "path Right"), "{alone:?}");
+        // Made together with a tgt_motion that places the hand, the target says where the
+        // hand ends: no path; reaches to the chest, the chin and back to rest.
+        let with = lowered(
+            "<par_motion><directedmotion direction=\"u\"/><tgt_motion><changeposture/>\
+             <location_bodyarm location=\"chin\" contact=\"touch\"/></tgt_motion></par_motion>",
+        );
+        assert!(!with.iter().any(|k| k.starts_with("path")), "{with:?}");
+        assert_eq!(
+            with.iter().filter(|k| *k == "reach Right").count(),
+            3,
+            "{with:?}"
+        );
+        // A target that places no hand (a change of handshape only) leaves the path.
+        let shape = lowered(
+            "<par_motion><directedmotion direction=\"u\"/><tgt_motion><changeposture/>\
+             <handconfig handshape=\"fist\"/></tgt_motion></par_motion>",
+        );
+        assert!(shape.iter().any(|k| k == "path Right"), "{shape:?}");
+    }
 
     fn letters(s: &str) -> Vec3 {
         Dir::parse(s).unwrap().v

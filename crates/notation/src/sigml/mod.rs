@@ -12,14 +12,17 @@
 //! `signing_ref` elements include other local files, relative to the file that refers to
 //! them (never the network), to a bounded depth.
 
+pub mod convert;
 pub mod gsign;
 pub mod handshape;
+pub mod hns;
 pub mod location;
 pub mod lower;
 pub mod movement;
 pub mod nonmanual;
 pub mod schema;
 pub mod tree;
+pub mod write_gestural;
 
 use crate::score::{Block, Library, NamedAction, Node, Score};
 use crate::{Includes, NotationParser};
@@ -96,10 +99,10 @@ impl NotationParser for Sigml {
 }
 
 /// A sign read from a file, with its name.
-struct ReadSign {
-    name: String,
-    span: Span,
-    body: Node,
+pub(crate) struct ReadSign {
+    pub(crate) name: String,
+    pub(crate) span: Span,
+    pub(crate) body: Node,
 }
 
 /// Parses with explicit limits.
@@ -140,9 +143,21 @@ pub fn parse_with_limits(
     if signs.is_empty() {
         return Err(Diagnostics::from(Diagnostic::error(
             Span::new(0, 1, 1),
-            "the file has no signs: a SiGML file holds <hamgestural_sign> elements (or <signing_ref> to files that do)",
+            "the file has no signs: a SiGML file holds <hamgestural_sign> or <hns_sign> elements (or <signing_ref> to files that do)",
         )));
     }
+    Ok(score_from_signs(source_name, "sigml", signs, warnings))
+}
+
+/// The score of a file's signs: one named action per sign (its gloss; the file's stem
+/// for a lone sign without one, `stem#N` in a file of several; repeated names get `#N`),
+/// and, for several signs, the action [`ALL_SIGNS`] that plays them in order (the start).
+pub(crate) fn score_from_signs(
+    source_name: &str,
+    notation: &'static str,
+    signs: Vec<ReadSign>,
+    warnings: Vec<Diagnostic>,
+) -> Score {
     let stem = std::path::Path::new(source_name)
         .file_stem()
         .and_then(|s| s.to_str())
@@ -184,9 +199,9 @@ pub fn parse_with_limits(
         });
         start = (0, actions.len() - 1);
     }
-    Ok(Score {
+    Score {
         source_name: source_name.to_string(),
-        notation: "sigml",
+        notation,
         world: None,
         libraries: vec![Library {
             name: None,
@@ -195,7 +210,7 @@ pub fn parse_with_limits(
         }],
         start,
         warnings,
-    })
+    }
 }
 
 /// The name of the action that plays every sign of a file in order.
@@ -212,115 +227,31 @@ fn read_file(
     errors: &mut Vec<Diagnostic>,
     warnings: &mut Vec<Diagnostic>,
 ) {
-    if text.len() > limits.max_bytes {
-        errors.push(Diagnostic::error(
-            None,
-            format!(
-                "the file is {} bytes, more than the limit of {} bytes",
-                text.len(),
-                limits.max_bytes
-            ),
-        ));
-        return;
-    }
-    let root = match tree::parse(text, limits) {
+    let root = match checked_root(text, limits) {
         Ok(r) => r,
         Err(e) => {
-            errors.push(e);
+            errors.extend(e);
             return;
         }
     };
-    if root.name != "sigml" {
-        errors.push(Diagnostic::error(
-            root.span,
-            format!(
-                "the root element is <{}>; a SiGML file's root element is <sigml>",
-                root.name
-            ),
-        ));
-        return;
-    }
-    // Check every element against the table.
-    let mut schema_errors = Vec::new();
-    root.walk(&mut |e| {
-        if schema_errors.len() <= limits.max_diagnostics {
-            schema::check(e, &mut schema_errors);
-        }
-    });
-    if !schema_errors.is_empty() {
-        errors.extend(schema_errors);
-        return;
-    }
     let mut lw = lower::Lowerer::new(warnings, errors);
     for e in &root.children {
         if lw.errors.len() > limits.max_diagnostics {
             break;
         }
         match e.name {
-            "signing_ref" => {
-                let Some(r) = e.value("ref").or_else(|| e.value("href")) else {
-                    lw.errors.push(Diagnostic::error(
-                        e.span,
-                        "<signing_ref> needs the file it refers to (attribute `ref`)",
-                    ));
-                    continue;
-                };
-                if depth >= limits.max_include_depth {
-                    lw.errors.push(Diagnostic::error(e.span, format!("signing_ref includes nest more than {} deep (a file that includes itself?)", limits.max_include_depth)));
-                    continue;
-                }
-                let r = match e.value("base") {
-                    Some(b) if !b.is_empty() => format!("{}/{}", b.trim_end_matches('/'), r),
-                    _ => r.to_string(),
-                };
-                match includes.read(name, &r) {
-                    Ok((inc_name, inc_text)) => {
-                        let mut inc_errors = Vec::new();
-                        let mut inc_warnings = Vec::new();
-                        read_file(
-                            &inc_name,
-                            &inc_text,
-                            includes,
-                            limits,
-                            depth + 1,
-                            signs,
-                            &mut inc_errors,
-                            &mut inc_warnings,
-                        );
-                        for d in inc_errors.into_iter().chain(inc_warnings) {
-                            let at = d
-                                .span
-                                .map(|s| format!("{inc_name}:{}:{}", s.line, s.col))
-                                .unwrap_or(inc_name.clone());
-                            let m = format!("in {at} (included here): {}", d.message);
-                            let is_error = d.is_error();
-                            let mut nd = if is_error {
-                                Diagnostic::error(e.span, m)
-                            } else {
-                                Diagnostic::warning(e.span, m)
-                            };
-                            nd.help = d.help;
-                            if is_error {
-                                lw.errors.push(nd);
-                            } else {
-                                lw.warnings.push(nd);
-                            }
-                        }
-                    }
-                    Err(msg) => lw.errors.push(Diagnostic::error(
-                        e.attr("ref")
-                            .or_else(|| e.attr("href"))
-                            .map_or(e.span, |a| a.value_span),
-                        format!("cannot include `{r}`: {msg}"),
-                    )),
-                }
-            }
-            "hns_sign" => {
-                lw.errors.push(
-                    Diagnostic::error(e.span, "<hns_sign> (HamNoSys tokens) is not read by this version; write the sign as <hamgestural_sign>")
-                        .with_help("gestural SiGML is what this realiser reads today"),
-                );
-            }
+            "signing_ref" => include(
+                e,
+                name,
+                includes,
+                limits,
+                depth,
+                lw.errors,
+                lw.warnings,
+                &mut |n, t, inc, errs, warns| {
+                    read_file(n, t, inc, limits, depth + 1, signs, errs, warns)
+                },
+            ),
             _ => {
                 if signs.len() >= limits.max_signs {
                     lw.errors.push(Diagnostic::error(
@@ -329,7 +260,11 @@ fn read_file(
                     ));
                     break;
                 }
-                let g = read_sign(e, lw.errors);
+                let g = if e.name == "hns_sign" {
+                    hns::read_sign(e, lw.errors, lw.warnings)
+                } else {
+                    read_sign(e, lw.errors)
+                };
                 if let Some(g) = g {
                     let before = lw.errors.len();
                     if let Some(body) = lower::lower_sign(&g, &mut lw) {
@@ -346,6 +281,133 @@ fn read_file(
         }
     }
     lw.finish();
+}
+
+/// The file's root element, its size and every gestural element checked (the
+/// `<hns_sign>` symbols are checked by their reader).
+fn checked_root<'a>(text: &'a str, limits: &Limits) -> Result<Element<'a>, Vec<Diagnostic>> {
+    if text.len() > limits.max_bytes {
+        return Err(vec![Diagnostic::error(
+            None,
+            format!(
+                "the file is {} bytes, more than the limit of {} bytes",
+                text.len(),
+                limits.max_bytes
+            ),
+        )]);
+    }
+    let root = tree::parse(text, limits).map_err(|e| vec![e])?;
+    if root.name != "sigml" {
+        return Err(vec![Diagnostic::error(
+            root.span,
+            format!(
+                "the root element is <{}>; a SiGML file's root element is <sigml>",
+                root.name
+            ),
+        )]);
+    }
+    let mut schema_errors = Vec::new();
+    walk_gestural(&root, &mut |e| {
+        if schema_errors.len() <= limits.max_diagnostics {
+            schema::check(e, &mut schema_errors);
+        }
+    });
+    if schema_errors.is_empty() {
+        Ok(root)
+    } else {
+        Err(schema_errors)
+    }
+}
+
+/// Reads an included file: `(name, text, includes, errors, warnings)`.
+type ReadIncluded<'r> =
+    dyn FnMut(&str, &str, &mut dyn Includes, &mut Vec<Diagnostic>, &mut Vec<Diagnostic>) + 'r;
+
+/// Follows a `<signing_ref>`: reads the included file through `includes` and gives it to
+/// `read` (its own errors and warnings); what it reports is said again at the reference,
+/// naming the place in the included file.
+#[allow(clippy::too_many_arguments)]
+fn include(
+    e: &Element<'_>,
+    name: &str,
+    includes: &mut dyn Includes,
+    limits: &Limits,
+    depth: usize,
+    errors: &mut Vec<Diagnostic>,
+    warnings: &mut Vec<Diagnostic>,
+    read: &mut ReadIncluded<'_>,
+) {
+    let Some(r) = e.value("ref").or_else(|| e.value("href")) else {
+        errors.push(Diagnostic::error(
+            e.span,
+            "<signing_ref> needs the file it refers to (attribute `ref`)",
+        ));
+        return;
+    };
+    if depth >= limits.max_include_depth {
+        errors.push(Diagnostic::error(
+            e.span,
+            format!(
+                "signing_ref includes nest more than {} deep (a file that includes itself?)",
+                limits.max_include_depth
+            ),
+        ));
+        return;
+    }
+    let r = match e.value("base") {
+        Some(b) if !b.is_empty() => format!("{}/{}", b.trim_end_matches('/'), r),
+        _ => r.to_string(),
+    };
+    match includes.read(name, &r) {
+        Ok((inc_name, inc_text)) => {
+            let mut inc_errors = Vec::new();
+            let mut inc_warnings = Vec::new();
+            read(
+                &inc_name,
+                &inc_text,
+                includes,
+                &mut inc_errors,
+                &mut inc_warnings,
+            );
+            for d in inc_errors.into_iter().chain(inc_warnings) {
+                let at = d
+                    .span
+                    .map(|s| format!("{inc_name}:{}:{}", s.line, s.col))
+                    .unwrap_or(inc_name.clone());
+                let m = format!("in {at} (included here): {}", d.message);
+                let is_error = d.is_error();
+                let mut nd = if is_error {
+                    Diagnostic::error(e.span, m)
+                } else {
+                    Diagnostic::warning(e.span, m)
+                };
+                nd.help = d.help;
+                if is_error {
+                    errors.push(nd);
+                } else {
+                    warnings.push(nd);
+                }
+            }
+        }
+        Err(msg) => errors.push(Diagnostic::error(
+            e.attr("ref")
+                .or_else(|| e.attr("href"))
+                .map_or(e.span, |a| a.value_span),
+            format!("cannot include `{r}`: {msg}"),
+        )),
+    }
+}
+
+/// Visits the elements of the gestural form: an `<hns_sign>`'s symbols are checked by
+/// the HamNoSys reader instead.
+fn walk_gestural<'a>(root: &Element<'a>, f: &mut impl FnMut(&Element<'a>)) {
+    let mut stack = vec![root];
+    while let Some(e) = stack.pop() {
+        f(e);
+        if e.name != "hns_sign" {
+            stack.extend(e.children.iter().rev());
+        }
+    }
 }
 
 /// Reads a posture element.
@@ -488,6 +550,134 @@ fn read_sign(e: &Element<'_>, errors: &mut Vec<Diagnostic>) -> Option<GSign> {
     })
 }
 
+/// The typed signs of a file, not lowered (for conversion): the tree and schema checks of
+/// [`parse_with_limits`], then each `<hamgestural_sign>` or `<hns_sign>` read into its
+/// [`GSign`]; `signing_ref` includes are followed.  The warnings are the readers' (the
+/// HamNoSys grammar's); any error is the `Err`.
+pub fn read_gsigns(
+    source_name: &str,
+    text: &str,
+    includes: &mut dyn Includes,
+    limits: &Limits,
+) -> Result<(Vec<GSign>, Vec<Diagnostic>), Diagnostics> {
+    let mut errors = Vec::new();
+    let mut warnings = Vec::new();
+    let mut signs = Vec::new();
+    gsigns_of(
+        source_name,
+        text,
+        includes,
+        limits,
+        0,
+        &mut signs,
+        &mut errors,
+        &mut warnings,
+    );
+    if !errors.is_empty() {
+        let n = errors.len();
+        let mut d = Diagnostics::new();
+        for e in errors.into_iter().take(limits.max_diagnostics) {
+            d.push(e);
+        }
+        if n > limits.max_diagnostics {
+            d.push(Diagnostic::error(
+                None,
+                format!("{} more errors not shown", n - limits.max_diagnostics),
+            ));
+        }
+        return Err(d);
+    }
+    if signs.is_empty() {
+        return Err(Diagnostics::from(Diagnostic::error(
+            Span::new(0, 1, 1),
+            "the file has no signs: a SiGML file holds <hamgestural_sign> or <hns_sign> elements (or <signing_ref> to files that do)",
+        )));
+    }
+    Ok((signs, warnings))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn gsigns_of(
+    name: &str,
+    text: &str,
+    includes: &mut dyn Includes,
+    limits: &Limits,
+    depth: usize,
+    signs: &mut Vec<GSign>,
+    errors: &mut Vec<Diagnostic>,
+    warnings: &mut Vec<Diagnostic>,
+) {
+    let root = match checked_root(text, limits) {
+        Ok(r) => r,
+        Err(e) => {
+            errors.extend(e);
+            return;
+        }
+    };
+    for e in &root.children {
+        if errors.len() > limits.max_diagnostics {
+            break;
+        }
+        if e.name == "signing_ref" {
+            include(
+                e,
+                name,
+                includes,
+                limits,
+                depth,
+                errors,
+                warnings,
+                &mut |n, t, inc, errs, warns| {
+                    gsigns_of(n, t, inc, limits, depth + 1, signs, errs, warns)
+                },
+            );
+            continue;
+        }
+        if signs.len() >= limits.max_signs {
+            errors.push(Diagnostic::error(
+                e.span,
+                format!("more than {} signs in one file", limits.max_signs),
+            ));
+            break;
+        }
+        let g = if e.name == "hns_sign" {
+            hns::read_sign(e, errors, warnings)
+        } else {
+            read_sign(e, errors)
+        };
+        if let Some(g) = g {
+            signs.push(g);
+        }
+    }
+}
+
+/// The score of one sign read on its own (for coverage reports).
+pub(crate) fn one_sign_score(
+    source_name: &str,
+    notation: &'static str,
+    name: &str,
+    body: Node,
+    span: Span,
+    warnings: Vec<Diagnostic>,
+) -> Score {
+    Score {
+        source_name: source_name.to_string(),
+        notation,
+        world: None,
+        libraries: vec![Library {
+            name: None,
+            actions: vec![NamedAction {
+                name: Some(name.to_string()),
+                body,
+                span,
+            }],
+            span,
+        }],
+        start: (0, 0),
+        warnings,
+    }
+}
+
 /// One sign of a file read on its own (for coverage reports): its name, where it starts,
 /// and its score (one action) or the errors that stop it.
 #[derive(Debug)]
@@ -586,40 +776,34 @@ fn signs_of(
                     .filter(|g| !g.trim().is_empty())
                     .unwrap_or_else(|| format!("{stem}#{}", i + 1));
                 let mut errors = Vec::new();
-                e.walk(&mut |x| {
+                walk_gestural(e, &mut |x| {
                     if errors.len() <= limits.max_diagnostics {
                         schema::check(x, &mut errors);
                     }
                 });
-                if e.name == "hns_sign" && errors.is_empty() {
-                    errors.push(Diagnostic::error(e.span, "<hns_sign> (HamNoSys tokens) is not read by this version; write the sign as <hamgestural_sign>").with_kind("hns_sign"));
-                }
                 let mut warnings = Vec::new();
                 let mut body = None;
                 if errors.is_empty() {
-                    if let Some(g) = read_sign(e, &mut errors) {
+                    let g = if e.name == "hns_sign" {
+                        hns::read_sign(e, &mut errors, &mut warnings)
+                    } else {
+                        read_sign(e, &mut errors)
+                    };
+                    if let Some(g) = g {
                         let mut lw = lower::Lowerer::new(&mut warnings, &mut errors);
                         body = lower::lower_sign(&g, &mut lw);
                         lw.finish();
                     }
                 }
                 let result = match (errors.is_empty(), body) {
-                    (true, Some(body)) => Ok(Score {
-                        source_name: source_name.to_string(),
-                        notation: "sigml",
-                        world: None,
-                        libraries: vec![Library {
-                            name: None,
-                            actions: vec![NamedAction {
-                                name: Some(name.clone()),
-                                body,
-                                span: e.span,
-                            }],
-                            span: e.span,
-                        }],
-                        start: (0, 0),
+                    (true, Some(body)) => Ok(one_sign_score(
+                        source_name,
+                        "sigml",
+                        &name,
+                        body,
+                        e.span,
                         warnings,
-                    }),
+                    )),
                     _ => Err(errors),
                 };
                 out.push(SignResult {

@@ -277,6 +277,15 @@ pub static RULES: &[Rule] = &[
         children: Children::Only(&["sign_nonmanual", "sign_manual"]),
     },
     Rule {
+        name: "hns_sign",
+        attrs: &[
+            ("gloss", Domain::Text),
+            ("speed", Domain::Number(0.05, 20.0)),
+        ],
+        more: &[],
+        children: Children::Only(&["hamnosys_nonmanual", "hamnosys_manual"]),
+    },
+    Rule {
         name: "sign_manual",
         attrs: &[
             ("both_hands", Domain::Bool),
