@@ -226,13 +226,13 @@ const TARGET: Bounds = Bounds {
     close: 0.05,
 };
 
-/// What the realiser reaches today on the default avatar (p95 6.5 cm, 218 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 3.0 cm, 218 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.068,
-    insane: Some(240),
+    p95: 0.032,
+    insane: Some(230),
     close: 0.05,
 };
 
@@ -285,6 +285,14 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         eprintln!("  {e}");
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    // REALISER_DUMP=FILE: every touch contact's error and sign, worst first.
+    if let Some(p) = std::env::var_os("REALISER_DUMP") {
+        let text: String = worst
+            .iter()
+            .map(|(d, f)| format!("{:.2}\t{f}\n", d * 100.0))
+            .collect();
+        std::fs::write(p, text).unwrap();
+    }
     for (d, f) in worst.iter().take(12) {
         eprintln!("  contact {:.1} cm: {f}", d * 100.0);
     }
@@ -328,7 +336,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 6.5 cm (target 2 cm), 201 signs fail pose sanity (target 0)"]
+#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 218 signs fail pose sanity (target 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -398,13 +406,13 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.04 cm, p95 17.3 cm; the VRM rig median 0.03 cm, p95 22.2 cm;
-/// dork median 18.5 cm, p95 71.8 cm (its
+/// Today: JinLOA4 median 0.04 cm, p95 11.7 cm; the VRM rig median 0.03 cm, p95 19.3 cm;
+/// dork median 12.0 cm, p95 64.5 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
 /// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 5.0 / 11.4 cm, JinLOA4 8.4 / 25.6
-/// cm, VRM 13.1 / 32.2 cm (medians ≤ 0.12 cm); dork median 2.8 / 33.9 cm.  The floors
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.3 / 4.3 cm, JinLOA4 2.9 / 24.2
+/// cm, VRM 11.7 / 28.0 cm (medians ≤ 0.12 cm); dork median 1.6 / 22.5 cm.  The floors
 /// below are those figures; long arms overshoot contacts near the body most (the
 /// elbow cannot fold far enough and the body pushes the hand out).
 #[test]
@@ -457,16 +465,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.12;
-const SCALED_JIN_P95: f32 = 0.26;
-const SCALED_DORK_MEDIAN: f32 = 0.35;
-const SCALED_DORK_P95: f32 = 0.95;
-const SCALED_VRM_P95: f32 = 0.33;
+const SCALED_DEFAULT_P95: f32 = 0.05;
+const SCALED_JIN_P95: f32 = 0.25;
+const SCALED_DORK_MEDIAN: f32 = 0.25;
+const SCALED_DORK_P95: f32 = 0.86;
+const SCALED_VRM_P95: f32 = 0.30;
 
-const JIN_P95: f32 = 0.18;
-const DORK_MEDIAN: f32 = 0.19;
-const DORK_P95: f32 = 0.73;
-const VRM_P95: f32 = 0.23;
+const JIN_P95: f32 = 0.13;
+const DORK_MEDIAN: f32 = 0.14;
+const DORK_P95: f32 = 0.68;
+const VRM_P95: f32 = 0.20;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

@@ -53,6 +53,17 @@ fn debug_one_sign() {
             t,
             avatar.skeleton.name(c.effector.0)
         );
+        // DT=seconds: the distance that far either side of the contact time too.
+        if let Some(dt) = std::env::var("DT").ok().and_then(|s| s.parse::<f64>().ok()) {
+            for k in [-3.0, -2.0, -1.0, 1.0, 2.0] {
+                let t = f64::from(c.time) + k * dt;
+                tl.sample(t, &mut pose);
+                avatar.skeleton.world_transforms(&pose, &mut world);
+                let e = body.posed(&world, c.effector.0, c.effector.1);
+                let g = body.posed(&world, c.target.0, c.target.1);
+                eprintln!("    t={t:.4} dist {:.4}", (e - g).length());
+            }
+        }
     }
     for o in &tl.goal_report().orientations {
         eprintln!(

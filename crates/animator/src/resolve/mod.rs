@@ -151,6 +151,9 @@ struct Pivot {
     offset: Vec3,
     /// The target's outward direction, in the torso's axes.
     out: Vec3,
+    /// Leaving the contact: the hand turns about the part only while it is in the body
+    /// (no contact to keep).
+    leaving: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -166,6 +169,10 @@ struct LocSeg {
     /// The hand part in contact (rig joint index or `None` for the wrist, offset from that
     /// joint's neutral centre): a hand that would be inside the body turns about it.
     pivot: Option<Pivot>,
+    /// The part that touched where the segment begins (the previous segment's pivot): in
+    /// the first half of the way the hand turns about it, so that it leaves one contact
+    /// before it turns about the next.
+    leave: Option<Pivot>,
     mode: Mode,
 }
 
@@ -521,8 +528,17 @@ impl<'a> Resolver<'a> {
         let target = self.wrist_at(side, t, world);
         let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
-        let touch = seg.is_some_and(|s| s.touch);
-        let pivot = seg.and_then(|s| s.pivot);
+        // Just after a touch the hand is still at the contact: it leaves as it touched
+        // (the forearm is not pushed out of the body in one step, which broke the contact
+        // at the first sample and jumped).
+        let touch =
+            seg.is_some_and(|s| s.touch || (s.leave.is_some() && frac(s.t0, s.t1, t) < 0.25));
+        // Leaving a touch, the hand turns about the part that touched: for the first half of
+        // the way, or the whole way when the segment has no contact of its own.
+        let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
+            (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
+            (_, own) => own,
+        });
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
         (ap, fingers)
@@ -598,209 +614,226 @@ impl<'a> Resolver<'a> {
             )
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
-        let mut goal = target;
         // Start where the previous sample ended when that is still near the natural swivel:
         // then a local search suffices; otherwise scan the whole range.
+        let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3) {
+            let mut goal = target;
+            let start = prev.unwrap_or(nat);
+            let mut best_sw = start;
+            let mut best = solve(goal, start);
+            let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
+            if bad(&best) {
+                let mut best_cost = cost(&best, best_sw);
+                // Takes the swivel `sw` when its solution costs less; whether it did.
+                let mut take = |sw: f32, best: &mut ArmPose, best_sw: &mut f32| -> bool {
+                    let ap = solve(goal, sw);
+                    let c = cost(&ap, sw);
+                    let better = c < best_cost;
+                    if better {
+                        best_cost = c;
+                        *best = ap;
+                        *best_sw = sw;
+                    }
+                    better
+                };
+                if prev.is_some() {
+                    // Local: step 6° each way while it improves.
+                    for dir in [-1.0f32, 1.0] {
+                        let mut sw = best_sw;
+                        for _ in 0..4 {
+                            sw += dir * 6.0 * DEG;
+                            if !(-35.0 * DEG..=120.0 * DEG).contains(&sw)
+                                || !take(sw, &mut best, &mut best_sw)
+                            {
+                                break;
+                            }
+                        }
+                    }
+                } else {
+                    for k in -4..=9 {
+                        let sw = nat + k as f32 * 12.0 * DEG;
+                        if (-35.0 * DEG..=120.0 * DEG).contains(&sw) && sw != start {
+                            take(sw, &mut best, &mut best_sw);
+                        }
+                    }
+                    for d in [-6.0, 6.0] {
+                        let sw = best_sw + d * DEG;
+                        take(sw, &mut best, &mut best_sw);
+                    }
+                }
+            }
+            // The hand inside the body while a part of it touches: turn the hand about that
+            // part (keeping the contact) until it is out.  The part stays on the point it was
+            // sent to: after each solve the wrist goal is corrected by where the part actually
+            // is (a wrist held at its limit turns the hand less than asked, which would move
+            // the part off its target).
+            let mut cur_rot = hand_rot;
+            let pivot = pivot.filter(|pv| !pv.leaving || hand_depth(&best).0 > allowance + 1e-4);
+            if let Some(pv) = pivot {
+                let pl = match pv.joint {
+                    Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
+                    None => pv.offset,
+                };
+                let contact = target + hand_rot * pl;
+                let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
+                let rot = hand_rot;
+                let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat| {
+                    for _ in 0..3 {
+                        let err = contact - (best.wrist_pos + best.hand_rot * pl);
+                        if err.length() < 5e-4 {
+                            break;
+                        }
+                        *goal += err;
+                        *best = solve_with(*goal, rot, best_sw);
+                    }
+                };
+                correct(&mut best, &mut goal, rot);
+                let (depth0, _) = hand_depth(&best);
+                if depth0 > allowance + 1e-4 {
+                    // Turn the hand, as a rigid body about the part in contact, to the nearest
+                    // orientation that takes it out of the body: candidate turns about the
+                    // torso's axes and about the axis that swings the wrist outward, a few
+                    // degrees at a time; the least deep wins, small turns preferred.
+                    let rigid_depth = |rot_c: Quat| -> f32 {
+                        let wrist = contact - rot_c * pl;
+                        let mut worst = 0.0f32;
+                        for l in &locals {
+                            if let Some((d, _)) = vols.depth_and_exit(wrot, wrist + rot_c * *l) {
+                                worst = worst.max(d);
+                            }
+                        }
+                        worst
+                    };
+                    let achieved = best.hand_rot;
+                    let torso = rot_of(&frame.world[body.torso_joint]);
+                    let lever = best.wrist_pos - contact;
+                    let swing = lever.cross(out).normalize_or_zero();
+                    let mut axes = vec![swing, -swing];
+                    for ax in [Vec3::X, Vec3::Y, Vec3::Z] {
+                        axes.push(torso * ax);
+                        axes.push(-(torso * ax));
+                    }
+                    let score = |d: f32, angle: f32| (d - allowance).max(0.0) + 0.01 * angle;
+                    let mut cands: Vec<(f32, Quat)> = Vec::new();
+                    // Up to 60° in steps of 6°; when no turn that small takes the hand out,
+                    // on to 120° in steps of 12° (a written orientation that faces the part
+                    // away from the site needs a large turn, which the orientation report
+                    // counts as turned at a touch).
+                    let mut out_found = false;
+                    for (steps, step, from) in [(10, 6.0, 0.0), (5, 12.0, 60.0)] {
+                        if out_found {
+                            break;
+                        }
+                        for &ax in &axes {
+                            if ax.length_squared() < 0.5 {
+                                continue;
+                            }
+                            for k in 1..=steps {
+                                let angle = (from + k as f32 * step) * DEG;
+                                let rc = (Quat::from_axis_angle(ax, angle) * achieved).normalize();
+                                let d = rigid_depth(rc);
+                                cands.push((score(d, angle), rc));
+                                if d <= allowance {
+                                    out_found = true;
+                                    break;
+                                }
+                            }
+                        }
+                    }
+                    cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    // The best few, solved: limits decide which of them the arm can take.
+                    // Each is judged by how deep the hand stays plus how far the part ends up
+                    // from its target (an arm that cannot take the turn misses the contact).
+                    let judge = |ap: &ArmPose| -> f32 {
+                        let miss = (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
+                        (hand_depth(ap).0 - allowance).max(0.0) + miss
+                    };
+                    let mut pick = (judge(&best), best, goal, rot);
+                    for &(_, rc) in cands.iter().take(4) {
+                        let mut g = contact - rc * pl;
+                        let mut ap = solve_with(g, rc, best_sw);
+                        correct(&mut ap, &mut g, rc);
+                        let j = judge(&ap);
+                        if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                            eprintln!(
+                                "  cand rigid {:.4} judged {j:.4} turn {:.0}° clamped {} miss {:.3}",
+                                rigid_depth(rc),
+                                ap.turn_miss.to_degrees(),
+                                ap.clamped,
+                                ap.miss
+                            );
+                        }
+                        if j + 5e-4 < pick.0 {
+                            pick = (j, ap, g, rc);
+                            if j <= 1e-3 {
+                                break;
+                            }
+                        }
+                    }
+                    best = pick.1;
+                    goal = pick.2;
+                    cur_rot = pick.3;
+                    if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                        eprintln!("pivot depth {depth0:.4} -> {:.4}", hand_depth(&best).0);
+                        for (k, l) in locals.iter().enumerate() {
+                            let w = best.wrist_pos + best.hand_rot * *l;
+                            let d = vols.depth(w);
+                            if d > 0.003 {
+                                eprintln!("  point {k} {:?} depth {d:.4}", ctx.points[k]);
+                            }
+                        }
+                    }
+                }
+            }
+            // The hand or forearm inside the body: move the wrist out and solve again.
+            let forearm_exit = |ap: &ArmPose| -> (f32, Vec3) {
+                let mut worst = (0.0f32, Vec3::ZERO);
+                for f in [0.35, 0.65, 0.9] {
+                    let p = ap.elbow_pos.lerp(ap.wrist_pos, f);
+                    if let Some((d, dir)) = vols.depth_and_exit(wrot, p) {
+                        if d > worst.0 {
+                            worst = (d, dir);
+                        }
+                    }
+                }
+                worst
+            };
+            for _round in 0..3 {
+                let (hd, hdir) = hand_depth(&best);
+                // A touching hand keeps its contact: the swivel search keeps its forearm
+                // out where it can.
+                let (fd, fdir) = if touch {
+                    (0.0, Vec3::ZERO)
+                } else {
+                    forearm_exit(&best)
+                };
+                let (depth, dir, allow) = if fd > hd {
+                    (fd, fdir, 0.0)
+                } else {
+                    (hd, hdir, allowance)
+                };
+                if depth > allow + 1e-4 && dir.length_squared() > 0.5 {
+                    goal += dir * (depth - allow + if touch { 0.0 } else { 0.008 });
+                    best = solve_with(goal, cur_rot, best_sw);
+                } else {
+                    break;
+                }
+            }
+            (best, best_sw, goal)
+        };
         let prev = ctx
             .last_swivel
             .get()
             .filter(|s| (s - nat).abs() < 30.0 * DEG);
-        let start = prev.unwrap_or(nat);
-        let mut best_sw = start;
-        let mut best = solve(goal, start);
-        let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
-        if bad(&best) {
-            let mut best_cost = cost(&best, best_sw);
-            if prev.is_some() {
-                // Local: step 6° each way while it improves.
-                for dir in [-1.0f32, 1.0] {
-                    let mut sw = best_sw;
-                    for _ in 0..4 {
-                        sw += dir * 6.0 * DEG;
-                        if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) {
-                            break;
-                        }
-                        let ap = solve(goal, sw);
-                        let c = cost(&ap, sw);
-                        if c < best_cost {
-                            best_cost = c;
-                            best = ap;
-                            best_sw = sw;
-                        } else {
-                            break;
-                        }
-                    }
-                }
-            } else {
-                let centre = nat;
-                for k in -4..=9 {
-                    let sw = centre + k as f32 * 12.0 * DEG;
-                    if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) || sw == start {
-                        continue;
-                    }
-                    let ap = solve(goal, sw);
-                    let c = cost(&ap, sw);
-                    if c < best_cost {
-                        best_cost = c;
-                        best = ap;
-                        best_sw = sw;
-                    }
-                }
-                for d in [-6.0, 6.0] {
-                    let sw = best_sw + d * DEG;
-                    let ap = solve(goal, sw);
-                    let c = cost(&ap, sw);
-                    if c < best_cost {
-                        best_cost = c;
-                        best = ap;
-                        best_sw = sw;
-                    }
-                }
-            }
-        }
-        // The hand inside the body while a part of it touches: turn the hand about that
-        // part (keeping the contact) until it is out.  The part stays on the point it was
-        // sent to: after each solve the wrist goal is corrected by where the part actually
-        // is (a wrist held at its limit turns the hand less than asked, which would move
-        // the part off its target).
-        let mut cur_rot = hand_rot;
-        if let Some(pv) = pivot {
-            let pl = match pv.joint {
-                Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
-                None => pv.offset,
-            };
-            let contact = target + hand_rot * pl;
-            let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
-            let rot = hand_rot;
-            let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat| {
-                for _ in 0..3 {
-                    let err = contact - (best.wrist_pos + best.hand_rot * pl);
-                    if err.length() < 5e-4 {
-                        break;
-                    }
-                    *goal += err;
-                    *best = solve_with(*goal, rot, best_sw);
-                }
-            };
-            correct(&mut best, &mut goal, rot);
-            let (depth0, _) = hand_depth(&best);
-            if depth0 > allowance + 1e-4 {
-                // Turn the hand, as a rigid body about the part in contact, to the nearest
-                // orientation that takes it out of the body: candidate turns about the
-                // torso's axes and about the axis that swings the wrist outward, a few
-                // degrees at a time; the least deep wins, small turns preferred.
-                let rigid_depth = |rot_c: Quat| -> f32 {
-                    let wrist = contact - rot_c * pl;
-                    let mut worst = 0.0f32;
-                    for l in &locals {
-                        if let Some((d, _)) = vols.depth_and_exit(wrot, wrist + rot_c * *l) {
-                            worst = worst.max(d);
-                        }
-                    }
-                    worst
-                };
-                let achieved = best.hand_rot;
-                let torso = rot_of(&frame.world[body.torso_joint]);
-                let lever = best.wrist_pos - contact;
-                let swing = lever.cross(out).normalize_or_zero();
-                let mut axes = vec![swing, -swing];
-                for ax in [Vec3::X, Vec3::Y, Vec3::Z] {
-                    axes.push(torso * ax);
-                    axes.push(-(torso * ax));
-                }
-                let score = |d: f32, angle: f32| (d - allowance).max(0.0) + 0.01 * angle;
-                let mut cands: Vec<(f32, Quat)> = Vec::new();
-                for ax in axes {
-                    if ax.length_squared() < 0.5 {
-                        continue;
-                    }
-                    for k in 1..=10 {
-                        let angle = k as f32 * 6.0 * DEG;
-                        let rc = (Quat::from_axis_angle(ax, angle) * achieved).normalize();
-                        let d = rigid_depth(rc);
-                        cands.push((score(d, angle), rc));
-                        if d <= allowance {
-                            break;
-                        }
-                    }
-                }
-                cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-                // The best few, solved: limits decide which of them the arm can take.
-                // Each is judged by how deep the hand stays plus how far the part ends up
-                // from its target (an arm that cannot take the turn misses the contact).
-                let judge = |ap: &ArmPose| -> f32 {
-                    let miss = (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
-                    (hand_depth(ap).0 - allowance).max(0.0) + miss
-                };
-                let mut pick = (judge(&best), best, goal, rot);
-                for &(_, rc) in cands.iter().take(4) {
-                    let mut g = contact - rc * pl;
-                    let mut ap = solve_with(g, rc, best_sw);
-                    correct(&mut ap, &mut g, rc);
-                    let j = judge(&ap);
-                    if std::env::var_os("GEBAAR_DEBUG").is_some() {
-                        eprintln!(
-                            "  cand rigid {:.4} judged {j:.4} turn {:.0}° clamped {} miss {:.3}",
-                            rigid_depth(rc),
-                            ap.turn_miss.to_degrees(),
-                            ap.clamped,
-                            ap.miss
-                        );
-                    }
-                    if j + 5e-4 < pick.0 {
-                        pick = (j, ap, g, rc);
-                        if j <= 1e-3 {
-                            break;
-                        }
-                    }
-                }
-                best = pick.1;
-                goal = pick.2;
-                cur_rot = pick.3;
-                if std::env::var_os("GEBAAR_DEBUG").is_some() {
-                    eprintln!("pivot depth {depth0:.4} -> {:.4}", hand_depth(&best).0);
-                    for (k, l) in locals.iter().enumerate() {
-                        let w = best.wrist_pos + best.hand_rot * *l;
-                        let d = vols.depth(w);
-                        if d > 0.003 {
-                            eprintln!("  point {k} {:?} depth {d:.4}", ctx.points[k]);
-                        }
-                    }
-                }
-            }
-        }
-        // The hand or forearm inside the body: move the wrist out and solve again.
-        let forearm_exit = |ap: &ArmPose| -> (f32, Vec3) {
-            let mut worst = (0.0f32, Vec3::ZERO);
-            for f in [0.35, 0.65, 0.9] {
-                let p = ap.elbow_pos.lerp(ap.wrist_pos, f);
-                if let Some((d, dir)) = vols.depth_and_exit(wrot, p) {
-                    if d > worst.0 {
-                        worst = (d, dir);
-                    }
-                }
-            }
-            worst
-        };
-        for _round in 0..3 {
-            let (hd, hdir) = hand_depth(&best);
-            // A touching hand keeps its contact: the swivel search keeps its forearm
-            // out where it can.
-            let (fd, fdir) = if touch {
-                (0.0, Vec3::ZERO)
-            } else {
-                forearm_exit(&best)
-            };
-            let (depth, dir, allow) = if fd > hd {
-                (fd, fdir, 0.0)
-            } else {
-                (hd, hdir, allowance)
-            };
-            if depth > allow + 1e-4 && dir.length_squared() > 0.5 {
-                goal += dir * (depth - allow + if touch { 0.0 } else { 0.008 });
-                best = solve_with(goal, cur_rot, best_sw);
-            } else {
-                break;
+        let (mut best, mut best_sw, mut goal) = attempt(prev);
+        // A touching hand that had to be moved off its target starting from the previous
+        // sample's swivel: the whole range is scanned too, and the one that keeps the
+        // contact better wins (the local search can stay on a branch where the body pushes
+        // the hand away, which made the contact slip for a few frames).
+        if touch && prev.is_some() && (goal - target).length() > 0.02 {
+            let alt = attempt(None);
+            if (alt.2 - target).length() + 1e-3 < (goal - target).length() {
+                (best, best_sw, goal) = alt;
             }
         }
         if std::env::var_os("GEBAAR_DEBUG").is_some()
@@ -1127,6 +1160,19 @@ impl<'a> Resolver<'a> {
         touch: bool,
         pivot: Option<Pivot>,
     ) -> [Quat; 4] {
+        let ap = self.solve_pose_at(side, t, wrist, touch, pivot);
+        [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
+    }
+
+    /// [`Self::solve_at`], the whole solution (where the wrist ended up, what missed).
+    fn solve_pose_at(
+        &self,
+        side: BodySide,
+        t: f32,
+        wrist: Vec3,
+        touch: bool,
+        pivot: Option<Pivot>,
+    ) -> ArmPose {
         let (pose, world) = self.base_sample(t);
         let ctx = self.hc(side);
         let frame = Frame {
@@ -1135,7 +1181,7 @@ impl<'a> Resolver<'a> {
         };
         let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
         let fk = hand_fk(self.body, ctx, &self.shape_at(side, t));
-        let ap = self.arm_with_body(
+        self.arm_with_body(
             ctx,
             &frame,
             self.body.skeleton.centres(),
@@ -1144,8 +1190,7 @@ impl<'a> Resolver<'a> {
             &fk,
             touch,
             pivot,
-        );
-        [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
+        )
     }
 
     /// Where the wrist passes on its way between rest (`a`) and a place (`b`): halfway up,
@@ -1212,6 +1257,16 @@ impl<'a> Resolver<'a> {
         } else {
             Mode::Cartesian
         };
+        // Leaving a touch: the hand keeps turning about the part that touched while it is
+        // still in the body there, instead of being pushed straight out (a jump of
+        // centimetres at the first sample after the contact).
+        let leave = self
+            .hc(side)
+            .loc
+            .last()
+            .filter(|s| s.touch && s.t1 >= t0 - 1e-4)
+            .and_then(|s| s.pivot.or(s.leave))
+            .map(|p| Pivot { leaving: true, ..p });
         let ctx = &mut self.hands[side.index()];
         ctx.loc.push(LocSeg {
             t0,
@@ -1222,6 +1277,7 @@ impl<'a> Resolver<'a> {
             halt,
             touch,
             pivot,
+            leave,
             mode,
         });
         ctx.used = true;
@@ -1279,11 +1335,13 @@ impl<'a> Resolver<'a> {
                 joint: Some(i),
                 offset: site.position - c[site.joint],
                 out,
+                leaving: false,
             },
             None => Pivot {
                 joint: None,
                 offset: site.position - c[ctx.hand.chain.wrist],
                 out,
+                leaving: false,
             },
         }
     }
@@ -1369,6 +1427,7 @@ impl<'a> Resolver<'a> {
                                 halt: false,
                                 touch: false,
                                 pivot: None,
+                                leave: None,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -1602,7 +1661,29 @@ impl<'a> Resolver<'a> {
             // be inside.
             let away = placed_away.unwrap_or(rot * Vec3::Z);
             let shift = self.clear_distance(&world1, &[(dom, wd, t1), (other, wo, t1)], away);
-            let (wd, wo) = (wd + away * shift, wo + away * shift);
+            let (mut wd, mut wo) = (wd + away * shift, wo + away * shift);
+            let po = so.first().map(|s| self.pivot_of(other, s, away, &world1));
+            let pd = sd.first().map(|s| self.pivot_of(dom, s, away, &world1));
+            // The contact between the hands matters more than the pair's place: where one
+            // arm cannot take its wrist there (the body, a limit, its reach), both hands
+            // move by what that arm missed, so that they still meet.
+            if touch {
+                let apart = |wd: Vec3, wo: Vec3| {
+                    let md = self.solve_pose_at(dom, t1, wd, touch, pd).wrist_pos - wd;
+                    let mo = self.solve_pose_at(other, t1, wo, touch, po).wrist_pos - wo;
+                    (md, mo)
+                };
+                let (md, mo) = apart(wd, wo);
+                if (md - mo).length() > 0.005 {
+                    // Kept only if the hands then come closer together.
+                    let s = if md.length() > mo.length() { md } else { mo };
+                    let (md2, mo2) = apart(wd + s, wo + s);
+                    if (md2 - mo2).length() < (md - mo).length() {
+                        wd += s;
+                        wo += s;
+                    }
+                }
+            }
             if std::env::var_os("GEBAAR_DEBUG").is_some() {
                 eprintln!("pair t1={t1} centre {centre} n {n} ed {ed} eo {eo} wd {wd} wo {wo}");
             }
@@ -1611,9 +1692,6 @@ impl<'a> Resolver<'a> {
                 let over = (w - s_pos).length() - self.hc(side).arm.reach();
                 self.warn_reach(side, over, "the other hand", span);
             }
-            let away = placed_away.unwrap_or(rot * Vec3::Z);
-            let po = so.first().map(|s| self.pivot_of(other, s, away, &world1));
-            let pd = sd.first().map(|s| self.pivot_of(dom, s, away, &world1));
             self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch, po);
             self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch, pd);
         } else {
@@ -1752,13 +1830,15 @@ fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
 
 /// Resolves the goals against `body`, sampling `base` (the animation of everything else)
 /// for the body's pose.
-pub(crate) fn resolve(
+/// Builds the resolver: each hand's channels (shape, orientation, location) from its goals,
+/// with the targets found on the posed body.
+fn prepare<'a>(
     goals: &[GoalEvent<'_>],
-    base: &Timeline,
-    body: &Body,
-    limits: Option<&LimitTable>,
+    base: &'a Timeline,
+    body: &'a Body,
+    limits: Option<&'a LimitTable>,
     base_moves: &dyn Fn(usize) -> bool,
-) -> Resolved {
+) -> Resolver<'a> {
     let mk = |side: BodySide| {
         let hand = body.hand(side);
         let arm = ArmRig::new(body, hand);
@@ -1842,6 +1922,43 @@ pub(crate) fn resolve(
             .fold(f32::INFINITY, f32::min);
     }
 
+    r
+}
+
+/// The body's pose at each of `times` (world transforms), the goals resolved as for
+/// [`resolve`] but solved only at those times (no dense sampling, no limits on keys): a
+/// cheap look at where the hands are, e.g. to time a sentence's transitions.
+pub(crate) fn probe(
+    goals: &[GoalEvent<'_>],
+    base: &Timeline,
+    body: &Body,
+    limits: Option<&LimitTable>,
+    base_moves: &dyn Fn(usize) -> bool,
+    times: &[f32],
+) -> Vec<Vec<Affine3A>> {
+    let r = prepare(goals, base, body, limits, base_moves);
+    let mut pose = body.skeleton.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; body.skeleton.len()];
+    times
+        .iter()
+        .map(|&t| {
+            r.pose_at(t, &mut pose, &mut world);
+            body.skeleton.world_transforms(&pose, &mut world);
+            world.clone()
+        })
+        .collect()
+}
+
+/// Resolves the goals against `body`, sampling `base` (the animation of everything else)
+/// for the body's pose.
+pub(crate) fn resolve(
+    goals: &[GoalEvent<'_>],
+    base: &Timeline,
+    body: &Body,
+    limits: Option<&LimitTable>,
+    base_moves: &dyn Fn(usize) -> bool,
+) -> Resolved {
+    let r = prepare(goals, base, body, limits, base_moves);
     // Sample times: every goal boundary, and RATE (half for simple movements) samples a
     // second while goals run.
     let mut times: Vec<f32> = Vec::new();
