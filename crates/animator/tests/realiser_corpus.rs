@@ -406,15 +406,16 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.04 cm, p95 11.7 cm; the VRM rig median 0.03 cm, p95 19.3 cm;
-/// dork median 12.0 cm, p95 64.5 cm (its
+/// Today: JinLOA4 median 0.02 cm, p95 3.6 cm (11.7 cm before its head was fitted: its face
+/// sites lay in its neck); the VRM rig median 0.03 cm, p95 19.3 cm (the sample has no body
+/// mesh, so its sites are estimates); dork median 9.6 cm, p95 62.6 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
 /// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.3 / 4.3 cm, JinLOA4 2.9 / 24.2
-/// cm, VRM 11.7 / 28.0 cm (medians ≤ 0.12 cm); dork median 1.6 / 22.5 cm.  The floors
-/// below are those figures; long arms overshoot contacts near the body most (the
-/// elbow cannot fold far enough and the body pushes the hand out).
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.3 / 4.3 cm, JinLOA4 1.5 / 10.4
+/// cm, VRM 11.7 / 28.0 cm (medians ≤ 0.12 cm); dork median 1.0 / 21.6 cm, p95 42.2 /
+/// 75.7 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -466,14 +467,14 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
 }
 
 const SCALED_DEFAULT_P95: f32 = 0.05;
-const SCALED_JIN_P95: f32 = 0.25;
+const SCALED_JIN_P95: f32 = 0.12;
 const SCALED_DORK_MEDIAN: f32 = 0.25;
 const SCALED_DORK_P95: f32 = 0.86;
 const SCALED_VRM_P95: f32 = 0.30;
 
-const JIN_P95: f32 = 0.13;
-const DORK_MEDIAN: f32 = 0.14;
-const DORK_P95: f32 = 0.68;
+const JIN_P95: f32 = 0.045;
+const DORK_MEDIAN: f32 = 0.11;
+const DORK_P95: f32 = 0.65;
 const VRM_P95: f32 = 0.20;
 
 fn load(p: &Path) -> avatar::Avatar {

@@ -34,8 +34,9 @@ pub(crate) enum AvatarCommand {
     /// Every SiGML location (`headtop`, `forehead`, `chin`, `chest`, …; the bilateral ones
     /// as `ear_left`, `ear_right`, …) with its position in the neutral pose (metres) and
     /// where it came from: `file` (a Site node of the file), `hanim-default` (the H-Anim
-    /// default feature point, carried by its joint and scaled to the avatar) or `derived`
-    /// (from other sites and joint centres, moved onto the avatar's surface).  JSON
+    /// default feature point, carried by its joint and scaled to the avatar; on a head with
+    /// geometry the default head is fitted to it, marked `(head fit)`) or `derived` (from
+    /// other sites and joint centres, moved onto the avatar's surface).  JSON
     /// (--json): {"sites": [{"name", "position": [x, y, z], "source", "from"}]}, "from"
     /// naming the H-Anim sites or joints used.  FILE may be `default` or `-`.
     Sites {

@@ -8,6 +8,7 @@
 //! the location's outward direction (a ray from outside), so a hand touching "the chin"
 //! touches this avatar's chin.  The rules are listed in `docs/sigml.md`.
 
+use super::head_fit::HeadFit;
 use super::volume::{Capsule, RadialBall, RadialStack, Volumes, AROUND, LATITUDES};
 use super::*;
 use crate::tables::{JOINTS, SEGMENTS, SITES};
@@ -97,6 +98,8 @@ struct Ctx<'a> {
     /// Avatar size relative to the H-Anim default body (for default feature points).
     scale: f32,
     hand_scale: [f32; 2],
+    /// The default head fitted to this avatar's head surface.
+    head_fit: Option<HeadFit>,
 }
 
 impl Ctx<'_> {
@@ -130,6 +133,14 @@ impl Ctx<'_> {
         let j = self.present_ancestor(seg_joint)?;
         let id = self.sk.joint_ids()[j]?;
         let default_centre = Vec3::from(JOINTS[id.index()].centre);
+        if let (Some(fit), "skull" | "jaw") = (&self.head_fit, info.segment) {
+            return Some(Found {
+                joint: j,
+                position: fit.map(pos),
+                source: SiteSource::HanimDefault,
+                from: format!("{name} (head fit)"),
+            });
+        }
         let scale = if name.contains("dactylion") || name.contains("carpal_distal_phalanx") {
             if name.starts_with("l_") {
                 self.hand_scale[1]
@@ -170,6 +181,17 @@ impl Ctx<'_> {
     }
 }
 
+/// The default head fitted to the avatar's head surface, when the head has geometry (the
+/// file's own head sites are used as they are; the fit places the others).
+fn head_fit(ctx: &Ctx) -> Option<HeadFit> {
+    let probe = ctx.probe?;
+    let skull = ctx.centre("skullbase")?;
+    let eyes = ctx
+        .centre("l_eyeball_joint")
+        .zip(ctx.centre("r_eyeball_joint"));
+    HeadFit::measure(probe, skull, ctx.scale, eyes)
+}
+
 fn default_centre(name: &str) -> Vec3 {
     let id = JointId::from_name(name).expect("H-Anim joint");
     Vec3::from(JOINTS[id.index()].centre)
@@ -193,6 +215,7 @@ impl Body {
             probe: input.probe,
             scale: 1.0,
             hand_scale: [1.0, 1.0],
+            head_fit: None,
         };
         let spine = |c: &Ctx| -> Option<f32> {
             let root = c
@@ -216,6 +239,7 @@ impl Body {
             .or_else(|| shoulders(&ctx))
             .filter(|s| s.is_finite() && *s > 0.05 && *s < 20.0)
             .unwrap_or(1.0);
+        ctx.head_fit = head_fit(&ctx);
         for side in [BodySide::Right, BodySide::Left] {
             let p = side.prefix();
             let w = ctx.centre(&format!("{p}wrist"));
@@ -771,7 +795,10 @@ fn body_sites(
 
     // Head points: feature points, or estimates from the head joint.
     let skull = c[head];
-    let est = |v: Vec3| skull + v * s;
+    let est = |v: Vec3| match &ctx.head_fit {
+        Some(fit) => fit.map(default_centre("skullbase") + v),
+        None => skull + v * s,
+    };
     let site_or = |name: &str, fallback: Vec3| -> Found {
         ctx.hanim_site(name).unwrap_or(Found {
             joint: head,

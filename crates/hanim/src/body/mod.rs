@@ -12,6 +12,7 @@
 //! `world[j].transform_point3(p - centres[j])` in a posed skeleton.
 
 mod build;
+mod head_fit;
 mod vocab;
 mod volume;
 
