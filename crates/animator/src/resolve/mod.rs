@@ -575,11 +575,22 @@ impl<'a> Resolver<'a> {
                 None => off,
             })
             .collect();
+        // The ball around the hand's points (hand-local centre, radius): the volumes it
+        // cannot reach are skipped for all of them.
+        let ball_c = locals.iter().copied().sum::<Vec3>() / locals.len().max(1) as f32;
+        let ball_r = locals
+            .iter()
+            .map(|l| (*l - ball_c).length())
+            .fold(0.0f32, f32::max);
         let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
             let mut worst = (0.0f32, Vec3::ZERO);
+            let reach = vols.reach(ap.wrist_pos + ap.hand_rot * ball_c, ball_r);
+            if reach == [false; 3] {
+                return worst;
+            }
             for l in &locals {
                 let w = ap.wrist_pos + ap.hand_rot * *l;
-                if let Some((d, dir)) = vols.depth_and_exit(wrot, w) {
+                if let Some((d, dir)) = vols.depth_and_exit_in(reach, wrot, w) {
                     if d > worst.0 {
                         worst = (d, dir);
                     }
@@ -697,8 +708,13 @@ impl<'a> Resolver<'a> {
                     let rigid_depth = |rot_c: Quat| -> f32 {
                         let wrist = contact - rot_c * pl;
                         let mut worst = 0.0f32;
+                        let reach = vols.reach(wrist + rot_c * ball_c, ball_r);
+                        if reach == [false; 3] {
+                            return worst;
+                        }
                         for l in &locals {
-                            if let Some((d, _)) = vols.depth_and_exit(wrot, wrist + rot_c * *l) {
+                            let p = wrist + rot_c * *l;
+                            if let Some((d, _)) = vols.depth_and_exit_in(reach, wrot, p) {
                                 worst = worst.max(d);
                             }
                         }

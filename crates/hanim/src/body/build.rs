@@ -1495,6 +1495,53 @@ mod tests {
         assert_eq!(site_key("skull_tip"), "skull_vertex");
     }
 
+    /// A ball of points that `reach` says cannot reach a volume has no point inside it,
+    /// in a posed body: the hand queries that skip volumes give the same depths.
+    #[test]
+    fn balls_that_reach_no_volume_have_no_point_inside_one() {
+        let sk = Skeleton::canonical(3);
+        let body = Body::build(&BodyInput {
+            skeleton: &sk,
+            sites: &[],
+            probe: None,
+        });
+        let mut pose = sk.neutral_pose();
+        if let Some(j) = sk.find("vl1") {
+            pose.rotations[j] = glam::Quat::from_rotation_x(0.3) * glam::Quat::from_rotation_y(0.4);
+        }
+        let mut world = vec![glam::Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&pose, &mut world);
+        let vols = body.volumes.posed(&sk, &world);
+        // A deterministic scatter of balls over the upper body and points in each.
+        let mut seed = 0x9e37_79b9u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let (mut skipped, mut inside) = (0, 0);
+        for _ in 0..4000 {
+            let c = Vec3::new(next() - 0.5, 0.9 + next() * 0.9, next() - 0.5);
+            let r = 0.02 + next() * 0.1;
+            let reach = vols.reach(c, r);
+            for _ in 0..8 {
+                let d = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize_or_zero();
+                let p = c + d * r * next();
+                let all = vols.depth_and_exit(|_| glam::Quat::IDENTITY, p);
+                let some = vols.depth_and_exit_in(reach, |_| glam::Quat::IDENTITY, p);
+                assert_eq!(
+                    all.map(|x| x.0),
+                    some.map(|x| x.0),
+                    "ball {c} {r}, point {p}"
+                );
+                inside += usize::from(all.is_some());
+            }
+            skipped += reach.iter().filter(|x| !**x).count();
+        }
+        assert!(skipped > 1000 && inside > 500, "{skipped} {inside}");
+    }
+
     #[test]
     fn canonical_body_has_every_location_and_hand_part() {
         let sk = Skeleton::canonical(3);

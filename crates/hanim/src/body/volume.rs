@@ -211,7 +211,40 @@ impl RadialBall {
     }
 }
 
+/// The volumes a ball of points can be inside (torso, head, neck), from
+/// [`PosedVolumes::reach`].
+pub type Reach = [bool; 3];
+
 impl<'v> PosedVolumes<'v> {
+    /// Which volumes any point of the ball of world centre `c` and radius `r` can be
+    /// inside: a volume left out has no point of the ball inside it, so the queries of
+    /// points of a rigid hand can skip it ([`Self::depth_and_exit_in`]) with the same
+    /// results.
+    pub fn reach(&self, c: Vec3, r: f32) -> Reach {
+        // Rigid transforms keep distances up to rounding.
+        let r = r + 1e-4;
+        let torso = match (&self.v.torso, &self.frames[0]) {
+            (Some(t), Some((inv, bc, br))) => {
+                let q = inv.transform_point3(c);
+                let s = &t.sections;
+                (q - *bc).length() < br + r
+                    && s.len() >= 2
+                    && q.y + r >= s[0].0.y
+                    && q.y - r <= s[s.len() - 1].0.y
+            }
+            _ => false,
+        };
+        let head = match (&self.v.head, &self.frames[1]) {
+            (Some(_), Some((inv, bc, br))) => (inv.transform_point3(c) - *bc).length() < br + r,
+            _ => false,
+        };
+        let neck = match (&self.v.neck, &self.frames[2]) {
+            (Some(n), Some((inv, _, _))) => n.depth_neutral(inv.transform_point3(c)) > -r,
+            _ => false,
+        };
+        [torso, head, neck]
+    }
+
     /// Signed depth of a world point in the deepest volume, with the outward direction
     /// (world) to leave it, or `None` when outside all.
     pub fn depth_and_exit(
@@ -219,8 +252,19 @@ impl<'v> PosedVolumes<'v> {
         world_rot: impl Fn(usize) -> Quat,
         p: Vec3,
     ) -> Option<(f32, Vec3)> {
+        self.depth_and_exit_in([true; 3], world_rot, p)
+    }
+
+    /// [`Self::depth_and_exit`] among the volumes `reach` marks.
+    #[inline]
+    pub fn depth_and_exit_in(
+        &self,
+        reach: Reach,
+        world_rot: impl Fn(usize) -> Quat,
+        p: Vec3,
+    ) -> Option<(f32, Vec3)> {
         let mut best: Option<(f32, Vec3)> = None;
-        if let (Some(t), Some((inv, c, r))) = (&self.v.torso, &self.frames[0]) {
+        if let (true, Some(t), Some((inv, c, r))) = (reach[0], &self.v.torso, &self.frames[0]) {
             let q = inv.transform_point3(p);
             if (q - *c).length_squared() < r * r {
                 let d = t.depth_within(q, self.maxr[0]);
@@ -235,7 +279,7 @@ impl<'v> PosedVolumes<'v> {
                 }
             }
         }
-        if let (Some(h), Some((inv, c, r))) = (&self.v.head, &self.frames[1]) {
+        if let (true, Some(h), Some((inv, c, r))) = (reach[1], &self.v.head, &self.frames[1]) {
             let q = inv.transform_point3(p);
             if (q - *c).length_squared() < r * r {
                 let d = h.depth_within(q, self.maxr[1]);
@@ -248,7 +292,7 @@ impl<'v> PosedVolumes<'v> {
                 }
             }
         }
-        if let (Some(n), Some((inv, _, _))) = (&self.v.neck, &self.frames[2]) {
+        if let (true, Some(n), Some((inv, _, _))) = (reach[2], &self.v.neck, &self.frames[2]) {
             let q = inv.transform_point3(p);
             let d = n.depth_neutral(q);
             if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
