@@ -181,6 +181,34 @@ fn pose_sanity(
 
 struct Vec3A(hanim::Vec3);
 
+/// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
+/// beyond what an arm does: these are changes between two branches of the arm's solution).
+const ELBOW_JUMP: f32 = 0.15;
+/// Signs with an elbow jump on the default avatar today: the arm solver searches the
+/// elbow's swivel sample by sample, and changes branch between samples (docs/sigml.md).
+const TODAY_JUMPY: usize = 290;
+
+/// The largest elbow jump of a sign, when it has one.
+fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
+    let sk = &avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let mut last: Option<[hanim::Vec3; 2]> = None;
+    let mut worst = 0.0f32;
+    for t in tl.frame_times(30.0) {
+        tl.sample(t, &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        let e = [0, 1].map(|i| hanim::Vec3::from(world[body.hands[i].chain.elbow].translation));
+        if let Some(l) = last {
+            for i in 0..2 {
+                worst = worst.max((e[i] - l[i]).length());
+            }
+        }
+        last = Some(e);
+    }
+    (worst > ELBOW_JUMP).then_some(worst)
+}
+
 fn contact_errors(
     tl: &Timeline,
     avatar: &avatar::Avatar,
@@ -216,6 +244,8 @@ struct Bounds {
     insane: Option<usize>,
     /// `close` gaps: median error, arm lengths.
     close: f32,
+    /// Most signs allowed an elbow jump ([`ELBOW_JUMP`]; `None`: not checked).
+    jumpy: Option<usize>,
 }
 
 /// The targets: median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane.
@@ -224,6 +254,7 @@ const TARGET: Bounds = Bounds {
     p95: 0.02,
     insane: Some(0),
     close: 0.05,
+    jumpy: Some(0),
 };
 
 /// What the realiser reaches today on the default avatar (p95 3.0 cm, 218 of 2,199 signs
@@ -234,6 +265,7 @@ const TODAY: Bounds = Bounds {
     p95: 0.032,
     insane: Some(230),
     close: 0.05,
+    jumpy: Some(TODAY_JUMPY),
 };
 
 fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Bounds) {
@@ -245,11 +277,18 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let mut insane = Vec::new();
     let mut compiled = 0;
     let mut worst: Vec<(f32, String)> = Vec::new();
+    let mut jumpy = Vec::new();
     for s in signs {
         let Ok(tl) = compile_sign(s, avatar, &body, &limits) else {
             continue;
         };
         compiled += 1;
+        if let Some(j) = elbow_jump(&tl, avatar, &body) {
+            jumpy.push((
+                j,
+                s.file.file_name().unwrap().to_string_lossy().into_owned(),
+            ));
+        }
         if sanity {
             if let Err(e) = pose_sanity(&tl, avatar, &body, &limits) {
                 insane.push(format!(
@@ -276,6 +315,17 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let p95 = percentile(&mut touch, 0.95);
     let close_med = percentile(&mut close, 0.5);
     eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {} signs fail pose sanity", med * 100.0, p95 * 100.0, close_med, insane.len());
+    jumpy.sort_by(|a, b| b.0.total_cmp(&a.0));
+    eprintln!(
+        "{name}: {} signs with an elbow jump over {:.0} cm between frames at 30 fps{}",
+        jumpy.len(),
+        ELBOW_JUMP * 100.0,
+        jumpy
+            .iter()
+            .take(8)
+            .map(|(j, f)| format!(" {f} {:.1}", j * 100.0))
+            .collect::<String>()
+    );
     let shown = if std::env::var_os("REALISER_ALL").is_some() {
         insane.len()
     } else {
@@ -326,6 +376,13 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         close_med < bounds.close,
         "{name}: close gaps off by {close_med} arm lengths (median)"
     );
+    if let Some(most) = bounds.jumpy {
+        assert!(
+            jumpy.len() <= most,
+            "{name}: {} signs have an elbow jump (at most {most} allowed)",
+            jumpy.len()
+        );
+    }
     if let Some(most) = bounds.insane {
         assert!(
             insane.len() <= most,
@@ -336,7 +393,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 218 signs fail pose sanity (target 0)"]
+#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 218 signs fail pose sanity, 283 have an elbow jump (targets 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -380,6 +437,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 p95: JIN_P95,
                 insane: None,
                 close: 0.05,
+                jumpy: None,
             },
         ),
         (
@@ -389,6 +447,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 p95: DORK_P95,
                 insane: None,
                 close: 0.06,
+                jumpy: None,
             },
         ),
         (
@@ -398,6 +457,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 p95: VRM_P95,
                 insane: None,
                 close: 0.05,
+                jumpy: None,
             },
         ),
     ] {
@@ -460,6 +520,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
                     p95: *p95,
                     insane: None,
                     close: *close,
+                    jumpy: None,
                 },
             );
         }

@@ -94,6 +94,15 @@ fn debug_one_sign() {
             eprintln!("{j} t={t:.3} rv {:.1} {viol}", q.to_scaled_axis() * 57.2958);
         }
     }
+    // TRACK=joint: its world position at 30 fps.
+    if let Ok(j) = std::env::var("TRACK") {
+        let ji = avatar.skeleton.find(&j).unwrap();
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, &mut pose);
+            avatar.skeleton.world_transforms(&pose, &mut world);
+            eprintln!("{j} t={t:.3} at {:.3}", world[ji].translation);
+        }
+    }
     for s in tl.schedule().iter().filter(|s| s.joint.is_none()) {
         eprintln!(
             "{:.3}-{:.3} {} {:?} line {}",
