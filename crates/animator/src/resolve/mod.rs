@@ -103,6 +103,14 @@ pub const RATE: f32 = 60.0;
 pub const TOLERANCE: f32 = 0.0025;
 
 const DEG: f32 = std::f32::consts::PI / 180.0;
+/// How far the elbow's swivel relaxes toward the natural one between samples.
+const RELAX: f32 = 4.0 * DEG;
+/// Cost of a swivel in a whole-range search, per radian from the previous sample's (a
+/// 50° jump costs as much as a 5 mm miss).
+const CONTINUITY: f32 = 0.25;
+/// How much closer (metres) a touching hand's contact must come, per radian of swivel, for
+/// it to change to another branch between samples.
+const SWITCH_PER_RAD: f32 = 0.02;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -241,6 +249,12 @@ struct HandCtx<'b> {
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
     last_swivel: std::cell::Cell<Option<f32>>,
+    /// The arm's last solution (clavicle, shoulder, elbow, wrist), and the start of the
+    /// return to rest being sampled: the return starts from where the arm is, not from
+    /// a pose solved apart while the goals were prepared (which could be on another
+    /// branch of the swivel, so that a held posture drifted toward it).
+    last_arm: std::cell::Cell<Option<[Quat; 4]>>,
+    return_from: std::cell::Cell<Option<(usize, [Quat; 4])>>,
 }
 
 struct Resolver<'a> {
@@ -485,6 +499,18 @@ impl<'a> Resolver<'a> {
                 return self.solve_cartesian(side, t, pose, world, fingers);
             }
             let e = path::progress(frac(s.t0, s.t1, t), false);
+            let from = if *settle {
+                match ctx.return_from.get() {
+                    Some((seg, f)) if seg == gi => f,
+                    _ => {
+                        let f = ctx.last_arm.get().unwrap_or(*from);
+                        ctx.return_from.set(Some((gi, f)));
+                        f
+                    }
+                }
+            } else {
+                *from
+            };
             let q = |k: usize| {
                 if e < 0.5 {
                     from[k].slerp(via[k], e * 2.0).normalize()
@@ -625,20 +651,35 @@ impl<'a> Resolver<'a> {
             )
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
-        // Start where the previous sample ended when that is still near the natural swivel:
-        // then a local search suffices; otherwise scan the whole range.
+        // An elbow moves continuously: start where the previous sample ended, a few degrees
+        // nearer the natural swivel when that is as good, and search locally; the whole
+        // range only when the local search finds nothing without a fault, each swivel there
+        // costing its distance from the previous one.  (Forgetting the previous swivel once
+        // it was 30° from the natural one let near-equal branches alternate between
+        // samples: the elbow jumped up to 60 cm from one frame to the next.)
         let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3) {
             let mut goal = target;
-            let start = prev.unwrap_or(nat);
-            let mut best_sw = start;
-            let mut best = solve(goal, start);
             let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
+            let mut start = prev.unwrap_or(nat);
+            let mut best = solve(goal, start);
+            if let Some(p) = prev {
+                let toward = p + (nat - p).clamp(-RELAX, RELAX);
+                if toward != p {
+                    let ap = solve(goal, toward);
+                    if !bad(&ap) || bad(&best) && cost(&ap, toward) < cost(&best, p) {
+                        start = toward;
+                        best = ap;
+                    }
+                }
+            }
+            let mut best_sw = start;
             if bad(&best) {
-                let mut best_cost = cost(&best, best_sw);
+                let cont = |sw: f32| prev.map_or(0.0, |p| (sw - p).abs() * CONTINUITY);
+                let mut best_cost = cost(&best, best_sw) + cont(best_sw);
                 // Takes the swivel `sw` when its solution costs less; whether it did.
                 let mut take = |sw: f32, best: &mut ArmPose, best_sw: &mut f32| -> bool {
                     let ap = solve(goal, sw);
-                    let c = cost(&ap, sw);
+                    let c = cost(&ap, sw) + cont(sw);
                     let better = c < best_cost;
                     if better {
                         best_cost = c;
@@ -660,7 +701,8 @@ impl<'a> Resolver<'a> {
                             }
                         }
                     }
-                } else {
+                }
+                if prev.is_none() || bad(&best) {
                     for k in -4..=9 {
                         let sw = nat + k as f32 * 12.0 * DEG;
                         if (-35.0 * DEG..=120.0 * DEG).contains(&sw) && sw != start {
@@ -837,18 +879,18 @@ impl<'a> Resolver<'a> {
             }
             (best, best_sw, goal)
         };
-        let prev = ctx
-            .last_swivel
-            .get()
-            .filter(|s| (s - nat).abs() < 30.0 * DEG);
+        let prev = ctx.last_swivel.get();
         let (mut best, mut best_sw, mut goal) = attempt(prev);
         // A touching hand that had to be moved off its target starting from the previous
         // sample's swivel: the whole range is scanned too, and the one that keeps the
         // contact better wins (the local search can stay on a branch where the body pushes
         // the hand away, which made the contact slip for a few frames).
+        // It must come closer by more than the elbow's jump would cost (two branches a few
+        // millimetres apart alternated, the elbow jumping 40 cm between samples).
         if touch && prev.is_some() && (goal - target).length() > 0.02 {
             let alt = attempt(None);
-            if (alt.2 - target).length() + 1e-3 < (goal - target).length() {
+            let jump = (alt.1 - best_sw).abs() * SWITCH_PER_RAD;
+            if (alt.2 - target).length() + 1e-3 + jump < (goal - target).length() {
                 (best, best_sw, goal) = alt;
             }
         }
@@ -856,6 +898,9 @@ impl<'a> Resolver<'a> {
             && ((goal - target).length() > 0.03 || best.miss > 0.03)
         {
             eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}°", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees());
+        }
+        if std::env::var_os("GEBAAR_SWIVEL").is_some() {
+            eprintln!("SW {:?} last {:?} nat {:.0} -> {:.0} pushed {:.3} touch {touch} target {target:.3} elbow {:.3} pivot {}", ctx.side, ctx.last_swivel.get().map(|x| x.to_degrees() as i32), nat.to_degrees(), best_sw.to_degrees(), (goal - target).length(), best.elbow_pos, pivot.is_some());
         }
         ctx.last_swivel.set(Some(best_sw));
         best
@@ -894,6 +939,8 @@ impl<'a> Resolver<'a> {
                 continue;
             }
             let (ap, fingers) = self.solve_hand(ctx.side, t, pose, world);
+            ctx.last_arm
+                .set(Some([ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]));
             write_hand(ctx, &ap, &fingers, pose);
             self.body
                 .skeleton
@@ -1876,6 +1923,8 @@ fn prepare<'a>(
             points: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
+            last_arm: std::cell::Cell::new(None),
+            return_from: std::cell::Cell::new(None),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
@@ -2026,6 +2075,8 @@ pub(crate) fn resolve(
     }
     for h in &r.hands {
         h.last_swivel.set(None);
+        h.last_arm.set(None);
+        h.return_from.set(None);
     }
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
