@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today: the arm solver searches the
-/// elbow's swivel sample by sample, and changes branch between samples (docs/sigml.md).
-const TODAY_JUMPY: usize = 290;
+/// Signs with an elbow jump on the default avatar today (283 before the swivel search kept
+/// continuity between samples; docs/sigml.md says what remains).
+const TODAY_JUMPY: usize = 195;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -257,13 +257,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 3.0 cm, 218 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 3.0 cm, 209 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.032,
-    insane: Some(230),
+    insane: Some(220),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -393,7 +393,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 218 signs fail pose sanity, 283 have an elbow jump (targets 0)"]
+#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 209 signs fail pose sanity, 191 have an elbow jump (targets 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -467,14 +467,14 @@ fn contacts_on_other_avatars_do_not_regress() {
 }
 
 /// Today: JinLOA4 median 0.02 cm, p95 3.6 cm (11.7 cm before its head was fitted: its face
-/// sites lay in its neck); the VRM rig median 0.03 cm, p95 19.3 cm (the sample has no body
-/// mesh, so its sites are estimates); dork median 9.6 cm, p95 62.6 cm (its
+/// sites lay in its neck); the VRM rig median 0.03 cm, p95 17.6 cm (the sample has no body
+/// mesh, so its sites are estimates); dork median 9.3 cm, p95 62.2 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
 /// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.3 / 4.3 cm, JinLOA4 1.5 / 10.4
-/// cm, VRM 11.7 / 28.0 cm (medians ≤ 0.12 cm); dork median 1.0 / 21.6 cm, p95 42.2 /
-/// 75.7 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.6 / 4.6 cm, JinLOA4 1.7 / 9.1
+/// cm, VRM 11.7 / 27.0 cm (medians ≤ 0.12 cm); dork median 1.1 / 21.7 cm, p95 42.2 /
+/// 77.0 cm.  The floors below are those figures; long arms overshoot contacts near the
 /// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
@@ -536,7 +536,7 @@ const SCALED_VRM_P95: f32 = 0.30;
 const JIN_P95: f32 = 0.045;
 const DORK_MEDIAN: f32 = 0.11;
 const DORK_P95: f32 = 0.65;
-const VRM_P95: f32 = 0.20;
+const VRM_P95: f32 = 0.185;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

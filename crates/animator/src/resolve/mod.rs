@@ -899,9 +899,6 @@ impl<'a> Resolver<'a> {
         {
             eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}°", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees());
         }
-        if std::env::var_os("GEBAAR_SWIVEL").is_some() {
-            eprintln!("SW {:?} last {:?} nat {:.0} -> {:.0} pushed {:.3} touch {touch} target {target:.3} elbow {:.3} pivot {}", ctx.side, ctx.last_swivel.get().map(|x| x.to_degrees() as i32), nat.to_degrees(), best_sw.to_degrees(), (goal - target).length(), best.elbow_pos, pivot.is_some());
-        }
         ctx.last_swivel.set(Some(best_sw));
         best
     }
