@@ -702,9 +702,17 @@ impl<'a> Resolver<'a> {
                         }
                     }
                 }
+                // A solution that reaches but that the limits clamp (common) gets a coarser
+                // whole-range search: in 24° steps instead of 12°, half the solves.
                 if prev.is_none() || bad(&best) {
-                    for k in -4..=9 {
-                        let sw = nat + k as f32 * 12.0 * DEG;
+                    let fault = prev.is_none() || best.miss > 0.003 || forearm_depth(&best) > 0.0;
+                    let (step, ks) = if fault {
+                        (12.0, -4..=9)
+                    } else {
+                        (24.0, -2..=4)
+                    };
+                    for k in ks {
+                        let sw = nat + k as f32 * step * DEG;
                         if (-35.0 * DEG..=120.0 * DEG).contains(&sw) && sw != start {
                             take(sw, &mut best, &mut best_sw);
                         }
