@@ -78,20 +78,27 @@ impl HeadFit {
             let o = Vec3::new(skull.x, y, skull.z + far);
             cast(o, Vec3::NEG_Z, 2.0 * far).map(|(d, _)| o.z - d)
         };
+        // A head whose geometry runs on down past where any chin is (a neck or a collar
+        // modelled with the skull) has no chin to find: no fit.
         let mut y = top - step;
         let mut chin = None;
+        let mut ended = false;
         let mut gap = 0;
-        while y > skull.y - 0.35 * s {
+        while y > skull.y - 0.3 * s {
             if front_at(y).is_some() {
                 chin = Some(y);
                 gap = 0;
             } else if chin.is_some() {
                 gap += 1;
                 if gap > 2 {
+                    ended = true;
                     break;
                 }
             }
             y -= step;
+        }
+        if !ended {
+            return None;
         }
         let chin = chin?;
         let height = top - chin;
@@ -241,6 +248,12 @@ mod tests {
             (ear - (big.centre + Vec3::X * big.radii.x)).length() < 0.02,
             "{ear}"
         );
+        // A head that runs on down into the body (its neck modelled with it): no fit.
+        let tall = Ellipsoid {
+            centre: big.centre - Vec3::Y * 0.4,
+            radii: big.radii + Vec3::Y * 0.6,
+        };
+        assert!(HeadFit::measure(&tall, skull, 1.0, None).is_none());
         // Nothing to measure: no fit.
         let none = Ellipsoid {
             centre: Vec3::splat(100.0),
