@@ -1,27 +1,11 @@
 //! The realiser's body sites lie where they belong on real avatars whose heads are not
 //! shaped like the H-Anim default body's.
 
+mod common;
 use avatar::body::{body, MeshProbe};
+use common::testdata;
 use hanim::body::{ProbePart, SurfaceProbe};
 use hanim::{BodySide, Location, Vec3};
-use std::path::PathBuf;
-
-fn testdata() -> Option<PathBuf> {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        });
-    if dir.join("MANIFEST.tsv").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED: test data folder {} is missing (set GEBAAR_TESTDATA)",
-            dir.display()
-        );
-        None
-    }
-}
 
 /// JinLOA4's skullbase is 9 cm below its eyes and its head is large for its body: the face
 /// sites must still be on its face, in order from the brows to the chin, at the eyes'

@@ -3,25 +3,10 @@
 //! manifest records; triangle counts of X3D XML files are counted here from the files'
 //! `coordIndex` attributes, independently of the loader.
 
+mod common;
 use avatar::{load_path, Avatar, Format, Limits};
+use common::testdata;
 use std::path::{Path, PathBuf};
-
-fn testdata() -> Option<PathBuf> {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        });
-    if dir.join("MANIFEST.tsv").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED: test data folder {} is missing (set GEBAAR_TESTDATA)",
-            dir.display()
-        );
-        None
-    }
-}
 
 enum Expect {
     /// Loads: format, joints, LOA, sites, joints with limits, skinned.

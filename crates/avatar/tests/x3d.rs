@@ -1,24 +1,8 @@
 //! X3D XML: the default avatar's round trip, and a real H-Anim file.
 
+mod common;
 use avatar::{default_avatar::default_avatar, load_path, write_x3d::to_x3d, Format, Limits};
-use std::path::PathBuf;
-
-fn testdata() -> Option<PathBuf> {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        });
-    if dir.join("MANIFEST.tsv").is_file() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED: test data folder {} is missing (set GEBAAR_TESTDATA)",
-            dir.display()
-        );
-        None
-    }
-}
+use common::testdata;
 
 #[test]
 fn default_avatar_round_trips_through_x3d() {
