@@ -660,18 +660,27 @@ impl<'a> Resolver<'a> {
         let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3) {
             let mut goal = target;
             let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
-            let mut start = prev.unwrap_or(nat);
-            let mut best = solve(goal, start);
-            if let Some(p) = prev {
-                let toward = p + (nat - p).clamp(-RELAX, RELAX);
-                if toward != p {
-                    let ap = solve(goal, toward);
-                    if !bad(&ap) || bad(&best) && cost(&ap, toward) < cost(&best, p) {
-                        start = toward;
-                        best = ap;
+            // The relaxed swivel first: when it has no fault the previous one need not be
+            // solved at all.
+            let (start, mut best) = match prev {
+                Some(p) => {
+                    let toward = p + (nat - p).clamp(-RELAX, RELAX);
+                    let relaxed = (toward != p).then(|| solve(goal, toward));
+                    match relaxed {
+                        Some(ap) if !bad(&ap) => (toward, ap),
+                        Some(ap) => {
+                            let at_p = solve(goal, p);
+                            if bad(&at_p) && cost(&ap, toward) < cost(&at_p, p) {
+                                (toward, ap)
+                            } else {
+                                (p, at_p)
+                            }
+                        }
+                        None => (p, solve(goal, p)),
                     }
                 }
-            }
+                None => (nat, solve(goal, nat)),
+            };
             let mut best_sw = start;
             if bad(&best) {
                 let cont = |sw: f32| prev.map_or(0.0, |p| (sw - p).abs() * CONTINUITY);

@@ -5,12 +5,12 @@
 //! skullbase joint and scaled by the body's size they land well only on an avatar whose head
 //! sits on its skullbase as the default body's does and is as large relative to its spine.
 //! Real avatars differ: JinLOA4 has its skullbase at the base of the skull, 9 cm below its
-//! eyes (the default body has it at eye height), and a head 1.7 times as wide as the
-//! default's relative to its body, so the scaled points fell into the neck. When the avatar
-//! has no head sites of its own but has head geometry, the head is measured with rays
-//! (the top, the lowest point of the chin, the width at the ears, the depth at the
-//! sellion, and the eyes' height from the eyeball joints when the skeleton has them), and
-//! the default points are mapped by a per-axis fit of the default head onto it.
+//! eyes (the default body has it at eye height), and a head three times as wide as the
+//! default's scaled by its spine, so the scaled points fell into the neck. When the avatar
+//! has head geometry, the head is measured with rays (the top, the lowest point of the
+//! chin, the width at the ears, the depth at the sellion, and the eyes' height from the
+//! eyeball joints when the skeleton has them), and the default points the file does not
+//! give itself are mapped by a per-axis fit of the default head onto it.
 
 use super::{ProbePart, SurfaceProbe};
 use glam::Vec3;
