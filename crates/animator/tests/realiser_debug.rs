@@ -110,3 +110,61 @@ fn debug_one_sign() {
         );
     }
 }
+
+/// A digest of the sampled poses of every NGT sign on the default avatar (30 fps), to check
+/// that a change meant only to be faster changes no result:
+/// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored digest --nocapture`
+/// before and after (`STEP=k` takes every k-th sign).
+#[test]
+#[ignore]
+fn digest_of_the_corpus() {
+    use std::hash::Hasher;
+    let dir = std::path::PathBuf::from(
+        std::env::var_os("GEBAAR_TESTDATA").unwrap_or_else(|| "../../../shared/testdata".into()),
+    )
+    .join("notation/sigml/performs_NGT");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("SKIPPED: no NGT corpus at {}", dir.display());
+        return;
+    };
+    let mut files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
+    files.sort();
+    let step: usize = std::env::var("STEP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let mut all = std::collections::hash_map::DefaultHasher::new();
+    let mut n = 0;
+    for f in files.iter().step_by(step.max(1)) {
+        let Ok(score) = notation::sigml::Sigml.parse("x", &std::fs::read_to_string(f).unwrap())
+        else {
+            continue;
+        };
+        let Ok(tl) = compile(
+            &score,
+            &avatar.skeleton,
+            &CompileOptions {
+                limits: Some(&limits),
+                action: None,
+                body: Some(&body),
+            },
+        ) else {
+            continue;
+        };
+        let mut pose = avatar.skeleton.neutral_pose();
+        let frames = (tl.duration() * 30.0).ceil() as usize;
+        for k in 0..=frames {
+            tl.sample(k as f64 / 30.0, &mut pose);
+            for q in &pose.rotations {
+                for c in q.to_array() {
+                    all.write_u32(c.to_bits());
+                }
+            }
+        }
+        n += 1;
+    }
+    eprintln!("digest of {n} signs: {:016x}", all.finish());
+}

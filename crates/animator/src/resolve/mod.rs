@@ -22,7 +22,7 @@ use crate::limits::{JointLimit, LimitTable};
 use crate::timeline::Timeline;
 use diag::{Diagnostic, Span};
 use handshape::HandRig;
-use hanim::body::{Body, HandSite};
+use hanim::body::{Body, HandSite, VolumeBounds};
 use hanim::{Affine3A, BodySide, Digits, HandPart, Pose, Quat, Vec3};
 use ik::{ArmPose, ArmRig, Frame};
 use notation::target::{
@@ -264,6 +264,8 @@ struct Resolver<'a> {
     base_still: bool,
     neutral_world: Vec<Affine3A>,
     limits: Option<&'a LimitTable>,
+    /// The body volumes' pose-independent bounds, for posing them at every sample.
+    vol_bounds: VolumeBounds,
     hands: [HandCtx<'a>; 2],
     warnings: Vec<Diagnostic>,
     report: GoalReport,
@@ -590,7 +592,9 @@ impl<'a> Resolver<'a> {
         let nat = ik::natural_swivel(rel);
         let wc = centres[ctx.hand.chain.wrist];
         let allowance = if touch { 0.002 } else { 0.0 };
-        let vols = body.volumes.posed(&body.skeleton, frame.world);
+        let vols = body
+            .volumes
+            .posed_with(&self.vol_bounds, &body.skeleton, frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
         // Hand points relative to the wrist (hand-local, posed fingers).
         let locals: Vec<Vec3> = ctx
@@ -614,13 +618,19 @@ impl<'a> Resolver<'a> {
             if reach == [false; 3] {
                 return worst;
             }
+            // The deepest point's exit direction only.
+            let mut deepest = None;
             for l in &locals {
                 let w = ap.wrist_pos + ap.hand_rot * *l;
-                if let Some((d, dir)) = vols.depth_and_exit_in(reach, wrot, w) {
+                if let Some((d, v)) = vols.deepest_in(reach, w) {
                     if d > worst.0 {
-                        worst = (d, dir);
+                        worst.0 = d;
+                        deepest = Some((v, w));
                     }
                 }
+            }
+            if let Some((v, w)) = deepest {
+                worst.1 = vols.exit_from(v, wrot, w);
             }
             worst
         };
@@ -773,7 +783,7 @@ impl<'a> Resolver<'a> {
                         }
                         for l in &locals {
                             let p = wrist + rot_c * *l;
-                            if let Some((d, _)) = vols.depth_and_exit_in(reach, wrot, p) {
+                            if let Some((d, _)) = vols.deepest_in(reach, p) {
                                 worst = worst.max(d);
                             }
                         }
@@ -1369,7 +1379,9 @@ impl<'a> Resolver<'a> {
         away: Vec3,
     ) -> f32 {
         let body = self.body;
-        let vols = body.volumes.posed(&body.skeleton, world);
+        let vols = body
+            .volumes
+            .posed_with(&self.vol_bounds, &body.skeleton, world);
         let centres = body.skeleton.centres();
         let mut pts: Vec<Vec3> = Vec::new();
         for &(side, w, t) in hands {
@@ -1969,6 +1981,7 @@ fn prepare<'a>(
         base_still,
         neutral_world,
         limits,
+        vol_bounds: body.volumes.bounds(),
         hands,
         warnings: Vec::new(),
         report: GoalReport::default(),

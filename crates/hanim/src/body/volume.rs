@@ -263,19 +263,23 @@ impl<'v> PosedVolumes<'v> {
         world_rot: impl Fn(usize) -> Quat,
         p: Vec3,
     ) -> Option<(f32, Vec3)> {
-        let mut best: Option<(f32, Vec3)> = None;
+        self.deepest_in(reach, p)
+            .map(|(d, v)| (d, self.exit_from(v, world_rot, p)))
+    }
+
+    /// The depth of a world point in the deepest of the volumes `reach` marks and which
+    /// volume that is (0 torso, 1 head, 2 neck), or `None` when outside all: the depth of
+    /// [`Self::depth_and_exit_in`] without the direction, for callers that want only the
+    /// deepest of many points' directions ([`Self::exit_from`]).
+    #[inline]
+    pub fn deepest_in(&self, reach: Reach, p: Vec3) -> Option<(f32, Volume)> {
+        let mut best: Option<(f32, Volume)> = None;
         if let (true, Some(t), Some((inv, c, r))) = (reach[0], &self.v.torso, &self.frames[0]) {
             let q = inv.transform_point3(p);
             if (q - *c).length_squared() < r * r {
                 let d = t.depth_within(q, self.maxr[0]);
                 if d > 0.0 {
-                    let k = t
-                        .sections
-                        .partition_point(|(c, _)| c.y <= q.y)
-                        .clamp(1, t.sections.len() - 1);
-                    let sc = t.sections[k].0;
-                    let out = Vec3::new(q.x - sc.x, 0.0, q.z - sc.z).normalize_or(Vec3::Z);
-                    best = Some((d, (world_rot(t.joint) * out).normalize_or_zero()));
+                    best = Some((d, Volume::Torso));
                 }
             }
         }
@@ -284,70 +288,128 @@ impl<'v> PosedVolumes<'v> {
             if (q - *c).length_squared() < r * r {
                 let d = h.depth_within(q, self.maxr[1]);
                 if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
-                    best = Some((
-                        d,
-                        (world_rot(h.joint) * (q - h.centre).normalize_or(Vec3::Z))
-                            .normalize_or_zero(),
-                    ));
+                    best = Some((d, Volume::Head));
                 }
             }
         }
         if let (true, Some(n), Some((inv, _, _))) = (reach[2], &self.v.neck, &self.frames[2]) {
-            let q = inv.transform_point3(p);
-            let d = n.depth_neutral(q);
+            let d = n.depth_neutral(inv.transform_point3(p));
             if d > 0.0 && best.is_none_or(|(b, _)| d > b) {
-                let ab = n.b - n.a;
-                let t = ((q - n.a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
-                best = Some((
-                    d,
-                    (world_rot(n.joint) * (q - (n.a + ab * t)).normalize_or(Vec3::Z))
-                        .normalize_or_zero(),
-                ));
+                best = Some((d, Volume::Neck));
             }
         }
         best
     }
 
+    /// The outward direction (world) to leave the volume `v` from the world point `p`
+    /// inside it by the shortest way.
+    pub fn exit_from(&self, v: Volume, world_rot: impl Fn(usize) -> Quat, p: Vec3) -> Vec3 {
+        match v {
+            Volume::Torso => {
+                let (Some(t), Some((inv, _, _))) = (&self.v.torso, &self.frames[0]) else {
+                    return Vec3::ZERO;
+                };
+                let q = inv.transform_point3(p);
+                let k = t
+                    .sections
+                    .partition_point(|(c, _)| c.y <= q.y)
+                    .clamp(1, t.sections.len() - 1);
+                let sc = t.sections[k].0;
+                let out = Vec3::new(q.x - sc.x, 0.0, q.z - sc.z).normalize_or(Vec3::Z);
+                (world_rot(t.joint) * out).normalize_or_zero()
+            }
+            Volume::Head => {
+                let (Some(h), Some((inv, _, _))) = (&self.v.head, &self.frames[1]) else {
+                    return Vec3::ZERO;
+                };
+                let q = inv.transform_point3(p);
+                (world_rot(h.joint) * (q - h.centre).normalize_or(Vec3::Z)).normalize_or_zero()
+            }
+            Volume::Neck => {
+                let (Some(n), Some((inv, _, _))) = (&self.v.neck, &self.frames[2]) else {
+                    return Vec3::ZERO;
+                };
+                let q = inv.transform_point3(p);
+                let ab = n.b - n.a;
+                let t = ((q - n.a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+                (world_rot(n.joint) * (q - (n.a + ab * t)).normalize_or(Vec3::Z))
+                    .normalize_or_zero()
+            }
+        }
+    }
+
     /// Depth of a world point (0 when outside).
     pub fn depth(&self, p: Vec3) -> f32 {
-        self.depth_and_exit(|_| Quat::IDENTITY, p)
-            .map_or(0.0, |(d, _)| d)
+        self.deepest_in([true; 3], p).map_or(0.0, |(d, _)| d)
     }
 }
 
+/// One of the body's volumes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Volume {
+    Torso,
+    Head,
+    Neck,
+}
+
+/// The bounds [`Volumes::posed`] needs, which do not change with the pose: computed once
+/// ([`Volumes::bounds`]) for the many poses of one sign ([`Volumes::posed_with`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeBounds {
+    /// Bounding sphere (neutral centre, radius) of the torso, head and neck.
+    spheres: [Option<(Vec3, f32)>; 3],
+    /// The torso's and the head's largest radii.
+    maxr: [f32; 2],
+}
+
 impl Volumes {
+    /// The pose-independent bounds of [`Self::posed_with`].
+    pub fn bounds(&self) -> VolumeBounds {
+        VolumeBounds {
+            spheres: [
+                self.torso.as_ref().map(|t| t.bounds()),
+                self.head.as_ref().map(|h| h.bounds()),
+                self.neck
+                    .as_ref()
+                    .map(|n| ((n.a + n.b) * 0.5, (n.b - n.a).length() * 0.5 + n.radius)),
+            ],
+            maxr: [
+                self.torso.as_ref().map_or(0.0, |t| t.max_radius()),
+                self.head.as_ref().map_or(0.0, |h| h.max_radius()),
+            ],
+        }
+    }
+
     /// The volumes in the pose `world`, for many queries.
     pub fn posed<'v>(&'v self, skeleton: &Skeleton, world: &[Affine3A]) -> PosedVolumes<'v> {
+        self.posed_with(&self.bounds(), skeleton, world)
+    }
+
+    /// [`Self::posed`] with bounds computed before by [`Self::bounds`] of these volumes.
+    pub fn posed_with<'v>(
+        &'v self,
+        bounds: &VolumeBounds,
+        skeleton: &Skeleton,
+        world: &[Affine3A],
+    ) -> PosedVolumes<'v> {
         let frame = |joint: usize| -> Affine3A {
             // neutral = c + inverse(world) · p
             let inv = world[joint].inverse();
             Affine3A::from_translation(skeleton.centres()[joint]) * inv
         };
-        let frames = [
-            self.torso.as_ref().map(|t| {
-                let (c, r) = t.bounds();
-                (frame(t.joint), c, r)
-            }),
-            self.head.as_ref().map(|h| {
-                let (c, r) = h.bounds();
-                (frame(h.joint), c, r)
-            }),
-            self.neck.as_ref().map(|n| {
-                (
-                    frame(n.joint),
-                    (n.a + n.b) * 0.5,
-                    (n.b - n.a).length() * 0.5 + n.radius,
-                )
-            }),
+        let joints = [
+            self.torso.as_ref().map(|t| t.joint),
+            self.head.as_ref().map(|h| h.joint),
+            self.neck.as_ref().map(|n| n.joint),
         ];
-        let maxr = [
-            self.torso.as_ref().map_or(0.0, |t| t.max_radius()),
-            self.head.as_ref().map_or(0.0, |h| h.max_radius()),
-        ];
+        let frames = std::array::from_fn(|i| match (joints[i], bounds.spheres[i]) {
+            (Some(j), Some((c, r))) => Some((frame(j), c, r)),
+            _ => None,
+        });
         PosedVolumes {
             v: self,
             frames,
-            maxr,
+            maxr: bounds.maxr,
         }
     }
 
