@@ -255,6 +255,26 @@ struct HandCtx<'b> {
     /// branch of the swivel, so that a held posture drifted toward it).
     last_arm: std::cell::Cell<Option<[Quat; 4]>>,
     return_from: std::cell::Cell<Option<(usize, [Quat; 4])>>,
+    /// The last body-aware arm solve: everything it read and what it gave (the swivel
+    /// too).  A sample whose inputs are all equal to it (a held posture, once the swivel
+    /// has settled) takes its result instead of solving again: the same result.
+    memo: std::cell::RefCell<Option<(ArmKey, ArmPose, Option<f32>)>>,
+}
+
+/// Every input of [`Resolver::arm_with_body`] that can change between samples of one hand:
+/// the wrist goal and hand rotation, the fingers, the contact state, the previous swivel,
+/// and the parts of the pose it reads (the arm's anchor and shoulder, the body volumes'
+/// joints, the arm chain's base rotations).
+#[derive(Clone, Debug, PartialEq)]
+struct ArmKey {
+    target: Vec3,
+    hand_rot: Quat,
+    fingers: Vec<Quat>,
+    touch: bool,
+    pivot: Option<Pivot>,
+    prev: Option<f32>,
+    world: [Affine3A; 6],
+    local: Vec<Quat>,
 }
 
 struct Resolver<'a> {
@@ -567,9 +587,51 @@ impl<'a> Resolver<'a> {
             (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
             (_, own) => own,
         });
+        let key = self.arm_key(ctx, &frame, target, hand_rot, &fingers, touch, pivot);
+        if let Some((k, ap, sw)) = &*ctx.memo.borrow() {
+            if *k == key {
+                ctx.last_swivel.set(*sw);
+                return (*ap, fingers);
+            }
+        }
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
+        *ctx.memo.borrow_mut() = Some((key, ap, ctx.last_swivel.get()));
         (ap, fingers)
+    }
+
+    /// The inputs of [`Self::arm_with_body`] for `ctx`'s arm (see [`ArmKey`]).
+    #[allow(clippy::too_many_arguments)]
+    fn arm_key(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        target: Vec3,
+        hand_rot: Quat,
+        fingers: &[Quat],
+        touch: bool,
+        pivot: Option<Pivot>,
+    ) -> ArmKey {
+        let v = &self.body.volumes;
+        let anchor = ctx.arm.anchor;
+        let joints = [
+            anchor,
+            ctx.arm.shoulder,
+            self.body.torso_joint,
+            v.torso.as_ref().map_or(anchor, |t| t.joint),
+            v.head.as_ref().map_or(anchor, |h| h.joint),
+            v.neck.as_ref().map_or(anchor, |n| n.joint),
+        ];
+        ArmKey {
+            target,
+            hand_rot,
+            fingers: fingers.to_vec(),
+            touch,
+            pivot,
+            prev: ctx.last_swivel.get(),
+            world: joints.map(|j| frame.world[j]),
+            local: ctx.arm.chain.iter().map(|&j| frame.local[j]).collect(),
+        }
     }
 
     /// Arm IK that keeps the hand and forearm out of the body: the natural elbow swivel
@@ -1951,6 +2013,7 @@ fn prepare<'a>(
             last_swivel: std::cell::Cell::new(None),
             last_arm: std::cell::Cell::new(None),
             return_from: std::cell::Cell::new(None),
+            memo: std::cell::RefCell::new(None),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
