@@ -183,6 +183,58 @@ pub fn natural_swivel(rel: Vec3) -> f32 {
     (12.0 + 40.0 * across + 32.0 * up + 8.0 * fwd).clamp(0.0, 100.0) * DEG
 }
 
+/// Forward kinematics down `rig`'s chain from the anchor (world `anchor`, rotation
+/// `torso_rot`) with the local rotations `locals(k)`, up to chain index `upto`: each
+/// joint's world position and the world rotation of its frame (after its own rotation),
+/// written into `pos` and `rot` (indexed like the chain).
+#[inline]
+fn fk_walk(
+    rig: &ArmRig,
+    centres: &[Vec3],
+    anchor: &Affine3A,
+    torso_rot: Quat,
+    locals: impl Fn(usize) -> Quat,
+    upto: usize,
+    mut visit: impl FnMut(usize, Vec3, Quat),
+) {
+    let mut rot = torso_rot;
+    let mut pos = Vec3::from(anchor.translation);
+    let mut parent_c = centres[rig.anchor];
+    for (k, &j) in rig.chain.iter().enumerate().take(upto + 1) {
+        pos += rot * (centres[j] - parent_c);
+        visit(k, pos, rot);
+        rot *= locals(k);
+        parent_c = centres[j];
+    }
+}
+
+/// The part of an arm solve that does not depend on the elbow's swivel or the hand's
+/// rotation: the shoulder girdle and the shoulder–wrist line for one wrist target
+/// ([`prepare`]); [`solve_prepared`] finishes it for a swivel.  Solving many swivels for
+/// one target ([`solve`] for each) repeats this part; preparing once gives the same
+/// results.
+#[derive(Clone, Copy, Debug)]
+pub struct Reach {
+    target: Vec3,
+    torso_rot: Quat,
+    up: Vec3,
+    fwd: Vec3,
+    out: Vec3,
+    clav: Quat,
+    s_pos: Vec3,
+    parent_rot: Quat,
+    d_vec: Vec3,
+    d: f32,
+    out_of_reach: f32,
+}
+
+impl Reach {
+    /// The wrist target it was prepared for.
+    pub fn target(&self) -> Vec3 {
+        self.target
+    }
+}
+
 /// Solves the arm for the wrist at `target` (world) with the hand's world rotation
 /// `hand_rot`, the elbow swivelled by `swivel` (radians from hanging down, positive out).
 /// `clavicle_free` lets the solver raise the shoulder girdle.
@@ -197,30 +249,36 @@ pub fn solve(
     limits: Option<&LimitTable>,
     clavicle_free: bool,
 ) -> ArmPose {
+    let reach = prepare(rig, frame, centres, target, limits, clavicle_free);
+    solve_prepared(rig, frame, centres, &reach, hand_rot, swivel, limits)
+}
+
+/// The swivel-independent part of [`solve`] for the wrist at `target`.
+pub fn prepare(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    target: Vec3,
+    limits: Option<&LimitTable>,
+    clavicle_free: bool,
+) -> Reach {
     let anchor = frame.world[rig.anchor];
     let torso_rot = crate::resolve::rot_of(&anchor);
     let up = torso_rot * Vec3::Y;
     let fwd = torso_rot * Vec3::Z;
     let out = torso_rot * (Vec3::X * rig.side_sign);
-    // Forward kinematics down the chain from the anchor with the given local rotations.
-    let fk = |locals: &dyn Fn(usize) -> Quat, upto: usize| -> (Vec3, Quat) {
-        let mut rot = torso_rot;
-        let mut pos = Vec3::from(anchor.translation);
-        let mut parent_c = centres[rig.anchor];
-        for (k, &j) in rig.chain.iter().enumerate().take(upto + 1) {
-            pos += rot * (centres[j] - parent_c);
-            rot *= locals(k);
-            parent_c = centres[j];
-        }
-        (pos, rot)
-    };
     let base_local = |k: usize| frame.local[rig.chain[k]];
 
     // 1. Shoulder girdle: raised for high targets, brought forward for far and crossing ones.
-    let mut clav = rig.kc.map(&base_local).unwrap_or(Quat::IDENTITY);
+    let mut clav = rig.kc.map(base_local).unwrap_or(Quat::IDENTITY);
     if let (Some(_), true) = (rig.kc, clavicle_free) {
-        let (s0, _) = fk(
-            &|k| {
+        let mut s0 = Vec3::ZERO;
+        fk_walk(
+            rig,
+            centres,
+            &anchor,
+            torso_rot,
+            |k| {
                 if Some(k) == rig.kc {
                     Quat::IDENTITY
                 } else {
@@ -228,6 +286,11 @@ pub fn solve(
                 }
             },
             rig.ks,
+            |k, p, _| {
+                if k == rig.ks {
+                    s0 = p;
+                }
+            },
         );
         let rel = (target - s0) / rig.reach();
         let raise = (rel.dot(up) + 0.05).clamp(0.0, 1.0);
@@ -248,12 +311,21 @@ pub fn solve(
         }
     };
     // World rotation of the shoulder's parent and the shoulder's position.
-    let (s_pos, _) = fk(&local_with_clav, rig.ks);
-    let (_, parent_rot) = if rig.ks == 0 {
-        (Vec3::from(anchor.translation), torso_rot)
-    } else {
-        fk(&local_with_clav, rig.ks - 1)
-    };
+    let (mut s_pos, mut parent_rot) = (Vec3::ZERO, torso_rot);
+    fk_walk(
+        rig,
+        centres,
+        &anchor,
+        torso_rot,
+        local_with_clav,
+        rig.ks,
+        |k, p, r| {
+            if k == rig.ks {
+                s_pos = p;
+                parent_rot = r;
+            }
+        },
+    );
 
     // 2. Two bones.
     let mut d_vec = target - s_pos;
@@ -273,6 +345,46 @@ pub fn solve(
         };
         d = min;
     }
+    Reach {
+        target,
+        torso_rot,
+        up,
+        fwd,
+        out,
+        clav,
+        s_pos,
+        parent_rot,
+        d_vec,
+        d,
+        out_of_reach,
+    }
+}
+
+/// [`solve`] for a prepared wrist target.
+pub fn solve_prepared(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    reach: &Reach,
+    hand_rot: Quat,
+    swivel: f32,
+    limits: Option<&LimitTable>,
+) -> ArmPose {
+    let &Reach {
+        target,
+        torso_rot,
+        up,
+        fwd,
+        out,
+        clav,
+        s_pos,
+        parent_rot,
+        d_vec,
+        d,
+        out_of_reach,
+    } = reach;
+    let anchor = frame.world[rig.anchor];
+    let base_local = |k: usize| frame.local[rig.chain[k]];
     let uh = d_vec / d;
     let down = -up;
     let mut a = down - uh * down.dot(uh);
@@ -346,14 +458,31 @@ pub fn solve(
             base_local(k)
         }
     };
-    let (_, elbow_parent_rot) = fk(&locals, rig.kw - 1);
+    // One walk down the chain: the elbow's position, and the wrist's position and the
+    // rotation of its parent frame (the wrist's own rotation is not needed for either).
+    let (mut ep, mut wp, mut elbow_parent_rot) = (Vec3::ZERO, Vec3::ZERO, torso_rot);
+    fk_walk(
+        rig,
+        centres,
+        &anchor,
+        torso_rot,
+        locals,
+        rig.kw,
+        |k, p, r| {
+            if k == rig.ke {
+                ep = p;
+            }
+            if k == rig.kw {
+                wp = p;
+                elbow_parent_rot = r;
+            }
+        },
+    );
     let mut wrist = (elbow_parent_rot.inverse() * hand_rot).normalize();
     let (q, cl) = clamp_to(limits, rig.ids[3], wrist);
     wrist = q;
     clamped |= cl;
-    let all = |k: usize| if k == rig.kw { wrist } else { locals(k) };
-    let (wp, wr) = fk(&all, rig.kw);
-    let (ep, _) = fk(&all, rig.ke);
+    let wr = elbow_parent_rot * wrist;
     ArmPose {
         elbow_pos: ep,
         clavicle: clav,

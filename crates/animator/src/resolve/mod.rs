@@ -710,17 +710,26 @@ impl<'a> Resolver<'a> {
                 + (swivel - nat).abs() * 0.08
         };
         // The arm solved for the wrist at `goal` with the hand turned to `rot`.
+        // Most solves repeat the last wrist goal with another swivel or hand rotation: the
+        // goal's swivel-independent part is prepared once.
+        let prepared: std::cell::Cell<Option<ik::Reach>> = std::cell::Cell::new(None);
         let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
-            ik::solve(
-                &ctx.arm,
-                frame,
-                centres,
-                goal,
-                rot,
-                sw,
-                self.limits,
-                ctx.clavicle_free,
-            )
+            let reach = match prepared.get() {
+                Some(r) if r.target() == goal => r,
+                _ => {
+                    let r = ik::prepare(
+                        &ctx.arm,
+                        frame,
+                        centres,
+                        goal,
+                        self.limits,
+                        ctx.clavicle_free,
+                    );
+                    prepared.set(Some(r));
+                    r
+                }
+            };
+            ik::solve_prepared(&ctx.arm, frame, centres, &reach, rot, sw, self.limits)
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
         // An elbow moves continuously: start where the previous sample ended, a few degrees
