@@ -845,7 +845,9 @@ impl<'a> Resolver<'a> {
                     // orientation that takes it out of the body: candidate turns about the
                     // torso's axes and about the axis that swings the wrist outward, a few
                     // degrees at a time; the least deep wins, small turns preferred.
-                    let rigid_depth = |rot_c: Quat| -> f32 {
+                    // The deepest point of the hand turned to `rot_c`; with `cap`, the search
+                    // may stop at the first point deeper than it (a value over `cap`).
+                    let rigid_depth_capped = |rot_c: Quat, cap: f32| -> f32 {
                         let wrist = contact - rot_c * pl;
                         let mut worst = 0.0f32;
                         let reach = vols.reach(wrist + rot_c * ball_c, ball_r);
@@ -856,10 +858,14 @@ impl<'a> Resolver<'a> {
                             let p = wrist + rot_c * *l;
                             if let Some((d, _)) = vols.deepest_in(reach, p) {
                                 worst = worst.max(d);
+                                if worst > cap {
+                                    break;
+                                }
                             }
                         }
                         worst
                     };
+                    let rigid_depth = |rot_c: Quat| rigid_depth_capped(rot_c, f32::INFINITY);
                     let achieved = best.hand_rot;
                     let torso = rot_of(&frame.world[body.torso_joint]);
                     let lever = best.wrist_pos - contact;
@@ -875,8 +881,26 @@ impl<'a> Resolver<'a> {
                     // on to 120° in steps of 12° (a written orientation that faces the part
                     // away from the site needs a large turn, which the orientation report
                     // counts as turned at a touch).
+                    // Only the best four candidates are used: once four are known, a turn
+                    // whose angle alone scores no better than the fourth cannot be among
+                    // them (nor can larger turns about the same axis), so its depth is
+                    // not needed, only, in the first round, whether it takes the hand out
+                    // (which decides whether the second round runs); the first point deeper
+                    // than the allowance answers that.
+                    let fourth = |cands: &[(f32, Quat)]| -> f32 {
+                        let mut best = [f32::INFINITY; 4];
+                        for &(c, _) in cands {
+                            if c < best[3] {
+                                best[3] = c;
+                                best.sort_by(f32::total_cmp);
+                            }
+                        }
+                        best[3]
+                    };
                     let mut out_found = false;
-                    for (steps, step, from) in [(10, 6.0, 0.0), (5, 12.0, 60.0)] {
+                    for (round, (steps, step, from)) in
+                        [(10, 6.0, 0.0), (5, 12.0, 60.0)].into_iter().enumerate()
+                    {
                         if out_found {
                             break;
                         }
@@ -887,6 +911,19 @@ impl<'a> Resolver<'a> {
                             for k in 1..=steps {
                                 let angle = (from + k as f32 * step) * DEG;
                                 let rc = (Quat::from_axis_angle(ax, angle) * achieved).normalize();
+                                if cands.len() >= 4 && 0.01 * angle >= fourth(&cands) {
+                                    if round == 0
+                                        && !out_found
+                                        && rigid_depth_capped(rc, allowance) <= allowance
+                                    {
+                                        out_found = true;
+                                        break;
+                                    }
+                                    if round > 0 || out_found {
+                                        break;
+                                    }
+                                    continue;
+                                }
                                 let d = rigid_depth(rc);
                                 cands.push((score(d, angle), rc));
                                 if d <= allowance {
