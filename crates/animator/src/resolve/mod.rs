@@ -111,6 +111,8 @@ const CONTINUITY: f32 = 0.25;
 /// How much closer (metres) a touching hand's contact must come, per radian of swivel, for
 /// it to change to another branch between samples.
 const SWITCH_PER_RAD: f32 = 0.02;
+/// Samples without a whole-range swivel scan after one that kept the local branch.
+const SCAN_REST: u8 = 2;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -249,6 +251,9 @@ struct HandCtx<'b> {
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
     last_swivel: std::cell::Cell<Option<f32>>,
+    /// Samples to go before the next whole-range swivel scan while a fault persists (a
+    /// scan that kept the branch the local search had found is not repeated at once).
+    scan_rest: std::cell::Cell<u8>,
     /// The arm's last solution (clavicle, shoulder, elbow, wrist), and the start of the
     /// return to rest being sampled: the return starts from where the arm is, not from
     /// a pose solved apart while the goals were prepared (which could be on another
@@ -258,7 +263,7 @@ struct HandCtx<'b> {
     /// The last body-aware arm solve: everything it read and what it gave (the swivel
     /// too).  A sample whose inputs are all equal to it (a held posture, once the swivel
     /// has settled) takes its result instead of solving again: the same result.
-    memo: std::cell::RefCell<Option<(ArmKey, ArmPose, Option<f32>)>>,
+    memo: std::cell::RefCell<Option<(ArmKey, ArmPose, Option<f32>, u8)>>,
 }
 
 /// Every input of [`Resolver::arm_with_body`] that can change between samples of one hand:
@@ -273,6 +278,7 @@ struct ArmKey {
     touch: bool,
     pivot: Option<Pivot>,
     prev: Option<f32>,
+    scan_rest: u8,
     world: [Affine3A; 6],
     local: Vec<Quat>,
 }
@@ -588,15 +594,16 @@ impl<'a> Resolver<'a> {
             (_, own) => own,
         });
         let key = self.arm_key(ctx, &frame, target, hand_rot, &fingers, touch, pivot);
-        if let Some((k, ap, sw)) = &*ctx.memo.borrow() {
+        if let Some((k, ap, sw, rest)) = &*ctx.memo.borrow() {
             if *k == key {
                 ctx.last_swivel.set(*sw);
+                ctx.scan_rest.set(*rest);
                 return (*ap, fingers);
             }
         }
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
-        *ctx.memo.borrow_mut() = Some((key, ap, ctx.last_swivel.get()));
+        *ctx.memo.borrow_mut() = Some((key, ap, ctx.last_swivel.get(), ctx.scan_rest.get()));
         (ap, fingers)
     }
 
@@ -629,6 +636,7 @@ impl<'a> Resolver<'a> {
             touch,
             pivot,
             prev: ctx.last_swivel.get(),
+            scan_rest: ctx.scan_rest.get(),
             world: joints.map(|j| frame.world[j]),
             local: ctx.arm.chain.iter().map(|&j| frame.local[j]).collect(),
         }
@@ -794,7 +802,15 @@ impl<'a> Resolver<'a> {
                 }
                 // A solution that reaches but that the limits clamp (common) gets a coarser
                 // whole-range search: in 24° steps instead of 12°, half the solves.
-                if prev.is_none() || bad(&best) {
+                // While a fault persists from sample to sample, a scan that found no
+                // other branch is repeated only every SCAN_REST + 1 samples.
+                let rest = ctx.scan_rest.get();
+                let resting = prev.is_some() && rest > 0 && bad(&best);
+                if resting {
+                    ctx.scan_rest.set(rest - 1);
+                }
+                if !resting && (prev.is_none() || bad(&best)) {
+                    let before = best_sw;
                     let fault = prev.is_none() || best.miss > 0.003 || forearm_depth(&best) > 0.0;
                     let (step, ks) = if fault {
                         (12.0, -4..=9)
@@ -811,6 +827,9 @@ impl<'a> Resolver<'a> {
                         let sw = best_sw + d * DEG;
                         take(sw, &mut best, &mut best_sw);
                     }
+                    let kept = (best_sw - before).abs() < 7.0 * DEG;
+                    ctx.scan_rest
+                        .set(if kept && prev.is_some() { SCAN_REST } else { 0 });
                 }
             }
             // The hand inside the body while a part of it touches: turn the hand about that
@@ -2057,6 +2076,7 @@ fn prepare<'a>(
             points: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
+            scan_rest: std::cell::Cell::new(0),
             last_arm: std::cell::Cell::new(None),
             return_from: std::cell::Cell::new(None),
             memo: std::cell::RefCell::new(None),
@@ -2211,6 +2231,7 @@ pub(crate) fn resolve(
     }
     for h in &r.hands {
         h.last_swivel.set(None);
+        h.scan_rest.set(0);
         h.last_arm.set(None);
         h.return_from.set(None);
     }
