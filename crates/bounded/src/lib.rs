@@ -29,7 +29,7 @@ mod walk;
 
 pub use gzip::{gunzip, is_gzip, GUNZIP_HOLD_BYTES};
 pub use read::{display_name, is_stdin, read, read_from, ReadError, STDIN_NAME};
-pub use walk::{walk, Entry, Skipped, WalkError, WalkLimits, Walked};
+pub use walk::{walk, walk_with_metadata, Entry, Skipped, WalkError, WalkLimits, Walked};
 
 /// A byte count in the largest binary unit it fills exactly or approximately
 /// (`256 MiB`, `1 GiB`, `1000 bytes`), for messages.

@@ -140,6 +140,16 @@ pub fn walk<P: AsRef<Path>>(
     limits: &WalkLimits,
     mut keep: impl FnMut(&Path) -> bool,
 ) -> Result<Walked, WalkError> {
+    walk_with_metadata(roots, limits, |p, _| keep(p))
+}
+
+/// [`walk`], with `keep` also given each regular file's metadata as the walk read it (so a
+/// caller that needs sizes or times does not ask the file system again).
+pub fn walk_with_metadata<P: AsRef<Path>>(
+    roots: &[P],
+    limits: &WalkLimits,
+    mut keep: impl FnMut(&Path, &fs::Metadata) -> bool,
+) -> Result<Walked, WalkError> {
     let mut w = Walker {
         limits,
         keep: &mut keep,
@@ -212,7 +222,7 @@ fn device_kind(meta: &fs::Metadata) -> Option<&'static str> {
 
 struct Walker<'a> {
     limits: &'a WalkLimits,
-    keep: &'a mut dyn FnMut(&Path) -> bool,
+    keep: &'a mut dyn FnMut(&Path, &fs::Metadata) -> bool,
     out: Walked,
     entries: u64,
     /// The folders being walked, outermost first, with their paths.
@@ -305,7 +315,7 @@ impl Walker<'_> {
             if meta.is_dir() {
                 self.dir(&child, &meta, depth + 1)?;
             } else if meta.is_file() {
-                if (self.keep)(&child) {
+                if (self.keep)(&child, &meta) {
                     self.add(&child, &meta)?;
                 }
             } else {

@@ -292,6 +292,17 @@ pub struct Dictionary {
 
 /// The form glosses are compared in: lower case, white space runs as one space, trimmed.
 pub fn normalise(gloss: &str) -> String {
+    // Most glosses are ASCII with single spaces: lower-cased byte by byte.
+    if gloss.is_ascii()
+        && !gloss.starts_with(' ')
+        && !gloss.ends_with(' ')
+        && !gloss.contains("  ")
+        && !gloss
+            .bytes()
+            .any(|b| (b as char).is_whitespace() && b != b' ')
+    {
+        return gloss.to_ascii_lowercase();
+    }
     let mut out = String::with_capacity(gloss.len());
     for w in gloss.split_whitespace() {
         if !out.is_empty() {
@@ -772,32 +783,33 @@ impl Dictionary {
 fn stat_walk(dir: &Path, root: &Path, opts: &Options) -> Result<Walked, DictError> {
     let mut stats = Vec::new();
     let mut skipped = Vec::new();
-    let rel_of = |p: &Path| p.strip_prefix(root).unwrap_or(p).to_path_buf();
-    let walked = bounded::walk(&[root], &opts.walk, |p| {
+    // The walk joins names onto the root: its bytes and a separator come first (the
+    // component-wise strip_prefix is the fallback).
+    let root_bytes = root.as_os_str().as_encoded_bytes();
+    let rel_of = |p: &Path| -> PathBuf {
+        let b = p.as_os_str().as_encoded_bytes();
+        match b.strip_prefix(root_bytes) {
+            Some([b'/', rest @ ..]) if !rest.is_empty() => match std::str::from_utf8(rest) {
+                Ok(r) => PathBuf::from(r),
+                Err(_) => p.strip_prefix(root).unwrap_or(p).to_path_buf(),
+            },
+            _ => p.strip_prefix(root).unwrap_or(p).to_path_buf(),
+        }
+    };
+    let walked = bounded::walk_with_metadata(&[root], &opts.walk, |p, m| {
         if !scan::is_candidate(p) {
             return false;
         }
-        match std::fs::metadata(p) {
-            Ok(m) => {
-                let huge = m.len() > opts.max_file_bytes;
-                stats.push(FileStat {
-                    rel: rel_of(p),
-                    len: m.len(),
-                    mtime_ns: mtime_ns(&m),
-                    ino: inode(&m),
-                    huge,
-                });
-                // A file too large to read does not count towards the walk's total.
-                !huge
-            }
-            Err(e) => {
-                skipped.push(Skipped {
-                    path: dir.join(rel_of(p)),
-                    reason: format!("cannot read: {e}"),
-                });
-                false
-            }
-        }
+        let huge = m.len() > opts.max_file_bytes;
+        stats.push(FileStat {
+            rel: rel_of(p),
+            len: m.len(),
+            mtime_ns: mtime_ns(m),
+            ino: inode(m),
+            huge,
+        });
+        // A file too large to read does not count towards the walk's total.
+        !huge
     })
     .map_err(|error| DictError::Walk {
         dir: dir.to_path_buf(),
@@ -870,6 +882,32 @@ fn index_file(
 
 #[cfg(test)]
 mod tests {
+    /// The ASCII shortcut of `normalise` gives what the general rule gives.
+    #[test]
+    fn normalising_ascii_takes_the_same_words() {
+        fn general(g: &str) -> String {
+            let words: Vec<String> = g.split_whitespace().map(|w| w.to_lowercase()).collect();
+            words.join(" ")
+        }
+        for g in [
+            "HUIS",
+            "Goede Morgen",
+            " HUIS",
+            "HUIS ",
+            "A  B",
+            "A\tB",
+            "A\x0bB",
+            "A\nB",
+            "OMGAAN-AM{MET}",
+            "",
+            " ",
+            "ÉÉN",
+            "Straße",
+        ] {
+            assert_eq!(super::normalise(g), general(g), "{g:?}");
+        }
+    }
+
     #[test]
     fn swaps_are_one_edit() {
         use super::osa_distance as d;
