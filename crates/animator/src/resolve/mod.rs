@@ -1988,8 +1988,13 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
         // Can we skip from `last` to `i + 1`?
         let (t0, q0) = keys[last];
         let (t1, q1) = keys[i + 1];
+        // A run of equal rotations (a held joint) passes without the slerps: an equal key
+        // is within rounding of the slerp between equal ends, far inside TOLERANCE.
         let ok = !must
             && keys[last + 1..=i].iter().all(|(t, q)| {
+                if *q == q0 && q0 == q1 {
+                    return true;
+                }
                 let f = (t - t0) / (t1 - t0).max(1e-9);
                 q0.slerp(q1, f).angle_between(*q) <= TOLERANCE
             });
@@ -2235,18 +2240,29 @@ pub(crate) fn resolve(
         h.last_arm.set(None);
         h.return_from.set(None);
     }
+    // Each driven joint's last solved rotation and its clamped key: a joint held still
+    // is not clamped again.
+    let mut last: Vec<Option<(Quat, Quat)>> = vec![None; body.skeleton.len()];
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
         for (j, d) in driven.iter().enumerate() {
             if *d {
-                let mut q = pose.rotations[j];
-                if let Some(l) =
-                    limits.and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
-                {
-                    if let Some((c, _)) = l.clamp(q) {
-                        q = c;
+                let raw = pose.rotations[j];
+                let q = match last[j] {
+                    Some((was, key)) if was == raw => key,
+                    _ => {
+                        let mut q = raw;
+                        if let Some(l) = limits
+                            .and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
+                        {
+                            if let Some((c, _)) = l.clamp(q) {
+                                q = c;
+                            }
+                        }
+                        last[j] = Some((raw, q));
+                        q
                     }
-                }
+                };
                 keys[j].push((t, q));
             }
         }
