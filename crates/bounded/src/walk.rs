@@ -293,13 +293,20 @@ impl Walker<'_> {
             if !self.limits.include_hidden && name.as_encoded_bytes().starts_with(b".") {
                 continue;
             }
-            names.push(name);
+            names.push((name, e));
         }
-        names.sort_unstable_by(|a, b| a.as_encoded_bytes().cmp(b.as_encoded_bytes()));
+        names.sort_unstable_by(|a, b| a.0.as_encoded_bytes().cmp(b.0.as_encoded_bytes()));
         self.stack.push((id, path.to_path_buf()));
-        for name in names {
+        for (name, entry) in names {
             let child = path.join(&name);
-            let meta = match fs::metadata(&child) {
+            // An entry that is not a symbolic link is asked about relative to its open
+            // folder (no walk of the whole path again); a link is followed by its path.
+            let direct = entry
+                .file_type()
+                .ok()
+                .filter(|t| !t.is_symlink())
+                .and_then(|_| entry.metadata().ok());
+            let meta = match direct.map_or_else(|| fs::metadata(&child), Ok) {
                 Ok(m) => m,
                 Err(error) => {
                     if fs::symlink_metadata(&child).is_ok_and(|m| m.file_type().is_symlink()) {
