@@ -943,7 +943,21 @@ impl<'a> Resolver<'a> {
                                     }
                                     continue;
                                 }
-                                let d = rigid_depth(rc);
+                                // Deeper than this and it cannot be among the best four
+                                // either (a score at or over the fourth's): the depth
+                                // search may stop there, and it is not kept.  Such a
+                                // turn is deeper than the allowance, so not "out".
+                                let f4 = fourth(&cands);
+                                let cap = if cands.len() >= 4 {
+                                    // (1e-5 over it: rounding cannot make a kept score.)
+                                    f4 - 0.01 * angle + allowance + 1e-5
+                                } else {
+                                    f32::INFINITY
+                                };
+                                let d = rigid_depth_capped(rc, cap);
+                                if d > cap {
+                                    continue;
+                                }
                                 cands.push((score(d, angle), rc));
                                 if d <= allowance {
                                     out_found = true;
