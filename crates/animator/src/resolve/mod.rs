@@ -866,6 +866,9 @@ impl<'a> Resolver<'a> {
                     // degrees at a time; the least deep wins, small turns preferred.
                     // The deepest point of the hand turned to `rot_c`; with `cap`, the search
                     // may stop at the first point deeper than it (a value over `cap`).
+                    // The point found deepest last time is measured first: with a cap the
+                    // search then mostly ends at it.
+                    let hot = std::cell::Cell::new(0usize);
                     let rigid_depth_capped = |rot_c: Quat, cap: f32| -> f32 {
                         let wrist = contact - rot_c * pl;
                         let mut worst = 0.0f32;
@@ -873,10 +876,16 @@ impl<'a> Resolver<'a> {
                         if reach == [false; 3] {
                             return worst;
                         }
-                        for l in &locals {
-                            let p = wrist + rot_c * *l;
+                        let first = hot.get().min(locals.len().saturating_sub(1));
+                        let order =
+                            std::iter::once(first).chain((0..locals.len()).filter(|&k| k != first));
+                        for k in order {
+                            let p = wrist + rot_c * locals[k];
                             if let Some((d, _)) = vols.deepest_in(reach, p) {
-                                worst = worst.max(d);
+                                if d > worst {
+                                    worst = d;
+                                    hot.set(k);
+                                }
                                 if worst > cap {
                                     break;
                                 }
