@@ -68,6 +68,24 @@ impl JointLimit {
         }
     }
 
+    /// How far inside this limit `q` is: the least distance (radians) from its rotation
+    /// vector to a bound, for a limit without twist and a rotation of at most 2 rad;
+    /// `None` otherwise (outside, a swing–twist limit, or a larger rotation).  Near the
+    /// identity the rotation vector moves no faster than (θ/2)/sin(θ/2) ≤ 1.31 times the
+    /// rotation (θ ≤ 2.5 rad), so a rotation within d of one with margin m is inside
+    /// while 1.31·d < m.
+    pub fn inner_margin(&self, q: Quat) -> Option<f32> {
+        if self.twist.is_some() {
+            return None;
+        }
+        let v = hanim::math::fast_scaled_axis(q);
+        if v.length() > 2.0 {
+            return None;
+        }
+        let m = (v - self.lower).min(self.upper - v).min_element();
+        (m >= 0.0).then_some(m)
+    }
+
     /// Clamps `q` into the limit.  Returns the clamped rotation and the worst violation, or
     /// `None` when `q` is within the limit (a small tolerance absorbs rounding).
     pub fn clamp(&self, q: Quat) -> Option<(Quat, Violation)> {
@@ -296,6 +314,56 @@ impl LimitTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The claim `within_limit` relies on: two rotations with margins m₁, m₂ whose half
+    /// angle d satisfies 1.6·d < min(m₁, m₂) have every slerp between them inside.
+    #[test]
+    fn arcs_between_rotations_well_inside_stay_inside() {
+        let l = JointLimit::new([-0.3, -1.2, 0.0], [1.4, 0.4, 1.9]);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut tried = 0;
+        for _ in 0..200_000 {
+            let v = |r: &mut dyn FnMut() -> f32| {
+                Vec3::new(-0.3 + 1.7 * r(), -1.2 + 1.6 * r(), 1.9 * r())
+            };
+            let (a, b) = (
+                Quat::from_scaled_axis(v(&mut rnd)),
+                Quat::from_scaled_axis(v(&mut rnd)),
+            );
+            let (Some(ma), Some(mb)) = (l.inner_margin(a), l.inner_margin(b)) else {
+                continue;
+            };
+            let half = a.angle_between(b) * 0.5;
+            if !(half <= 0.5 && half * 1.6 < ma.min(mb)) {
+                continue;
+            }
+            tried += 1;
+            for k in 1..16 {
+                let q = a.slerp(b, k as f32 / 16.0);
+                assert!(l.clamp(q).is_none(), "{a:?} {b:?} at {k}/16");
+            }
+        }
+        assert!(tried > 1000, "only {tried} pairs qualified");
+        // The margin itself: the least distance to a bound, none outside or for twists.
+        let m = l.inner_margin(Quat::from_scaled_axis(Vec3::new(0.2, 0.1, 0.5)));
+        assert!((m.unwrap() - 0.3).abs() < 1e-3, "{m:?}");
+        assert_eq!(
+            l.inner_margin(Quat::from_scaled_axis(Vec3::new(1.5, 0.0, 0.5))),
+            None
+        );
+        assert_eq!(
+            l.inner_margin(Quat::from_scaled_axis(Vec3::new(0.0, 0.0, -0.1))),
+            None
+        );
+        let t = JointLimit::swing_twist([-1.0; 3], [1.0; 3], (-1.0, 1.0));
+        assert_eq!(t.inner_margin(Quat::IDENTITY), None);
+    }
 
     #[test]
     fn mirrored_limits_swap_y_and_z() {

@@ -263,8 +263,11 @@ struct HandCtx<'b> {
     /// The last body-aware arm solve: everything it read and what it gave (the swivel
     /// too).  A sample whose inputs are all equal to it (a held posture, once the swivel
     /// has settled) takes its result instead of solving again: the same result.
-    memo: std::cell::RefCell<Option<(ArmKey, ArmPose, Option<f32>, u8)>>,
+    memo: std::cell::RefCell<Option<ArmMemo>>,
 }
+
+/// A remembered arm solve: its inputs, its solution, and the swivel state it left.
+type ArmMemo = (ArmKey, ArmPose, Option<f32>, u8);
 
 /// Every input of [`Resolver::arm_with_body`] that can change between samples of one hand:
 /// the wrist goal and hand rotation, the fingers, the contact state, the previous swivel,
@@ -2044,6 +2047,15 @@ fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
     ) {
         if depth == 0 {
             return;
+        }
+        // Both ends well inside and close together: the arc between them cannot leave the
+        // limit (`JointLimit::inner_margin`; every point of it is within half their angle
+        // of an end).
+        if let (Some(ma), Some(mb)) = (limit.inner_margin(a.1), limit.inner_margin(b.1)) {
+            let half = a.1.angle_between(b.1) * 0.5;
+            if half <= 0.5 && half * 1.6 < ma.min(mb) {
+                return;
+            }
         }
         // The worst of three interior points.
         let mut worst: Option<(f32, f32, Quat)> = None;
