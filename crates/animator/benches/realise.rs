@@ -91,3 +91,31 @@ fn sample_resolved_frame(bencher: divan::Bencher) {
         divan::black_box(&pose);
     });
 }
+
+/// The whole NGT corpus resolved and compiled on the default avatar, on two threads (the
+/// issue's "≤ 2 s on two cores"; signs that do not parse are left out, as in `signs`).
+#[divan::bench(sample_count = 3)]
+fn corpus_on_two_threads(bencher: divan::Bencher) {
+    let scores = signs(usize::MAX);
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let opts = CompileOptions {
+        limits: Some(&limits),
+        action: None,
+        body: Some(&body),
+    };
+    bencher.bench_local(|| {
+        let half = scores.len().div_ceil(2);
+        std::thread::scope(|s| {
+            for part in scores.chunks(half.max(1)) {
+                let (sk, opts) = (&avatar.skeleton, &opts);
+                s.spawn(move || {
+                    for sc in part {
+                        divan::black_box(compile(sc, sk, opts).ok());
+                    }
+                });
+            }
+        });
+    });
+}
