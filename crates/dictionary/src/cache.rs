@@ -223,6 +223,16 @@ pub(crate) enum Unusable {
 /// Reads a cache file's bytes back into the index, if it was written for `root`,
 /// `max_file_bytes` and exactly the files `stats` (same order).  Never panics on any
 /// input; whatever does not fit the format is [`Unusable::Corrupt`].
+/// The `N` tab-separated fields of `line`, when it has exactly that many.
+fn fields<const N: usize>(line: &str) -> Option<[&str; N]> {
+    let mut it = line.split('\t');
+    let mut out = [""; N];
+    for f in &mut out {
+        *f = it.next()?;
+    }
+    it.next().is_none().then_some(out)
+}
+
 pub(crate) fn read_index(
     bytes: &[u8],
     root: &Path,
@@ -279,8 +289,7 @@ pub(crate) fn read_index(
     let mut lines = lines.peekable();
     for want in stats {
         let line = lines.next().ok_or(Corrupt("fewer files than announced"))?;
-        let f: Vec<&str> = line.split('\t').collect();
-        let [tag, len, mtime, ino, kind, rel] = f[..] else {
+        let Some([tag, len, mtime, ino, kind, rel]) = fields::<6>(line) else {
             return Err(Corrupt("bad file line"));
         };
         if tag != "F" {
@@ -305,8 +314,7 @@ pub(crate) fn read_index(
         let result = if let Some(why) = line.strip_prefix("S\t") {
             Err(unescape_str(why).ok_or(Corrupt("bad escape"))?)
         } else {
-            let f: Vec<&str> = line.split('\t').collect();
-            let ["N", notation, count] = f[..] else {
+            let Some(["N", notation, count]) = fields::<3>(line) else {
                 return Err(Corrupt("bad signs line"));
             };
             let notation = scan::indexer(notation)
@@ -317,8 +325,7 @@ pub(crate) fn read_index(
             let mut signs = Vec::with_capacity(count.min(bytes.len() / 4));
             for _ in 0..count {
                 let line = lines.next().ok_or(Corrupt("fewer signs than announced"))?;
-                let f: Vec<&str> = line.split('\t').collect();
-                let ["E", gloss, action, library] = f[..] else {
+                let Some(["E", gloss, action, library]) = fields::<4>(line) else {
                     return Err(Corrupt("bad sign line"));
                 };
                 let library = match library.as_bytes().first() {

@@ -506,46 +506,76 @@ impl Dictionary {
                     }
                     self.files += 1;
                     let stem = scan::user_stem(&f.stat.rel);
-                    let rel = f
-                        .stat
-                        .rel
-                        .components()
-                        .map(|c| c.as_os_str().to_string_lossy())
-                        .collect::<Vec<_>>()
-                        .join("/");
+                    // `/`-separated: the walk's relative paths are plain names joined by
+                    // the separator, so their text is that already (components otherwise).
+                    let rel = match f.stat.rel.to_str() {
+                        Some(r)
+                            if std::path::MAIN_SEPARATOR == '/'
+                                && !r.is_empty()
+                                && !r.starts_with('/')
+                                && !r.ends_with('/')
+                                && !r.contains("//")
+                                && !r.split('/').any(|c| c == "." || c == "..") =>
+                        {
+                            r.to_string()
+                        }
+                        _ => f
+                            .stat
+                            .rel
+                            .components()
+                            .map(|c| c.as_os_str().to_string_lossy())
+                            .collect::<Vec<_>>()
+                            .join("/"),
+                    };
                     let rel_stem = scan::strip_ending(&rel).to_string();
                     let one = signs.len() == 1;
-                    for SignName {
-                        gloss,
-                        action,
-                        library,
-                    } in signs
-                    {
+                    let stem_key = if one { Some(normalise(&stem)) } else { None };
+                    // The file's strings are moved into its last sign, copied for the others.
+                    let (mut path, mut stem, mut rel_stem) =
+                        (Some(path), Some(stem), Some(rel_stem));
+                    let last = signs.len().saturating_sub(1);
+                    for (k, sign) in signs.into_iter().enumerate() {
+                        let SignName {
+                            gloss,
+                            action,
+                            library,
+                        } = sign;
                         let i = self.entries.len();
                         let in_file = !gloss.is_empty();
                         let gkey = normalise(&gloss);
-                        let mut names = vec![normalise(&action)];
-                        if one {
-                            names.push(normalise(&stem));
+                        let akey = normalise(&action);
+                        let mut names = [Some(akey), stem_key.clone()];
+                        if names[0] == names[1] {
+                            names[1] = None;
                         }
                         if in_file {
                             self.by_gloss.entry(gkey.clone()).or_default().push(i);
                         }
-                        names.sort();
-                        names.dedup();
-                        for n in names {
+                        if let [Some(a), Some(b)] = &names {
+                            if b < a {
+                                names.swap(0, 1);
+                            }
+                        }
+                        for n in names.into_iter().flatten() {
                             if n != gkey || !in_file {
                                 self.by_name.entry(n).or_default().push(i);
+                            }
+                        }
+                        fn take<T: Clone + Default>(v: &mut Option<T>, last: bool) -> T {
+                            if last {
+                                v.take().unwrap_or_default()
+                            } else {
+                                v.clone().unwrap_or_default()
                             }
                         }
                         self.entries.push(Entry {
                             gloss: if in_file { gloss } else { action.clone() },
                             gloss_in_file: in_file,
-                            path: path.clone(),
+                            path: take(&mut path, k == last),
                             action,
                             library,
-                            stem: stem.clone(),
-                            rel_stem: rel_stem.clone(),
+                            stem: take(&mut stem, k == last),
+                            rel_stem: take(&mut rel_stem, k == last),
                             notation,
                         });
                     }
