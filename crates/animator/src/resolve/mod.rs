@@ -2009,24 +2009,33 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
     let mut out = vec![keys[0]];
     let mut last = 0usize;
     let mut i = 1;
+    // Whether every key after `last` and before `i` equals `last`'s rotation.
+    let mut same_run = true;
     while i < keys.len() - 1 {
         let must = keep.iter().any(|k| (k - keys[i].0).abs() < 1e-5);
         // Can we skip from `last` to `i + 1`?
         let (t0, q0) = keys[last];
         let (t1, q1) = keys[i + 1];
         // A run of equal rotations (a held joint) passes without the slerps: an equal key
-        // is within rounding of the slerp between equal ends, far inside TOLERANCE.
+        // is within rounding of the slerp between equal ends, far inside TOLERANCE.  A
+        // whole run of them is known without going over it again (a joint held through a
+        // sentence has a thousand keys).
+        let run = same_run && keys[i].1 == q0;
         let ok = !must
-            && keys[last + 1..=i].iter().all(|(t, q)| {
-                if *q == q0 && q0 == q1 {
-                    return true;
-                }
-                let f = (t - t0) / (t1 - t0).max(1e-9);
-                q0.slerp(q1, f).angle_between(*q) <= TOLERANCE
-            });
-        if !ok {
+            && ((run && q1 == q0)
+                || keys[last + 1..=i].iter().all(|(t, q)| {
+                    if *q == q0 && q0 == q1 {
+                        return true;
+                    }
+                    let f = (t - t0) / (t1 - t0).max(1e-9);
+                    q0.slerp(q1, f).angle_between(*q) <= TOLERANCE
+                }));
+        if ok {
+            same_run = run;
+        } else {
             out.push(keys[i]);
             last = i;
+            same_run = true;
         }
         i += 1;
     }
