@@ -2000,9 +2000,10 @@ fn write_hand(ctx: &HandCtx<'_>, ap: &ArmPose, fingers: &[Quat], pose: &mut Pose
     }
 }
 
-/// Removes keys that linear interpolation reproduces within [`TOLERANCE`] (never keys in
-/// `keep`).
+/// Removes keys that linear interpolation reproduces within [`TOLERANCE`] (never keys at
+/// the times in `keep`, which is sorted).
 fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
+    debug_assert!(keep.windows(2).all(|w| w[0] <= w[1]));
     if keys.len() <= 2 {
         return keys.to_vec();
     }
@@ -2012,7 +2013,13 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
     // Whether every key after `last` and before `i` equals `last`'s rotation.
     let mut same_run = true;
     while i < keys.len() - 1 {
-        let must = keep.iter().any(|k| (k - keys[i].0).abs() < 1e-5);
+        // `keep` is sorted: only the times near this key's can be within 1e-5 of it.
+        let t = keys[i].0;
+        let from = keep.partition_point(|&k| k < t - 1e-4);
+        let must = keep[from..]
+            .iter()
+            .take_while(|&&k| k <= t + 1e-4)
+            .any(|k| (k - t).abs() < 1e-5);
         // Can we skip from `last` to `i + 1`?
         let (t0, q0) = keys[last];
         let (t1, q1) = keys[i + 1];
