@@ -1542,6 +1542,43 @@ mod tests {
         assert!(skipped > 1000 && inside > 500, "{skipped} {inside}");
     }
 
+    /// The posed volumes' shortcuts (bounding spheres, the torso's box, far points) give
+    /// the depths the volumes' own definitions give, near the surface too.
+    #[test]
+    fn posed_depths_equal_the_volumes_own() {
+        let sk = Skeleton::canonical(3);
+        let body = Body::build(&BodyInput {
+            skeleton: &sk,
+            sites: &[],
+            probe: None,
+        });
+        let mut pose = sk.neutral_pose();
+        if let Some(j) = sk.find("vl1") {
+            pose.rotations[j] =
+                glam::Quat::from_rotation_x(-0.2) * glam::Quat::from_rotation_y(0.5);
+        }
+        let mut world = vec![glam::Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&pose, &mut world);
+        let vols = body.volumes.posed(&sk, &world);
+        let mut seed = 0x2f6b_1d35u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed as f32 / u32::MAX as f32
+        };
+        let (mut inside, mut near) = (0, 0);
+        for _ in 0..40_000 {
+            let p = Vec3::new(next() * 0.8 - 0.4, 0.8 + next(), next() * 0.8 - 0.4);
+            let want = body.volumes.depth(&sk, &world, p).max(0.0);
+            let got = vols.depth(p);
+            assert!((want - got).abs() < 1e-6, "{p}: {want} {got}");
+            inside += usize::from(want > 0.0);
+            near += usize::from(want > 0.0 && want < 0.01);
+        }
+        assert!(inside > 1000 && near > 100, "{inside} {near}");
+    }
+
     #[test]
     fn canonical_body_has_every_location_and_hand_part() {
         let sk = Skeleton::canonical(3);

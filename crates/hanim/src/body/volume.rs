@@ -185,6 +185,8 @@ pub struct PosedVolumes<'v> {
     frames: [Option<(Affine3A, Vec3, f32)>; 3],
     /// The torso's and the head's largest radii.
     maxr: [f32; 2],
+    /// The torso's horizontal box (neutral frame; see `RadialStack::horizontal_box`).
+    tbox: [f32; 4],
 }
 
 impl RadialStack {
@@ -199,6 +201,38 @@ impl RadialStack {
             .map(|(sc, radii)| (*sc - c).length() + radii.iter().copied().fold(0.0, f32::max))
             .fold(0.0, f32::max);
         (c, r)
+    }
+}
+
+impl RadialStack {
+    /// A box `[x_min, x_max, z_min, z_max]` (neutral frame) around every point inside the
+    /// stack at any height: each section's surface between two sampled directions lies
+    /// within the larger of their radii, in that sector; points between sections are
+    /// mixtures of the two sections' points in the same direction.
+    fn horizontal_box(&self) -> [f32; 4] {
+        let mut b = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        let step = std::f32::consts::TAU / AROUND as f32;
+        for (c, radii) in &self.sections {
+            for i in 0..AROUND {
+                let r = radii[i].max(radii[(i + 1) % AROUND]);
+                let (a0, a1) = (i as f32 * step, (i + 1) as f32 * step);
+                // The sector's ends and the axis directions inside it.
+                let axes = (0..4)
+                    .map(|k| k as f32 * std::f32::consts::FRAC_PI_2)
+                    .filter(|&axis| axis > a0 && axis < a1);
+                for a in [a0, a1].into_iter().chain(axes) {
+                    let (x, z) = (c.x + r * a.sin(), c.z + r * a.cos());
+                    b = [b[0].min(x), b[1].max(x), b[2].min(z), b[3].max(z)];
+                }
+            }
+        }
+        // Rounding of the interpolation.
+        [b[0] - 1e-4, b[1] + 1e-4, b[2] - 1e-4, b[3] + 1e-4]
     }
 }
 
@@ -227,10 +261,15 @@ impl<'v> PosedVolumes<'v> {
             (Some(t), Some((inv, bc, br))) => {
                 let q = inv.transform_point3(c);
                 let s = &t.sections;
+                let b = &self.tbox;
                 (q - *bc).length() < br + r
                     && s.len() >= 2
                     && q.y + r >= s[0].0.y
                     && q.y - r <= s[s.len() - 1].0.y
+                    && q.x + r >= b[0]
+                    && q.x - r <= b[1]
+                    && q.z + r >= b[2]
+                    && q.z - r <= b[3]
             }
             _ => false,
         };
@@ -276,7 +315,13 @@ impl<'v> PosedVolumes<'v> {
         let mut best: Option<(f32, Volume)> = None;
         if let (true, Some(t), Some((inv, c, r))) = (reach[0], &self.v.torso, &self.frames[0]) {
             let q = inv.transform_point3(p);
-            if (q - *c).length_squared() < r * r {
+            let b = &self.tbox;
+            if (q - *c).length_squared() < r * r
+                && q.x >= b[0]
+                && q.x <= b[1]
+                && q.z >= b[2]
+                && q.z <= b[3]
+            {
                 let d = t.depth_within(q, self.maxr[0]);
                 if d > 0.0 {
                     best = Some((d, Volume::Torso));
@@ -360,6 +405,8 @@ pub struct VolumeBounds {
     spheres: [Option<(Vec3, f32)>; 3],
     /// The torso's and the head's largest radii.
     maxr: [f32; 2],
+    /// The torso's horizontal box.
+    tbox: [f32; 4],
 }
 
 impl Volumes {
@@ -377,6 +424,15 @@ impl Volumes {
                 self.torso.as_ref().map_or(0.0, |t| t.max_radius()),
                 self.head.as_ref().map_or(0.0, |h| h.max_radius()),
             ],
+            tbox: self.torso.as_ref().map_or(
+                [
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                ],
+                |t| t.horizontal_box(),
+            ),
         }
     }
 
@@ -410,6 +466,7 @@ impl Volumes {
             v: self,
             frames,
             maxr: bounds.maxr,
+            tbox: bounds.tbox,
         }
     }
 
