@@ -363,6 +363,8 @@ fn joint_segments(
     let mut trans = Vec3::ZERO;
     let id = skeleton.joint_ids()[joint];
     let limit = id.and_then(|id| limits.and_then(|l| l.get(id)));
+    // The limit's help line, written once for all this joint's warnings.
+    let mut limit_help: Option<String> = None;
     for &i in list {
         let p = &pending[i];
         let a = p.action;
@@ -403,7 +405,7 @@ fn joint_segments(
                             v.bound.to_degrees()
                         ),
                     )
-                    .with_help(format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit)))
+                    .with_help(limit_help.get_or_insert_with(|| format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit))).clone())
                 });
                 rot = clamped;
                 op = match op {

@@ -124,6 +124,12 @@ impl Timeline {
         &self.warnings
     }
 
+    /// Takes the warnings out (leaving none), for a caller that keeps them after the
+    /// timeline.
+    pub fn take_warnings(&mut self) -> Vec<Diagnostic> {
+        std::mem::take(&mut self.warnings)
+    }
+
     /// Warnings past [`crate::MAX_WARNINGS`], counted by kind.
     pub fn more_warnings(&self) -> &Overflow {
         &self.more_warnings

@@ -47,7 +47,10 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     }
     let score = &loaded.score;
     let mut warnings: Vec<Diagnostic> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
+    // Each warning once per place: (place, hash of the message) → the kept warnings with
+    // it (their messages compared), so that messages are neither copied nor hashed twice.
+    let mut seen: std::collections::HashMap<(Option<diag::Span>, u64), Vec<usize>> =
+        std::collections::HashMap::new();
     let mut more = diag::Overflow::default();
     let mut actions = 0;
     let mut failed = false;
@@ -70,12 +73,17 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                 None => compile_for(score, &avatar, &limits, (li, ai), &mut body),
             };
             match compiled {
-                Ok(tl) => {
+                Ok(mut tl) => {
                     durations.insert((li, ai), tl.duration());
                     total += tl.duration();
-                    for w in tl.warnings() {
-                        if seen.insert((w.span, w.message.clone())) {
-                            warnings.push(w.clone());
+                    for w in tl.take_warnings() {
+                        use std::hash::{Hash, Hasher};
+                        let mut h = std::collections::hash_map::DefaultHasher::new();
+                        w.message.hash(&mut h);
+                        let kept = seen.entry((w.span, h.finish())).or_default();
+                        if !kept.iter().any(|&k| warnings[k].message == w.message) {
+                            kept.push(warnings.len());
+                            warnings.push(w);
                         }
                     }
                     more.merge(tl.more_warnings());
