@@ -109,7 +109,7 @@ fn ninety_frames_one_core_streamed() -> usize {
             size: (640, 480),
             threads: 1,
         },
-        || (Raster::default(), Posed::default()),
+        || (Raster::default(), Posed::for_one_avatar()),
         |(r, posed), i, img| render_frame(&a, &p[i], &cam, &style, r, posed, img),
         |_| false,
         |_| {},

@@ -30,6 +30,12 @@ pub struct Posed {
     matrices: Vec<Mat4>,
     /// Per joint, the same rigid transform as a unit dual quaternion (real, dual part).
     duals: Vec<(Vec4, Vec4)>,
+    /// Every update is of one avatar ([`Posed::for_one_avatar`]): skin vertices none of
+    /// whose joints moved since the last update keep their positions.
+    one_avatar: bool,
+    /// The skinning matrices of the last update, and which joints' changed since.
+    prev_matrices: Vec<Mat4>,
+    moved: Vec<bool>,
 }
 
 /// A rigid transform (rotation `q`, then translation `t`) as a dual quaternion.
@@ -61,6 +67,39 @@ fn apply_dual(real: Vec4, dual: Vec4, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
     (q * p + t, q * n)
 }
 
+/// A skin vertex (`p`, normal `n`) blended between its joints' dual quaternions.
+#[inline]
+fn blend_dual(duals: &[(Vec4, Vec4)], inf: &avatar::Influences, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let (mut real, mut dual) = (Vec4::ZERO, Vec4::ZERO);
+    let mut pivot = None;
+    for &(j, w) in inf {
+        if w > 0.0 {
+            let (r, d) = duals
+                .get(j as usize)
+                .copied()
+                .unwrap_or((Vec4::W, Vec4::ZERO));
+            // The shorter way round: the same hemisphere as the first.
+            let first = *pivot.get_or_insert(r);
+            let w = if r.dot(first) < 0.0 { -w } else { w };
+            real += r * w;
+            dual += d * w;
+        }
+    }
+    apply_dual(real, dual, p, n)
+}
+
+/// A skin vertex blended linearly between its joints' skinning matrices.
+#[inline]
+fn blend_linear(matrices: &[Mat4], inf: &avatar::Influences, p: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let mut m = Mat4::ZERO;
+    for &(j, w) in inf {
+        if w > 0.0 {
+            m += matrices.get(j as usize).copied().unwrap_or(Mat4::IDENTITY) * w;
+        }
+    }
+    (m.transform_point3(p), m.transform_vector3(n))
+}
+
 /// The colour of a material as linear RGB (materials hold sRGB-style 0–1 values, as
 /// VRML/X3D/glTF factors do in practice).
 fn linear(c: [f32; 3]) -> [f32; 3] {
@@ -68,6 +107,18 @@ fn linear(c: [f32; 3]) -> [f32; 3] {
 }
 
 impl Posed {
+    /// A `Posed` for updates of one avatar only (an animation rendered frame after
+    /// frame): a skin vertex none of whose joints moved since the previous update is not
+    /// skinned again, which gives the same positions.  Updating it with another avatar
+    /// would keep vertices of the first: use [`Posed::default`] where the avatar can
+    /// change.
+    pub fn for_one_avatar() -> Posed {
+        Posed {
+            one_avatar: true,
+            ..Posed::default()
+        }
+    }
+
     /// Moves every vertex of `avatar` to the pose whose joint frames are `world`
     /// (`hanim::Skeleton::world_transforms`): rigid meshes follow their joint, skins blend
     /// their joints linearly.
@@ -94,6 +145,30 @@ impl Posed {
             n.extend(m.normals.iter().map(|v| s.transform_vector3(*v)));
         }
         self.skins.resize_with(avatar.skins.len(), Default::default);
+        // Which joints moved since the last update (all of them without one).
+        let again =
+            self.one_avatar
+                && self.prev_matrices.len() == self.matrices.len()
+                && avatar.skins.iter().zip(&self.skins).all(|(sk, (p, n))| {
+                    p.len() == sk.positions.len() && n.len() == sk.normals.len()
+                });
+        self.moved.clear();
+        self.moved.extend(
+            self.matrices
+                .iter()
+                .enumerate()
+                .map(|(j, m)| !again || self.prev_matrices[j] != *m),
+        );
+        if self.one_avatar {
+            self.prev_matrices.clone_from(&self.matrices);
+        }
+        let moved = &self.moved;
+        let unmoved = |inf: &[(u16, f32)]| {
+            again
+                && inf
+                    .iter()
+                    .all(|&(j, w)| w <= 0.0 || !moved.get(j as usize).copied().unwrap_or(true))
+        };
         if avatar.skinning == Skinning::DualQuaternion {
             self.duals.clear();
             self.duals.extend(self.matrices.iter().map(|m| {
@@ -101,26 +176,24 @@ impl Posed {
                 dual_quat(r.normalize(), t)
             }));
             for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
+                if again {
+                    for (k, ((v, nv), inf)) in sk
+                        .positions
+                        .iter()
+                        .zip(&sk.normals)
+                        .zip(&sk.influences)
+                        .enumerate()
+                    {
+                        if !unmoved(inf) {
+                            (p[k], n[k]) = blend_dual(&self.duals, inf, *v, *nv);
+                        }
+                    }
+                    continue;
+                }
                 p.clear();
                 n.clear();
                 for ((v, nv), inf) in sk.positions.iter().zip(&sk.normals).zip(&sk.influences) {
-                    let (mut real, mut dual) = (Vec4::ZERO, Vec4::ZERO);
-                    let mut pivot = None;
-                    for &(j, w) in inf {
-                        if w > 0.0 {
-                            let (r, d) = self
-                                .duals
-                                .get(j as usize)
-                                .copied()
-                                .unwrap_or((Vec4::W, Vec4::ZERO));
-                            // The shorter way round: the same hemisphere as the first.
-                            let first = *pivot.get_or_insert(r);
-                            let w = if r.dot(first) < 0.0 { -w } else { w };
-                            real += r * w;
-                            dual += d * w;
-                        }
-                    }
-                    let (pp, nn) = apply_dual(real, dual, *v, *nv);
+                    let (pp, nn) = blend_dual(&self.duals, inf, *v, *nv);
                     p.push(pp);
                     n.push(nn);
                 }
@@ -128,22 +201,26 @@ impl Posed {
             return;
         }
         for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
+            if again {
+                for (k, ((v, nv), inf)) in sk
+                    .positions
+                    .iter()
+                    .zip(&sk.normals)
+                    .zip(&sk.influences)
+                    .enumerate()
+                {
+                    if !unmoved(inf) {
+                        (p[k], n[k]) = blend_linear(&self.matrices, inf, *v, *nv);
+                    }
+                }
+                continue;
+            }
             p.clear();
             n.clear();
             for ((v, nv), inf) in sk.positions.iter().zip(&sk.normals).zip(&sk.influences) {
-                let mut m = Mat4::ZERO;
-                for &(j, w) in inf {
-                    if w > 0.0 {
-                        m += self
-                            .matrices
-                            .get(j as usize)
-                            .copied()
-                            .unwrap_or(Mat4::IDENTITY)
-                            * w;
-                    }
-                }
-                p.push(m.transform_point3(*v));
-                n.push(m.transform_vector3(*nv));
+                let (pp, nn) = blend_linear(&self.matrices, inf, *v, *nv);
+                p.push(pp);
+                n.push(nn);
             }
         }
     }

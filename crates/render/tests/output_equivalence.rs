@@ -17,10 +17,14 @@ const H: u32 = 120;
 /// `n` frames of the default avatar signing (arms, fingers and head moving), with a few
 /// repeated frames (a hold) in the middle.
 fn frames(n: usize) -> Vec<Image> {
+    frames_with(n, Posed::default())
+}
+
+fn frames_with(n: usize, mut posed: Posed) -> Vec<Image> {
     let a = default_avatar();
     let s = &a.skeleton;
     let cam = Camera::preset("front", &a, W as f32 / H as f32).unwrap();
-    let (mut r, mut posed) = (Raster::default(), Posed::default());
+    let mut r = Raster::default();
     (0..n)
         .map(|i| {
             // Frames n/2 and n/2 + 1 show the same pose.
@@ -233,5 +237,16 @@ fn png_frames_decode_to_the_drawn_pixels_exactly_at_every_compression() {
         render::write::png_with(&one, &frames[1], c).unwrap();
         assert!(render::write::read_png(&one).unwrap() == frames[1]);
         let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// Skinning only the vertices whose joints moved (`Posed::for_one_avatar`, as `gebaar
+/// render` poses frame after frame) draws the same pixels as skinning every vertex.
+#[test]
+fn skinning_what_moved_draws_the_same_frames() {
+    let all = frames_with(12, Posed::default());
+    let moved = frames_with(12, Posed::for_one_avatar());
+    for (k, (a, b)) in all.iter().zip(&moved).enumerate() {
+        assert!(a.rgba == b.rgba, "frame {k} differs");
     }
 }

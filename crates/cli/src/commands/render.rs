@@ -237,7 +237,8 @@ fn stream_frames(
         || {
             (
                 render::Raster::default(),
-                render::Posed::default(),
+                // One avatar, frame after frame: only what moved is skinned again.
+                render::Posed::for_one_avatar(),
                 avatar.skeleton.neutral_pose(),
                 vec![hanim::Affine3A::IDENTITY; avatar.skeleton.len()],
             )
