@@ -97,6 +97,8 @@ pub struct Raster {
     /// Copy unchanged tiles from the previous frame (default: on).
     pub reuse_unchanged_tiles: bool,
     screen: Vec<[f32; 4]>,
+    /// Per vertex of the mesh being set up: it moved since its last set-up.
+    moved: Vec<bool>,
     tris: Vec<Tri>,
     shading: Vec<TriShade>,
     meshes: Vec<MeshShade>,
@@ -111,6 +113,8 @@ pub struct Raster {
     /// Per tile: the previous frame's pixels there are plain background.
     prev_empty: Vec<bool>,
     reused: usize,
+    /// Triangles whose set-up the last frame took from the one before.
+    reused_setups: usize,
     /// Per mesh: what it was last set up from, and its triangles' range in `tris` (this
     /// frame) and `prev_tris`.
     prev_meshes: Vec<MeshCopy>,
@@ -131,6 +135,7 @@ impl Default for Raster {
         Raster {
             reuse_unchanged_tiles: true,
             screen: Vec::new(),
+            moved: Vec::new(),
             tris: Vec::new(),
             shading: Vec::new(),
             meshes: Vec::new(),
@@ -142,6 +147,7 @@ impl Default for Raster {
             prev_rgba: Vec::new(),
             prev_empty: Vec::new(),
             reused: 0,
+            reused_setups: 0,
             prev_meshes: Vec::new(),
             ranges: Vec::new(),
             prev_ranges: Vec::new(),
@@ -264,6 +270,11 @@ struct MeshCopy {
     triangles: Vec<u32>,
     double_sided: bool,
     shade: Option<[u32; 6]>,
+    /// The vertices in screen space as set up from these positions.
+    screen: Vec<[f32; 4]>,
+    /// Per triangle: where its set-up triangle is in the last frame's list (`u32::MAX`:
+    /// culled).
+    slots: Vec<u32>,
 }
 
 fn shade_bits(s: &MeshShade) -> [u32; 6] {
@@ -282,6 +293,34 @@ fn words<T: bytemuck::Pod>(v: &[T]) -> &[u32] {
 }
 
 impl MeshCopy {
+    /// The same triangles, shading and vertex count (the vertices may have moved): the
+    /// set-up of triangles whose three vertices did not move can be reused.
+    fn same_topology(&self, m: &DrawMesh<'_>, s: &MeshShade) -> bool {
+        self.shade == Some(shade_bits(s))
+            && self.double_sided == m.double_sided
+            && self.positions.len() == words(m.positions).len()
+            && self.normals.len() == words(m.normals).len()
+            && self.screen.len() == m.positions.len()
+            && self.slots.len() == m.triangles.len()
+            && self.triangles == words(m.triangles)
+    }
+
+    /// Whether vertex `v` has the position and normal it had.
+    #[inline]
+    fn vertex_same(&self, m: &DrawMesh<'_>, v: usize) -> bool {
+        let (p, n) = (m.positions[v], m.normals[v]);
+        let (pw, nw) = (
+            &self.positions[v * 3..v * 3 + 3],
+            &self.normals[v * 3..v * 3 + 3],
+        );
+        p.x.to_bits() == pw[0]
+            && p.y.to_bits() == pw[1]
+            && p.z.to_bits() == pw[2]
+            && n.x.to_bits() == nw[0]
+            && n.y.to_bits() == nw[1]
+            && n.z.to_bits() == nw[2]
+    }
+
     fn same(&self, m: &DrawMesh<'_>, s: &MeshShade) -> bool {
         self.shade == Some(shade_bits(s))
             && self.double_sided == m.double_sided
@@ -420,6 +459,7 @@ impl Raster {
         }
         self.tris.clear();
         self.shading.clear();
+        self.reused_setups = 0;
         // Nearer meshes first, so that hidden samples fail the depth test early.
         let mut order: Vec<(f32, usize)> = meshes
             .iter()
@@ -445,8 +485,14 @@ impl Raster {
                 let (a, b) = self.prev_ranges[k];
                 self.tris.extend_from_slice(&self.prev_tris[a..b]);
                 self.shading.extend_from_slice(&self.prev_shading[a..b]);
+                for slot in &mut self.prev_meshes[k].slots {
+                    if *slot != u32::MAX {
+                        *slot = (*slot as usize - a + start) as u32;
+                    }
+                }
             } else {
-                self.setup_mesh(k, m, &vp, (wf, hf));
+                let partial = cache && self.prev_meshes[k].same_topology(m, &self.meshes[k]);
+                self.setup_mesh(k, m, &vp, (wf, hf), partial);
                 if self.reuse_unchanged_tiles {
                     self.prev_meshes[k].set(m, &self.meshes[k]);
                 }
@@ -564,6 +610,12 @@ impl Raster {
         self.reused
     }
 
+    /// How many triangles of meshes that moved only in part kept their set-up from the
+    /// frame before (their vertices did not move) in the last frame.
+    pub fn reused_setups(&self) -> usize {
+        self.reused_setups
+    }
+
     /// Whether tile `i` has the same triangles, bit for bit and in the same order, as in
     /// the previous frame (and none with vertex colours, which live outside them).
     fn unchanged(&self, i: usize) -> bool {
@@ -582,10 +634,21 @@ impl Raster {
     }
 
     /// Sets up the front-facing triangles of mesh `k` that reach the frame.
-    fn setup_mesh(&mut self, k: usize, m: &DrawMesh<'_>, vp: &Mat4, (wf, hf): (f32, f32)) {
+    ///
+    /// With `partial` (the mesh's last set-up was from the same triangles and shading,
+    /// only vertices moved), vertices that did not move keep their screen positions and
+    /// triangles none of whose vertices moved keep their set-up (or stay culled): what
+    /// setting them up again would give, bit for bit.
+    fn setup_mesh(
+        &mut self,
+        k: usize,
+        m: &DrawMesh<'_>,
+        vp: &Mat4,
+        (wf, hf): (f32, f32),
+        partial: bool,
+    ) {
         let vp = *vp;
-        self.screen.clear();
-        self.screen.extend(m.positions.iter().map(|p| {
+        let to_screen_point = |p: &Vec3| {
             let c = vp * p.extend(1.0);
             // Near plane: vertices behind the camera mark their triangles dropped (the
             // camera frames the avatar from outside; close-ups lose edge triangles).
@@ -594,9 +657,46 @@ impl Raster {
             }
             let (x, y, z) = to_screen(c, wf, hf);
             [x, y, z, 1.0 / c.w]
-        }));
+        };
+        let copy = std::mem::take(&mut self.prev_meshes[k]);
+        self.moved.clear();
+        self.screen.clear();
+        if partial {
+            for (v, p) in m.positions.iter().enumerate() {
+                let same = copy.vertex_same(m, v);
+                self.moved.push(!same);
+                self.screen.push(if same {
+                    copy.screen[v]
+                } else {
+                    to_screen_point(p)
+                });
+            }
+        } else {
+            self.screen.extend(m.positions.iter().map(to_screen_point));
+        }
+        let mut slots = Vec::with_capacity(if self.reuse_unchanged_tiles {
+            m.triangles.len()
+        } else {
+            0
+        });
         for (ti, t) in m.triangles.iter().enumerate() {
             let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
+            if partial && !self.moved[ia] && !self.moved[ib] && !self.moved[ic] {
+                self.reused_setups += 1;
+                let slot = copy.slots[ti];
+                if slot == u32::MAX {
+                    slots.push(u32::MAX);
+                } else {
+                    slots.push(self.tris.len() as u32);
+                    self.tris.push(self.prev_tris[slot as usize]);
+                    self.shading.push(self.prev_shading[slot as usize]);
+                }
+                continue;
+            }
+            // Culled unless set up below.
+            if self.reuse_unchanged_tiles {
+                slots.push(u32::MAX);
+            }
             let (va, vb, vc) = (self.screen[ia], self.screen[ib], self.screen[ic]);
             if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
                 continue;
@@ -652,8 +752,17 @@ impl Raster {
                 mesh: k as u32,
                 index: ti as u32,
             });
+            if let Some(last) = slots.last_mut() {
+                *last = self.tris.len() as u32;
+            }
             self.tris.push(tri);
         }
+        let mut copy = copy;
+        if self.reuse_unchanged_tiles {
+            std::mem::swap(&mut copy.screen, &mut self.screen);
+            copy.slots = slots;
+        }
+        self.prev_meshes[k] = copy;
     }
 
     /// What lighting needs of triangle `id` (1-based) at the sample-space point

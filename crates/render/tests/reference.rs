@@ -252,9 +252,10 @@ fn fresh(a: &Avatar, world: &[Affine3A], cam: &Camera, style: &Style, size: (u32
     img
 }
 
-/// Reusing unchanged tiles gives exactly the pixels of drawing every frame afresh: a
-/// signing motion (arms, fingers, head) rendered with one `Raster` and with a new one per
-/// frame without reuse, byte for byte; and reuse does happen.
+/// Reusing unchanged tiles and the set-up of triangles that did not move gives exactly the
+/// pixels of drawing every frame afresh: a signing motion (arms, fingers, head) rendered
+/// with one `Raster` and with a new one per frame without reuse, byte for byte; and reuse
+/// does happen.
 #[test]
 fn reused_tiles_match_a_fresh_render() {
     let a = default_avatar();
@@ -262,7 +263,7 @@ fn reused_tiles_match_a_fresh_render() {
     let cam = Camera::preset("front", &a, 4.0 / 3.0).unwrap();
     let style = Style::default();
     let (mut warm, mut posed) = (Raster::default(), Posed::default());
-    let mut reused = 0;
+    let (mut reused, mut setups) = (0, 0);
     for i in 0..12 {
         let t = i as f32 / 11.0;
         let mut pose = s.neutral_pose();
@@ -279,6 +280,7 @@ fn reused_tiles_match_a_fresh_render() {
         let mut a_img = Image::new(320, 240);
         render_frame(&a, &world, &cam, &style, &mut warm, &mut posed, &mut a_img);
         reused += warm.reused_tiles();
+        setups += warm.reused_setups();
         let b_img = fresh(&a, &world, &cam, &style, (320, 240));
         assert!(
             a_img.rgba == b_img.rgba,
@@ -286,6 +288,11 @@ fn reused_tiles_match_a_fresh_render() {
         );
     }
     assert!(reused > 20, "only {reused} tiles were reused in 12 frames");
+    // The skin moved in part: the triangles of what stood still kept their set-up.
+    assert!(
+        setups > 10_000,
+        "only {setups} triangle set-ups were reused in 12 frames"
+    );
     // Another camera, then another size, then another avatar's meshes, with the same
     // warm Raster: nothing stale may show.
     let mut world = vec![Affine3A::IDENTITY; s.len()];
