@@ -159,17 +159,14 @@ pub fn animation<S>(
                         }
                     }
                     let sample = samples.lock().unwrap_or_else(|p| p.into_inner()).remove(&i);
-                    let img = match sample {
-                        Some(img) => img,
-                        None => {
-                            let recycled = pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
-                            let mut img = recycled
-                                .filter(|im| (im.width, im.height) == size)
-                                .unwrap_or_else(|| Image::new(size.0, size.1));
-                            draw(&mut state, i, &mut img);
-                            img
-                        }
-                    };
+                    let recycled = pool.lock().unwrap_or_else(|p| p.into_inner()).pop();
+                    let mut img = recycled
+                        .filter(|im| (im.width, im.height) == size)
+                        .unwrap_or_else(|| Image::new(size.0, size.1));
+                    match sample {
+                        Some(kept) => kept.restore(&mut img),
+                        None => draw(&mut state, i, &mut img),
+                    }
                     let prepared = match (target, &mut gif) {
                         (Target::Gif { dither, .. }, Some((mapper, lzw, scratch))) => {
                             let mut idx = Vec::new();
@@ -245,13 +242,47 @@ const SAMPLES_KEPT: usize = 24 << 20;
 /// The palette of an animation: up to [`PALETTE_SAMPLES`] frames spread over it are drawn
 /// on `threads` threads and their colours counted.  Returns the sample frames too, by
 /// index, when they fit in [`SAMPLES_KEPT`].
+/// A palette sample frame kept until it is written: without its alpha channel when it is
+/// all opaque (as rendered frames are), a quarter smaller.
+enum Kept {
+    Rgb(Vec<u8>),
+    Rgba(Vec<u8>),
+}
+
+impl Kept {
+    fn of(img: &mut Image) -> Kept {
+        if img.rgba.chunks_exact(4).all(|p| p[3] == 255) {
+            Kept::Rgb(
+                img.rgba
+                    .chunks_exact(4)
+                    .flat_map(|p| [p[0], p[1], p[2]])
+                    .collect(),
+            )
+        } else {
+            Kept::Rgba(std::mem::take(&mut img.rgba))
+        }
+    }
+
+    /// The frame again, into `img` (of the frame's size).
+    fn restore(self, img: &mut Image) {
+        match self {
+            Kept::Rgb(rgb) => {
+                for (out, p) in img.rgba.chunks_exact_mut(4).zip(rgb.chunks_exact(3)) {
+                    out.copy_from_slice(&[p[0], p[1], p[2], 255]);
+                }
+            }
+            Kept::Rgba(rgba) => img.rgba = rgba,
+        }
+    }
+}
+
 fn palette_of<S>(
     frames: usize,
     size: (u32, u32),
     threads: usize,
     init: &(impl Fn() -> S + Sync),
     draw: &(impl Fn(&mut S, usize, &mut Image) + Sync),
-) -> (Palette, BTreeMap<usize, Image>) {
+) -> (Palette, BTreeMap<usize, Kept>) {
     let n = frames.min(PALETTE_SAMPLES);
     let picks: Vec<usize> = (0..n)
         .map(|k| if n > 1 { k * (frames - 1) / (n - 1) } else { 0 })
@@ -276,7 +307,11 @@ fn palette_of<S>(
                     let mut c = counts.lock().unwrap_or_else(|p| p.into_inner());
                     c.0.add(&img);
                     if keep {
-                        c.1.insert(i, std::mem::replace(&mut img, Image::new(size.0, size.1)));
+                        let kept = Kept::of(&mut img);
+                        if img.rgba.is_empty() {
+                            img = Image::new(size.0, size.1);
+                        }
+                        c.1.insert(i, kept);
                     }
                 }
             });
