@@ -466,3 +466,29 @@ fn write_in_order(
     }
     Ok(kept)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A kept sample comes back as it was, opaque (stored without alpha) or not.
+    #[test]
+    fn kept_samples_come_back_unchanged() {
+        for alpha in [255u8, 7] {
+            let mut img = Image::new(5, 3);
+            for (k, b) in img.rgba.iter_mut().enumerate() {
+                *b = if k % 4 == 3 {
+                    alpha
+                } else {
+                    (k * 37 % 251) as u8
+                };
+            }
+            let want = img.clone();
+            let kept = Kept::of(&mut img);
+            assert_eq!(matches!(kept, Kept::Rgb(_)), alpha == 255);
+            let mut back = Image::new(5, 3);
+            kept.restore(&mut back);
+            assert_eq!(back, want);
+        }
+    }
+}
