@@ -169,58 +169,38 @@ impl Posed {
                     .iter()
                     .all(|&(j, w)| w <= 0.0 || !moved.get(j as usize).copied().unwrap_or(true))
         };
-        if avatar.skinning == Skinning::DualQuaternion {
+        let dq = avatar.skinning == Skinning::DualQuaternion;
+        if dq {
             self.duals.clear();
             self.duals.extend(self.matrices.iter().map(|m| {
                 let (_, r, t) = m.to_scale_rotation_translation();
                 dual_quat(r.normalize(), t)
             }));
-            for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
-                if again {
-                    for (k, ((v, nv), inf)) in sk
-                        .positions
-                        .iter()
-                        .zip(&sk.normals)
-                        .zip(&sk.influences)
-                        .enumerate()
-                    {
-                        if !unmoved(inf) {
-                            (p[k], n[k]) = blend_dual(&self.duals, inf, *v, *nv);
-                        }
+        }
+        let (duals, matrices) = (&self.duals, &self.matrices);
+        let blend = |inf: &avatar::Influences, v: Vec3, nv: Vec3| {
+            if dq {
+                blend_dual(duals, inf, v, nv)
+            } else {
+                blend_linear(matrices, inf, v, nv)
+            }
+        };
+        for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
+            let vertices = sk.positions.iter().zip(&sk.normals).zip(&sk.influences);
+            if again {
+                for (k, ((v, nv), inf)) in vertices.enumerate() {
+                    if !unmoved(inf) {
+                        (p[k], n[k]) = blend(inf, *v, *nv);
                     }
-                    continue;
                 }
+            } else {
                 p.clear();
                 n.clear();
-                for ((v, nv), inf) in sk.positions.iter().zip(&sk.normals).zip(&sk.influences) {
-                    let (pp, nn) = blend_dual(&self.duals, inf, *v, *nv);
+                for ((v, nv), inf) in vertices {
+                    let (pp, nn) = blend(inf, *v, *nv);
                     p.push(pp);
                     n.push(nn);
                 }
-            }
-            return;
-        }
-        for (sk, (p, n)) in avatar.skins.iter().zip(&mut self.skins) {
-            if again {
-                for (k, ((v, nv), inf)) in sk
-                    .positions
-                    .iter()
-                    .zip(&sk.normals)
-                    .zip(&sk.influences)
-                    .enumerate()
-                {
-                    if !unmoved(inf) {
-                        (p[k], n[k]) = blend_linear(&self.matrices, inf, *v, *nv);
-                    }
-                }
-                continue;
-            }
-            p.clear();
-            n.clear();
-            for ((v, nv), inf) in sk.positions.iter().zip(&sk.normals).zip(&sk.influences) {
-                let (pp, nn) = blend_linear(&self.matrices, inf, *v, *nv);
-                p.push(pp);
-                n.push(nn);
             }
         }
     }
