@@ -1497,8 +1497,9 @@ mod tests {
 
     /// A ball of points that `reach` says cannot reach a volume has no point inside it,
     /// in a posed body: the hand queries that skip volumes give the same depths.
-    #[test]
-    fn balls_that_reach_no_volume_have_no_point_inside_one() {
+    /// The canonical LOA 3 skeleton, its estimated body, and its world transforms with
+    /// the spine (vl1) turned by `spine`.
+    fn bent_canonical_body(spine: glam::Quat) -> (Skeleton, Body, Vec<glam::Affine3A>) {
         let sk = Skeleton::canonical(3);
         let body = Body::build(&BodyInput {
             skeleton: &sk,
@@ -1507,19 +1508,31 @@ mod tests {
         });
         let mut pose = sk.neutral_pose();
         if let Some(j) = sk.find("vl1") {
-            pose.rotations[j] = glam::Quat::from_rotation_x(0.3) * glam::Quat::from_rotation_y(0.4);
+            pose.rotations[j] = spine;
         }
         let mut world = vec![glam::Affine3A::IDENTITY; sk.len()];
         sk.world_transforms(&pose, &mut world);
-        let vols = body.volumes.posed(&sk, &world);
-        // A deterministic scatter of balls over the upper body and points in each.
-        let mut seed = 0x9e37_79b9u32;
-        let mut next = || {
+        (sk, body, world)
+    }
+
+    /// A deterministic sequence in [0, 1] (xorshift).
+    fn scatter(mut seed: u32) -> impl FnMut() -> f32 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 17;
             seed ^= seed << 5;
             seed as f32 / u32::MAX as f32
-        };
+        }
+    }
+
+    #[test]
+    fn balls_that_reach_no_volume_have_no_point_inside_one() {
+        let (sk, body, world) = bent_canonical_body(
+            glam::Quat::from_rotation_x(0.3) * glam::Quat::from_rotation_y(0.4),
+        );
+        let vols = body.volumes.posed(&sk, &world);
+        // A deterministic scatter of balls over the upper body and points in each.
+        let mut next = scatter(0x9e37_79b9);
         let (mut skipped, mut inside) = (0, 0);
         for _ in 0..4000 {
             let c = Vec3::new(next() - 0.5, 0.9 + next() * 0.9, next() - 0.5);
@@ -1546,27 +1559,11 @@ mod tests {
     /// the depths the volumes' own definitions give, near the surface too.
     #[test]
     fn posed_depths_equal_the_volumes_own() {
-        let sk = Skeleton::canonical(3);
-        let body = Body::build(&BodyInput {
-            skeleton: &sk,
-            sites: &[],
-            probe: None,
-        });
-        let mut pose = sk.neutral_pose();
-        if let Some(j) = sk.find("vl1") {
-            pose.rotations[j] =
-                glam::Quat::from_rotation_x(-0.2) * glam::Quat::from_rotation_y(0.5);
-        }
-        let mut world = vec![glam::Affine3A::IDENTITY; sk.len()];
-        sk.world_transforms(&pose, &mut world);
+        let (sk, body, world) = bent_canonical_body(
+            glam::Quat::from_rotation_x(-0.2) * glam::Quat::from_rotation_y(0.5),
+        );
         let vols = body.volumes.posed(&sk, &world);
-        let mut seed = 0x2f6b_1d35u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed as f32 / u32::MAX as f32
-        };
+        let mut next = scatter(0x2f6b_1d35);
         let (mut inside, mut near) = (0, 0);
         for _ in 0..40_000 {
             let p = Vec3::new(next() * 0.8 - 0.4, 0.8 + next(), next() * 0.8 - 0.4);
