@@ -393,7 +393,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 209 signs fail pose sanity, 197 have an elbow jump (targets 0)"]
+#[ignore = "open: p95 contact 3.0 cm (target 2 cm), 203 signs fail pose sanity, 190 have an elbow jump (targets 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
