@@ -342,7 +342,7 @@ impl MeshCopy {
 }
 
 /// The tile size in output pixels.
-pub const TILE_PX: u32 = 32;
+pub const TILE_PX: u32 = 16;
 
 /// What rasterisation reads of a triangle: the barycentric weights of vertices a and b and
 /// the depth at the centre of its box's first sample, with their steps per sample in x
