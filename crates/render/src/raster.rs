@@ -658,7 +658,7 @@ impl Raster {
             let (x, y, z) = to_screen(c, wf, hf);
             [x, y, z, 1.0 / c.w]
         };
-        let copy = std::mem::take(&mut self.prev_meshes[k]);
+        let mut copy = std::mem::take(&mut self.prev_meshes[k]);
         self.moved.clear();
         self.screen.clear();
         if partial {
@@ -674,28 +674,28 @@ impl Raster {
         } else {
             self.screen.extend(m.positions.iter().map(to_screen_point));
         }
-        let mut slots = Vec::with_capacity(if self.reuse_unchanged_tiles {
-            m.triangles.len()
+        // Each triangle's slot is rewritten in place: it reads only its own old slot.
+        let track = self.reuse_unchanged_tiles;
+        if track {
+            copy.slots.resize(m.triangles.len(), u32::MAX);
         } else {
-            0
-        });
+            copy.slots.clear();
+        }
         for (ti, t) in m.triangles.iter().enumerate() {
             let (ia, ib, ic) = (t[0] as usize, t[1] as usize, t[2] as usize);
             if partial && !self.moved[ia] && !self.moved[ib] && !self.moved[ic] {
                 self.reused_setups += 1;
                 let slot = copy.slots[ti];
-                if slot == u32::MAX {
-                    slots.push(u32::MAX);
-                } else {
-                    slots.push(self.tris.len() as u32);
+                if slot != u32::MAX {
+                    copy.slots[ti] = self.tris.len() as u32;
                     self.tris.push(self.prev_tris[slot as usize]);
                     self.shading.push(self.prev_shading[slot as usize]);
                 }
                 continue;
             }
             // Culled unless set up below.
-            if self.reuse_unchanged_tiles {
-                slots.push(u32::MAX);
+            if track {
+                copy.slots[ti] = u32::MAX;
             }
             let (va, vb, vc) = (self.screen[ia], self.screen[ib], self.screen[ic]);
             if va[0].is_nan() || vb[0].is_nan() || vc[0].is_nan() {
@@ -752,15 +752,13 @@ impl Raster {
                 mesh: k as u32,
                 index: ti as u32,
             });
-            if let Some(last) = slots.last_mut() {
-                *last = self.tris.len() as u32;
+            if track {
+                copy.slots[ti] = self.tris.len() as u32;
             }
             self.tris.push(tri);
         }
-        let mut copy = copy;
-        if self.reuse_unchanged_tiles {
+        if track {
             std::mem::swap(&mut copy.screen, &mut self.screen);
-            copy.slots = slots;
         }
         self.prev_meshes[k] = copy;
     }

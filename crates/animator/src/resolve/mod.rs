@@ -918,16 +918,8 @@ impl<'a> Resolver<'a> {
                     // not needed, only, in the first round, whether it takes the hand out
                     // (which decides whether the second round runs); the first point deeper
                     // than the allowance answers that.
-                    let fourth = |cands: &[(f32, Quat)]| -> f32 {
-                        let mut best = [f32::INFINITY; 4];
-                        for &(c, _) in cands {
-                            if c < best[3] {
-                                best[3] = c;
-                                best.sort_by(f32::total_cmp);
-                            }
-                        }
-                        best[3]
-                    };
+                    // The four best scores kept so far, kept up as candidates come.
+                    let mut best4 = [f32::INFINITY; 4];
                     let mut out_found = false;
                     for (round, (steps, step, from)) in
                         [(10, 6.0, 0.0), (5, 12.0, 60.0)].into_iter().enumerate()
@@ -942,7 +934,7 @@ impl<'a> Resolver<'a> {
                             for k in 1..=steps {
                                 let angle = (from + k as f32 * step) * DEG;
                                 let rc = (Quat::from_axis_angle(ax, angle) * achieved).normalize();
-                                if cands.len() >= 4 && 0.01 * angle >= fourth(&cands) {
+                                if cands.len() >= 4 && 0.01 * angle >= best4[3] {
                                     if round == 0
                                         && !out_found
                                         && rigid_depth_capped(rc, allowance) <= allowance
@@ -959,10 +951,9 @@ impl<'a> Resolver<'a> {
                                 // either (a score at or over the fourth's): the depth
                                 // search may stop there, and it is not kept.  Such a
                                 // turn is deeper than the allowance, so not "out".
-                                let f4 = fourth(&cands);
                                 let cap = if cands.len() >= 4 {
                                     // (1e-5 over it: rounding cannot make a kept score.)
-                                    f4 - 0.01 * angle + allowance + 1e-5
+                                    best4[3] - 0.01 * angle + allowance + 1e-5
                                 } else {
                                     f32::INFINITY
                                 };
@@ -970,7 +961,12 @@ impl<'a> Resolver<'a> {
                                 if d > cap {
                                     continue;
                                 }
-                                cands.push((score(d, angle), rc));
+                                let sc = score(d, angle);
+                                if sc < best4[3] {
+                                    best4[3] = sc;
+                                    best4.sort_by(f32::total_cmp);
+                                }
+                                cands.push((sc, rc));
                                 if d <= allowance {
                                     out_found = true;
                                     break;
