@@ -103,7 +103,18 @@ pub(crate) fn load_source(src: &SourceArgs, out: &mut dyn Write) -> Result<Loade
         print_diagnostics(out, &name, &text, [&d]);
         return Err(Failure);
     }
-    match notation::hamnosys::HamNoSys.parse(&name, &text) {
+    let parsed = notation::hamnosys::HamNoSys.parse(&name, &text);
+    loaded(name, text, parsed, out)
+}
+
+/// A script parsed from `text` as a [`Loaded`] of one file, or its errors printed.
+fn loaded(
+    name: String,
+    text: String,
+    parsed: Result<Score, notation::Diagnostics>,
+    out: &mut dyn Write,
+) -> Result<Loaded, Failure> {
+    match parsed {
         Ok(score) => Ok(Loaded {
             name,
             text,
@@ -310,21 +321,8 @@ pub(crate) fn load(path: &Path, out: &mut dyn Write) -> Result<Loaded, Failure> 
         }
     };
     let mut includes = FileIncludes::new(path);
-    match parser.parse_with(&name, &text, &mut includes) {
-        Ok(score) => Ok(Loaded {
-            name,
-            text,
-            score,
-            sentence: None,
-            signs: None,
-            glosses: Vec::new(),
-            read_warnings: 0,
-        }),
-        Err(diags) => {
-            print_diagnostics(out, &name, &text, diags.iter());
-            Err(Failure)
-        }
-    }
+    let parsed = parser.parse_with(&name, &text, &mut includes);
+    loaded(name, text, parsed, out)
 }
 
 pub(crate) fn played_name(score: &Score, (li, ai): (usize, usize)) -> String {

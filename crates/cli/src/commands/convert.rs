@@ -115,19 +115,16 @@ pub(crate) fn run(args: &ConvertArgs) -> Result<ExitCode, Failure> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The name and text messages refer to, the typed signs, and the warnings of reading them.
+type InputSigns = (
+    String,
+    String,
+    Vec<notation::sigml::gsign::GSign>,
+    Vec<Diagnostic>,
+);
+
 /// The typed signs to convert, with the name and text messages refer to.
-fn read_input_signs(
-    args: &ConvertArgs,
-    err: &mut dyn Write,
-) -> Result<
-    (
-        String,
-        String,
-        Vec<notation::sigml::gsign::GSign>,
-        Vec<Diagnostic>,
-    ),
-    Failure,
-> {
+fn read_input_signs(args: &ConvertArgs, err: &mut dyn Write) -> Result<InputSigns, Failure> {
     if let Some(h) = &args.hamnosys {
         let name = HAMNOSYS_NAME.to_string();
         return match convert::read_signs("--hamnosys.hns", h) {
@@ -167,18 +164,7 @@ fn read_input_signs(
 }
 
 /// A sentence's signs, each read from its dictionary file (or the alphabet's letters).
-fn sentence_signs(
-    args: &ConvertArgs,
-    err: &mut dyn Write,
-) -> Result<
-    (
-        String,
-        String,
-        Vec<notation::sigml::gsign::GSign>,
-        Vec<Diagnostic>,
-    ),
-    Failure,
-> {
+fn sentence_signs(args: &ConvertArgs, err: &mut dyn Write) -> Result<InputSigns, Failure> {
     use crate::sentence::{look_up, stale, Item, SentenceSource};
     let l = look_up(
         &SentenceSource {
