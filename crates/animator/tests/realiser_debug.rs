@@ -119,10 +119,12 @@ fn debug_one_sign() {
 #[ignore]
 fn digest_of_the_corpus() {
     use std::hash::Hasher;
-    let dir = std::path::PathBuf::from(
-        std::env::var_os("GEBAAR_TESTDATA").unwrap_or_else(|| "../../../shared/testdata".into()),
-    )
-    .join("notation/sigml/performs_NGT");
+    let dir = std::env::var_os("GEBAAR_TESTDATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
+        })
+        .join("notation/sigml/performs_NGT");
     let Ok(entries) = std::fs::read_dir(&dir) else {
         eprintln!("SKIPPED: no NGT corpus at {}", dir.display());
         return;

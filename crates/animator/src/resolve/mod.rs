@@ -264,6 +264,9 @@ struct HandCtx<'b> {
     /// too).  A sample whose inputs are all equal to it (a held posture, once the swivel
     /// has settled) takes its result instead of solving again: the same result.
     memo: std::cell::RefCell<Option<ArmMemo>>,
+    /// The buffers of the key being checked against the memo (recycled, so that checking
+    /// allocates nothing).
+    key_scratch: std::cell::RefCell<ArmKey>,
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
@@ -273,7 +276,7 @@ type ArmMemo = (ArmKey, ArmPose, Option<f32>, u8);
 /// the wrist goal and hand rotation, the fingers, the contact state, the previous swivel,
 /// and the parts of the pose it reads (the arm's anchor and shoulder, the body volumes'
 /// joints, the arm chain's base rotations).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 struct ArmKey {
     target: Vec3,
     hand_rot: Quat,
@@ -596,24 +599,33 @@ impl<'a> Resolver<'a> {
             (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
             (_, own) => own,
         });
-        let key = self.arm_key(ctx, &frame, target, hand_rot, &fingers, touch, pivot);
+        let mut key = ctx.key_scratch.take();
+        self.fill_arm_key(
+            &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot,
+        );
         if let Some((k, ap, sw, rest)) = &*ctx.memo.borrow() {
             if *k == key {
                 ctx.last_swivel.set(*sw);
                 ctx.scan_rest.set(*rest);
+                *ctx.key_scratch.borrow_mut() = key;
                 return (*ap, fingers);
             }
         }
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
-        *ctx.memo.borrow_mut() = Some((key, ap, ctx.last_swivel.get(), ctx.scan_rest.get()));
+        let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
+        if let Some(old) = ctx.memo.replace(Some(memo)) {
+            *ctx.key_scratch.borrow_mut() = old.0;
+        }
         (ap, fingers)
     }
 
-    /// The inputs of [`Self::arm_with_body`] for `ctx`'s arm (see [`ArmKey`]).
+    /// Writes the inputs of [`Self::arm_with_body`] for `ctx`'s arm into `key` (see
+    /// [`ArmKey`]), reusing its buffers.
     #[allow(clippy::too_many_arguments)]
-    fn arm_key(
+    fn fill_arm_key(
         &self,
+        key: &mut ArmKey,
         ctx: &HandCtx<'_>,
         frame: &Frame<'_>,
         target: Vec3,
@@ -621,7 +633,7 @@ impl<'a> Resolver<'a> {
         fingers: &[Quat],
         touch: bool,
         pivot: Option<Pivot>,
-    ) -> ArmKey {
+    ) {
         let v = &self.body.volumes;
         let anchor = ctx.arm.anchor;
         let joints = [
@@ -632,17 +644,18 @@ impl<'a> Resolver<'a> {
             v.head.as_ref().map_or(anchor, |h| h.joint),
             v.neck.as_ref().map_or(anchor, |n| n.joint),
         ];
-        ArmKey {
-            target,
-            hand_rot,
-            fingers: fingers.to_vec(),
-            touch,
-            pivot,
-            prev: ctx.last_swivel.get(),
-            scan_rest: ctx.scan_rest.get(),
-            world: joints.map(|j| frame.world[j]),
-            local: ctx.arm.chain.iter().map(|&j| frame.local[j]).collect(),
-        }
+        key.target = target;
+        key.hand_rot = hand_rot;
+        key.fingers.clear();
+        key.fingers.extend_from_slice(fingers);
+        key.touch = touch;
+        key.pivot = pivot;
+        key.prev = ctx.last_swivel.get();
+        key.scan_rest = ctx.scan_rest.get();
+        key.world = joints.map(|j| frame.world[j]);
+        key.local.clear();
+        key.local
+            .extend(ctx.arm.chain.iter().map(|&j| frame.local[j]));
     }
 
     /// Arm IK that keeps the hand and forearm out of the body: the natural elbow swivel
@@ -2132,6 +2145,7 @@ fn prepare<'a>(
             last_arm: std::cell::Cell::new(None),
             return_from: std::cell::Cell::new(None),
             memo: std::cell::RefCell::new(None),
+            key_scratch: std::cell::RefCell::new(ArmKey::default()),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
