@@ -8,7 +8,7 @@
 //! the skin of the brows follows the brow joints.  Weights are smoothed over the mesh
 //! (except at the mouth) and the four largest kept.
 
-use crate::body::Body;
+use crate::body::{Body, PartId};
 use crate::face::brow_line;
 use crate::sdf::smoothstep;
 use avatar::Influences;
@@ -182,6 +182,9 @@ pub fn weights(
         }
         w = next;
     }
+    for side in 0..body.sides.len() {
+        armpit(body, side, positions, &homes, &nb, &mut w);
+    }
     w.into_iter()
         .map(|mut list| {
             list.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
@@ -194,4 +197,121 @@ pub fn weights(
             out
         })
         .collect()
+}
+
+/// How far (over the skin) from the armpit's crease its skin blends the trunk's and the
+/// arm's weights.
+const ARMPIT_BAND: f32 = 0.05;
+
+/// The armpit of `side`.  Below the shoulder the arm's surface meets the trunk's in a
+/// crease (the arm hangs against the chest's side) where the shapes' weights would change
+/// from one vertex to the next: raising the arm then drags the trunk's side out in a
+/// jagged flap.  Here the weights of the skin within [`ARMPIT_BAND`] of the crease, on
+/// both sides, are made harmonic (each the mean of its neighbours), with the band's edges
+/// held: the trunk's weights at the far edge on the trunk, the arm's at the far edge on
+/// the arm, half and half at the crease, so the skin under a raised arm stretches evenly.
+/// Only skin that the crease connects is touched: the arm's inside, lower down where it
+/// hangs clear of the trunk, is another surface and keeps its own weights.
+fn armpit(
+    body: &Body,
+    side: usize,
+    positions: &[Vec3],
+    homes: &[PartId],
+    nb: &[Vec<u32>],
+    w: &mut [Vec<(u16, f32)>],
+) {
+    let sy = body.sides[side].shoulder_y;
+    let arm = PartId::Arm(side as u8);
+    // Sides: 0 is the left (+x), 1 the right.
+    let out = if side == 0 { 1.0 } else { -1.0 };
+    let zone = |v: usize| {
+        let p = positions[v];
+        (homes[v] == PartId::Core || homes[v] == arm)
+            && p.y < sy + 0.03
+            && p.y > sy - 0.35
+            && p.x * out > 0.05
+    };
+    // Distances over the skin from the crease (edges between the trunk's and the arm's
+    // vertices), Dijkstra's way, up to the band.
+    let n = positions.len();
+    let mut dist = vec![f32::INFINITY; n];
+    let mut heap = std::collections::BinaryHeap::new();
+    for v in 0..n {
+        if !zone(v) {
+            continue;
+        }
+        for &u in &nb[v] {
+            let u = u as usize;
+            if zone(u) && homes[u] != homes[v] {
+                // The crease runs between them: each is half the edge from it.
+                let d = 0.5 * (positions[u] - positions[v]).length();
+                if d < dist[v] {
+                    dist[v] = d;
+                    heap.push(Near(d, v));
+                }
+            }
+        }
+    }
+    while let Some(Near(d, v)) = heap.pop() {
+        if d > dist[v] {
+            continue;
+        }
+        for &u in &nb[v] {
+            let u = u as usize;
+            // Across the crease only at the crease itself (set above).
+            if !zone(u) || homes[u] != homes[v] {
+                continue;
+            }
+            let du = d + (positions[u] - positions[v]).length();
+            if du < dist[u] && du < ARMPIT_BAND {
+                dist[u] = du;
+                heap.push(Near(du, u));
+            }
+        }
+    }
+    let band: Vec<usize> = (0..n).filter(|&v| dist[v] < ARMPIT_BAND).collect();
+    if band.is_empty() {
+        return;
+    }
+    // Jacobi iterations of the mean of the neighbours; vertices outside the band (the
+    // band's edges) keep their weights.  The band is a few dozen edges across at most.
+    for _ in 0..150 {
+        let next: Vec<Vec<(u16, f32)>> = band
+            .iter()
+            .map(|&v| {
+                let mut list = Vec::new();
+                let share = 1.0 / nb[v].len() as f32;
+                for &u in &nb[v] {
+                    for e in &w[u as usize] {
+                        add(&mut list, e.0, e.1 * share);
+                    }
+                }
+                normalise(&mut list);
+                list
+            })
+            .collect();
+        for (&v, list) in band.iter().zip(next) {
+            w[v] = list;
+        }
+    }
+}
+
+/// A vertex by its distance, nearest first in a `BinaryHeap`.
+struct Near(f32, usize);
+
+impl PartialEq for Near {
+    fn eq(&self, o: &Near) -> bool {
+        self.0.total_cmp(&o.0).is_eq()
+    }
+}
+impl Eq for Near {}
+impl PartialOrd for Near {
+    fn partial_cmp(&self, o: &Near) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Near {
+    fn cmp(&self, o: &Near) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0)
+    }
 }
