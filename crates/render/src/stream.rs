@@ -138,6 +138,8 @@ pub fn animation<S>(
                 let _stop = StopOnPanic(shared);
                 let mut state = init();
                 let mut gif = palette.map(|p| (Mapper::new(p), Lzw::default(), Vec::new()));
+                // PNG frames' RGB rows, reused.
+                let mut rgb = Vec::new();
                 loop {
                     let i = {
                         let mut n = next.lock().unwrap_or_else(|p| p.into_inner());
@@ -192,8 +194,10 @@ pub fn animation<S>(
                             Ok(Prepared::Gif(frame))
                         }
                         (Target::Folder { compression, .. }, _) => {
-                            let mut bytes = Vec::new();
-                            png_bytes(&img, compression, &mut bytes).map(|_| Prepared::Png(bytes))
+                            // About what a fast PNG of a rendered frame takes.
+                            let mut bytes = Vec::with_capacity(img.rgba.len() / 8);
+                            png_bytes(&img, compression, &mut rgb, &mut bytes)
+                                .map(|_| Prepared::Png(bytes))
                         }
                         (Target::Video { .. }, _) => {
                             let mut yuv = Vec::new();

@@ -83,13 +83,14 @@ impl PngCompression {
 }
 
 /// `img` as a PNG: RGB when every pixel is opaque (it decodes to the same RGBA pixels),
-/// else RGBA.
+/// else RGBA.  `rgb` is scratch for the RGB rows (kept by callers that write many).
 pub(crate) fn png_bytes(
     img: &Image,
     compression: PngCompression,
+    rgb: &mut Vec<u8>,
     out: &mut impl Write,
 ) -> std::io::Result<()> {
-    let opaque = img.rgba.chunks_exact(4).all(|p| p[3] == 255);
+    let opaque = rgba_to_rgb(&img.rgba, rgb);
     let mut enc = png::Encoder::new(out, img.width, img.height);
     enc.set_depth(png::BitDepth::Eight);
     let (deflate, filter) = match compression {
@@ -102,15 +103,9 @@ pub(crate) fn png_bytes(
     };
     enc.set_deflate_compression(deflate);
     enc.set_filter(filter);
-    let rgb: Vec<u8>;
     let data: &[u8] = if opaque {
         enc.set_color(png::ColorType::Rgb);
-        rgb = img
-            .rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
-        &rgb
+        rgb
     } else {
         enc.set_color(png::ColorType::Rgba);
         &img.rgba
@@ -118,6 +113,33 @@ pub(crate) fn png_bytes(
     let mut w = enc.write_header().map_err(std::io::Error::other)?;
     w.write_image_data(data).map_err(std::io::Error::other)?;
     w.finish().map_err(std::io::Error::other)
+}
+
+/// RGBA pixels without their alpha, into `rgb` (resized to fit); whether every pixel is
+/// opaque (else `rgb` is not to be used).  Four pixels at a time, as words.
+fn rgba_to_rgb(rgba: &[u8], rgb: &mut Vec<u8>) -> bool {
+    let n = rgba.len() / 4;
+    rgb.resize(3 * n, 0);
+    let mut alpha = 0xffu8;
+    let (src, src_tail) = rgba.split_at(n / 4 * 16);
+    let (dst, dst_tail) = rgb.split_at_mut(n / 4 * 12);
+    for (d, s) in dst.chunks_exact_mut(12).zip(src.chunks_exact(16)) {
+        let w = |k: usize| u32::from_le_bytes([s[4 * k], s[4 * k + 1], s[4 * k + 2], s[4 * k + 3]]);
+        let (a, b, c, e) = (w(0), w(1), w(2), w(3));
+        alpha &= ((a & b & c & e) >> 24) as u8;
+        // Three words of RGB from four of RGBA.
+        let x = (a & 0xff_ffff) | (b << 24);
+        let y = ((b >> 8) & 0xffff) | (c << 16);
+        let z = ((c >> 16) & 0xff) | (e << 8);
+        d[0..4].copy_from_slice(&x.to_le_bytes());
+        d[4..8].copy_from_slice(&y.to_le_bytes());
+        d[8..12].copy_from_slice(&z.to_le_bytes());
+    }
+    for (d, s) in dst_tail.chunks_exact_mut(3).zip(src_tail.chunks_exact(4)) {
+        d.copy_from_slice(&s[..3]);
+        alpha &= s[3];
+    }
+    alpha == 0xff
 }
 
 /// One PNG (compressed `Fast`).
@@ -129,7 +151,7 @@ pub fn png(path: &Path, img: &Image) -> std::io::Result<()> {
 pub fn png_with(path: &Path, img: &Image, compression: PngCompression) -> std::io::Result<()> {
     atomically(path, |f| {
         let mut w = std::io::BufWriter::new(f);
-        png_bytes(img, compression, &mut w)?;
+        png_bytes(img, compression, &mut Vec::new(), &mut w)?;
         w.flush()
     })
 }
@@ -429,6 +451,39 @@ pub fn contact_sheet(frames: &[(f32, &Image)], columns: u32) -> Image {
 
 #[cfg(test)]
 mod tests {
+    /// The word-wise RGBA-to-RGB copy equals the pixel-wise one, for every length
+    /// (remainders of the four-pixel groups) and with a transparent pixel anywhere.
+    #[test]
+    fn rgb_rows_are_the_pixels_without_alpha() {
+        let mut seed = 7u32;
+        for n in 0..40usize {
+            let mut rgba: Vec<u8> = (0..4 * n)
+                .map(|_| {
+                    seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+                    (seed >> 24) as u8
+                })
+                .collect();
+            for p in rgba.chunks_exact_mut(4) {
+                p[3] = 255;
+            }
+            let want: Vec<u8> = rgba
+                .chunks_exact(4)
+                .flat_map(|p| [p[0], p[1], p[2]])
+                .collect();
+            let mut rgb = vec![9; 5];
+            assert!(super::rgba_to_rgb(&rgba, &mut rgb), "{n} opaque pixels");
+            assert_eq!(rgb, want, "{n} pixels");
+            for k in 0..n {
+                let mut t = rgba.clone();
+                t[4 * k + 3] = 254;
+                assert!(
+                    !super::rgba_to_rgb(&t, &mut rgb),
+                    "pixel {k} of {n} not opaque"
+                );
+            }
+        }
+    }
+
     use super::*;
 
     /// Parallel GIF encoding writes the same file as one thread, and it reads back with
