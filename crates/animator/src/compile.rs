@@ -4,7 +4,7 @@
 use crate::limits::LimitTable;
 use crate::resolve::{self, GoalEvent, GoalReport};
 use crate::timeline::{Op, Scheduled, Segment, Timeline, Track};
-use diag::{Capped, Diagnostic, Diagnostics};
+use diag::{Capped, Diagnostic, Diagnostics, Fixed};
 use hanim::{Body, JointId, Quat, Skeleton, Vec3};
 use notation::{Action, ActionKind, Node, Score, TurnMode};
 
@@ -398,11 +398,11 @@ fn joint_segments(
                     Diagnostic::warning(
                         a.span,
                         format!(
-                            "{name} turned past its {side} limit about {axis}: {:.3} rad ({:.1}°) where the limit is {:.3} rad ({:.1}°); clamped to the limit",
-                            v.value,
-                            v.value.to_degrees(),
-                            v.bound,
-                            v.bound.to_degrees()
+                            "{name} turned past its {side} limit about {axis}: {} rad ({}°) where the limit is {} rad ({}°); clamped to the limit",
+                            Fixed(v.value, 3),
+                            Fixed(v.value.to_degrees(), 1),
+                            Fixed(v.bound, 3),
+                            Fixed(v.bound.to_degrees(), 1)
                         ),
                     )
                     .with_help(limit_help.get_or_insert_with(|| format!("{name} may rotate {} (rotation vector, radians, parent axes x y z)", fmt_limit(limit))).clone())
@@ -438,8 +438,8 @@ fn joint_segments(
                     Diagnostic::warning(
                         a.span,
                         format!(
-                            "{name} would pass its limit about {ax} on the way ({:.3} rad where the limit is {:.3} rad); it takes the shorter way round ({:.3} rad) instead",
-                            v.value, v.bound, angle
+                            "{name} would pass its limit about {ax} on the way ({} rad where the limit is {} rad); it takes the shorter way round ({} rad) instead",
+                            Fixed(v.value, 3), Fixed(v.bound, 3), Fixed(angle, 3)
                         ),
                     )
                 });
@@ -519,7 +519,12 @@ fn articulation_warning(j: JointId, a: &Action, skeleton: &Skeleton) -> Diagnost
 
 fn fmt_limit(l: &crate::limits::JointLimit) -> String {
     format!(
-        "x {:.3}..{:.3}, y {:.3}..{:.3}, z {:.3}..{:.3}",
-        l.lower.x, l.upper.x, l.lower.y, l.upper.y, l.lower.z, l.upper.z
+        "x {}..{}, y {}..{}, z {}..{}",
+        Fixed(l.lower.x, 3),
+        Fixed(l.upper.x, 3),
+        Fixed(l.lower.y, 3),
+        Fixed(l.upper.y, 3),
+        Fixed(l.lower.z, 3),
+        Fixed(l.upper.z, 3)
     )
 }

@@ -7,7 +7,9 @@
 
 use std::fmt;
 
+mod fixed;
 mod lines;
+pub use fixed::Fixed;
 pub use lines::{LineCursor, LineTracker};
 
 /// A position in a source text: byte offset plus 1-based line and column (columns count
