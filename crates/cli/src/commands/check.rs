@@ -46,52 +46,68 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         ));
     }
     let score = &loaded.score;
+    // Every action but the whole-file one, in order; compiled on all cores (each on its
+    // own), reported in order, so the report is the same on any number of threads.
+    let list: Vec<(usize, usize)> = score
+        .libraries
+        .iter()
+        .enumerate()
+        .flat_map(|(li, lib)| {
+            lib.actions
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| a.name.as_deref() != Some(notation::sigml::ALL_SIGNS))
+                .map(move |(ai, _)| (li, ai))
+        })
+        .collect();
+    // The body the realiser measures on, made once if any action needs it.
+    if body.is_none()
+        && list
+            .iter()
+            .any(|&(li, ai)| score.libraries[li].actions[ai].body.has_goals())
+    {
+        body = Some(avatar::body::body(&avatar));
+    }
+    let mut compiled = compile_all(score, &avatar, &limits, &list, &body);
+    if let Some(at) = list.iter().position(|&a| a == score.start) {
+        if let Some(r) = sentence.take() {
+            compiled[at] = Compiled::of(r);
+        }
+    }
     let mut warnings: Vec<Diagnostic> = Vec::new();
     // Each warning once per place: (place, hash of the message) → the kept warnings with
     // it (their messages compared), so that messages are neither copied nor hashed twice.
     let mut seen: std::collections::HashMap<(Option<diag::Span>, u64), Vec<usize>> =
         std::collections::HashMap::new();
     let mut more = diag::Overflow::default();
-    let mut actions = 0;
+    let actions = list.len();
     let mut failed = false;
     let mut durations = std::collections::HashMap::new();
     let mut total = 0.0f64;
-    for (li, lib) in score.libraries.iter().enumerate() {
-        for (ai, a) in lib.actions.iter().enumerate() {
-            if a.name.as_deref() == Some(notation::sigml::ALL_SIGNS) {
-                // The whole file in order: its parts are compiled one by one.
-                continue;
-            }
-            actions += 1;
-            let mine = if (li, ai) == score.start {
-                sentence.take()
-            } else {
-                None
-            };
-            let compiled = match mine {
-                Some(r) => r,
-                None => compile_for(score, &avatar, &limits, (li, ai), &mut body),
-            };
-            match compiled {
-                Ok(mut tl) => {
-                    durations.insert((li, ai), tl.duration());
-                    total += tl.duration();
-                    for w in tl.take_warnings() {
-                        use std::hash::{Hash, Hasher};
-                        let mut h = std::collections::hash_map::DefaultHasher::new();
-                        w.message.hash(&mut h);
-                        let kept = seen.entry((w.span, h.finish())).or_default();
-                        if !kept.iter().any(|&k| warnings[k].message == w.message) {
-                            kept.push(warnings.len());
-                            warnings.push(w);
-                        }
+    for (&at, c) in list.iter().zip(compiled) {
+        match c {
+            Compiled::Ok {
+                duration,
+                warnings: ws,
+                more: m,
+            } => {
+                durations.insert(at, duration);
+                total += duration;
+                for w in ws {
+                    use std::hash::{Hash, Hasher};
+                    let mut h = std::collections::hash_map::DefaultHasher::new();
+                    w.message.hash(&mut h);
+                    let kept = seen.entry((w.span, h.finish())).or_default();
+                    if !kept.iter().any(|&k| warnings[k].message == w.message) {
+                        kept.push(warnings.len());
+                        warnings.push(w);
                     }
-                    more.merge(tl.more_warnings());
                 }
-                Err(errs) => {
-                    print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
-                    failed = true;
-                }
+                more.merge(&m);
+            }
+            Compiled::Failed(errs) => {
+                print_diagnostics(&mut out, &loaded.name, &loaded.text, errs.iter());
+                failed = true;
             }
         }
     }
@@ -114,4 +130,90 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
     );
     let _ = out.flush();
     Ok(ExitCode::SUCCESS)
+}
+
+/// What `check` keeps of one action's compile: its duration and warnings, or its errors.
+enum Compiled {
+    Ok {
+        duration: f64,
+        warnings: Vec<Diagnostic>,
+        more: diag::Overflow,
+    },
+    Failed(diag::Diagnostics),
+}
+
+impl Compiled {
+    fn of(r: Result<animator::Timeline, diag::Diagnostics>) -> Compiled {
+        match r {
+            Ok(mut tl) => Compiled::Ok {
+                duration: tl.duration(),
+                warnings: tl.take_warnings(),
+                more: tl.more_warnings().clone(),
+            },
+            Err(e) => Compiled::Failed(e),
+        }
+    }
+}
+
+/// Actions fewer than this are compiled on the calling thread alone.
+const PARALLEL_FROM: usize = 64;
+
+/// Compiles the actions of `list` on the machine's cores, results in `list`'s order.
+fn compile_all(
+    score: &notation::Score,
+    avatar: &avatar::Avatar,
+    limits: &LimitTable,
+    list: &[(usize, usize)],
+    body: &Option<hanim::Body>,
+) -> Vec<Compiled> {
+    // The body is made beforehand when any action needs it.
+    let one = |at: (usize, usize)| {
+        let opts = animator::CompileOptions {
+            limits: Some(limits),
+            action: Some(at),
+            body: body.as_ref(),
+        };
+        Compiled::of(animator::compile(score, &avatar.skeleton, &opts))
+    };
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(8);
+    if threads < 2 || list.len() < PARALLEL_FROM {
+        return list.iter().map(|&at| one(at)).collect();
+    }
+    // Actions handed out in small batches in order; each thread keeps (index, result).
+    const BATCH: usize = 16;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut parts: Vec<Vec<(usize, Compiled)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let from = next.fetch_add(BATCH, std::sync::atomic::Ordering::Relaxed);
+                        if from >= list.len() {
+                            break;
+                        }
+                        for (k, &at) in list.iter().enumerate().skip(from).take(BATCH) {
+                            mine.push((k, one(at)));
+                        }
+                    }
+                    mine
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    let mut out: Vec<Option<Compiled>> = (0..list.len()).map(|_| None).collect();
+    for part in &mut parts {
+        for (k, c) in part.drain(..) {
+            out[k] = Some(c);
+        }
+    }
+    out.into_iter()
+        .map(|c| c.unwrap_or_else(|| unreachable!("every action is compiled")))
+        .collect()
 }
