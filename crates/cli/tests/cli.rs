@@ -215,3 +215,49 @@ fn bad_command_lines_exit_2() {
         .join(" ");
     assert!(help.contains(r#""kind": "turn"|"trans"|"hold""#), "{help}");
 }
+
+/// `check` compiles a script's actions on all cores and reports them in the script's
+/// order: 300 actions, every seventh turning the elbow past its limit (each by its own
+/// amount), give 43 warnings, each naming its own action's line, in increasing order.
+#[test]
+fn check_reports_many_actions_in_order() {
+    let mut script =
+        String::from("<signstep>\n  <head><start action=\"a0\"/></head>\n  <library name=\"l\">\n");
+    let mut lines = Vec::new();
+    for k in 0..300 {
+        // Each past the limit by its own amount, so no two warnings read alike.
+        let angle = if k % 7 == 3 {
+            format!("{:.3}", 2.8 + k as f32 / 1000.0)
+        } else {
+            "0.1".to_string()
+        };
+        if k % 7 == 3 {
+            // The turn is on the line after the action's opening line.
+            lines.push(script.lines().count() + 2);
+        }
+        script.push_str(&format!(
+            "    <action name=\"a{k}\">\n      <turn part=\"r_elbow\"><rotation axis=\"x\" angle=\"-{angle}\"/><speed value=\"fast\"/></turn>\n    </action>\n"
+        ));
+    }
+    script.push_str("  </library>\n</signstep>\n");
+    let dir = std::env::temp_dir().join(format!("gebaar-check-order-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("many.signstep.xml");
+    std::fs::write(&path, &script).unwrap();
+    let out = gebaar(&["check", path.to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&out.stdout).to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(out.status.code(), Some(0), "{s}");
+    assert!(
+        s.contains("ok: 300 actions") && s.contains(", 43 warnings"),
+        "{s}"
+    );
+    let name = path.display().to_string();
+    let reported: Vec<usize> = s
+        .lines()
+        .filter_map(|l| l.strip_prefix(&format!("{name}:")))
+        .filter(|l| l.contains("warning"))
+        .filter_map(|l| l.split(':').next()?.parse().ok())
+        .collect();
+    assert_eq!(reported, lines, "{s}");
+}
