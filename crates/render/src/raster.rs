@@ -380,6 +380,9 @@ struct TriShade {
     specular: f32,
     exponent: f32,
     vertex_colours: bool,
+    /// Seen from behind (a double-sided mesh): its normals are turned toward the viewer
+    /// where they face away, so the side seen is lit as the side it is.
+    back: bool,
     inv_w: [f32; 3],
     mesh: u32,
     index: u32,
@@ -748,6 +751,7 @@ impl Raster {
                 specular: ms.specular,
                 exponent: ms.exponent,
                 vertex_colours: ms.vertex_colours,
+                back: area > 0.0,
                 inv_w: [va[3], vb[3], vc[3]],
                 mesh: k as u32,
                 index: ti as u32,
@@ -776,7 +780,13 @@ impl Raster {
     ) {
         let s = &self.shading[id as usize - 1];
         let (dx, dy) = (fx - s.origin[0], fy - s.origin[1]);
-        let n = s.n + s.nx * dx + s.ny * dy;
+        let mut n = s.n + s.nx * dx + s.ny * dy;
+        // Two-sided lighting for triangles seen from behind only: on a front face, a
+        // normal that turns away from the viewer (a surface seen at a grazing angle) is lit
+        // as it is, so the light does not jump where it crosses the perpendicular.
+        if s.back && n.dot(frame.lights.toward_viewer) < 0.0 {
+            n = -n;
+        }
         let base = if s.vertex_colours {
             let t = &self.tris[id as usize - 1];
             let m = &frame.meshes[s.mesh as usize];

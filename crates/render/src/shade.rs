@@ -14,6 +14,12 @@ const LIGHTS: [([f32; 3], f32); 3] = [
 ];
 const AMBIENT: f32 = 0.22;
 
+/// A highlight fades in over the first 1/`SPECULAR_FADE` of n·l instead of starting at
+/// full strength where a light begins to reach the surface: a light from behind (the rim)
+/// has its half vector near the surface's normal there, and the cut-off drew a bright
+/// patch with a hard edge on the tops of the shoulders.
+pub const SPECULAR_FADE: f32 = 5.0;
+
 /// The lights of one frame in world space: direction (towards the light), half vector
 /// towards the (constant) view direction, intensity; the view direction; the ambient
 /// term.  The GPU viewer shades with the same values.
@@ -72,11 +78,7 @@ impl Points {
 #[inline]
 pub(crate) fn shade(l: &Lights, n: Vec3, base: [f32; 3], specular: f32, exponent: f32) -> [f32; 3] {
     let len2 = n.length_squared();
-    let mut n = n * if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-    // Two-sided: a normal facing away lights as the other side.
-    if n.dot(l.toward_viewer) < 0.0 {
-        n = -n;
-    }
+    let n = n * if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
     let mut diffuse = l.ambient;
     let mut spec = 0.0;
     for &(dir, half, i) in &l.lights {
@@ -84,7 +86,7 @@ pub(crate) fn shade(l: &Lights, n: Vec3, base: [f32; 3], specular: f32, exponent
         if d > 0.0 {
             diffuse += d * i;
             let x = n.dot(half).max(0.0);
-            spec += x / (exponent - exponent * x + x) * i;
+            spec += x / (exponent - exponent * x + x) * i * (d * SPECULAR_FADE).min(1.0);
         }
     }
     let s = spec * specular;
@@ -163,12 +165,6 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
             _mm_div_ps(splat(1.0), _mm_sqrt_ps(len2)),
             _mm_cmpgt_ps(len2, zero),
         );
-        // Two-sided: flip the normals that face away.
-        let away = _mm_cmplt_ps(dot(x, y, z, l.toward_viewer), zero);
-        let inv = _mm_or_ps(
-            _mm_andnot_ps(away, inv),
-            _mm_and_ps(away, _mm_sub_ps(zero, inv)),
-        );
         x = _mm_mul_ps(x, inv);
         y = _mm_mul_ps(y, inv);
         z = _mm_mul_ps(z, inv);
@@ -180,7 +176,11 @@ pub(crate) fn shade4(l: &Lights, p: &Points) -> [[f32; 4]; 3] {
             diffuse = _mm_add_ps(diffuse, _mm_and_ps(lit, _mm_mul_ps(d, splat(i))));
             let h = _mm_max_ps(dot(x, y, z, half), zero);
             let s = _mm_div_ps(h, _mm_add_ps(_mm_sub_ps(e, _mm_mul_ps(e, h)), h));
-            spec = _mm_add_ps(spec, _mm_and_ps(lit, _mm_mul_ps(s, splat(i))));
+            let fade = _mm_min_ps(_mm_mul_ps(d, splat(SPECULAR_FADE)), splat(1.0));
+            spec = _mm_add_ps(
+                spec,
+                _mm_and_ps(lit, _mm_mul_ps(_mm_mul_ps(s, splat(i)), fade)),
+            );
         }
         let s = _mm_mul_ps(spec, specular);
         let mut out = [[0.0f32; 4]; 3];

@@ -68,14 +68,15 @@ fn vs_avatar(v: VertexIn) -> VertexOut {
 }
 
 @fragment
-fn fs_avatar(v: VertexOut) -> @location(0) vec4<f32> {
+fn fs_avatar(v: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let len2 = dot(v.normal, v.normal);
     var n = vec3<f32>(0.0);
     if len2 > 0.0 {
         n = v.normal * inverseSqrt(len2);
     }
-    // Two-sided: a normal facing away lights as the other side.
-    if dot(n, frame.toward_viewer.xyz) < 0.0 {
+    // Two-sided lighting for triangles seen from behind only (as the CPU renderer): a
+    // front face's normal that turns away at a grazing angle is lit as it is.
+    if !front && dot(n, frame.toward_viewer.xyz) < 0.0 {
         n = -n;
     }
     var diffuse = frame.toward_viewer.w;
@@ -86,7 +87,8 @@ fn fs_avatar(v: VertexOut) -> @location(0) vec4<f32> {
         if d > 0.0 {
             diffuse += d * frame.light_dir[i].w;
             let x = max(dot(n, frame.light_half[i].xyz), 0.0);
-            spec += x / (e - e * x + x) * frame.light_dir[i].w;
+            // Highlights fade in over the first fifth of n·l (render::shade::SPECULAR_FADE).
+            spec += x / (e - e * x + x) * frame.light_dir[i].w * min(d * 5.0, 1.0);
         }
     }
     let s = spec * v.material.x;
