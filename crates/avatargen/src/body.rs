@@ -817,7 +817,7 @@ impl Body {
             side.eye = eye;
             let tilt = 0.09f32;
             side.fissure = Shape::oriented_ellipsoid(
-                eye + v(0.0005 * s, 0.0008, 0.0110),
+                eye + v(-0.0030 * s, 0.0008, 0.0130),
                 v(0.0150, 0.0072, 0.0120),
                 v(-tilt.sin() * s, tilt.cos(), 0.0),
                 v(0.12 * s, 0.0, 1.0),
