@@ -221,9 +221,7 @@ fn contact_errors(
     for c in &tl.goal_report().contacts {
         tl.sample(f64::from(c.time), &mut pose);
         sk.world_transforms(&pose, &mut world);
-        let e = body.posed(&world, c.effector.0, c.effector.1);
-        let t = body.posed(&world, c.target.0, c.target.1);
-        out.push(((e - t).length(), c.gap, c.proximity));
+        out.push((c.distance(body, &world), c.gap, c.proximity));
     }
     out
 }

@@ -40,8 +40,7 @@ fn debug_one_sign() {
     for c in &tl.goal_report().contacts {
         tl.sample(f64::from(c.time), &mut pose);
         avatar.skeleton.world_transforms(&pose, &mut world);
-        let e = body.posed(&world, c.effector.0, c.effector.1);
-        let t = body.posed(&world, c.target.0, c.target.1);
+        let (e, t) = (c.effector_at(&body, &world), c.target_at(&body, &world));
         eprintln!(
             "contact t={:.3} {:?} {:?} gap {:.3} dist {:.4} eff {} tgt {} (effector joint {})",
             c.time,
@@ -51,7 +50,7 @@ fn debug_one_sign() {
             (e - t).length(),
             e,
             t,
-            avatar.skeleton.name(c.effector.0)
+            avatar.skeleton.name(c.effector[0].0)
         );
         // DT=seconds: the distance that far either side of the contact time too.
         if let Some(dt) = std::env::var("DT").ok().and_then(|s| s.parse::<f64>().ok()) {
@@ -59,9 +58,7 @@ fn debug_one_sign() {
                 let t = f64::from(c.time) + k * dt;
                 tl.sample(t, &mut pose);
                 avatar.skeleton.world_transforms(&pose, &mut world);
-                let e = body.posed(&world, c.effector.0, c.effector.1);
-                let g = body.posed(&world, c.target.0, c.target.1);
-                eprintln!("    t={t:.4} dist {:.4}", (e - g).length());
+                eprintln!("    t={t:.4} dist {:.4}", c.distance(&body, &world));
             }
         }
     }

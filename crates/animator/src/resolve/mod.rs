@@ -38,15 +38,18 @@ pub(crate) struct GoalEvent<'s> {
     pub action: &'s Action,
 }
 
-/// A contact the realiser made: at `time` the hand's `effector` (a point attached to a
-/// joint, neutral-pose coordinates) should be `gap` metres from `target`.
+/// A contact the realiser made: at `time` the hand's `effector` should be `gap` metres
+/// from `target`.  Each is a point attached to a joint (neutral-pose coordinates) or, where
+/// the notation names several parts (the tips of fingers 2 and 3, a spot between two
+/// fingers), the mean of their points, as the realiser aims it: see
+/// [`ContactCheck::effector_at`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactCheck {
     pub time: f32,
     pub hand: BodySide,
     pub proximity: Proximity,
-    pub effector: (usize, Vec3),
-    pub target: (usize, Vec3),
+    pub effector: Vec<(usize, Vec3)>,
+    pub target: Vec<(usize, Vec3)>,
     pub gap: f32,
     pub span: Span,
     /// Between the two hands (a constellation or a reach to the other hand).
@@ -54,6 +57,32 @@ pub struct ContactCheck {
     /// Until when the contact is held: the start of the hand's next location (or of its
     /// return to rest); infinite when nothing follows.
     pub until: f32,
+}
+
+impl ContactCheck {
+    /// The effector's point in the pose `world`.
+    pub fn effector_at(&self, body: &Body, world: &[Affine3A]) -> Vec3 {
+        mean_posed(body, world, &self.effector)
+    }
+
+    /// The target's point in the pose `world`.
+    pub fn target_at(&self, body: &Body, world: &[Affine3A]) -> Vec3 {
+        mean_posed(body, world, &self.target)
+    }
+
+    /// The distance between the effector and the target in the pose `world`.
+    pub fn distance(&self, body: &Body, world: &[Affine3A]) -> f32 {
+        (self.effector_at(body, world) - self.target_at(body, world)).length()
+    }
+}
+
+/// The mean of joint-carried points in a pose (the origin for none).
+fn mean_posed(body: &Body, world: &[Affine3A], points: &[(usize, Vec3)]) -> Vec3 {
+    let sum: Vec3 = points
+        .iter()
+        .map(|&(j, p)| body.posed(world, j, p))
+        .sum();
+    sum / points.len().max(1) as f32
 }
 
 /// An orientation the realiser was asked for (body frame), held from `time`.
@@ -1805,15 +1834,18 @@ impl<'a> Resolver<'a> {
                                 pivot,
                             );
                             if matches!(r.proximity, Proximity::Touch | Proximity::Close) {
-                                if let Some(site) = sites.first() {
+                                if !sites.is_empty() {
                                     let target_anchor =
                                         Anchor::at(body, &world1, spot.joint, spot.point);
                                     self.report.contacts.push(ContactCheck {
                                         time: t1,
                                         hand: side,
                                         proximity: r.proximity,
-                                        effector: (site.joint, site.position),
-                                        target: (target_anchor.joint, target_anchor.p),
+                                        effector: sites
+                                            .iter()
+                                            .map(|s| (s.joint, s.position))
+                                            .collect(),
+                                        target: vec![(target_anchor.joint, target_anchor.p)],
                                         gap: g_m,
                                         span,
                                         two_hands,
@@ -1974,13 +2006,13 @@ impl<'a> Resolver<'a> {
                 pd,
             );
         }
-        if let (Some(a), Some(b)) = (sd.first(), so.first()) {
+        if !sd.is_empty() && !so.is_empty() {
             self.report.contacts.push(ContactCheck {
                 time: t1,
                 hand: dom,
                 proximity: c.proximity,
-                effector: (a.joint, a.position),
-                target: (b.joint, b.position),
+                effector: sd.iter().map(|s| (s.joint, s.position)).collect(),
+                target: so.iter().map(|s| (s.joint, s.position)).collect(),
                 gap: g,
                 span,
                 two_hands: true,
