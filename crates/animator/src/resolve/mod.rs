@@ -78,10 +78,7 @@ impl ContactCheck {
 
 /// The mean of joint-carried points in a pose (the origin for none).
 fn mean_posed(body: &Body, world: &[Affine3A], points: &[(usize, Vec3)]) -> Vec3 {
-    let sum: Vec3 = points
-        .iter()
-        .map(|&(j, p)| body.posed(world, j, p))
-        .sum();
+    let sum: Vec3 = points.iter().map(|&(j, p)| body.posed(world, j, p)).sum();
     sum / points.len().max(1) as f32
 }
 
@@ -1833,25 +1830,22 @@ impl<'a> Resolver<'a> {
                                 r.proximity == Proximity::Touch,
                                 pivot,
                             );
-                            if matches!(r.proximity, Proximity::Touch | Proximity::Close) {
-                                if !sites.is_empty() {
-                                    let target_anchor =
-                                        Anchor::at(body, &world1, spot.joint, spot.point);
-                                    self.report.contacts.push(ContactCheck {
-                                        time: t1,
-                                        hand: side,
-                                        proximity: r.proximity,
-                                        effector: sites
-                                            .iter()
-                                            .map(|s| (s.joint, s.position))
-                                            .collect(),
-                                        target: vec![(target_anchor.joint, target_anchor.p)],
-                                        gap: g_m,
-                                        span,
-                                        two_hands,
-                                        until: f32::INFINITY,
-                                    });
-                                }
+                            if matches!(r.proximity, Proximity::Touch | Proximity::Close)
+                                && !sites.is_empty()
+                            {
+                                let target_anchor =
+                                    Anchor::at(body, &world1, spot.joint, spot.point);
+                                self.report.contacts.push(ContactCheck {
+                                    time: t1,
+                                    hand: side,
+                                    proximity: r.proximity,
+                                    effector: sites.iter().map(|s| (s.joint, s.position)).collect(),
+                                    target: vec![(target_anchor.joint, target_anchor.p)],
+                                    gap: g_m,
+                                    span,
+                                    two_hands,
+                                    until: f32::INFINITY,
+                                });
                             }
                         }
                     }
