@@ -255,12 +255,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 2.7 cm, 203 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 2.4 cm, 209 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.029,
+    p95: 0.026,
     insane: Some(212),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
@@ -391,7 +391,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 2.7 cm (target 2 cm), 203 signs fail pose sanity, 190 have an elbow jump (targets 0)"]
+#[ignore = "open: p95 contact 2.4 cm (target 2 cm), 209 signs fail pose sanity, 196 have an elbow jump (targets 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -525,13 +525,13 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.05;
-const SCALED_JIN_P95: f32 = 0.12;
+const SCALED_DEFAULT_P95: f32 = 0.042;
+const SCALED_JIN_P95: f32 = 0.10;
 const SCALED_DORK_MEDIAN: f32 = 0.25;
 const SCALED_DORK_P95: f32 = 0.86;
 const SCALED_VRM_P95: f32 = 0.30;
 
-const JIN_P95: f32 = 0.034;
+const JIN_P95: f32 = 0.031;
 const DORK_MEDIAN: f32 = 0.11;
 const DORK_P95: f32 = 0.65;
 const VRM_P95: f32 = 0.185;

@@ -139,6 +139,9 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// Whether a hand that no single turn about a touching part takes out of the body tries a
+/// second turn from the best one (see `arm_with_body`).
+const SECOND_TURN: bool = true;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -889,17 +892,17 @@ impl<'a> Resolver<'a> {
                 let contact = target + hand_rot * pl;
                 let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
                 let rot = hand_rot;
-                let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat| {
+                let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat, sw: f32| {
                     for _ in 0..3 {
                         let err = contact - (best.wrist_pos + best.hand_rot * pl);
                         if err.length() < 5e-4 {
                             break;
                         }
                         *goal += err;
-                        *best = solve_with(*goal, rot, best_sw);
+                        *best = solve_with(*goal, rot, sw);
                     }
                 };
-                correct(&mut best, &mut goal, rot);
+                correct(&mut best, &mut goal, rot, best_sw);
                 let (depth0, _) = hand_depth(&best);
                 if depth0 > allowance + 1e-4 {
                     // Turn the hand, as a rigid body about the part in contact, to the nearest
@@ -1014,6 +1017,48 @@ impl<'a> Resolver<'a> {
                         }
                     }
                     cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    // No turn about one axis takes the hand out (a written orientation that
+                    // points the fingers into the body, or faces the touching part away
+                    // from it, needs a turn about two): a second turn, about each axis
+                    // again, from the best single one.
+                    if !out_found && SECOND_TURN {
+                        if let Some(&(_, base)) = cands.first() {
+                            let mut more = Vec::new();
+                            for &ax in &axes {
+                                if ax.length_squared() < 0.5 {
+                                    continue;
+                                }
+                                for k in 1..=10 {
+                                    let rc = (Quat::from_axis_angle(ax, k as f32 * 6.0 * DEG)
+                                        * base)
+                                        .normalize();
+                                    let angle = (rc * achieved.conjugate()).normalize();
+                                    let angle = 2.0 * angle.w.abs().min(1.0).acos();
+                                    // As in the first search: only what can be among the
+                                    // best four is measured to the end.
+                                    if 0.01 * angle >= best4[3] {
+                                        continue;
+                                    }
+                                    let cap = best4[3] - 0.01 * angle + allowance + 1e-5;
+                                    let d = rigid_depth_capped(rc, cap);
+                                    if d > cap {
+                                        continue;
+                                    }
+                                    let sc = score(d, angle);
+                                    if sc < best4[3] {
+                                        best4[3] = sc;
+                                        best4.sort_by(f32::total_cmp);
+                                    }
+                                    more.push((sc, rc));
+                                    if d <= allowance {
+                                        break;
+                                    }
+                                }
+                            }
+                            cands.extend(more);
+                            cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        }
+                    }
                     // The best few, solved: limits decide which of them the arm can take.
                     // Each is judged by how deep the hand stays plus how far the part ends up
                     // from its target (an arm that cannot take the turn misses the contact).
@@ -1021,24 +1066,40 @@ impl<'a> Resolver<'a> {
                         let miss = (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
                         (hand_depth(ap).0 - allowance).max(0.0) + miss
                     };
-                    let mut pick = (judge(&best), best, goal, rot);
-                    for &(_, rc) in cands.iter().take(4) {
-                        let mut g = contact - rc * pl;
-                        let mut ap = solve_with(g, rc, best_sw);
-                        correct(&mut ap, &mut g, rc);
-                        let j = judge(&ap);
-                        if std::env::var_os("GEBAAR_DEBUG").is_some() {
-                            eprintln!(
-                                "  cand rigid {:.4} judged {j:.4} turn {:.0}° clamped {} miss {:.3}",
-                                rigid_depth(rc),
-                                ap.turn_miss.to_degrees(),
-                                ap.clamped,
-                                ap.miss
-                            );
-                        }
-                        if j + 5e-4 < pick.0 {
-                            pick = (j, ap, g, rc);
-                            if j <= 1e-3 {
+                    let mut pick = (judge(&best), best, goal, rot, best_sw);
+                    // Where no single turn took the hand out, the arm may need another
+                    // elbow swivel to take the turn (the wrist's limits): a few are tried.
+                    let swivels: &[f32] = if out_found || !SECOND_TURN {
+                        &[0.0]
+                    } else {
+                        &[0.0, -20.0 * DEG, 20.0 * DEG, 40.0 * DEG]
+                    };
+                    'cands: for &(_, rc) in cands.iter().take(4) {
+                        for &dsw in swivels {
+                            let sw = (best_sw + dsw).clamp(-35.0 * DEG, 120.0 * DEG);
+                            let mut g = contact - rc * pl;
+                            let mut ap = solve_with(g, rc, sw);
+                            correct(&mut ap, &mut g, rc, sw);
+                            // Another swivel costs as a change of branch does.
+                            let j = judge(&ap) + (sw - best_sw).abs() * SWITCH_PER_RAD;
+                            if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                                eprintln!(
+                                    "  cand rigid {:.4} judged {j:.4} turn {:.0}° clamped {} miss {:.3} sw {:.0}°",
+                                    rigid_depth(rc),
+                                    ap.turn_miss.to_degrees(),
+                                    ap.clamped,
+                                    ap.miss,
+                                    sw.to_degrees()
+                                );
+                            }
+                            if j + 5e-4 < pick.0 {
+                                pick = (j, ap, g, rc, sw);
+                                if j <= 1e-3 {
+                                    break 'cands;
+                                }
+                            }
+                            // Another swivel only for a turn this one cannot take well.
+                            if j <= 0.003 {
                                 break;
                             }
                         }
@@ -1046,6 +1107,7 @@ impl<'a> Resolver<'a> {
                     best = pick.1;
                     goal = pick.2;
                     cur_rot = pick.3;
+                    best_sw = pick.4;
                     if std::env::var_os("GEBAAR_DEBUG").is_some() {
                         eprintln!("pivot depth {depth0:.4} -> {:.4}", hand_depth(&best).0);
                         for (k, l) in locals.iter().enumerate() {
