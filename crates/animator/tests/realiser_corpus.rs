@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (190; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (187; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 198;
+const TODAY_JUMPY: usize = 190;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -255,12 +255,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 2.4 cm, 209 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 2.4 cm, 208 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.026,
+    p95: 0.025,
     insane: Some(212),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
@@ -333,12 +333,16 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         eprintln!("  {e}");
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-    // REALISER_DUMP=FILE: every touch contact's error and sign, worst first.
+    // REALISER_DUMP=FILE: every touch contact's error and sign, worst first, in FILE.NAME
+    // (the avatar's name, letters and digits only) for each avatar.
     if let Some(p) = std::env::var_os("REALISER_DUMP") {
         let text: String = worst
             .iter()
             .map(|(d, f)| format!("{:.2}\t{f}\n", d * 100.0))
             .collect();
+        let tag: String = name.chars().filter(|c| c.is_ascii_alphanumeric()).collect();
+        let mut p = p;
+        p.push(format!(".{tag}"));
         std::fs::write(p, text).unwrap();
     }
     for (d, f) in worst.iter().take(12) {
@@ -391,7 +395,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: p95 contact 2.4 cm (target 2 cm), 209 signs fail pose sanity, 196 have an elbow jump (targets 0)"]
+#[ignore = "open: p95 contact 2.4 cm (target 2 cm), 208 signs fail pose sanity, 187 have an elbow jump (targets 0)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -464,15 +468,15 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.03 cm, p95 3.8 cm (11.7 cm before its head was fitted: its face
-/// sites lay in its neck); the VRM rig median 0.03 cm, p95 17.6 cm (the sample has no body
-/// mesh, so its sites are estimates); dork median 9.3 cm, p95 62.2 cm (its
+/// Today: JinLOA4 median 0.03 cm, p95 3.1 cm (11.7 cm before its head was fitted: its face
+/// sites lay in its neck); the VRM rig median 0.03 cm, p95 9.5 cm (the sample has no body
+/// mesh, so its sites are estimates); dork median 3.7 cm, p95 39.8 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
 /// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 2.6 / 4.6 cm, JinLOA4 1.7 / 9.2
-/// cm, VRM 11.7 / 27.0 cm (medians ≤ 0.12 cm); dork median 1.1 / 21.7 cm, p95 42.2 /
-/// 77.0 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.9 / 3.3 cm, JinLOA4 1.6 / 5.4
+/// cm, VRM 5.6 / 12.3 cm (medians ≤ 0.05 cm); dork median 0.8 / 7.3 cm, p95 22.7 /
+/// 57.1 cm.  The floors below are those figures; long arms overshoot contacts near the
 /// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
@@ -525,16 +529,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.042;
-const SCALED_JIN_P95: f32 = 0.10;
-const SCALED_DORK_MEDIAN: f32 = 0.25;
-const SCALED_DORK_P95: f32 = 0.86;
-const SCALED_VRM_P95: f32 = 0.30;
+const SCALED_DEFAULT_P95: f32 = 0.036;
+const SCALED_JIN_P95: f32 = 0.06;
+const SCALED_DORK_MEDIAN: f32 = 0.08;
+const SCALED_DORK_P95: f32 = 0.60;
+const SCALED_VRM_P95: f32 = 0.13;
 
-const JIN_P95: f32 = 0.031;
-const DORK_MEDIAN: f32 = 0.11;
-const DORK_P95: f32 = 0.65;
-const VRM_P95: f32 = 0.185;
+const JIN_P95: f32 = 0.032;
+const DORK_MEDIAN: f32 = 0.045;
+const DORK_P95: f32 = 0.42;
+const VRM_P95: f32 = 0.10;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

@@ -892,14 +892,24 @@ impl<'a> Resolver<'a> {
                 let contact = target + hand_rot * pl;
                 let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
                 let rot = hand_rot;
+                // The solve that brings the part closest is kept: past the arm's reach,
+                // adding the error to the goal again and again sends the goal away (metres)
+                // while the hand stays where it is.
                 let correct = |best: &mut ArmPose, goal: &mut Vec3, rot: Quat, sw: f32| {
+                    let miss = |ap: &ArmPose| contact - (ap.wrist_pos + ap.hand_rot * pl);
+                    let (mut ap, mut g) = (*best, *goal);
+                    let mut kept = miss(best).length();
                     for _ in 0..3 {
-                        let err = contact - (best.wrist_pos + best.hand_rot * pl);
+                        let err = miss(&ap);
                         if err.length() < 5e-4 {
                             break;
                         }
-                        *goal += err;
-                        *best = solve_with(*goal, rot, sw);
+                        g += err;
+                        ap = solve_with(g, rot, sw);
+                        let e = miss(&ap).length();
+                        if e < kept {
+                            (kept, *best, *goal) = (e, ap, g);
+                        }
                     }
                 };
                 correct(&mut best, &mut goal, rot, best_sw);
