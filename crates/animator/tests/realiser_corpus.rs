@@ -213,7 +213,7 @@ fn contact_errors(
     tl: &Timeline,
     avatar: &avatar::Avatar,
     body: &Body,
-) -> Vec<(f32, f32, notation::target::Proximity)> {
+) -> Vec<(f32, f32, notation::target::Proximity, bool, u32)> {
     let sk = &avatar.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
@@ -221,7 +221,13 @@ fn contact_errors(
     for c in &tl.goal_report().contacts {
         tl.sample(f64::from(c.time), &mut pose);
         sk.world_transforms(&pose, &mut world);
-        out.push((c.distance(body, &world), c.gap, c.proximity));
+        out.push((
+            c.distance(body, &world),
+            c.gap,
+            c.proximity,
+            c.two_hands,
+            c.span.line,
+        ));
     }
     out
 }
@@ -295,12 +301,11 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
                 ));
             }
         }
-        for (d, gap, p) in contact_errors(&tl, avatar, &body) {
+        for (d, gap, p, two, line) in contact_errors(&tl, avatar, &body) {
             if p == notation::target::Proximity::Touch {
-                worst.push((
-                    d,
-                    s.file.file_name().unwrap().to_string_lossy().into_owned(),
-                ));
+                let file = s.file.file_name().unwrap().to_string_lossy();
+                let kind = if two { "two hands" } else { "body" };
+                worst.push((d, format!("{file}\tline {line}\t{kind}")));
             }
             match p {
                 notation::target::Proximity::Touch => touch.push(d),
