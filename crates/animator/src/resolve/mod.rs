@@ -972,6 +972,34 @@ impl<'a> Resolver<'a> {
                     // than the allowance answers that.
                     // The four best scores kept so far, kept up as candidates come.
                     let mut best4 = [f32::INFINITY; 4];
+                    // Measures the turn `rc` (`angle` from the achieved rotation) and keeps it
+                    // in `cands` unless it cannot be among the best four (then `None`):
+                    // deeper than the cap it cannot be either (a score at or over the
+                    // fourth's), so the depth search may stop there; such a turn is deeper
+                    // than the allowance, so not "out".  Its depth.
+                    let consider = |rc: Quat,
+                                    angle: f32,
+                                    best4: &mut [f32; 4],
+                                    cands: &mut Vec<(f32, Quat)>|
+                     -> Option<f32> {
+                        let cap = if best4[3].is_finite() {
+                            // (1e-5 over it: rounding cannot make a kept score.)
+                            best4[3] - 0.01 * angle + allowance + 1e-5
+                        } else {
+                            f32::INFINITY
+                        };
+                        let d = rigid_depth_capped(rc, cap);
+                        if d > cap {
+                            return None;
+                        }
+                        let sc = score(d, angle);
+                        if sc < best4[3] {
+                            best4[3] = sc;
+                            best4.sort_by(f32::total_cmp);
+                        }
+                        cands.push((sc, rc));
+                        Some(d)
+                    };
                     let mut out_found = false;
                     for (round, (steps, step, from)) in
                         [(10, 6.0, 0.0), (5, 12.0, 60.0)].into_iter().enumerate()
@@ -999,26 +1027,9 @@ impl<'a> Resolver<'a> {
                                     }
                                     continue;
                                 }
-                                // Deeper than this and it cannot be among the best four
-                                // either (a score at or over the fourth's): the depth
-                                // search may stop there, and it is not kept.  Such a
-                                // turn is deeper than the allowance, so not "out".
-                                let cap = if cands.len() >= 4 {
-                                    // (1e-5 over it: rounding cannot make a kept score.)
-                                    best4[3] - 0.01 * angle + allowance + 1e-5
-                                } else {
-                                    f32::INFINITY
-                                };
-                                let d = rigid_depth_capped(rc, cap);
-                                if d > cap {
+                                let Some(d) = consider(rc, angle, &mut best4, &mut cands) else {
                                     continue;
-                                }
-                                let sc = score(d, angle);
-                                if sc < best4[3] {
-                                    best4[3] = sc;
-                                    best4.sort_by(f32::total_cmp);
-                                }
-                                cands.push((sc, rc));
+                                };
                                 if d <= allowance {
                                     out_found = true;
                                     break;
@@ -1033,7 +1044,6 @@ impl<'a> Resolver<'a> {
                     // again, from the best single one.
                     if !out_found && SECOND_TURN {
                         if let Some(&(_, base)) = cands.first() {
-                            let mut more = Vec::new();
                             for &ax in &axes {
                                 if ax.length_squared() < 0.5 {
                                     continue;
@@ -1049,23 +1059,12 @@ impl<'a> Resolver<'a> {
                                     if 0.01 * angle >= best4[3] {
                                         continue;
                                     }
-                                    let cap = best4[3] - 0.01 * angle + allowance + 1e-5;
-                                    let d = rigid_depth_capped(rc, cap);
-                                    if d > cap {
-                                        continue;
-                                    }
-                                    let sc = score(d, angle);
-                                    if sc < best4[3] {
-                                        best4[3] = sc;
-                                        best4.sort_by(f32::total_cmp);
-                                    }
-                                    more.push((sc, rc));
-                                    if d <= allowance {
+                                    let d = consider(rc, angle, &mut best4, &mut cands);
+                                    if d.is_some_and(|d| d <= allowance) {
                                         break;
                                     }
                                 }
                             }
-                            cands.extend(more);
                             cands.sort_by(|a, b| a.0.total_cmp(&b.0));
                         }
                     }
