@@ -728,12 +728,15 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                 continue;
             }
             let line = (i + 2) as u32;
+            // Either hand's executions (a split motion's second part is the other hand's;
+            // two hands moving together start each execution at the same time).
             let mut starts: Vec<f32> = report
                 .paths
                 .iter()
-                .filter(|p| p.span.line == line && p.hand == hanim::BodySide::Right)
+                .filter(|p| p.span.line == line)
                 .map(|p| p.start)
                 .collect();
+            starts.sort_by(f32::total_cmp);
             starts.dedup_by(|x, y| (*x - *y).abs() < 1e-4);
             if starts.len() == want {
                 reps_ok += 1;
@@ -797,14 +800,15 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // tolerance; the rest are moves the body or a joint limit cut short, and
     // lr-symmetric signs whose hands meet the body differently).
     assert!(
-        s20 >= 0.88,
+        s20 >= 0.92,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );
-    assert!(c25 >= 0.9, "circles within ±25 %: {:.1} %", c25 * 100.0);
-    assert!(reps_ok > 200 && reps_bad.len() <= 3, "{reps_bad:?}");
+    assert!(c25 >= 0.92, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    // Every repetition has its executions (the target).
+    assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     assert!(
-        mirror.len() > 100 && mirrored as f32 >= 0.8 * mirror.len() as f32,
+        mirror.len() > 100 && mirrored as f32 >= 0.84 * mirror.len() as f32,
         "{} of {} lr-symmetric signs mirrored within 1 cm",
         mirrored,
         mirror.len()
