@@ -212,6 +212,8 @@ struct LocSeg {
     /// the first half of the way the hand turns about it, so that it leaves one contact
     /// before it turns about the next.
     leave: Option<Pivot>,
+    /// A hand of a pair brought together (a constellation or a reach to the other hand).
+    pair: bool,
     mode: Mode,
 }
 
@@ -296,6 +298,10 @@ struct HandCtx<'b> {
     /// The buffers of the key being checked against the memo (recycled, so that checking
     /// allocates nothing).
     key_scratch: std::cell::RefCell<ArmKey>,
+    /// The last sample solved in a touching segment: its time and where the wrist was
+    /// against where it was sent (the contact's corrections, a push out of the body).  The
+    /// segment that leaves the touch starts from there (see `solve_cartesian`).
+    held: std::cell::Cell<Option<(f32, Vec3)>>,
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
@@ -614,9 +620,19 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         let centres = self.body.skeleton.centres();
-        let target = self.wrist_at(side, t, world);
-        let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
+        let mut target = self.wrist_at(side, t, world);
+        // Leaving a touch, the wrist starts where the touch held it, not where the touch
+        // was planned (its contact corrections moved it): the difference fades over the
+        // first half of the way.  (Without it the pose jumped at the segments' boundary,
+        // and the contact was lost at the very time it was made.)
+        if let (Some(s), Some((th, off))) = (seg, ctx.held.get()) {
+            if s.leave.is_some() && th <= s.t0 + 1e-4 && th >= s.t0 - 0.05 {
+                let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
+                target += off * (w * w * (3.0 - 2.0 * w));
+            }
+        }
+        let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         // Just after a touch the hand is still at the contact: it leaves as it touched
         // (the forearm is not pushed out of the body in one step, which broke the contact
         // at the first sample and jumped).
@@ -637,11 +653,17 @@ impl<'a> Resolver<'a> {
                 ctx.last_swivel.set(*sw);
                 ctx.scan_rest.set(*rest);
                 *ctx.key_scratch.borrow_mut() = key;
+                if seg.is_some_and(|s| s.touch && s.pair) {
+                    ctx.held.set(Some((t, ap.wrist_pos - target)));
+                }
                 return (*ap, fingers);
             }
         }
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
+        if seg.is_some_and(|s| s.touch && s.pair) {
+            ctx.held.set(Some((t, ap.wrist_pos - target)));
+        }
         let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
         if let Some(old) = ctx.memo.replace(Some(memo)) {
             *ctx.key_scratch.borrow_mut() = old.0;
@@ -1624,6 +1646,7 @@ impl<'a> Resolver<'a> {
             touch,
             pivot,
             leave,
+            pair: false,
             mode,
         });
         ctx.used = true;
@@ -1776,6 +1799,7 @@ impl<'a> Resolver<'a> {
                                 touch: false,
                                 pivot: None,
                                 leave: None,
+                                pair: false,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -2042,6 +2066,11 @@ impl<'a> Resolver<'a> {
             }
             self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch, po);
             self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch, pd);
+            for side in [other, dom] {
+                if let Some(s) = self.hands[side.index()].loc.last_mut() {
+                    s.pair = true;
+                }
+            }
         } else {
             // The other hand stays; the dominant one comes to it.
             let wo = Vec3::from(world1[self.hc(other).hand.chain.wrist].translation);
@@ -2070,6 +2099,9 @@ impl<'a> Resolver<'a> {
                 touch,
                 pd,
             );
+            if let Some(s) = self.hands[dom.index()].loc.last_mut() {
+                s.pair = true;
+            }
         }
         if !sd.is_empty() && !so.is_empty() {
             self.report.contacts.push(ContactCheck {
@@ -2243,6 +2275,7 @@ fn prepare<'a>(
             return_from: std::cell::Cell::new(None),
             memo: std::cell::RefCell::new(None),
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
+            held: std::cell::Cell::new(None),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
