@@ -11,8 +11,15 @@ use std::time::{Duration, Instant};
 struct Server(Child);
 impl Drop for Server {
     fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
+        // SIGTERM first: a killed Xvfb leaves its lock file and socket behind, and a later
+        // run that picks the same display would find the socket and no server.
+        // SAFETY: signalling our own child, which has not been waited for.
+        unsafe {
+            libc::kill(self.0.id() as libc::pid_t, libc::SIGTERM);
+        }
+        if wait_with_timeout(&mut self.0, Duration::from_secs(5)).is_none() {
+            let _ = self.0.wait();
+        }
     }
 }
 
@@ -40,7 +47,15 @@ fn xvfb(offset: u32) -> Option<(Server, u32)> {
         eprintln!("SKIPPED: Xvfb is not installed (.ci/run installs it)");
         return None;
     }
-    let display = 100 + offset + (std::process::id() % 200) * 2;
+    // A display of this process's own, past any whose lock another server left (a server
+    // that was killed cannot remove it; a stale socket would make the wait below pass at
+    // once with no server behind it).
+    let mut display = 100 + offset + (std::process::id() % 200) * 3;
+    while Path::new(&format!("/tmp/.X{display}-lock")).exists()
+        || Path::new(&format!("/tmp/.X11-unix/X{display}")).exists()
+    {
+        display += 600;
+    }
     let server = Command::new("Xvfb")
         .args([
             format!(":{display}"),
