@@ -261,12 +261,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 1.8 cm, 208 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 1.7 cm, 209 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.019,
+    p95: 0.018,
     insane: Some(212),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
@@ -400,7 +400,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 208 signs fail pose sanity and 187 have an elbow jump (targets 0); the contacts reach theirs (median 0.01 cm, p95 1.8 cm)"]
+#[ignore = "open: 209 signs fail pose sanity and 188 have an elbow jump (targets 0); the contacts reach theirs (median 0.02 cm, p95 1.7 cm)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -474,14 +474,14 @@ fn contacts_on_other_avatars_do_not_regress() {
 }
 
 /// Today: JinLOA4 median 0.03 cm, p95 2.9 cm (11.7 cm before its head was fitted: its face
-/// sites lay in its neck); the VRM rig median 0.03 cm, p95 9.5 cm (the sample has no body
-/// mesh, so its sites are estimates); dork median 3.7 cm, p95 39.8 cm (its
+/// sites lay in its neck); the VRM rig median 0.03 cm, p95 9.2 cm (the sample has no body
+/// mesh, so its sites are estimates); dork median 3.6 cm, p95 38.2 cm (its
 /// shoulders are at chin height and it has no clavicles: face contacts are out of the
 /// arm's reach without bending the neck or shrugging, which the realiser does not do).
 /// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.5 / 3.3 cm, JinLOA4 1.5 / 5.4
-/// cm, VRM 5.8 / 12.3 cm (medians ≤ 0.05 cm); dork median 0.7 / 7.3 cm, p95 22.7 /
-/// 57.1 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.4 / 3.0 cm, JinLOA4 1.3 / 5.3
+/// cm, VRM 5.6 / 12.2 cm (medians ≤ 0.05 cm); dork median 0.7 / 7.3 cm, p95 22.6 /
+/// 54.2 cm.  The floors below are those figures; long arms overshoot contacts near the
 /// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
@@ -534,16 +534,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.034;
+const SCALED_DEFAULT_P95: f32 = 0.031;
 const SCALED_JIN_P95: f32 = 0.06;
 const SCALED_DORK_MEDIAN: f32 = 0.08;
-const SCALED_DORK_P95: f32 = 0.60;
+const SCALED_DORK_P95: f32 = 0.57;
 const SCALED_VRM_P95: f32 = 0.13;
 
 const JIN_P95: f32 = 0.030;
 const DORK_MEDIAN: f32 = 0.045;
-const DORK_P95: f32 = 0.42;
-const VRM_P95: f32 = 0.10;
+const DORK_P95: f32 = 0.40;
+const VRM_P95: f32 = 0.095;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

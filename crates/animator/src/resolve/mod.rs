@@ -212,8 +212,6 @@ struct LocSeg {
     /// the first half of the way the hand turns about it, so that it leaves one contact
     /// before it turns about the next.
     leave: Option<Pivot>,
-    /// A hand of a pair brought together (a constellation or a reach to the other hand).
-    pair: bool,
     mode: Mode,
 }
 
@@ -298,10 +296,12 @@ struct HandCtx<'b> {
     /// The buffers of the key being checked against the memo (recycled, so that checking
     /// allocates nothing).
     key_scratch: std::cell::RefCell<ArmKey>,
-    /// The last sample solved in a touching segment: its time and where the wrist was
-    /// against where it was sent (the contact's corrections, a push out of the body).  The
-    /// segment that leaves the touch starts from there (see `solve_cartesian`).
-    held: std::cell::Cell<Option<(f32, Vec3)>>,
+    /// The last sample solved in a touching segment: its time, where the wrist was against
+    /// where it was sent (the contact's corrections, a push out of the body) and how the
+    /// hand was turned against the rotation asked (a turn about the touching part, a wrist
+    /// limit).  The segment that leaves the touch starts from there (see
+    /// `solve_cartesian`).
+    held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
@@ -622,17 +622,20 @@ impl<'a> Resolver<'a> {
         let centres = self.body.skeleton.centres();
         let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
         let mut target = self.wrist_at(side, t, world);
-        // Leaving a touch, the wrist starts where the touch held it, not where the touch
-        // was planned (its contact corrections moved it): the difference fades over the
-        // first half of the way.  (Without it the pose jumped at the segments' boundary,
-        // and the contact was lost at the very time it was made.)
-        if let (Some(s), Some((th, off))) = (seg, ctx.held.get()) {
+        let mut hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
+        // Leaving a touch, the hand starts where and as the touch held it, not where and
+        // as the touch was planned (its contact corrections moved the wrist, a turn about
+        // the touching part turned the hand): the difference fades over the first half of
+        // the way.  (Without it the pose jumped at the segments' boundary, and the contact
+        // was lost at the very time it was made.)
+        if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
             if s.leave.is_some() && th <= s.t0 + 1e-4 && th >= s.t0 - 0.05 {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
-                target += off * (w * w * (3.0 - 2.0 * w));
+                let w = w * w * (3.0 - 2.0 * w);
+                target += off * w;
+                hand_rot = (Quat::IDENTITY.slerp(turn, w) * hand_rot).normalize();
             }
         }
-        let hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         // Just after a touch the hand is still at the contact: it leaves as it touched
         // (the forearm is not pushed out of the body in one step, which broke the contact
         // at the first sample and jumped).
@@ -653,16 +656,18 @@ impl<'a> Resolver<'a> {
                 ctx.last_swivel.set(*sw);
                 ctx.scan_rest.set(*rest);
                 *ctx.key_scratch.borrow_mut() = key;
-                if seg.is_some_and(|s| s.touch && s.pair) {
-                    ctx.held.set(Some((t, ap.wrist_pos - target)));
+                if seg.is_some_and(|s| s.touch) {
+                    let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
+                    ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
                 }
                 return (*ap, fingers);
             }
         }
         let fk = hand_fk(self.body, ctx, &fingers);
         let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
-        if seg.is_some_and(|s| s.touch && s.pair) {
-            ctx.held.set(Some((t, ap.wrist_pos - target)));
+        if seg.is_some_and(|s| s.touch) {
+            let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
+            ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
         }
         let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
         if let Some(old) = ctx.memo.replace(Some(memo)) {
@@ -1646,7 +1651,6 @@ impl<'a> Resolver<'a> {
             touch,
             pivot,
             leave,
-            pair: false,
             mode,
         });
         ctx.used = true;
@@ -1799,7 +1803,6 @@ impl<'a> Resolver<'a> {
                                 touch: false,
                                 pivot: None,
                                 leave: None,
-                                pair: false,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -2066,11 +2069,6 @@ impl<'a> Resolver<'a> {
             }
             self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch, po);
             self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch, pd);
-            for side in [other, dom] {
-                if let Some(s) = self.hands[side.index()].loc.last_mut() {
-                    s.pair = true;
-                }
-            }
         } else {
             // The other hand stays; the dominant one comes to it.
             let wo = Vec3::from(world1[self.hc(other).hand.chain.wrist].translation);
@@ -2099,9 +2097,6 @@ impl<'a> Resolver<'a> {
                 touch,
                 pd,
             );
-            if let Some(s) = self.hands[dom.index()].loc.last_mut() {
-                s.pair = true;
-            }
         }
         if !sd.is_empty() && !so.is_empty() {
             self.report.contacts.push(ContactCheck {
