@@ -1194,16 +1194,27 @@ impl<'a> Resolver<'a> {
         };
         let prev = ctx.last_swivel.get();
         let (mut best, mut best_sw, mut goal) = attempt(prev);
-        // A touching hand that had to be moved off its target starting from the previous
-        // sample's swivel: the whole range is scanned too, and the one that keeps the
-        // contact better wins (the local search can stay on a branch where the body pushes
-        // the hand away, which made the contact slip for a few frames).
-        // It must come closer by more than the elbow's jump would cost (two branches a few
-        // millimetres apart alternated, the elbow jumping 40 cm between samples).
-        if touch && prev.is_some() && (goal - target).length() > 0.02 {
+        // A touching hand whose part ended off its contact (or, without a part, whose wrist
+        // had to be moved off its target) starting from the previous sample's swivel: the
+        // whole range is scanned too, and the one that keeps the contact better wins (the
+        // local search can stay on a branch where the body pushes the hand away, which
+        // made the contact slip for a few frames).  It must come closer by more than the
+        // elbow's jump would cost (two branches a few millimetres apart alternated, the
+        // elbow jumping 40 cm between samples).  The part's distance is what counts, not
+        // the wrist goal's: the goal also moves by the contact's own corrections, and
+        // judged by it the whole-range branch won where it only looked closer.
+        let part = pivot.filter(|pv| !pv.leaving).map(|pv| match pv.joint {
+            Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
+            None => pv.offset,
+        });
+        let off = |ap: &ArmPose, goal: Vec3| match part {
+            Some(pl) => ((target + hand_rot * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length(),
+            None => (goal - target).length(),
+        };
+        if touch && prev.is_some() && off(&best, goal) > 0.02 {
             let alt = attempt(None);
             let jump = (alt.1 - best_sw).abs() * SWITCH_PER_RAD;
-            if (alt.2 - target).length() + 1e-3 + jump < (goal - target).length() {
+            if off(&alt.0, alt.2) + 1e-3 + jump < off(&best, goal) {
                 (best, best_sw, goal) = alt;
             }
         }
