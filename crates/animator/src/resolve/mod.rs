@@ -139,9 +139,6 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
-/// Whether a hand that no single turn about a touching part takes out of the body tries a
-/// second turn from the best one (see `arm_with_body`).
-const SECOND_TURN: bool = true;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1069,7 +1066,7 @@ impl<'a> Resolver<'a> {
                     // points the fingers into the body, or faces the touching part away
                     // from it, needs a turn about two): a second turn, about each axis
                     // again, from the best single one.
-                    if !out_found && SECOND_TURN {
+                    if !out_found {
                         if let Some(&(_, base)) = cands.first() {
                             for &ax in &axes {
                                 if ax.length_squared() < 0.5 {
@@ -1105,7 +1102,7 @@ impl<'a> Resolver<'a> {
                     let mut pick = (judge(&best), best, goal, rot, best_sw);
                     // Where no single turn took the hand out, the arm may need another
                     // elbow swivel to take the turn (the wrist's limits): a few are tried.
-                    let swivels: &[f32] = if out_found || !SECOND_TURN {
+                    let swivels: &[f32] = if out_found {
                         &[0.0]
                     } else {
                         &[0.0, -20.0 * DEG, 20.0 * DEG, 40.0 * DEG]
