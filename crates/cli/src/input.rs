@@ -489,18 +489,34 @@ pub(crate) fn compile_for(
     action: (usize, usize),
     body: &mut Option<Body>,
 ) -> Result<Timeline, Diagnostics> {
-    let needs_body = score
-        .libraries
-        .get(action.0)
-        .and_then(|l| l.actions.get(action.1))
-        .is_some_and(|a| a.body.has_goals());
-    if needs_body && body.is_none() {
+    if needs_body(score, action) && body.is_none() {
         *body = Some(avatar::body::body(avatar));
     }
+    compile_with(score, avatar, limits, action, body.as_ref())
+}
+
+/// Whether an action has goals (SiGML targets), which the realiser resolves on the
+/// avatar's body.
+pub(crate) fn needs_body(score: &Score, (li, ai): (usize, usize)) -> bool {
+    score
+        .libraries
+        .get(li)
+        .and_then(|l| l.actions.get(ai))
+        .is_some_and(|a| a.body.has_goals())
+}
+
+/// Compiles one action against the avatar with the body already made (when it needs one).
+pub(crate) fn compile_with(
+    score: &Score,
+    avatar: &Avatar,
+    limits: &LimitTable,
+    action: (usize, usize),
+    body: Option<&Body>,
+) -> Result<Timeline, Diagnostics> {
     let opts = CompileOptions {
         limits: Some(limits),
         action: Some(action),
-        body: body.as_ref(),
+        body,
     };
     compile(score, &avatar.skeleton, &opts)
 }

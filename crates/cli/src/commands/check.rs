@@ -61,11 +61,7 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         })
         .collect();
     // The body the realiser measures on, made once if any action needs it.
-    if body.is_none()
-        && list
-            .iter()
-            .any(|&(li, ai)| score.libraries[li].actions[ai].body.has_goals())
-    {
+    if body.is_none() && list.iter().any(|&at| needs_body(score, at)) {
         body = Some(avatar::body::body(&avatar));
     }
     let mut compiled = compile_all(score, &avatar, &limits, &list, &body);
@@ -167,14 +163,8 @@ fn compile_all(
     body: &Option<hanim::Body>,
 ) -> Vec<Compiled> {
     // The body is made beforehand when any action needs it.
-    let one = |at: (usize, usize)| {
-        let opts = animator::CompileOptions {
-            limits: Some(limits),
-            action: Some(at),
-            body: body.as_ref(),
-        };
-        Compiled::of(animator::compile(score, &avatar.skeleton, &opts))
-    };
+    let one =
+        |at: (usize, usize)| Compiled::of(compile_with(score, avatar, limits, at, body.as_ref()));
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(8);
