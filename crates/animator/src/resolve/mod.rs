@@ -648,27 +648,31 @@ impl<'a> Resolver<'a> {
         self.fill_arm_key(
             &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot,
         );
-        if let Some((k, ap, sw, rest)) = &*ctx.memo.borrow() {
-            if *k == key {
-                ctx.last_swivel.set(*sw);
-                ctx.scan_rest.set(*rest);
+        let remembered = match &*ctx.memo.borrow() {
+            Some((k, ap, sw, rest)) if *k == key => Some((*ap, *sw, *rest)),
+            _ => None,
+        };
+        let ap = match remembered {
+            Some((ap, sw, rest)) => {
+                ctx.last_swivel.set(sw);
+                ctx.scan_rest.set(rest);
                 *ctx.key_scratch.borrow_mut() = key;
-                if seg.is_some_and(|s| s.touch) {
-                    let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
-                    ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
-                }
-                return (*ap, fingers);
+                ap
             }
-        }
-        let fk = hand_fk(self.body, ctx, &fingers);
-        let ap = self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
+            None => {
+                let fk = hand_fk(self.body, ctx, &fingers);
+                let ap =
+                    self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
+                let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
+                if let Some(old) = ctx.memo.replace(Some(memo)) {
+                    *ctx.key_scratch.borrow_mut() = old.0;
+                }
+                ap
+            }
+        };
         if seg.is_some_and(|s| s.touch) {
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
-        }
-        let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
-        if let Some(old) = ctx.memo.replace(Some(memo)) {
-            *ctx.key_scratch.borrow_mut() = old.0;
         }
         (ap, fingers)
     }
@@ -735,15 +739,14 @@ impl<'a> Resolver<'a> {
             .volumes
             .posed_with(&self.vol_bounds, &body.skeleton, frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
-        // Hand points relative to the wrist (hand-local, posed fingers).
-        let locals: Vec<Vec3> = ctx
-            .points
-            .iter()
-            .map(|&(k, off)| match k {
-                Some(i) => fk[i].0 + fk[i].1 * off - wc,
-                None => off,
-            })
-            .collect();
+        // A point of the hand (rig joint or `None` for the wrist, offset from its neutral
+        // centre) relative to the wrist: hand-local, fingers posed.
+        let local = |j: Option<usize>, off: Vec3| match j {
+            Some(i) => fk[i].0 + fk[i].1 * off - wc,
+            None => off,
+        };
+        let part_of = |pv: &Pivot| local(pv.joint, pv.offset);
+        let locals: Vec<Vec3> = ctx.points.iter().map(|&(k, off)| local(k, off)).collect();
         // The ball around the hand's points (hand-local centre, radius): the volumes it
         // cannot reach are skipped for all of them.
         let ball_c = locals.iter().copied().sum::<Vec3>() / locals.len().max(1) as f32;
@@ -909,10 +912,7 @@ impl<'a> Resolver<'a> {
             let mut cur_rot = hand_rot;
             let pivot = pivot.filter(|pv| !pv.leaving || hand_depth(&best).0 > allowance + 1e-4);
             if let Some(pv) = pivot {
-                let pl = match pv.joint {
-                    Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
-                    None => pv.offset,
-                };
+                let pl = part_of(&pv);
                 let contact = target + hand_rot * pl;
                 let out = (rot_of(&frame.world[body.torso_joint]) * pv.out).normalize_or(Vec3::Z);
                 let rot = hand_rot;
@@ -1200,10 +1200,7 @@ impl<'a> Resolver<'a> {
         // elbow jumping 40 cm between samples).  The part's distance is what counts, not
         // the wrist goal's: the goal also moves by the contact's own corrections, and
         // judged by it the whole-range branch won where it only looked closer.
-        let part = pivot.filter(|pv| !pv.leaving).map(|pv| match pv.joint {
-            Some(i) => fk[i].0 + fk[i].1 * pv.offset - wc,
-            None => pv.offset,
-        });
+        let part = pivot.filter(|pv| !pv.leaving).map(|pv| part_of(&pv));
         let off = |ap: &ArmPose, goal: Vec3| match part {
             Some(pl) => ((target + hand_rot * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length(),
             None => (goal - target).length(),
