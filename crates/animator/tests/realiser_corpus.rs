@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (162; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (133; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 165;
+const TODAY_JUMPY: usize = 136;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -266,8 +266,8 @@ const TARGET: Bounds = Bounds {
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.018,
-    insane: Some(216),
+    p95: 0.0175,
+    insane: Some(186),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -325,7 +325,11 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         ELBOW_JUMP * 100.0,
         jumpy
             .iter()
-            .take(8)
+            .take(if std::env::var_os("REALISER_ALL").is_some() {
+                usize::MAX
+            } else {
+                8
+            })
             .map(|(j, f)| format!(" {f} {:.1}", j * 100.0))
             .collect::<String>()
     );
@@ -534,7 +538,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.028;
+const SCALED_DEFAULT_P95: f32 = 0.027;
 const SCALED_JIN_P95: f32 = 0.06;
 const SCALED_DORK_MEDIAN: f32 = 0.08;
 const SCALED_DORK_P95: f32 = 0.53;
@@ -703,6 +707,15 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                     let c = path.iter().copied().sum::<hanim::Vec3>() / path.len() as f32;
                     let r = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
                     circle.push(r / p.size);
+                    if std::env::var_os("REALISER_ALL").is_some() && (r / p.size - 1.0).abs() > 0.25
+                    {
+                        eprintln!(
+                            "  circle {:.2}: {} {:.2}",
+                            r / p.size,
+                            s.file.display(),
+                            p.start
+                        );
+                    }
                 }
                 _ => {}
             }

@@ -100,6 +100,38 @@ fn debug_one_sign() {
             eprintln!("{j} t={t:.3} at {:.3}", world[ji].translation);
         }
     }
+    // DEPTH=fps: each frame's deepest hand and forearm point inside the body, per hand.
+    if let Some(fps) = std::env::var("DEPTH")
+        .ok()
+        .map(|s| s.parse::<f32>().unwrap_or(30.0))
+    {
+        let sk = &avatar.skeleton;
+        let c = sk.centres();
+        for t in tl.frame_times(fps) {
+            tl.sample(t, &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            for h in &body.hands {
+                let mut points = h.collision_points();
+                for f in [0.35, 0.65, 0.9] {
+                    points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
+                }
+                let worst = points
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(j, p))| (k, j, body.penetration(&world, body.posed(&world, j, p))))
+                    .fold((0, 0, 0.0f32), |a, b| if b.2 > a.2 { b } else { a });
+                if worst.2 > 0.0 {
+                    eprintln!(
+                        "depth t={t:.3} {:?} point {} ({}) {:.4}",
+                        h.side,
+                        worst.0,
+                        sk.name(worst.1),
+                        worst.2
+                    );
+                }
+            }
+        }
+    }
     for s in tl.schedule().iter().filter(|s| s.joint.is_none()) {
         eprintln!(
             "{:.3}-{:.3} {} {:?} line {}",
@@ -166,4 +198,108 @@ fn digest_of_the_corpus() {
         n += 1;
     }
     eprintln!("digest of {n} signs: {:016x}", all.finish());
+}
+
+/// Every frame of every NGT sign on the default avatar (30 fps) checked as the corpus
+/// test's pose sanity checks the body: how many frames have a hand or forearm point
+/// deeper than allowed (0.05 cm, 0.5 cm near a touch), in how many signs, and the depth
+/// beyond the allowance summed over them; `CENSUS_LIST=1` lists each sign's worst frame.
+/// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored census --nocapture`
+#[test]
+#[ignore]
+fn census_of_body_penetration() {
+    let dir = std::env::var_os("GEBAAR_TESTDATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
+        })
+        .join("notation/sigml/performs_NGT");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("SKIPPED: no NGT corpus at {}", dir.display());
+        return;
+    };
+    let mut files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
+    files.sort();
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let sk = &avatar.skeleton;
+    let c = sk.centres();
+    let list = std::env::var_os("CENSUS_LIST").is_some();
+    let (mut frames_bad, mut signs_bad, mut excess) = ([0usize; 2], [0usize; 2], [0.0f32; 2]);
+    for f in &files {
+        let Ok(score) = notation::sigml::Sigml.parse("x", &std::fs::read_to_string(f).unwrap())
+        else {
+            continue;
+        };
+        let Ok(tl) = compile(
+            &score,
+            sk,
+            &CompileOptions {
+                limits: Some(&limits),
+                action: None,
+                body: Some(&body),
+            },
+        ) else {
+            continue;
+        };
+        let spans: Vec<(f32, f32)> = tl
+            .goal_report()
+            .contacts
+            .iter()
+            .filter(|c| c.proximity == notation::target::Proximity::Touch)
+            .map(|c| (c.time, c.until))
+            .collect();
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        let mut bad_here = [false; 2];
+        let mut worst = (0.0f32, 0.0f64, false);
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            let touching = spans
+                .iter()
+                .any(|&(a, b)| t >= f64::from(a) - 0.2 && t <= f64::from(b) + 0.05);
+            let allowance = if touching { 0.005 } else { 0.0005 };
+            let mut deepest = 0.0f32;
+            for h in &body.hands {
+                let mut points = h.collision_points();
+                for f in [0.35, 0.65, 0.9] {
+                    points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
+                }
+                for (j, p) in points {
+                    deepest = deepest.max(body.penetration(&world, body.posed(&world, j, p)));
+                }
+            }
+            if deepest > allowance {
+                let k = usize::from(touching);
+                frames_bad[k] += 1;
+                bad_here[k] = true;
+                excess[k] += deepest - allowance;
+                if deepest - allowance > worst.0 {
+                    worst = (deepest - allowance, t, touching);
+                }
+            }
+        }
+        for k in 0..2 {
+            signs_bad[k] += usize::from(bad_here[k]);
+        }
+        if list && worst.0 > 0.0 {
+            eprintln!(
+                "{}\t{:.2}\tt={:.3}{}",
+                f.file_name().unwrap().to_string_lossy(),
+                worst.0 * 100.0,
+                worst.1,
+                if worst.2 { " touch" } else { "" }
+            );
+        }
+    }
+    for (k, what) in ["away from touches", "near touches"].iter().enumerate() {
+        eprintln!(
+            "{what}: {} frames in {} signs over the allowance, {:.1} cm·frames beyond it",
+            frames_bad[k],
+            signs_bad[k],
+            excess[k] * 100.0
+        );
+    }
 }

@@ -498,6 +498,135 @@ pub fn solve_prepared(
     }
 }
 
+/// Where an arm posed with `rots` (clavicle, shoulder, elbow, wrist locals; the clavicle
+/// only when `clavicle_free`, else the base pose's) puts its joints.
+#[derive(Clone, Copy, Debug)]
+pub struct ArmPoints {
+    pub shoulder_pos: Vec3,
+    pub elbow_pos: Vec3,
+    pub wrist_pos: Vec3,
+    /// The hand's world rotation (after the wrist's own).
+    pub hand_rot: Quat,
+    /// The world rotation of the shoulder's parent frame.
+    pub shoulder_parent_rot: Quat,
+}
+
+/// Forward kinematics of the arm with the rotations `rots` (see [`ArmPoints`]).
+pub fn arm_points(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    rots: &[Quat; 4],
+    clavicle_free: bool,
+) -> ArmPoints {
+    let anchor = frame.world[rig.anchor];
+    let torso_rot = crate::resolve::rot_of(&anchor);
+    let locals = |k: usize| {
+        if k == rig.ks {
+            rots[1]
+        } else if k == rig.ke {
+            rots[2]
+        } else if k == rig.kw {
+            rots[3]
+        } else if Some(k) == rig.kc && clavicle_free {
+            rots[0]
+        } else {
+            frame.local[rig.chain[k]]
+        }
+    };
+    let mut out = ArmPoints {
+        shoulder_pos: Vec3::ZERO,
+        elbow_pos: Vec3::ZERO,
+        wrist_pos: Vec3::ZERO,
+        hand_rot: Quat::IDENTITY,
+        shoulder_parent_rot: torso_rot,
+    };
+    fk_walk(
+        rig,
+        centres,
+        &anchor,
+        torso_rot,
+        locals,
+        rig.kw,
+        |k, p, r| {
+            if k == rig.ks {
+                out.shoulder_pos = p;
+                out.shoulder_parent_rot = r;
+            }
+            if k == rig.ke {
+                out.elbow_pos = p;
+            }
+            if k == rig.kw {
+                out.wrist_pos = p;
+                out.hand_rot = r * rots[3];
+            }
+        },
+    );
+    out
+}
+
+/// An arm posed in joint space (`rots`, as for [`arm_points`]) taken out of the body: while
+/// a point of the forearm or of the hand (`hand_points`, wrist-relative in the hand's
+/// frame) is inside (`exit` gives a world point's depth and way out), the upper arm turns
+/// about the shoulder by the angle that carries the deepest point out along its way out,
+/// a few rounds.  The turn shrinks to nothing as the point comes out, so a move corrected
+/// this way stays continuous from sample to sample.  Near a touch a point may be
+/// `allowance` deep.
+#[allow(clippy::too_many_arguments)]
+pub fn keep_out(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    mut rots: [Quat; 4],
+    clavicle_free: bool,
+    limits: Option<&LimitTable>,
+    hand_points: &[Vec3],
+    allowance: f32,
+    exit: impl Fn(Vec3) -> Option<(f32, Vec3)>,
+) -> [Quat; 4] {
+    /// Taken out this far past the surface, so that rounding leaves it out.
+    const MARGIN: f32 = 0.002;
+    const ROUNDS: usize = 4;
+    for _ in 0..ROUNDS {
+        let a = arm_points(rig, frame, centres, &rots, clavicle_free);
+        let mut worst: Option<(f32, Vec3, Vec3)> = None;
+        let forearm = [0.35f32, 0.65, 0.9].map(|f| a.elbow_pos.lerp(a.wrist_pos, f));
+        let hand = hand_points.iter().map(|l| a.wrist_pos + a.hand_rot * *l);
+        for p in forearm.into_iter().chain(hand) {
+            if let Some((d, dir)) = exit(p) {
+                if d > worst.map_or(0.0, |w| w.0) {
+                    worst = Some((d, dir, p));
+                }
+            }
+        }
+        let Some((d, dir, p)) = worst.filter(|w| w.0 > allowance) else {
+            break;
+        };
+        // Out by a margin where nothing may be inside; to the allowance where it may.
+        let d = if allowance > 0.0 {
+            d - allowance
+        } else {
+            d + MARGIN
+        };
+        let r = p - a.shoulder_pos;
+        let axis = r.cross(dir);
+        let (len, sin) = (r.length(), axis.length() / r.length().max(1e-6));
+        if sin < 0.2 || len < 1e-3 {
+            break;
+        }
+        let angle = (d / (len * sin)).min(20.0 * DEG);
+        let turn = Quat::from_axis_angle(axis / axis.length(), angle);
+        let p_rot = a.shoulder_parent_rot;
+        let shoulder = (p_rot.inverse() * turn * p_rot * rots[1]).normalize();
+        let (q, _) = clamp_to(limits, rig.ids[1], shoulder);
+        if q.angle_between(rots[1]) < 1e-4 {
+            break;
+        }
+        rots[1] = q;
+    }
+    rots
+}
+
 /// The torso-frame position of a wrist target relative to the shoulder, in arm lengths
 /// (x outward, y up, z forward).
 pub fn relative(rig: &ArmRig, frame: &Frame<'_>, centres: &[Vec3], target: Vec3) -> Vec3 {

@@ -125,6 +125,8 @@ pub(crate) struct Resolved {
 
 /// Samples per second of the resolved curves during movement.
 pub const RATE: f32 = 60.0;
+/// Samples a second of moves in joint space (from and back to rest).
+const JOINT_RATE: f32 = 120.0;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -139,6 +141,8 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// How deep a touching hand may be in the body (its surface is only an estimate).
+const TOUCH_ALLOWANCE: f32 = 0.002;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -160,6 +164,8 @@ impl Anchor {
 }
 
 #[derive(Clone, Debug)]
+// A hand has a few segments: boxing the joint move's poses would buy nothing.
+#[allow(clippy::large_enum_variant)]
 enum Mode {
     /// The wrist follows the location channel; the arm is solved at each sample.
     Cartesian,
@@ -175,6 +181,8 @@ enum Mode {
         /// Back to rest: the arm stays in `to` after the segment.  Otherwise, after it the
         /// wrist follows its channel (the movements of the sign) with the arm solved.
         settle: bool,
+        /// The elbow's swivel in `to` (where the solved arm goes on from).
+        to_swivel: Option<f32>,
     },
 }
 
@@ -558,9 +566,14 @@ impl<'a> Resolver<'a> {
             via,
             to,
             settle,
+            to_swivel,
         } = &ctx.loc[gi].mode
         {
             let s = &ctx.loc[gi];
+            // The solved arm goes on from the swivel of the pose this move ends in (not from
+            // an earlier solve's).
+            ctx.last_swivel.set(*to_swivel);
+            ctx.scan_rest.set(0);
             if t > s.t1 && !settle {
                 return self.solve_cartesian(side, t, pose, world, fingers);
             }
@@ -584,11 +597,29 @@ impl<'a> Resolver<'a> {
                     via[k].slerp(to[k], e * 2.0 - 1.0).normalize()
                 }
             };
+            // Joint-space moves do not see the body: taken out of it where they pass
+            // through (the forearm through the hip on the way up, the thumb through the
+            // chest on the way down).
+            // Near a touch at either end (solved with the body, the touch's allowance
+            // kept) a touch's allowance holds, so that the contact is not lost.
+            let near_touch = if *settle {
+                gi > 0 && ctx.loc[gi - 1].touch && e < 0.25
+            } else {
+                s.touch && e > 0.75
+            };
+            let rots = self.keep_out_of_body(
+                ctx,
+                pose,
+                world,
+                &fingers,
+                [q(0), q(1), q(2), q(3)],
+                if near_touch { TOUCH_ALLOWANCE } else { 0.0 },
+            );
             let ap = ArmPose {
-                clavicle: q(0),
-                shoulder: q(1),
-                elbow: q(2),
-                wrist: q(3),
+                clavicle: rots[0],
+                shoulder: rots[1],
+                elbow: rots[2],
+                wrist: rots[3],
                 elbow_pos: Vec3::ZERO,
                 wrist_pos: Vec3::ZERO,
                 hand_rot: Quat::IDENTITY,
@@ -600,6 +631,49 @@ impl<'a> Resolver<'a> {
             return (ap, fingers);
         }
         self.solve_cartesian(side, t, pose, world, fingers)
+    }
+
+    /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
+    /// ([`ik::keep_out`]).
+    fn keep_out_of_body(
+        &self,
+        ctx: &HandCtx<'_>,
+        pose: &Pose,
+        world: &[Affine3A],
+        fingers: &[Quat],
+        rots: [Quat; 4],
+        allowance: f32,
+    ) -> [Quat; 4] {
+        let body = self.body;
+        let centres = body.skeleton.centres();
+        let vols = body
+            .volumes
+            .posed_with(&self.vol_bounds, &body.skeleton, world);
+        let fk = hand_fk(body, ctx, fingers);
+        let wc = centres[ctx.hand.chain.wrist];
+        let points: Vec<Vec3> = ctx
+            .points
+            .iter()
+            .map(|&(k, off)| match k {
+                Some(i) => fk[i].0 + fk[i].1 * off - wc,
+                None => off,
+            })
+            .collect();
+        let frame = Frame {
+            world,
+            local: &pose.rotations,
+        };
+        ik::keep_out(
+            &ctx.arm,
+            &frame,
+            centres,
+            rots,
+            ctx.clavicle_free,
+            self.limits,
+            &points,
+            allowance,
+            |p| vols.depth_and_exit(|j| rot_of(&world[j]), p),
+        )
     }
 
     /// The arm solved for the wrist channel at `t` (body avoidance, contact turns).
@@ -734,7 +808,7 @@ impl<'a> Resolver<'a> {
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
         let wc = centres[ctx.hand.chain.wrist];
-        let allowance = if touch { 0.002 } else { 0.0 };
+        let allowance = if touch { TOUCH_ALLOWANCE } else { 0.0 };
         let vols = body
             .volumes
             .posed_with(&self.vol_bounds, &body.skeleton, frame.world);
@@ -1625,11 +1699,15 @@ impl<'a> Resolver<'a> {
                 false,
                 None,
             );
+            // Solved afresh (the whole range of swivels), as the arm would be solved there
+            // with nothing before it, not from the via pose's swivel.
+            self.hc(side).last_swivel.set(None);
             let to = self.solve_at(side, t1, to_world, touch, pivot);
             Mode::Joint {
                 from,
                 via,
                 to,
+                to_swivel: self.hc(side).last_swivel.get(),
                 settle: false,
             }
         } else {
@@ -1812,6 +1890,7 @@ impl<'a> Resolver<'a> {
                                     from,
                                     via,
                                     to: [Quat::IDENTITY; 4],
+                                    to_swivel: None,
                                     settle: true,
                                 },
                             });
@@ -2398,6 +2477,19 @@ pub(crate) fn resolve(
         let n = ((g.end - g.start) * rate).ceil().max(1.0) as usize;
         for k in 0..=n {
             times.push(g.start + (g.end - g.start) * k as f32 / n as f32);
+        }
+    }
+    // Moves in joint space (up from rest, back to rest) are taken out of the body sample by
+    // sample, by turns that change fast where the raw move passes deep: sampled densely,
+    // so that the keys between samples stay out too.
+    for ctx in &r.hands {
+        for s in ctx
+            .loc
+            .iter()
+            .filter(|s| matches!(s.mode, Mode::Joint { .. }))
+        {
+            let n = ((s.t1 - s.t0) * JOINT_RATE).ceil().max(1.0) as usize;
+            times.extend((0..=n).map(|k| s.t0 + (s.t1 - s.t0) * k as f32 / n as f32));
         }
     }
     times.sort_by(f32::total_cmp);
