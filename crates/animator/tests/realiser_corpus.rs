@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (133; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (129; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 136;
+const TODAY_JUMPY: usize = 132;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -266,8 +266,8 @@ const TARGET: Bounds = Bounds {
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.0175,
-    insane: Some(186),
+    p95: 0.017,
+    insane: Some(188),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

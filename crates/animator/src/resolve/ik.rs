@@ -4,7 +4,7 @@
 //! Pure functions over the caller's world transforms; nothing is allocated.
 
 use crate::limits::LimitTable;
-use hanim::body::{Body, Hand};
+use hanim::body::{Body, Hand, PosedVolumes, Volume};
 use hanim::{Affine3A, JointId, Quat, Vec3};
 
 const DEG: f32 = std::f32::consts::PI / 180.0;
@@ -565,13 +565,74 @@ pub fn arm_points(
     out
 }
 
+/// A hand's collision points, wrist-relative in the hand's frame, with the ball around
+/// them (hand-local centre, radius) for skipping the volumes it cannot reach.
+pub struct HandPoints {
+    pub points: Vec<Vec3>,
+    pub centre: Vec3,
+    pub radius: f32,
+}
+
+impl HandPoints {
+    pub fn new(points: Vec<Vec3>) -> HandPoints {
+        let centre = points.iter().copied().sum::<Vec3>() / points.len().max(1) as f32;
+        let radius = points
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0f32, f32::max);
+        HandPoints {
+            points,
+            centre,
+            radius,
+        }
+    }
+}
+
+/// The deepest point inside the body (`vols`, whose joints turn as `world_rot` says) of
+/// an arm posed with `rots` (as for [`arm_points`]): three points along the forearm and
+/// the hand's points.  Its depth, way out and position, and the arm's points.
+#[allow(clippy::too_many_arguments)]
+pub fn deepest(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    rots: &[Quat; 4],
+    clavicle_free: bool,
+    hand: &HandPoints,
+    vols: &PosedVolumes<'_>,
+    world_rot: impl Fn(usize) -> Quat,
+) -> (Option<(f32, Vec3, Vec3)>, ArmPoints) {
+    let a = arm_points(rig, frame, centres, rots, clavicle_free);
+    let mut worst: Option<(f32, Volume, Vec3)> = None;
+    let mut consider = |reach: [bool; 3], p: Vec3| {
+        if let Some((d, v)) = vols.deepest_in(reach, p) {
+            if d > worst.map_or(0.0, |w| w.0) {
+                worst = Some((d, v, p));
+            }
+        }
+    };
+    let fc = a.elbow_pos.lerp(a.wrist_pos, 0.625);
+    let reach = vols.reach(fc, (a.wrist_pos - a.elbow_pos).length() * 0.3);
+    if reach != [false; 3] {
+        for f in [0.35f32, 0.65, 0.9] {
+            consider(reach, a.elbow_pos.lerp(a.wrist_pos, f));
+        }
+    }
+    let reach = vols.reach(a.wrist_pos + a.hand_rot * hand.centre, hand.radius);
+    if reach != [false; 3] {
+        for l in &hand.points {
+            consider(reach, a.wrist_pos + a.hand_rot * *l);
+        }
+    }
+    let worst = worst.map(|(d, v, p)| (d, vols.exit_from(v, world_rot, p), p));
+    (worst, a)
+}
+
 /// An arm posed in joint space (`rots`, as for [`arm_points`]) taken out of the body: while
-/// a point of the forearm or of the hand (`hand_points`, wrist-relative in the hand's
-/// frame) is inside (`exit` gives a world point's depth and way out), the upper arm turns
-/// about the shoulder by the angle that carries the deepest point out along its way out,
-/// a few rounds.  The turn shrinks to nothing as the point comes out, so a move corrected
-/// this way stays continuous from sample to sample.  Near a touch a point may be
-/// `allowance` deep.
+/// its deepest point ([`deepest`]) is inside, the upper arm turns about the shoulder by the
+/// angle that carries that point out along its way out, a few rounds.  The turn shrinks
+/// to nothing as the point comes out, so a move corrected this way stays continuous from
+/// sample to sample.  Near a touch a point may be `allowance` deep.
 #[allow(clippy::too_many_arguments)]
 pub fn keep_out(
     rig: &ArmRig,
@@ -580,25 +641,25 @@ pub fn keep_out(
     mut rots: [Quat; 4],
     clavicle_free: bool,
     limits: Option<&LimitTable>,
-    hand_points: &[Vec3],
+    hand: &HandPoints,
     allowance: f32,
-    exit: impl Fn(Vec3) -> Option<(f32, Vec3)>,
+    vols: &PosedVolumes<'_>,
+    world_rot: impl Fn(usize) -> Quat,
 ) -> [Quat; 4] {
     /// Taken out this far past the surface, so that rounding leaves it out.
     const MARGIN: f32 = 0.002;
     const ROUNDS: usize = 4;
     for _ in 0..ROUNDS {
-        let a = arm_points(rig, frame, centres, &rots, clavicle_free);
-        let mut worst: Option<(f32, Vec3, Vec3)> = None;
-        let forearm = [0.35f32, 0.65, 0.9].map(|f| a.elbow_pos.lerp(a.wrist_pos, f));
-        let hand = hand_points.iter().map(|l| a.wrist_pos + a.hand_rot * *l);
-        for p in forearm.into_iter().chain(hand) {
-            if let Some((d, dir)) = exit(p) {
-                if d > worst.map_or(0.0, |w| w.0) {
-                    worst = Some((d, dir, p));
-                }
-            }
-        }
+        let (worst, a) = deepest(
+            rig,
+            frame,
+            centres,
+            &rots,
+            clavicle_free,
+            hand,
+            vols,
+            &world_rot,
+        );
         let Some((d, dir, p)) = worst.filter(|w| w.0 > allowance) else {
             break;
         };

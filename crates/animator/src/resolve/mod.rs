@@ -126,7 +126,7 @@ pub(crate) struct Resolved {
 /// Samples per second of the resolved curves during movement.
 pub const RATE: f32 = 60.0;
 /// Samples a second of moves in joint space (from and back to rest).
-const JOINT_RATE: f32 = 120.0;
+const JOINT_RATE: f32 = 60.0;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -183,6 +183,8 @@ enum Mode {
         settle: bool,
         /// The elbow's swivel in `to` (where the solved arm goes on from).
         to_swivel: Option<f32>,
+        /// The move passes through the body (before it is taken out): sampled densely.
+        dense: bool,
     },
 }
 
@@ -281,6 +283,13 @@ struct HandCtx<'b> {
     /// Collision points: `(rig joint index or None for the wrist, offset from that joint's
     /// neutral centre)`.
     points: Vec<(Option<usize>, Vec3)>,
+    /// Per rig joint: the rig index of its parent when that is a rig joint too, and the
+    /// parent joint (the previous joint of the same digit, else the wrist; any joints
+    /// between them are at rest).
+    fk_links: Vec<(Option<usize>, usize)>,
+    /// No collision point is farther than this from the wrist's centre, however the
+    /// fingers turn (the lengths of the bones between them).
+    point_reach: f32,
     /// The arm's joints and everything below them, parent first (for partial FK).
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
@@ -366,15 +375,9 @@ fn governing<T>(segs: &[T], t: f32, t0: impl Fn(&T) -> f32) -> Option<usize> {
 fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
     let c = body.skeleton.centres();
     let mut out: Vec<(Vec3, Quat)> = Vec::with_capacity(ctx.rig.joints.len());
-    let wrist = ctx.hand.chain.wrist;
     for (i, &(j, _)) in ctx.rig.joints.iter().enumerate() {
-        // The parent is the previous joint of the same digit, else the wrist (any joints
-        // between them are at rest).
-        let parent = body.skeleton.parent(j).unwrap_or(wrist);
-        let (pp, pr) = match ctx.rig.joints[..i]
-            .iter()
-            .rposition(|&(pj, _)| pj == parent)
-        {
+        let (link, parent) = ctx.fk_links[i];
+        let (pp, pr) = match link {
             Some(k) => out[k],
             None => {
                 // A joint between the wrist and this one (midcarpal) stays at rest.
@@ -456,11 +459,16 @@ impl<'a> Resolver<'a> {
             Some(i) => {
                 let s = &ctx.shape[i];
                 let e = path::progress(frac(s.t0, s.t1, t), false);
-                s.from
-                    .iter()
-                    .zip(&s.to)
-                    .map(|(a, b)| a.slerp(*b, e))
-                    .collect()
+                if e >= 1.0 {
+                    // Held (most samples): no slerps.
+                    s.to.clone()
+                } else {
+                    s.from
+                        .iter()
+                        .zip(&s.to)
+                        .map(|(a, b)| a.slerp(*b, e))
+                        .collect()
+                }
             }
         };
         for p in &ctx.play {
@@ -567,6 +575,7 @@ impl<'a> Resolver<'a> {
             to,
             settle,
             to_swivel,
+            ..
         } = &ctx.loc[gi].mode
         {
             let s = &ctx.loc[gi];
@@ -590,13 +599,6 @@ impl<'a> Resolver<'a> {
             } else {
                 *from
             };
-            let q = |k: usize| {
-                if e < 0.5 {
-                    from[k].slerp(via[k], e * 2.0).normalize()
-                } else {
-                    via[k].slerp(to[k], e * 2.0 - 1.0).normalize()
-                }
-            };
             // Joint-space moves do not see the body: taken out of it where they pass
             // through (the forearm through the hip on the way up, the thumb through the
             // chest on the way down).
@@ -612,7 +614,7 @@ impl<'a> Resolver<'a> {
                 pose,
                 world,
                 &fingers,
-                [q(0), q(1), q(2), q(3)],
+                joint_blend(&from, via, to, e),
                 if near_touch { TOUCH_ALLOWANCE } else { 0.0 },
             );
             let ap = ArmPose {
@@ -633,6 +635,21 @@ impl<'a> Resolver<'a> {
         self.solve_cartesian(side, t, pose, world, fingers)
     }
 
+    /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
+    fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> ik::HandPoints {
+        let fk = hand_fk(self.body, ctx, fingers);
+        let wc = self.body.skeleton.centres()[ctx.hand.chain.wrist];
+        ik::HandPoints::new(
+            ctx.points
+                .iter()
+                .map(|&(k, off)| match k {
+                    Some(i) => fk[i].0 + fk[i].1 * off - wc,
+                    None => off,
+                })
+                .collect(),
+        )
+    }
+
     /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
     /// ([`ik::keep_out`]).
     fn keep_out_of_body(
@@ -645,35 +662,94 @@ impl<'a> Resolver<'a> {
         allowance: f32,
     ) -> [Quat; 4] {
         let body = self.body;
-        let centres = body.skeleton.centres();
         let vols = body
             .volumes
             .posed_with(&self.vol_bounds, &body.skeleton, world);
-        let fk = hand_fk(body, ctx, fingers);
-        let wc = centres[ctx.hand.chain.wrist];
-        let points: Vec<Vec3> = ctx
-            .points
-            .iter()
-            .map(|&(k, off)| match k {
-                Some(i) => fk[i].0 + fk[i].1 * off - wc,
-                None => off,
-            })
-            .collect();
         let frame = Frame {
             world,
             local: &pose.rotations,
         };
+        if self.arm_clear(ctx, &frame, &rots, &vols) {
+            return rots;
+        }
         ik::keep_out(
             &ctx.arm,
             &frame,
-            centres,
+            body.skeleton.centres(),
             rots,
             ctx.clavicle_free,
             self.limits,
-            &points,
+            &self.hand_points(ctx, fingers),
             allowance,
-            |p| vols.depth_and_exit(|j| rot_of(&world[j]), p),
+            &vols,
+            |j| rot_of(&world[j]),
         )
+    }
+
+    /// Whether an arm posed with `rots` is certainly out of the body: the balls around
+    /// its forearm and around its hand (whatever the fingers do) reach no volume.
+    fn arm_clear(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        rots: &[Quat; 4],
+        vols: &hanim::body::PosedVolumes<'_>,
+    ) -> bool {
+        let a = ik::arm_points(
+            &ctx.arm,
+            frame,
+            self.body.skeleton.centres(),
+            rots,
+            ctx.clavicle_free,
+        );
+        let forearm = (a.wrist_pos - a.elbow_pos).length();
+        vols.reach(a.wrist_pos, ctx.point_reach) == [false; 3]
+            && vols.reach(a.elbow_pos.lerp(a.wrist_pos, 0.5), forearm * 0.5) == [false; 3]
+    }
+
+    /// Whether a move in joint space over `t0..t1` (from `from` through `via` to `to`)
+    /// passes through the body anywhere, probed at the location channel's sample rate
+    /// with the body posed as at the middle of the move: such a move is sampled densely,
+    /// so that the turns that take it out ([`Self::keep_out_of_body`]) are followed.
+    fn joint_move_collides(
+        &self,
+        side: BodySide,
+        (t0, t1): (f32, f32),
+        from: &[Quat; 4],
+        via: &[Quat; 4],
+        to: &[Quat; 4],
+    ) -> bool {
+        let body = self.body;
+        let ctx = self.hc(side);
+        let (pose, world) = self.base_sample((t0 + t1) * 0.5);
+        let vols = body
+            .volumes
+            .posed_with(&self.vol_bounds, &body.skeleton, &world);
+        let frame = Frame {
+            world: &world,
+            local: &pose.rotations,
+        };
+        let n = ((t1 - t0) * RATE * 0.25).ceil().max(1.0) as usize;
+        (0..=n).any(|k| {
+            let t = t0 + (t1 - t0) * k as f32 / n as f32;
+            let e = path::progress(frac(t0, t1, t), false);
+            let rots = joint_blend(from, via, to, e);
+            if self.arm_clear(ctx, &frame, &rots, &vols) {
+                return false;
+            }
+            let points = self.hand_points(ctx, &self.shape_at(side, t));
+            let (worst, _) = ik::deepest(
+                &ctx.arm,
+                &frame,
+                body.skeleton.centres(),
+                &rots,
+                ctx.clavicle_free,
+                &points,
+                &vols,
+                |j| rot_of(&world[j]),
+            );
+            worst.is_some()
+        })
     }
 
     /// The arm solved for the wrist channel at `t` (body avoidance, contact turns).
@@ -1709,6 +1785,7 @@ impl<'a> Resolver<'a> {
                 to,
                 to_swivel: self.hc(side).last_swivel.get(),
                 settle: false,
+                dense: self.joint_move_collides(side, (t0, t1), &from, &via, &to),
             }
         } else {
             Mode::Cartesian
@@ -1872,6 +1949,13 @@ impl<'a> Resolver<'a> {
                                 false,
                                 None,
                             );
+                            let dense = self.joint_move_collides(
+                                side,
+                                (t0, t1),
+                                &from,
+                                &via,
+                                &[Quat::IDENTITY; 4],
+                            );
                             let ctx = &mut self.hands[side.index()];
                             ctx.loc.push(LocSeg {
                                 t0,
@@ -1892,6 +1976,7 @@ impl<'a> Resolver<'a> {
                                     to: [Quat::IDENTITY; 4],
                                     to_swivel: None,
                                     settle: true,
+                                    dense,
                                 },
                             });
                             ctx.used = true;
@@ -2203,6 +2288,18 @@ fn play_flex(rig: &HandRig, i: usize, amount: f32) -> Quat {
     Quat::from_axis_angle(rig.flex_axis(i), amount * handshape::KNUCKLE)
 }
 
+/// The arm's rotations at `e` (0–1) of a move in joint space from `from` through `via` to
+/// `to` (each half a slerp).
+fn joint_blend(from: &[Quat; 4], via: &[Quat; 4], to: &[Quat; 4], e: f32) -> [Quat; 4] {
+    std::array::from_fn(|k| {
+        if e < 0.5 {
+            from[k].slerp(via[k], e * 2.0).normalize()
+        } else {
+            via[k].slerp(to[k], e * 2.0 - 1.0).normalize()
+        }
+    })
+}
+
 /// Writes a hand's solved rotations into a pose.
 fn write_hand(ctx: &HandCtx<'_>, ap: &ArmPose, fingers: &[Quat], pose: &mut Pose) {
     let a = &ctx.arm;
@@ -2347,6 +2444,8 @@ fn prepare<'a>(
             paths: Vec::new(),
             shapes: Vec::new(),
             points: Vec::new(),
+            point_reach: 0.0,
+            fk_links: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
             scan_rest: std::cell::Cell::new(0),
@@ -2362,10 +2461,32 @@ fn prepare<'a>(
     for h in &mut hands {
         let root = h.arm.clavicle.unwrap_or(h.arm.shoulder);
         h.subtree = body.skeleton.subtree(root);
-        let wc = centres[h.hand.chain.wrist];
-        h.points = h
-            .hand
-            .collision_points()
+        let wrist = h.hand.chain.wrist;
+        let wc = centres[wrist];
+        h.fk_links = (0..h.rig.joints.len())
+            .map(|i| {
+                let parent = body.skeleton.parent(h.rig.joints[i].0).unwrap_or(wrist);
+                let link = h.rig.joints[..i].iter().rposition(|&(pj, _)| pj == parent);
+                (link, parent)
+            })
+            .collect();
+        let bones = |mut j: usize| {
+            let mut l = 0.0;
+            while j != wrist {
+                let Some(p) = body.skeleton.parent(j) else {
+                    break;
+                };
+                l += (centres[j] - centres[p]).length();
+                j = p;
+            }
+            l
+        };
+        let points = h.hand.collision_points();
+        h.point_reach = points
+            .iter()
+            .map(|&(j, p)| bones(j) + (p - centres[j]).length())
+            .fold(0.0, f32::max);
+        h.points = points
             .into_iter()
             .map(
                 |(j, p)| match h.rig.joints.iter().position(|&(x, _)| x == j) {
@@ -2479,14 +2600,14 @@ pub(crate) fn resolve(
             times.push(g.start + (g.end - g.start) * k as f32 / n as f32);
         }
     }
-    // Moves in joint space (up from rest, back to rest) are taken out of the body sample by
-    // sample, by turns that change fast where the raw move passes deep: sampled densely,
-    // so that the keys between samples stay out too.
+    // Moves in joint space (up from rest, back to rest) that pass through the body are taken
+    // out of it sample by sample, by turns that change fast where the raw move passes deep:
+    // sampled densely, so that the keys between samples stay out too.
     for ctx in &r.hands {
         for s in ctx
             .loc
             .iter()
-            .filter(|s| matches!(s.mode, Mode::Joint { .. }))
+            .filter(|s| matches!(s.mode, Mode::Joint { dense: true, .. }))
         {
             let n = ((s.t1 - s.t0) * JOINT_RATE).ceil().max(1.0) as usize;
             times.extend((0..=n).map(|k| s.t0 + (s.t1 - s.t0) * k as f32 / n as f32));
