@@ -227,6 +227,8 @@ fn census_of_body_penetration() {
     let c = sk.centres();
     let list = std::env::var_os("CENSUS_LIST").is_some();
     let (mut frames_bad, mut signs_bad, mut excess) = ([0usize; 2], [0usize; 2], [0.0f32; 2]);
+    // Frames and signs with an elbow over 10 cm behind its shoulder.
+    let (mut behind_frames, mut behind_signs) = (0usize, 0usize);
     for f in &files {
         let Ok(score) = notation::sigml::Sigml.parse("x", &std::fs::read_to_string(f).unwrap())
         else {
@@ -253,6 +255,7 @@ fn census_of_body_penetration() {
         let mut pose = sk.neutral_pose();
         let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
         let mut bad_here = [false; 2];
+        let mut behind_here = false;
         let mut worst = (0.0f32, 0.0f64, false);
         for t in tl.frame_times(30.0) {
             tl.sample(t, &mut pose);
@@ -262,7 +265,14 @@ fn census_of_body_penetration() {
                 .any(|&(a, b)| t >= f64::from(a) - 0.2 && t <= f64::from(b) + 0.05);
             let allowance = if touching { 0.005 } else { 0.0005 };
             let mut deepest = 0.0f32;
+            let fwd = hanim::Quat::from_mat3a(&world[body.torso_joint].matrix3) * hanim::Vec3::Z;
             for h in &body.hands {
+                let s = hanim::Vec3::from(world[h.chain.shoulder].translation);
+                let e = hanim::Vec3::from(world[h.chain.elbow].translation);
+                if (s - e).dot(fwd) > 0.10 {
+                    behind_frames += 1;
+                    behind_here = true;
+                }
                 let mut points = h.collision_points();
                 for f in [0.35, 0.65, 0.9] {
                     points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
@@ -284,6 +294,7 @@ fn census_of_body_penetration() {
         for k in 0..2 {
             signs_bad[k] += usize::from(bad_here[k]);
         }
+        behind_signs += usize::from(behind_here);
         if list && worst.0 > 0.0 {
             eprintln!(
                 "{}\t{:.2}\tt={:.3}{}",
@@ -302,4 +313,7 @@ fn census_of_body_penetration() {
             excess[k] * 100.0
         );
     }
+    eprintln!(
+        "elbow over 10 cm behind its shoulder: {behind_frames} frames in {behind_signs} signs"
+    );
 }

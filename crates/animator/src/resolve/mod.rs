@@ -141,6 +141,10 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// How far behind the shoulder (along the torso's forward axis) an elbow may go freely.
+const ELBOW_BEHIND: f32 = 0.08;
+/// The arm solve's cost of each metre an elbow is farther behind than that.
+const BEHIND_COST: f32 = 10.0;
 /// How deep a touching hand may be in the body (its surface is only an estimate).
 const TOUCH_ALLOWANCE: f32 = 0.002;
 
@@ -933,10 +937,16 @@ impl<'a> Resolver<'a> {
             }
             worst
         };
+        // An elbow far behind the shoulder (the arm wrapped behind the back to reach across
+        // the body) is no signer's: it costs by how far.
+        let s_pos = Vec3::from(frame.world[ctx.arm.shoulder].translation);
+        let fwd = rot_of(&frame.world[body.torso_joint]) * Vec3::Z;
+        let behind = |ap: &ArmPose| ((s_pos - ap.elbow_pos).dot(fwd) - ELBOW_BEHIND).max(0.0);
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
                 + ap.turn_miss * 0.5
                 + (forearm_depth(ap) * 60.0)
+                + behind(ap) * BEHIND_COST
                 + (swivel - nat).abs() * 0.08
         };
         // The arm solved for the wrist at `goal` with the hand turned to `rot`.
@@ -970,7 +980,9 @@ impl<'a> Resolver<'a> {
         // samples: the elbow jumped up to 60 cm from one frame to the next.)
         let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3) {
             let mut goal = target;
-            let bad = |ap: &ArmPose| ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0;
+            let bad = |ap: &ArmPose| {
+                ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0 || behind(ap) > 0.0
+            };
             // The relaxed swivel first: when it has no fault the previous one need not be
             // solved at all.
             let (start, mut best) = match prev {
