@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (129; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (122; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 132;
+const TODAY_JUMPY: usize = 125;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -266,7 +266,7 @@ const TARGET: Bounds = Bounds {
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.017,
+    p95: 0.0135,
     insane: Some(188),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
@@ -477,15 +477,15 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.03 cm, p95 2.9 cm (11.7 cm before its head was fitted: its face
-/// sites lay in its neck); the VRM rig median 0.03 cm, p95 9.2 cm (the sample has no body
-/// mesh, so its sites are estimates); dork median 3.6 cm, p95 38.2 cm (its
-/// shoulders are at chin height and it has no clavicles: face contacts are out of the
-/// arm's reach without bending the neck or shrugging, which the realiser does not do).
-/// With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on
-/// each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.4 / 3.0 cm, JinLOA4 1.3 / 5.3
-/// cm, VRM 5.6 / 12.2 cm (medians ≤ 0.05 cm); dork median 0.7 / 7.3 cm, p95 22.6 /
-/// 54.2 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// Today: JinLOA4 median 0.02 cm, p95 1.16 cm (the target; 11.7 cm before its head
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 3.6 cm
+/// (the sample has no body mesh, so its sites are estimates); dork median 2.2 cm, p95
+/// 24.6 cm (its shoulders are at chin height and it has no clavicles: face contacts are
+/// out of the arm's reach without bending the neck or shrugging, which the realiser does
+/// not do).  With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`),
+/// on each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.15 / 1.84 cm, JinLOA4 0.86 /
+/// 2.38 cm, VRM 2.4 / 5.5 cm (medians ≤ 0.03 cm); dork median 0.4 / 5.8 cm, p95 14.5 /
+/// 37.1 cm.  The floors below are those figures; long arms overshoot contacts near the
 /// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
@@ -538,16 +538,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.027;
-const SCALED_JIN_P95: f32 = 0.06;
-const SCALED_DORK_MEDIAN: f32 = 0.08;
-const SCALED_DORK_P95: f32 = 0.53;
-const SCALED_VRM_P95: f32 = 0.13;
+const SCALED_DEFAULT_P95: f32 = 0.02;
+const SCALED_JIN_P95: f32 = 0.026;
+const SCALED_DORK_MEDIAN: f32 = 0.062;
+const SCALED_DORK_P95: f32 = 0.39;
+const SCALED_VRM_P95: f32 = 0.06;
 
-const JIN_P95: f32 = 0.030;
-const DORK_MEDIAN: f32 = 0.045;
-const DORK_P95: f32 = 0.38;
-const VRM_P95: f32 = 0.09;
+const JIN_P95: f32 = 0.013;
+const DORK_MEDIAN: f32 = 0.024;
+const DORK_P95: f32 = 0.26;
+const VRM_P95: f32 = 0.038;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

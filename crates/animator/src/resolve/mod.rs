@@ -145,6 +145,9 @@ const SCAN_REST: u8 = 2;
 const ELBOW_BEHIND: f32 = 0.08;
 /// The arm solve's cost of each metre an elbow is farther behind than that.
 const BEHIND_COST: f32 = 10.0;
+/// A touching part farther than this from its contact, the hand out of the body, turns
+/// the hand about it for a wrist goal the arm can take.
+const REACH_TURN_MISS: f32 = 0.01;
 /// How deep a touching hand may be in the body (its surface is only an estimate).
 const TOUCH_ALLOWANCE: f32 = 0.002;
 
@@ -1312,6 +1315,41 @@ impl<'a> Resolver<'a> {
                                 eprintln!("  point {k} {:?} depth {d:.4}", ctx.points[k]);
                             }
                         }
+                    }
+                }
+                // A touching part still off its contact with the hand out of the body: the
+                // wrist goal lies where the arm cannot take it (nearer the shoulder than the
+                // arm folds to, for a fingertip on the shoulder with the fingers pointing
+                // back along the arm; or beyond its reach).  The hand turns about the part,
+                // swinging the wrist away from the shoulder or toward it, while that brings
+                // the part nearer its contact (small turns preferred).
+                let part_miss =
+                    |ap: &ArmPose| (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
+                if !pv.leaving && part_miss(&best) > REACH_TURN_MISS {
+                    let judge = |ap: &ArmPose| -> f32 {
+                        (hand_depth(ap).0 - allowance).max(0.0) + part_miss(ap)
+                    };
+                    let s = Vec3::from(frame.world[ctx.arm.shoulder].translation);
+                    let base = best.hand_rot;
+                    let w = contact - base * pl;
+                    let axis = (w - contact).cross(w - s).normalize_or_zero();
+                    if axis != Vec3::ZERO {
+                        let mut pick = (judge(&best), best, goal, cur_rot);
+                        for dir in [1.0f32, -1.0] {
+                            for k in 1..=6 {
+                                let angle = k as f32 * 10.0 * DEG;
+                                let rc =
+                                    (Quat::from_axis_angle(axis * dir, angle) * base).normalize();
+                                let mut g = contact - rc * pl;
+                                let mut ap = solve_with(g, rc, best_sw);
+                                correct(&mut ap, &mut g, rc, best_sw);
+                                let j = judge(&ap) + 0.01 * angle;
+                                if j + 5e-4 < pick.0 {
+                                    pick = (j, ap, g, rc);
+                                }
+                            }
+                        }
+                        (best, goal, cur_rot) = (pick.1, pick.2, pick.3);
                     }
                 }
             }
