@@ -1336,7 +1336,7 @@ impl<'a> Resolver<'a> {
                     if axis != Vec3::ZERO {
                         let mut pick = (judge(&best), best, goal, cur_rot);
                         for dir in [1.0f32, -1.0] {
-                            for k in 1..=6 {
+                            for k in 1..=9 {
                                 let angle = k as f32 * 10.0 * DEG;
                                 let rc =
                                     (Quat::from_axis_angle(axis * dir, angle) * base).normalize();
