@@ -478,14 +478,14 @@ fn contacts_on_other_avatars_do_not_regress() {
 }
 
 /// Today: JinLOA4 median 0.02 cm, p95 1.16 cm (the target; 11.7 cm before its head
-/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 3.6 cm
-/// (the sample has no body mesh, so its sites are estimates); dork median 2.2 cm, p95
-/// 24.6 cm (its shoulders are at chin height and it has no clavicles: face contacts are
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 3.0 cm
+/// (the sample has no body mesh, so its sites are estimates); dork median 1.8 cm, p95
+/// 23.2 cm (its shoulders are at chin height and it has no clavicles: face contacts are
 /// out of the arm's reach without bending the neck or shrugging, which the realiser does
 /// not do).  With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`),
 /// on each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.15 / 1.84 cm, JinLOA4 0.86 /
-/// 2.38 cm, VRM 2.4 / 5.5 cm (medians ≤ 0.03 cm); dork median 0.4 / 5.8 cm, p95 14.5 /
-/// 37.1 cm.  The floors below are those figures; long arms overshoot contacts near the
+/// 2.38 cm, VRM 2.3 / 5.0 cm (medians ≤ 0.03 cm); dork median 0.3 / 4.6 cm, p95 12.6 /
+/// 33.9 cm.  The floors below are those figures; long arms overshoot contacts near the
 /// body most (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
@@ -540,14 +540,14 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
 
 const SCALED_DEFAULT_P95: f32 = 0.02;
 const SCALED_JIN_P95: f32 = 0.026;
-const SCALED_DORK_MEDIAN: f32 = 0.062;
-const SCALED_DORK_P95: f32 = 0.39;
-const SCALED_VRM_P95: f32 = 0.06;
+const SCALED_DORK_MEDIAN: f32 = 0.05;
+const SCALED_DORK_P95: f32 = 0.35;
+const SCALED_VRM_P95: f32 = 0.053;
 
 const JIN_P95: f32 = 0.013;
-const DORK_MEDIAN: f32 = 0.024;
-const DORK_P95: f32 = 0.26;
-const VRM_P95: f32 = 0.038;
+const DORK_MEDIAN: f32 = 0.02;
+const DORK_P95: f32 = 0.24;
+const VRM_P95: f32 = 0.032;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())
