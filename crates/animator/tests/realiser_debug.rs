@@ -122,11 +122,12 @@ fn debug_one_sign() {
                     .fold((0, 0, 0.0f32), |a, b| if b.2 > a.2 { b } else { a });
                 if worst.2 > 0.0 {
                     eprintln!(
-                        "depth t={t:.3} {:?} point {} ({}) {:.4}",
+                        "depth t={t:.3} {:?} point {} ({}) {:.4} wrist {:.4}",
                         h.side,
                         worst.0,
                         sk.name(worst.1),
-                        worst.2
+                        worst.2,
+                        world[h.chain.wrist].translation
                     );
                 }
             }

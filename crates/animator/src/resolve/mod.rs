@@ -127,6 +127,10 @@ pub(crate) struct Resolved {
 pub const RATE: f32 = 60.0;
 /// Samples a second of moves in joint space (from and back to rest).
 const JOINT_RATE: f32 = 60.0;
+/// How long after its contact a touch still holds the hand as touching (seconds).
+const LEAVE_TOUCH: f32 = 0.04;
+/// Samples a second of the first half of a move leaving a touch.
+const LEAVE_RATE: f32 = 60.0;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -792,9 +796,10 @@ impl<'a> Resolver<'a> {
         }
         // Just after a touch the hand is still at the contact: it leaves as it touched
         // (the forearm is not pushed out of the body in one step, which broke the contact
-        // at the first sample and jumped).
-        let touch =
-            seg.is_some_and(|s| s.touch || (s.leave.is_some() && frac(s.t0, s.t1, t) < 0.25));
+        // at the first sample and jumped), for as long as a touch lasts after its
+        // contact (0.04 s; a quarter of the way before, which let the hand stay in the body
+        // by the touch's allowance well after it).
+        let touch = seg.is_some_and(|s| s.touch || (s.leave.is_some() && t - s.t0 < LEAVE_TOUCH));
         // Leaving a touch, the hand turns about the part that touched: for the first half of
         // the way, or the whole way when the segment has no contact of its own.
         let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
@@ -2661,6 +2666,14 @@ pub(crate) fn resolve(
         {
             let n = ((s.t1 - s.t0) * JOINT_RATE).ceil().max(1.0) as usize;
             times.extend((0..=n).map(|k| s.t0 + (s.t1 - s.t0) * k as f32 / n as f32));
+        }
+        // Leaving a touch the hand turns about the part that touched while it fades from
+        // how the touch held it: the poses change fast near the body, and keys far apart
+        // let the hand between them pass into it.  The first half is sampled densely.
+        for s in ctx.loc.iter().filter(|s| s.leave.is_some()) {
+            let end = s.t0 + (s.t1 - s.t0) * 0.5;
+            let n = ((end - s.t0) * LEAVE_RATE).ceil().max(1.0) as usize;
+            times.extend((0..=n).map(|k| s.t0 + (end - s.t0) * k as f32 / n as f32));
         }
     }
     times.sort_by(f32::total_cmp);
