@@ -129,8 +129,6 @@ pub const RATE: f32 = 60.0;
 const JOINT_RATE: f32 = 60.0;
 /// How long after its contact a touch still holds the hand as touching (seconds).
 const LEAVE_TOUCH: f32 = 0.04;
-/// Samples a second of the first half of a move leaving a touch.
-const LEAVE_RATE: f32 = 60.0;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -1339,19 +1337,28 @@ impl<'a> Resolver<'a> {
                     let w = contact - base * pl;
                     let axis = (w - contact).cross(w - s).normalize_or_zero();
                     if axis != Vec3::ZERO {
+                        const STEP: f32 = 10.0 * DEG;
                         let mut pick = (judge(&best), best, goal, cur_rot);
                         for dir in [1.0f32, -1.0] {
                             for k in 1..=9 {
-                                let angle = k as f32 * 10.0 * DEG;
+                                let angle = k as f32 * STEP;
                                 let rc =
                                     (Quat::from_axis_angle(axis * dir, angle) * base).normalize();
                                 let mut g = contact - rc * pl;
                                 let mut ap = solve_with(g, rc, best_sw);
                                 correct(&mut ap, &mut g, rc, best_sw);
-                                let j = judge(&ap) + 0.01 * angle;
+                                let judged = judge(&ap);
+                                let j = judged + 0.01 * angle;
                                 if j + 5e-4 < pick.0 {
                                     pick = (j, ap, g, rc);
                                 }
+                                // A larger turn costs more than it could gain.
+                                if judged < 0.01 * STEP {
+                                    break;
+                                }
+                            }
+                            if pick.0 < 0.01 * STEP {
+                                break;
                             }
                         }
                         (best, goal, cur_rot) = (pick.1, pick.2, pick.3);
@@ -2666,14 +2673,6 @@ pub(crate) fn resolve(
         {
             let n = ((s.t1 - s.t0) * JOINT_RATE).ceil().max(1.0) as usize;
             times.extend((0..=n).map(|k| s.t0 + (s.t1 - s.t0) * k as f32 / n as f32));
-        }
-        // Leaving a touch the hand turns about the part that touched while it fades from
-        // how the touch held it: the poses change fast near the body, and keys far apart
-        // let the hand between them pass into it.  The first half is sampled densely.
-        for s in ctx.loc.iter().filter(|s| s.leave.is_some()) {
-            let end = s.t0 + (s.t1 - s.t0) * 0.5;
-            let n = ((end - s.t0) * LEAVE_RATE).ceil().max(1.0) as usize;
-            times.extend((0..=n).map(|k| s.t0 + (end - s.t0) * k as f32 / n as f32));
         }
     }
     times.sort_by(f32::total_cmp);
