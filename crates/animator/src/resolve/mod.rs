@@ -738,6 +738,9 @@ impl<'a> Resolver<'a> {
             world: &world,
             local: &pose.rotations,
         };
+        // The hand's points as shaped at both ends of the move (the shapes between are
+        // blends of the two): posed once each, when an arm is first near the body.
+        let ends: std::cell::OnceCell<[ik::HandPoints; 2]> = std::cell::OnceCell::new();
         let n = ((t1 - t0) * RATE * 0.25).ceil().max(1.0) as usize;
         (0..=n).any(|k| {
             let t = t0 + (t1 - t0) * k as f32 / n as f32;
@@ -746,18 +749,21 @@ impl<'a> Resolver<'a> {
             if self.arm_clear(ctx, &frame, &rots, &vols) {
                 return false;
             }
-            let points = self.hand_points(ctx, &self.shape_at(side, t));
-            let (worst, _) = ik::deepest(
-                &ctx.arm,
-                &frame,
-                body.skeleton.centres(),
-                &rots,
-                ctx.clavicle_free,
-                &points,
-                &vols,
-                |j| rot_of(&world[j]),
-            );
-            worst.is_some()
+            let ends = ends
+                .get_or_init(|| [t0, t1].map(|te| self.hand_points(ctx, &self.shape_at(side, te))));
+            ends.iter().any(|points| {
+                let (worst, _) = ik::deepest(
+                    &ctx.arm,
+                    &frame,
+                    body.skeleton.centres(),
+                    &rots,
+                    ctx.clavicle_free,
+                    points,
+                    &vols,
+                    |j| rot_of(&world[j]),
+                );
+                worst.is_some()
+            })
         })
     }
 
