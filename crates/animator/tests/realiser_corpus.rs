@@ -184,9 +184,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (122; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (121; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 125;
+const TODAY_JUMPY: usize = 123;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -267,7 +267,7 @@ const TARGET: Bounds = Bounds {
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.0135,
-    insane: Some(188),
+    insane: Some(185),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

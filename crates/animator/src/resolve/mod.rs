@@ -954,6 +954,8 @@ impl<'a> Resolver<'a> {
         let s_pos = Vec3::from(frame.world[ctx.arm.shoulder].translation);
         let fwd = rot_of(&frame.world[body.torso_joint]) * Vec3::Z;
         let behind = |ap: &ArmPose| ((s_pos - ap.elbow_pos).dot(fwd) - ELBOW_BEHIND).max(0.0);
+        // The wrist's target in front of the shoulders (not at the back or the buttocks).
+        let in_front = (target - s_pos).dot(fwd) > 0.0;
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
                 + ap.turn_miss * 0.5
@@ -1397,6 +1399,15 @@ impl<'a> Resolver<'a> {
                     (fd, fdir, 0.0)
                 } else {
                     (hd, hdir, allowance)
+                };
+                // A hand in front of the body leaves it forward, sideways or up, never
+                // backward: the nearest way out of a point deep in the neck or at the
+                // sternum can be through the back, and the hand went behind the neck
+                // (GEDULD's circle at the sternal notch: the elbow behind the back).
+                let dir = if in_front && dir.dot(fwd) < 0.0 {
+                    (dir - fwd * dir.dot(fwd)).normalize_or(fwd)
+                } else {
+                    dir
                 };
                 if depth > allow + 1e-4 && dir.length_squared() > 0.5 {
                     goal += dir * (depth - allow + if touch { 0.0 } else { 0.008 });
