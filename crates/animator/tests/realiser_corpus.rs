@@ -7,33 +7,8 @@ use hanim::{Affine3A, Body};
 use notation::{NotationParser, Score};
 use std::path::{Path, PathBuf};
 
-fn testdata(what: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        });
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED {what}: test data folder {} is missing (set GEBAAR_TESTDATA)",
-            dir.display()
-        );
-        None
-    }
-}
-
-fn ngt_files() -> Option<Vec<PathBuf>> {
-    let dir = testdata("the NGT corpus")?.join("notation/sigml/performs_NGT");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .ok()?
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "sigml"))
-        .collect();
-    files.sort();
-    Some(files)
-}
+mod common;
+use common::{ngt_files, testdata};
 
 struct Sign {
     file: PathBuf,
@@ -120,14 +95,7 @@ fn pose_sanity(
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
     let arm = body.measures.arm_length;
-    // A touch is held from its contact until the hand's next location begins.
-    let touch_spans: Vec<(f32, f32)> = tl
-        .goal_report()
-        .contacts
-        .iter()
-        .filter(|c| c.proximity == notation::target::Proximity::Touch)
-        .map(|c| (c.time, c.until))
-        .collect();
+    let touch_spans = common::touch_spans(tl);
     for t in tl.frame_times(30.0) {
         tl.sample(t, &mut pose);
         sk.world_transforms(&pose, &mut world);
@@ -149,9 +117,7 @@ fn pose_sanity(
                 }
             }
         }
-        let touching = touch_spans
-            .iter()
-            .any(|&(a, b)| t >= f64::from(a) - 0.2 && t <= f64::from(b) + 0.05);
+        let touching = common::near_touch(&touch_spans, t);
         for h in &body.hands {
             let s = Vec3A(world[h.chain.shoulder].translation.into());
             let w = Vec3A(world[h.chain.wrist].translation.into());
@@ -162,12 +128,7 @@ fn pose_sanity(
                 ));
             }
             let allowance = if touching { 0.005 } else { 0.0005 };
-            let mut points: Vec<(usize, hanim::Vec3)> = h.collision_points();
-            let c = sk.centres();
-            for f in [0.35, 0.65, 0.9] {
-                points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
-            }
-            for (j, p) in points {
+            for (j, p) in common::hand_and_forearm_points(h, sk) {
                 let pw = body.posed(&world, j, p);
                 let d = body.penetration(&world, pw);
                 if d > allowance {

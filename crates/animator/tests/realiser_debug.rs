@@ -3,6 +3,8 @@
 use animator::{compile, CompileOptions, LimitTable};
 use notation::NotationParser;
 
+mod common;
+
 #[test]
 #[ignore]
 fn debug_one_sign() {
@@ -106,16 +108,11 @@ fn debug_one_sign() {
         .map(|s| s.parse::<f32>().unwrap_or(30.0))
     {
         let sk = &avatar.skeleton;
-        let c = sk.centres();
         for t in tl.frame_times(fps) {
             tl.sample(t, &mut pose);
             sk.world_transforms(&pose, &mut world);
             for h in &body.hands {
-                let mut points = h.collision_points();
-                for f in [0.35, 0.65, 0.9] {
-                    points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
-                }
-                let worst = points
+                let worst = common::hand_and_forearm_points(h, sk)
                     .iter()
                     .enumerate()
                     .map(|(k, &(j, p))| (k, j, body.penetration(&world, body.posed(&world, j, p))))
@@ -141,6 +138,29 @@ fn debug_one_sign() {
     }
 }
 
+/// A corpus file compiled on `avatar`, or `None` when it does not parse or compile (the
+/// corpus test counts those).
+fn compile_file(
+    f: &std::path::Path,
+    avatar: &avatar::Avatar,
+    body: &hanim::Body,
+    limits: &LimitTable,
+) -> Option<animator::Timeline> {
+    let score = notation::sigml::Sigml
+        .parse("x", &std::fs::read_to_string(f).ok()?)
+        .ok()?;
+    compile(
+        &score,
+        &avatar.skeleton,
+        &CompileOptions {
+            limits: Some(limits),
+            action: None,
+            body: Some(body),
+        },
+    )
+    .ok()
+}
+
 /// A digest of the sampled poses of every NGT sign on the default avatar (30 fps), to check
 /// that a change meant only to be faster changes no result:
 /// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored digest --nocapture`
@@ -149,18 +169,9 @@ fn debug_one_sign() {
 #[ignore]
 fn digest_of_the_corpus() {
     use std::hash::Hasher;
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        })
-        .join("notation/sigml/performs_NGT");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("SKIPPED: no NGT corpus at {}", dir.display());
+    let Some(files) = common::ngt_files() else {
         return;
     };
-    let mut files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
-    files.sort();
     let step: usize = std::env::var("STEP")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -171,19 +182,7 @@ fn digest_of_the_corpus() {
     let mut all = std::collections::hash_map::DefaultHasher::new();
     let mut n = 0;
     for f in files.iter().step_by(step.max(1)) {
-        let Ok(score) = notation::sigml::Sigml.parse("x", &std::fs::read_to_string(f).unwrap())
-        else {
-            continue;
-        };
-        let Ok(tl) = compile(
-            &score,
-            &avatar.skeleton,
-            &CompileOptions {
-                limits: Some(&limits),
-                action: None,
-                body: Some(&body),
-            },
-        ) else {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
             continue;
         };
         let mut pose = avatar.skeleton.neutral_pose();
@@ -209,50 +208,22 @@ fn digest_of_the_corpus() {
 #[test]
 #[ignore]
 fn census_of_body_penetration() {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        })
-        .join("notation/sigml/performs_NGT");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("SKIPPED: no NGT corpus at {}", dir.display());
+    let Some(files) = common::ngt_files() else {
         return;
     };
-    let mut files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
-    files.sort();
     let avatar = avatar::default_avatar::default_avatar();
     let body = avatar::body::body(&avatar);
     let limits = LimitTable::anatomical();
     let sk = &avatar.skeleton;
-    let c = sk.centres();
     let list = std::env::var_os("CENSUS_LIST").is_some();
     let (mut frames_bad, mut signs_bad, mut excess) = ([0usize; 2], [0usize; 2], [0.0f32; 2]);
     // Frames and signs with an elbow over 10 cm behind its shoulder.
     let (mut behind_frames, mut behind_signs) = (0usize, 0usize);
     for f in &files {
-        let Ok(score) = notation::sigml::Sigml.parse("x", &std::fs::read_to_string(f).unwrap())
-        else {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
             continue;
         };
-        let Ok(tl) = compile(
-            &score,
-            sk,
-            &CompileOptions {
-                limits: Some(&limits),
-                action: None,
-                body: Some(&body),
-            },
-        ) else {
-            continue;
-        };
-        let spans: Vec<(f32, f32)> = tl
-            .goal_report()
-            .contacts
-            .iter()
-            .filter(|c| c.proximity == notation::target::Proximity::Touch)
-            .map(|c| (c.time, c.until))
-            .collect();
+        let spans = common::touch_spans(&tl);
         let mut pose = sk.neutral_pose();
         let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
         let mut bad_here = [false; 2];
@@ -261,9 +232,7 @@ fn census_of_body_penetration() {
         for t in tl.frame_times(30.0) {
             tl.sample(t, &mut pose);
             sk.world_transforms(&pose, &mut world);
-            let touching = spans
-                .iter()
-                .any(|&(a, b)| t >= f64::from(a) - 0.2 && t <= f64::from(b) + 0.05);
+            let touching = common::near_touch(&spans, t);
             let allowance = if touching { 0.005 } else { 0.0005 };
             let mut deepest = 0.0f32;
             let fwd = hanim::Quat::from_mat3a(&world[body.torso_joint].matrix3) * hanim::Vec3::Z;
@@ -274,11 +243,7 @@ fn census_of_body_penetration() {
                     behind_frames += 1;
                     behind_here = true;
                 }
-                let mut points = h.collision_points();
-                for f in [0.35, 0.65, 0.9] {
-                    points.push((h.chain.elbow, c[h.chain.elbow].lerp(c[h.chain.wrist], f)));
-                }
-                for (j, p) in points {
+                for (j, p) in common::hand_and_forearm_points(h, sk) {
                     deepest = deepest.max(body.penetration(&world, body.posed(&world, j, p)));
                 }
             }

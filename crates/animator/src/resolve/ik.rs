@@ -216,7 +216,6 @@ fn fk_walk(
 #[derive(Clone, Copy, Debug)]
 pub struct Reach {
     target: Vec3,
-    torso_rot: Quat,
     up: Vec3,
     fwd: Vec3,
     out: Vec3,
@@ -347,7 +346,6 @@ pub fn prepare(
     }
     Reach {
         target,
-        torso_rot,
         up,
         fwd,
         out,
@@ -372,7 +370,6 @@ pub fn solve_prepared(
 ) -> ArmPose {
     let &Reach {
         target,
-        torso_rot,
         up,
         fwd,
         out,
@@ -383,8 +380,6 @@ pub fn solve_prepared(
         d,
         out_of_reach,
     } = reach;
-    let anchor = frame.world[rig.anchor];
-    let base_local = |k: usize| frame.local[rig.chain[k]];
     let uh = d_vec / d;
     let down = -up;
     let mut a = down - uh * down.dot(uh);
@@ -446,38 +441,17 @@ pub fn solve_prepared(
     let (q, cl) = clamp_to(limits, rig.ids[2], elbow);
     elbow = q;
     clamped |= cl;
-    // The wrist takes what is left.
-    let locals = |k: usize| {
-        if k == rig.ks {
-            shoulder
-        } else if k == rig.ke {
-            elbow
-        } else if Some(k) == rig.kc {
-            clav
-        } else {
-            base_local(k)
-        }
-    };
-    // One walk down the chain: the elbow's position, and the wrist's position and the
-    // rotation of its parent frame (the wrist's own rotation is not needed for either).
-    let (mut ep, mut wp, mut elbow_parent_rot) = (Vec3::ZERO, Vec3::ZERO, torso_rot);
-    fk_walk(
+    // The wrist takes what is left.  One walk down the chain: the elbow's position, and the
+    // wrist's position and the rotation of its parent frame (the wrist's own rotation, left
+    // at identity, is needed for neither).
+    let walked = arm_points(
         rig,
+        frame,
         centres,
-        &anchor,
-        torso_rot,
-        locals,
-        rig.kw,
-        |k, p, r| {
-            if k == rig.ke {
-                ep = p;
-            }
-            if k == rig.kw {
-                wp = p;
-                elbow_parent_rot = r;
-            }
-        },
+        &[clav, shoulder, elbow, Quat::IDENTITY],
+        true,
     );
+    let (ep, wp, elbow_parent_rot) = (walked.elbow_pos, walked.wrist_pos, walked.hand_rot);
     let mut wrist = (elbow_parent_rot.inverse() * hand_rot).normalize();
     let (q, cl) = clamp_to(limits, rig.ids[3], wrist);
     wrist = q;
