@@ -588,13 +588,13 @@ impl<'a> Resolver<'a> {
         } = &ctx.loc[gi].mode
         {
             let s = &ctx.loc[gi];
+            if t > s.t1 && !settle {
+                return self.solve_cartesian(side, t, pose, world, fingers);
+            }
             // The solved arm goes on from the swivel of the pose this move ends in (not from
             // an earlier solve's).
             ctx.last_swivel.set(*to_swivel);
             ctx.scan_rest.set(0);
-            if t > s.t1 && !settle {
-                return self.solve_cartesian(side, t, pose, world, fingers);
-            }
             let e = path::progress(frac(s.t0, s.t1, t), false);
             let from = if *settle {
                 match ctx.return_from.get() {
