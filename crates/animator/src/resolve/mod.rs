@@ -2261,9 +2261,18 @@ impl<'a> Resolver<'a> {
         }
         let (ed, eo, sd, so) = picks.unwrap();
         let g = place::pair_gap(c.proximity, arm);
-        let placed_spot = c.place.as_ref().and_then(|(at, second, prox)| {
-            place::body_place(body, &world1, at, second.as_ref(), dom).map(|s| (s, *prox))
-        });
+        let placed_spot =
+            c.place.as_ref().and_then(|(at, second, prox)| {
+                // A two-sided location with no side (HUIS: "shouldertop") is each hand's own
+                // side, so the pair meets halfway between the two: on the midline.
+                let both = (at.location.is_bilateral() && at.side.is_none() && second.is_none())
+                    .then(|| notation::target::BodyPoint {
+                        side: Some(dom.other()),
+                        ..*at
+                    });
+                let second = second.as_ref().or(both.as_ref());
+                place::body_place(body, &world1, at, second, dom).map(|s| (s, *prox))
+            });
         let placed_away = placed_spot.map(|(s, _)| s.away);
         let placed = placed_spot.map(|(s, prox)| {
             let d = place::gap(prox, s.head, arm);
