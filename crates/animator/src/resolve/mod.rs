@@ -399,6 +399,31 @@ fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
     out
 }
 
+/// A point of the hand (rig joint index or `None` for the wrist, offset from its neutral
+/// centre) relative to the wrist centre, with the fingers posed as `fk` (from [`hand_fk`]).
+fn hand_local(
+    body: &Body,
+    ctx: &HandCtx<'_>,
+    fk: &[(Vec3, Quat)],
+    j: Option<usize>,
+    off: Vec3,
+) -> Vec3 {
+    match j {
+        Some(i) => fk[i].0 + fk[i].1 * off - body.skeleton.centres()[ctx.hand.chain.wrist],
+        None => off,
+    }
+}
+
+/// The hand's collision points with the fingers posed as `fk`.
+fn hand_points_of(body: &Body, ctx: &HandCtx<'_>, fk: &[(Vec3, Quat)]) -> ik::HandPoints {
+    ik::HandPoints::new(
+        ctx.points
+            .iter()
+            .map(|&(k, off)| hand_local(body, ctx, fk, k, off))
+            .collect(),
+    )
+}
+
 /// A hand site's position relative to the wrist centre (hand-local, posed fingers) and
 /// its normal.
 fn site_local(body: &Body, ctx: &HandCtx<'_>, fk: &[(Vec3, Quat)], s: &HandSite) -> (Vec3, Vec3) {
@@ -646,17 +671,7 @@ impl<'a> Resolver<'a> {
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
     fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> ik::HandPoints {
-        let fk = hand_fk(self.body, ctx, fingers);
-        let wc = self.body.skeleton.centres()[ctx.hand.chain.wrist];
-        ik::HandPoints::new(
-            ctx.points
-                .iter()
-                .map(|&(k, off)| match k {
-                    Some(i) => fk[i].0 + fk[i].1 * off - wc,
-                    None => off,
-                })
-                .collect(),
-        )
+        hand_points_of(self.body, ctx, &hand_fk(self.body, ctx, fingers))
     }
 
     /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
@@ -899,27 +914,20 @@ impl<'a> Resolver<'a> {
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
-        let wc = centres[ctx.hand.chain.wrist];
         let allowance = if touch { TOUCH_ALLOWANCE } else { 0.0 };
         let vols = body
             .volumes
             .posed_with(&self.vol_bounds, &body.skeleton, frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
-        // A point of the hand (rig joint or `None` for the wrist, offset from its neutral
-        // centre) relative to the wrist: hand-local, fingers posed.
-        let local = |j: Option<usize>, off: Vec3| match j {
-            Some(i) => fk[i].0 + fk[i].1 * off - wc,
-            None => off,
-        };
-        let part_of = |pv: &Pivot| local(pv.joint, pv.offset);
-        let locals: Vec<Vec3> = ctx.points.iter().map(|&(k, off)| local(k, off)).collect();
-        // The ball around the hand's points (hand-local centre, radius): the volumes it
-        // cannot reach are skipped for all of them.
-        let ball_c = locals.iter().copied().sum::<Vec3>() / locals.len().max(1) as f32;
-        let ball_r = locals
-            .iter()
-            .map(|l| (*l - ball_c).length())
-            .fold(0.0f32, f32::max);
+        let part_of = |pv: &Pivot| hand_local(body, ctx, fk, pv.joint, pv.offset);
+        // The hand's points, and the ball around them (hand-local centre, radius): the
+        // volumes it cannot reach are skipped for all of them.
+        let hand_points = hand_points_of(body, ctx, fk);
+        let (locals, ball_c, ball_r) = (
+            hand_points.points.as_slice(),
+            hand_points.centre,
+            hand_points.radius,
+        );
         let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
             let mut worst = (0.0f32, Vec3::ZERO);
             let reach = vols.reach(ap.wrist_pos + ap.hand_rot * ball_c, ball_r);
@@ -928,7 +936,7 @@ impl<'a> Resolver<'a> {
             }
             // The deepest point's exit direction only.
             let mut deepest = None;
-            for l in &locals {
+            for l in locals {
                 let w = ap.wrist_pos + ap.hand_rot * *l;
                 if let Some((d, v)) = vols.deepest_in(reach, w) {
                     if d > worst.0 {
@@ -1340,10 +1348,9 @@ impl<'a> Resolver<'a> {
                     let judge = |ap: &ArmPose| -> f32 {
                         (hand_depth(ap).0 - allowance).max(0.0) + part_miss(ap)
                     };
-                    let s = Vec3::from(frame.world[ctx.arm.shoulder].translation);
                     let base = best.hand_rot;
                     let w = contact - base * pl;
-                    let axis = (w - contact).cross(w - s).normalize_or_zero();
+                    let axis = (w - contact).cross(w - s_pos).normalize_or_zero();
                     if axis != Vec3::ZERO {
                         const STEP: f32 = 10.0 * DEG;
                         let mut pick = (judge(&best), best, goal, cur_rot);
