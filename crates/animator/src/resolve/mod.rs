@@ -296,9 +296,6 @@ struct HandCtx<'b> {
     /// parent joint (the previous joint of the same digit, else the wrist; any joints
     /// between them are at rest).
     fk_links: Vec<(Option<usize>, usize)>,
-    /// No collision point is farther than this from the wrist's centre, however the
-    /// fingers turn (the lengths of the bones between them).
-    point_reach: f32,
     /// The arm's joints and everything below them, parent first (for partial FK).
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
@@ -693,9 +690,6 @@ impl<'a> Resolver<'a> {
             world,
             local: &pose.rotations,
         };
-        if self.arm_clear(ctx, &frame, &rots, &vols) {
-            return rots;
-        }
         ik::keep_out(
             &ctx.arm,
             &frame,
@@ -708,27 +702,6 @@ impl<'a> Resolver<'a> {
             &vols,
             |j| rot_of(&world[j]),
         )
-    }
-
-    /// Whether an arm posed with `rots` is certainly out of the body: the balls around
-    /// its forearm and around its hand (whatever the fingers do) reach no volume.
-    fn arm_clear(
-        &self,
-        ctx: &HandCtx<'_>,
-        frame: &Frame<'_>,
-        rots: &[Quat; 4],
-        vols: &hanim::body::PosedVolumes<'_>,
-    ) -> bool {
-        let a = ik::arm_points(
-            &ctx.arm,
-            frame,
-            self.body.skeleton.centres(),
-            rots,
-            ctx.clavicle_free,
-        );
-        let forearm = (a.wrist_pos - a.elbow_pos).length();
-        vols.reach(a.wrist_pos, ctx.point_reach) == [false; 3]
-            && vols.reach(a.elbow_pos.lerp(a.wrist_pos, 0.5), forearm * 0.5) == [false; 3]
     }
 
     /// Whether a move in joint space over `t0..t1` (from `from` through `via` to `to`)
@@ -754,18 +727,13 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         // The hand's points as shaped at both ends of the move (the shapes between are
-        // blends of the two): posed once each, when an arm is first near the body.
-        let ends: std::cell::OnceCell<[ik::HandPoints; 2]> = std::cell::OnceCell::new();
+        // blends of the two), posed once each.
+        let ends = [t0, t1].map(|te| self.hand_points(ctx, &self.shape_at(side, te)));
         let n = ((t1 - t0) * RATE * 0.25).ceil().max(1.0) as usize;
         (0..=n).any(|k| {
             let t = t0 + (t1 - t0) * k as f32 / n as f32;
             let e = path::progress(frac(t0, t1, t), false);
             let rots = joint_blend(from, via, to, e);
-            if self.arm_clear(ctx, &frame, &rots, &vols) {
-                return false;
-            }
-            let ends = ends
-                .get_or_init(|| [t0, t1].map(|te| self.hand_points(ctx, &self.shape_at(side, te))));
             ends.iter().any(|points| {
                 let (worst, _) = ik::deepest(
                     &ctx.arm,
@@ -2539,7 +2507,6 @@ fn prepare<'a>(
             paths: Vec::new(),
             shapes: Vec::new(),
             points: Vec::new(),
-            point_reach: 0.0,
             fk_links: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
@@ -2565,22 +2532,7 @@ fn prepare<'a>(
                 (link, parent)
             })
             .collect();
-        let bones = |mut j: usize| {
-            let mut l = 0.0;
-            while j != wrist {
-                let Some(p) = body.skeleton.parent(j) else {
-                    break;
-                };
-                l += (centres[j] - centres[p]).length();
-                j = p;
-            }
-            l
-        };
         let points = h.hand.collision_points();
-        h.point_reach = points
-            .iter()
-            .map(|&(j, p)| bones(j) + (p - centres[j]).length())
-            .fold(0.0, f32::max);
         h.points = points
             .into_iter()
             .map(
