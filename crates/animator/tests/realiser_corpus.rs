@@ -222,13 +222,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 1.7 cm, 214 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 1.04 cm, 177 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.0135,
-    insane: Some(185),
+    p95: 0.011,
+    insane: Some(177),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -438,16 +438,17 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.02 cm, p95 1.16 cm (the target; 11.7 cm before its head
-/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 3.0 cm
-/// (the sample has no body mesh, so its sites are estimates); dork median 1.8 cm, p95
-/// 23.2 cm (its shoulders are at chin height and it has no clavicles: face contacts are
-/// out of the arm's reach without bending the neck or shrugging, which the realiser does
-/// not do).  With the arms scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`),
-/// on each avatar.  Today (p95 at ×0.8 / ×1.2): default 1.15 / 1.84 cm, JinLOA4 0.86 /
-/// 2.38 cm, VRM 2.3 / 5.0 cm (medians ≤ 0.03 cm); dork median 0.3 / 4.6 cm, p95 12.6 /
-/// 33.9 cm.  The floors below are those figures; long arms overshoot contacts near the
-/// body most (the elbow cannot fold far enough and the body pushes the hand out).
+/// Today: JinLOA4 median 0.02 cm, p95 0.90 cm (the target; 11.7 cm before its head
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 1.80 cm
+/// (the target too; the sample has no body mesh, so its sites are estimates); dork
+/// median 1.1 cm, p95 16.4 cm (its shoulders are at chin height and it has no clavicles:
+/// face contacts are out of the arm's reach without bending the neck or shrugging, which
+/// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
+/// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
+/// default 0.93 / 1.41 cm, JinLOA4 0.63 / 1.61 cm, VRM 1.63 / 2.90 cm (medians ≤ 0.03 cm);
+/// dork median 0.3 / 4.0 cm, p95 8.6 / 25.9 cm.  The floors below are those figures; long
+/// arms overshoot contacts near the body most (the elbow cannot fold far enough and the
+/// body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -499,16 +500,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.02;
-const SCALED_JIN_P95: f32 = 0.026;
-const SCALED_DORK_MEDIAN: f32 = 0.05;
-const SCALED_DORK_P95: f32 = 0.35;
-const SCALED_VRM_P95: f32 = 0.053;
+const SCALED_DEFAULT_P95: f32 = 0.015;
+const SCALED_JIN_P95: f32 = 0.017;
+const SCALED_DORK_MEDIAN: f32 = 0.042;
+const SCALED_DORK_P95: f32 = 0.27;
+const SCALED_VRM_P95: f32 = 0.03;
 
-const JIN_P95: f32 = 0.013;
-const DORK_MEDIAN: f32 = 0.02;
-const DORK_P95: f32 = 0.24;
-const VRM_P95: f32 = 0.032;
+const JIN_P95: f32 = 0.0095;
+const DORK_MEDIAN: f32 = 0.0125;
+const DORK_P95: f32 = 0.17;
+const VRM_P95: f32 = 0.019;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())
@@ -766,7 +767,13 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     for r in reps_bad.iter().take(5) {
         eprintln!("  {r}");
     }
-    for (d, f) in mirror.iter().take(5) {
+    // The worst five; with REALISER_ALL every one over 1 cm.
+    let shown = if std::env::var_os("REALISER_ALL").is_some() {
+        mirror.len()
+    } else {
+        5
+    };
+    for (d, f) in mirror.iter().take(shown).filter(|m| m.0 > 0.01) {
         eprintln!("  mirror {:.1} cm: {f}", d * 100.0);
     }
     assert!(straight.len() > 500 && circle.len() > 100);

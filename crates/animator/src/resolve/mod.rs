@@ -192,6 +192,9 @@ enum Mode {
         settle: bool,
         /// The elbow's swivel in `to` (where the solved arm goes on from).
         to_swivel: Option<f32>,
+        /// A touch at the end: where it put the wrist against its target and how it turned
+        /// the hand against the rotation asked (see `HandCtx::held`).
+        to_held: Option<(Vec3, Quat)>,
         /// The move passes through the body (before it is taken out): sampled densely.
         dense: bool,
     },
@@ -606,12 +609,16 @@ impl<'a> Resolver<'a> {
             to,
             settle,
             to_swivel,
+            to_held,
             ..
         } = &ctx.loc[gi].mode
         {
             let s = &ctx.loc[gi];
             if t > s.t1 && !settle {
                 return self.solve_cartesian(side, t, pose, world, fingers);
+            }
+            if let Some((off, turn)) = to_held {
+                ctx.held.set(Some((s.t1, *off, *turn)));
             }
             // The solved arm goes on from the swivel of the pose this move ends in (not from
             // an earlier solve's).
@@ -1416,6 +1423,36 @@ impl<'a> Resolver<'a> {
                 (best, best_sw, goal) = alt;
             }
         }
+        // A touch that still misses: the swivel was chosen before the hand turned about its
+        // part and before the body pushed it out, so the search is started again from a few
+        // swivels across the range, and the one that lands the part nearest wins, its
+        // distance from the previous swivel costing three times what a change of branch
+        // costs elsewhere (at the cost above, more elbows jumped between frames: 100 -> 108
+        // signs).  On an avatar whose shoulders sit near its chin the first branch left a
+        // fingertip 30 cm from the lips where another lands it.
+        if touch && off(&best, goal) > 0.02 {
+            let jump = |sw: f32| prev.map_or(0.0, |p| (sw - p).abs() * 3.0 * SWITCH_PER_RAD);
+            let mut score = off(&best, goal) + jump(best_sw);
+            for k in [-1.0f32, 1.0, 2.0, 3.0] {
+                let sw = (nat + k * 30.0 * DEG).clamp(-35.0 * DEG, 120.0 * DEG);
+                // A start near the swivel found ends where it did; one whose jump alone
+                // (less the local search's reach, 24°) costs more than the miss cannot win.
+                if (sw - best_sw).abs() < 15.0 * DEG
+                    || jump(sw) - jump(prev.unwrap_or(0.0) + 24.0 * DEG) >= score
+                {
+                    continue;
+                }
+                let alt = attempt(Some(sw));
+                let s = off(&alt.0, alt.2) + jump(alt.1);
+                if s + 1e-3 < score {
+                    (best, best_sw, goal) = alt;
+                    score = s;
+                }
+                if off(&best, goal) <= 0.005 {
+                    break;
+                }
+            }
+        }
         if std::env::var_os("GEBAAR_DEBUG").is_some()
             && ((goal - target).length() > 0.03 || best.miss > 0.03)
         {
@@ -1832,11 +1869,22 @@ impl<'a> Resolver<'a> {
             // Solved afresh (the whole range of swivels), as the arm would be solved there
             // with nothing before it, not from the via pose's swivel.
             self.hc(side).last_swivel.set(None);
-            let to = self.solve_at(side, t1, to_world, touch, pivot);
+            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot);
+            let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
+            // Where the touch put the wrist and how it turned the hand, against what was
+            // asked: the segment after it starts from there (as after a solved touch).
+            let to_held = touch.then(|| {
+                let asked = self.torso_rot(world_t1) * self.orient_rel_at(side, t1);
+                (
+                    to_ap.wrist_pos - to_world,
+                    (to_ap.hand_rot * asked.conjugate()).normalize(),
+                )
+            });
             Mode::Joint {
                 from,
                 via,
                 to,
+                to_held,
                 to_swivel: self.hc(side).last_swivel.get(),
                 settle: false,
                 dense: self.joint_move_collides(side, (t0, t1), &from, &via, &to),
@@ -2029,6 +2077,7 @@ impl<'a> Resolver<'a> {
                                     via,
                                     to: [Quat::IDENTITY; 4],
                                     to_swivel: None,
+                                    to_held: None,
                                     settle: true,
                                     dense,
                                 },
