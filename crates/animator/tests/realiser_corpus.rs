@@ -228,7 +228,7 @@ const TARGET: Bounds = Bounds {
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.011,
-    insane: Some(177),
+    insane: Some(176),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

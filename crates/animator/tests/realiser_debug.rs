@@ -22,6 +22,14 @@ fn debug_one_sign() {
         }
         Err(_) => avatar::default_avatar::default_avatar(),
     };
+    // ARMS=k: the arms scaled by k, as the corpus test scales them.
+    let avatar = match std::env::var("ARMS")
+        .ok()
+        .and_then(|k| k.parse::<f32>().ok())
+    {
+        Some(k) => avatar::proportions::with_arms_scaled(&avatar, k),
+        None => avatar,
+    };
     let body = avatar::body::body(&avatar);
     let limits = LimitTable::anatomical();
     let tl = compile(

@@ -1453,6 +1453,30 @@ impl<'a> Resolver<'a> {
                 }
             }
         }
+        // A hand free of the body still in it after all that (its way out blocked by a
+        // limit, or pushed out into another part of the body): the upper arm turns about
+        // the shoulder to carry its deepest point out, as a move in joint space is kept
+        // out (the positions in the pose are then the solve's, not the turned arm's).
+        if !touch
+            && (hand_depth(&best).0 > 1e-4
+                || [0.35, 0.65, 0.9]
+                    .iter()
+                    .any(|&f| vols.depth(best.elbow_pos.lerp(best.wrist_pos, f)) > 1e-4))
+        {
+            let rots = ik::keep_out(
+                &ctx.arm,
+                frame,
+                centres,
+                [best.clavicle, best.shoulder, best.elbow, best.wrist],
+                ctx.clavicle_free,
+                self.limits,
+                &hand_points,
+                0.0,
+                &vols,
+                wrot,
+            );
+            [best.clavicle, best.shoulder, best.elbow, best.wrist] = rots;
+        }
         if std::env::var_os("GEBAAR_DEBUG").is_some()
             && ((goal - target).length() > 0.03 || best.miss > 0.03)
         {
