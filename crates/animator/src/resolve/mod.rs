@@ -143,6 +143,8 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
+const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// How far behind the shoulder (along the torso's forward axis) an elbow may go freely.
 const ELBOW_BEHIND: f32 = 0.08;
 /// The arm solve's cost of each metre an elbow is farther behind than that.
@@ -303,6 +305,10 @@ struct HandCtx<'b> {
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
     last_swivel: std::cell::Cell<Option<f32>>,
+    /// The time of the previous sample, and how far the swivel may turn from the previous
+    /// one at this sample (none: as far as the search goes).
+    last_t: std::cell::Cell<Option<f32>>,
+    max_step: std::cell::Cell<Option<f32>>,
     /// Samples to go before the next whole-range swivel scan while a fault persists (a
     /// scan that kept the branch the local search had found is not repeated at once).
     scan_rest: std::cell::Cell<u8>,
@@ -342,6 +348,7 @@ struct ArmKey {
     touch: bool,
     pivot: Option<Pivot>,
     prev: Option<f32>,
+    max_step: Option<f32>,
     scan_rest: u8,
     world: [Affine3A; 6],
     local: Vec<Quat>,
@@ -800,6 +807,12 @@ impl<'a> Resolver<'a> {
             (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
             (_, own) => own,
         });
+        ctx.max_step.set(
+            ctx.last_t
+                .get()
+                .filter(|&lt| lt != t)
+                .map(|lt| SWIVEL_RATE * (t - lt).abs()),
+        );
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
             &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot,
@@ -826,6 +839,7 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
+        ctx.max_step.set(None);
         if seg.is_some_and(|s| s.touch) {
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
@@ -864,6 +878,7 @@ impl<'a> Resolver<'a> {
         key.touch = touch;
         key.pivot = pivot;
         key.prev = ctx.last_swivel.get();
+        key.max_step = ctx.max_step.get();
         key.scan_rest = ctx.scan_rest.get();
         key.world = joints.map(|j| frame.world[j]);
         key.local.clear();
@@ -975,7 +990,7 @@ impl<'a> Resolver<'a> {
         // costing its distance from the previous one.  (Forgetting the previous swivel once
         // it was 30° from the natural one let near-equal branches alternate between
         // samples: the elbow jumped up to 60 cm from one frame to the next.)
-        let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3) {
+        let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3, Quat) {
             let mut goal = target;
             let bad = |ap: &ArmPose| {
                 ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0 || behind(ap) > 0.0
@@ -1398,10 +1413,10 @@ impl<'a> Resolver<'a> {
                     break;
                 }
             }
-            (best, best_sw, goal)
+            (best, best_sw, goal, cur_rot)
         };
         let prev = ctx.last_swivel.get();
-        let (mut best, mut best_sw, mut goal) = attempt(prev);
+        let (mut best, mut best_sw, mut goal, mut rot) = attempt(prev);
         // A touching hand whose part ended off its contact (or, without a part, whose wrist
         // had to be moved off its target) starting from the previous sample's swivel: the
         // whole range is scanned too, and the one that keeps the contact better wins (the
@@ -1420,7 +1435,7 @@ impl<'a> Resolver<'a> {
             let alt = attempt(None);
             let jump = (alt.1 - best_sw).abs() * SWITCH_PER_RAD;
             if off(&alt.0, alt.2) + 1e-3 + jump < off(&best, goal) {
-                (best, best_sw, goal) = alt;
+                (best, best_sw, goal, rot) = alt;
             }
         }
         // A touch that still misses: the swivel was chosen before the hand turned about its
@@ -1445,12 +1460,23 @@ impl<'a> Resolver<'a> {
                 let alt = attempt(Some(sw));
                 let s = off(&alt.0, alt.2) + jump(alt.1);
                 if s + 1e-3 < score {
-                    (best, best_sw, goal) = alt;
+                    (best, best_sw, goal, rot) = alt;
                     score = s;
                 }
                 if off(&best, goal) <= 0.005 {
                     break;
                 }
+            }
+        }
+        // A free hand's elbow swivels no faster than SWIVEL_RATE: a better branch found far
+        // from the previous one is gone to over several samples, not in one (elbows jumped
+        // 15 cm and more between two frames in 100 signs; 71 now).  A touching hand may
+        // change branch at once: its contact comes first (limited too, the VRM rig's
+        // contacts p95 went from 1.8 to 2.0 cm).
+        if let (Some(p), Some(m), false) = (prev, ctx.max_step.get(), touch) {
+            if (best_sw - p).abs() > m {
+                best_sw = p + (best_sw - p).clamp(-m, m);
+                best = solve_with(goal, rot, best_sw);
             }
         }
         // A hand free of the body still in it after all that (its way out blocked by a
@@ -1519,6 +1545,7 @@ impl<'a> Resolver<'a> {
                 continue;
             }
             let (ap, fingers) = self.solve_hand(ctx.side, t, pose, world);
+            ctx.last_t.set(Some(t));
             ctx.last_arm
                 .set(Some([ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]));
             write_hand(ctx, &ap, &fingers, pose);
@@ -2583,6 +2610,8 @@ fn prepare<'a>(
             fk_links: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
+            last_t: std::cell::Cell::new(None),
+            max_step: std::cell::Cell::new(None),
             scan_rest: std::cell::Cell::new(0),
             last_arm: std::cell::Cell::new(None),
             return_from: std::cell::Cell::new(None),
@@ -2760,6 +2789,7 @@ pub(crate) fn resolve(
     }
     for h in &r.hands {
         h.last_swivel.set(None);
+        h.last_t.set(None);
         h.scan_rest.set(0);
         h.last_arm.set(None);
         h.return_from.set(None);
