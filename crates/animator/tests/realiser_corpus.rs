@@ -145,9 +145,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (71; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (58; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 74;
+const TODAY_JUMPY: usize = 61;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -222,13 +222,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 1.04 cm, 177 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.94 cm, 164 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
-    p95: 0.011,
-    insane: Some(176),
+    p95: 0.01,
+    insane: Some(164),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -439,14 +439,14 @@ fn contacts_on_other_avatars_do_not_regress() {
 }
 
 /// Today: JinLOA4 median 0.02 cm, p95 0.90 cm (the target; 11.7 cm before its head
-/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 1.80 cm
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 1.91 cm
 /// (the target too; the sample has no body mesh, so its sites are estimates); dork
-/// median 1.1 cm, p95 16.4 cm (its shoulders are at chin height and it has no clavicles:
+/// median 1.1 cm, p95 16.5 cm (its shoulders are at chin height and it has no clavicles:
 /// face contacts are out of the arm's reach without bending the neck or shrugging, which
 /// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
 /// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
-/// default 0.93 / 1.41 cm, JinLOA4 0.63 / 1.61 cm, VRM 1.63 / 2.90 cm (medians ≤ 0.03 cm);
-/// dork median 0.3 / 4.0 cm, p95 8.6 / 25.9 cm.  The floors below are those figures; long
+/// default 0.79 / 1.33 cm, JinLOA4 0.65 / 1.54 cm, VRM 1.55 / 2.37 cm (medians ≤ 0.03 cm);
+/// dork median 0.3 / 4.0 cm, p95 8.8 / 24.3 cm.  The floors below are those figures; long
 /// arms overshoot contacts near the body most (the elbow cannot fold far enough and the
 /// body pushes the hand out).
 #[test]
@@ -500,16 +500,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.015;
-const SCALED_JIN_P95: f32 = 0.017;
+const SCALED_DEFAULT_P95: f32 = 0.014;
+const SCALED_JIN_P95: f32 = 0.016;
 const SCALED_DORK_MEDIAN: f32 = 0.042;
 const SCALED_DORK_P95: f32 = 0.27;
-const SCALED_VRM_P95: f32 = 0.03;
+const SCALED_VRM_P95: f32 = 0.025;
 
 const JIN_P95: f32 = 0.0095;
 const DORK_MEDIAN: f32 = 0.0125;
 const DORK_P95: f32 = 0.17;
-const VRM_P95: f32 = 0.019;
+const VRM_P95: f32 = 0.0195;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

@@ -152,6 +152,12 @@ fn clamp_to(limits: Option<&LimitTable>, id: Option<JointId>, q: Quat) -> (Quat,
     }
 }
 
+/// The twist of an elbow rotation about the forearm (what [`solve_prepared`] takes as
+/// `twist_near`).
+pub fn forearm_twist(rig: &ArmRig, elbow: Quat) -> f32 {
+    twist_angle(elbow, rig.f0)
+}
+
 /// Swing-twist decomposition: the angle of `q`'s twist about the unit `axis`.
 fn twist_angle(q: Quat, axis: Vec3) -> f32 {
     let p = Vec3::new(q.x, q.y, q.z).dot(axis);
@@ -249,7 +255,7 @@ pub fn solve(
     clavicle_free: bool,
 ) -> ArmPose {
     let reach = prepare(rig, frame, centres, target, limits, clavicle_free);
-    solve_prepared(rig, frame, centres, &reach, hand_rot, swivel, limits)
+    solve_prepared(rig, frame, centres, &reach, hand_rot, swivel, limits, None)
 }
 
 /// The swivel-independent part of [`solve`] for the wrist at `target`.
@@ -358,7 +364,9 @@ pub fn prepare(
     }
 }
 
-/// [`solve`] for a prepared wrist target.
+/// [`solve`] for a prepared wrist target; `twist_near`, the forearm's twist at the previous
+/// sample, keeps a roll past the twist range on the side the forearm came from.
+#[allow(clippy::too_many_arguments)]
 pub fn solve_prepared(
     rig: &ArmRig,
     frame: &Frame<'_>,
@@ -367,6 +375,7 @@ pub fn solve_prepared(
     hand_rot: Quat,
     swivel: f32,
     limits: Option<&LimitTable>,
+    twist_near: Option<f32>,
 ) -> ArmPose {
     let &Reach {
         target,
@@ -432,7 +441,30 @@ pub fn solve_prepared(
     // Forearm twist takes the hand's roll about the forearm.
     let elbow_world_untwisted = r_s_world * flex;
     let wrist_need = elbow_world_untwisted.inverse() * hand_rot;
-    let tw = twist_angle(wrist_need, rig.f0);
+    let mut tw = twist_angle(wrist_need, rig.f0);
+    // A roll past the forearm's twist range is taken to the bound on the side the forearm
+    // came from (the roll's angle unwrapped next to the previous twist), not to the bound
+    // nearest the wrapped angle: a roll passing ±180° flipped the forearm from one bound to
+    // the other between two samples (BANKETLETTER's forearm turned 170° in a frame, its
+    // interpolation passing beyond the limit).
+    if let Some(near) = twist_near {
+        for c in [tw - std::f32::consts::TAU, tw + std::f32::consts::TAU] {
+            if (c - near).abs() < (tw - near).abs() {
+                tw = c;
+            }
+        }
+        let bounds = limits
+            .zip(rig.ids[2])
+            .and_then(|(l, id)| l.get(id))
+            .and_then(|l| l.twist);
+        match bounds {
+            Some((lo, hi)) if rig.f0.y.abs() > 0.99 => {
+                let s = rig.f0.y.signum();
+                tw = s * (s * tw).clamp(lo, hi);
+            }
+            _ => tw = tw.clamp(-std::f32::consts::PI, std::f32::consts::PI),
+        }
+    }
     let mut elbow = (flex * Quat::from_axis_angle(rig.f0, tw)).normalize();
     let mut clamped = false;
     let (q, cl) = clamp_to(limits, rig.ids[1], shoulder);

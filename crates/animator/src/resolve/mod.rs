@@ -349,6 +349,7 @@ struct ArmKey {
     pivot: Option<Pivot>,
     prev: Option<f32>,
     max_step: Option<f32>,
+    last_elbow: Option<Quat>,
     scan_rest: u8,
     world: [Affine3A; 6],
     local: Vec<Quat>,
@@ -879,6 +880,7 @@ impl<'a> Resolver<'a> {
         key.pivot = pivot;
         key.prev = ctx.last_swivel.get();
         key.max_step = ctx.max_step.get();
+        key.last_elbow = ctx.last_arm.get().map(|a| a[2]);
         key.scan_rest = ctx.scan_rest.get();
         key.world = joints.map(|j| frame.world[j]);
         key.local.clear();
@@ -965,6 +967,12 @@ impl<'a> Resolver<'a> {
         // Most solves repeat the last wrist goal with another swivel or hand rotation: the
         // goal's swivel-independent part is prepared once.
         let prepared: std::cell::Cell<Option<ik::Reach>> = std::cell::Cell::new(None);
+        // The forearm's twist at the previous sample: a roll past its range stays on that
+        // side.
+        let twist_near = ctx
+            .last_arm
+            .get()
+            .map(|a| ik::forearm_twist(&ctx.arm, a[2]));
         let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
             let reach = match prepared.get() {
                 Some(r) if r.target() == goal => r,
@@ -981,7 +989,16 @@ impl<'a> Resolver<'a> {
                     r
                 }
             };
-            ik::solve_prepared(&ctx.arm, frame, centres, &reach, rot, sw, self.limits)
+            ik::solve_prepared(
+                &ctx.arm,
+                frame,
+                centres,
+                &reach,
+                rot,
+                sw,
+                self.limits,
+                twist_near,
+            )
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
         // An elbow moves continuously: start where the previous sample ended, a few degrees
