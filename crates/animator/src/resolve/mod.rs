@@ -308,6 +308,11 @@ struct HandCtx<'b> {
     /// The time of the previous sample, and how far the swivel may turn from the previous
     /// one at this sample (none: as far as the search goes).
     last_t: std::cell::Cell<Option<f32>>,
+    /// A solve apart from the samples (a pose a goal is planned with): the previous
+    /// sample's arm is not its neighbour.
+    apart: std::cell::Cell<bool>,
+    /// The forearm twist a solve apart stays near (the arm's where its move starts).
+    twist_from: std::cell::Cell<Option<f32>>,
     max_step: std::cell::Cell<Option<f32>>,
     /// Samples to go before the next whole-range swivel scan while a fault persists (a
     /// scan that kept the branch the local search had found is not repeated at once).
@@ -350,6 +355,8 @@ struct ArmKey {
     prev: Option<f32>,
     max_step: Option<f32>,
     last_elbow: Option<Quat>,
+    apart: bool,
+    twist_from: Option<f32>,
     scan_rest: u8,
     world: [Affine3A; 6],
     local: Vec<Quat>,
@@ -881,6 +888,8 @@ impl<'a> Resolver<'a> {
         key.prev = ctx.last_swivel.get();
         key.max_step = ctx.max_step.get();
         key.last_elbow = ctx.last_arm.get().map(|a| a[2]);
+        key.apart = ctx.apart.get();
+        key.twist_from = ctx.twist_from.get();
         key.scan_rest = ctx.scan_rest.get();
         key.world = joints.map(|j| frame.world[j]);
         key.local.clear();
@@ -969,10 +978,13 @@ impl<'a> Resolver<'a> {
         let prepared: std::cell::Cell<Option<ik::Reach>> = std::cell::Cell::new(None);
         // The forearm's twist at the previous sample: a roll past its range stays on that
         // side.
-        let twist_near = ctx
-            .last_arm
-            .get()
-            .map(|a| ik::forearm_twist(&ctx.arm, a[2]));
+        let twist_near = if ctx.apart.get() {
+            ctx.twist_from.get()
+        } else {
+            ctx.last_arm
+                .get()
+                .map(|a| ik::forearm_twist(&ctx.arm, a[2]))
+        };
         let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
             let reach = match prepared.get() {
                 Some(r) if r.target() == goal => r,
@@ -1868,7 +1880,9 @@ impl<'a> Resolver<'a> {
         };
         let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
         let fk = hand_fk(self.body, ctx, &self.shape_at(side, t));
-        self.arm_with_body(
+        // Solved apart from the samples: no forearm twist to stay near.
+        ctx.apart.set(true);
+        let ap = self.arm_with_body(
             ctx,
             &frame,
             self.body.skeleton.centres(),
@@ -1877,7 +1891,9 @@ impl<'a> Resolver<'a> {
             &fk,
             touch,
             pivot,
-        )
+        );
+        ctx.apart.set(false);
+        ap
     }
 
     /// Where the wrist passes on its way between rest (`a`) and a place (`b`): halfway up,
@@ -1927,6 +1943,10 @@ impl<'a> Resolver<'a> {
         // joints straight to the end pose swung the hands out to the sides.
         let mode = if self.hc(side).loc.is_empty() {
             let from = self.arm_locals_at(side, t0);
+            // The rise's poses keep the forearm's twist on the side it starts from.
+            let ctx = self.hc(side);
+            ctx.twist_from
+                .set(Some(ik::forearm_twist(&ctx.arm, from[2])));
             let via = self.solve_at(
                 side,
                 (t0 + t1) * 0.5,
@@ -1939,6 +1959,7 @@ impl<'a> Resolver<'a> {
             self.hc(side).last_swivel.set(None);
             let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot);
             let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
+            self.hc(side).twist_from.set(None);
             // Where the touch put the wrist and how it turned the hand, against what was
             // asked: the segment after it starts from there (as after a solved touch).
             let to_held = touch.then(|| {
@@ -2628,6 +2649,8 @@ fn prepare<'a>(
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
             last_t: std::cell::Cell::new(None),
+            apart: std::cell::Cell::new(false),
+            twist_from: std::cell::Cell::new(None),
             max_step: std::cell::Cell::new(None),
             scan_rest: std::cell::Cell::new(0),
             last_arm: std::cell::Cell::new(None),
