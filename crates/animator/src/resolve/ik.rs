@@ -442,29 +442,32 @@ pub fn solve_prepared(
     let elbow_world_untwisted = r_s_world * flex;
     let wrist_need = elbow_world_untwisted.inverse() * hand_rot;
     let mut tw = twist_angle(wrist_need, rig.f0);
-    // A roll past the forearm's twist range is taken to the bound on the side the forearm
-    // came from (the roll's angle unwrapped next to the previous twist), not to the bound
-    // nearest the wrapped angle: a roll passing ±180° flipped the forearm from one bound to
-    // the other between two samples (BANKETLETTER's forearm turned 170° in a frame, its
-    // interpolation passing beyond the limit).
+    // The roll is limited to the elbow's twist range about the forearm itself, so that
+    // the hinge angle (the forearm's direction) is kept: the limit's own clamp decomposes
+    // about the joint's +y, a few degrees off the forearm, and clamping the twist there
+    // bent the forearm too.  A roll past the range is taken to the bound on the side the
+    // forearm came from (the roll's angle unwrapped next to the previous twist), not to
+    // the bound nearest the wrapped angle: a roll passing ±180° flipped the forearm from
+    // one bound to the other between two samples (BANKETLETTER's forearm turned 170° in a
+    // frame, its interpolation passing beyond the limit).
     if let Some(near) = twist_near {
         for c in [tw - std::f32::consts::TAU, tw + std::f32::consts::TAU] {
             if (c - near).abs() < (tw - near).abs() {
                 tw = c;
             }
         }
-        let bounds = limits
-            .zip(rig.ids[2])
-            .and_then(|(l, id)| l.get(id))
-            .and_then(|l| l.twist);
-        match bounds {
-            Some((lo, hi)) if rig.f0.y.abs() > 0.99 => {
-                let s = rig.f0.y.signum();
-                tw = s * (s * tw).clamp(lo, hi);
-            }
-            _ => tw = tw.clamp(-std::f32::consts::PI, std::f32::consts::PI),
-        }
     }
+    let bounds = limits
+        .zip(rig.ids[2])
+        .and_then(|(l, id)| l.get(id))
+        .and_then(|l| l.twist);
+    tw = match bounds {
+        Some((lo, hi)) if rig.f0.y.abs() > 0.99 => {
+            let s = rig.f0.y.signum();
+            s * (s * tw).clamp(lo, hi)
+        }
+        _ => tw.clamp(-std::f32::consts::PI, std::f32::consts::PI),
+    };
     let mut elbow = (flex * Quat::from_axis_angle(rig.f0, tw)).normalize();
     let mut clamped = false;
     let (q, cl) = clamp_to(limits, rig.ids[1], shoulder);

@@ -1943,10 +1943,20 @@ impl<'a> Resolver<'a> {
         // joints straight to the end pose swung the hands out to the sides.
         let mode = if self.hc(side).loc.is_empty() {
             let from = self.arm_locals_at(side, t0);
-            // The rise's poses keep the forearm's twist on the side it starts from.
+            // The end pose first, solved afresh (the whole range of swivels), as the arm
+            // would be solved there with nothing before it.
             let ctx = self.hc(side);
-            ctx.twist_from
-                .set(Some(ik::forearm_twist(&ctx.arm, from[2])));
+            ctx.last_swivel.set(None);
+            ctx.twist_from.set(None);
+            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot);
+            let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
+            let to_swivel = self.hc(side).last_swivel.get();
+            // Then the pose halfway, its forearm twist on the end pose's side: the move
+            // turns the joints from one pose to the next, and a via pose whose twist lay at
+            // the other bound rolled the forearm 150° on the way and swung the hand through
+            // the chest (HOPEN, INDIVIDU).
+            let ctx = self.hc(side);
+            ctx.twist_from.set(Some(ik::forearm_twist(&ctx.arm, to[2])));
             let via = self.solve_at(
                 side,
                 (t0 + t1) * 0.5,
@@ -1954,12 +1964,9 @@ impl<'a> Resolver<'a> {
                 false,
                 None,
             );
-            // Solved afresh (the whole range of swivels), as the arm would be solved there
-            // with nothing before it, not from the via pose's swivel.
-            self.hc(side).last_swivel.set(None);
-            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot);
-            let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
-            self.hc(side).twist_from.set(None);
+            let ctx = self.hc(side);
+            ctx.twist_from.set(None);
+            ctx.last_swivel.set(to_swivel);
             // Where the touch put the wrist and how it turned the hand, against what was
             // asked: the segment after it starts from there (as after a solved touch).
             let to_held = touch.then(|| {
@@ -1974,7 +1981,7 @@ impl<'a> Resolver<'a> {
                 via,
                 to,
                 to_held,
-                to_swivel: self.hc(side).last_swivel.get(),
+                to_swivel,
                 settle: false,
                 dense: self.joint_move_collides(side, (t0, t1), &from, &via, &to),
             }
@@ -2133,6 +2140,11 @@ impl<'a> Resolver<'a> {
                             let wrist = self.hc(side).hand.chain.wrist;
                             let (_, world1) = self.base_sample(t1);
                             let rest_w = Vec3::from(world1[wrist].translation);
+                            // The pose halfway down keeps the forearm's twist on the side
+                            // the arm leaves from (see `push_loc`).
+                            let ctx = self.hc(side);
+                            ctx.twist_from
+                                .set(Some(ik::forearm_twist(&ctx.arm, from[2])));
                             let via = self.solve_at(
                                 side,
                                 (t0 + t1) * 0.5,
@@ -2140,6 +2152,7 @@ impl<'a> Resolver<'a> {
                                 false,
                                 None,
                             );
+                            self.hc(side).twist_from.set(None);
                             let dense = self.joint_move_collides(
                                 side,
                                 (t0, t1),
