@@ -143,6 +143,8 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// An arm joint that turns more than this between two samples gets a sample halfway.
+const SUBDIVIDE: f32 = 15.0 * DEG;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// How far behind the shoulder (along the torso's forward axis) an elbow may go freely.
@@ -336,6 +338,17 @@ struct HandCtx<'b> {
     /// limit).  The segment that leaves the touch starts from there (see
     /// `solve_cartesian`).
     held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
+}
+
+/// What a hand carries from one sample to the next.
+#[derive(Clone, Copy)]
+struct HandState {
+    last_swivel: Option<f32>,
+    last_t: Option<f32>,
+    scan_rest: u8,
+    last_arm: Option<[Quat; 4]>,
+    return_from: Option<(usize, [Quat; 4])>,
+    held: Option<(f32, Vec3, Quat)>,
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
@@ -686,6 +699,64 @@ impl<'a> Resolver<'a> {
             return (ap, fingers);
         }
         self.solve_cartesian(side, t, pose, world, fingers)
+    }
+
+    /// Whether the arms interpolated halfway between two samples' rotations (`was`, `now`:
+    /// clavicle, shoulder, elbow and wrist of each used hand in turn) put a hand or forearm
+    /// point more than 2 mm into the body at `t`.
+    fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
+        let body = self.body;
+        let (pose, world) = self.base_sample(t);
+        let vols = body
+            .volumes
+            .posed_with(&self.vol_bounds, &body.skeleton, &world);
+        let frame = Frame {
+            world: &world,
+            local: &pose.rotations,
+        };
+        self.hands
+            .iter()
+            .filter(|h| h.used)
+            .enumerate()
+            .any(|(k, ctx)| {
+                let rots: [Quat; 4] =
+                    std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
+                let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
+                let (worst, _) = ik::deepest(
+                    &ctx.arm,
+                    &frame,
+                    body.skeleton.centres(),
+                    &rots,
+                    ctx.clavicle_free,
+                    &points,
+                    &vols,
+                    |j| rot_of(&world[j]),
+                );
+                worst.is_some_and(|w| w.0 > 0.002)
+            })
+    }
+
+    /// The hands' sampling state (see [`HandCtx`]), to solve a sample out of order.
+    fn save_state(&self) -> [HandState; 2] {
+        self.hands.each_ref().map(|h| HandState {
+            last_swivel: h.last_swivel.get(),
+            last_t: h.last_t.get(),
+            scan_rest: h.scan_rest.get(),
+            last_arm: h.last_arm.get(),
+            return_from: h.return_from.get(),
+            held: h.held.get(),
+        })
+    }
+
+    fn restore_state(&self, saved: [HandState; 2]) {
+        for (h, s) in self.hands.iter().zip(saved) {
+            h.last_swivel.set(s.last_swivel);
+            h.last_t.set(s.last_t);
+            h.scan_rest.set(s.scan_rest);
+            h.last_arm.set(s.last_arm);
+            h.return_from.set(s.return_from);
+            h.held.set(s.held);
+        }
     }
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
@@ -2850,29 +2921,71 @@ pub(crate) fn resolve(
     // Each driven joint's last solved rotation and its clamped key: a joint held still
     // is not clamped again.
     let mut last: Vec<Option<(Quat, Quat)>> = vec![None; body.skeleton.len()];
+    // Where an arm joint turns far between two samples (the solution changed fast: a push
+    // out of the body or a turn about a touching part set in), a sample halfway too,
+    // solved after the later one from its state and that state restored: keys
+    // interpolated across such a turn leave the path the hand was solved on (ALWEER's
+    // fingertips 5 cm in the head halfway between two samples that were out of it).
+    let arm_joints: Vec<usize> = r
+        .hands
+        .iter()
+        .filter(|h| h.used)
+        .flat_map(|h| {
+            [
+                h.arm.clavicle.unwrap_or(h.arm.shoulder),
+                h.arm.shoulder,
+                h.arm.elbow,
+                h.arm.wrist,
+            ]
+        })
+        .collect();
+    let mut prev: Option<(f32, Vec<Quat>)> = None;
+    let mut push_keys =
+        |t: f32, pose: &Pose, keys: &mut Vec<Vec<(f32, Quat)>>, before_last: bool| {
+            for (j, d) in driven.iter().enumerate() {
+                if *d {
+                    let raw = pose.rotations[j];
+                    let q = match last[j] {
+                        Some((was, key)) if was == raw => key,
+                        _ => {
+                            let mut q = raw;
+                            if let Some(l) = limits
+                                .and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
+                            {
+                                if let Some((c, _)) = l.clamp(q) {
+                                    q = c;
+                                }
+                            }
+                            last[j] = Some((raw, q));
+                            q
+                        }
+                    };
+                    if before_last {
+                        let n = keys[j].len() - 1;
+                        keys[j].insert(n, (t, q));
+                    } else {
+                        keys[j].push((t, q));
+                    }
+                }
+            }
+        };
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
-        for (j, d) in driven.iter().enumerate() {
-            if *d {
-                let raw = pose.rotations[j];
-                let q = match last[j] {
-                    Some((was, key)) if was == raw => key,
-                    _ => {
-                        let mut q = raw;
-                        if let Some(l) = limits
-                            .and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
-                        {
-                            if let Some((c, _)) = l.clamp(q) {
-                                q = c;
-                            }
-                        }
-                        last[j] = Some((raw, q));
-                        q
-                    }
-                };
-                keys[j].push((t, q));
+        push_keys(t, &pose, &mut keys, false);
+        let now: Vec<Quat> = arm_joints.iter().map(|&j| pose.rotations[j]).collect();
+        if let Some((pt, was)) = &prev {
+            let turned = was
+                .iter()
+                .zip(&now)
+                .any(|(a, b)| a.angle_between(*b) > SUBDIVIDE);
+            if turned && t - pt > 1.5 / RATE && r.halfway_inside(0.5 * (pt + t), was, &now) {
+                let saved = r.save_state();
+                r.pose_at(0.5 * (pt + t), &mut pose, &mut world);
+                push_keys(0.5 * (pt + t), &pose, &mut keys, true);
+                r.restore_state(saved);
             }
         }
+        prev = Some((t, now));
     }
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
