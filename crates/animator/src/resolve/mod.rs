@@ -127,6 +127,9 @@ pub(crate) struct Resolved {
 pub const RATE: f32 = 60.0;
 /// Samples a second of moves in joint space (from and back to rest).
 const JOINT_RATE: f32 = 60.0;
+/// How long before its contact a hand on its way to a touch counts as touching (seconds):
+/// before that it keeps out of the body as a free hand does.
+const APPROACH_TOUCH: f32 = 0.2;
 /// How long after its contact a touch still holds the hand as touching (seconds).
 const LEAVE_TOUCH: f32 = 0.04;
 /// Greatest rotation error kept out of decimated curves (radians).
@@ -879,7 +882,9 @@ impl<'a> Resolver<'a> {
         // at the first sample and jumped), for as long as a touch lasts after its
         // contact (0.04 s; a quarter of the way before, which let the hand stay in the body
         // by the touch's allowance well after it).
-        let touch = seg.is_some_and(|s| s.touch || (s.leave.is_some() && t - s.t0 < LEAVE_TOUCH));
+        let touch = seg.is_some_and(|s| {
+            (s.touch && s.t1 - t <= APPROACH_TOUCH) || (s.leave.is_some() && t - s.t0 < LEAVE_TOUCH)
+        });
         // Leaving a touch, the hand turns about the part that touched: for the first half of
         // the way, or the whole way when the segment has no contact of its own.
         let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
