@@ -222,13 +222,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.94 cm, 94 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.94 cm, 79 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(94),
+    insane: Some(79),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

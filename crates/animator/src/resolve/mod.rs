@@ -674,9 +674,9 @@ impl<'a> Resolver<'a> {
             // Near a touch at either end (solved with the body, the touch's allowance
             // kept) a touch's allowance holds, so that the contact is not lost.
             let near_touch = if *settle {
-                gi > 0 && ctx.loc[gi - 1].touch && e < 0.25
+                gi > 0 && ctx.loc[gi - 1].touch && t - s.t0 < LEAVE_TOUCH
             } else {
-                s.touch && e > 0.75
+                s.touch && s.t1 - t <= APPROACH_TOUCH
             };
             let rots = self.keep_out_of_body(
                 ctx,
