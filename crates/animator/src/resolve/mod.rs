@@ -710,9 +710,7 @@ impl<'a> Resolver<'a> {
     fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
         let body = self.body;
         let (pose, world) = self.base_sample(t);
-        let vols = body
-            .volumes
-            .posed_with(&self.vol_bounds, &body.skeleton, &world);
+        let vols = self.volumes_in(&world);
         let frame = Frame {
             world: &world,
             local: &pose.rotations,
@@ -762,6 +760,13 @@ impl<'a> Resolver<'a> {
         }
     }
 
+    /// The body's volumes in the pose `world`.
+    fn volumes_in(&self, world: &[Affine3A]) -> hanim::body::PosedVolumes<'a> {
+        self.body
+            .volumes
+            .posed_with(&self.vol_bounds, &self.body.skeleton, world)
+    }
+
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
     fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> ik::HandPoints {
         hand_points_of(self.body, ctx, &hand_fk(self.body, ctx, fingers))
@@ -779,9 +784,7 @@ impl<'a> Resolver<'a> {
         allowance: f32,
     ) -> [Quat; 4] {
         let body = self.body;
-        let vols = body
-            .volumes
-            .posed_with(&self.vol_bounds, &body.skeleton, world);
+        let vols = self.volumes_in(world);
         let frame = Frame {
             world,
             local: &pose.rotations,
@@ -815,9 +818,7 @@ impl<'a> Resolver<'a> {
         let body = self.body;
         let ctx = self.hc(side);
         let (pose, world) = self.base_sample((t0 + t1) * 0.5);
-        let vols = body
-            .volumes
-            .posed_with(&self.vol_bounds, &body.skeleton, &world);
+        let vols = self.volumes_in(&world);
         let frame = Frame {
             world: &world,
             local: &pose.rotations,
@@ -992,9 +993,7 @@ impl<'a> Resolver<'a> {
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
         let allowance = if touch { TOUCH_ALLOWANCE } else { 0.0 };
-        let vols = body
-            .volumes
-            .posed_with(&self.vol_bounds, &body.skeleton, frame.world);
+        let vols = self.volumes_in(frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
         let part_of = |pv: &Pivot| hand_local(body, ctx, fk, pv.joint, pv.offset);
         // The hand's points, and the ball around them (hand-local centre, radius): the
@@ -2099,9 +2098,7 @@ impl<'a> Resolver<'a> {
         away: Vec3,
     ) -> f32 {
         let body = self.body;
-        let vols = body
-            .volumes
-            .posed_with(&self.vol_bounds, &body.skeleton, world);
+        let vols = self.volumes_in(world);
         let centres = body.skeleton.centres();
         let mut pts: Vec<Vec3> = Vec::new();
         for &(side, w, t) in hands {
