@@ -310,15 +310,9 @@ struct HandCtx<'b> {
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
     last_swivel: std::cell::Cell<Option<f32>>,
-    /// The time of the previous sample, and how far the swivel may turn from the previous
-    /// one at this sample (none: as far as the search goes).
+    /// The time of the previous sample (how far the swivel may turn from it depends on
+    /// how long ago it was).
     last_t: std::cell::Cell<Option<f32>>,
-    /// A solve apart from the samples (a pose a goal is planned with): the previous
-    /// sample's arm is not its neighbour.
-    apart: std::cell::Cell<bool>,
-    /// The forearm twist a solve apart stays near (the arm's where its move starts).
-    twist_from: std::cell::Cell<Option<f32>>,
-    max_step: std::cell::Cell<Option<f32>>,
     /// Samples to go before the next whole-range swivel scan while a fault persists (a
     /// scan that kept the branch the local search had found is not repeated at once).
     scan_rest: std::cell::Cell<u8>,
@@ -341,6 +335,15 @@ struct HandCtx<'b> {
     /// limit).  The segment that leaves the touch starts from there (see
     /// `solve_cartesian`).
     held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
+}
+
+/// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
+/// the previous one (none: as far as the search goes) and the forearm twist a roll past
+/// its range stays near (none: the bound nearest the roll).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Continuity {
+    max_step: Option<f32>,
+    twist_near: Option<f32>,
 }
 
 /// What a hand carries from one sample to the next.
@@ -369,10 +372,7 @@ struct ArmKey {
     touch: bool,
     pivot: Option<Pivot>,
     prev: Option<f32>,
-    max_step: Option<f32>,
-    last_elbow: Option<Quat>,
-    apart: bool,
-    twist_from: Option<f32>,
+    cont: Continuity,
     scan_rest: u8,
     world: [Affine3A; 6],
     local: Vec<Quat>,
@@ -708,7 +708,6 @@ impl<'a> Resolver<'a> {
     /// clavicle, shoulder, elbow and wrist of each used hand in turn) put a hand or forearm
     /// point more than 2 mm into the body at `t`.
     fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
-        let body = self.body;
         let (pose, world) = self.base_sample(t);
         let vols = self.volumes_in(&world);
         let frame = Frame {
@@ -723,18 +722,31 @@ impl<'a> Resolver<'a> {
                 let rots: [Quat; 4] =
                     std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
-                let (worst, _) = ik::deepest(
-                    &ctx.arm,
-                    &frame,
-                    body.skeleton.centres(),
-                    &rots,
-                    ctx.clavicle_free,
-                    &points,
-                    &vols,
-                    |j| rot_of(&world[j]),
-                );
-                worst.is_some_and(|w| w.0 > 0.002)
+                self.arm_depth(ctx, &frame, &vols, &rots, &points) > 0.002
             })
+    }
+
+    /// How deep the deepest hand or forearm point of `ctx`'s arm posed with `rots` (as for
+    /// [`ik::arm_points`]) is in the body (0 when it is out).
+    fn arm_depth(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        vols: &hanim::body::PosedVolumes<'_>,
+        rots: &[Quat; 4],
+        points: &ik::HandPoints,
+    ) -> f32 {
+        let (worst, _) = ik::deepest(
+            &ctx.arm,
+            frame,
+            self.body.skeleton.centres(),
+            rots,
+            ctx.clavicle_free,
+            points,
+            vols,
+            |j| rot_of(&frame.world[j]),
+        );
+        worst.map_or(0.0, |w| w.0)
     }
 
     /// The hands' sampling state (see [`HandCtx`]), to solve a sample out of order.
@@ -815,7 +827,6 @@ impl<'a> Resolver<'a> {
         via: &[Quat; 4],
         to: &[Quat; 4],
     ) -> bool {
-        let body = self.body;
         let ctx = self.hc(side);
         let (pose, world) = self.base_sample((t0 + t1) * 0.5);
         let vols = self.volumes_in(&world);
@@ -831,19 +842,8 @@ impl<'a> Resolver<'a> {
             let t = t0 + (t1 - t0) * k as f32 / n as f32;
             let e = path::progress(frac(t0, t1, t), false);
             let rots = joint_blend(from, via, to, e);
-            ends.iter().any(|points| {
-                let (worst, _) = ik::deepest(
-                    &ctx.arm,
-                    &frame,
-                    body.skeleton.centres(),
-                    &rots,
-                    ctx.clavicle_free,
-                    points,
-                    &vols,
-                    |j| rot_of(&world[j]),
-                );
-                worst.is_some()
-            })
+            ends.iter()
+                .any(|points| self.arm_depth(ctx, &frame, &vols, &rots, points) > 0.0)
         })
     }
 
@@ -892,15 +892,22 @@ impl<'a> Resolver<'a> {
             (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
             (_, own) => own,
         });
-        ctx.max_step.set(
-            ctx.last_t
+        // The previous sample's arm: the swivel turns at most SWIVEL_RATE from it, the
+        // forearm's roll stays on its side.
+        let cont = Continuity {
+            max_step: ctx
+                .last_t
                 .get()
                 .filter(|&lt| lt != t)
                 .map(|lt| SWIVEL_RATE * (t - lt).abs()),
-        );
+            twist_near: ctx
+                .last_arm
+                .get()
+                .map(|a| ik::forearm_twist(&ctx.arm, a[2])),
+        };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
-            &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot,
+            &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot, cont,
         );
         let remembered = match &*ctx.memo.borrow() {
             Some((k, ap, sw, rest)) if *k == key => Some((*ap, *sw, *rest)),
@@ -915,8 +922,9 @@ impl<'a> Resolver<'a> {
             }
             None => {
                 let fk = hand_fk(self.body, ctx, &fingers);
-                let ap =
-                    self.arm_with_body(ctx, &frame, centres, target, hand_rot, &fk, touch, pivot);
+                let ap = self.arm_with_body(
+                    ctx, &frame, centres, target, hand_rot, &fk, touch, pivot, cont,
+                );
                 let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
                 if let Some(old) = ctx.memo.replace(Some(memo)) {
                     *ctx.key_scratch.borrow_mut() = old.0;
@@ -924,7 +932,6 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
-        ctx.max_step.set(None);
         if seg.is_some_and(|s| s.touch) {
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
@@ -945,6 +952,7 @@ impl<'a> Resolver<'a> {
         fingers: &[Quat],
         touch: bool,
         pivot: Option<Pivot>,
+        cont: Continuity,
     ) {
         let v = &self.body.volumes;
         let anchor = ctx.arm.anchor;
@@ -963,10 +971,7 @@ impl<'a> Resolver<'a> {
         key.touch = touch;
         key.pivot = pivot;
         key.prev = ctx.last_swivel.get();
-        key.max_step = ctx.max_step.get();
-        key.last_elbow = ctx.last_arm.get().map(|a| a[2]);
-        key.apart = ctx.apart.get();
-        key.twist_from = ctx.twist_from.get();
+        key.cont = cont;
         key.scan_rest = ctx.scan_rest.get();
         key.world = joints.map(|j| frame.world[j]);
         key.local.clear();
@@ -988,6 +993,7 @@ impl<'a> Resolver<'a> {
         fk: &[(Vec3, Quat)],
         touch: bool,
         pivot: Option<Pivot>,
+        cont: Continuity,
     ) -> ArmPose {
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
@@ -1051,15 +1057,6 @@ impl<'a> Resolver<'a> {
         // Most solves repeat the last wrist goal with another swivel or hand rotation: the
         // goal's swivel-independent part is prepared once.
         let prepared: std::cell::Cell<Option<ik::Reach>> = std::cell::Cell::new(None);
-        // The forearm's twist at the previous sample: a roll past its range stays on that
-        // side.
-        let twist_near = if ctx.apart.get() {
-            ctx.twist_from.get()
-        } else {
-            ctx.last_arm
-                .get()
-                .map(|a| ik::forearm_twist(&ctx.arm, a[2]))
-        };
         let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
             let reach = match prepared.get() {
                 Some(r) if r.target() == goal => r,
@@ -1084,7 +1081,7 @@ impl<'a> Resolver<'a> {
                 rot,
                 sw,
                 self.limits,
-                twist_near,
+                cont.twist_near,
             )
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
@@ -1577,7 +1574,7 @@ impl<'a> Resolver<'a> {
         // 15 cm and more between two frames in 100 signs; 71 now).  A touching hand may
         // change branch at once: its contact comes first (limited too, the VRM rig's
         // contacts p95 went from 1.8 to 2.0 cm).
-        if let (Some(p), Some(m), false) = (prev, ctx.max_step.get(), touch) {
+        if let (Some(p), Some(m), false) = (prev, cont.max_step, touch) {
             if (best_sw - p).abs() > m {
                 best_sw = p + (best_sw - p).clamp(-m, m);
                 best = solve_with(goal, rot, best_sw);
@@ -1933,12 +1930,15 @@ impl<'a> Resolver<'a> {
         wrist: Vec3,
         touch: bool,
         pivot: Option<Pivot>,
+        twist_near: Option<f32>,
     ) -> [Quat; 4] {
-        let ap = self.solve_pose_at(side, t, wrist, touch, pivot);
+        let ap = self.solve_pose_at(side, t, wrist, touch, pivot, twist_near);
         [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
     }
 
     /// [`Self::solve_at`], the whole solution (where the wrist ended up, what missed).
+    /// Solved apart from the samples, it keeps no sample's forearm twist: only
+    /// `twist_near`, the twist of the arm a planned move starts from or goes to.
     fn solve_pose_at(
         &self,
         side: BodySide,
@@ -1946,6 +1946,7 @@ impl<'a> Resolver<'a> {
         wrist: Vec3,
         touch: bool,
         pivot: Option<Pivot>,
+        twist_near: Option<f32>,
     ) -> ArmPose {
         let (pose, world) = self.base_sample(t);
         let ctx = self.hc(side);
@@ -1955,9 +1956,7 @@ impl<'a> Resolver<'a> {
         };
         let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
         let fk = hand_fk(self.body, ctx, &self.shape_at(side, t));
-        // Solved apart from the samples: no forearm twist to stay near.
-        ctx.apart.set(true);
-        let ap = self.arm_with_body(
+        self.arm_with_body(
             ctx,
             &frame,
             self.body.skeleton.centres(),
@@ -1966,9 +1965,11 @@ impl<'a> Resolver<'a> {
             &fk,
             touch,
             pivot,
-        );
-        ctx.apart.set(false);
-        ap
+            Continuity {
+                max_step: None,
+                twist_near,
+            },
+        )
     }
 
     /// Where the wrist passes on its way between rest (`a`) and a place (`b`): halfway up,
@@ -2020,28 +2021,23 @@ impl<'a> Resolver<'a> {
             let from = self.arm_locals_at(side, t0);
             // The end pose first, solved afresh (the whole range of swivels), as the arm
             // would be solved there with nothing before it.
-            let ctx = self.hc(side);
-            ctx.last_swivel.set(None);
-            ctx.twist_from.set(None);
-            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot);
+            self.hc(side).last_swivel.set(None);
+            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot, None);
             let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
             let to_swivel = self.hc(side).last_swivel.get();
             // Then the pose halfway, its forearm twist on the end pose's side: the move
             // turns the joints from one pose to the next, and a via pose whose twist lay at
             // the other bound rolled the forearm 150° on the way and swung the hand through
             // the chest (HOPEN, INDIVIDU).
-            let ctx = self.hc(side);
-            ctx.twist_from.set(Some(ik::forearm_twist(&ctx.arm, to[2])));
             let via = self.solve_at(
                 side,
                 (t0 + t1) * 0.5,
                 self.via_point(side, from_world, to_world, t0, t1),
                 false,
                 None,
+                Some(ik::forearm_twist(&self.hc(side).arm, to[2])),
             );
-            let ctx = self.hc(side);
-            ctx.twist_from.set(None);
-            ctx.last_swivel.set(to_swivel);
+            self.hc(side).last_swivel.set(to_swivel);
             // Where the touch put the wrist and how it turned the hand, against what was
             // asked: the segment after it starts from there (as after a solved touch).
             let to_held = touch.then(|| {
@@ -2215,17 +2211,14 @@ impl<'a> Resolver<'a> {
                             let rest_w = Vec3::from(world1[wrist].translation);
                             // The pose halfway down keeps the forearm's twist on the side
                             // the arm leaves from (see `push_loc`).
-                            let ctx = self.hc(side);
-                            ctx.twist_from
-                                .set(Some(ik::forearm_twist(&ctx.arm, from[2])));
                             let via = self.solve_at(
                                 side,
                                 (t0 + t1) * 0.5,
                                 self.via_point(side, fw, rest_w, t0, t1),
                                 false,
                                 None,
+                                Some(ik::forearm_twist(&self.hc(side).arm, from[2])),
                             );
-                            self.hc(side).twist_from.set(None);
                             let dense = self.joint_move_collides(
                                 side,
                                 (t0, t1),
@@ -2500,8 +2493,8 @@ impl<'a> Resolver<'a> {
             // move by what that arm missed, so that they still meet.
             if touch {
                 let apart = |wd: Vec3, wo: Vec3| {
-                    let md = self.solve_pose_at(dom, t1, wd, touch, pd).wrist_pos - wd;
-                    let mo = self.solve_pose_at(other, t1, wo, touch, po).wrist_pos - wo;
+                    let md = self.solve_pose_at(dom, t1, wd, touch, pd, None).wrist_pos - wd;
+                    let mo = self.solve_pose_at(other, t1, wo, touch, po, None).wrist_pos - wo;
                     (md, mo)
                 };
                 let (md, mo) = apart(wd, wo);
@@ -2735,9 +2728,6 @@ fn prepare<'a>(
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
             last_t: std::cell::Cell::new(None),
-            apart: std::cell::Cell::new(false),
-            twist_from: std::cell::Cell::new(None),
-            max_step: std::cell::Cell::new(None),
             scan_rest: std::cell::Cell::new(0),
             last_arm: std::cell::Cell::new(None),
             return_from: std::cell::Cell::new(None),
@@ -2941,7 +2931,10 @@ pub(crate) fn resolve(
             ]
         })
         .collect();
-    let mut prev: Option<(f32, Vec<Quat>)> = None;
+    // The arm joints' rotations at the previous sample and at this one (buffers reused).
+    let mut prev_t: Option<f32> = None;
+    let mut was: Vec<Quat> = Vec::with_capacity(arm_joints.len());
+    let mut now: Vec<Quat> = Vec::with_capacity(arm_joints.len());
     let mut push_keys =
         |t: f32, pose: &Pose, keys: &mut Vec<Vec<(f32, Quat)>>, before_last: bool| {
             for (j, d) in driven.iter().enumerate() {
@@ -2974,20 +2967,22 @@ pub(crate) fn resolve(
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
         push_keys(t, &pose, &mut keys, false);
-        let now: Vec<Quat> = arm_joints.iter().map(|&j| pose.rotations[j]).collect();
-        if let Some((pt, was)) = &prev {
+        now.clear();
+        now.extend(arm_joints.iter().map(|&j| pose.rotations[j]));
+        if let Some(pt) = prev_t {
             let turned = was
                 .iter()
                 .zip(&now)
                 .any(|(a, b)| a.angle_between(*b) > SUBDIVIDE);
-            if turned && t - pt > 1.5 / RATE && r.halfway_inside(0.5 * (pt + t), was, &now) {
+            if turned && t - pt > 1.5 / RATE && r.halfway_inside(0.5 * (pt + t), &was, &now) {
                 let saved = r.save_state();
                 r.pose_at(0.5 * (pt + t), &mut pose, &mut world);
                 push_keys(0.5 * (pt + t), &pose, &mut keys, true);
                 r.restore_state(saved);
             }
         }
-        prev = Some((t, now));
+        std::mem::swap(&mut was, &mut now);
+        prev_t = Some(t);
     }
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
