@@ -222,13 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.94 cm, 79 of 2,199 signs
-/// failing pose sanity, mostly a fingertip or the forearm 0.1–1 cm inside the body): a
+/// What the realiser reaches today on the default avatar (p95 0.94 cm, 60 of 2,199 signs
+/// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
+/// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(79),
+    insane: Some(60),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -365,7 +366,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 214 signs fail pose sanity and 162 have an elbow jump (targets 0); the contacts reach theirs (median 0.02 cm, p95 1.7 cm)"]
+#[ignore = "open: 60 signs fail pose sanity and 59 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.94 cm)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

@@ -132,6 +132,11 @@ const JOINT_RATE: f32 = 60.0;
 const APPROACH_TOUCH: f32 = 0.2;
 /// How long after its contact a touch still holds the hand as touching (seconds).
 const LEAVE_TOUCH: f32 = 0.04;
+/// Seconds over which a touch's allowance sets in at the start of its approach.
+const RAMP_TOUCH: f32 = 0.05;
+/// How much deeper than allowed keys interpolated halfway between two samples may put a
+/// hand in the body before a sample is solved there.
+const HALFWAY_SLACK: f32 = 0.0004;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -146,8 +151,9 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
-/// An arm joint that turns more than this between two samples gets a sample halfway.
-const SUBDIVIDE: f32 = 15.0 * DEG;
+/// An arm joint that turns more than this between two samples may get a sample halfway
+/// (when the keys interpolated there put the hand in the body).
+const HALFWAY_TURN: f32 = 0.5 * DEG;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// How far behind the shoulder (along the torso's forward axis) an elbow may go freely.
@@ -329,6 +335,9 @@ struct HandCtx<'b> {
     /// The buffers of the key being checked against the memo (recycled, so that checking
     /// allocates nothing).
     key_scratch: std::cell::RefCell<ArmKey>,
+    /// The hand's points for the last finger rotations they were asked for (a hand shape
+    /// is mostly held from sample to sample).
+    points_memo: std::cell::RefCell<Option<(Vec<Quat>, std::rc::Rc<ik::HandPoints>)>>,
     /// The last sample solved in a touching segment: its time, where the wrist was against
     /// where it was sent (the contact's corrections, a push out of the body) and how the
     /// hand was turned against the rotation asked (a turn about the touching part, a wrist
@@ -369,7 +378,7 @@ struct ArmKey {
     target: Vec3,
     hand_rot: Quat,
     fingers: Vec<Quat>,
-    touch: bool,
+    touch: Option<f32>,
     pivot: Option<Pivot>,
     prev: Option<f32>,
     cont: Continuity,
@@ -394,6 +403,21 @@ struct Resolver<'a> {
 
 /// Each hand's arm solution and finger rotations at a sample (`None`: not moved).
 type HandSolutions = [Option<(ArmPose, Vec<Quat>)>; 2];
+
+/// How deep a hand in segment `s` may be in the body at `t` while it touches (`None`: it
+/// does not touch).  The allowance sets in over the first RAMP_TOUCH of the approach and
+/// goes over the time a touch lasts after it is left: keys interpolated between a sample
+/// with the allowance and one without it stay out of the body by as much.
+fn touch_allowance(s: &LocSeg, t: f32) -> Option<f32> {
+    if s.touch && s.t1 - t <= APPROACH_TOUCH {
+        let w = ((APPROACH_TOUCH - (s.t1 - t)) / RAMP_TOUCH).clamp(0.0, 1.0);
+        Some(TOUCH_ALLOWANCE * w)
+    } else if s.leave.is_some() && t - s.t0 < LEAVE_TOUCH {
+        Some(TOUCH_ALLOWANCE * (1.0 - (t - s.t0) / LEAVE_TOUCH).clamp(0.0, 1.0))
+    } else {
+        None
+    }
+}
 
 /// Eased fraction of a segment at `t`.
 fn frac(t0: f32, t1: f32, t: f32) -> f32 {
@@ -674,9 +698,10 @@ impl<'a> Resolver<'a> {
             // Near a touch at either end (solved with the body, the touch's allowance
             // kept) a touch's allowance holds, so that the contact is not lost.
             let near_touch = if *settle {
-                gi > 0 && ctx.loc[gi - 1].touch && t - s.t0 < LEAVE_TOUCH
+                (gi > 0 && ctx.loc[gi - 1].touch && t - s.t0 < LEAVE_TOUCH)
+                    .then(|| TOUCH_ALLOWANCE * (1.0 - (t - s.t0) / LEAVE_TOUCH))
             } else {
-                s.touch && s.t1 - t <= APPROACH_TOUCH
+                touch_allowance(s, t)
             };
             let rots = self.keep_out_of_body(
                 ctx,
@@ -684,7 +709,7 @@ impl<'a> Resolver<'a> {
                 world,
                 &fingers,
                 joint_blend(&from, via, to, e),
-                if near_touch { TOUCH_ALLOWANCE } else { 0.0 },
+                near_touch.unwrap_or(0.0),
             );
             let ap = ArmPose {
                 clavicle: rots[0],
@@ -706,7 +731,8 @@ impl<'a> Resolver<'a> {
 
     /// Whether the arms interpolated halfway between two samples' rotations (`was`, `now`:
     /// clavicle, shoulder, elbow and wrist of each used hand in turn) put a hand or forearm
-    /// point more than 2 mm into the body at `t`.
+    /// point deeper into the body at `t` than allowed there (a touch's allowance) by
+    /// HALFWAY_SLACK.
     fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
         let (pose, world) = self.base_sample(t);
         let vols = self.volumes_in(&world);
@@ -722,7 +748,10 @@ impl<'a> Resolver<'a> {
                 let rots: [Quat; 4] =
                     std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
-                self.arm_depth(ctx, &frame, &vols, &rots, &points) > 0.002
+                let allowed = governing(&ctx.loc, t, |s| s.t0)
+                    .and_then(|gi| touch_allowance(&ctx.loc[gi], t))
+                    .unwrap_or(0.0);
+                self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
             })
     }
 
@@ -780,8 +809,19 @@ impl<'a> Resolver<'a> {
     }
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
-    fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> ik::HandPoints {
-        hand_points_of(self.body, ctx, &hand_fk(self.body, ctx, fingers))
+    fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> std::rc::Rc<ik::HandPoints> {
+        if let Some((f, p)) = &*ctx.points_memo.borrow() {
+            if f.as_slice() == fingers {
+                return p.clone();
+            }
+        }
+        let p = std::rc::Rc::new(hand_points_of(
+            self.body,
+            ctx,
+            &hand_fk(self.body, ctx, fingers),
+        ));
+        *ctx.points_memo.borrow_mut() = Some((fingers.to_vec(), p.clone()));
+        p
     }
 
     /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
@@ -870,8 +910,16 @@ impl<'a> Resolver<'a> {
         // the touching part turned the hand): the difference fades over the first half of
         // the way.  (Without it the pose jumped at the segments' boundary, and the contact
         // was lost at the very time it was made.)
+        // The touch's last solve is at its own end or later (a hold between the two
+        // segments has no samples: the touch ended well before this segment starts).
+        let touched_until = governing(&ctx.loc, t, |s| s.t0)
+            .and_then(|gi| gi.checked_sub(1))
+            .map(|p| ctx.loc[p].t1);
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
-            if s.leave.is_some() && th <= s.t0 + 1e-4 && th >= s.t0 - 0.05 {
+            if s.leave.is_some()
+                && th <= s.t0 + 1e-4
+                && th >= touched_until.unwrap_or(s.t0).min(s.t0) - 0.05
+            {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
                 let w = w * w * (3.0 - 2.0 * w);
                 target += off * w;
@@ -883,9 +931,7 @@ impl<'a> Resolver<'a> {
         // at the first sample and jumped), for as long as a touch lasts after its
         // contact (0.04 s; a quarter of the way before, which let the hand stay in the body
         // by the touch's allowance well after it).
-        let touch = seg.is_some_and(|s| {
-            (s.touch && s.t1 - t <= APPROACH_TOUCH) || (s.leave.is_some() && t - s.t0 < LEAVE_TOUCH)
-        });
+        let touch = seg.and_then(|s| touch_allowance(s, t));
         // Leaving a touch, the hand turns about the part that touched: for the first half of
         // the way, or the whole way when the segment has no contact of its own.
         let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
@@ -950,7 +996,7 @@ impl<'a> Resolver<'a> {
         target: Vec3,
         hand_rot: Quat,
         fingers: &[Quat],
-        touch: bool,
+        touch: Option<f32>,
         pivot: Option<Pivot>,
         cont: Continuity,
     ) {
@@ -991,14 +1037,15 @@ impl<'a> Resolver<'a> {
         target: Vec3,
         hand_rot: Quat,
         fk: &[(Vec3, Quat)],
-        touch: bool,
+        touch: Option<f32>,
         pivot: Option<Pivot>,
         cont: Continuity,
     ) -> ArmPose {
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
-        let allowance = if touch { TOUCH_ALLOWANCE } else { 0.0 };
+        let allowance = touch.unwrap_or(0.0);
+        let touch = touch.is_some();
         let vols = self.volumes_in(frame.world);
         let wrot = |j: usize| rot_of(&frame.world[j]);
         let part_of = |pv: &Pivot| hand_local(body, ctx, fk, pv.joint, pv.offset);
@@ -1963,7 +2010,7 @@ impl<'a> Resolver<'a> {
             wrist,
             hand_rot,
             &fk,
-            touch,
+            touch.then_some(TOUCH_ALLOWANCE),
             pivot,
             Continuity {
                 max_step: None,
@@ -2061,12 +2108,19 @@ impl<'a> Resolver<'a> {
         };
         // Leaving a touch: the hand keeps turning about the part that touched while it is
         // still in the body there, instead of being pushed straight out (a jump of
-        // centimetres at the first sample after the contact).
-        let leave = self
-            .hc(side)
+        // centimetres at the first sample after the contact).  A hold between the two
+        // keeps the hand at the touch (POSTKANTOOR's hand swept through the chin from the
+        // hold's end when the segment after it started as planned, not as touched); a
+        // movement between takes it away.
+        let hc = self.hc(side);
+        let leave = hc
             .loc
             .last()
-            .filter(|s| s.touch && s.t1 >= t0 - 1e-4)
+            .filter(|s| {
+                s.touch
+                    && (s.t1 >= t0 - 1e-4
+                        || !hc.paths.iter().any(|p| p.t1 > s.t1 + 1e-4 && p.t0 < t0))
+            })
             .and_then(|s| s.pivot.or(s.leave))
             .map(|p| Pivot { leaving: true, ..p });
         let ctx = &mut self.hands[side.index()];
@@ -2733,6 +2787,7 @@ fn prepare<'a>(
             return_from: std::cell::Cell::new(None),
             memo: std::cell::RefCell::new(None),
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
+            points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
         }
     };
@@ -2913,11 +2968,12 @@ pub(crate) fn resolve(
     // Each driven joint's last solved rotation and its clamped key: a joint held still
     // is not clamped again.
     let mut last: Vec<Option<(Quat, Quat)>> = vec![None; body.skeleton.len()];
-    // Where an arm joint turns far between two samples (the solution changed fast: a push
-    // out of the body or a turn about a touching part set in), a sample halfway too,
-    // solved after the later one from its state and that state restored: keys
-    // interpolated across such a turn leave the path the hand was solved on (ALWEER's
-    // fingertips 5 cm in the head halfway between two samples that were out of it).
+    // Where the keys interpolated halfway between two samples put a hand deeper in the
+    // body than allowed (the solution changed fast: a push out of the body or a turn about
+    // a touching part set in; or the hand slides along the face, and the chord between two
+    // poses on its surface cuts into it), a sample halfway too, solved after the later one
+    // from its state and that state restored (ALWEER's fingertips 5 cm in the head halfway
+    // between two samples that were out of it; NACHT's 2 mm in the cheek).
     let arm_joints: Vec<usize> = r
         .hands
         .iter()
@@ -2970,10 +3026,11 @@ pub(crate) fn resolve(
         now.clear();
         now.extend(arm_joints.iter().map(|&j| pose.rotations[j]));
         if let Some(pt) = prev_t {
+            // (An arm held still between the two is as solved.)
             let turned = was
                 .iter()
                 .zip(&now)
-                .any(|(a, b)| a.angle_between(*b) > SUBDIVIDE);
+                .any(|(a, b)| a.angle_between(*b) > HALFWAY_TURN);
             if turned && t - pt > 1.5 / RATE && r.halfway_inside(0.5 * (pt + t), &was, &now) {
                 let saved = r.save_state();
                 r.pose_at(0.5 * (pt + t), &mut pose, &mut world);
