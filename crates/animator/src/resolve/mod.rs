@@ -165,6 +165,8 @@ const BEHIND_COST: f32 = 10.0;
 const REACH_TURN_MISS: f32 = 0.01;
 /// How deep a touching hand may be in the body (its surface is only an estimate).
 const TOUCH_ALLOWANCE: f32 = 0.002;
+/// A touching hand's forearm this deep in the body starts the swivel search again.
+const TOUCH_FOREARM: f32 = 0.003;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1300,7 +1302,16 @@ impl<'a> Resolver<'a> {
                     let lever = best.wrist_pos - contact;
                     let swing = lever.cross(out).normalize_or_zero();
                     let mut axes = vec![swing, -swing];
-                    for ax in [Vec3::X, Vec3::Y, Vec3::Z] {
+                    // In mirrored order for the left hand (a turn about +y or +z mirrors to
+                    // one about -y or -z), so that where two turns take the hand out equally
+                    // both hands of a symmetric sign take the same one (SCHAAP's left hand
+                    // ended 13 cm above its right).
+                    let m = if ctx.side == BodySide::Left {
+                        -1.0
+                    } else {
+                        1.0
+                    };
+                    for ax in [Vec3::X, Vec3::Y * m, Vec3::Z * m] {
                         axes.push(torso * ax);
                         axes.push(-(torso * ax));
                     }
@@ -1579,6 +1590,10 @@ impl<'a> Resolver<'a> {
             Some(pl) => ((target + hand_rot * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length(),
             None => (goal - target).length(),
         };
+        // A forearm the touch leaves in the body counts as a miss of the contact (the swivel
+        // that kept KLEREN's thumbs on the collarbones put the forearms 4 cm into the chest's
+        // sides).
+        let off = |ap: &ArmPose, goal: Vec3| off(ap, goal) + forearm_depth(ap);
         if touch && prev.is_some() && off(&best, goal) > 0.02 {
             let alt = attempt(None);
             let jump = (alt.1 - best_sw).abs() * SWITCH_PER_RAD;
@@ -1593,7 +1608,7 @@ impl<'a> Resolver<'a> {
         // costs elsewhere (at the cost above, more elbows jumped between frames: 100 -> 108
         // signs).  On an avatar whose shoulders sit near its chin the first branch left a
         // fingertip 30 cm from the lips where another lands it.
-        if touch && off(&best, goal) > 0.02 {
+        if touch && (off(&best, goal) > 0.02 || forearm_depth(&best) > TOUCH_FOREARM) {
             let jump = |sw: f32| prev.map_or(0.0, |p| (sw - p).abs() * 3.0 * SWITCH_PER_RAD);
             let mut score = off(&best, goal) + jump(best_sw);
             for k in [-1.0f32, 1.0, 2.0, 3.0] {
@@ -1654,7 +1669,7 @@ impl<'a> Resolver<'a> {
         if std::env::var_os("GEBAAR_DEBUG").is_some()
             && ((goal - target).length() > 0.03 || best.miss > 0.03)
         {
-            eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}°", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees());
+            eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}° nat {:.0}° forearm {:.3} touch {touch}", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees(), nat.to_degrees(), forearm_depth(&best));
         }
         ctx.last_swivel.set(Some(best_sw));
         best
