@@ -167,6 +167,9 @@ const REACH_TURN_MISS: f32 = 0.01;
 const TOUCH_ALLOWANCE: f32 = 0.002;
 /// A touching hand's forearm this deep in the body starts the swivel search again.
 const TOUCH_FOREARM: f32 = 0.003;
+/// A touching hand's turn about its part at a sample this near (seconds) is one the next
+/// sample's turn stays near.
+const TURN_NEAR: f32 = 0.1;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -350,11 +353,14 @@ struct HandCtx<'b> {
 
 /// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
 /// the previous one (none: as far as the search goes) and the forearm twist a roll past
-/// its range stays near (none: the bound nearest the roll).
+/// its range stays near (none: the bound nearest the roll); and how the previous sample
+/// turned a touching hand about its part, against the rotation asked (none: no such turn
+/// just before).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Continuity {
     max_step: Option<f32>,
     twist_near: Option<f32>,
+    turn_near: Option<Quat>,
 }
 
 /// What a hand carries from one sample to the next.
@@ -952,6 +958,11 @@ impl<'a> Resolver<'a> {
                 .last_arm
                 .get()
                 .map(|a| ik::forearm_twist(&ctx.arm, a[2])),
+            turn_near: ctx
+                .held
+                .get()
+                .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
+                .map(|(.., turn)| turn),
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
@@ -1315,7 +1326,17 @@ impl<'a> Resolver<'a> {
                         axes.push(torso * ax);
                         axes.push(-(torso * ax));
                     }
-                    let score = |d: f32, angle: f32| (d - allowance).max(0.0) + 0.01 * angle;
+                    // A turn far from the one the previous sample took costs half as much
+                    // as a turn from the rotation asked: where two turns take the hand out about
+                    // equally, the samples do not alternate between them (BOERIN's thumb
+                    // passed through the collarbone between two samples turned about
+                    // different axes).  The angles alone are a lower bound of a score, as
+                    // the search below assumes.
+                    let prev_rot = cont.turn_near.map(|turn| (turn * hand_rot).normalize());
+                    let away = |rc: Quat| prev_rot.map_or(0.0, |p| 0.005 * rc.angle_between(p));
+                    let score = |d: f32, angle: f32, rc: Quat| {
+                        (d - allowance).max(0.0) + 0.01 * angle + away(rc)
+                    };
                     let mut cands: Vec<(f32, Quat)> = Vec::new();
                     // Up to 60° in steps of 6°; when no turn that small takes the hand out,
                     // on to 120° in steps of 12° (a written orientation that faces the part
@@ -1349,7 +1370,7 @@ impl<'a> Resolver<'a> {
                         if d > cap {
                             return None;
                         }
-                        let sc = score(d, angle);
+                        let sc = score(d, angle, rc);
                         if sc < best4[3] {
                             best4[3] = sc;
                             best4.sort_by(f32::total_cmp);
@@ -1358,6 +1379,13 @@ impl<'a> Resolver<'a> {
                         Some(d)
                     };
                     let mut out_found = false;
+                    // The previous sample's turn, first.
+                    if let Some(p) = prev_rot {
+                        let angle = p.angle_between(achieved);
+                        if angle > 1e-3 {
+                            consider(p, angle, &mut best4, &mut cands);
+                        }
+                    }
                     for (round, (steps, step, from)) in
                         [(10, 6.0, 0.0), (5, 12.0, 60.0)].into_iter().enumerate()
                     {
@@ -2030,6 +2058,7 @@ impl<'a> Resolver<'a> {
             Continuity {
                 max_step: None,
                 twist_near,
+                turn_near: None,
             },
         )
     }
