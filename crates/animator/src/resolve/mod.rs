@@ -137,6 +137,8 @@ const RAMP_TOUCH: f32 = 0.05;
 /// How much deeper than allowed keys interpolated halfway between two samples may put a
 /// hand in the body before a sample is solved there.
 const HALFWAY_SLACK: f32 = 0.0004;
+/// The shortest interval between two samples that is subdivided again (seconds).
+const HALFWAY_FINEST: f32 = 0.01;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 
@@ -3056,7 +3058,8 @@ pub(crate) fn resolve(
                         }
                     };
                     if before_last {
-                        let n = keys[j].len() - 1;
+                        // In time order among the keys solved after it.
+                        let n = keys[j].partition_point(|k| k.0 < t);
                         keys[j].insert(n, (t, q));
                     } else {
                         keys[j].push((t, q));
@@ -3071,15 +3074,44 @@ pub(crate) fn resolve(
         now.extend(arm_joints.iter().map(|&j| pose.rotations[j]));
         if let Some(pt) = prev_t {
             // (An arm held still between the two is as solved.)
-            let turned = was
-                .iter()
-                .zip(&now)
-                .any(|(a, b)| a.angle_between(*b) > HALFWAY_TURN);
-            if turned && t - pt > 1.5 / RATE && r.halfway_inside(0.5 * (pt + t), &was, &now) {
+            // The halves of a subdivided interval are checked again, down to intervals of
+            // HALFWAY_FINEST (BOERIN's thumb: 1.4 cm in the collarbone between the
+            // halfway sample and the later one).
+            let n = arm_joints.len();
+            let mut pending = [([Quat::IDENTITY; 8], [Quat::IDENTITY; 8], 0.0f32, 0.0f32); 4];
+            let mut held = 0usize;
+            let mut a = [Quat::IDENTITY; 8];
+            let mut b = [Quat::IDENTITY; 8];
+            a[..n].copy_from_slice(&was);
+            b[..n].copy_from_slice(&now);
+            if t - pt > 1.5 / RATE {
+                pending[0] = (a, b, pt, t);
+                held = 1;
+            }
+            while held > 0 {
+                held -= 1;
+                let (a, b, ta, tb) = pending[held];
+                let turned = a[..n]
+                    .iter()
+                    .zip(&b[..n])
+                    .any(|(x, y)| x.angle_between(*y) > HALFWAY_TURN);
+                let m = 0.5 * (ta + tb);
+                if !(turned && r.halfway_inside(m, &a[..n], &b[..n])) {
+                    continue;
+                }
                 let saved = r.save_state();
-                r.pose_at(0.5 * (pt + t), &mut pose, &mut world);
-                push_keys(0.5 * (pt + t), &pose, &mut keys, true);
+                r.pose_at(m, &mut pose, &mut world);
+                push_keys(m, &pose, &mut keys, true);
                 r.restore_state(saved);
+                if 0.5 * (tb - ta) > HALFWAY_FINEST && held + 2 <= pending.len() {
+                    let mut c = [Quat::IDENTITY; 8];
+                    for (k, &j) in arm_joints.iter().enumerate() {
+                        c[k] = pose.rotations[j];
+                    }
+                    pending[held] = (a, c, ta, m);
+                    pending[held + 1] = (c, b, m, tb);
+                    held += 2;
+                }
             }
         }
         std::mem::swap(&mut was, &mut now);
