@@ -137,6 +137,9 @@ const RAMP_TOUCH: f32 = 0.05;
 /// How much deeper than allowed keys interpolated halfway between two samples may put a
 /// hand in the body before a sample is solved there.
 const HALFWAY_SLACK: f32 = 0.0004;
+/// How far (metres) beyond its hand's reach from the wrist an arm moved plainly in joint
+/// space must be from the body for the keys between two such samples to go unchecked.
+const PLAIN_CLEARANCE: f32 = 0.03;
 /// The shortest interval between two samples that is subdivided again (seconds).
 const HALFWAY_FINEST: f32 = 0.01;
 /// Greatest rotation error kept out of decimated curves (radians).
@@ -351,6 +354,10 @@ struct HandCtx<'b> {
     /// limit).  The segment that leaves the touch starts from there (see
     /// `solve_cartesian`).
     held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
+    /// Whether the last sample posed the arm as a move in joint space blends it, untouched
+    /// (not taken out of the body, not near a touch): keys between two such samples
+    /// follow the blend, which was probed out of the body.
+    plain_joint: std::cell::Cell<bool>,
 }
 
 /// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
@@ -403,6 +410,7 @@ struct Resolver<'a> {
     /// The base animation moves nothing: its pose is the neutral one.
     base_still: bool,
     neutral_world: Vec<Affine3A>,
+    neutral_pose: Pose,
     limits: Option<&'a LimitTable>,
     /// The body volumes' pose-independent bounds, for posing them at every sample.
     vol_bounds: VolumeBounds,
@@ -652,6 +660,7 @@ impl<'a> Resolver<'a> {
         let fingers = self.shape_at(side, t);
         let Some(gi) = governing(&ctx.loc, t, |s| s.t0) else {
             // Before its first location the arm stays as the base animation has it.
+            ctx.plain_joint.set(true);
             let r = |j: Option<usize>| j.map_or(Quat::IDENTITY, |j| pose.rotations[j]);
             let ap = ArmPose {
                 clavicle: r(ctx.arm.clavicle),
@@ -713,14 +722,10 @@ impl<'a> Resolver<'a> {
             } else {
                 touch_allowance(s, t)
             };
-            let rots = self.keep_out_of_body(
-                ctx,
-                pose,
-                world,
-                &fingers,
-                joint_blend(&from, via, to, e),
-                near_touch.unwrap_or(0.0),
-            );
+            let blend = joint_blend(&from, via, to, e);
+            let rots =
+                self.keep_out_of_body(ctx, pose, world, &fingers, blend, near_touch.unwrap_or(0.0));
+            ctx.plain_joint.set(near_touch.is_none() && rots == blend);
             let ap = ArmPose {
                 clavicle: rots[0],
                 shoulder: rots[1],
@@ -744,10 +749,17 @@ impl<'a> Resolver<'a> {
     /// point deeper into the body at `t` than allowed there (a touch's allowance) by
     /// HALFWAY_SLACK.
     fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
-        let (pose, world) = self.base_sample(t);
-        let vols = self.volumes_in(&world);
+        // (A still body is the neutral one, not posed again.)
+        let posed;
+        let (pose, world) = if self.base_still {
+            (&self.neutral_pose, self.neutral_world.as_slice())
+        } else {
+            posed = self.base_sample(t);
+            (&posed.0, posed.1.as_slice())
+        };
+        let vols = self.volumes_in(world);
         let frame = Frame {
-            world: &world,
+            world,
             local: &pose.rotations,
         };
         self.hands
@@ -820,18 +832,44 @@ impl<'a> Resolver<'a> {
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
     fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> std::rc::Rc<ik::HandPoints> {
-        if let Some((f, p)) = &*ctx.points_memo.borrow() {
-            if f.as_slice() == fingers {
-                return p.clone();
-            }
+        if let Some(p) = self.remembered_points(ctx, fingers) {
+            return p;
         }
-        let p = std::rc::Rc::new(hand_points_of(
-            self.body,
-            ctx,
-            &hand_fk(self.body, ctx, fingers),
-        ));
-        *ctx.points_memo.borrow_mut() = Some((fingers.to_vec(), p.clone()));
+        self.hand_points_from(ctx, fingers, &hand_fk(self.body, ctx, fingers))
+    }
+
+    /// [`Self::hand_points`] for fingers whose rotations `fk` already posed.
+    fn hand_points_from(
+        &self,
+        ctx: &HandCtx<'_>,
+        fingers: &[Quat],
+        fk: &[(Vec3, Quat)],
+    ) -> std::rc::Rc<ik::HandPoints> {
+        if let Some(p) = self.remembered_points(ctx, fingers) {
+            return p;
+        }
+        let p = std::rc::Rc::new(hand_points_of(self.body, ctx, fk));
+        let mut memo = ctx.points_memo.borrow_mut();
+        match &mut *memo {
+            Some((f, old)) => {
+                f.clear();
+                f.extend_from_slice(fingers);
+                *old = p.clone();
+            }
+            None => *memo = Some((fingers.to_vec(), p.clone())),
+        }
         p
+    }
+
+    fn remembered_points(
+        &self,
+        ctx: &HandCtx<'_>,
+        fingers: &[Quat],
+    ) -> Option<std::rc::Rc<ik::HandPoints>> {
+        match &*ctx.points_memo.borrow() {
+            Some((f, p)) if f.as_slice() == fingers => Some(p.clone()),
+            _ => None,
+        }
     }
 
     /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
@@ -907,6 +945,7 @@ impl<'a> Resolver<'a> {
         fingers: Vec<Quat>,
     ) -> (ArmPose, Vec<Quat>) {
         let ctx = self.hc(side);
+        ctx.plain_joint.set(false);
         let frame = Frame {
             world,
             local: &pose.rotations,
@@ -983,8 +1022,9 @@ impl<'a> Resolver<'a> {
             }
             None => {
                 let fk = hand_fk(self.body, ctx, &fingers);
+                let points = self.hand_points_from(ctx, &fingers, &fk);
                 let ap = self.arm_with_body(
-                    ctx, &frame, centres, target, hand_rot, &fk, touch, pivot, cont,
+                    ctx, &frame, centres, target, hand_rot, &fk, &points, touch, pivot, cont,
                 );
                 let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
                 if let Some(old) = ctx.memo.replace(Some(memo)) {
@@ -1052,6 +1092,7 @@ impl<'a> Resolver<'a> {
         target: Vec3,
         hand_rot: Quat,
         fk: &[(Vec3, Quat)],
+        hand_points: &ik::HandPoints,
         touch: Option<f32>,
         pivot: Option<Pivot>,
         cont: Continuity,
@@ -1066,7 +1107,6 @@ impl<'a> Resolver<'a> {
         let part_of = |pv: &Pivot| hand_local(body, ctx, fk, pv.joint, pv.offset);
         // The hand's points, and the ball around them (hand-local centre, radius): the
         // volumes it cannot reach are skipped for all of them.
-        let hand_points = hand_points_of(body, ctx, fk);
         let (locals, ball_c, ball_r) = (
             hand_points.points.as_slice(),
             hand_points.centre,
@@ -2047,7 +2087,9 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
-        let fk = hand_fk(self.body, ctx, &self.shape_at(side, t));
+        let fingers = self.shape_at(side, t);
+        let fk = hand_fk(self.body, ctx, &fingers);
+        let points = self.hand_points_from(ctx, &fingers, &fk);
         self.arm_with_body(
             ctx,
             &frame,
@@ -2055,6 +2097,7 @@ impl<'a> Resolver<'a> {
             wrist,
             hand_rot,
             &fk,
+            &points,
             touch.then_some(TOUCH_ALLOWANCE),
             pivot,
             Continuity {
@@ -2835,6 +2878,7 @@ fn prepare<'a>(
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
             points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
+            plain_joint: std::cell::Cell::new(false),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
@@ -2871,6 +2915,7 @@ fn prepare<'a>(
         base,
         base_still,
         neutral_world,
+        neutral_pose: body.skeleton.neutral_pose(),
         limits,
         vol_bounds: body.volumes.bounds(),
         hands,
@@ -3067,9 +3112,21 @@ pub(crate) fn resolve(
                 }
             }
         };
+    // Whether the previous sample posed every arm as a plain move in joint space.
+    let mut was_plain = false;
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
         push_keys(t, &pose, &mut keys, false);
+        // (And clear of the body by a margin: a thumb whose shape changes on the way can
+        // graze the head between two samples that were out of it.)
+        let plain = r.hands.iter().any(|h| h.used && h.plain_joint.get()) && {
+            let vols = r.volumes_in(&world);
+            let reach = body.measures.hand_length * 1.2 + PLAIN_CLEARANCE;
+            r.hands.iter().filter(|h| h.used).all(|h| {
+                h.plain_joint.get()
+                    && vols.reach(Vec3::from(world[h.arm.wrist].translation), reach) == [false; 3]
+            })
+        };
         now.clear();
         now.extend(arm_joints.iter().map(|&j| pose.rotations[j]));
         if let Some(pt) = prev_t {
@@ -3084,7 +3141,7 @@ pub(crate) fn resolve(
             let mut b = [Quat::IDENTITY; 8];
             a[..n].copy_from_slice(&was);
             b[..n].copy_from_slice(&now);
-            if t - pt > 1.5 / RATE {
+            if t - pt > 1.5 / RATE && !(plain && was_plain) {
                 pending[0] = (a, b, pt, t);
                 held = 1;
             }
@@ -3116,6 +3173,7 @@ pub(crate) fn resolve(
         }
         std::mem::swap(&mut was, &mut now);
         prev_t = Some(t);
+        was_plain = plain;
     }
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
