@@ -1729,7 +1729,7 @@ impl<'a> Resolver<'a> {
                 [best.clavicle, best.shoulder, best.elbow, best.wrist],
                 ctx.clavicle_free,
                 self.limits,
-                &hand_points,
+                hand_points,
                 0.0,
                 &vols,
                 wrot,
