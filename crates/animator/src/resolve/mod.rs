@@ -2744,7 +2744,8 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
     if keys.len() <= 2 {
         return keys.to_vec();
     }
-    let mut out = vec![keys[0]];
+    let mut out = Vec::with_capacity(keys.len());
+    out.push(keys[0]);
     let mut last = 0usize;
     let mut i = 1;
     // Whether every key after `last` and before `i` equals `last`'s rotation.
@@ -3055,6 +3056,12 @@ pub(crate) fn resolve(
         h.scan_rest.set(0);
         h.last_arm.set(None);
         h.return_from.set(None);
+    }
+    // A key for each sample, and room for a few halfway ones.
+    for (k, d) in keys.iter_mut().zip(&driven) {
+        if *d {
+            k.reserve(times.len() + times.len() / 8 + 4);
+        }
     }
     // Each driven joint's last solved rotation and its clamped key: a joint held still
     // is not clamped again.
