@@ -426,7 +426,17 @@ type HandSolutions = [Option<(ArmPose, Vec<Quat>)>; 2];
 /// does not touch).  The allowance sets in over the first RAMP_TOUCH of the approach and
 /// goes over the time a touch lasts after it is left: keys interpolated between a sample
 /// with the allowance and one without it stay out of the body by as much.
-fn touch_allowance(s: &LocSeg, t: f32) -> Option<f32> {
+fn touch_allowance(s: &LocSeg, paths: &[PathSeg], t: f32) -> Option<f32> {
+    // A movement after the touch takes the hand off it (GEBOUW's forearms went 2 cm into
+    // the chest moving down from the fingertips' touch above the head, the body kept out
+    // of the way of the hand alone): the touch lasts as long after the movement starts as
+    // after a next location's.
+    if s.touch && t > s.t1 {
+        if let Some(p) = paths.iter().find(|p| p.t0 >= s.t1 - 1e-4 && p.t0 <= t) {
+            return (t - p.t0 < LEAVE_TOUCH)
+                .then(|| TOUCH_ALLOWANCE * (1.0 - (t - p.t0) / LEAVE_TOUCH));
+        }
+    }
     if s.touch && s.t1 - t <= APPROACH_TOUCH {
         let w = ((APPROACH_TOUCH - (s.t1 - t)) / RAMP_TOUCH).clamp(0.0, 1.0);
         Some(TOUCH_ALLOWANCE * w)
@@ -720,7 +730,7 @@ impl<'a> Resolver<'a> {
                 (gi > 0 && ctx.loc[gi - 1].touch && t - s.t0 < LEAVE_TOUCH)
                     .then(|| TOUCH_ALLOWANCE * (1.0 - (t - s.t0) / LEAVE_TOUCH))
             } else {
-                touch_allowance(s, t)
+                touch_allowance(s, &ctx.paths, t)
             };
             let blend = joint_blend(&from, via, to, e);
             let rots =
@@ -771,7 +781,7 @@ impl<'a> Resolver<'a> {
                     std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
                 let allowed = governing(&ctx.loc, t, |s| s.t0)
-                    .and_then(|gi| touch_allowance(&ctx.loc[gi], t))
+                    .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
                     .unwrap_or(0.0);
                 self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
             })
@@ -980,7 +990,7 @@ impl<'a> Resolver<'a> {
         // at the first sample and jumped), for as long as a touch lasts after its
         // contact (0.04 s; a quarter of the way before, which let the hand stay in the body
         // by the touch's allowance well after it).
-        let touch = seg.and_then(|s| touch_allowance(s, t));
+        let touch = seg.and_then(|s| touch_allowance(s, &ctx.paths, t));
         // Leaving a touch, the hand turns about the part that touched: for the first half of
         // the way, or the whole way when the segment has no contact of its own.
         let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
