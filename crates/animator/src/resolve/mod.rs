@@ -54,8 +54,8 @@ pub struct ContactCheck {
     pub span: Span,
     /// Between the two hands (a constellation or a reach to the other hand).
     pub two_hands: bool,
-    /// Until when the contact is held: the start of the hand's next location (or of its
-    /// return to rest); infinite when nothing follows.
+    /// Until when the contact is held: the start of the hand's next location or movement
+    /// (or of its return to rest); infinite when nothing follows.
     pub until: f32,
 }
 
@@ -2951,12 +2951,14 @@ fn prepare<'a>(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
-    // Each contact is held until its hand's next location begins.
+    // Each contact is held until its hand's next location or movement begins.
     for c in &mut r.report.contacts {
-        c.until = r.hands[c.hand.index()]
+        let h = &r.hands[c.hand.index()];
+        c.until = h
             .loc
             .iter()
             .map(|s| s.t0)
+            .chain(h.paths.iter().map(|p| p.t0))
             .filter(|&t0| t0 >= c.time - 1e-4)
             .fold(f32::INFINITY, f32::min);
     }
