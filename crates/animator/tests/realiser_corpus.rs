@@ -145,9 +145,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (52; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (51; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 55;
+const TODAY_JUMPY: usize = 54;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -366,7 +366,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 35 signs fail pose sanity and 52 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.91 cm)"]
+#[ignore = "open: 35 signs fail pose sanity and 51 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.91 cm)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -510,7 +510,7 @@ const SCALED_VRM_P95: f32 = 0.025;
 const JIN_P95: f32 = 0.0095;
 const DORK_MEDIAN: f32 = 0.0115;
 const DORK_P95: f32 = 0.17;
-const VRM_P95: f32 = 0.0188;
+const VRM_P95: f32 = 0.0195;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

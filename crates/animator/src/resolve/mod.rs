@@ -170,8 +170,10 @@ const BEHIND_COST: f32 = 10.0;
 const REACH_TURN_MISS: f32 = 0.01;
 /// How deep a touching hand may be in the body (its surface is only an estimate).
 const TOUCH_ALLOWANCE: f32 = 0.002;
-/// A touching hand's forearm this deep in the body starts the swivel search again.
-const TOUCH_FOREARM: f32 = 0.003;
+/// A touching hand's forearm this deep in the body starts the swivel search again (less
+/// is left: at 3 mm WATER's elbow swung out to shoulder height to keep the forearm off the
+/// chest while the fingertip touched the chin).
+const TOUCH_FOREARM: f32 = 0.015;
 /// A touching hand's turn about its part at a sample this near (seconds) is one the next
 /// sample's turn stays near.
 const TURN_NEAR: f32 = 0.1;
