@@ -1124,7 +1124,7 @@ impl<'a> Resolver<'a> {
             hand_points.centre,
             hand_points.radius,
         );
-        let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
+        let hand_depth_of = |ap: &ArmPose| -> (f32, Vec3) {
             let mut worst = (0.0f32, Vec3::ZERO);
             let reach = vols.reach(ap.wrist_pos + ap.hand_rot * ball_c, ball_r);
             if reach == [false; 3] {
@@ -1145,6 +1145,20 @@ impl<'a> Resolver<'a> {
                 worst.1 = vols.exit_from(v, wrot, w);
             }
             worst
+        };
+        // The last pose measured and its depth: the same solve is often measured twice in a
+        // row (before and after the push out of the body finds nothing to do).
+        let depth_seen: std::cell::Cell<Option<(Vec3, Quat, (f32, Vec3))>> =
+            std::cell::Cell::new(None);
+        let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
+            if let Some((w, r, d)) = depth_seen.get() {
+                if w == ap.wrist_pos && r == ap.hand_rot {
+                    return d;
+                }
+            }
+            let d = hand_depth_of(ap);
+            depth_seen.set(Some((ap.wrist_pos, ap.hand_rot, d)));
+            d
         };
         let forearm_depth = |ap: &ArmPose| -> f32 {
             let mut worst = 0.0f32;
