@@ -449,6 +449,10 @@ fn touch_allowance(s: &LocSeg, paths: &[PathSeg], t: f32) -> Option<f32> {
     }
 }
 
+/// A hand pose (wrist position, hand rotation) and its deepest point's depth in the body
+/// and way out.
+type DepthSeen = (Vec3, Quat, (f32, Vec3));
+
 /// Eased fraction of a segment at `t`.
 fn frac(t0: f32, t1: f32, t: f32) -> f32 {
     if t1 <= t0 {
@@ -1148,8 +1152,7 @@ impl<'a> Resolver<'a> {
         };
         // The last pose measured and its depth: the same solve is often measured twice in a
         // row (before and after the push out of the body finds nothing to do).
-        let depth_seen: std::cell::Cell<Option<(Vec3, Quat, (f32, Vec3))>> =
-            std::cell::Cell::new(None);
+        let depth_seen: std::cell::Cell<Option<DepthSeen>> = std::cell::Cell::new(None);
         let hand_depth = |ap: &ArmPose| -> (f32, Vec3) {
             if let Some((w, r, d)) = depth_seen.get() {
                 if w == ap.wrist_pos && r == ap.hand_rot {
