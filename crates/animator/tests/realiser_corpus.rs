@@ -145,9 +145,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (51; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (46; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 54;
+const TODAY_JUMPY: usize = 49;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.91 cm, 35 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.90 cm, 34 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(35),
+    insane: Some(34),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -366,7 +366,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 35 signs fail pose sanity and 51 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.91 cm)"]
+#[ignore = "open: 34 signs fail pose sanity and 46 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.90 cm)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -501,7 +501,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.014;
+const SCALED_DEFAULT_P95: f32 = 0.013;
 const SCALED_JIN_P95: f32 = 0.016;
 const SCALED_DORK_MEDIAN: f32 = 0.042;
 const SCALED_DORK_P95: f32 = 0.27;

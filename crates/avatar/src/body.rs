@@ -294,4 +294,43 @@ mod tests {
         assert_ne!(chin.source, hanim::body::SiteSource::HanimDefault);
         assert!(b.hands[0].has_fingers);
     }
+
+    /// The default avatar is symmetric, and so is its head volume and, below the shoulders,
+    /// its torso: a midline site a hair off the midline once clipped one side only (the
+    /// head 5 cm and the chest 2 cm narrower on one side), and the two hands of a symmetric
+    /// sign took different ways.  (The top section, at the shoulders, is still fitted
+    /// differently on the two sides: the skin's triangles there fall to the torso or the
+    /// arms by their first corner.)
+    #[test]
+    fn default_avatar_head_and_chest_are_symmetric() {
+        const AROUND: usize = 16;
+        let a = crate::default_avatar::default_avatar();
+        let b = body(&a);
+        let mirror_gap = |r: &[f32; AROUND]| {
+            (1..AROUND / 2)
+                .map(|k| (r[k] - r[AROUND - k]).abs())
+                .fold(0.0f32, f32::max)
+        };
+        let head = b.volumes.head.as_ref().unwrap();
+        assert_eq!(head.radii[0].len(), AROUND);
+        assert!(head.centre.x.abs() < 1e-4);
+        for (i, r) in head.radii.iter().enumerate() {
+            assert!(
+                mirror_gap(r) < 1e-3,
+                "head latitude {i}: {:.4} m",
+                mirror_gap(r)
+            );
+        }
+        let torso = b.volumes.torso.as_ref().unwrap();
+        let n = torso.sections.len();
+        for (c, r) in &torso.sections[..n - 1] {
+            assert!(c.x.abs() < 1e-4);
+            assert!(
+                mirror_gap(r) < 1e-3,
+                "torso at {:.3} m: {:.4} m",
+                c.y,
+                mirror_gap(r)
+            );
+        }
+    }
 }

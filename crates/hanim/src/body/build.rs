@@ -1432,6 +1432,20 @@ fn volumes(ctx: &Ctx, m: &Measures, sites: &[BodySite], torso: usize, head: usiz
     v
 }
 
+/// The two directions around a volume on either side of the fractional direction `a`
+/// (in steps of the around table), or the one it lies on.  A midline site a hair off the
+/// midline clipped the direction next to the front on its side only, and the two sides of
+/// a symmetric body came out up to 6 cm apart in the head and 2 cm in the chest.
+fn around_pair(a: f32) -> [usize; 2] {
+    let r = a.round();
+    if (a - r).abs() < 0.01 {
+        let i = r as usize % AROUND;
+        [i, i]
+    } else {
+        [a.floor() as usize % AROUND, a.ceil() as usize % AROUND]
+    }
+}
+
 /// Sites are on the skin: no volume may contain one.  Where an estimate does, its radii
 /// around that direction shrink to just inside the site.
 fn clip_to_sites(v: &mut Volumes, sites: &[BodySite]) {
@@ -1451,7 +1465,7 @@ fn clip_to_sites(v: &mut Volumes, sites: &[BodySite]) {
                     * (LATITUDES - 1) as f32;
                 let a = super::volume::around_angle(d).rem_euclid(std::f32::consts::TAU) / step;
                 for li in [la.floor() as usize, la.ceil() as usize] {
-                    for ai in [a.floor() as usize % AROUND, a.ceil() as usize % AROUND] {
+                    for ai in around_pair(a) {
                         let r = &mut h.radii[li.min(LATITUDES - 1)][ai];
                         *r = r.min(len - MARGIN);
                     }
@@ -1468,7 +1482,7 @@ fn clip_to_sites(v: &mut Volumes, sites: &[BodySite]) {
                     let (c, radii) = &mut t.sections[kk];
                     let d = Vec3::new(p.x - c.x, 0.0, p.z - c.z);
                     let a = super::volume::around_angle(d).rem_euclid(std::f32::consts::TAU) / step;
-                    for ai in [a.floor() as usize % AROUND, a.ceil() as usize % AROUND] {
+                    for ai in around_pair(a) {
                         radii[ai] = radii[ai].min(d.length() - MARGIN);
                     }
                 }
