@@ -299,8 +299,8 @@ mod tests {
     /// its torso: a midline site a hair off the midline once clipped one side only (the
     /// head 5 cm and the chest 2 cm narrower on one side), and the two hands of a symmetric
     /// sign took different ways.  (The top section, at the shoulders, is still fitted
-    /// differently on the two sides: the skin's triangles there fall to the torso or the
-    /// arms by their first corner.)
+    /// differently on the two sides: the skin there is not a mirror image of itself, and
+    /// its triangles fall to the torso or the arms differently by side.)
     #[test]
     fn default_avatar_head_and_chest_are_symmetric() {
         const AROUND: usize = 16;
