@@ -303,7 +303,7 @@ mod tests {
     /// its triangles fall to the torso or the arms differently by side.)
     #[test]
     fn default_avatar_head_and_chest_are_symmetric() {
-        const AROUND: usize = 16;
+        use hanim::body::AROUND;
         let a = crate::default_avatar::default_avatar();
         let b = body(&a);
         let mirror_gap = |r: &[f32; AROUND]| {
@@ -312,7 +312,6 @@ mod tests {
                 .fold(0.0f32, f32::max)
         };
         let head = b.volumes.head.as_ref().unwrap();
-        assert_eq!(head.radii[0].len(), AROUND);
         assert!(head.centre.x.abs() < 1e-4);
         for (i, r) in head.radii.iter().enumerate() {
             assert!(

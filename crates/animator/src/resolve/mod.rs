@@ -429,24 +429,30 @@ type HandSolutions = [Option<(ArmPose, Vec<Quat>)>; 2];
 /// goes over the time a touch lasts after it is left: keys interpolated between a sample
 /// with the allowance and one without it stay out of the body by as much.
 fn touch_allowance(s: &LocSeg, paths: &[PathSeg], t: f32) -> Option<f32> {
+    let left = |since: f32| leaving_allowance(t - since);
     // A movement after the touch takes the hand off it (GEBOUW's forearms went 2 cm into
     // the chest moving down from the fingertips' touch above the head, the body kept out
     // of the way of the hand alone): the touch lasts as long after the movement starts as
     // after a next location's.
     if s.touch && t > s.t1 {
         if let Some(p) = paths.iter().find(|p| p.t0 >= s.t1 - 1e-4 && p.t0 <= t) {
-            return (t - p.t0 < LEAVE_TOUCH)
-                .then(|| TOUCH_ALLOWANCE * (1.0 - (t - p.t0) / LEAVE_TOUCH));
+            return left(p.t0);
         }
     }
     if s.touch && s.t1 - t <= APPROACH_TOUCH {
         let w = ((APPROACH_TOUCH - (s.t1 - t)) / RAMP_TOUCH).clamp(0.0, 1.0);
         Some(TOUCH_ALLOWANCE * w)
-    } else if s.leave.is_some() && t - s.t0 < LEAVE_TOUCH {
-        Some(TOUCH_ALLOWANCE * (1.0 - (t - s.t0) / LEAVE_TOUCH).clamp(0.0, 1.0))
+    } else if s.leave.is_some() {
+        left(s.t0)
     } else {
         None
     }
+}
+
+/// A touch's allowance `dt` seconds after the hand began to leave it: it goes over
+/// LEAVE_TOUCH (`None` after that).
+fn leaving_allowance(dt: f32) -> Option<f32> {
+    (dt < LEAVE_TOUCH).then(|| TOUCH_ALLOWANCE * (1.0 - dt / LEAVE_TOUCH).clamp(0.0, 1.0))
 }
 
 /// A hand pose (wrist position, hand rotation) and its deepest point's depth in the body
@@ -733,8 +739,9 @@ impl<'a> Resolver<'a> {
             // Near a touch at either end (solved with the body, the touch's allowance
             // kept) a touch's allowance holds, so that the contact is not lost.
             let near_touch = if *settle {
-                (gi > 0 && ctx.loc[gi - 1].touch && t - s.t0 < LEAVE_TOUCH)
-                    .then(|| TOUCH_ALLOWANCE * (1.0 - (t - s.t0) / LEAVE_TOUCH))
+                (gi > 0 && ctx.loc[gi - 1].touch)
+                    .then(|| leaving_allowance(t - s.t0))
+                    .flatten()
             } else {
                 touch_allowance(s, &ctx.paths, t)
             };
@@ -848,10 +855,10 @@ impl<'a> Resolver<'a> {
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
     fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> std::rc::Rc<ik::HandPoints> {
-        if let Some(p) = self.remembered_points(ctx, fingers) {
-            return p;
+        match self.remembered_points(ctx, fingers) {
+            Some(p) => p,
+            None => self.remember_points(ctx, fingers, &hand_fk(self.body, ctx, fingers)),
         }
-        self.hand_points_from(ctx, fingers, &hand_fk(self.body, ctx, fingers))
     }
 
     /// [`Self::hand_points`] for fingers whose rotations `fk` already posed.
@@ -861,9 +868,19 @@ impl<'a> Resolver<'a> {
         fingers: &[Quat],
         fk: &[(Vec3, Quat)],
     ) -> std::rc::Rc<ik::HandPoints> {
-        if let Some(p) = self.remembered_points(ctx, fingers) {
-            return p;
+        match self.remembered_points(ctx, fingers) {
+            Some(p) => p,
+            None => self.remember_points(ctx, fingers, fk),
         }
+    }
+
+    /// The hand's points for `fingers` (posed as `fk`), remembered for the next ask.
+    fn remember_points(
+        &self,
+        ctx: &HandCtx<'_>,
+        fingers: &[Quat],
+        fk: &[(Vec3, Quat)],
+    ) -> std::rc::Rc<ik::HandPoints> {
         let p = std::rc::Rc::new(hand_points_of(self.body, ctx, fk));
         let mut memo = ctx.points_memo.borrow_mut();
         match &mut *memo {
@@ -967,7 +984,8 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         let centres = self.body.skeleton.centres();
-        let seg = governing(&ctx.loc, t, |s| s.t0).map(|i| &ctx.loc[i]);
+        let gi = governing(&ctx.loc, t, |s| s.t0);
+        let seg = gi.map(|i| &ctx.loc[i]);
         let mut target = self.wrist_at(side, t, world);
         let mut hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
         // Leaving a touch, the hand starts where and as the touch held it, not where and
@@ -977,13 +995,9 @@ impl<'a> Resolver<'a> {
         // was lost at the very time it was made.)
         // The touch's last solve is at its own end or later (a hold between the two
         // segments has no samples: the touch ended well before this segment starts).
-        let touched_until = governing(&ctx.loc, t, |s| s.t0)
-            .and_then(|gi| gi.checked_sub(1))
-            .map(|p| ctx.loc[p].t1);
+        let touched_until = gi.and_then(|i| i.checked_sub(1)).map(|p| ctx.loc[p].t1);
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
-            if s.leave.is_some()
-                && th <= s.t0 + 1e-4
-                && th >= touched_until.unwrap_or(s.t0).min(s.t0) - 0.05
+            if s.leave.is_some() && th <= s.t0 + 1e-4 && th >= touched_until.unwrap_or(s.t0) - 0.05
             {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
                 let w = w * w * (3.0 - 2.0 * w);
@@ -3172,7 +3186,9 @@ pub(crate) fn resolve(
             // The halves of a subdivided interval are checked again, down to intervals of
             // HALFWAY_FINEST (BOERIN's thumb: 1.4 cm in the collarbone between the
             // halfway sample and the later one).
+            // (Two arms of four joints at most: fixed buffers.)
             let n = arm_joints.len();
+            debug_assert!(n <= 8);
             let mut pending = [([Quat::IDENTITY; 8], [Quat::IDENTITY; 8], 0.0f32, 0.0f32); 4];
             let mut held = 0usize;
             let mut a = [Quat::IDENTITY; 8];

@@ -18,7 +18,7 @@ mod volume;
 
 pub use build::{BodyInput, ProbePart, SurfaceProbe};
 pub use vocab::{BodySide, Digits, Face, HandPart, Location};
-pub use volume::{PosedVolumes, RadialBall, RadialStack, Volume, VolumeBounds, Volumes};
+pub use volume::{PosedVolumes, RadialBall, RadialStack, Volume, VolumeBounds, Volumes, AROUND};
 
 use crate::Skeleton;
 use glam::{Affine3A, Vec3};
