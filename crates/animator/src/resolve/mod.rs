@@ -855,22 +855,22 @@ impl<'a> Resolver<'a> {
 
     /// The hand's collision points with the fingers posed (wrist-relative, hand frame).
     fn hand_points(&self, ctx: &HandCtx<'_>, fingers: &[Quat]) -> std::rc::Rc<ik::HandPoints> {
-        match self.remembered_points(ctx, fingers) {
-            Some(p) => p,
-            None => self.remember_points(ctx, fingers, &hand_fk(self.body, ctx, fingers)),
-        }
+        self.hand_points_from(ctx, fingers, None)
     }
 
-    /// [`Self::hand_points`] for fingers whose rotations `fk` already posed.
+    /// [`Self::hand_points`], with the fingers' rotations already posed (`fk`) when at hand.
     fn hand_points_from(
         &self,
         ctx: &HandCtx<'_>,
         fingers: &[Quat],
-        fk: &[(Vec3, Quat)],
+        fk: Option<&[(Vec3, Quat)]>,
     ) -> std::rc::Rc<ik::HandPoints> {
-        match self.remembered_points(ctx, fingers) {
-            Some(p) => p,
-            None => self.remember_points(ctx, fingers, fk),
+        if let Some(p) = self.remembered_points(ctx, fingers) {
+            return p;
+        }
+        match fk {
+            Some(fk) => self.remember_points(ctx, fingers, fk),
+            None => self.remember_points(ctx, fingers, &hand_fk(self.body, ctx, fingers)),
         }
     }
 
@@ -1052,7 +1052,7 @@ impl<'a> Resolver<'a> {
             }
             None => {
                 let fk = hand_fk(self.body, ctx, &fingers);
-                let points = self.hand_points_from(ctx, &fingers, &fk);
+                let points = self.hand_points_from(ctx, &fingers, Some(&fk));
                 let ap = self.arm_with_body(
                     ctx, &frame, centres, target, hand_rot, &fk, &points, touch, pivot, cont,
                 );
@@ -2132,7 +2132,7 @@ impl<'a> Resolver<'a> {
         let hand_rot = self.torso_rot(&world) * self.orient_rel_at(side, t);
         let fingers = self.shape_at(side, t);
         let fk = hand_fk(self.body, ctx, &fingers);
-        let points = self.hand_points_from(ctx, &fingers, &fk);
+        let points = self.hand_points_from(ctx, &fingers, Some(&fk));
         self.arm_with_body(
             ctx,
             &frame,
