@@ -995,9 +995,17 @@ impl<'a> Resolver<'a> {
         // was lost at the very time it was made.)
         // The touch's last solve is at its own end or later (a hold between the two
         // segments has no samples: the touch ended well before this segment starts).
-        let touched_until = gi.and_then(|i| i.checked_sub(1)).map(|p| ctx.loc[p].t1);
+        // So also after a movement made at the touch (its samples keep the touch's
+        // corrections), whether or not the hand still turns about the touching part:
+        // AUDICIEN's hand, held out of the ear by 7 cm, was planned back into the head
+        // after the hold that followed its movement, and swung behind it.
+        let before = gi.and_then(|i| i.checked_sub(1)).map(|p| &ctx.loc[p]);
+        let touched_until = before.map(|p| p.t1);
+        let after_touch = before.is_some_and(|p| p.touch);
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
-            if s.leave.is_some() && th <= s.t0 + 1e-4 && th >= touched_until.unwrap_or(s.t0) - 0.05
+            if (s.leave.is_some() || after_touch)
+                && th <= s.t0 + 1e-4
+                && th >= touched_until.unwrap_or(s.t0) - 0.05
             {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
                 let w = w * w * (3.0 - 2.0 * w);
@@ -2984,6 +2992,32 @@ fn prepare<'a>(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
+    // GEBAAR_SEGS=1: each hand's location and path segments, for debugging a sign.
+    if std::env::var_os("GEBAAR_SEGS").is_some() {
+        for h in &r.hands {
+            for s in &h.loc {
+                let mode = match &s.mode {
+                    Mode::Cartesian => "cartesian".to_string(),
+                    Mode::Joint { settle, dense, .. } => {
+                        format!("joint (settle {settle}, dense {dense})")
+                    }
+                };
+                eprintln!(
+                    "seg {:?} {:.3}-{:.3} touch {} pivot {} leave {} halt {} {mode}",
+                    h.side,
+                    s.t0,
+                    s.t1,
+                    s.touch,
+                    s.pivot.is_some(),
+                    s.leave.is_some(),
+                    s.halt
+                );
+            }
+            for p in &h.paths {
+                eprintln!("path {:?} {:.3}-{:.3}", h.side, p.t0, p.t1);
+            }
+        }
+    }
     // Each contact is held until its hand's next location or movement begins.
     for c in &mut r.report.contacts {
         let h = &r.hands[c.hand.index()];
