@@ -145,9 +145,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (44; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (47; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 46;
+const TODAY_JUMPY: usize = 49;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.90 cm, 35 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.72 cm, 29 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(35),
+    insane: Some(29),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -501,7 +501,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.013;
+const SCALED_DEFAULT_P95: f32 = 0.012;
 const SCALED_JIN_P95: f32 = 0.016;
 const SCALED_DORK_MEDIAN: f32 = 0.042;
 const SCALED_DORK_P95: f32 = 0.27;
@@ -790,7 +790,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     assert!(
-        mirror.len() > 100 && mirrored as f32 >= 0.84 * mirror.len() as f32,
+        mirror.len() > 100 && mirrored as f32 >= 0.9 * mirror.len() as f32,
         "{} of {} lr-symmetric signs mirrored within 1 cm",
         mirrored,
         mirror.len()

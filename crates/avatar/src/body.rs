@@ -295,12 +295,12 @@ mod tests {
         assert!(b.hands[0].has_fingers);
     }
 
-    /// The default avatar is symmetric, and so is its head volume and, below the shoulders,
-    /// its torso: a midline site a hair off the midline once clipped one side only (the
-    /// head 5 cm and the chest 2 cm narrower on one side), and the two hands of a symmetric
-    /// sign took different ways.  (The top section, at the shoulders, is still fitted
-    /// differently on the two sides: the skin there is not a mirror image of itself, and
-    /// its triangles fall to the torso or the arms differently by side.)
+    /// The default avatar is symmetric, and so are its head volume and its torso: a midline
+    /// site a hair off the midline once clipped one side only (the head 5 cm and the chest
+    /// 2 cm narrower on one side), and the two hands of a symmetric sign took different
+    /// ways.  The top section, at the shoulders, met the skin 6 cm apart on the two sides
+    /// (its triangles fall to the torso or the arms differently by side) until a symmetric
+    /// skeleton's torso was made symmetric (`hanim::body`).
     #[test]
     fn default_avatar_head_and_chest_are_symmetric() {
         use hanim::body::AROUND;
@@ -322,7 +322,7 @@ mod tests {
         }
         let torso = b.volumes.torso.as_ref().unwrap();
         let n = torso.sections.len();
-        for (c, r) in &torso.sections[..n - 1] {
+        for (c, r) in &torso.sections[..n] {
             assert!(c.x.abs() < 1e-4);
             assert!(
                 mirror_gap(r) < 1e-3,
