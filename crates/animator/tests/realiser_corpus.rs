@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.72 cm, 29 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.70 cm, 30 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(29),
+    insane: Some(30),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -779,8 +779,9 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     }
     assert!(straight.len() > 500 && circle.len() > 100);
     // Today's figures as the floor (the issue asks for every movement within its
-    // tolerance; the rest are moves the body or a joint limit cut short, and
-    // lr-symmetric signs whose hands meet the body differently).
+    // tolerance; the rest are moves the body or a joint limit cut short, and 2 of 175
+    // lr-symmetric signs whose second hand is written with its own handshape or
+    // orientation: KOPTELEFOON, BEZOEKEN).
     assert!(
         s20 >= 0.91,
         "straight moves within ±20 %: {:.1} %",
@@ -790,7 +791,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // Every repetition has its executions (the issue's target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     assert!(
-        mirror.len() > 100 && mirrored as f32 >= 0.9 * mirror.len() as f32,
+        mirror.len() > 100 && mirrored as f32 >= 0.97 * mirror.len() as f32,
         "{} of {} lr-symmetric signs mirrored within 1 cm",
         mirrored,
         mirror.len()

@@ -146,6 +146,8 @@ const HALFWAY_FINEST: f32 = 0.01;
 pub const TOLERANCE: f32 = 0.0025;
 
 const DEG: f32 = std::f32::consts::PI / 180.0;
+/// Hand parts this close in prominence toward a target are equally prominent (metres).
+const EFFECTOR_TIE: f32 = 0.002;
 /// How far the elbow's swivel relaxes toward the natural one between samples.
 const RELAX: f32 = 4.0 * DEG;
 /// Cost of a swivel in a whole-range search, per radian from the previous sample's (a
@@ -2052,8 +2054,13 @@ impl<'a> Resolver<'a> {
                 return (p / k, (n / k).normalize_or(toward), sites);
             }
         }
-        // The most prominent part toward the target; palm and pads win close calls.
-        let mut best: Option<(f32, usize)> = None;
+        // The most prominent part toward the target; palm and pads win close calls.  Parts
+        // within EFFECTOR_TIE of the most prominent are a tie, which the first in the
+        // hand's list of sites wins: the list is in the same order on both hands, so a
+        // symmetric sign's hands land on the same part (WIPPEN's fists, approaching the
+        // chest wrist first, landed on their wrists' thumb side and pinky side by a tenth
+        // of a millimetre, the left wrist 1.6 cm farther out than the right).
+        let mut scores: Vec<(f32, usize)> = Vec::with_capacity(cands.len());
         for (i, (p, _n, s)) in cands.iter().enumerate() {
             let allowed = matches!(
                 (s.part, s.face),
@@ -2075,11 +2082,10 @@ impl<'a> Resolver<'a> {
                 HandPart::Pad | HandPart::Nail => 0.004,
                 _ => 0.0,
             };
-            let score = p.dot(toward) + bonus;
-            if best.is_none_or(|(b, _)| score > b) {
-                best = Some((score, i));
-            }
+            scores.push((p.dot(toward) + bonus, i));
         }
+        let top = scores.iter().map(|s| s.0).fold(f32::NEG_INFINITY, f32::max);
+        let best = scores.iter().find(|s| s.0 >= top - EFFECTOR_TIE);
         let (p, n, s) = cands[best.map_or(0, |b| b.1)];
         (p, n, vec![s])
     }
