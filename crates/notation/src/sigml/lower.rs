@@ -1481,9 +1481,13 @@ fn lower_manual(m: &Manual, st: &mut St, first: bool, last: bool, lw: &mut Lower
     // The hands this part uses.
     let mut uses_other = f.both_hands;
     // Postures that involve the other hand (a constellation naming no hand parts and no
-    // place, in an otherwise one-handed sign, is a contact with the body).
+    // place, in an otherwise one-handed sign, is a contact with the body).  A location on
+    // the other arm does too: the arm is held up in front of the body to be touched, as
+    // the other hand is when the dominant one goes to it (BLOEDPRIKKEN's right hand went
+    // across the belly to the left forearm hanging at the side, its forearm 9 cm inside).
     let mut scan = |p: &Posture| match p {
         Posture::SplitHand(..) | Posture::SplitLoc(..) | Posture::Loc(Loc::Hand(_)) => true,
+        Posture::Loc(Loc::Body(b)) => b.location.is_some_and(|l| l.is_arm()),
         Posture::Constellation(c) => c.dominant.is_some() || c.other.is_some() || c.at.is_some(),
         _ => false,
     };
@@ -2009,6 +2013,27 @@ mod tests {
              <handconfig handshape=\"fist\"/></tgt_motion></par_motion>",
         );
         assert!(shape.iter().any(|k| k == "path Right"), "{shape:?}");
+    }
+
+    /// A one-handed sign placing the hand on the other arm raises that arm in front of
+    /// the body (to neutral space, and back to rest at the end), as it does the other hand
+    /// when the dominant one goes to it; a location on the body leaves it at rest.
+    #[test]
+    fn a_location_on_the_other_arm_brings_that_arm_up() {
+        let on_arm = lowered(
+            "<tgt_motion><changeposture/>\
+             <location_bodyarm location=\"lowerarm\" contact=\"touch\"/></tgt_motion>",
+        );
+        assert_eq!(
+            on_arm.iter().filter(|k| *k == "reach Left").count(),
+            2,
+            "{on_arm:?}"
+        );
+        let on_body = lowered(
+            "<tgt_motion><changeposture/>\
+             <location_bodyarm location=\"chin\" contact=\"touch\"/></tgt_motion>",
+        );
+        assert!(!on_body.iter().any(|k| k == "reach Left"), "{on_body:?}");
     }
 
     fn letters(s: &str) -> Vec3 {
