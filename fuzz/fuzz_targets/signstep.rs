@@ -1,5 +1,7 @@
 //! Parses arbitrary bytes as SignSTEP; on success compiles and samples the result, and
-//! renders every diagnostic.  Nothing may panic, hang or allocate without bound.
+//! renders every diagnostic.  Nothing may panic, hang or allocate without bound.  The
+//! file read on two threads (split at a place the first two bytes choose) gives exactly
+//! what one thread reads.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -7,7 +9,17 @@ use notation::NotationParser;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    match notation::signstep::SignStep.parse("fuzz.signstep.xml", text) {
+    let one = notation::signstep::SignStep.parse("fuzz.signstep.xml", text);
+    if data.len() >= 2 {
+        let from = usize::from(u16::from_le_bytes([data[0], data[1]])) % data.len();
+        let limits = notation::signstep::Limits::default();
+        if let Some(two) =
+            notation::signstep::parse_split_from("fuzz.signstep.xml", text, limits, from)
+        {
+            assert_eq!(one, two, "split from byte {from}");
+        }
+    }
+    match one {
         Ok(score) => {
             let skeleton = hanim::Skeleton::canonical(2);
             let limits = animator::LimitTable::anatomical();

@@ -157,7 +157,7 @@ fn mutated_scripts_never_panic() {
     let skeleton = Skeleton::canonical(2);
     let limits = LimitTable::anatomical();
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-    let (mut ok, mut failed) = (0, 0);
+    let (mut ok, mut failed, mut split) = (0, 0, 0);
     for i in 0..4000 {
         // Mostly good scripts, so that mutants get past the parser into the animator.
         let base = if i % 4 == 3 {
@@ -166,7 +166,17 @@ fn mutated_scripts_never_panic() {
             &good[i % good.len()]
         };
         let text = mutate(&mut rng, base);
-        match SignStep.parse("m.signstep.xml", &text) {
+        let one = SignStep.parse("m.signstep.xml", &text);
+        // Read on two threads, split from a place the mutant's number chooses: the same.
+        let from = (i * 7919) % text.len().max(1);
+        let parse_limits = notation::signstep::Limits::default();
+        if let Some(two) =
+            notation::signstep::parse_split_from("m.signstep.xml", &text, parse_limits, from)
+        {
+            split += 1;
+            assert_eq!(one, two, "mutant {i} split from byte {from}:\n{text}");
+        }
+        match one {
             Ok(score) => {
                 ok += 1;
                 let opts = CompileOptions {
@@ -195,6 +205,7 @@ fn mutated_scripts_never_panic() {
         }
     }
     // Both outcomes are exercised.
-    eprintln!("ok {ok}, failed {failed}");
+    eprintln!("ok {ok}, failed {failed}, {split} read on two threads as well");
     assert!(ok > 150 && failed > 1000, "ok {ok}, failed {failed}");
+    assert!(split > 1000, "{split} read on two threads");
 }

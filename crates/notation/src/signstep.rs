@@ -152,6 +152,44 @@ pub fn parse_with_limits(
     p.finish()
 }
 
+/// Parses as [`parse_with_limits`] on the calling thread alone, whatever the file's size:
+/// for benchmarks, which compare the two.
+#[doc(hidden)]
+pub fn parse_one_thread(
+    source_name: &str,
+    text: &str,
+    limits: Limits,
+) -> Result<Score, Diagnostics> {
+    if text.len() > limits.max_bytes {
+        return parse_with_limits(source_name, text, limits);
+    }
+    let mut p = Parser::new(source_name, text, limits);
+    p.split_from = Some(usize::MAX);
+    p.run();
+    p.finish()
+}
+
+/// Parses as [`parse_with_limits`], read on two threads split at the first action, block
+/// or leaf from byte `from` on, whatever the file's size or the machine's cores: for
+/// tests and fuzzing, which compare it with reading on one thread.  `None` when the file
+/// would not be split there.
+#[doc(hidden)]
+pub fn parse_split_from(
+    source_name: &str,
+    text: &str,
+    limits: Limits,
+    from: usize,
+) -> Option<Result<Score, Diagnostics>> {
+    split_point_from(text, from)?;
+    if text.len() > limits.max_bytes {
+        return None;
+    }
+    let mut p = Parser::new(source_name, text, limits);
+    p.split_from = Some(from);
+    p.run();
+    Some(p.finish())
+}
+
 /// What an open element is building.
 enum Frame {
     Signstep {
@@ -182,6 +220,54 @@ enum Frame {
     Skip,
     /// `speed`, `time`, `rotation`, `dir`, `world`, `start`, `set_tempo`: must be empty.
     Empty(&'static str),
+    /// Reading a part of the file on another thread (see [`Part`]): an element opened
+    /// before the part, or one whose tags the main reader reads itself.
+    Outer(Outer),
+}
+
+/// What an [`Frame::Outer`] element is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Outer {
+    Signstep,
+    Library,
+    Action,
+    /// An `action`, `seq` or `par` opened before the part.
+    ActionOrBlock,
+}
+
+/// Scripts shorter than this are read on one thread.
+const SPLIT_FROM: usize = 1 << 20;
+
+/// What the reader of the second half of a file (on another thread) hands the main
+/// reader, in document order: whole elements to attach, and the tags of the elements
+/// around them, which the main reader reads itself.
+enum Event {
+    /// A whole `seq`, `par`, `turn`, `trans` or `hold` (from byte `start` to `end`) for the
+    /// element it stands in, with the actions it holds and how deep its elements nest.
+    Node {
+        node: Node,
+        start: usize,
+        end: usize,
+        leaves: usize,
+        depth: usize,
+    },
+    /// A start or end tag (bytes `start..end`) of a library, an action or an element
+    /// opened before the part.
+    Tag { start: usize, end: usize },
+}
+
+/// The state of a reader of a part of the file (see [`read_part`]).
+#[derive(Default)]
+struct Part {
+    events: Vec<Event>,
+    /// The element being read whole: where it starts, the actions counted then, and the
+    /// stack's length before it.
+    child: (usize, usize, usize),
+    /// The deepest the stack has been since.
+    deepest: usize,
+    /// Something the part does not read was met: the main reader goes on from the last
+    /// event.
+    stop: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -232,6 +318,12 @@ struct Parser<'a> {
     root_seen: bool,
     /// Reused attribute buffer (one allocation for the whole parse).
     attr_buf: Vec<Attr<'a>>,
+    /// Where the tokenizer stands after the token being handled.
+    cur_end: usize,
+    /// Reading a part of the file on another thread.
+    part: Option<Part>,
+    /// Split the file from this byte on, whatever its size (for tests).
+    split_from: Option<usize>,
 }
 
 impl<'a> Parser<'a> {
@@ -252,6 +344,9 @@ impl<'a> Parser<'a> {
             fatal: false,
             root_seen: false,
             attr_buf: Vec::new(),
+            cur_end: 0,
+            part: None,
+            split_from: None,
         }
     }
 
@@ -284,53 +379,243 @@ impl<'a> Parser<'a> {
             ..Default::default()
         };
         let mut tokens = xml::Tokenizer::with_limits(self.text, limits);
-        while !self.fatal {
-            let token = match tokens.next() {
-                Some(Ok(t)) => t,
-                Some(Err(e)) => {
-                    self.error_at(e.offset, format!("malformed XML: {}", e.message));
-                    self.fatal = true;
-                    return;
+        let split = match self.split_from {
+            Some(from) => split_point_from(self.text, from),
+            None => split_point(self.text),
+        };
+        match split {
+            Some((at, base)) => self.run_split(&mut tokens, limits, at, base),
+            None => while self.read_one(&mut tokens) {},
+        }
+    }
+
+    /// Reads the file with its second half, from `at` (a start tag in an element of kind
+    /// `base`), read on another thread at the same time.  The other thread starts once
+    /// the head is read (the tempo is known); when this reader reaches `at` between two
+    /// tokens, in an element of that kind, it takes over what the other read
+    /// ([`Self::replay`]); otherwise it reads on alone, as it does from wherever the other
+    /// stopped.  The result is the same as reading on one thread, diagnostics included:
+    /// the other stops at the first thing it would have to report, and the main reader
+    /// reads that itself.
+    fn run_split(
+        &mut self,
+        tokens: &mut xml::Tokenizer<'a>,
+        xml_limits: xml::Limits,
+        at: usize,
+        base: Outer,
+    ) {
+        let (name, text, limits) = (self.source_name, self.text, self.limits);
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let mut part = None;
+            let mut spawned = false;
+            loop {
+                let pos = tokens.position();
+                if !spawned && pos < at && matches!(self.stack.last(), Some(Frame::Library(..))) {
+                    spawned = true;
+                    let (tempo, cancel) = (self.head_tempo, &cancel);
+                    // (A thread that cannot be started leaves the file to this one.)
+                    part = std::thread::Builder::new()
+                        .spawn_scoped(scope, move || {
+                            read_part(name, text, limits, xml_limits, at, base, tempo, cancel)
+                        })
+                        .ok();
                 }
-                None => {
-                    if !self.root_seen {
-                        self.error_at(
-                            self.text.len(),
-                            "no <signstep> element: this is not a SignSTEP script",
-                        );
+                if pos >= at {
+                    if let Some(h) = part.take() {
+                        if pos == at {
+                            if let Ok(events) = h.join() {
+                                self.replay(events, tokens, base);
+                            }
+                        } else {
+                            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
                     }
-                    return;
                 }
-            };
-            match token {
-                Token::Start(tag) => self.open(&tag),
-                Token::End { offset, .. } => self.close(offset),
-                Token::Text { text, offset } => {
-                    if let Some(skip) = text.bytes().position(|b| !b.is_ascii_whitespace()) {
-                        let span = self.span(offset + skip);
-                        self.unexpected_text(span);
-                    }
+                if !self.read_one(tokens) {
+                    break;
                 }
-                Token::CData { offset, .. } => {
-                    let span = self.span(offset);
-                    self.unexpected_text(span);
-                }
-                Token::DocType {
-                    internal_subset,
-                    offset,
+            }
+            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        });
+    }
+
+    /// Takes over what the reader of the second half read: its events in order, while
+    /// this reader's state admits them (else it reads on from there itself).
+    fn replay(&mut self, events: Vec<Event>, tokens: &mut xml::Tokenizer<'a>, base: Outer) {
+        let fits = matches!(
+            (base, self.stack.last()),
+            (Outer::Library, Some(Frame::Library(..)))
+                | (
+                    Outer::ActionOrBlock,
+                    Some(Frame::Action { .. } | Frame::Block { .. })
+                )
+        );
+        if !fits {
+            return;
+        }
+        for e in events {
+            if self.fatal {
+                return;
+            }
+            match e {
+                Event::Node {
+                    node,
+                    start,
+                    end,
+                    leaves,
+                    depth,
                 } => {
-                    if internal_subset.is_some_and(|s| s.contains("<!ENTITY")) {
-                        let span = self.span(offset);
-                        self.warn(
-                            span,
-                            "entity declarations in the DOCTYPE are ignored; only the five \
-                             predefined XML entities and character references are understood",
-                        );
+                    let fits = matches!(
+                        self.stack.last(),
+                        Some(Frame::Action { .. } | Frame::Block { .. })
+                    ) && self.stack.len() + depth <= self.limits.max_depth
+                        && self.actions + leaves <= self.limits.max_actions;
+                    if !fits {
+                        tokens.seek(start);
+                        return;
                     }
+                    if let Some(Frame::Action { any_child, .. } | Frame::Block { any_child, .. }) =
+                        self.stack.last_mut()
+                    {
+                        *any_child = true;
+                    }
+                    self.actions += leaves;
+                    self.attach(node);
+                    tokens.seek(end);
                 }
-                Token::Comment { .. } | Token::Pi { .. } => {}
+                Event::Tag { start, end } => {
+                    tokens.seek(start);
+                    if !self.read_one(tokens) {
+                        return;
+                    }
+                    debug_assert!(tokens.position() == end || self.fatal);
+                }
             }
         }
+    }
+
+    /// Reads and handles one token; false at the end of the file or after a fatal error.
+    fn read_one(&mut self, tokens: &mut xml::Tokenizer<'a>) -> bool {
+        if self.fatal {
+            return false;
+        }
+        let token = match tokens.next() {
+            Some(Ok(t)) => t,
+            Some(Err(e)) => {
+                self.error_at(e.offset, format!("malformed XML: {}", e.message));
+                self.fatal = true;
+                return false;
+            }
+            None => {
+                if !self.root_seen {
+                    self.error_at(
+                        self.text.len(),
+                        "no <signstep> element: this is not a SignSTEP script",
+                    );
+                }
+                return false;
+            }
+        };
+        self.cur_end = tokens.position();
+        match token {
+            Token::Start(tag) => self.open(&tag),
+            Token::End { offset, .. } => self.close(offset),
+            Token::Text { text, offset } => {
+                if let Some(skip) = text.bytes().position(|b| !b.is_ascii_whitespace()) {
+                    let span = self.span(offset + skip);
+                    self.unexpected_text(span);
+                }
+            }
+            Token::CData { offset, .. } => {
+                let span = self.span(offset);
+                self.unexpected_text(span);
+            }
+            Token::DocType {
+                internal_subset,
+                offset,
+            } => {
+                if internal_subset.is_some_and(|s| s.contains("<!ENTITY")) {
+                    let span = self.span(offset);
+                    self.warn(
+                        span,
+                        "entity declarations in the DOCTYPE are ignored; only the five \
+                         predefined XML entities and character references are understood",
+                    );
+                }
+            }
+            Token::Comment { .. } | Token::Pi { .. } => {}
+        }
+        true
+    }
+
+    /// A start tag in a part read on another thread: libraries and actions are left to
+    /// the main reader (their tags become events), elements it cannot read stop it.
+    /// Whether the tag was handled here.
+    fn open_in_part(&mut self, tag: &xml::StartTag<'a>) -> bool {
+        let outer = match self.stack.last() {
+            Some(Frame::Outer(o)) => Some(*o),
+            _ => None,
+        };
+        let name = tag.name;
+        let Some(part) = self.part.as_mut() else {
+            return false;
+        };
+        match (name, outer) {
+            ("set_tempo" | "signstep" | "head" | "world" | "start", _) => part.stop = true,
+            ("library", Some(Outer::Signstep)) | ("action", Some(Outer::Library)) => {
+                part.events.push(Event::Tag {
+                    start: tag.offset,
+                    end: self.cur_end,
+                });
+                if !tag.empty {
+                    let kind = if name == "library" {
+                        Outer::Library
+                    } else {
+                        Outer::Action
+                    };
+                    self.stack.push(Frame::Outer(kind));
+                }
+            }
+            (
+                "seq" | "par" | "turn" | "trans" | "hold",
+                Some(Outer::Action | Outer::ActionOrBlock),
+            ) => {
+                // Read whole here, handed over as one event when it closes.
+                part.child = (tag.offset, self.actions, self.stack.len());
+                part.deepest = self.stack.len();
+                return false;
+            }
+            (_, Some(_)) => part.stop = true,
+            (_, None) => return false,
+        }
+        true
+    }
+
+    /// An end tag in a part read on another thread that closes an element the part did
+    /// not read whole; whether it was one.
+    fn close_in_part(&mut self, offset: usize, name: &str) -> bool {
+        let Some(Frame::Outer(_)) = self.stack.last() else {
+            return false;
+        };
+        let Some(part) = self.part.as_mut() else {
+            return false;
+        };
+        self.stack.pop();
+        part.events.push(Event::Tag {
+            start: offset,
+            end: self.cur_end,
+        });
+        if self.stack.is_empty() {
+            // Closed an element opened before the part: the one around it.
+            match name {
+                "seq" | "par" => self.stack.push(Frame::Outer(Outer::ActionOrBlock)),
+                "action" => self.stack.push(Frame::Outer(Outer::Library)),
+                "library" => self.stack.push(Frame::Outer(Outer::Signstep)),
+                _ => part.stop = true,
+            }
+        }
+        true
     }
 
     fn unexpected_text(&mut self, span: Span) {
@@ -356,6 +641,9 @@ impl<'a> Parser<'a> {
     }
 
     fn open(&mut self, tag: &xml::StartTag<'a>) {
+        if self.part.is_some() && self.open_in_part(tag) {
+            return;
+        }
         let (offset, empty, name) = (tag.offset, tag.empty, tag.name);
         let span = self.span(offset);
         if self.stack.len() >= self.limits.max_depth {
@@ -381,11 +669,12 @@ impl<'a> Parser<'a> {
         }
         let frame = self.open_frame(name, span, &attrs);
         self.attr_buf = attrs;
+        self.stack.push(frame);
+        if let Some(part) = &mut self.part {
+            part.deepest = part.deepest.max(self.stack.len());
+        }
         if empty {
-            self.stack.push(frame);
             self.close(offset);
-        } else {
-            self.stack.push(frame);
         }
     }
 
@@ -520,7 +809,12 @@ impl<'a> Parser<'a> {
             ),
             "seq" | "par" | "turn" | "trans" | "hold" => (
                 parent_ok(parent, |f| {
-                    matches!(f, Frame::Action { .. } | Frame::Block { .. })
+                    matches!(
+                        f,
+                        Frame::Action { .. }
+                            | Frame::Block { .. }
+                            | Frame::Outer(Outer::Action | Outer::ActionOrBlock)
+                    )
                 }),
                 "inside <action>, <seq> or <par>",
             ),
@@ -995,7 +1289,7 @@ impl<'a> Parser<'a> {
             return;
         };
         match frame {
-            Frame::Skip | Frame::Empty(_) | Frame::Head { .. } => {}
+            Frame::Skip | Frame::Empty(_) | Frame::Head { .. } | Frame::Outer(_) => {}
             Frame::Signstep { seen_library, .. } => {
                 if !seen_library {
                     self.error_at(
@@ -1112,6 +1406,17 @@ impl<'a> Parser<'a> {
 
     /// Gives a finished node to the enclosing action or block.
     fn attach(&mut self, node: Node) {
+        if let (Some(part), Some(Frame::Outer(_))) = (&mut self.part, self.stack.last()) {
+            let (start, actions, len) = part.child;
+            part.events.push(Event::Node {
+                node,
+                start,
+                end: self.cur_end,
+                leaves: self.actions - actions,
+                depth: part.deepest - len,
+            });
+            return;
+        }
         match self.stack.last_mut() {
             Some(Frame::Block { children, .. }) => children.push(node),
             Some(Frame::Action { body, span, .. }) => {
@@ -1203,6 +1508,102 @@ impl<'a> Parser<'a> {
             }
         }
     }
+}
+
+/// Where a file is split to be read on two threads: the first start tag of an action, a
+/// block or a leaf from its middle on, and the kind of element it stands in; `None` for a
+/// short file, a single core, or a file whose tempo changes after its head (a part read
+/// apart must know the tempo its actions are timed by).
+fn split_point(text: &str) -> Option<(usize, Outer)> {
+    if text.len() < SPLIT_FROM || std::thread::available_parallelism().map_or(1, |n| n.get()) < 2 {
+        return None;
+    }
+    split_point_from(text, text.len() / 2)
+}
+
+/// [`split_point`] from byte `from` on, whatever the file's size.
+fn split_point_from(text: &str, from: usize) -> Option<(usize, Outer)> {
+    let b = text.as_bytes();
+    let lib = memchr::memmem::find(b, b"<library")?;
+    if memchr::memmem::find(&b[lib..], b"<set_tempo").is_some() {
+        return None;
+    }
+    let mut i = from.max(lib + 1);
+    // Bounded: a file without such a tag near its middle is read on one thread.
+    let give_up = i.saturating_add(1 << 16);
+    while let Some(k) = memchr::memchr(b'<', b.get(i..)?) {
+        let at = i + k;
+        if at > give_up {
+            return None;
+        }
+        let rest = &b[at + 1..];
+        let n = rest
+            .iter()
+            .position(|&c| !(c.is_ascii_alphanumeric() || matches!(c, b'_' | b'-' | b'.' | b':')))
+            .unwrap_or(rest.len());
+        let ends = rest
+            .get(n)
+            .is_some_and(|&c| matches!(c, b' ' | b'\t' | b'\n' | b'\r' | b'>' | b'/'));
+        match (&rest[..n], ends) {
+            (b"action", true) => return Some((at, Outer::Library)),
+            (b"seq" | b"par" | b"turn" | b"trans" | b"hold", true) => {
+                return Some((at, Outer::ActionOrBlock))
+            }
+            _ => i = at + 1,
+        }
+    }
+    None
+}
+
+/// Reads the file from `at` (a start tag in an element of kind `base`) to its end, or to
+/// the first thing it would report or does not read (see [`Parser::open_in_part`]), for
+/// [`Parser::replay`].  `cancel` stops it early.
+#[allow(clippy::too_many_arguments)]
+fn read_part(
+    source_name: &str,
+    text: &str,
+    limits: Limits,
+    xml_limits: xml::Limits,
+    at: usize,
+    base: Outer,
+    tempo: f64,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Vec<Event> {
+    let mut p = Parser::new(source_name, text, limits);
+    p.head_tempo = tempo;
+    p.root_seen = true;
+    p.part = Some(Part::default());
+    p.stack.push(Frame::Outer(base));
+    let mut tokens = xml::Tokenizer::fragment(text, at, xml_limits);
+    let mut n = 0u32;
+    loop {
+        n = n.wrapping_add(1);
+        let stop = p.part.as_ref().is_some_and(|f| f.stop);
+        if stop
+            || p.fatal
+            || !p.errors.is_empty()
+            || !p.warnings.is_empty()
+            || (n.is_multiple_of(256) && cancel.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            break;
+        }
+        let Some(Ok(token)) = tokens.next() else {
+            break;
+        };
+        p.cur_end = tokens.position();
+        match token {
+            Token::Start(tag) => p.open(&tag),
+            Token::End { offset, name } => {
+                if !p.close_in_part(offset, name) {
+                    p.close(offset);
+                }
+            }
+            Token::Text { text, .. } if text.bytes().all(|b| b.is_ascii_whitespace()) => {}
+            Token::Comment { .. } | Token::Pi { .. } => {}
+            _ => break,
+        }
+    }
+    p.part.map(|f| f.events).unwrap_or_default()
 }
 
 #[derive(Clone, Debug)]

@@ -251,3 +251,78 @@ fn detection_cuts_the_head_at_a_character_boundary() {
         let _ = notation::detect(None, &text);
     }
 }
+
+/// A big script is read on two threads, its second half from an action, a block or a
+/// leaf near its middle: the result must be the same as reading it on one thread, for
+/// every place it could be split, in good scripts and broken ones (the second reader
+/// stops at the first thing to report, and the first reads that itself).
+#[test]
+fn reading_on_two_threads_gives_what_one_thread_reads() {
+    use notation::signstep::{parse_split_from, parse_with_limits, Limits};
+    const T: &str =
+        r#"<turn part="l_elbow"><rotation axis="x" angle="0.5"/><speed value="fast"/></turn>"#;
+    let examples = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/signs");
+    let mut scripts: Vec<(String, Limits)> = Vec::new();
+    for e in std::fs::read_dir(examples).unwrap() {
+        let p = e.unwrap().path();
+        if p.to_string_lossy().ends_with(".signstep.xml") {
+            scripts.push((std::fs::read_to_string(p).unwrap(), Limits::default()));
+        }
+    }
+    scripts.push((
+        notation::signstep::synthetic_script(6_000),
+        Limits::default(),
+    ));
+    let wrap = |lib: &str| {
+        format!(
+            "<?xml version=\"1.0\"?>\n<signstep>\n<head><set_tempo value=\"0.8\"/><start action=\"b\"/></head>\n{lib}\n</signstep>\n"
+        )
+    };
+    let good = format!(
+        "<library name=\"x\">\n<action name=\"a\"><seq>\n{T}\n<!-- c -->\n<par>{T}<seq>{T}{T}</seq></par>\n{T}\n</seq></action>\n<action name=\"b\">{T}</action>\n</library>\n<library><action name=\"c\"><par>{T}\n{T}</par></action></library>"
+    );
+    scripts.push((wrap(&good), Limits::default()));
+    let broken = [
+        // An unknown joint, a missing speed, a bad attribute, text, an unknown element.
+        good.replace("<par>", "<par><turn part=\"l_elbo\"><rotation axis=\"x\" angle=\"1\"/><speed value=\"fast\"/></turn>"),
+        good.replacen("<speed value=\"fast\"/>", "", 3),
+        good.replace("<seq>", "<seq foo=\"1\">"),
+        good.replace("<!-- c -->", "stray text"),
+        good.replace("<!-- c -->", "<turnn/>"),
+        // Two actions of one name; an action with two children; an empty block.
+        good.replace("name=\"b\"", "name=\"a\""),
+        good.replace("<action name=\"b\">", "<action name=\"b\"><seq>{T}</seq>").replace("{T}", T),
+        good.replace("<!-- c -->", "<par></par>"),
+        // A tempo change in a block (such a file is not split), a missing close, CDATA.
+        good.replace("<!-- c -->", "<set_tempo value=\"2\"/>"),
+        good.replace("</seq></action>\n<action name=\"b\">", "</seq>\n<action name=\"b\">"),
+        good.replace("<!-- c -->", "<![CDATA[x]]>"),
+        // A turn without a part (a warning).
+        good.replace("<par><turn part=\"l_elbow\">", "<par><turn>"),
+    ];
+    for b in broken {
+        scripts.push((wrap(&b), Limits::default()));
+    }
+    // Limits met in the second half: actions and depth.
+    let tight = Limits {
+        max_actions: 5,
+        ..Limits::default()
+    };
+    scripts.push((wrap(&good), tight));
+    let shallow = Limits {
+        max_depth: 5,
+        ..Limits::default()
+    };
+    scripts.push((wrap(&good), shallow));
+    let mut compared = 0;
+    for (text, limits) in &scripts {
+        let one = parse_with_limits("t.signstep.xml", text, *limits);
+        for (from, _) in text.match_indices('<') {
+            if let Some(two) = parse_split_from("t.signstep.xml", text, *limits, from) {
+                compared += 1;
+                assert_eq!(one, two, "split from byte {from} of:\n{text}");
+            }
+        }
+    }
+    assert!(compared > 500, "{compared} splits compared");
+}

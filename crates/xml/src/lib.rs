@@ -290,6 +290,8 @@ pub struct Tokenizer<'a> {
     done: bool,
     limits: Limits,
     names: Vec<&'a str>,
+    /// Reading a fragment (see [`Tokenizer::fragment`]).
+    fragment: bool,
 }
 
 impl<'a> Tokenizer<'a> {
@@ -308,7 +310,32 @@ impl<'a> Tokenizer<'a> {
             done: false,
             limits,
             names: Vec::new(),
+            fragment: false,
         }
+    }
+
+    /// Reads `text` from byte `from`, taken to be outside any markup, as a run of content
+    /// inside elements opened before it: any number of elements side by side, and end tags
+    /// of elements it did not open (given as [`Token::End`], their names unchecked).  Text
+    /// outside its own elements must be white space; a DOCTYPE or an XML declaration there
+    /// is an error.  For reading parts of one document on several threads: the reader of
+    /// the whole document checks what such a part could not (the end tags' names, at
+    /// `from` being outside markup), see [`Tokenizer::seek`].
+    pub fn fragment(text: &'a str, from: usize, limits: Limits) -> Self {
+        let mut t = Self::with_limits(text, limits);
+        t.pos = from.min(text.len());
+        t.seen_root = true;
+        t.fragment = true;
+        t
+    }
+
+    /// Goes on from byte `to` (not before the current position), skipping what lies
+    /// between unread: for content read by a [`Tokenizer::fragment`] that ended there and
+    /// held only whole elements, opened and closed between the two positions, so that
+    /// the open elements are the same on both sides.
+    pub fn seek(&mut self, to: usize) {
+        debug_assert!(to >= self.pos);
+        self.pos = to.clamp(self.pos, self.text.len());
     }
 
     /// Current element depth (open elements).
@@ -469,6 +496,7 @@ impl<'a> Tokenizer<'a> {
                 Some(open) => {
                     return self.fail(start, format!("expected </{open}>, found </{name}>"));
                 }
+                None if self.fragment => {}
                 None => return self.fail(start, format!("</{name}> closes no open element")),
             }
             self.pos = i + 1;
@@ -493,7 +521,7 @@ impl<'a> Tokenizer<'a> {
         }
         let name_end = name_end(bytes, name_start);
         let name = &text[name_start..name_end];
-        if self.stack.is_empty() && self.seen_root {
+        if self.stack.is_empty() && self.seen_root && !self.fragment {
             return self.fail(
                 start,
                 format!("a second root element <{name}>; a document has one"),
@@ -889,6 +917,41 @@ mod tests {
             e.message
         );
         assert!(tokens("<a>&lt;&#x41;&quot;</a>").is_ok());
+    }
+
+    #[test]
+    fn a_fragment_holds_elements_side_by_side_and_closes_outer_ones() {
+        let s = "<r><a>\n<b x='1'/><c>t</c>\n</a><d/></r>";
+        let from = s.find("<b").unwrap();
+        let mut t = Tokenizer::fragment(s, from, Limits::default());
+        let mut got = Vec::new();
+        while let Some(r) = t.next() {
+            got.push(match r.unwrap() {
+                Token::Start(st) => format!("<{}", st.name),
+                Token::End { name, .. } => format!("</{name}"),
+                Token::Text { text, .. } => format!("{text:?}"),
+                _ => "?".into(),
+            });
+        }
+        assert_eq!(
+            got,
+            ["<b", "<c", "\"t\"", "</c", "\"\\n\"", "</a", "<d", "</r"]
+        );
+        // Not outside markup where the fragment starts: text outside its elements.
+        let mut t = Tokenizer::fragment(s, from, Limits::default());
+        t.seek(from + 1);
+        assert!(t.next().unwrap().is_err());
+        // The whole document's reader goes on after the fragment's whole elements.
+        let mut t = Tokenizer::new(s);
+        for _ in 0..3 {
+            t.next().unwrap().unwrap();
+        }
+        assert_eq!(t.position(), from);
+        t.seek(s.find("\n</a>").unwrap());
+        let rest: Vec<_> = std::iter::from_fn(|| t.next())
+            .map(|r| r.unwrap())
+            .collect();
+        assert_eq!(rest.len(), 4, "{rest:?}");
     }
 
     #[test]
