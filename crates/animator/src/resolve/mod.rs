@@ -362,6 +362,11 @@ struct HandCtx<'b> {
     /// (not taken out of the body, not near a touch): keys between two such samples
     /// follow the blend, which was probed out of the body.
     plain_joint: std::cell::Cell<bool>,
+    /// While a sample is solved halfway between two others: the swivels reachable from
+    /// both at SWIVEL_RATE.  (Solved with the later one's state, the halfway sample went
+    /// on from the later swivel: NADEEL's elbow, whose branch changed over a hold, jumped
+    /// 35 cm from the earlier sample to the first halfway one.)
+    swivel_window: std::cell::Cell<Option<(f32, f32)>>,
 }
 
 /// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
@@ -374,6 +379,9 @@ struct Continuity {
     max_step: Option<f32>,
     twist_near: Option<f32>,
     turn_near: Option<Quat>,
+    /// A sample solved between two others: the swivels it may take, reachable at
+    /// SWIVEL_RATE from both (see [`HandCtx::swivel_window`]).
+    window: Option<(f32, f32)>,
 }
 
 /// What a hand carries from one sample to the next.
@@ -1044,6 +1052,7 @@ impl<'a> Resolver<'a> {
                 .get()
                 .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
                 .map(|(.., turn)| turn),
+            window: ctx.swivel_window.get(),
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
@@ -1765,6 +1774,15 @@ impl<'a> Resolver<'a> {
                 best = solve_with(goal, rot, best_sw);
             }
         }
+        // A sample between two others keeps to the swivels reachable from both.  (Kept
+        // only where it puts the hand no deeper in the body, BROODTROMMEL's fingers stayed
+        // 2 cm in the chest and NADEEL's elbow jumped again.)
+        if let (Some((lo, hi)), false) = (cont.window, touch) {
+            if !(lo..=hi).contains(&best_sw) {
+                best_sw = best_sw.clamp(lo, hi);
+                best = solve_with(goal, rot, best_sw);
+            }
+        }
         // A hand free of the body still in it after all that (its way out blocked by a
         // limit, or pushed out into another part of the body): the upper arm turns about
         // the shoulder to carry its deepest point out, as a move in joint space is kept
@@ -2161,6 +2179,7 @@ impl<'a> Resolver<'a> {
                 max_step: None,
                 twist_near,
                 turn_near: None,
+                window: None,
             },
         )
     }
@@ -2937,6 +2956,7 @@ fn prepare<'a>(
             points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
             plain_joint: std::cell::Cell::new(false),
+            swivel_window: std::cell::Cell::new(None),
         }
     };
     let mut hands = [mk(BodySide::Right), mk(BodySide::Left)];
@@ -3206,8 +3226,18 @@ pub(crate) fn resolve(
         };
     // Whether the previous sample posed every arm as a plain move in joint space.
     let mut was_plain = false;
+    // Each used hand's swivel after the previous sample and after this one.
+    let swivels = |r: &Resolver<'_>| {
+        let mut out = [None; 2];
+        for (k, h) in r.hands.iter().filter(|h| h.used).enumerate() {
+            out[k] = h.last_swivel.get();
+        }
+        out
+    };
+    let mut sw_was = [None; 2];
     for &t in &times {
         r.pose_at(t, &mut pose, &mut world);
+        let sw_now = swivels(&r);
         push_keys(t, &pose, &mut keys, false);
         // (And clear of the body by a margin: a thumb whose shape changes on the way can
         // graze the head between two samples that were out of it.)
@@ -3229,19 +3259,27 @@ pub(crate) fn resolve(
             // (Two arms of four joints at most: fixed buffers.)
             let n = arm_joints.len();
             debug_assert!(n <= 8);
-            let mut pending = [([Quat::IDENTITY; 8], [Quat::IDENTITY; 8], 0.0f32, 0.0f32); 4];
+            type Swivels = [Option<f32>; 2];
+            let mut pending = [(
+                [Quat::IDENTITY; 8],
+                [Quat::IDENTITY; 8],
+                0.0f32,
+                0.0f32,
+                Swivels::default(),
+                Swivels::default(),
+            ); 4];
             let mut held = 0usize;
             let mut a = [Quat::IDENTITY; 8];
             let mut b = [Quat::IDENTITY; 8];
             a[..n].copy_from_slice(&was);
             b[..n].copy_from_slice(&now);
             if t - pt > 1.5 / RATE && !(plain && was_plain) {
-                pending[0] = (a, b, pt, t);
+                pending[0] = (a, b, pt, t, sw_was, sw_now);
                 held = 1;
             }
             while held > 0 {
                 held -= 1;
-                let (a, b, ta, tb) = pending[held];
+                let (a, b, ta, tb, swa, swb) = pending[held];
                 let turned = a[..n]
                     .iter()
                     .zip(&b[..n])
@@ -3251,7 +3289,23 @@ pub(crate) fn resolve(
                     continue;
                 }
                 let saved = r.save_state();
+                for (k, h) in r.hands.iter().filter(|h| h.used).enumerate() {
+                    let window = match (swa[k], swb[k]) {
+                        (Some(sa), Some(sb)) => {
+                            let lo = (sa - SWIVEL_RATE * (m - ta)).max(sb - SWIVEL_RATE * (tb - m));
+                            let hi = (sa + SWIVEL_RATE * (m - ta)).min(sb + SWIVEL_RATE * (tb - m));
+                            // (Both at the full rate: a single swivel, to rounding.)
+                            (lo <= hi + 1e-3).then_some((lo.min(hi), hi.max(lo)))
+                        }
+                        _ => None,
+                    };
+                    h.swivel_window.set(window);
+                }
                 r.pose_at(m, &mut pose, &mut world);
+                let swm = swivels(&r);
+                for h in &r.hands {
+                    h.swivel_window.set(None);
+                }
                 push_keys(m, &pose, &mut keys, true);
                 r.restore_state(saved);
                 if 0.5 * (tb - ta) > HALFWAY_FINEST && held + 2 <= pending.len() {
@@ -3259,8 +3313,8 @@ pub(crate) fn resolve(
                     for (k, &j) in arm_joints.iter().enumerate() {
                         c[k] = pose.rotations[j];
                     }
-                    pending[held] = (a, c, ta, m);
-                    pending[held + 1] = (c, b, m, tb);
+                    pending[held] = (a, c, ta, m, swa, swm);
+                    pending[held + 1] = (c, b, m, tb, swm, swb);
                     held += 2;
                 }
             }
@@ -3268,6 +3322,7 @@ pub(crate) fn resolve(
         std::mem::swap(&mut was, &mut now);
         prev_t = Some(t);
         was_plain = plain;
+        sw_was = sw_now;
     }
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
