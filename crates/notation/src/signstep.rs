@@ -392,9 +392,9 @@ impl<'a> Parser<'a> {
     /// Reads the file with its second half, from `at` (a start tag in an element of kind
     /// `base`), read on another thread at the same time.  The other thread starts once
     /// the head is read (the tempo is known); when this reader reaches `at` between two
-    /// tokens, in an element of that kind, it takes over what the other read
-    /// ([`Self::replay`]); otherwise it reads on alone, as it does from wherever the other
-    /// stopped.  The result is the same as reading on one thread, diagnostics included:
+    /// tokens, in an element of that kind, it stops the other and takes over what that
+    /// has read so far ([`Self::replay`]); otherwise it reads on alone, as it does from
+    /// wherever the other stopped.  The result is the same as reading on one thread, diagnostics included:
     /// the other stops at the first thing it would have to report, and the main reader
     /// reads that itself.
     fn run_split(
@@ -423,12 +423,12 @@ impl<'a> Parser<'a> {
                 }
                 if pos >= at {
                     if let Some(h) = part.take() {
-                        if pos == at {
-                            if let Ok(events) = h.join() {
-                                self.replay(events, tokens, base);
-                            }
-                        } else {
-                            cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                        // The other stops where it is (within 256 tokens): this reader
+                        // takes what it has read and reads the rest itself, so a second
+                        // core busy elsewhere never makes the whole slower than one.
+                        cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+                        if let (true, Ok(events)) = (pos == at, h.join()) {
+                            self.replay(events, tokens, base);
                         }
                     }
                 }
