@@ -314,15 +314,51 @@ fn reading_on_two_threads_gives_what_one_thread_reads() {
         ..Limits::default()
     };
     scripts.push((wrap(&good), shallow));
+    // Every split a file can have: the reader splits at the first of these tags from
+    // where it is asked to (each other place gives the same split as the next of them).
+    let splits = |text: &str| -> Vec<usize> {
+        text.match_indices('<')
+            .map(|(i, _)| i)
+            .filter(|&i| {
+                ["<action", "<seq", "<par", "<turn", "<trans", "<hold"]
+                    .iter()
+                    .any(|t| {
+                        text[i..].starts_with(t)
+                            && text[i + t.len()..].starts_with([' ', '>', '/', '\n', '\t', '\r'])
+                    })
+            })
+            .collect()
+    };
     let mut compared = 0;
     for (text, limits) in &scripts {
         let one = parse_with_limits("t.signstep.xml", text, *limits);
-        for (from, _) in text.match_indices('<') {
+        for from in splits(text) {
             if let Some(two) = parse_split_from("t.signstep.xml", text, *limits, from) {
                 compared += 1;
                 assert_eq!(one, two, "split from byte {from} of:\n{text}");
             }
         }
     }
-    assert!(compared > 500, "{compared} splits compared");
+    assert!(compared > 300, "{compared} splits compared");
+}
+
+/// A script over the size from which files are split is read on two threads where there
+/// are two cores, as users' files are: the same score as one thread reads.
+#[test]
+fn a_big_script_reads_the_same_on_two_threads() {
+    use notation::signstep::{parse_one_thread, synthetic_script, Limits};
+    let text = synthetic_script(3 << 20);
+    let two = SignStep.parse("big.signstep.xml", &text).unwrap();
+    let one = parse_one_thread("big.signstep.xml", &text, Limits::default()).unwrap();
+    assert!(two.libraries.iter().map(|l| l.actions.len()).sum::<usize>() > 1000);
+    assert_eq!(one, two);
+    // Broken near its end: the same diagnostics.
+    let broken = text.replacen("very_slow", "verry_slow", 1);
+    let at = text.rfind("very_slow").unwrap();
+    let broken_late = format!("{}verry{}", &text[..at], &text[at + 4..]);
+    for t in [broken, broken_late] {
+        let two = SignStep.parse("big.signstep.xml", &t).unwrap_err();
+        let one = parse_one_thread("big.signstep.xml", &t, Limits::default()).unwrap_err();
+        assert_eq!(one, two);
+    }
 }
