@@ -359,8 +359,38 @@ impl<'v> PosedVolumes<'v> {
                     .sections
                     .partition_point(|(c, _)| c.y <= q.y)
                     .clamp(1, t.sections.len() - 1);
-                let sc = t.sections[k].0;
-                let out = Vec3::new(q.x - sc.x, 0.0, q.z - sc.z).normalize_or(Vec3::Z);
+                // The way out of the sections around the point's height, by each of the
+                // directions of the around table: the radius there less how far the
+                // point already is along it; the shortest wins, refined between its two
+                // neighbours.  (Straight out from the axis, a point near the axis had no
+                // way out to speak of: KNUFFELBEER's hand, at the sternum inside the
+                // chest, was pushed out 17 cm to the left and 21 cm to the right on
+                // alternate samples.)
+                let ((c0, r0), (c1, r1)) = (&t.sections[k - 1], &t.sections[k]);
+                let f = ((q.y - c0.y) / (c1.y - c0.y).max(1e-6)).clamp(0.0, 1.0);
+                let c = c0.lerp(*c1, f);
+                let (ox, oz) = (q.x - c.x, q.z - c.z);
+                let step = std::f32::consts::TAU / AROUND as f32;
+                let way = |a: usize| {
+                    let th = step * a as f32;
+                    r0[a] + (r1[a] - r0[a]) * f - (ox * th.sin() + oz * th.cos())
+                };
+                let (mut best, mut at) = (f32::INFINITY, 0usize);
+                for a in 0..AROUND {
+                    let w = way(a);
+                    if w < best {
+                        (best, at) = (w, a);
+                    }
+                }
+                let (before, after) = (way((at + AROUND - 1) % AROUND), way((at + 1) % AROUND));
+                let curve = before - 2.0 * best + after;
+                let shift = if curve > 1e-9 {
+                    (0.5 * (before - after) / curve).clamp(-0.5, 0.5)
+                } else {
+                    0.0
+                };
+                let th = step * (at as f32 + shift);
+                let out = Vec3::new(th.sin(), 0.0, th.cos());
                 (world_rot(t.joint) * out).normalize_or_zero()
             }
             Volume::Head => {
@@ -529,5 +559,43 @@ impl Volumes {
             consider(d, (q - (n.a + ab * t)).normalize_or(Vec3::Z), n.joint);
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::body::{Body, BodyInput};
+    use crate::{Affine3A, Skeleton, Vec3};
+
+    /// The way out of the torso is the shortest: forward from a point near its axis (the
+    /// torso is shallower front to back than it is wide), sideways from a point near its
+    /// side, and the same on both sides of a symmetric body.
+    #[test]
+    fn the_torso_is_left_by_the_shortest_way() {
+        let sk = Skeleton::canonical(2);
+        let body = Body::build(&BodyInput {
+            skeleton: &sk,
+            sites: &[],
+            probe: None,
+        });
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&sk.neutral_pose(), &mut world);
+        let posed = body.volumes.posed(&sk, &world);
+        let t = body.volumes.torso.as_ref().unwrap();
+        let (c, r) = t.sections[t.sections.len() / 2];
+        let up = |_: usize| crate::Quat::IDENTITY;
+        let exit = |p: Vec3| posed.depth_and_exit(up, p).map(|(_, d)| d);
+        // Near the axis, a hair to either side: forward both times (straight out from the
+        // axis it was left, then right).
+        for dx in [-0.002, 0.002] {
+            let d = exit(c + Vec3::new(dx, 0.0, 0.0)).unwrap();
+            assert!(d.z > 0.95, "{d}");
+        }
+        // Near the left side (+x), sideways, and mirrored on the right.
+        let side = r[crate::body::AROUND / 4] * 0.9;
+        let l = exit(c + Vec3::new(side, 0.0, 0.0)).unwrap();
+        let rt = exit(c + Vec3::new(-side, 0.0, 0.0)).unwrap();
+        assert!(l.x > 0.9 && rt.x < -0.9, "{l} {rt}");
+        assert!((l.x + rt.x).abs() < 1e-4 && (l.z - rt.z).abs() < 1e-4);
     }
 }
