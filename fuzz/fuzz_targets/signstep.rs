@@ -8,7 +8,9 @@ use libfuzzer_sys::fuzz_target;
 use notation::NotationParser;
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     let one = notation::signstep::SignStep.parse("fuzz.signstep.xml", text);
     if data.len() >= 2 {
         let from = usize::from(u16::from_le_bytes([data[0], data[1]])) % data.len();
@@ -26,7 +28,11 @@ fuzz_target!(|data: &[u8]| {
             for w in &score.warnings {
                 let _ = w.render("fuzz", text);
             }
-            let opts = animator::CompileOptions { limits: Some(&limits), action: None, body: None };
+            let opts = animator::CompileOptions {
+                limits: Some(&limits),
+                action: None,
+                body: None,
+            };
             if let Ok(tl) = animator::compile(&score, &skeleton, &opts) {
                 let mut pose = skeleton.neutral_pose();
                 for t in [0.0, tl.duration() * 0.5, tl.duration()] {

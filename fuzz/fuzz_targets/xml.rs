@@ -29,13 +29,18 @@ fn tokenize(text: &str, mut t: xml::Tokenizer<'_>) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     tokenize(text, xml::Tokenizer::new(text));
     if data.len() >= 2 {
         let from = usize::from(u16::from_le_bytes([data[0], data[1]])) % data.len();
         // A fragment starts outside markup: at a `<`, as the SignSTEP reader starts one.
         if let Some(i) = data[from..].iter().position(|&b| b == b'<') {
-            tokenize(text, xml::Tokenizer::fragment(text, from + i, xml::Limits::default()));
+            tokenize(
+                text,
+                xml::Tokenizer::fragment(text, from + i, xml::Limits::default()),
+            );
         }
     }
 });
