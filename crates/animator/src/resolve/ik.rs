@@ -679,6 +679,16 @@ pub fn keep_out(
             d + MARGIN
         };
         let r = p - a.shoulder_pos;
+        // A point in front of the shoulder leaves forward, sideways or up, never backward
+        // (as the solved arm's wrist does): the shortest way out of a point deep in the
+        // hip can be through the back, and RUG's arm on its way down to rest swung the
+        // wrist behind the hip for a sample.
+        let fwd = crate::resolve::rot_of(&frame.world[rig.anchor]) * Vec3::Z;
+        let dir = if r.dot(fwd) > 0.0 && dir.dot(fwd) < 0.0 {
+            (dir - fwd * dir.dot(fwd)).normalize_or(fwd)
+        } else {
+            dir
+        };
         let axis = r.cross(dir);
         let (len, sin) = (r.length(), axis.length() / r.length().max(1e-6));
         if sin < 0.2 || len < 1e-3 {
