@@ -136,20 +136,7 @@ pub fn parse_with_limits(
     text: &str,
     limits: Limits,
 ) -> Result<Score, Diagnostics> {
-    if text.len() > limits.max_bytes {
-        return Err(Diagnostic::error(
-            Span::new(0, 1, 1),
-            format!(
-                "file is {} bytes, more than the limit of {} bytes for a SignSTEP script",
-                text.len(),
-                limits.max_bytes
-            ),
-        )
-        .into());
-    }
-    let mut p = Parser::new(source_name, text, limits);
-    p.run();
-    p.finish()
+    parse_split(source_name, text, limits, None)
 }
 
 /// Parses as [`parse_with_limits`] on the calling thread alone, whatever the file's size:
@@ -160,13 +147,8 @@ pub fn parse_one_thread(
     text: &str,
     limits: Limits,
 ) -> Result<Score, Diagnostics> {
-    if text.len() > limits.max_bytes {
-        return parse_with_limits(source_name, text, limits);
-    }
-    let mut p = Parser::new(source_name, text, limits);
-    p.split_from = Some(usize::MAX);
-    p.run();
-    p.finish()
+    // (No split point lies past the end.)
+    parse_split(source_name, text, limits, Some(usize::MAX))
 }
 
 /// Parses as [`parse_with_limits`], read on two threads split at the first action, block
@@ -181,13 +163,31 @@ pub fn parse_split_from(
     from: usize,
 ) -> Option<Result<Score, Diagnostics>> {
     split_point_from(text, from)?;
+    Some(parse_split(source_name, text, limits, Some(from)))
+}
+
+/// The parse, split where [`split_point`] says (`None`) or from byte `from` on.
+fn parse_split(
+    source_name: &str,
+    text: &str,
+    limits: Limits,
+    split_from: Option<usize>,
+) -> Result<Score, Diagnostics> {
     if text.len() > limits.max_bytes {
-        return None;
+        return Err(Diagnostic::error(
+            Span::new(0, 1, 1),
+            format!(
+                "file is {} bytes, more than the limit of {} bytes for a SignSTEP script",
+                text.len(),
+                limits.max_bytes
+            ),
+        )
+        .into());
     }
     let mut p = Parser::new(source_name, text, limits);
-    p.split_from = Some(from);
+    p.split_from = split_from;
     p.run();
-    Some(p.finish())
+    p.finish()
 }
 
 /// What an open element is building.
@@ -322,7 +322,7 @@ struct Parser<'a> {
     cur_end: usize,
     /// Reading a part of the file on another thread.
     part: Option<Part>,
-    /// Split the file from this byte on, whatever its size (for tests).
+    /// Split the file from this byte on, whatever its size (for tests and benchmarks).
     split_from: Option<usize>,
 }
 
@@ -394,9 +394,9 @@ impl<'a> Parser<'a> {
     /// the head is read (the tempo is known); when this reader reaches `at` between two
     /// tokens, in an element of that kind, it stops the other and takes over what that
     /// has read so far ([`Self::replay`]); otherwise it reads on alone, as it does from
-    /// wherever the other stopped.  The result is the same as reading on one thread, diagnostics included:
-    /// the other stops at the first thing it would have to report, and the main reader
-    /// reads that itself.
+    /// wherever the other stopped.  The result is the same as reading on one thread,
+    /// diagnostics included: the other stops at the first thing it would have to report,
+    /// and the main reader reads that itself.
     fn run_split(
         &mut self,
         tokens: &mut xml::Tokenizer<'a>,

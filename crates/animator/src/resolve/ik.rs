@@ -684,8 +684,8 @@ pub fn keep_out(
         // hip can be through the back, and RUG's arm on its way down to rest swung the
         // wrist behind the hip for a sample.
         let fwd = crate::resolve::rot_of(&frame.world[rig.anchor]) * Vec3::Z;
-        let dir = if r.dot(fwd) > 0.0 && dir.dot(fwd) < 0.0 {
-            (dir - fwd * dir.dot(fwd)).normalize_or(fwd)
+        let dir = if r.dot(fwd) > 0.0 {
+            not_backward(dir, fwd)
         } else {
             dir
         };
@@ -705,6 +705,16 @@ pub fn keep_out(
         rots[1] = q;
     }
     rots
+}
+
+/// A way out of the body `dir` without its part backward (along `-fwd`): a point in front
+/// of the body leaves it forward, sideways or up.
+pub fn not_backward(dir: Vec3, fwd: Vec3) -> Vec3 {
+    if dir.dot(fwd) < 0.0 {
+        (dir - fwd * dir.dot(fwd)).normalize_or(fwd)
+    } else {
+        dir
+    }
 }
 
 /// The torso-frame position of a wrist target relative to the shoulder, in arm lengths

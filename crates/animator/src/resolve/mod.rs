@@ -1692,8 +1692,8 @@ impl<'a> Resolver<'a> {
                 // backward: the nearest way out of a point deep in the neck or at the
                 // sternum can be through the back, and the hand went behind the neck
                 // (GEDULD's circle at the sternal notch: the elbow behind the back).
-                let dir = if in_front && dir.dot(fwd) < 0.0 {
-                    (dir - fwd * dir.dot(fwd)).normalize_or(fwd)
+                let dir = if in_front {
+                    ik::not_backward(dir, fwd)
                 } else {
                     dir
                 };
@@ -1774,9 +1774,9 @@ impl<'a> Resolver<'a> {
                 best = solve_with(goal, rot, best_sw);
             }
         }
-        // A sample between two others keeps to the swivels reachable from both.  (Kept
-        // only where it puts the hand no deeper in the body, BROODTROMMEL's fingers stayed
-        // 2 cm in the chest and NADEEL's elbow jumped again.)
+        // A sample between two others keeps to the swivels reachable from both.  (Keeping
+        // to them only where that puts the hand no deeper in the body was tried: NADEEL's
+        // elbow jumped again, and BROODTROMMEL's fingers stayed 2 cm in the chest.)
         if let (Some((lo, hi)), false) = (cont.window, touch) {
             if !(lo..=hi).contains(&best_sw) {
                 best_sw = best_sw.clamp(lo, hi);

@@ -1320,8 +1320,7 @@ fn volumes(ctx: &Ctx, m: &Measures, sites: &[BodySite], torso: usize, head: usiz
         let front = (chest.z - centre.z).max(0.04 * s);
         let mut radii = [0.0f32; AROUND];
         for (a, r) in radii.iter_mut().enumerate() {
-            let theta = std::f32::consts::TAU * a as f32 / AROUND as f32;
-            let dir = Vec3::new(theta.sin(), 0.0, theta.cos());
+            let dir = RadialStack::direction(a);
             // Estimate: an ellipse, wide across, shallow front to back.
             let depth = if dir.z >= 0.0 { front } else { front * 1.05 };
             let est = 1.0 / ((dir.x / half_w).powi(2) + (dir.z / depth).powi(2)).sqrt();
@@ -1445,19 +1444,14 @@ const SYMMETRIC_GAP: f32 = 0.08;
 /// it (every pair within 2 mm, at least four pairs), or `None`.
 fn mirror_midline(sk: &crate::Skeleton) -> Option<f32> {
     let c = sk.centres();
-    let ids = sk.joint_ids();
-    let mid = ids
-        .iter()
-        .position(|id| id.is_some_and(|id| id.name() == "humanoid_root"))
-        .map(|i| c[i].x)?;
+    let mid = c[sk.index_of(JointId::ROOT)?].x;
     let mut pairs = 0;
-    for (i, id) in ids.iter().enumerate() {
+    for (i, id) in sk.joint_ids().iter().enumerate() {
         let Some(id) = id else { continue };
         if id.side() != crate::joint::Side::Left {
             continue;
         }
-        let other = Some(id.mirror());
-        let Some(j) = ids.iter().position(|x| *x == other) else {
+        let Some(j) = sk.index_of(id.mirror()) else {
             continue;
         };
         let (l, r) = (c[i], c[j]);

@@ -72,6 +72,18 @@ fn interp_around(radii: &[f32; AROUND], angle: f32) -> f32 {
 }
 
 impl RadialStack {
+    /// The horizontal direction of entry `around` of a section's radii (0 forward, +z;
+    /// increasing toward +x), from a table made once.
+    pub fn direction(around: usize) -> Vec3 {
+        static DIRS: std::sync::OnceLock<[Vec3; AROUND]> = std::sync::OnceLock::new();
+        DIRS.get_or_init(|| {
+            std::array::from_fn(|a| {
+                let theta = std::f32::consts::TAU * a as f32 / AROUND as f32;
+                Vec3::new(theta.sin(), 0.0, theta.cos())
+            })
+        })[around % AROUND]
+    }
+
     /// The largest radius of any section.
     pub fn max_radius(&self) -> f32 {
         self.sections
@@ -372,8 +384,8 @@ impl<'v> PosedVolumes<'v> {
                 let (ox, oz) = (q.x - c.x, q.z - c.z);
                 let step = std::f32::consts::TAU / AROUND as f32;
                 let way = |a: usize| {
-                    let th = step * a as f32;
-                    r0[a] + (r1[a] - r0[a]) * f - (ox * th.sin() + oz * th.cos())
+                    let d = RadialStack::direction(a);
+                    r0[a] + (r1[a] - r0[a]) * f - (ox * d.x + oz * d.z)
                 };
                 let (mut best, mut at) = (f32::INFINITY, 0usize);
                 for a in 0..AROUND {
