@@ -323,7 +323,7 @@ impl<'a> Tokenizer<'a> {
     /// `from` being outside markup), see [`Tokenizer::seek`].
     pub fn fragment(text: &'a str, from: usize, limits: Limits) -> Self {
         let mut t = Self::with_limits(text, limits);
-        t.pos = from.min(text.len());
+        t.pos = next_boundary(text, from);
         t.seen_root = true;
         t.fragment = true;
         t
@@ -335,7 +335,7 @@ impl<'a> Tokenizer<'a> {
     /// the open elements are the same on both sides.
     pub fn seek(&mut self, to: usize) {
         debug_assert!(to >= self.pos);
-        self.pos = to.clamp(self.pos, self.text.len());
+        self.pos = next_boundary(self.text, to.max(self.pos));
     }
 
     /// Current element depth (open elements).
@@ -716,6 +716,15 @@ impl<'a> Tokenizer<'a> {
     }
 }
 
+/// `at`, or the next character boundary after it (the end at most).
+fn next_boundary(text: &str, at: usize) -> usize {
+    let mut at = at.min(text.len());
+    while !text.is_char_boundary(at) {
+        at += 1;
+    }
+    at
+}
+
 /// Position of `]]>` in `b` (cheap when there is no `]`, the usual case).
 fn find_cdata_end(b: &[u8]) -> Option<usize> {
     let mut from = 0;
@@ -937,6 +946,11 @@ mod tests {
             got,
             ["<b", "<c", "\"t\"", "</c", "\"\\n\"", "</a", "<d", "</r"]
         );
+        // From inside a character: from the next one.
+        let m = "<r>é<a/></r>";
+        let mut t = Tokenizer::fragment(m, 4, Limits::default());
+        assert_eq!(t.position(), 5);
+        assert!(matches!(t.next(), Some(Ok(Token::Start(_)))));
         // Not outside markup where the fragment starts: text outside its elements.
         let mut t = Tokenizer::fragment(s, from, Limits::default());
         t.seek(from + 1);
