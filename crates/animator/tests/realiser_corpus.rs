@@ -147,7 +147,7 @@ struct Vec3A(hanim::Vec3);
 const ELBOW_JUMP: f32 = 0.15;
 /// Signs with an elbow jump on the default avatar today (38; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 41;
+const TODAY_JUMPY: usize = 40;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.68 cm, 28 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.70 cm, 25 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(28),
+    insane: Some(25),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

@@ -22,6 +22,7 @@ pub mod sdf;
 pub mod simplify;
 pub mod sites;
 pub mod skinning;
+pub mod symmetry;
 
 use avatar::{Avatar, Format, Material, Skin};
 use body::{Body, Mat, MATERIALS};
@@ -127,9 +128,33 @@ pub fn generate() -> Avatar {
         &importance,
         SKIN_TRIANGLES,
     );
-    let normals: Vec<Vec3> = positions.iter().map(|p| body.gradient(*p, None)).collect();
+    let sym = symmetry::mirror_right_half(&positions, &triangles, &mats);
+    let (positions, triangles, mats, partner) =
+        (sym.positions, sym.triangles, sym.mats, sym.partner);
+    // Normals of the right half and the midline from the field; the left mirrors them.
+    let mut normals: Vec<Vec3> = positions
+        .iter()
+        .map(|p| {
+            if p.x <= 0.0 {
+                body.gradient(*p, None)
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    for v in 0..positions.len() {
+        let m = partner[v] as usize;
+        if positions[v].x > 0.0 {
+            let n = normals[m];
+            normals[v] = Vec3::new(-n.x, n.y, n.z);
+        } else if m == v {
+            let n = normals[v];
+            normals[v] = Vec3::new(0.0, n.y, n.z).normalize_or(n);
+        }
+    }
     let skeleton = face::skeleton_with_face(&body);
-    let influences = skinning::weights(&body, &skeleton, &positions, &triangles);
+    let mut influences = skinning::weights(&body, &skeleton, &positions, &triangles);
+    symmetry::mirror_weights(&skeleton, &positions, &partner, &mut influences);
     // One skin per material (vertices shared along material borders are repeated, with the
     // same position, normal and weights, so the surface stays closed when posed).
     let mut skins = Vec::new();

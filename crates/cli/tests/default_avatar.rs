@@ -265,3 +265,63 @@ fn the_jaw_opens_the_mouth() {
     assert!(lower < -0.008, "lower lip {lower}");
     assert!(upper > -0.001, "upper lip {upper}");
 }
+
+/// The skin is its own mirror image across the midline, weights and all: every vertex has
+/// a partner at its mirror position in the same material's skin, weighted the same on the
+/// mirrored joints (so the two shoulders, arms and hands deform alike, and the realiser's
+/// body volumes, built from this skin, are the same on both sides).
+#[test]
+fn the_skin_is_its_own_mirror_image() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    let mirror: Vec<usize> = (0..s.len())
+        .map(|i| {
+            let n = s.name(i);
+            let other = match (n.strip_prefix("l_"), n.strip_prefix("r_")) {
+                (Some(r), _) => format!("r_{r}"),
+                (_, Some(r)) => format!("l_{r}"),
+                _ => return i,
+            };
+            s.find(&other).unwrap_or(i)
+        })
+        .collect();
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let sorted = |inf: &avatar::Influences, flip: bool| {
+        let mut v: Vec<(usize, u32)> = inf
+            .iter()
+            .filter(|e| e.1 > 0.0)
+            .map(|e| {
+                let j = e.0 as usize;
+                (if flip { mirror[j] } else { j }, e.1.to_bits())
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    let (mut vertices, mut unmatched) = (0, Vec::new());
+    for skin in &a.skins {
+        let at: HashMap<[u32; 3], usize> = skin
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (key(*p), i))
+            .collect();
+        for (i, p) in skin.positions.iter().enumerate() {
+            vertices += 1;
+            let m = Vec3::new(if p.x == 0.0 { 0.0 } else { -p.x }, p.y, p.z);
+            match at.get(&key(m)) {
+                Some(&j)
+                    if sorted(&skin.influences[i], true) == sorted(&skin.influences[j], false) => {}
+                other => unmatched.push((*p, other.is_some())),
+            }
+        }
+    }
+    assert!(vertices > 10_000, "{vertices}");
+    assert!(
+        unmatched.is_empty(),
+        "{} of {vertices} skin vertices have no mirror image (position, whether one is there \
+         but weighted differently): {:?}",
+        unmatched.len(),
+        &unmatched[..unmatched.len().min(5)]
+    );
+}
