@@ -14,7 +14,7 @@
 //!   biocular width 89 mm, nose width 33 mm, mouth width 52 mm, upper lip 21 mm.
 
 use crate::sdf::{smax, smin, smoothstep, Shape};
-use hanim::{Skeleton, SkeletonBuilder, Vec3};
+use hanim::{Affine3A, Quat, Skeleton, SkeletonBuilder, Vec3};
 
 /// Surface materials.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -279,24 +279,72 @@ fn skeleton() -> Skeleton {
     b.build()
 }
 
-/// Hand frame → humanoid coordinates for side `s` (0 left, 1 right).
-pub fn hand_point(s: usize, p: Vec3) -> Vec3 {
-    let wrist = centre("l_radiocarpal");
-    let q = wrist + Vec3::new(p.x, -p.y, p.z);
-    if s == 0 {
-        q
-    } else {
-        Vec3::new(-q.x, q.y, q.z)
+/// How far the arms are turned out from the trunk, about the shoulder in the body's
+/// frontal plane, in the pose the skin is modelled in (radians; 30°).
+///
+/// The skeleton is the H-Anim neutral pose (arms hanging, palms in), but a skin modelled
+/// there has the arm's inside and the trunk's side fused into one surface along the
+/// whole arm: raising the arm then pulls a web of skin from the elbow down the trunk.
+/// Modelled with the arms out, the arm's inside and the trunk's side are each their own
+/// surface, joined only in the armpit; the skin is then skinned there and posed back into
+/// the neutral pose through its own weights ([`crate::generate`]).
+pub const MODEL_ABDUCTION: f32 = std::f32::consts::FRAC_PI_6;
+
+/// The turn of side `s`'s arm (0 left, 1 right) from the neutral pose to the modelling
+/// pose: about +z for the left arm (the hand moves out, to +x), −z for the right.
+pub fn model_turn(s: usize, amount: f32) -> Quat {
+    let a = MODEL_ABDUCTION * amount;
+    Quat::from_rotation_z(if s == 0 { a } else { -a })
+}
+
+/// A point of side `s`'s arm, from the neutral pose to the modelling pose.
+pub fn model_point(s: usize, p: Vec3) -> Vec3 {
+    let sh = centre(if s == 0 { "l_shoulder" } else { "r_shoulder" });
+    sh + model_turn(s, 1.0) * (p - sh)
+}
+
+/// The side whose arm moves `joint` (the shoulder and every joint below it), if any.
+pub fn arm_side(skeleton: &Skeleton, joint: usize) -> Option<usize> {
+    let mut j = Some(joint);
+    while let Some(i) = j {
+        match skeleton.name(i) {
+            "l_shoulder" => return Some(0),
+            "r_shoulder" => return Some(1),
+            _ => j = skeleton.parent(i),
+        }
+    }
+    None
+}
+
+/// A joint's centre in the modelling pose (the arms' turned out).
+pub fn modelled_centre(name: &str) -> Vec3 {
+    let c = centre(name);
+    let sk = canonical();
+    match sk.find(name).and_then(|j| arm_side(sk, j)) {
+        Some(s) => model_point(s, c),
+        None => c,
     }
 }
 
+fn canonical() -> &'static Skeleton {
+    static SK: std::sync::OnceLock<Skeleton> = std::sync::OnceLock::new();
+    SK.get_or_init(skeleton)
+}
+
+/// Hand frame → humanoid coordinates for side `s` (0 left, 1 right), in the modelling
+/// pose.
+pub fn hand_point(s: usize, p: Vec3) -> Vec3 {
+    let wrist = centre("l_radiocarpal");
+    let q = wrist + Vec3::new(p.x, -p.y, p.z);
+    let q = if s == 0 { q } else { Vec3::new(-q.x, q.y, q.z) };
+    model_point(s, q)
+}
+
+/// A direction of the hand frame, in the modelling pose.
 pub fn hand_dir(s: usize, d: Vec3) -> Vec3 {
     let q = Vec3::new(d.x, -d.y, d.z);
-    if s == 0 {
-        q
-    } else {
-        Vec3::new(-q.x, q.y, q.z)
-    }
+    let q = if s == 0 { q } else { Vec3::new(-q.x, q.y, q.z) };
+    model_turn(s, 1.0) * q
 }
 
 impl Default for Body {
@@ -587,16 +635,24 @@ impl Body {
         for (si, side) in sides.iter_mut().enumerate() {
             let s = if si == 0 { 1.0f32 } else { -1.0 };
             let nm = |n: &str| format!("{}_{n}", if si == 0 { "l" } else { "r" });
-            let c = |n: &str| centre(&nm(n));
+            let c = |n: &str| modelled_centre(&nm(n));
             let jj = |n: &str| j(&nm(n));
             let (sh, el, wr) = (c("shoulder"), c("elbow"), c("radiocarpal"));
             side.shoulder_y = sh.y;
-            let dorsal = Vec3::new(s, 0.0, 0.0);
+            // The arm's own frame in the modelling pose.
+            let turn = model_turn(si, 1.0);
+            let arm_pt = |p: Vec3| model_point(si, p);
+            let dorsal = turn * Vec3::new(s, 0.0, 0.0);
             // Arm: deltoid, upper arm, forearm in the sleeve, bare wrist.
             add(
                 &mut prims,
                 &mut side.arm,
-                Shape::ellipsoid(sh + v(0.006 * s, -0.035, 0.0), v(0.045, 0.065, 0.050)),
+                Shape::oriented_ellipsoid(
+                    arm_pt(sh + v(0.006 * s, -0.035, 0.0)),
+                    v(0.045, 0.065, 0.050),
+                    turn * Vec3::Y,
+                    turn * Vec3::Z,
+                ),
                 jj("shoulder"),
                 Shirt,
                 0.0,
@@ -604,7 +660,7 @@ impl Body {
             add(
                 &mut prims,
                 &mut side.arm,
-                Shape::capsule(sh + v(0.004 * s, -0.03, 0.0), el, 0.046, 0.036),
+                Shape::capsule(arm_pt(sh + v(0.004 * s, -0.03, 0.0)), el, 0.046, 0.036),
                 jj("shoulder"),
                 Shirt,
                 0.03,
@@ -638,7 +694,12 @@ impl Body {
             add(
                 &mut prims,
                 &mut side.palm,
-                Shape::ellipsoid(hp(v(0.0, 0.012, 0.0)), v(0.0165, 0.020, 0.027)),
+                Shape::oriented_ellipsoid(
+                    hp(v(0.0, 0.012, 0.0)),
+                    v(0.0165, 0.020, 0.027),
+                    turn * Vec3::Y,
+                    turn * Vec3::Z,
+                ),
                 jj("radiocarpal"),
                 Skin,
                 0.0,
@@ -659,7 +720,12 @@ impl Body {
             add(
                 &mut prims,
                 &mut side.palm,
-                Shape::ellipsoid(hp(v(-0.006, 0.045, 0.0)), v(0.0115, 0.034, 0.027)),
+                Shape::oriented_ellipsoid(
+                    hp(v(-0.006, 0.045, 0.0)),
+                    v(0.0115, 0.034, 0.027),
+                    turn * Vec3::Y,
+                    turn * Vec3::Z,
+                ),
                 jj("radiocarpal"),
                 Skin,
                 0.012,
@@ -667,7 +733,12 @@ impl Body {
             add(
                 &mut prims,
                 &mut side.palm,
-                Shape::ellipsoid(hp(v(-0.005, 0.040, -0.020)), v(0.0115, 0.028, 0.0125)),
+                Shape::oriented_ellipsoid(
+                    hp(v(-0.005, 0.040, -0.020)),
+                    v(0.0115, 0.028, 0.0125),
+                    turn * Vec3::Y,
+                    turn * Vec3::Z,
+                ),
                 jj("radiocarpal"),
                 Skin,
                 0.010,
@@ -721,7 +792,12 @@ impl Body {
                     add(
                         &mut prims,
                         &mut part,
-                        Shape::ellipsoid(hp(v(-0.011, 0.036, 0.015)), v(0.012, 0.026, 0.014)),
+                        Shape::oriented_ellipsoid(
+                            hp(v(-0.011, 0.036, 0.015)),
+                            v(0.012, 0.026, 0.014),
+                            turn * Vec3::Y,
+                            turn * Vec3::Z,
+                        ),
                         j(&names[0]),
                         Skin,
                         0.012,
@@ -833,6 +909,20 @@ impl Body {
             sides,
             eye_radius: EYE_RADIUS,
             stomion,
+        }
+    }
+
+    /// The transform from the neutral pose to the pose primitive `i` is modelled in: the
+    /// arms' turn about their shoulder for the arm's and hand's shapes, none for the rest.
+    pub fn model_from_neutral(&self, i: usize) -> Affine3A {
+        match arm_side(&self.skeleton, self.prims[i].joint) {
+            Some(s) => {
+                let sh = centre(if s == 0 { "l_shoulder" } else { "r_shoulder" });
+                Affine3A::from_translation(sh)
+                    * Affine3A::from_quat(model_turn(s, 1.0))
+                    * Affine3A::from_translation(-sh)
+            }
+            None => Affine3A::IDENTITY,
         }
     }
 

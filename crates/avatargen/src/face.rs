@@ -203,16 +203,20 @@ pub fn skeleton_with_face(body: &Body) -> Skeleton {
     b.build()
 }
 
-/// Whether `p` is on a fingernail (the back of a distal phalanx, near its end).
+/// Whether `p` (in the modelling pose) is on a fingernail (the back of a distal phalanx,
+/// near its end).
 pub fn on_nail(body: &Body, p: Vec3) -> Option<bool> {
     static DIGITS: std::sync::OnceLock<Vec<crate::body::Digit>> = std::sync::OnceLock::new();
     let digits = DIGITS.get_or_init(finger_layout);
     for side in 0..2 {
-        let wrist = body.skeleton.centres()[body.skeleton.find(if side == 0 {
-            "l_radiocarpal"
-        } else {
-            "r_radiocarpal"
-        })?];
+        let wrist = crate::body::model_point(
+            side,
+            body.skeleton.centres()[body.skeleton.find(if side == 0 {
+                "l_radiocarpal"
+            } else {
+                "r_radiocarpal"
+            })?],
+        );
         if (p - wrist).length() > 0.22 {
             continue;
         }

@@ -99,14 +99,11 @@ pub fn generate() -> Avatar {
             .sides
             .iter()
             .map(|s| {
-                let w = body.skeleton.centres()[body
-                    .skeleton
-                    .find(if s.eye.x > 0.0 {
-                        "l_radiocarpal"
-                    } else {
-                        "r_radiocarpal"
-                    })
-                    .unwrap()];
+                let w = body::modelled_centre(if s.eye.x > 0.0 {
+                    "l_radiocarpal"
+                } else {
+                    "r_radiocarpal"
+                });
                 (p - (w + Vec3::new(0.0, -0.07, 0.0))).length()
             })
             .fold(f32::INFINITY, f32::min);
@@ -128,6 +125,7 @@ pub fn generate() -> Avatar {
         &importance,
         SKIN_TRIANGLES,
     );
+    simplify::weld_coincident(&mut positions, &mut triangles, &mut mats);
     let sym = symmetry::mirror_right_half(&positions, &triangles, &mats);
     let (positions, triangles, mats, partner) =
         (sym.positions, sym.triangles, sym.mats, sym.partner);
@@ -155,6 +153,29 @@ pub fn generate() -> Avatar {
     let skeleton = face::skeleton_with_face(&body);
     let mut influences = skinning::weights(&body, &skeleton, &positions, &triangles);
     symmetry::mirror_weights(&skeleton, &positions, &partner, &mut influences);
+    // From the modelling pose into the neutral pose: each vertex turns back about its
+    // shoulder by as much as its weights on that arm's joints.
+    let mut positions = positions;
+    let arm: Vec<Option<usize>> = (0..skeleton.len())
+        .map(|j| body::arm_side(&skeleton, j))
+        .collect();
+    let shoulders = ["l_shoulder", "r_shoulder"]
+        .map(|n| skeleton.centres()[skeleton.find(n).expect("a shoulder")]);
+    for v in 0..positions.len() {
+        let mut w = [0.0f32; 2];
+        for &(j, x) in &influences[v] {
+            if let Some(s) = arm[j as usize] {
+                w[s] += x;
+            }
+        }
+        for s in 0..2 {
+            if w[s] > 0.0 {
+                let back = body::model_turn(s, w[s].min(1.0)).inverse();
+                positions[v] = shoulders[s] + back * (positions[v] - shoulders[s]);
+                normals[v] = back * normals[v];
+            }
+        }
+    }
     // One skin per material (vertices shared along material borders are repeated, with the
     // same position, normal and weights, so the surface stays closed when posed).
     let mut skins = Vec::new();

@@ -391,3 +391,38 @@ pub fn simplify(
     *triangles = new_tris;
     *mats = new_mats;
 }
+
+/// Merges vertices at exactly the same position and drops the triangles that then have
+/// two corners in one vertex (slivers of no area, which left the welded surface with an
+/// edge from a point to itself). Returns how many triangles were dropped.
+pub fn weld_coincident(
+    positions: &mut Vec<Vec3>,
+    triangles: &mut Vec<[u32; 3]>,
+    mats: &mut Vec<u8>,
+) -> usize {
+    let mut first: HashMap<[u32; 3], u32> = HashMap::new();
+    let mut map: Vec<u32> = Vec::with_capacity(positions.len());
+    let mut kept: Vec<Vec3> = Vec::with_capacity(positions.len());
+    for p in positions.iter() {
+        let n = kept.len() as u32;
+        let id = *first.entry(p.to_array().map(f32::to_bits)).or_insert(n);
+        if id == n {
+            kept.push(*p);
+        }
+        map.push(id);
+    }
+    let before = triangles.len();
+    let mut tris = Vec::with_capacity(before);
+    let mut ms = Vec::with_capacity(before);
+    for (t, m) in triangles.iter().zip(mats.iter()) {
+        let t = t.map(|v| map[v as usize]);
+        if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
+            tris.push(t);
+            ms.push(*m);
+        }
+    }
+    *positions = kept;
+    *triangles = tris;
+    *mats = ms;
+    before - triangles.len()
+}

@@ -6,7 +6,9 @@
 //! from the front, the crown from above, the fingertips along the finger); the rest are
 //! the default position carried over to this body by its joint and moved onto the skin.
 
-use crate::body::{centre, finger_layout, hand_dir, hand_point, Body};
+use crate::body::{
+    arm_side, finger_layout, hand_dir, hand_point, model_point, model_turn, modelled_centre, Body,
+};
 use avatar::Site;
 use hanim::tables::{JOINTS, SEGMENTS, SITES};
 use hanim::{JointId, Skeleton, Vec3};
@@ -30,7 +32,7 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
         } else {
             format!("{}_{n}", if side == 0 { "l" } else { "r" })
         };
-        centre(&full)
+        modelled_centre(&full)
     };
     let eye = body.sides[side.min(1)].eye;
     let digits = finger_layout();
@@ -122,6 +124,20 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
     }
 }
 
+/// A site found on the skin in the modelling pose, carried into the neutral pose by its
+/// joint (the arms' turn undone about their shoulder).
+fn neutral(skeleton: &Skeleton, joint: usize, p: Vec3) -> Vec3 {
+    match arm_side(skeleton, joint) {
+        Some(s) => {
+            let sh = skeleton.centres()[skeleton
+                .find(if s == 0 { "l_shoulder" } else { "r_shoulder" })
+                .expect("a shoulder")];
+            sh + model_turn(s, 1.0).inverse() * (p - sh)
+        }
+        None => p,
+    }
+}
+
 /// Every H-Anim site with a default position, on the skin.
 pub fn place(body: &Body, skeleton: &Skeleton) -> Vec<Site> {
     let mut out = Vec::new();
@@ -149,8 +165,16 @@ pub fn place(body: &Body, skeleton: &Skeleton) -> Vec<Site> {
                 .find(|x| x.name == jn)
                 .map(|x| Vec3::from(x.centre))
                 .unwrap_or(Vec3::ZERO);
-            body.project(skeleton.centres()[joint] + (Vec3::from(p) - def), None)
+            let at = skeleton.centres()[joint] + (Vec3::from(p) - def);
+            body.project(
+                match arm_side(skeleton, joint) {
+                    Some(s) => model_point(s, at),
+                    None => at,
+                },
+                None,
+            )
         });
+        let position = neutral(skeleton, joint, position);
         out.push(Site {
             name: s.name.to_string(),
             joint,
@@ -176,7 +200,11 @@ pub fn place(body: &Body, skeleton: &Skeleton) -> Vec<Site> {
             id = j.parent();
         }
         let joint = id.and_then(|j| skeleton.find(j.name())).expect("a joint");
-        let position = rule(body, name).expect("a rule for every extra site");
+        let position = neutral(
+            skeleton,
+            joint,
+            rule(body, name).expect("a rule for every extra site"),
+        );
         out.push(Site {
             name: name.to_string(),
             joint,

@@ -57,7 +57,20 @@ fn the_surface_is_closed_and_every_vertex_is_weighted() {
         }
     }
     let open: Vec<_> = edges.iter().filter(|(_, &n)| n != 0).collect();
-    assert!(open.is_empty(), "{} edges without a partner", open.len());
+    let mut at: Vec<[u32; 3]> = vec![[0; 3]; id.len()];
+    for (k, v) in &id {
+        at[*v as usize] = *k;
+    }
+    let where_: Vec<_> = open
+        .iter()
+        .take(4)
+        .map(|((x, y), _)| [at[*x as usize], at[*y as usize]].map(|b| b.map(f32::from_bits)))
+        .collect();
+    assert!(
+        open.is_empty(),
+        "{} edges without a partner: {where_:?}",
+        open.len()
+    );
 }
 
 /// Area of the cross-section of the skin near `centre` by the plane through it normal to

@@ -77,15 +77,17 @@ impl Posed {
         let c = body.skeleton.centres();
         let mut inv = Vec::new();
         let mut spheres = Vec::new();
-        for prim in &body.prims {
+        for (i, prim) in body.prims.iter().enumerate() {
             let w = world[prim.joint];
+            // The arms' shapes are modelled turned out from the trunk.
+            let model = body.model_from_neutral(i);
             let (lo, hi) = prim.shape.bounds();
-            let mid = (lo + hi) * 0.5;
+            let mid = model.inverse().transform_point3((lo + hi) * 0.5);
             spheres.push((
                 w.transform_point3(mid - c[prim.joint]),
                 (hi - lo).length() * 0.5,
             ));
-            inv.push(Affine3A::from_translation(c[prim.joint]) * w.inverse());
+            inv.push(model * Affine3A::from_translation(c[prim.joint]) * w.inverse());
         }
         Posed {
             world,
