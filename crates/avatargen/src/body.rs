@@ -101,6 +101,14 @@ pub struct Body {
 
 pub const EYE_RADIUS: f32 = 0.0122;
 
+/// How far the eyeballs sit in front of where they were first placed, the opening between
+/// the lids staying where it is: far enough that the eyeball fills the socket behind the
+/// opening (its front was 9–13 mm behind the lids' rim, and seen from the side the
+/// socket's inside showed as a pink hollow between the rim and the eyeball), near enough
+/// that it stays behind the skin around the opening (the skin at the outer corner curves
+/// back: 8 mm would reach it).
+pub const EYE_FORWARD: f32 = 0.0075;
+
 /// Joint centres (left side; the right mirrors x).
 fn custom_centre(name: &str) -> Option<Vec3> {
     let v = |x, y, z| Some(Vec3::new(x, y, z));
@@ -154,7 +162,7 @@ fn custom_centre(name: &str) -> Option<Vec3> {
         "l_carpal_distal_interphalangeal_5" => digit_joint(4, 3),
         "skullbase" => v(0.0, 1.615, 0.0),
         "temporomandibular" => v(0.0, 1.612, 0.018),
-        "l_eyeball_joint" | "l_eyelid_joint" => v(0.0320, 1.634, 0.061),
+        "l_eyeball_joint" | "l_eyelid_joint" => v(0.0320, 1.634, 0.061 + EYE_FORWARD),
         "l_eyebrow_joint" => v(0.0330, 1.652, 0.082),
         _ => None,
     }
@@ -893,7 +901,7 @@ impl Body {
             side.eye = eye;
             let tilt = 0.09f32;
             side.fissure = Shape::oriented_ellipsoid(
-                eye + v(-0.0030 * s, 0.0008, 0.0130),
+                eye + v(-0.0030 * s, 0.0008, 0.0130 - EYE_FORWARD),
                 v(0.0150, 0.0072, 0.0120),
                 v(-tilt.sin() * s, tilt.cos(), 0.0),
                 v(0.12 * s, 0.0, 1.0),

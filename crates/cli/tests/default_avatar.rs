@@ -189,8 +189,9 @@ fn brows_follow_the_brow_joints() {
 }
 
 /// Pixels of a close-up of the eyes where an eyeball shows: the eyeballs (whites, irises,
-/// pupils) are painted pure matte green, a colour nothing else on the avatar has.
-fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
+/// pupils) are painted pure matte green, a colour nothing else on the avatar has. The
+/// camera is `side` metres to the avatar's left of straight ahead (0: from the front).
+fn eye_pixels(a: &Avatar, pose: &Pose, side: f32) -> usize {
     let mut a = a.clone();
     let balls = ["l_eyeball_joint", "r_eyeball_joint"].map(|j| a.skeleton.find(j).unwrap());
     let mut painted = 0;
@@ -206,7 +207,7 @@ fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
     a.skeleton.world_transforms(pose, &mut world);
     let eye = a.skeleton.centres()[balls[0]];
     let cam = render::Camera {
-        eye: Vec3::new(0.0, eye.y, 0.45),
+        eye: Vec3::new(side, eye.y, 0.45),
         target: Vec3::new(0.0, eye.y, 0.0),
         up: Vec3::Y,
         fov_y: 12f32.to_radians(),
@@ -234,15 +235,32 @@ fn eye_pixels(a: &Avatar, pose: &Pose) -> usize {
 fn lids_close_over_the_eyes() {
     let a = default_avatar();
     let mut pose = a.skeleton.neutral_pose();
-    let open = eye_pixels(&a, &pose);
+    let open = eye_pixels(&a, &pose, 0.0);
     for side in ["l", "r"] {
         let j = a.skeleton.find(&format!("{side}_eyelid_joint")).unwrap();
         pose.rotations[j] = Quat::from_rotation_x(avatar::default_avatar::LID_CLOSED);
     }
-    let closed = eye_pixels(&a, &pose);
+    let closed = eye_pixels(&a, &pose, 0.0);
     eprintln!("eye pixels: open {open}, closed {closed}");
     assert!(open > 400, "{open}");
     assert!(closed * 50 < open, "{closed} of {open}");
+}
+
+/// Seen from the side (45° to the avatar's left), the near eyeball fills its opening: an
+/// eyeball sunk behind the lids' rim left the socket's inside showing there, and the eye
+/// looked empty.
+#[test]
+fn the_eyeballs_fill_their_openings_seen_from_the_side() {
+    let a = default_avatar();
+    let pose = a.skeleton.neutral_pose();
+    let front = eye_pixels(&a, &pose, 0.0);
+    let side = eye_pixels(&a, &pose, 0.45);
+    eprintln!("eye pixels: front {front}, 45° to the side {side}");
+    // 11 % with the eyeballs 7.5 mm farther back, 20 % now.
+    assert!(
+        side * 100 > front * 15,
+        "{side} from the side against {front} from the front"
+    );
 }
 
 #[test]
