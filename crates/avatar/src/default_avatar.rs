@@ -15,8 +15,9 @@ use crate::model::{Avatar, Format, Skinning, Viewpoint};
 use hanim::{Quat, Vec3};
 
 /// The rotation of `l_/r_eyelid_joint` about x (radians) that closes the default avatar's
-/// eyes.
-pub const LID_CLOSED: f32 = 1.45;
+/// eyes: 79.6°, inside the anatomical limit of the eyelid joints (80°,
+/// `animator::limits`), so a script that closes the eyes by it is not clamped.
+pub const LID_CLOSED: f32 = 1.39;
 
 /// The asset's bytes (binary glTF, written by `cargo run --release -p gebaar-avatargen`).
 pub const ASSET: &[u8] = include_bytes!("../assets/default-avatar.glb");
