@@ -24,7 +24,7 @@ pub const ASSET: &[u8] = include_bytes!("../assets/default-avatar.glb");
 
 /// The default avatar.
 pub fn default_avatar() -> Avatar {
-    let mut a = crate::gltf_loader::load(ASSET, "default-avatar.glb", "gebaar-default", None)
+    let mut a = crate::gltf_loader::load_embedded(ASSET, "gebaar-default")
         .unwrap_or_else(|e| panic!("the embedded default avatar does not load: {e:?}"));
     a.name = "gebaar-default".into();
     a.hanim_version = "2.0".into();
@@ -50,6 +50,26 @@ pub fn default_avatar() -> Avatar {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The embedded asset skips the checks for hostile files; it passes them, and loads
+    /// through them to the same avatar.
+    #[test]
+    fn the_embedded_asset_passes_the_file_checks() {
+        let checked = crate::gltf_loader::load(ASSET, "default-avatar.glb", "gebaar-default", None)
+            .expect("the asset passes the checks for hostile files");
+        let trusted = crate::gltf_loader::load_embedded(ASSET, "gebaar-default").unwrap();
+        assert_eq!(checked.skeleton.names(), trusted.skeleton.names());
+        assert_eq!(checked.skeleton.centres(), trusted.skeleton.centres());
+        assert_eq!(checked.triangle_count(), trusted.triangle_count());
+        // The file says it was made for dual quaternions; `default_avatar` sets it.
+        assert_eq!(checked.skinning, Skinning::DualQuaternion);
+        assert_eq!(default_avatar().skinning, Skinning::DualQuaternion);
+        for (a, b) in checked.skins.iter().zip(&trusted.skins) {
+            assert_eq!(a.positions, b.positions);
+            assert_eq!(a.influences, b.influences);
+        }
+        assert_eq!(checked.sites.len(), trusted.sites.len());
+    }
 
     #[test]
     fn default_avatar_is_articulated_and_skinned() {

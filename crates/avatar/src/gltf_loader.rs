@@ -336,6 +336,26 @@ pub fn load(
 ) -> Result<Avatar, Diagnostics> {
     let err = |m: String| Diagnostics::from(Diagnostic::error(None, m));
     let json = precheck(bytes).map_err(err)?;
+    load_parsed(bytes, json, source_name, default_name, base_dir)
+}
+
+/// Loads the embedded default avatar's GLB, which this crate ships: written by our
+/// generator, checked by its test to be exactly what the generator makes, and loaded by
+/// the tests, so the checks for hostile files (and the VRM extensions, which it has
+/// none of) are skipped: parsing its JSON a second time for them was a third of the
+/// load.
+pub(crate) fn load_embedded(bytes: &[u8], default_name: &str) -> Result<Avatar, Diagnostics> {
+    load_parsed(bytes, None, "", default_name, None)
+}
+
+fn load_parsed(
+    bytes: &[u8],
+    json: Option<serde_json::Value>,
+    source_name: &str,
+    default_name: &str,
+    base_dir: Option<&Path>,
+) -> Result<Avatar, Diagnostics> {
+    let err = |m: String| Diagnostics::from(Diagnostic::error(None, m));
     let invalid = |e: gltf::Error| err(format!("not a valid glTF file: {e}"));
     // A GLB's chunks are read in place (the gltf crate's `Gltf::from_slice` would copy the
     // binary chunk).
