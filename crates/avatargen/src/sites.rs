@@ -7,7 +7,8 @@
 //! the default position carried over to this body by its joint and moved onto the skin.
 
 use crate::body::{
-    arm_side, finger_layout, hand_dir, hand_point, model_point, model_turn, modelled_centre, Body,
+    arm_side, centre, finger_layout, hand_dir, hand_point, model_point, model_turn,
+    modelled_centre, Body, EYE_FORWARD,
 };
 use avatar::Site;
 use hanim::tables::{JOINTS, SEGMENTS, SITES};
@@ -34,6 +35,17 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
         };
         modelled_centre(&full)
     };
+    let centre_n = |n: &str| {
+        centre(&if side == 2 {
+            n.to_string()
+        } else {
+            format!("{}_{n}", if side == 0 { "l" } else { "r" })
+        })
+    };
+    let arm = side.min(1);
+    let arm_cast =
+        |from: Vec3, d: Vec3| body.cast(model_point(arm, from), model_turn(arm, 1.0) * d);
+    let arm_proj = |p: Vec3| Some(body.project(model_point(arm, p), None));
     let eye = body.sides[side.min(1)].eye;
     let digits = finger_layout();
     let tip = |k: usize| {
@@ -80,21 +92,23 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
             let k = j("knee");
             cast(v(k.x.abs(), k.y, -0.3), Vec3::Z)
         }
+        // The elbow's landmarks, found as on the arm hanging in the neutral pose: the
+        // rays and points turned with the arm into the pose the skin is modelled in.
         "humeral_lateral_epicondyle" => {
-            let e = j("elbow");
-            cast(v(0.5, e.y, e.z), dir(-1.0, 0.0, 0.0))
+            let e = centre_n("elbow");
+            arm_cast(v(0.5, e.y, e.z), dir(-1.0, 0.0, 0.0))
         }
         "humeral_medial_epicondyle" => {
-            let e = j("elbow");
-            proj(v(e.x.abs() - 0.045, e.y, e.z))
+            let e = centre_n("elbow");
+            arm_proj(v(e.x.abs() - 0.045, e.y, e.z))
         }
         "olecranon" => {
-            let e = j("elbow");
-            cast(v(e.x.abs(), e.y - 0.01, -0.3), Vec3::Z)
+            let e = centre_n("elbow");
+            arm_cast(v(e.x.abs(), e.y - 0.01, -0.3), Vec3::Z)
         }
         "radiale" => {
-            let e = j("elbow");
-            proj(v(e.x.abs() + 0.03, e.y - 0.012, e.z + 0.02))
+            let e = centre_n("elbow");
+            arm_proj(v(e.x.abs() + 0.03, e.y - 0.012, e.z + 0.02))
         }
         "ulnar_styloid" => proj(hand_point(side.min(1), Vec3::new(0.003, -0.004, -0.030))),
         "radial_styloid" => proj(hand_point(side.min(1), Vec3::new(0.0, -0.004, 0.030))),
@@ -103,7 +117,13 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
         "navel" => cast(v(0.0, 1.097, 0.3), Vec3::NEG_Z),
         "dactylion" => tip(2),
         "glabella" => cast(v(0.0, eye.y + 0.017, 0.3), Vec3::NEG_Z),
-        "ectocanthus" => proj(v(eye.x.abs() + 0.0150, eye.y + 0.0012, eye.z + 0.006)),
+        // The opening's outer corner (which stayed where it was when the eyeball moved
+        // forward).
+        "ectocanthus" => proj(v(
+            eye.x.abs() + 0.0150,
+            eye.y + 0.0012,
+            eye.z - EYE_FORWARD + 0.006,
+        )),
         "menton" => proj(v(0.0, 1.512, 0.070)),
         "opisthocranion" => cast(v(0.0, 1.672, -0.4), Vec3::Z),
         _ => {

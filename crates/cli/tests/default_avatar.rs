@@ -356,3 +356,41 @@ fn the_skin_is_its_own_mirror_image() {
         &unmatched[..unmatched.len().min(5)]
     );
 }
+
+/// The elbow's landmarks lie at the elbow: the epicondyles at the joint's height, one on
+/// each side of it (found on the skin as it is modelled, with the arms turned out, they
+/// must be carried back with the arm: a ray cast level at the turned elbow's height
+/// had put them 2.2 cm up and down the arm).
+#[test]
+fn the_elbow_sites_lie_at_the_elbow() {
+    let a = default_avatar();
+    let s = &a.skeleton;
+    for side in ["l", "r"] {
+        let e = s.centres()[s.find(&format!("{side}_elbow")).unwrap()];
+        let site = |n: &str| {
+            a.sites
+                .iter()
+                .find(|x| x.name == format!("{side}_{n}"))
+                .unwrap_or_else(|| panic!("{side}_{n}"))
+                .position
+        };
+        let (lat, med) = (
+            site("humeral_lateral_epicondyle"),
+            site("humeral_medial_epicondyle"),
+        );
+        for (name, p) in [("lateral", lat), ("medial", med)] {
+            assert!(
+                (p.y - e.y).abs() < 0.01,
+                "{side} {name} epicondyle {p} against the elbow {e}"
+            );
+        }
+        assert!(
+            lat.x.abs() > e.x.abs() + 0.02,
+            "{side} lateral {lat} against {e}"
+        );
+        assert!(
+            med.x.abs() < e.x.abs() - 0.02,
+            "{side} medial {med} against {e}"
+        );
+    }
+}
