@@ -170,6 +170,9 @@ const BEHIND_COST: f32 = 10.0;
 /// A touching part farther than this from its contact, the hand out of the body, turns
 /// the hand about it for a wrist goal the arm can take.
 const REACH_TURN_MISS: f32 = 0.01;
+/// A hand in front of the shoulders deeper than this in the body was taken there by a
+/// movement into it from the front: it leaves the body forward.
+const INTO_BODY: f32 = 0.02;
 /// How deep a touching hand may be in the body (its surface is only an estimate).
 const TOUCH_ALLOWANCE: f32 = 0.002;
 /// A touching hand's forearm this deep in the body starts the swivel search again (less
@@ -1208,8 +1211,11 @@ impl<'a> Resolver<'a> {
         let s_pos = Vec3::from(frame.world[ctx.arm.shoulder].translation);
         let fwd = rot_of(&frame.world[body.torso_joint]) * Vec3::Z;
         let behind = |ap: &ArmPose| ((s_pos - ap.elbow_pos).dot(fwd) - ELBOW_BEHIND).max(0.0);
-        // The wrist's target in front of the shoulders (not at the back or the buttocks).
-        let in_front = (target - s_pos).dot(fwd) > 0.0;
+        // The wrist's target in front of the shoulders (not at the back or the buttocks),
+        // or deep in the body: only a movement into it from the front takes it there (a
+        // big movement in from the chest ends behind the shoulders' plane, and its way
+        // out through the back took the hand behind the body).
+        let in_front = (target - s_pos).dot(fwd) > 0.0 || vols.depth(target) > INTO_BODY;
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
                 + ap.turn_miss * 0.5
@@ -1692,8 +1698,20 @@ impl<'a> Resolver<'a> {
                 // backward: the nearest way out of a point deep in the neck or at the
                 // sternum can be through the back, and the hand went behind the neck
                 // (GEDULD's circle at the sternal notch: the elbow behind the back).
+                // Deep in the body in front of the shoulders, the hand was taken there by a
+                // movement into the body from the front (STUDENT's big movement in from the
+                // chest): it comes back out of the front, where it went in. The nearest way
+                // out led it to the side, out of reach, and then behind the back.
+                // (From INTO_BODY deep to twice that the way out turns to the front, so
+                // that the hand does not jump between samples either side of a depth.)
                 let dir = if in_front {
-                    ik::not_backward(dir, fwd)
+                    let dir = ik::not_backward(dir, fwd);
+                    let w = if touch {
+                        0.0
+                    } else {
+                        ((depth - INTO_BODY) / INTO_BODY).clamp(0.0, 1.0)
+                    };
+                    (dir * (1.0 - w) + fwd * w).normalize_or(fwd)
                 } else {
                     dir
                 };
