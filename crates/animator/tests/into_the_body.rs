@@ -7,33 +7,17 @@
 use animator::{compile, CompileOptions, LimitTable};
 use hanim::Affine3A;
 use notation::NotationParser;
-use std::path::PathBuf;
 
-fn ngt_sign(gloss: &str) -> Option<(String, String)> {
-    let dir = std::env::var_os("GEBAAR_TESTDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata")
-        })
-        .join("notation/sigml/performs_NGT");
-    let path = dir.join(format!("{gloss}.sigml"));
-    match std::fs::read_to_string(&path) {
-        Ok(text) => Some((path.display().to_string(), text)),
-        Err(_) => {
-            eprintln!(
-                "SKIPPED {gloss}: {} is missing (set GEBAAR_TESTDATA)",
-                path.display()
-            );
-            None
-        }
-    }
-}
+mod common;
 
 #[test]
 fn a_hand_moved_into_the_chest_stays_in_front_of_it() {
-    let Some((path, text)) = ngt_sign("STUDENT") else {
+    let Some(data) = common::testdata("STUDENT") else {
         return;
     };
+    let path = data.join("notation/sigml/performs_NGT/STUDENT.sigml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let path = path.display().to_string();
     let avatar = avatar::default_avatar::default_avatar();
     let body = avatar::body::body(&avatar);
     let limits = LimitTable::anatomical();
