@@ -211,7 +211,7 @@ fn digest_of_the_corpus() {
 /// Every frame of every NGT sign on the default avatar (30 fps) checked as the corpus
 /// test's pose sanity checks the body: how many frames have a hand or forearm point
 /// deeper than allowed (0.05 cm, 0.5 cm near a touch), in how many signs, and the depth
-/// beyond the allowance summed over them; `CENSUS_LIST=1` lists each sign's worst frame.
+/// beyond the allowance summed over them; `CENSUS_LIST=1` lists each sign's worst frame and the signs with an elbow far behind.
 /// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored census --nocapture`
 #[test]
 #[ignore]
@@ -269,6 +269,9 @@ fn census_of_body_penetration() {
             signs_bad[k] += usize::from(bad_here[k]);
         }
         behind_signs += usize::from(behind_here);
+        if list && behind_here {
+            eprintln!("{}\telbow behind", f.file_name().unwrap().to_string_lossy());
+        }
         if list && worst.0 > 0.0 {
             eprintln!(
                 "{}\t{:.2}\tt={:.3}{}",
