@@ -211,7 +211,8 @@ fn digest_of_the_corpus() {
 /// Every frame of every NGT sign on the default avatar (30 fps) checked as the corpus
 /// test's pose sanity checks the body: how many frames have a hand or forearm point
 /// deeper than allowed (0.05 cm, 0.5 cm near a touch), in how many signs, and the depth
-/// beyond the allowance summed over them; `CENSUS_LIST=1` lists each sign's worst frame and the signs with an elbow far behind.
+/// beyond the allowance summed over them; `CENSUS_LIST=1` lists each sign's worst frame
+/// and the signs with an elbow far behind.
 /// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored census --nocapture`
 #[test]
 #[ignore]
