@@ -305,10 +305,22 @@ pub fn model_turn(s: usize, amount: f32) -> Quat {
     Quat::from_rotation_z(if s == 0 { a } else { -a })
 }
 
+/// Side `s`'s shoulder centre, about which the arm turns into the modelling pose.
+fn shoulder(s: usize) -> Vec3 {
+    centre(if s == 0 { "l_shoulder" } else { "r_shoulder" })
+}
+
 /// A point of side `s`'s arm, from the neutral pose to the modelling pose.
 pub fn model_point(s: usize, p: Vec3) -> Vec3 {
-    let sh = centre(if s == 0 { "l_shoulder" } else { "r_shoulder" });
+    let sh = shoulder(s);
     sh + model_turn(s, 1.0) * (p - sh)
+}
+
+/// A point of side `s`'s arm from the modelling pose back toward the neutral pose, by
+/// `amount` of the turn (1: all the way).
+pub fn unmodel_point(s: usize, amount: f32, p: Vec3) -> Vec3 {
+    let sh = shoulder(s);
+    sh + model_turn(s, amount).inverse() * (p - sh)
 }
 
 /// The side whose arm moves `joint` (the shoulder and every joint below it), if any.
@@ -925,7 +937,7 @@ impl Body {
     pub fn model_from_neutral(&self, i: usize) -> Affine3A {
         match arm_side(&self.skeleton, self.prims[i].joint) {
             Some(s) => {
-                let sh = centre(if s == 0 { "l_shoulder" } else { "r_shoulder" });
+                let sh = shoulder(s);
                 Affine3A::from_translation(sh)
                     * Affine3A::from_quat(model_turn(s, 1.0))
                     * Affine3A::from_translation(-sh)

@@ -159,8 +159,6 @@ pub fn generate() -> Avatar {
     let arm: Vec<Option<usize>> = (0..skeleton.len())
         .map(|j| body::arm_side(&skeleton, j))
         .collect();
-    let shoulders = ["l_shoulder", "r_shoulder"]
-        .map(|n| skeleton.centres()[skeleton.find(n).expect("a shoulder")]);
     for v in 0..positions.len() {
         let mut w = [0.0f32; 2];
         for &(j, x) in &influences[v] {
@@ -168,11 +166,11 @@ pub fn generate() -> Avatar {
                 w[s] += x;
             }
         }
-        for s in 0..2 {
-            if w[s] > 0.0 {
-                let back = body::model_turn(s, w[s].min(1.0)).inverse();
-                positions[v] = shoulders[s] + back * (positions[v] - shoulders[s]);
-                normals[v] = back * normals[v];
+        for (s, &ws) in w.iter().enumerate() {
+            if ws > 0.0 {
+                let amount = ws.min(1.0);
+                positions[v] = body::unmodel_point(s, amount, positions[v]);
+                normals[v] = body::model_turn(s, amount).inverse() * normals[v];
             }
         }
     }

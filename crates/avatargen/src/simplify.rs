@@ -394,12 +394,12 @@ pub fn simplify(
 
 /// Merges vertices at exactly the same position and drops the triangles that then have
 /// two corners in one vertex (slivers of no area, which left the welded surface with an
-/// edge from a point to itself). Returns how many triangles were dropped.
+/// edge from a point to itself).
 pub fn weld_coincident(
     positions: &mut Vec<Vec3>,
     triangles: &mut Vec<[u32; 3]>,
     mats: &mut Vec<u8>,
-) -> usize {
+) {
     let mut first: HashMap<[u32; 3], u32> = HashMap::new();
     let mut map: Vec<u32> = Vec::with_capacity(positions.len());
     let mut kept: Vec<Vec3> = Vec::with_capacity(positions.len());
@@ -411,9 +411,8 @@ pub fn weld_coincident(
         }
         map.push(id);
     }
-    let before = triangles.len();
-    let mut tris = Vec::with_capacity(before);
-    let mut ms = Vec::with_capacity(before);
+    let mut tris = Vec::with_capacity(triangles.len());
+    let mut ms = Vec::with_capacity(triangles.len());
     for (t, m) in triangles.iter().zip(mats.iter()) {
         let t = t.map(|v| map[v as usize]);
         if t[0] != t[1] && t[1] != t[2] && t[2] != t[0] {
@@ -424,5 +423,4 @@ pub fn weld_coincident(
     *positions = kept;
     *triangles = tris;
     *mats = ms;
-    before - triangles.len()
 }

@@ -7,8 +7,8 @@
 //! the default position carried over to this body by its joint and moved onto the skin.
 
 use crate::body::{
-    arm_side, centre, finger_layout, hand_dir, hand_point, model_point, model_turn,
-    modelled_centre, Body, EYE_FORWARD,
+    arm_side, centre, finger_layout, hand_dir, hand_point, model_point, model_turn, unmodel_point,
+    Body, EYE_FORWARD,
 };
 use avatar::Site;
 use hanim::tables::{JOINTS, SEGMENTS, SITES};
@@ -27,20 +27,15 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
     let dir = |x: f32, y: f32, z: f32| Vec3::new(x * s, y, z).normalize();
     let cast = |from: Vec3, d: Vec3| body.cast(from, d);
     let proj = |p: Vec3| Some(body.project(p, None));
+    // A joint's centre in the neutral pose (an arm's joints are turned out in the pose the
+    // skin is modelled in: the rules on the arm turn with it, `arm_cast` and `arm_proj`).
     let j = |n: &str| {
         let full = if side == 2 {
             n.to_string()
         } else {
             format!("{}_{n}", if side == 0 { "l" } else { "r" })
         };
-        modelled_centre(&full)
-    };
-    let centre_n = |n: &str| {
-        centre(&if side == 2 {
-            n.to_string()
-        } else {
-            format!("{}_{n}", if side == 0 { "l" } else { "r" })
-        })
+        centre(&full)
     };
     let arm = side.min(1);
     let arm_cast =
@@ -95,19 +90,19 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
         // The elbow's landmarks, found as on the arm hanging in the neutral pose: the
         // rays and points turned with the arm into the pose the skin is modelled in.
         "humeral_lateral_epicondyle" => {
-            let e = centre_n("elbow");
+            let e = j("elbow");
             arm_cast(v(0.5, e.y, e.z), dir(-1.0, 0.0, 0.0))
         }
         "humeral_medial_epicondyle" => {
-            let e = centre_n("elbow");
+            let e = j("elbow");
             arm_proj(v(e.x.abs() - 0.045, e.y, e.z))
         }
         "olecranon" => {
-            let e = centre_n("elbow");
+            let e = j("elbow");
             arm_cast(v(e.x.abs(), e.y - 0.01, -0.3), Vec3::Z)
         }
         "radiale" => {
-            let e = centre_n("elbow");
+            let e = j("elbow");
             arm_proj(v(e.x.abs() + 0.03, e.y - 0.012, e.z + 0.02))
         }
         "ulnar_styloid" => proj(hand_point(side.min(1), Vec3::new(0.003, -0.004, -0.030))),
@@ -148,12 +143,7 @@ fn rule(body: &Body, name: &str) -> Option<Vec3> {
 /// joint (the arms' turn undone about their shoulder).
 fn neutral(skeleton: &Skeleton, joint: usize, p: Vec3) -> Vec3 {
     match arm_side(skeleton, joint) {
-        Some(s) => {
-            let sh = skeleton.centres()[skeleton
-                .find(if s == 0 { "l_shoulder" } else { "r_shoulder" })
-                .expect("a shoulder")];
-            sh + model_turn(s, 1.0).inverse() * (p - sh)
-        }
+        Some(s) => unmodel_point(s, 1.0, p),
         None => p,
     }
 }

@@ -116,32 +116,29 @@ pub fn mirror_right_half(positions: &[Vec3], triangles: &[[u32; 3]], mats: &[u8]
     // Mirror: vertices off the midline get a partner; triangles are mirrored and wound
     // the other way round so they still face out.
     let n = out_pos.len();
+    let mut positions = out_pos;
     let mut partner: Vec<u32> = (0..n as u32).collect();
-    let mut positions = out_pos.clone();
     for v in 0..n {
-        let p = out_pos[v];
+        let p = positions[v];
         if p.x != 0.0 {
             partner[v] = positions.len() as u32;
             positions.push(Vec3::new(-p.x, p.y, p.z));
         }
     }
     for v in 0..n {
-        let m = partner[v] as usize;
-        if m != v {
+        if partner[v] as usize != v {
             partner.push(v as u32);
-            debug_assert_eq!(partner.len() - 1, m);
         }
     }
-    let mut tris = half_tris.clone();
-    tris.extend(half_tris.iter().map(|t| {
-        [
-            partner[t[0] as usize],
-            partner[t[2] as usize],
-            partner[t[1] as usize],
-        ]
-    }));
-    let mut mats = half_mats.clone();
-    mats.extend_from_slice(&half_mats);
+    let mirrored: Vec<[u32; 3]> = half_tris
+        .iter()
+        .map(|t| t.map(|v| partner[v as usize]))
+        .map(|[a, b, c]| [a, c, b])
+        .collect();
+    let mut tris = half_tris;
+    tris.extend(mirrored);
+    let mut mats = half_mats;
+    mats.extend_from_within(..);
     Mirrored {
         positions,
         triangles: tris,
