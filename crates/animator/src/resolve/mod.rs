@@ -144,6 +144,10 @@ const PLAIN_CLEARANCE: f32 = 0.03;
 const HALFWAY_FINEST: f32 = 0.01;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
+/// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
+/// multiplies: 1 mrad moves the hand about 0.6 mm (at TOLERANCE, 1.5 mm took GEWOON's
+/// thumb knuckle into the shoulder between two keys).
+pub const ARM_TOLERANCE: f32 = 0.001;
 
 const DEG: f32 = std::f32::consts::PI / 180.0;
 /// Hand parts this close in prominence toward a target are equally prominent (metres).
@@ -179,6 +183,9 @@ const TOUCH_ALLOWANCE: f32 = 0.002;
 /// is left: at 3 mm WATER's elbow swung out to shoulder height to keep the forearm off the
 /// chest while the fingertip touched the chin).
 const TOUCH_FOREARM: f32 = 0.015;
+/// A touching hand's forearm this deep in the body after the solve swivels the elbow a
+/// little, the hand held, to take it out.
+const TOUCH_FOREARM_SWIVEL: f32 = 0.003;
 /// A touching hand's turn about its part at a sample this near (seconds) is one the next
 /// sample's turn stays near.
 const TURN_NEAR: f32 = 0.1;
@@ -1781,6 +1788,44 @@ impl<'a> Resolver<'a> {
                 }
             }
         }
+        // A touching hand whose forearm is still in the body (the turn about the touching
+        // part and its corrections came after the swivel was chosen): the elbow swivels a
+        // little about the shoulder–wrist line, which leaves the hand and its contact where
+        // they are, to where the forearm is out (PLOTSDOOF's elbow 9 mm in the chest while
+        // the fingertip was at the ear).  Each degree costs as a change of branch does.
+        let forearm_in = |ap: &ArmPose| {
+            [0.35, 0.65, 0.9]
+                .iter()
+                .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
+                .fold(0.0f32, f32::max)
+        };
+        if touch && forearm_in(&best) > TOUCH_FOREARM_SWIVEL {
+            let base_off = off(&best, goal);
+            let hand0 = hand_depth(&best).0;
+            let mut pick = (forearm_in(&best), best, best_sw);
+            'dirs: for dir in [1.0f32, -1.0] {
+                for k in 1..=6 {
+                    let dsw = dir * k as f32 * 4.0 * DEG;
+                    let sw = best_sw + dsw;
+                    if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) {
+                        continue 'dirs;
+                    }
+                    let ap = solve_with(goal, rot, sw);
+                    // The contact kept, the hand no deeper.
+                    if off(&ap, goal) > base_off + 1e-3 || hand_depth(&ap).0 > hand0 + 5e-4 {
+                        continue 'dirs;
+                    }
+                    let score = forearm_in(&ap) + dsw.abs() * SWITCH_PER_RAD * 0.25;
+                    if score + 2e-4 < pick.0 {
+                        pick = (score, ap, sw);
+                    }
+                    if forearm_in(&ap) <= TOUCH_FOREARM_SWIVEL {
+                        continue 'dirs;
+                    }
+                }
+            }
+            (_, best, best_sw) = pick;
+        }
         // A free hand's elbow swivels no faster than SWIVEL_RATE: a better branch found far
         // from the previous one is gone to over several samples, not in one (elbows jumped
         // 15 cm and more between two frames in 100 signs; 71 now).  A touching hand may
@@ -2831,9 +2876,9 @@ fn write_hand(ctx: &HandCtx<'_>, ap: &ArmPose, fingers: &[Quat], pose: &mut Pose
     }
 }
 
-/// Removes keys that linear interpolation reproduces within [`TOLERANCE`] (never keys at
-/// the times in `keep`, which is sorted).
-fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
+/// Removes keys that linear interpolation reproduces within `tolerance` (radians; never
+/// keys at the times in `keep`, which is sorted).
+fn decimate(keys: &[(f32, Quat)], keep: &[f32], tolerance: f32) -> Vec<(f32, Quat)> {
     debug_assert!(keep.windows(2).all(|w| w[0] <= w[1]));
     if keys.len() <= 2 {
         return keys.to_vec();
@@ -2867,7 +2912,7 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32]) -> Vec<(f32, Quat)> {
                         return true;
                     }
                     let f = (t - t0) / (t1 - t0).max(1e-9);
-                    q0.slerp(q1, f).angle_between(*q) <= TOLERANCE
+                    q0.slerp(q1, f).angle_between(*q) <= tolerance
                 }));
         if ok {
             same_run = run;
@@ -3342,10 +3387,26 @@ pub(crate) fn resolve(
         was_plain = plain;
         sw_was = sw_now;
     }
+    let arm_proper: Vec<usize> = r
+        .hands
+        .iter()
+        .flat_map(|h| {
+            [
+                h.arm.clavicle.unwrap_or(h.arm.shoulder),
+                h.arm.shoulder,
+                h.arm.elbow,
+            ]
+        })
+        .collect();
     let mut curves = Vec::new();
     for (j, k) in keys.into_iter().enumerate() {
         if !k.is_empty() {
-            let mut k = decimate(&k, &boundaries);
+            let tolerance = if arm_proper.contains(&j) {
+                ARM_TOLERANCE
+            } else {
+                TOLERANCE
+            };
+            let mut k = decimate(&k, &boundaries, tolerance);
             if let Some(l) =
                 limits.and_then(|l| body.skeleton.joint_ids()[j].and_then(|id| l.get(id)))
             {
