@@ -186,6 +186,8 @@ const TOUCH_FOREARM: f32 = 0.015;
 /// A touching hand's forearm this deep in the body after the solve swivels the elbow a
 /// little, the hand held, to take it out.
 const TOUCH_FOREARM_SWIVEL: f32 = 0.003;
+/// How far from the natural swivel that swivel may take the elbow.
+const TOUCH_SWIVEL_FREE: f32 = 20.0 * DEG;
 /// A touching hand's turn about its part at a sample this near (seconds) is one the next
 /// sample's turn stays near.
 const TURN_NEAR: f32 = 0.1;
@@ -1791,23 +1793,32 @@ impl<'a> Resolver<'a> {
         // A touching hand whose forearm is still in the body (the turn about the touching
         // part and its corrections came after the swivel was chosen): the elbow swivels a
         // little about the shoulder–wrist line, which leaves the hand and its contact where
-        // they are, to where the forearm is out (PLOTSDOOF's elbow 9 mm in the chest while
-        // the fingertip was at the ear).  Each degree costs as a change of branch does.
+        // they are, to the nearest swivel (up to 24° either way) where the forearm is out
+        // (WATER's forearm 7 mm in the chest while the fingertip touched the chin).
         let forearm_in = |ap: &ArmPose| {
             [0.35, 0.65, 0.9]
                 .iter()
                 .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
                 .fold(0.0f32, f32::max)
         };
+        // The swivel the next sample starts from stays the one chosen before this: carried
+        // on, the swivel taken to free the forearm sent PLOTSDOOF's later samples onto a
+        // branch with the elbow at shoulder height.
+        let carried_sw = best_sw;
         if touch && forearm_in(&best) > TOUCH_FOREARM_SWIVEL {
             let base_off = off(&best, goal);
             let hand0 = hand_depth(&best).0;
-            let mut pick = (forearm_in(&best), best, best_sw);
+            let mut pick = (f32::INFINITY, best, best_sw);
             'dirs: for dir in [1.0f32, -1.0] {
                 for k in 1..=6 {
                     let dsw = dir * k as f32 * 4.0 * DEG;
                     let sw = best_sw + dsw;
-                    if !(-35.0 * DEG..=120.0 * DEG).contains(&sw) {
+                    // Not far from the natural swivel: a swivel taken at one sample is
+                    // where the next starts, and PLOTSDOOF's elbow, swivelled a little
+                    // further at each sample, rose to shoulder height beside the ear.
+                    if !(-35.0 * DEG..=120.0 * DEG).contains(&sw)
+                        || (sw - nat).abs() > (best_sw - nat).abs().max(TOUCH_SWIVEL_FREE)
+                    {
                         continue 'dirs;
                     }
                     let ap = solve_with(goal, rot, sw);
@@ -1815,14 +1826,29 @@ impl<'a> Resolver<'a> {
                     if off(&ap, goal) > base_off + 1e-3 || hand_depth(&ap).0 > hand0 + 5e-4 {
                         continue 'dirs;
                     }
-                    let score = forearm_in(&ap) + dsw.abs() * SWITCH_PER_RAD * 0.25;
-                    if score + 2e-4 < pick.0 {
-                        pick = (score, ap, sw);
-                    }
-                    if forearm_in(&ap) <= TOUCH_FOREARM_SWIVEL {
+                    // Only a swivel that takes the forearm out counts: one that only
+                    // brought it nearer drifted further at every sample (PLOTSDOOF's elbow
+                    // rose to shoulder height while the forearm stayed in the jaw).
+                    let fd = forearm_in(&ap);
+                    if fd <= TOUCH_FOREARM_SWIVEL {
+                        let score = dsw.abs();
+                        if score < pick.0 {
+                            pick = (score, ap, sw);
+                        }
                         continue 'dirs;
                     }
                 }
+            }
+            if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                eprintln!(
+                    "forearm swivel: nat {:.0} from {:.0} depth {:.4} -> {:?}",
+                    nat.to_degrees(),
+                    best_sw.to_degrees(),
+                    forearm_in(&best),
+                    pick.0
+                        .is_finite()
+                        .then(|| (pick.2.to_degrees(), forearm_in(&pick.1)))
+                );
             }
             (_, best, best_sw) = pick;
         }
@@ -1875,7 +1901,8 @@ impl<'a> Resolver<'a> {
         {
             eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}° nat {:.0}° forearm {:.3} touch {touch}", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees(), nat.to_degrees(), forearm_depth(&best));
         }
-        ctx.last_swivel.set(Some(best_sw));
+        ctx.last_swivel
+            .set(Some(if touch { carried_sw } else { best_sw }));
         best
     }
 
