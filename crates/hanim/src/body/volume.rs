@@ -99,6 +99,7 @@ impl RadialStack {
     }
 
     /// [`Self::depth_neutral`] given [`Self::max_radius`] (computed once for many queries).
+    #[inline]
     pub fn depth_within(&self, q: Vec3, rmax: f32) -> f32 {
         let s = &self.sections;
         if s.len() < 2 || q.y < s[0].0.y || q.y > s[s.len() - 1].0.y {
@@ -158,6 +159,7 @@ impl RadialBall {
     }
 
     /// [`Self::depth_neutral`] given [`Self::max_radius`].
+    #[inline]
     pub fn depth_within(&self, q: Vec3, rmax: f32) -> f32 {
         let v = q - self.centre;
         let d = v.length();
@@ -266,6 +268,7 @@ impl<'v> PosedVolumes<'v> {
     /// inside: a volume left out has no point of the ball inside it, so the queries of
     /// points of a rigid hand can skip it ([`Self::depth_and_exit_in`]) with the same
     /// results.
+    #[inline]
     pub fn reach(&self, c: Vec3, r: f32) -> Reach {
         // Rigid transforms keep distances up to rounding.
         let r = r + 1e-4;
@@ -426,6 +429,7 @@ impl<'v> PosedVolumes<'v> {
     }
 
     /// Depth of a world point (0 when outside).
+    #[inline]
     pub fn depth(&self, p: Vec3) -> f32 {
         self.deepest_in([true; 3], p).map_or(0.0, |(d, _)| d)
     }
