@@ -147,7 +147,7 @@ struct Vec3A(hanim::Vec3);
 const ELBOW_JUMP: f32 = 0.15;
 /// Signs with an elbow jump on the default avatar today (33; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 36;
+const TODAY_JUMPY: usize = 35;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -510,7 +510,9 @@ const SCALED_VRM_P95: f32 = 0.025;
 const JIN_P95: f32 = 0.0095;
 const DORK_MEDIAN: f32 = 0.0115;
 const DORK_P95: f32 = 0.17;
-const VRM_P95: f32 = 0.0195;
+/// The target itself (1.98 cm today: the swivel limited on the way to a touch took
+/// it from 1.95 cm, and seven of the rig's elbow jumps away).
+const VRM_P95: f32 = 0.02;
 
 fn load(p: &Path) -> avatar::Avatar {
     avatar::load_path(p, avatar::Limits::default())

@@ -394,6 +394,8 @@ struct Continuity {
     /// A sample solved between two others: the swivels it may take, reachable at
     /// SWIVEL_RATE from both (see [`HandCtx::swivel_window`]).
     window: Option<(f32, f32)>,
+    /// A touching hand still on its way to the contact (before the touch's own time).
+    approach: bool,
 }
 
 /// What a hand carries from one sample to the next.
@@ -1065,6 +1067,7 @@ impl<'a> Resolver<'a> {
                 .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
                 .map(|(.., turn)| turn),
             window: ctx.swivel_window.get(),
+            approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
@@ -1857,10 +1860,21 @@ impl<'a> Resolver<'a> {
         // 15 cm and more between two frames in 100 signs; 71 now).  A touching hand may
         // change branch at once: its contact comes first (limited too, the VRM rig's
         // contacts p95 went from 1.8 to 2.0 cm).
-        if let (Some(p), Some(m), false) = (prev, cont.max_step, touch) {
+        // On its way to a touch a hand is limited too, where the limited swivel keeps it
+        // out of the body (elbow jumps on the way to a contact: AUDIOGRAM's two index
+        // fingers, brought together from the ears, swung both elbows in by 30 cm in a
+        // frame; limited where the hand then stayed in the body, LENEN's fingertip was
+        // 1.7 cm in the chest).
+        if let (Some(p), Some(m), false) = (prev, cont.max_step, touch && !cont.approach) {
             if (best_sw - p).abs() > m {
-                best_sw = p + (best_sw - p).clamp(-m, m);
-                best = solve_with(goal, rot, best_sw);
+                let sw = p + (best_sw - p).clamp(-m, m);
+                let ap = solve_with(goal, rot, sw);
+                if !touch
+                    || (hand_depth(&ap).0 <= allowance + 1e-3
+                        && forearm_depth(&ap) <= forearm_depth(&best) + 1e-3)
+                {
+                    (best, best_sw) = (ap, sw);
+                }
             }
         }
         // A sample between two others keeps to the swivels reachable from both.  (Keeping
@@ -2270,6 +2284,7 @@ impl<'a> Resolver<'a> {
                 twist_near,
                 turn_near: None,
                 window: None,
+                approach: false,
             },
         )
     }
