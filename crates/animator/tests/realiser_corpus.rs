@@ -145,7 +145,7 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (33; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (32; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
 const TODAY_JUMPY: usize = 35;
 
