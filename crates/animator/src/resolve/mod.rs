@@ -1890,12 +1890,7 @@ impl<'a> Resolver<'a> {
         // limit, or pushed out into another part of the body): the upper arm turns about
         // the shoulder to carry its deepest point out, as a move in joint space is kept
         // out (the positions in the pose are then the solve's, not the turned arm's).
-        if !touch
-            && (hand_depth(&best).0 > 1e-4
-                || [0.35, 0.65, 0.9]
-                    .iter()
-                    .any(|&f| vols.depth(best.elbow_pos.lerp(best.wrist_pos, f)) > 1e-4))
-        {
+        if !touch && (hand_depth(&best).0 > 1e-4 || forearm_in(&best) > 1e-4) {
             let rots = ik::keep_out(
                 &ctx.arm,
                 frame,
