@@ -3335,7 +3335,11 @@ pub(crate) fn resolve(
         out
     };
     let mut sw_was = [None; 2];
+    let debug = std::env::var_os("GEBAAR_DEBUG").is_some();
     for &t in &times {
+        if debug {
+            eprintln!("sample t={t:.4}");
+        }
         r.pose_at(t, &mut pose, &mut world);
         let sw_now = swivels(&r);
         push_keys(t, &pose, &mut keys, false);
@@ -3400,6 +3404,9 @@ pub(crate) fn resolve(
                         _ => None,
                     };
                     h.swivel_window.set(window);
+                }
+                if debug {
+                    eprintln!("sample t={m:.4} (halfway)");
                 }
                 r.pose_at(m, &mut pose, &mut world);
                 let swm = swivels(&r);
