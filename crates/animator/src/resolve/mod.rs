@@ -2975,7 +2975,8 @@ fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
         depth: u32,
         out: &mut Vec<(f32, Quat)>,
     ) {
-        if depth == 0 {
+        // Equal ends (a held joint): the arc is the one rotation, a key already clamped.
+        if depth == 0 || a.1 == b.1 {
             return;
         }
         // Both ends well inside and close together: the arc between them cannot leave the
