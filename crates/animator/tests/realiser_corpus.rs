@@ -145,9 +145,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (32; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (27; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains).
-const TODAY_JUMPY: usize = 35;
+const TODAY_JUMPY: usize = 30;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.67 cm, 26 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.69 cm, 22 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(26),
+    insane: Some(22),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

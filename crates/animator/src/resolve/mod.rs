@@ -167,6 +167,14 @@ const SCAN_REST: u8 = 2;
 const HALFWAY_TURN: f32 = 0.5 * DEG;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
+/// A free hand's wrist goal pushed out of the body by more than this (metres) has a way
+/// out the next sample keeps (see `arm_with_body`) ...
+const PUSH_MIN: f32 = 0.01;
+/// ... unless its own push differs from it by less than this, or the kept way needs a push
+/// longer by more than this.
+const PUSH_SWITCH: f32 = 0.03;
+/// How long ago (seconds) the previous sample may be for its push to be kept.
+const PUSH_NEAR: f32 = 0.05;
 /// How far behind the shoulder (along the torso's forward axis) an elbow may go freely.
 const ELBOW_BEHIND: f32 = 0.08;
 /// The arm solve's cost of each metre an elbow is farther behind than that.
@@ -342,6 +350,9 @@ struct HandCtx<'b> {
     subtree: Vec<u16>,
     /// The swivel chosen at the previous sample (the search starts there).
     last_swivel: std::cell::Cell<Option<f32>>,
+    /// How far (torso frame) the previous sample's free hand had its wrist goal moved out
+    /// of the body (`None` when it touched, or was not moved).
+    last_push: std::cell::Cell<Option<Vec3>>,
     /// The time of the previous sample (how far the swivel may turn from it depends on
     /// how long ago it was).
     last_t: std::cell::Cell<Option<f32>>,
@@ -396,12 +407,16 @@ struct Continuity {
     window: Option<(f32, f32)>,
     /// A touching hand still on its way to the contact (before the touch's own time).
     approach: bool,
+    /// The previous sample's push of a free hand's wrist goal out of the body (world),
+    /// when that sample was a moment ago.
+    push_near: Option<Vec3>,
 }
 
 /// What a hand carries from one sample to the next.
 #[derive(Clone, Copy)]
 struct HandState {
     last_swivel: Option<f32>,
+    last_push: Option<Vec3>,
     last_t: Option<f32>,
     scan_rest: u8,
     last_arm: Option<[Quat; 4]>,
@@ -410,7 +425,7 @@ struct HandState {
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
-type ArmMemo = (ArmKey, ArmPose, Option<f32>, u8);
+type ArmMemo = (ArmKey, ArmPose, Option<f32>, u8, Option<Vec3>);
 
 /// Every input of [`Resolver::arm_with_body`] that can change between samples of one hand:
 /// the wrist goal and hand rotation, the fingers, the contact state, the previous swivel,
@@ -851,6 +866,7 @@ impl<'a> Resolver<'a> {
     fn save_state(&self) -> [HandState; 2] {
         self.hands.each_ref().map(|h| HandState {
             last_swivel: h.last_swivel.get(),
+            last_push: h.last_push.get(),
             last_t: h.last_t.get(),
             scan_rest: h.scan_rest.get(),
             last_arm: h.last_arm.get(),
@@ -862,6 +878,7 @@ impl<'a> Resolver<'a> {
     fn restore_state(&self, saved: [HandState; 2]) {
         for (h, s) in self.hands.iter().zip(saved) {
             h.last_swivel.set(s.last_swivel);
+            h.last_push.set(s.last_push);
             h.last_t.set(s.last_t);
             h.scan_rest.set(s.scan_rest);
             h.last_arm.set(s.last_arm);
@@ -1068,19 +1085,29 @@ impl<'a> Resolver<'a> {
                 .map(|(.., turn)| turn),
             window: ctx.swivel_window.get(),
             approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
+            push_near: ctx
+                .last_push
+                .get()
+                .filter(|_| {
+                    ctx.last_t
+                        .get()
+                        .is_some_and(|lt| (t - lt).abs() <= PUSH_NEAR)
+                })
+                .map(|p| self.torso_rot(world) * p),
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
             &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot, cont,
         );
         let remembered = match &*ctx.memo.borrow() {
-            Some((k, ap, sw, rest)) if *k == key => Some((*ap, *sw, *rest)),
+            Some((k, ap, sw, rest, push)) if *k == key => Some((*ap, *sw, *rest, *push)),
             _ => None,
         };
         let ap = match remembered {
-            Some((ap, sw, rest)) => {
+            Some((ap, sw, rest, push)) => {
                 ctx.last_swivel.set(sw);
                 ctx.scan_rest.set(rest);
+                ctx.last_push.set(push);
                 *ctx.key_scratch.borrow_mut() = key;
                 ap
             }
@@ -1090,7 +1117,13 @@ impl<'a> Resolver<'a> {
                 let ap = self.arm_with_body(
                     ctx, &frame, centres, target, hand_rot, &fk, &points, touch, pivot, cont,
                 );
-                let memo = (key, ap, ctx.last_swivel.get(), ctx.scan_rest.get());
+                let memo = (
+                    key,
+                    ap,
+                    ctx.last_swivel.get(),
+                    ctx.scan_rest.get(),
+                    ctx.last_push.get(),
+                );
                 if let Some(old) = ctx.memo.replace(Some(memo)) {
                     *ctx.key_scratch.borrow_mut() = old.0;
                 }
@@ -1855,6 +1888,37 @@ impl<'a> Resolver<'a> {
             }
             (_, best, best_sw) = pick;
         }
+        // A free hand pushed out of the body keeps the way out the previous sample took,
+        // where that takes it out with a push not much longer: from one sample to the next
+        // the deepest point's nearest way out can change side (down out of the chest, then
+        // forward), and the wrist goal jumped 7 cm in 8 ms (VERJAARDAGSFEEST's little
+        // finger 2.4 cm in the chest at the frame between the two).
+        if let (false, Some(pp)) = (touch, cont.push_near) {
+            let push = goal - target;
+            if pp.length() > PUSH_MIN
+                && push.length() > PUSH_MIN
+                && (push - pp).length() > PUSH_SWITCH
+            {
+                let dir = pp.normalize();
+                let mut g = target + pp;
+                let mut ap = solve_with(g, rot, best_sw);
+                for _ in 0..3 {
+                    let d = hand_depth(&ap).0.max(forearm_in(&ap));
+                    if d <= 1e-4 {
+                        break;
+                    }
+                    g += dir * (d + 0.008);
+                    ap = solve_with(g, rot, best_sw);
+                }
+                if hand_depth(&ap).0 <= 1e-4
+                    && forearm_in(&ap) <= 1e-4
+                    && (g - target).length() <= push.length() + PUSH_SWITCH
+                    && ap.miss <= best.miss + 1e-3
+                {
+                    (best, goal) = (ap, g);
+                }
+            }
+        }
         // A free hand's elbow swivels no faster than SWIVEL_RATE: a better branch found far
         // from the previous one is gone to over several samples, not in one (elbows jumped
         // 15 cm and more between two frames in 100 signs; 71 now).  A touching hand may
@@ -1912,6 +1976,11 @@ impl<'a> Resolver<'a> {
         }
         ctx.last_swivel
             .set(Some(if touch { carried_sw } else { best_sw }));
+        let push = goal - target;
+        ctx.last_push.set(
+            (!touch && push.length() > PUSH_MIN)
+                .then(|| rot_of(&frame.world[body.torso_joint]).inverse() * push),
+        );
         best
     }
 
@@ -2280,6 +2349,7 @@ impl<'a> Resolver<'a> {
                 turn_near: None,
                 window: None,
                 approach: false,
+                push_near: None,
             },
         )
     }
@@ -3048,6 +3118,7 @@ fn prepare<'a>(
             fk_links: Vec::new(),
             subtree: Vec::new(),
             last_swivel: std::cell::Cell::new(None),
+            last_push: std::cell::Cell::new(None),
             last_t: std::cell::Cell::new(None),
             scan_rest: std::cell::Cell::new(0),
             last_arm: std::cell::Cell::new(None),
