@@ -222,14 +222,14 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.69 cm, 22 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.69 cm, 20 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(22),
+    insane: Some(20),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

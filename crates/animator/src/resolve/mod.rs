@@ -381,6 +381,9 @@ struct HandCtx<'b> {
     /// limit).  The segment that leaves the touch starts from there (see
     /// `solve_cartesian`).
     held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
+    /// The same as `held` for the last sample at or before a touching segment's contact
+    /// (the samples of a movement made from the touch do not change it).
+    contact_held: std::cell::Cell<Option<(f32, Vec3, Quat)>>,
     /// Whether the last sample posed the arm as a move in joint space blends it, untouched
     /// (not taken out of the body, not near a touch): keys between two such samples
     /// follow the blend, which was probed out of the body.
@@ -422,6 +425,7 @@ struct HandState {
     last_arm: Option<[Quat; 4]>,
     return_from: Option<(usize, [Quat; 4])>,
     held: Option<(f32, Vec3, Quat)>,
+    contact_held: Option<(f32, Vec3, Quat)>,
 }
 
 /// A remembered arm solve: its inputs, its solution, and the swivel state it left.
@@ -754,6 +758,7 @@ impl<'a> Resolver<'a> {
             }
             if let Some((off, turn)) = to_held {
                 ctx.held.set(Some((s.t1, *off, *turn)));
+                ctx.contact_held.set(Some((s.t1, *off, *turn)));
             }
             // The solved arm goes on from the swivel of the pose this move ends in (not from
             // an earlier solve's).
@@ -872,6 +877,7 @@ impl<'a> Resolver<'a> {
             last_arm: h.last_arm.get(),
             return_from: h.return_from.get(),
             held: h.held.get(),
+            contact_held: h.contact_held.get(),
         })
     }
 
@@ -884,6 +890,7 @@ impl<'a> Resolver<'a> {
             h.last_arm.set(s.last_arm);
             h.return_from.set(s.return_from);
             h.held.set(s.held);
+            h.contact_held.set(s.contact_held);
         }
     }
 
@@ -1054,6 +1061,25 @@ impl<'a> Resolver<'a> {
                 hand_rot = (Quat::IDENTITY.slerp(turn, w) * hand_rot).normalize();
             }
         }
+        // A movement made from a touch starts where and as the touch held the hand (its
+        // contact's corrections, a turn about the touching part), the difference fading
+        // over the movement: planned from where the touch was planned, HEER's hand, held
+        // beside the shoulder by a turn about its fingertip, was sent into the shoulder
+        // and pushed out 21 cm above it, then below it, as the movement began.
+        if let (Some(s), Some((th, off, turn))) = (seg, ctx.contact_held.get()) {
+            if s.touch && t > s.t1 && (th - s.t1).abs() <= 0.05 {
+                if let Some(p) = ctx
+                    .paths
+                    .iter()
+                    .find(|p| (p.t0 - s.t1).abs() < 1e-4 && t <= p.t1 + 1e-4)
+                {
+                    let w = 1.0 - frac(p.t0, p.t1, t);
+                    let w = w * w * (3.0 - 2.0 * w);
+                    target += off * w;
+                    hand_rot = (Quat::IDENTITY.slerp(turn, w) * hand_rot).normalize();
+                }
+            }
+        }
         // Just after a touch the hand is still at the contact: it leaves as it touched
         // (the forearm is not pushed out of the body in one step, which broke the contact
         // at the first sample and jumped), for as long as a touch lasts after its
@@ -1130,9 +1156,13 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
-        if seg.is_some_and(|s| s.touch) {
+        if let Some(s) = seg.filter(|s| s.touch) {
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
-            ctx.held.set(Some((t, ap.wrist_pos - target, turn)));
+            let held = Some((t, ap.wrist_pos - target, turn));
+            ctx.held.set(held);
+            if t <= s.t1 + 1e-4 {
+                ctx.contact_held.set(held);
+            }
         }
         (ap, fingers)
     }
@@ -3127,6 +3157,7 @@ fn prepare<'a>(
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
             points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
+            contact_held: std::cell::Cell::new(None),
             plain_joint: std::cell::Cell::new(false),
             swivel_window: std::cell::Cell::new(None),
         }
