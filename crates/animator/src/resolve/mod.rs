@@ -428,7 +428,7 @@ struct HandState {
     contact_held: Option<(f32, Vec3, Quat)>,
 }
 
-/// A remembered arm solve: its inputs, its solution, and the swivel state it left.
+/// A remembered arm solve: its inputs, its solution, and the swivel and push state it left.
 type ArmMemo = (ArmKey, ArmPose, Option<f32>, u8, Option<Vec3>);
 
 /// Every input of [`Resolver::arm_with_body`] that can change between samples of one hand:
