@@ -4,7 +4,7 @@
 //! the hand to the side, out of reach, and then behind the back, the elbow winged
 //! backward.
 
-use animator::{compile, CompileOptions, LimitTable};
+use animator::LimitTable;
 use hanim::Affine3A;
 use notation::NotationParser;
 
@@ -22,16 +22,7 @@ fn a_hand_moved_into_the_chest_stays_in_front_of_it() {
     let body = avatar::body::body(&avatar);
     let limits = LimitTable::anatomical();
     let score = notation::sigml::Sigml.parse(&path, &text).unwrap();
-    let tl = compile(
-        &score,
-        &avatar.skeleton,
-        &CompileOptions {
-            limits: Some(&limits),
-            action: None,
-            body: Some(&body),
-        },
-    )
-    .unwrap();
+    let tl = common::realise(&score, &avatar.skeleton, &body, &limits).unwrap();
     let sk = &avatar.skeleton;
     let (shoulder, wrist, torso) = (
         sk.find("r_shoulder").unwrap(),

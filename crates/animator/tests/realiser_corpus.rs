@@ -2,7 +2,7 @@
 //! sanity on every frame, contacts, orientations, movement sizes and symmetry, on the
 //! default avatar and the other test avatars.
 
-use animator::{compile, CompileOptions, LimitTable, Timeline};
+use animator::{LimitTable, Timeline};
 use hanim::{Affine3A, Body};
 use notation::{NotationParser, Score};
 use std::path::{Path, PathBuf};
@@ -37,16 +37,8 @@ fn compile_sign(
     body: &Body,
     limits: &LimitTable,
 ) -> Result<Timeline, String> {
-    compile(
-        &s.score,
-        &avatar.skeleton,
-        &CompileOptions {
-            limits: Some(limits),
-            action: None,
-            body: Some(body),
-        },
-    )
-    .map_err(|d| d.iter().next().unwrap().message.clone())
+    common::realise(&s.score, &avatar.skeleton, body, limits)
+        .map_err(|d| d.iter().next().unwrap().message.clone())
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! A tool for looking at one sign: `SIGN=path cargo test -p gebaar --test realiser_debug -- --nocapture --ignored`.
 
-use animator::{compile, CompileOptions, LimitTable};
+use animator::LimitTable;
 use notation::NotationParser;
 
 mod common;
@@ -32,16 +32,7 @@ fn debug_one_sign() {
     };
     let body = avatar::body::body(&avatar);
     let limits = LimitTable::anatomical();
-    let tl = compile(
-        &score,
-        &avatar.skeleton,
-        &CompileOptions {
-            limits: Some(&limits),
-            action: None,
-            body: Some(&body),
-        },
-    )
-    .unwrap();
+    let tl = common::realise(&score, &avatar.skeleton, &body, &limits).unwrap();
     for w in tl.warnings() {
         eprintln!("warning: {}", w.message);
     }
@@ -157,16 +148,7 @@ fn compile_file(
     let score = notation::sigml::Sigml
         .parse("x", &std::fs::read_to_string(f).ok()?)
         .ok()?;
-    compile(
-        &score,
-        &avatar.skeleton,
-        &CompileOptions {
-            limits: Some(limits),
-            action: None,
-            body: Some(body),
-        },
-    )
-    .ok()
+    common::realise(&score, &avatar.skeleton, body, limits).ok()
 }
 
 /// A digest of the sampled poses of every NGT sign on the default avatar (30 fps), to check

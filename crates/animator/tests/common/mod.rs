@@ -1,8 +1,10 @@
 //! What the realiser's corpus test and its debugging tools share: the shared test data,
-//! and the pose-sanity rule's touch windows and body points.
+//! the realiser run as they run it, and the pose-sanity rule's touch windows and body
+//! points.
 #![allow(dead_code)]
 
-use animator::Timeline;
+use animator::{compile, CompileOptions, LimitTable, Timeline};
+use hanim::Body;
 use std::path::PathBuf;
 
 /// The shared test data folder (`GEBAAR_TESTDATA`, else `../shared/testdata`), or `None`
@@ -22,6 +24,25 @@ pub fn testdata(what: &str) -> Option<PathBuf> {
         );
         None
     }
+}
+
+/// `score` realised on the avatar of `skeleton` and `body` within `limits` (every action,
+/// as the commands play a file).
+pub fn realise(
+    score: &notation::Score,
+    skeleton: &hanim::Skeleton,
+    body: &Body,
+    limits: &LimitTable,
+) -> Result<Timeline, diag::Diagnostics> {
+    compile(
+        score,
+        skeleton,
+        &CompileOptions {
+            limits: Some(limits),
+            action: None,
+            body: Some(body),
+        },
+    )
 }
 
 /// The NGT corpus's `.sigml` files, sorted.
