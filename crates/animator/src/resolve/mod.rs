@@ -537,6 +537,15 @@ fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
     out
 }
 
+/// Moves a wrist target and hand rotation toward where and as a touch held the hand
+/// (`held`: the wrist's offset and the hand's turn against what was planned), by the
+/// weight `w` (0–1) eased in and out.
+fn held_from(target: &mut Vec3, hand_rot: &mut Quat, (off, turn): (Vec3, Quat), w: f32) {
+    let w = w * w * (3.0 - 2.0 * w);
+    *target += off * w;
+    *hand_rot = (Quat::IDENTITY.slerp(turn, w) * *hand_rot).normalize();
+}
+
 /// A point of the hand (rig joint index or `None` for the wrist, offset from its neutral
 /// centre) relative to the wrist centre, with the fingers posed as `fk` (from [`hand_fk`]).
 fn hand_local(
@@ -1056,9 +1065,7 @@ impl<'a> Resolver<'a> {
                 && th >= touched_until.unwrap_or(s.t0) - 0.05
             {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
-                let w = w * w * (3.0 - 2.0 * w);
-                target += off * w;
-                hand_rot = (Quat::IDENTITY.slerp(turn, w) * hand_rot).normalize();
+                held_from(&mut target, &mut hand_rot, (off, turn), w);
             }
         }
         // A movement made from a touch starts where and as the touch held the hand (its
@@ -1073,10 +1080,12 @@ impl<'a> Resolver<'a> {
                     .iter()
                     .find(|p| (p.t0 - s.t1).abs() < 1e-4 && t <= p.t1 + 1e-4)
                 {
-                    let w = 1.0 - frac(p.t0, p.t1, t);
-                    let w = w * w * (3.0 - 2.0 * w);
-                    target += off * w;
-                    hand_rot = (Quat::IDENTITY.slerp(turn, w) * hand_rot).normalize();
+                    held_from(
+                        &mut target,
+                        &mut hand_rot,
+                        (off, turn),
+                        1.0 - frac(p.t0, p.t1, t),
+                    );
                 }
             }
         }
@@ -1280,6 +1289,16 @@ impl<'a> Resolver<'a> {
                 worst = worst.max(vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)));
             }
             worst
+        };
+        // The same with the point near the wrist too (the three the pose-sanity test
+        // checks): what the corrections after the swivel search must leave out of the body.
+        // (The search itself weighs the two above: weighing the third there too moves every
+        // solve, for no measured gain.)
+        let forearm_in = |ap: &ArmPose| -> f32 {
+            [0.35, 0.65, 0.9]
+                .iter()
+                .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
+                .fold(0.0f32, f32::max)
         };
         // An elbow far behind the shoulder (the arm wrapped behind the back to reach across
         // the body) is no signer's: it costs by how far.
@@ -1861,12 +1880,6 @@ impl<'a> Resolver<'a> {
         // little about the shoulder–wrist line, which leaves the hand and its contact where
         // they are, to the nearest swivel (up to 24° either way) where the forearm is out
         // (WATER's forearm 7 mm in the chest while the fingertip touched the chin).
-        let forearm_in = |ap: &ArmPose| {
-            [0.35, 0.65, 0.9]
-                .iter()
-                .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
-                .fold(0.0f32, f32::max)
-        };
         // The swivel the next sample starts from stays the one chosen before this: carried
         // on, the swivel taken to free the forearm sent PLOTSDOOF's later samples onto a
         // branch with the elbow at shoulder height.
