@@ -517,6 +517,21 @@ fn governing<T>(segs: &[T], t: f32, t0: impl Fn(&T) -> f32) -> Option<usize> {
     n.checked_sub(1)
 }
 
+/// The location segment that governs a hand at `t`: the last that started at or before
+/// it, except at the very end of a touch, which belongs to the touch (the segment after it
+/// starts then too): the contact is solved as a contact at the time it is made, and the
+/// segment after starts where that solve held the hand.  (Governed by the next segment,
+/// the contact's own time was solved as the start of leaving it, from where the sample
+/// before had held the hand: on long arms 3 cm off the cheek at the very time of MAMA's
+/// touch.)
+fn governing_loc(segs: &[LocSeg], t: f32) -> Option<usize> {
+    let i = governing(segs, t, |s| s.t0)?;
+    match i.checked_sub(1) {
+        Some(p) if segs[p].touch && (t - segs[p].t1).abs() <= 1e-5 => Some(p),
+        _ => Some(i),
+    }
+}
+
 /// Hand-local forward kinematics of the digits: each rig joint's position and rotation
 /// with the wrist at its neutral centre, unrotated.
 fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
@@ -699,7 +714,7 @@ impl<'a> Resolver<'a> {
     fn wrist_at(&self, side: BodySide, t: f32, world: &[Affine3A]) -> Vec3 {
         let ctx = self.hc(side);
         let body = self.body;
-        let Some(i) = governing(&ctx.loc, t, |s| s.t0) else {
+        let Some(i) = governing_loc(&ctx.loc, t) else {
             return Vec3::from(world[ctx.hand.chain.wrist].translation);
         };
         let s = &ctx.loc[i];
@@ -732,7 +747,7 @@ impl<'a> Resolver<'a> {
     ) -> (ArmPose, Vec<Quat>) {
         let ctx = self.hc(side);
         let fingers = self.shape_at(side, t);
-        let Some(gi) = governing(&ctx.loc, t, |s| s.t0) else {
+        let Some(gi) = governing_loc(&ctx.loc, t) else {
             // Before its first location the arm stays as the base animation has it.
             ctx.plain_joint.set(true);
             let r = |j: Option<usize>| j.map_or(Quat::IDENTITY, |j| pose.rotations[j]);
@@ -846,7 +861,7 @@ impl<'a> Resolver<'a> {
                 let rots: [Quat; 4] =
                     std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
-                let allowed = governing(&ctx.loc, t, |s| s.t0)
+                let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
                     .unwrap_or(0.0);
                 self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
@@ -1041,7 +1056,7 @@ impl<'a> Resolver<'a> {
             local: &pose.rotations,
         };
         let centres = self.body.skeleton.centres();
-        let gi = governing(&ctx.loc, t, |s| s.t0);
+        let gi = governing_loc(&ctx.loc, t);
         let seg = gi.map(|i| &ctx.loc[i]);
         let mut target = self.wrist_at(side, t, world);
         let mut hand_rot = self.torso_rot(world) * self.orient_rel_at(side, t);
@@ -2039,7 +2054,7 @@ impl<'a> Resolver<'a> {
         let mut out = [None, None];
         // A hand anchored to the other hand's joints goes second.
         let depends = |me: &HandCtx, other: &HandCtx| -> bool {
-            governing(&me.loc, t, |s| s.t0).is_some_and(|i| {
+            governing_loc(&me.loc, t).is_some_and(|i| {
                 let a = me.loc[i].to.joint;
                 let arm_of_other = [
                     other.hand.chain.shoulder,
@@ -2216,7 +2231,7 @@ impl<'a> Resolver<'a> {
     fn follows_other(&self, side: BodySide, t: f32) -> bool {
         let me = self.hc(side);
         let other = self.hc(side.other());
-        governing(&me.loc, t, |s| s.t0).is_some_and(|i| {
+        governing_loc(&me.loc, t).is_some_and(|i| {
             let seg = &me.loc[i];
             other
                 .subtree
