@@ -214,7 +214,7 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.69 cm, 20 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.59 cm, 20 of 2,199 signs
 /// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
 /// touch): a
 /// guard against regressions while the targets are open.
@@ -431,17 +431,17 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.02 cm, p95 0.90 cm (the target; 11.7 cm before its head
-/// was fitted: its face sites lay in its neck); the VRM rig median 0.02 cm, p95 1.91 cm
+/// Today: JinLOA4 median 0.01 cm, p95 0.69 cm (the target; 11.7 cm before its head
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.01 cm, p95 1.61 cm
 /// (the target too; the sample has no body mesh, so its sites are estimates); dork
-/// median 1.1 cm, p95 16.5 cm (its shoulders are at chin height and it has no clavicles:
+/// median 0.2 cm, p95 7.4 cm (its shoulders are at chin height and it has no clavicles:
 /// face contacts are out of the arm's reach without bending the neck or shrugging, which
 /// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
 /// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
-/// default 0.79 / 1.33 cm, JinLOA4 0.65 / 1.54 cm, VRM 1.55 / 2.37 cm (medians ≤ 0.03 cm);
-/// dork median 0.3 / 4.0 cm, p95 8.8 / 24.3 cm.  The floors below are those figures; long
-/// arms overshoot contacts near the body most (the elbow cannot fold far enough and the
-/// body pushes the hand out).
+/// default 0.50 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.29 / 1.90 cm (medians ≤ 0.02 cm);
+/// dork median 0.09 / 0.29 cm, p95 3.2 / 10.1 cm.  The floors below are those figures (the
+/// VRM rig's, the target itself); long arms overshoot contacts near the body most
+/// (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -493,17 +493,16 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
     }
 }
 
-const SCALED_DEFAULT_P95: f32 = 0.012;
-const SCALED_JIN_P95: f32 = 0.016;
-const SCALED_DORK_MEDIAN: f32 = 0.042;
-const SCALED_DORK_P95: f32 = 0.27;
-const SCALED_VRM_P95: f32 = 0.025;
+const SCALED_DEFAULT_P95: f32 = 0.009;
+const SCALED_JIN_P95: f32 = 0.0095;
+const SCALED_DORK_MEDIAN: f32 = 0.004;
+const SCALED_DORK_P95: f32 = 0.11;
+const SCALED_VRM_P95: f32 = 0.02;
 
-const JIN_P95: f32 = 0.0095;
-const DORK_MEDIAN: f32 = 0.0115;
-const DORK_P95: f32 = 0.17;
-/// The target itself (1.98 cm today: the swivel limited on the way to a touch took
-/// it from 1.95 cm, and seven of the rig's elbow jumps away).
+const JIN_P95: f32 = 0.008;
+const DORK_MEDIAN: f32 = 0.003;
+const DORK_P95: f32 = 0.08;
+/// The target itself (1.61 cm today).
 const VRM_P95: f32 = 0.02;
 
 fn load(p: &Path) -> avatar::Avatar {

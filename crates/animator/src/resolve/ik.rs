@@ -507,6 +507,71 @@ pub fn solve_prepared(
     }
 }
 
+/// A touch the analytic solve cannot land (the wrist's and forearm's limits hold the hand
+/// turned away from the contact): the shoulder's, elbow's and wrist's rotations (and the
+/// clavicle's where it is free) are each turned a little about their parent's axes, kept within their limits, while that lowers
+/// `score` (of the arm's points: the caller's distance of the touching part from its
+/// contact, with what a turn from the written orientation and a hand in the body cost).
+/// Steps of 8° halving to 0.5°.  Returns the refined pose (its `miss` measured from
+/// `goal`, its `turn_miss` from `want`), or `None` when no step helped.
+#[allow(clippy::too_many_arguments)]
+pub fn refine_contact(
+    rig: &ArmRig,
+    frame: &Frame<'_>,
+    centres: &[Vec3],
+    limits: Option<&LimitTable>,
+    clavicle_free: bool,
+    start: &ArmPose,
+    score: impl Fn(&ArmPoints) -> f32,
+    (goal, want): (Vec3, Quat),
+) -> Option<ArmPose> {
+    let mut rots = [start.clavicle, start.shoulder, start.elbow, start.wrist];
+    let mut at = arm_points(rig, frame, centres, &rots, clavicle_free);
+    let first = score(&at);
+    let mut best = first;
+    let axes = [Vec3::X, Vec3::Y, Vec3::Z];
+    let mut step = 8.0 * DEG;
+    while step >= 0.5 * DEG - 1e-6 {
+        for _sweep in 0..4 {
+            let mut improved = false;
+            for j in usize::from(!clavicle_free)..4 {
+                for ax in axes {
+                    for sign in [1.0f32, -1.0] {
+                        let q = (Quat::from_axis_angle(ax, sign * step) * rots[j]).normalize();
+                        let (q, _) = clamp_to(limits, rig.ids[j], q);
+                        let mut trial = rots;
+                        trial[j] = q;
+                        let a = arm_points(rig, frame, centres, &trial, clavicle_free);
+                        let sc = score(&a);
+                        if sc < best - 1e-5 {
+                            (best, rots, at) = (sc, trial, a);
+                            improved = true;
+                            break;
+                        }
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+        step *= 0.5;
+    }
+    (best < first - 1e-4).then(|| ArmPose {
+        clavicle: rots[0],
+        shoulder: rots[1],
+        elbow: rots[2],
+        wrist: rots[3],
+        elbow_pos: at.elbow_pos,
+        wrist_pos: at.wrist_pos,
+        hand_rot: at.hand_rot,
+        miss: (at.wrist_pos - goal).length(),
+        turn_miss: at.hand_rot.angle_between(want),
+        clamped: start.clamped,
+        out_of_reach: start.out_of_reach,
+    })
+}
+
 /// Where an arm posed with `rots` (clavicle, shoulder, elbow, wrist locals; the clavicle
 /// only when `clavicle_free`, else the base pose's) puts its joints.
 #[derive(Clone, Copy, Debug)]
@@ -867,5 +932,87 @@ mod tests {
                 ap.wrist.to_scaled_axis() * 57.3
             );
         }
+    }
+
+    /// A touch whose written orientation the wrist cannot take (the fingers bent back far
+    /// past its limit): the analytic solve leaves the fingertip off its contact; refining
+    /// the joints together lands it, every joint within its limit.
+    #[test]
+    fn refinement_lands_a_contact_the_limits_kept_off() {
+        let (body, world, local) = setup();
+        let hand = body.hand(BodySide::Right);
+        let rig = ArmRig::new(&body, hand);
+        let frame = Frame {
+            world: &world,
+            local: &local,
+        };
+        let limits = LimitTable::anatomical();
+        let centres = body.skeleton.centres();
+        let s = centres[hand.chain.shoulder];
+        let f = hand.frame;
+        let from = hanim::Mat3::from_cols(f.finger, f.palm, f.finger.cross(f.palm));
+        // Fingers up and back over the forearm, palm forward: far past the wrist's range
+        // for a hand in front of the chest.
+        let finger = Vec3::new(0.0, 0.4, -1.0).normalize();
+        let palm = Vec3::new(0.0, -1.0, -0.4).normalize();
+        let to = hanim::Mat3::from_cols(finger, palm, finger.cross(palm));
+        let want = Quat::from_mat3(&(to * from.transpose()));
+        let part = f.finger * 0.09;
+        let wrist_target = s + Vec3::new(0.1, -0.2, 0.3);
+        let contact = wrist_target + want * part;
+        let ap = solve(
+            &rig,
+            &frame,
+            centres,
+            wrist_target,
+            want,
+            20.0 * DEG,
+            Some(&limits),
+            true,
+        );
+        let off = |wp: Vec3, r: Quat| (contact - (wp + r * part)).length();
+        let before = off(ap.wrist_pos, ap.hand_rot);
+        assert!(
+            ap.clamped && before > 0.03,
+            "the set-up must miss: {before}"
+        );
+        let refined = refine_contact(
+            &rig,
+            &frame,
+            centres,
+            Some(&limits),
+            true,
+            &ap,
+            |a: &ArmPoints| off(a.wrist_pos, a.hand_rot) + 0.01 * a.hand_rot.angle_between(want),
+            (wrist_target, want),
+        )
+        .expect("a refinement");
+        let after = off(refined.wrist_pos, refined.hand_rot);
+        assert!(after < 0.005, "fingertip {after} m off (was {before})");
+        for (k, q) in [refined.shoulder, refined.elbow, refined.wrist]
+            .iter()
+            .enumerate()
+        {
+            let id = rig.ids[k + 1].unwrap();
+            let v = limits.get(id).and_then(|l| l.clamp(*q)).map(|(_, v)| v);
+            assert!(
+                v.is_none_or(|v| (v.value - v.bound).abs() < 1e-3),
+                "joint {k} outside its limit: {v:?}"
+            );
+        }
+        // The pose it reports is the arm's.
+        let p = arm_points(
+            &rig,
+            &frame,
+            centres,
+            &[
+                refined.clavicle,
+                refined.shoulder,
+                refined.elbow,
+                refined.wrist,
+            ],
+            true,
+        );
+        assert!((p.wrist_pos - refined.wrist_pos).length() < 1e-5);
     }
 }

@@ -182,6 +182,12 @@ const BEHIND_COST: f32 = 10.0;
 /// A touching part farther than this from its contact, the hand out of the body, turns
 /// the hand about it for a wrist goal the arm can take.
 const REACH_TURN_MISS: f32 = 0.01;
+/// What a radian of the hand's turn from its orientation costs (metres) where the joints
+/// are refined together to land a touch.
+const REFINE_PER_RAD: f32 = 0.02;
+/// How long before a touch's time its contact is refined (the approach's last samples,
+/// so that the hand does not jump onto the contact at its time).
+const REFINE_BEFORE: f32 = 0.05;
 /// A hand in front of the shoulders deeper than this in the body was taken there by a
 /// movement into it from the front: it leaves the body forward.
 const INTO_BODY: f32 = 0.02;
@@ -410,6 +416,9 @@ struct Continuity {
     window: Option<(f32, f32)>,
     /// A touching hand still on its way to the contact (before the touch's own time).
     approach: bool,
+    /// A touching hand at its contact's time (or within REFINE_BEFORE before it): where a
+    /// contact the solve misses is refined.
+    contact: bool,
     /// The previous sample's push of a free hand's wrist goal out of the body (world),
     /// when that sample was a moment ago.
     push_near: Option<Vec3>,
@@ -1135,6 +1144,8 @@ impl<'a> Resolver<'a> {
                 .map(|(.., turn)| turn),
             window: ctx.swivel_window.get(),
             approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
+            contact: seg
+                .is_some_and(|s| s.touch && (s.t1 - REFINE_BEFORE..=s.t1 + 1e-4).contains(&t)),
             push_near: ctx
                 .last_push
                 .get()
@@ -1775,6 +1786,59 @@ impl<'a> Resolver<'a> {
                         (best, goal, cur_rot) = (pick.1, pick.2, pick.3);
                     }
                 }
+                // Still off: the joints are refined together about the best solve, the hand
+                // turning from its orientation where the limits leave no other way.
+                if cont.contact && !pv.leaving && part_miss(&best) > REACH_TURN_MISS {
+                    let judge = |ap: &ArmPose| -> f32 {
+                        (hand_depth(ap).0 - allowance).max(0.0)
+                            + part_miss(ap)
+                            + REFINE_PER_RAD * ap.hand_rot.angle_between(cur_rot)
+                    };
+                    let score = |a: &ik::ArmPoints| {
+                        let ap = ArmPose {
+                            wrist_pos: a.wrist_pos,
+                            hand_rot: a.hand_rot,
+                            elbow_pos: a.elbow_pos,
+                            ..best
+                        };
+                        judge(&ap)
+                    };
+                    if let Some(ap) = ik::refine_contact(
+                        &ctx.arm,
+                        frame,
+                        centres,
+                        self.limits,
+                        ctx.clavicle_free,
+                        &best,
+                        score,
+                        (goal, cur_rot),
+                    ) {
+                        if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                            eprintln!(
+                                "  refine miss {:.4} -> {:.4} judged {:.4} -> {:.4} forearm {:.4} -> {:.4} depth {:.4} -> {:.4}",
+                                part_miss(&best),
+                                part_miss(&ap),
+                                judge(&best),
+                                judge(&ap),
+                                forearm_in(&best),
+                                forearm_in(&ap),
+                                hand_depth(&best).0,
+                                hand_depth(&ap).0
+                            );
+                        }
+                        // Only a refinement that brings the part nearer, the hand no
+                        // deeper: taking a hand out of the body is the push's job after.
+                        if judge(&ap) + 5e-4 < judge(&best)
+                            && part_miss(&ap) + 1e-3 < part_miss(&best)
+                            && hand_depth(&ap).0.max(allowance)
+                                <= hand_depth(&best).0.max(allowance) + 5e-4
+                            && forearm_in(&ap) <= forearm_in(&best) + 1e-4
+                            && behind(&ap) <= behind(&best)
+                        {
+                            best = ap;
+                        }
+                    }
+                }
             }
             // The hand or forearm inside the body: move the wrist out and solve again.
             let forearm_exit = |ap: &ArmPose| -> (f32, Vec3) {
@@ -2407,6 +2471,7 @@ impl<'a> Resolver<'a> {
                 turn_near: None,
                 window: None,
                 approach: false,
+                contact: touch,
                 push_near: None,
             },
         )
