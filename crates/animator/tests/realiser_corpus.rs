@@ -214,14 +214,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.59 cm, 20 of 2,199 signs
-/// failing pose sanity, mostly a fingertip or the forearm 0.5–3 cm inside the body at a
-/// touch): a
-/// guard against regressions while the targets are open.
+/// What the realiser reaches today on the default avatar (p95 0.59 cm, 14 of 2,199 signs
+/// failing pose sanity, half of them a fingertip, the wrist or the elbow 0.5–1.5 cm inside
+/// the body at a touch): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(20),
+    insane: Some(14),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

@@ -185,6 +185,11 @@ const REACH_TURN_MISS: f32 = 0.01;
 /// What a radian of the hand's turn from its orientation costs (metres) where the joints
 /// are refined together to land a touch.
 const REFINE_PER_RAD: f32 = 0.02;
+/// A touching hand deeper than its allowance by this is refined out of the body.
+const DEEP_TOUCH: f32 = 0.002;
+/// What a metre of a touching hand's depth beyond its allowance costs, in metres of its
+/// contact, where it is refined out of the body.
+const DEPTH_COST: f32 = 3.0;
 /// How long before a touch's time its contact is refined (the approach's last samples,
 /// so that the hand does not jump onto the contact at its time).
 const REFINE_BEFORE: f32 = 0.05;
@@ -2009,6 +2014,54 @@ impl<'a> Resolver<'a> {
                 );
             }
             (_, best, best_sw) = pick;
+        }
+        // A touching hand still deeper in the body than the touch allows (a part beside
+        // the touching one in the cheek, written orientations that cannot be turned out
+        // about the touching part): all the arm's joints are refined together to take it
+        // out, each centimetre of depth costing DEPTH_COST centimetres of the contact.
+        if touch && hand_depth(&best).0 > allowance + DEEP_TOUCH {
+            let excess = |ap: &ArmPose| (hand_depth(ap).0 - allowance).max(0.0) + forearm_in(ap);
+            let part_off = |ap: &ArmPose| {
+                part.map_or(0.0, |pl| {
+                    ((target + hand_rot * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length()
+                })
+            };
+            let judge = |ap: &ArmPose| {
+                DEPTH_COST * excess(ap)
+                    + part_off(ap)
+                    + REFINE_PER_RAD * ap.hand_rot.angle_between(rot)
+            };
+            let score = |a: &ik::ArmPoints| {
+                judge(&ArmPose {
+                    wrist_pos: a.wrist_pos,
+                    hand_rot: a.hand_rot,
+                    elbow_pos: a.elbow_pos,
+                    ..best
+                })
+            };
+            if let Some(ap) = ik::refine_contact(
+                &ctx.arm,
+                frame,
+                centres,
+                self.limits,
+                ctx.clavicle_free,
+                &best,
+                score,
+                (goal, rot),
+            ) {
+                if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                    eprintln!(
+                        "  out refine excess {:.4} -> {:.4} part {:.4} -> {:.4}",
+                        excess(&best),
+                        excess(&ap),
+                        part_off(&best),
+                        part_off(&ap)
+                    );
+                }
+                if excess(&ap) + 1e-3 < excess(&best) && behind(&ap) <= behind(&best) {
+                    best = ap;
+                }
+            }
         }
         // A free hand pushed out of the body keeps the way out the previous sample took,
         // where that takes it out with a push not much longer: from one sample to the next
