@@ -685,13 +685,24 @@ impl<'a> Resolver<'a> {
             if t > p.t0 && t < p.t1 {
                 let f = frac(p.t0, p.t1, t);
                 let env = (f / 0.15).min(1.0) * ((1.0 - f) / 0.15).min(1.0);
-                for (i, &(_, d)) in ctx.rig.joints.iter().enumerate() {
+                for (i, &(j, d)) in ctx.rig.joints.iter().enumerate() {
                     if !p.digits.contains(d) || d == 1 {
                         continue;
                     }
                     let phase = (d as f32 - 2.0) * 0.22;
                     let wave = 0.5 - 0.5 * (std::f32::consts::TAU * (p.cycles * f - phase)).cos();
                     v[i] *= play_flex(&ctx.rig, i, 0.35 * wave * env);
+                    // Within the joint's limit, as the timeline will have it: the hand
+                    // is kept out of the body as it is shown (ZOET's playing fingers bent
+                    // their metacarpals 30° where the limit holds them to 10°, and the
+                    // fingertips the solve kept out of the lips were 9 mm in them).
+                    let limit = self
+                        .limits
+                        .zip(self.body.skeleton.joint_ids()[j])
+                        .and_then(|(l, id)| l.get(id));
+                    if let Some((c, _)) = limit.and_then(|l| l.clamp(v[i])) {
+                        v[i] = c;
+                    }
                 }
             }
         }
