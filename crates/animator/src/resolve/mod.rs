@@ -185,6 +185,9 @@ const REACH_TURN_MISS: f32 = 0.01;
 /// What a radian of the hand's turn from its orientation costs (metres) where the joints
 /// are refined together to land a touch.
 const REFINE_PER_RAD: f32 = 0.02;
+/// How far a touching hand's wrist may be behind the plane of the site it touches (along
+/// the site's outward direction) before a turn about the touching part costs for it.
+const SITE_BEHIND: f32 = 0.05;
 /// A touching hand deeper than its allowance by this is refined out of the body.
 const DEEP_TOUCH: f32 = 0.002;
 /// What a metre of a touching hand's depth beyond its allowance costs, in metres of its
@@ -270,6 +273,8 @@ struct Pivot {
     /// Leaving the contact: the hand turns about the part only while it is in the body
     /// (no contact to keep).
     leaving: bool,
+    /// The target is on the body (not on the other hand or arm).
+    on_body: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -1580,8 +1585,19 @@ impl<'a> Resolver<'a> {
                     // the search below assumes.
                     let prev_rot = cont.turn_near.map(|turn| (turn * hand_rot).normalize());
                     let away = |rc: Quat| prev_rot.map_or(0.0, |p| 0.005 * rc.angle_between(p));
+                    // A turn that puts the wrist behind the touched site (through the body
+                    // from it) costs by how far: VUIL's right hand, its fingertip on the
+                    // left side of the neck, was turned out of the neck with the wrist 25
+                    // cm behind it, and the elbow swung behind the back.
+                    let through = |rc: Quat| {
+                        if pv.on_body {
+                            ((rc * pl).dot(out) - SITE_BEHIND).max(0.0)
+                        } else {
+                            0.0
+                        }
+                    };
                     let score = |d: f32, angle: f32, rc: Quat| {
-                        (d - allowance).max(0.0) + 0.01 * angle + away(rc)
+                        (d - allowance).max(0.0) + 0.01 * angle + away(rc) + through(rc)
                     };
                     let mut cands: Vec<(f32, Quat)> = Vec::new();
                     // Up to 60° in steps of 6°; when no turn that small takes the hand out,
@@ -2714,12 +2730,14 @@ impl<'a> Resolver<'a> {
                 offset: site.position - c[site.joint],
                 out,
                 leaving: false,
+                on_body: false,
             },
             None => Pivot {
                 joint: None,
                 offset: site.position - c[ctx.hand.chain.wrist],
                 out,
                 leaving: false,
+                on_body: false,
             },
         }
     }
@@ -2931,7 +2949,10 @@ impl<'a> Resolver<'a> {
                                 .filter(|_| {
                                     matches!(r.proximity, Proximity::Touch | Proximity::Close)
                                 })
-                                .map(|s| self.pivot_of(side, s, spot.away, &world1));
+                                .map(|s| Pivot {
+                                    on_body: !two_hands,
+                                    ..self.pivot_of(side, s, spot.away, &world1)
+                                });
                             self.push_loc(
                                 side,
                                 t0,
