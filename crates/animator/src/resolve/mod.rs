@@ -273,7 +273,7 @@ struct Pivot {
     /// Leaving the contact: the hand turns about the part only while it is in the body
     /// (no contact to keep).
     leaving: bool,
-    /// The target is on the body (not on the other hand or arm).
+    /// The target is on the body or the other arm (not on the other hand).
     on_body: bool,
 }
 
@@ -2950,7 +2950,7 @@ impl<'a> Resolver<'a> {
                                     matches!(r.proximity, Proximity::Touch | Proximity::Close)
                                 })
                                 .map(|s| Pivot {
-                                    on_body: !two_hands,
+                                    on_body: !matches!(place, Place::OtherHand { .. }),
                                     ..self.pivot_of(side, s, spot.away, &world1)
                                 });
                             self.push_loc(
