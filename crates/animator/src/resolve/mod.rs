@@ -188,6 +188,9 @@ const REFINE_PER_RAD: f32 = 0.02;
 /// How far a touching hand's wrist may be behind the plane of the site it touches (along
 /// the site's outward direction) before a turn about the touching part costs for it.
 const SITE_BEHIND: f32 = 0.05;
+/// How much farther from its contact a touching hand may be at a sample added between two
+/// others for keeping to the swivels reachable from both.
+const WINDOW_SLIP: f32 = 0.003;
 /// A touching hand deeper than its allowance by this is refined out of the body.
 const DEEP_TOUCH: f32 = 0.002;
 /// What a metre of a touching hand's depth beyond its allowance costs, in metres of its
@@ -2146,10 +2149,21 @@ impl<'a> Resolver<'a> {
         // A sample between two others keeps to the swivels reachable from both.  (Keeping
         // to them only where that puts the hand no deeper in the body was tried: NADEEL's
         // elbow jumped again, and BROODTROMMEL's fingers stayed 2 cm in the chest.)
-        if let (Some((lo, hi)), false) = (cont.window, touch) {
+        if let Some((lo, hi)) = cont.window {
             if !(lo..=hi).contains(&best_sw) {
-                best_sw = best_sw.clamp(lo, hi);
-                best = solve_with(goal, rot, best_sw);
+                let sw = best_sw.clamp(lo, hi);
+                let ap = solve_with(goal, rot, sw);
+                // A touching hand too, where that keeps it and its forearm out of the
+                // body and its contact within WINDOW_SLIP: SCHILDKLIER's hand, sliding
+                // from under the chin to the neck, took swivels of 70° and 75° at the
+                // samples added between two of 30° and 60°, the elbow 20 cm higher.
+                if !touch
+                    || (hand_depth(&ap).0 <= hand_depth(&best).0.max(allowance) + 1e-3
+                        && forearm_in(&ap) <= forearm_in(&best) + 1e-3
+                        && off(&ap, goal) <= off(&best, goal) + WINDOW_SLIP)
+                {
+                    (best, best_sw) = (ap, sw);
+                }
             }
         }
         // A hand free of the body still in it after all that (its way out blocked by a
@@ -3680,7 +3694,13 @@ pub(crate) fn resolve(
                             let lo = (sa - SWIVEL_RATE * (m - ta)).max(sb - SWIVEL_RATE * (tb - m));
                             let hi = (sa + SWIVEL_RATE * (m - ta)).min(sb + SWIVEL_RATE * (tb - m));
                             // (Both at the full rate: a single swivel, to rounding.)
-                            (lo <= hi + 1e-3).then_some((lo.min(hi), hi.max(lo)))
+                            // Ends too far apart for the rate (a touching hand may change
+                            // branch at once): between the two.
+                            Some(if lo <= hi + 1e-3 {
+                                (lo.min(hi), hi.max(lo))
+                            } else {
+                                (sa.min(sb), sa.max(sb))
+                            })
                         }
                         _ => None,
                     };
