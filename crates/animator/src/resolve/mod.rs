@@ -1399,6 +1399,28 @@ impl<'a> Resolver<'a> {
             )
         };
         let solve = |goal: Vec3, sw: f32| solve_with(goal, hand_rot, sw);
+        // All the arm's joints refined together about `start` for the lowest `judge`
+        // (`ik::refine_contact`), the hand's turn measured from `rot`.
+        let refine = |start: &ArmPose, judge: &dyn Fn(&ArmPose) -> f32, goal: Vec3, rot: Quat| {
+            let score = |a: &ik::ArmPoints| {
+                judge(&ArmPose {
+                    wrist_pos: a.wrist_pos,
+                    hand_rot: a.hand_rot,
+                    elbow_pos: a.elbow_pos,
+                    ..*start
+                })
+            };
+            ik::refine_contact(
+                &ctx.arm,
+                frame,
+                centres,
+                self.limits,
+                ctx.clavicle_free,
+                start,
+                score,
+                (goal, rot),
+            )
+        };
         // An elbow moves continuously: start where the previous sample ended, a few degrees
         // nearer the natural swivel when that is as good, and search locally; the whole
         // range only when the local search finds nothing without a fault, each swivel there
@@ -1829,25 +1851,7 @@ impl<'a> Resolver<'a> {
                             + part_miss(ap)
                             + REFINE_PER_RAD * ap.hand_rot.angle_between(cur_rot)
                     };
-                    let score = |a: &ik::ArmPoints| {
-                        let ap = ArmPose {
-                            wrist_pos: a.wrist_pos,
-                            hand_rot: a.hand_rot,
-                            elbow_pos: a.elbow_pos,
-                            ..best
-                        };
-                        judge(&ap)
-                    };
-                    if let Some(ap) = ik::refine_contact(
-                        &ctx.arm,
-                        frame,
-                        centres,
-                        self.limits,
-                        ctx.clavicle_free,
-                        &best,
-                        score,
-                        (goal, cur_rot),
-                    ) {
+                    if let Some(ap) = refine(&best, &judge, goal, cur_rot) {
                         if std::env::var_os("GEBAAR_DEBUG").is_some() {
                             eprintln!(
                                 "  refine miss {:.4} -> {:.4} judged {:.4} -> {:.4} forearm {:.4} -> {:.4} depth {:.4} -> {:.4}",
@@ -2061,24 +2065,7 @@ impl<'a> Resolver<'a> {
                     + part_off(ap)
                     + REFINE_PER_RAD * ap.hand_rot.angle_between(rot)
             };
-            let score = |a: &ik::ArmPoints| {
-                judge(&ArmPose {
-                    wrist_pos: a.wrist_pos,
-                    hand_rot: a.hand_rot,
-                    elbow_pos: a.elbow_pos,
-                    ..best
-                })
-            };
-            if let Some(ap) = ik::refine_contact(
-                &ctx.arm,
-                frame,
-                centres,
-                self.limits,
-                ctx.clavicle_free,
-                &best,
-                score,
-                (goal, rot),
-            ) {
+            if let Some(ap) = refine(&best, &judge, goal, rot) {
                 if std::env::var_os("GEBAAR_DEBUG").is_some() {
                     eprintln!(
                         "  out refine excess {:.4} -> {:.4} part {:.4} -> {:.4}",
