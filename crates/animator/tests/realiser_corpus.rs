@@ -137,9 +137,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (24; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (23; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 26;
+const TODAY_JUMPY: usize = 25;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -214,13 +214,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.59 cm, 14 of 2,199 signs
-/// failing pose sanity, half of them a fingertip, the wrist or the elbow 0.5–1.5 cm inside
-/// the body at a touch): a guard against regressions while the targets are open.
+/// What the realiser reaches today on the default avatar (p95 0.60 cm, 13 of 2,199 signs
+/// failing pose sanity, half of them a fingertip 5–8 mm inside the body at a touch): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(14),
+    insane: Some(13),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

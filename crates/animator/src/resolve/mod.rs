@@ -2053,8 +2053,8 @@ impl<'a> Resolver<'a> {
         // the touching one in the cheek, written orientations that cannot be turned out
         // about the touching part): all the arm's joints are refined together to take it
         // out, each centimetre of depth costing DEPTH_COST centimetres of the contact.
-        if touch && hand_depth(&best).0 > allowance + DEEP_TOUCH {
-            let excess = |ap: &ArmPose| (hand_depth(ap).0 - allowance).max(0.0) + forearm_in(ap);
+        let excess = |ap: &ArmPose| (hand_depth(ap).0 - allowance).max(0.0) + forearm_in(ap);
+        if touch && excess(&best) > DEEP_TOUCH {
             let part_off = |ap: &ArmPose| {
                 part.map_or(0.0, |pl| {
                     ((target + hand_rot * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length()
