@@ -432,12 +432,12 @@ fn contacts_on_other_avatars_do_not_regress() {
 /// Today: JinLOA4 median 0.01 cm, p95 0.69 cm (the target; 11.7 cm before its head
 /// was fitted: its face sites lay in its neck); the VRM rig median 0.01 cm, p95 1.61 cm
 /// (the target too; the sample has no body mesh, so its sites are estimates); dork
-/// median 0.2 cm, p95 7.4 cm (its shoulders are at chin height and it has no clavicles:
+/// median 0.2 cm, p95 7.3 cm (its shoulders are at chin height and it has no clavicles:
 /// face contacts are out of the arm's reach without bending the neck or shrugging, which
 /// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
 /// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
-/// default 0.50 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.29 / 1.90 cm (medians ≤ 0.02 cm);
-/// dork median 0.09 / 0.29 cm, p95 3.2 / 10.1 cm.  The floors below are those figures (the
+/// default 0.48 / 0.79 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 / 1.78 cm (medians ≤ 0.02 cm);
+/// dork median 0.09 / 0.30 cm, p95 3.1 / 10.1 cm.  The floors below are those figures (the
 /// VRM rig's, the target itself); long arms overshoot contacts near the body most
 /// (the elbow cannot fold far enough and the body pushes the hand out).
 #[test]
