@@ -872,7 +872,8 @@ impl<'a> Resolver<'a> {
     /// clavicle, shoulder, elbow and wrist of each used hand in turn) put a hand or forearm
     /// point deeper into the body at `t` than allowed there (a touch's allowance) by
     /// HALFWAY_SLACK.
-    fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat]) -> bool {
+    /// (At the fraction `f` of the way from `was` to `now`: a half for halfway.)
+    fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat], f: f32) -> bool {
         // (A still body is the neutral one, not posed again.)
         let posed;
         let (pose, world) = if self.base_still {
@@ -892,7 +893,7 @@ impl<'a> Resolver<'a> {
             .enumerate()
             .any(|(k, ctx)| {
                 let rots: [Quat; 4] =
-                    std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5));
+                    std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], f));
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
                 let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
@@ -3671,7 +3672,17 @@ pub(crate) fn resolve(
                     .zip(&b[..n])
                     .any(|(x, y)| x.angle_between(*y) > HALFWAY_TURN);
                 let m = 0.5 * (ta + tb);
-                if !(turned && r.halfway_inside(m, &a[..n], &b[..n])) {
+                // On the way to a touch the hand comes within millimetres of the body, and
+                // the interpolation between two samples can dip into it away from their
+                // middle (SCHOONDOCHTER's fingertip 6 mm in the shoulder a third of the
+                // way): there the quarters are checked too.
+                let inside = |f: f32| r.halfway_inside(ta + (tb - ta) * f, &a[..n], &b[..n], f);
+                let approach = r.hands.iter().filter(|h| h.used).any(|h| {
+                    h.loc
+                        .iter()
+                        .any(|s| s.touch && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
+                });
+                if !(turned && (inside(0.5) || (approach && (inside(0.25) || inside(0.75))))) {
                     continue;
                 }
                 let saved = r.save_state();
