@@ -214,13 +214,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.60 cm, 11 of 2,199 signs
-/// failing pose sanity, a third of them a fingertip 5–8 mm inside the body at a touch): a
-/// guard against regressions while the targets are open.
+/// What the realiser reaches today on the default avatar (p95 0.60 cm, 8 of 2,199 signs
+/// failing pose sanity, most of them a fingertip 1–5 mm inside the body just after a
+/// touch): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(11),
+    insane: Some(8),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

@@ -1028,18 +1028,80 @@ impl<'a> Resolver<'a> {
             world,
             local: &pose.rotations,
         };
-        ik::keep_out(
+        let points = self.hand_points(ctx, fingers);
+        let centres = body.skeleton.centres();
+        let rots = ik::keep_out(
             &ctx.arm,
             &frame,
-            body.skeleton.centres(),
+            centres,
             rots,
             ctx.clavicle_free,
             self.limits,
-            &self.hand_points(ctx, fingers),
+            &points,
             allowance,
             &vols,
             |j| rot_of(&world[j]),
-        )
+        );
+        // Near a touch, a hand the turn about the shoulder leaves deeper than the touch
+        // allows has all its arm's joints refined together out of the body, as a solved
+        // touching hand has (VOLDAAN's thumb, on its way to the shoulders, 8 mm in them).
+        if allowance > 0.0 {
+            let depth = |a: &ik::ArmPoints| {
+                let hand = points
+                    .points
+                    .iter()
+                    .map(|l| vols.depth(a.wrist_pos + a.hand_rot * *l))
+                    .fold(0.0f32, f32::max);
+                [0.35f32, 0.65, 0.9]
+                    .iter()
+                    .map(|&f| vols.depth(a.elbow_pos.lerp(a.wrist_pos, f)))
+                    .fold(hand, f32::max)
+            };
+            let at = ik::arm_points(&ctx.arm, &frame, centres, &rots, ctx.clavicle_free);
+            let d0 = depth(&at);
+            if d0 > allowance + DEEP_TOUCH {
+                let start = ArmPose {
+                    clavicle: rots[0],
+                    shoulder: rots[1],
+                    elbow: rots[2],
+                    wrist: rots[3],
+                    elbow_pos: at.elbow_pos,
+                    wrist_pos: at.wrist_pos,
+                    hand_rot: at.hand_rot,
+                    miss: 0.0,
+                    turn_miss: 0.0,
+                    clamped: false,
+                    out_of_reach: 0.0,
+                };
+                let score = |a: &ik::ArmPoints| {
+                    DEPTH_COST * (depth(a) - allowance).max(0.0)
+                        + (a.wrist_pos - at.wrist_pos).length()
+                        + REFINE_PER_RAD * a.hand_rot.angle_between(at.hand_rot)
+                };
+                if let Some(ap) = ik::refine_contact(
+                    &ctx.arm,
+                    &frame,
+                    centres,
+                    self.limits,
+                    ctx.clavicle_free,
+                    &start,
+                    score,
+                    (at.wrist_pos, at.hand_rot),
+                ) {
+                    let a = ik::arm_points(
+                        &ctx.arm,
+                        &frame,
+                        centres,
+                        &[ap.clavicle, ap.shoulder, ap.elbow, ap.wrist],
+                        ctx.clavicle_free,
+                    );
+                    if depth(&a) + 1e-3 < d0 {
+                        return [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist];
+                    }
+                }
+            }
+        }
+        rots
     }
 
     /// Whether a move in joint space over `t0..t1` (from `from` through `via` to `to`)
