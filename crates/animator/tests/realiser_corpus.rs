@@ -214,13 +214,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.60 cm, 8 of 2,199 signs
-/// failing pose sanity, most of them a fingertip 1–5 mm inside the body just after a
-/// touch): a guard against regressions while the targets are open.
+/// What the realiser reaches today on the default avatar (p95 0.60 cm, 6 of 2,199 signs
+/// failing pose sanity, a fingertip or the wrist 1–5 mm inside the body): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(8),
+    insane: Some(6),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

@@ -152,6 +152,11 @@ fn clamp_to(limits: Option<&LimitTable>, id: Option<JointId>, q: Quat) -> (Quat,
     }
 }
 
+/// Arm rotations (clavicle, shoulder, elbow, wrist) each clamped into its joint's limit.
+pub fn within_limits(rig: &ArmRig, limits: Option<&LimitTable>, rots: [Quat; 4]) -> [Quat; 4] {
+    std::array::from_fn(|i| clamp_to(limits, rig.ids[i], rots[i]).0)
+}
+
 /// The twist of an elbow rotation about the forearm (what [`solve_prepared`] takes as
 /// `twist_near`).
 pub fn forearm_twist(rig: &ArmRig, elbow: Quat) -> f32 {

@@ -892,8 +892,15 @@ impl<'a> Resolver<'a> {
             .filter(|h| h.used)
             .enumerate()
             .any(|(k, ctx)| {
-                let rots: [Quat; 4] =
-                    std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], f));
+                // Within the joints' limits, as the timeline will have them (a key is
+                // inserted, clamped, where the interpolation leaves a limit: INTERNAAT's
+                // wrist at such a key turned the thumb 3 mm into the head where the
+                // unclamped interpolation was clear).
+                let rots = ik::within_limits(
+                    &ctx.arm,
+                    self.limits,
+                    std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], f)),
+                );
                 let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
                 let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
