@@ -214,12 +214,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.60 cm, 6 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.60 cm, 5 of 2,199 signs
 /// failing pose sanity, a fingertip or the wrist 1–5 mm inside the body): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(6),
+    insane: Some(5),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -436,7 +436,7 @@ fn contacts_on_other_avatars_do_not_regress() {
 /// face contacts are out of the arm's reach without bending the neck or shrugging, which
 /// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
 /// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
-/// default 0.48 / 0.79 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 / 1.78 cm (medians ≤ 0.02 cm);
+/// default 0.48 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 / 1.82 cm (medians ≤ 0.02 cm);
 /// dork median 0.09 / 0.30 cm, p95 3.1 / 10.1 cm.  The floors below are those figures (the
 /// VRM rig's, the target itself); long arms overshoot contacts near the body most
 /// (the elbow cannot fold far enough and the body pushes the hand out).

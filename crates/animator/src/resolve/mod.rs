@@ -195,7 +195,7 @@ const WINDOW_SLIP: f32 = 0.003;
 const DEEP_TOUCH: f32 = 0.002;
 /// What a metre of a touching hand's depth beyond its allowance costs, in metres of its
 /// contact, where it is refined out of the body.
-const DEPTH_COST: f32 = 3.0;
+const DEPTH_COST: f32 = 5.0;
 /// How long before a touch's time its contact is refined (the approach's last samples,
 /// so that the hand does not jump onto the contact at its time).
 const REFINE_BEFORE: f32 = 0.05;
