@@ -513,24 +513,22 @@ pub fn solve_prepared(
 }
 
 /// A touch the analytic solve cannot land (the wrist's and forearm's limits hold the hand
-/// turned away from the contact): the shoulder's, elbow's and wrist's rotations (and the
-/// clavicle's where it is free) are each turned a little about their parent's axes, kept within their limits, while that lowers
-/// `score` (of the arm's points: the caller's distance of the touching part from its
-/// contact, with what a turn from the written orientation and a hand in the body cost).
-/// Steps of 8° halving to 0.5°.  Returns the refined pose (its `miss` measured from
-/// `goal`, its `turn_miss` from `want`), or `None` when no step helped.
-#[allow(clippy::too_many_arguments)]
+/// turned away from the contact), or a hand left in the body: the shoulder's, elbow's and
+/// wrist's rotations (and the clavicle's where it is free) of `start` (clavicle, shoulder,
+/// elbow, wrist locals) are each turned a little about their parent's axes, kept within
+/// their limits, while that lowers `score` (of the arm's points: the caller's distance of
+/// the touching part from its contact, what a turn from the written orientation and a hand
+/// in the body cost).  Steps of 8° halving to 0.5°.  Returns the refined rotations and
+/// where they put the arm, or `None` when no step helped.
 pub fn refine_contact(
     rig: &ArmRig,
     frame: &Frame<'_>,
     centres: &[Vec3],
-    limits: Option<&LimitTable>,
-    clavicle_free: bool,
-    start: &ArmPose,
+    (limits, clavicle_free): (Option<&LimitTable>, bool),
+    start: [Quat; 4],
     score: impl Fn(&ArmPoints) -> f32,
-    (goal, want): (Vec3, Quat),
-) -> Option<ArmPose> {
-    let mut rots = [start.clavicle, start.shoulder, start.elbow, start.wrist];
+) -> Option<([Quat; 4], ArmPoints)> {
+    let mut rots = start;
     let mut at = arm_points(rig, frame, centres, &rots, clavicle_free);
     let first = score(&at);
     let mut best = first;
@@ -562,19 +560,7 @@ pub fn refine_contact(
         }
         step *= 0.5;
     }
-    (best < first - 1e-4).then(|| ArmPose {
-        clavicle: rots[0],
-        shoulder: rots[1],
-        elbow: rots[2],
-        wrist: rots[3],
-        elbow_pos: at.elbow_pos,
-        wrist_pos: at.wrist_pos,
-        hand_rot: at.hand_rot,
-        miss: (at.wrist_pos - goal).length(),
-        turn_miss: at.hand_rot.angle_between(want),
-        clamped: start.clamped,
-        out_of_reach: start.out_of_reach,
-    })
+    (best < first - 1e-4).then_some((rots, at))
 }
 
 /// Where an arm posed with `rots` (clavicle, shoulder, elbow, wrist locals; the clavicle
@@ -981,23 +967,18 @@ mod tests {
             ap.clamped && before > 0.03,
             "the set-up must miss: {before}"
         );
-        let refined = refine_contact(
+        let (rots, refined) = refine_contact(
             &rig,
             &frame,
             centres,
-            Some(&limits),
-            true,
-            &ap,
+            (Some(&limits), true),
+            [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist],
             |a: &ArmPoints| off(a.wrist_pos, a.hand_rot) + 0.01 * a.hand_rot.angle_between(want),
-            (wrist_target, want),
         )
         .expect("a refinement");
         let after = off(refined.wrist_pos, refined.hand_rot);
         assert!(after < 0.005, "fingertip {after} m off (was {before})");
-        for (k, q) in [refined.shoulder, refined.elbow, refined.wrist]
-            .iter()
-            .enumerate()
-        {
+        for (k, q) in rots[1..].iter().enumerate() {
             let id = rig.ids[k + 1].unwrap();
             let v = limits.get(id).and_then(|l| l.clamp(*q)).map(|(_, v)| v);
             assert!(
@@ -1005,19 +986,8 @@ mod tests {
                 "joint {k} outside its limit: {v:?}"
             );
         }
-        // The pose it reports is the arm's.
-        let p = arm_points(
-            &rig,
-            &frame,
-            centres,
-            &[
-                refined.clavicle,
-                refined.shoulder,
-                refined.elbow,
-                refined.wrist,
-            ],
-            true,
-        );
+        // The points it reports are the arm's.
+        let p = arm_points(&rig, &frame, centres, &rots, true);
         assert!((p.wrist_pos - refined.wrist_pos).length() < 1e-5);
     }
 }

@@ -1067,43 +1067,21 @@ impl<'a> Resolver<'a> {
             let at = ik::arm_points(&ctx.arm, &frame, centres, &rots, ctx.clavicle_free);
             let d0 = depth(&at);
             if d0 > allowance + DEEP_TOUCH {
-                let start = ArmPose {
-                    clavicle: rots[0],
-                    shoulder: rots[1],
-                    elbow: rots[2],
-                    wrist: rots[3],
-                    elbow_pos: at.elbow_pos,
-                    wrist_pos: at.wrist_pos,
-                    hand_rot: at.hand_rot,
-                    miss: 0.0,
-                    turn_miss: 0.0,
-                    clamped: false,
-                    out_of_reach: 0.0,
-                };
                 let score = |a: &ik::ArmPoints| {
                     DEPTH_COST * (depth(a) - allowance).max(0.0)
                         + (a.wrist_pos - at.wrist_pos).length()
                         + REFINE_PER_RAD * a.hand_rot.angle_between(at.hand_rot)
                 };
-                if let Some(ap) = ik::refine_contact(
+                if let Some((refined, a)) = ik::refine_contact(
                     &ctx.arm,
                     &frame,
                     centres,
-                    self.limits,
-                    ctx.clavicle_free,
-                    &start,
+                    (self.limits, ctx.clavicle_free),
+                    rots,
                     score,
-                    (at.wrist_pos, at.hand_rot),
                 ) {
-                    let a = ik::arm_points(
-                        &ctx.arm,
-                        &frame,
-                        centres,
-                        &[ap.clavicle, ap.shoulder, ap.elbow, ap.wrist],
-                        ctx.clavicle_free,
-                    );
                     if depth(&a) + 1e-3 < d0 {
-                        return [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist];
+                        return refined;
                     }
                 }
             }
@@ -1472,24 +1450,28 @@ impl<'a> Resolver<'a> {
         // All the arm's joints refined together about `start` for the lowest `judge`
         // (`ik::refine_contact`), the hand's turn measured from `rot`.
         let refine = |start: &ArmPose, judge: &dyn Fn(&ArmPose) -> f32, goal: Vec3, rot: Quat| {
-            let score = |a: &ik::ArmPoints| {
-                judge(&ArmPose {
-                    wrist_pos: a.wrist_pos,
-                    hand_rot: a.hand_rot,
-                    elbow_pos: a.elbow_pos,
-                    ..*start
-                })
+            let posed = |rots: [Quat; 4], a: &ik::ArmPoints| ArmPose {
+                clavicle: rots[0],
+                shoulder: rots[1],
+                elbow: rots[2],
+                wrist: rots[3],
+                elbow_pos: a.elbow_pos,
+                wrist_pos: a.wrist_pos,
+                hand_rot: a.hand_rot,
+                miss: (a.wrist_pos - goal).length(),
+                turn_miss: a.hand_rot.angle_between(rot),
+                ..*start
             };
+            let rots = [start.clavicle, start.shoulder, start.elbow, start.wrist];
             ik::refine_contact(
                 &ctx.arm,
                 frame,
                 centres,
-                self.limits,
-                ctx.clavicle_free,
-                start,
-                score,
-                (goal, rot),
+                (self.limits, ctx.clavicle_free),
+                rots,
+                |a| judge(&posed(rots, a)),
             )
+            .map(|(r, a)| posed(r, &a))
         };
         // An elbow moves continuously: start where the previous sample ended, a few degrees
         // nearer the natural swivel when that is as good, and search locally; the whole
@@ -3746,12 +3728,14 @@ pub(crate) fn resolve(
                 // middle (SCHOONDOCHTER's fingertip 6 mm in the shoulder a third of the
                 // way): there the quarters are checked too.
                 let inside = |f: f32| r.halfway_inside(ta + (tb - ta) * f, &a[..n], &b[..n], f);
-                let approach = r.hands.iter().filter(|h| h.used).any(|h| {
-                    h.loc
-                        .iter()
-                        .any(|s| s.touch && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
-                });
-                if !(turned && (inside(0.5) || (approach && (inside(0.25) || inside(0.75))))) {
+                let approach = || {
+                    r.hands.iter().filter(|h| h.used).any(|h| {
+                        h.loc
+                            .iter()
+                            .any(|s| s.touch && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
+                    })
+                };
+                if !(turned && (inside(0.5) || (approach() && (inside(0.25) || inside(0.75))))) {
                     continue;
                 }
                 let saved = r.save_state();
