@@ -101,6 +101,24 @@ fn debug_one_sign() {
             eprintln!("{j} t={t:.3} at {:.3}", world[ji].translation);
         }
     }
+    // POINTS_AT=t: the right hand's collision points' depths at `t` (tenths of millimetres).
+    if let Some(t) = std::env::var("POINTS_AT")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+    {
+        tl.sample(t, &mut pose);
+        avatar.skeleton.world_transforms(&pose, &mut world);
+        let h = &body.hands[0];
+        let d: Vec<f32> = h
+            .collision_points()
+            .iter()
+            .map(|&(j, p)| (body.penetration(&world, body.posed(&world, j, p)) * 1e4).round())
+            .collect();
+        eprintln!(
+            "points at {t}: {:?} wrist {:.4}",
+            d, world[h.chain.wrist].translation
+        );
+    }
     // DEPTH=fps: each frame's deepest hand and forearm point inside the body, per hand.
     if let Some(fps) = std::env::var("DEPTH")
         .ok()

@@ -141,7 +141,7 @@ const HALFWAY_SLACK: f32 = 0.0004;
 /// space must be from the body for the keys between two such samples to go unchecked.
 const PLAIN_CLEARANCE: f32 = 0.03;
 /// The shortest interval between two samples that is subdivided again (seconds).
-const HALFWAY_FINEST: f32 = 0.01;
+const HALFWAY_FINEST: f32 = 0.004;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 /// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
@@ -193,6 +193,12 @@ const SITE_BEHIND: f32 = 0.05;
 const WINDOW_SLIP: f32 = 0.003;
 /// A touching hand deeper than its allowance by this is refined out of the body.
 const DEEP_TOUCH: f32 = 0.002;
+/// How far clear of the body (metres) a way between two places that would pass through
+/// it bulges forward.
+const BULGE_CLEAR: f32 = 0.01;
+/// A free hand moved in joint space deeper in the body than this after the turn that
+/// keeps it out is refined out of it.
+const FREE_DEEP: f32 = 0.0003;
 /// What a metre of a touching hand's depth beyond its allowance costs, in metres of its
 /// contact, where it is refined out of the body.
 const DEPTH_COST: f32 = 5.0;
@@ -289,6 +295,8 @@ struct LocSeg {
     /// Bulge toward this body-frame direction by this many metres at the middle.
     bulge: Option<(Vec3, f32)>,
     halt: bool,
+    /// Whether the way may bulge forward farther to pass clear of the body (no arc written).
+    may_bulge: bool,
     touch: bool,
     /// The hand part in contact (rig joint index or `None` for the wrist, offset from that
     /// joint's neutral centre): a hand that would be inside the body turns about it.
@@ -412,6 +420,17 @@ struct HandCtx<'b> {
     /// on from the later swivel: NADEEL's elbow, whose branch changed over a hold, jumped
     /// 35 cm from the earlier sample to the first halfway one.)
     swivel_window: std::cell::Cell<Option<(f32, f32)>>,
+}
+
+impl HandCtx<'_> {
+    /// Whether the hand's shape changes or its fingers play somewhere between `ta` and `tb`.
+    fn shape_changes(&self, ta: f32, tb: f32) -> bool {
+        let overlaps = |t0: f32, t1: f32| t0 < tb && t1 > ta;
+        self.shape
+            .iter()
+            .any(|s| overlaps(s.t0, s.t1) && s.from != s.to)
+            || self.play.iter().any(|p| overlaps(p.t0, p.t1))
+    }
 }
 
 /// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
@@ -873,7 +892,13 @@ impl<'a> Resolver<'a> {
     /// point deeper into the body at `t` than allowed there (a touch's allowance) by
     /// HALFWAY_SLACK.
     /// (At the fraction `f` of the way from `was` to `now`: a half for halfway.)
-    fn halfway_inside(&self, t: f32, was: &[Quat], now: &[Quat], f: f32) -> bool {
+    fn halfway_inside(
+        &self,
+        t: f32,
+        (was, now): (&[Quat], &[Quat]),
+        (fwas, fnow): (&[Quat], &[Quat]),
+        f: f32,
+    ) -> bool {
         // (A still body is the neutral one, not posed again.)
         let posed;
         let (pose, world) = if self.base_still {
@@ -901,11 +926,23 @@ impl<'a> Resolver<'a> {
                     self.limits,
                     std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], f)),
                 );
-                let points = self.hand_points(ctx, &self.shape_at(ctx.side, t));
+                // The fingers as the keys of the two samples interpolate them (not as
+                // planned: the chord of an eased closing runs ahead of it, and DRAMA's ring
+                // finger, clear by a hair as planned, was 1.7 mm in the ear as keyed).
+                let off = self.hands[..ctx.side.index()]
+                    .iter()
+                    .filter(|h| h.used)
+                    .map(|h| h.rig.joints.len())
+                    .sum::<usize>();
+                let nf = ctx.rig.joints.len();
+                let fingers: Vec<Quat> =
+                    (off..off + nf).map(|i| fwas[i].slerp(fnow[i], f)).collect();
+                let points = self.hand_points(ctx, &fingers);
                 let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
                     .unwrap_or(0.0);
-                self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
+                let d = self.arm_depth(ctx, &frame, &vols, &rots, &points);
+                d > allowed + HALFWAY_SLACK
             })
     }
 
@@ -1052,7 +1089,9 @@ impl<'a> Resolver<'a> {
         // Near a touch, a hand the turn about the shoulder leaves deeper than the touch
         // allows has all its arm's joints refined together out of the body, as a solved
         // touching hand has (VOLDAAN's thumb, on its way to the shoulders, 8 mm in them).
-        if allowance > 0.0 {
+        // A free hand the turn leaves in the body (RIJK's fingertip, leaving the shoulder it
+        // touched, where turning the upper arm hardly moves it) is refined as well.
+        {
             let depth = |a: &ik::ArmPoints| {
                 let hand = points
                     .points
@@ -1066,7 +1105,12 @@ impl<'a> Resolver<'a> {
             };
             let at = ik::arm_points(&ctx.arm, &frame, centres, &rots, ctx.clavicle_free);
             let d0 = depth(&at);
-            if d0 > allowance + DEEP_TOUCH {
+            let slack = if allowance > 0.0 {
+                DEEP_TOUCH
+            } else {
+                FREE_DEEP
+            };
+            if d0 > allowance + slack {
                 let score = |a: &ik::ArmPoints| {
                     DEPTH_COST * (depth(a) - allowance).max(0.0)
                         + (a.wrist_pos - at.wrist_pos).length()
@@ -2722,12 +2766,48 @@ impl<'a> Resolver<'a> {
             to,
             bulge,
             halt,
+            may_bulge: arc.is_none() && !touch && matches!(mode, Mode::Cartesian),
             touch,
             pivot,
             leave,
             mode,
         });
         ctx.used = true;
+    }
+
+    /// Ways between two places that pass through the body (from the ear down to the chest
+    /// past the chin: AUDICIEN's fingertip slid along the face, pushed out 7 cm within
+    /// 30 ms) bulge forward as far as the hand needs to pass clear, judged at their
+    /// quarters and middle with the movements made on the way.
+    fn clear_ways(&mut self) {
+        for side in [BodySide::Right, BodySide::Left] {
+            for i in 0..self.hc(side).loc.len() {
+                let s = &self.hc(side).loc[i];
+                if !s.may_bulge || s.t1 - s.t0 < 1e-3 {
+                    continue;
+                }
+                let (t0, t1, halt) = (s.t0, s.t1, s.halt);
+                let base = s.bulge.map_or(0.0, |b| b.1);
+                let mut need = base;
+                for f in [0.25f32, 0.5, 0.75] {
+                    let t = t0 + (t1 - t0) * f;
+                    let world = self.world_for(side, t);
+                    let sin = (std::f32::consts::PI * path::progress(f, halt)).sin();
+                    if sin < 0.3 || governing_loc(&self.hc(side).loc, t) != Some(i) {
+                        continue;
+                    }
+                    let fwd = self.torso_rot(&world) * Vec3::Z;
+                    let p = self.wrist_at(side, t, &world);
+                    let d = self.clear_distance(&world, &[(side, p, t)], fwd);
+                    if d > 0.0 {
+                        need = need.max(base + (d + BULGE_CLEAR) / sin);
+                    }
+                }
+                if need > base {
+                    self.hands[side.index()].loc[i].bulge = Some((hanim::Vec3::Z, need));
+                }
+            }
+        }
     }
 
     /// How far hands (each `(side, wrist, time)`, with its orientation and shape then)
@@ -2884,6 +2964,7 @@ impl<'a> Resolver<'a> {
                                 },
                                 bulge: None,
                                 halt: false,
+                                may_bulge: false,
                                 touch: false,
                                 pivot: None,
                                 leave: None,
@@ -3452,6 +3533,7 @@ fn prepare<'a>(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
+    r.clear_ways();
     // GEBAAR_SEGS=1: each hand's location and path segments, for debugging a sign.
     if std::env::var_os("GEBAAR_SEGS").is_some() {
         for h in &r.hands {
@@ -3624,6 +3706,17 @@ pub(crate) fn resolve(
             ]
         })
         .collect();
+    // The used hands' finger joints, in the hands' order; their rotations at the previous
+    // sample, and at this one and at the halfway samples after them (buffers reused).
+    let finger_joints: Vec<usize> = r
+        .hands
+        .iter()
+        .filter(|h| h.used)
+        .flat_map(|h| h.rig.joints.iter().map(|&(j, _)| j))
+        .collect();
+    let nf = finger_joints.len();
+    let mut fingers: Vec<Quat> = Vec::with_capacity(nf * 10);
+    let mut was_f: Vec<Quat> = Vec::with_capacity(nf);
     // The arm joints' rotations at the previous sample and at this one (buffers reused).
     let mut prev_t: Option<f32> = None;
     let mut was: Vec<Quat> = Vec::with_capacity(arm_joints.len());
@@ -3689,6 +3782,9 @@ pub(crate) fn resolve(
         };
         now.clear();
         now.extend(arm_joints.iter().map(|&j| pose.rotations[j]));
+        fingers.clear();
+        fingers.extend_from_slice(&was_f);
+        fingers.extend(finger_joints.iter().map(|&j| pose.rotations[j]));
         if let Some(pt) = prev_t {
             // (An arm held still between the two is as solved.)
             // The halves of a subdivided interval are checked again, down to intervals of
@@ -3705,29 +3801,40 @@ pub(crate) fn resolve(
                 0.0f32,
                 Swivels::default(),
                 Swivels::default(),
-            ); 4];
+                (0usize, 0usize),
+            ); 8];
             let mut held = 0usize;
             let mut a = [Quat::IDENTITY; 8];
             let mut b = [Quat::IDENTITY; 8];
             a[..n].copy_from_slice(&was);
             b[..n].copy_from_slice(&now);
             if t - pt > 1.5 / RATE && !(plain && was_plain) {
-                pending[0] = (a, b, pt, t, sw_was, sw_now);
+                pending[0] = (a, b, pt, t, sw_was, sw_now, (0, nf));
                 held = 1;
             }
             while held > 0 {
                 held -= 1;
-                let (a, b, ta, tb, swa, swb) = pending[held];
+                let (a, b, ta, tb, swa, swb, (fa, fb)) = pending[held];
+                // (Or the fingers change shape or play between the two: a finger closing
+                // beside the head sweeps through it between two samples it is out of at,
+                // DRAMA's ring finger 1.7 mm in the ear as the flat hand closes leaving it.)
                 let turned = a[..n]
                     .iter()
                     .zip(&b[..n])
-                    .any(|(x, y)| x.angle_between(*y) > HALFWAY_TURN);
+                    .any(|(x, y)| x.angle_between(*y) > HALFWAY_TURN)
+                    || r.hands
+                        .iter()
+                        .filter(|h| h.used)
+                        .any(|h| h.shape_changes(ta, tb));
                 let m = 0.5 * (ta + tb);
                 // On the way to a touch the hand comes within millimetres of the body, and
                 // the interpolation between two samples can dip into it away from their
                 // middle (SCHOONDOCHTER's fingertip 6 mm in the shoulder a third of the
                 // way): there the quarters are checked too.
-                let inside = |f: f32| r.halfway_inside(ta + (tb - ta) * f, &a[..n], &b[..n], f);
+                let (fwas, fnow) = (&fingers[fa..fa + nf], &fingers[fb..fb + nf]);
+                let inside = |f: f32| {
+                    r.halfway_inside(ta + (tb - ta) * f, (&a[..n], &b[..n]), (fwas, fnow), f)
+                };
                 let approach = || {
                     r.hands.iter().filter(|h| h.used).any(|h| {
                         h.loc
@@ -3772,13 +3879,18 @@ pub(crate) fn resolve(
                     for (k, &j) in arm_joints.iter().enumerate() {
                         c[k] = pose.rotations[j];
                     }
-                    pending[held] = (a, c, ta, m, swa, swm);
-                    pending[held + 1] = (c, b, m, tb, swm, swb);
+                    let fc = fingers.len();
+                    fingers.extend(finger_joints.iter().map(|&j| pose.rotations[j]));
+                    pending[held] = (a, c, ta, m, swa, swm, (fa, fc));
+                    pending[held + 1] = (c, b, m, tb, swm, swb, (fc, fb));
                     held += 2;
                 }
             }
         }
         std::mem::swap(&mut was, &mut now);
+        let now_at = was_f.len();
+        was_f.clear();
+        was_f.extend_from_slice(&fingers[now_at..now_at + nf]);
         prev_t = Some(t);
         was_plain = plain;
         sw_was = sw_now;
