@@ -141,7 +141,7 @@ const HALFWAY_SLACK: f32 = 0.0004;
 /// space must be from the body for the keys between two such samples to go unchecked.
 const PLAIN_CLEARANCE: f32 = 0.03;
 /// The shortest interval between two samples that is subdivided again (seconds).
-const HALFWAY_FINEST: f32 = 0.004;
+const HALFWAY_FINEST: f32 = 0.01;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 /// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
@@ -935,8 +935,17 @@ impl<'a> Resolver<'a> {
                     .map(|h| h.rig.joints.len())
                     .sum::<usize>();
                 let nf = ctx.rig.joints.len();
-                let fingers: Vec<Quat> =
-                    (off..off + nf).map(|i| fwas[i].slerp(fnow[i], f)).collect();
+                // (A joint held still is as keyed, not slerped: the hand's points are
+                // remembered for the fingers they were posed with.)
+                let fingers: Vec<Quat> = (off..off + nf)
+                    .map(|i| {
+                        if fwas[i] == fnow[i] {
+                            fwas[i]
+                        } else {
+                            fwas[i].slerp(fnow[i], f)
+                        }
+                    })
+                    .collect();
                 let points = self.hand_points(ctx, &fingers);
                 let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
@@ -1066,24 +1075,39 @@ impl<'a> Resolver<'a> {
         rots: [Quat; 4],
         allowance: f32,
     ) -> [Quat; 4] {
-        let body = self.body;
         let vols = self.volumes_in(world);
         let frame = Frame {
             world,
             local: &pose.rotations,
         };
         let points = self.hand_points(ctx, fingers);
-        let centres = body.skeleton.centres();
+        self.out_of_body(ctx, &frame, &vols, &points, rots, allowance)
+    }
+
+    /// An arm posed in joint space (`rots`) taken out of the body but for `allowance`: the
+    /// upper arm turned about the shoulder ([`ik::keep_out`]), then, where that leaves the
+    /// hand or forearm deeper, all the arm's joints refined together.
+    fn out_of_body(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        vols: &hanim::body::PosedVolumes<'_>,
+        points: &ik::HandPoints,
+        rots: [Quat; 4],
+        allowance: f32,
+    ) -> [Quat; 4] {
+        let centres = self.body.skeleton.centres();
+        let world = frame.world;
         let rots = ik::keep_out(
             &ctx.arm,
-            &frame,
+            frame,
             centres,
             rots,
             ctx.clavicle_free,
             self.limits,
-            &points,
+            points,
             allowance,
-            &vols,
+            vols,
             |j| rot_of(&world[j]),
         );
         // Near a touch, a hand the turn about the shoulder leaves deeper than the touch
@@ -1091,42 +1115,47 @@ impl<'a> Resolver<'a> {
         // touching hand has (VOLDAAN's thumb, on its way to the shoulders, 8 mm in them).
         // A free hand the turn leaves in the body (RIJK's fingertip, leaving the shoulder it
         // touched, where turning the upper arm hardly moves it) is refined as well.
-        {
-            let depth = |a: &ik::ArmPoints| {
-                let hand = points
-                    .points
-                    .iter()
-                    .map(|l| vols.depth(a.wrist_pos + a.hand_rot * *l))
-                    .fold(0.0f32, f32::max);
-                [0.35f32, 0.65, 0.9]
-                    .iter()
-                    .map(|&f| vols.depth(a.elbow_pos.lerp(a.wrist_pos, f)))
-                    .fold(hand, f32::max)
-            };
-            let at = ik::arm_points(&ctx.arm, &frame, centres, &rots, ctx.clavicle_free);
-            let d0 = depth(&at);
-            let slack = if allowance > 0.0 {
-                DEEP_TOUCH
-            } else {
-                FREE_DEEP
-            };
-            if d0 > allowance + slack {
-                let score = |a: &ik::ArmPoints| {
-                    DEPTH_COST * (depth(a) - allowance).max(0.0)
-                        + (a.wrist_pos - at.wrist_pos).length()
-                        + REFINE_PER_RAD * a.hand_rot.angle_between(at.hand_rot)
-                };
-                if let Some((refined, a)) = ik::refine_contact(
-                    &ctx.arm,
-                    &frame,
-                    centres,
-                    (self.limits, ctx.clavicle_free),
-                    rots,
-                    score,
-                ) {
-                    if depth(&a) + 1e-3 < d0 {
-                        return refined;
+        // (The volumes out of reach of the hand's ball and of the forearm's are skipped.)
+        let depth = |a: &ik::ArmPoints| {
+            let mut worst = 0.0f32;
+            let reach = vols.reach(a.wrist_pos + a.hand_rot * points.centre, points.radius);
+            if reach != [false; 3] {
+                for l in &points.points {
+                    if let Some((d, _)) = vols.deepest_in(reach, a.wrist_pos + a.hand_rot * *l) {
+                        worst = worst.max(d);
                     }
+                }
+            }
+            let fc = a.elbow_pos.lerp(a.wrist_pos, 0.625);
+            let reach = vols.reach(fc, (a.wrist_pos - a.elbow_pos).length() * 0.3);
+            if reach != [false; 3] {
+                for f in [0.35f32, 0.65, 0.9] {
+                    if let Some((d, _)) = vols.deepest_in(reach, a.elbow_pos.lerp(a.wrist_pos, f)) {
+                        worst = worst.max(d);
+                    }
+                }
+            }
+            worst
+        };
+        let at = ik::arm_points(&ctx.arm, frame, centres, &rots, ctx.clavicle_free);
+        let d0 = depth(&at);
+        let slack = if allowance > 0.0 { DEEP_TOUCH } else { FREE_DEEP };
+        if d0 > allowance + slack {
+            let score = |a: &ik::ArmPoints| {
+                DEPTH_COST * (depth(a) - allowance).max(0.0)
+                    + (a.wrist_pos - at.wrist_pos).length()
+                    + REFINE_PER_RAD * a.hand_rot.angle_between(at.hand_rot)
+            };
+            if let Some((refined, a)) = ik::refine_contact(
+                &ctx.arm,
+                frame,
+                centres,
+                (self.limits, ctx.clavicle_free),
+                rots,
+                score,
+            ) {
+                if depth(&a) + 1e-3 < d0 {
+                    return refined;
                 }
             }
         }
@@ -2253,18 +2282,16 @@ impl<'a> Resolver<'a> {
         // limit, or pushed out into another part of the body): the upper arm turns about
         // the shoulder to carry its deepest point out, as a move in joint space is kept
         // out (the positions in the pose are then the solve's, not the turned arm's).
+        // (And where that leaves it in, all the joints refined together: DRINKEN-CL{HOND}'s
+        // hand, held under the chin as its fingers bent, its thumb knuckle 1 mm in it.)
         if !touch && (hand_depth(&best).0 > 1e-4 || forearm_in(&best) > 1e-4) {
-            let rots = ik::keep_out(
-                &ctx.arm,
+            let rots = self.out_of_body(
+                ctx,
                 frame,
-                centres,
-                [best.clavicle, best.shoulder, best.elbow, best.wrist],
-                ctx.clavicle_free,
-                self.limits,
-                hand_points,
-                0.0,
                 &vols,
-                wrot,
+                hand_points,
+                [best.clavicle, best.shoulder, best.elbow, best.wrist],
+                0.0,
             );
             [best.clavicle, best.shoulder, best.elbow, best.wrist] = rots;
         }
