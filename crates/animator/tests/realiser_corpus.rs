@@ -214,12 +214,12 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.60 cm, 2 of 2,199 signs
+/// What the realiser reaches today on the default avatar (p95 0.60 cm, 1 of 2,199 signs
 /// failing pose sanity, a fingertip or the wrist 1–5 mm inside the body): a guard against regressions while the targets are open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(2),
+    insane: Some(1),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };

@@ -141,7 +141,7 @@ const HALFWAY_SLACK: f32 = 0.0004;
 /// space must be from the body for the keys between two such samples to go unchecked.
 const PLAIN_CLEARANCE: f32 = 0.03;
 /// The shortest interval between two samples that is subdivided again (seconds).
-const HALFWAY_FINEST: f32 = 0.01;
+const HALFWAY_FINEST: f32 = 0.008;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 /// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
@@ -1139,7 +1139,11 @@ impl<'a> Resolver<'a> {
         };
         let at = ik::arm_points(&ctx.arm, frame, centres, &rots, ctx.clavicle_free);
         let d0 = depth(&at);
-        let slack = if allowance > 0.0 { DEEP_TOUCH } else { FREE_DEEP };
+        let slack = if allowance > 0.0 {
+            DEEP_TOUCH
+        } else {
+            FREE_DEEP
+        };
         if d0 > allowance + slack {
             let score = |a: &ik::ArmPoints| {
                 DEPTH_COST * (depth(a) - allowance).max(0.0)
@@ -3835,7 +3839,16 @@ pub(crate) fn resolve(
             let mut b = [Quat::IDENTITY; 8];
             a[..n].copy_from_slice(&was);
             b[..n].copy_from_slice(&now);
-            if t - pt > 1.5 / RATE && !(plain && was_plain) {
+            // (Samples at the full rate are checked too where the fingers change shape or
+            // play: BLOEDNEUS's playing little finger dipped 1.5 mm into the chest between
+            // two samples 1/60 s apart, out of it at both.)
+            let fingers_move = || {
+                r.hands
+                    .iter()
+                    .filter(|h| h.used)
+                    .any(|h| h.shape_changes(pt, t))
+            };
+            if (t - pt > 1.5 / RATE || fingers_move()) && !(plain && was_plain) {
                 pending[0] = (a, b, pt, t, sw_was, sw_now, (0, nf));
                 held = 1;
             }
