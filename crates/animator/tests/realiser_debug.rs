@@ -118,6 +118,41 @@ fn debug_one_sign() {
             "points at {t}: {:?} wrist {:.4}",
             d, world[h.chain.wrist].translation
         );
+        if let Ok(k) = std::env::var("POINT").map(|s| s.parse::<usize>().unwrap()) {
+            let (j, p) = h.collision_points()[k];
+            let pw = body.posed(&world, j, p);
+            let vols = body.volumes.posed(&avatar.skeleton, &world);
+            eprintln!(
+                "point {k} at {pw:.5} depth {:.5} deepest {:?}",
+                body.penetration(&world, pw),
+                vols.deepest_in([true; 3], pw)
+            );
+        }
+    }
+    // ROTS=joint,joint..: those joints' rotations at 600 fps from ROTS_FROM to ROTS_TO.
+    if let Ok(names) = std::env::var("ROTS") {
+        let from: f64 = std::env::var("ROTS_FROM")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0.0);
+        let to: f64 = std::env::var("ROTS_TO")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(from + 0.05);
+        let mut t = from;
+        while t <= to {
+            tl.sample(t, &mut pose);
+            let v: Vec<String> = names
+                .split(',')
+                .filter_map(|n| avatar.skeleton.find(n))
+                .map(|j| {
+                    let q = pose.rotations[j];
+                    format!("[{:.4} {:.4} {:.4} {:.4}]", q.x, q.y, q.z, q.w)
+                })
+                .collect();
+            eprintln!("rots t={t:.4} {}", v.join(" "));
+            t += 1.0 / 1200.0;
+        }
     }
     // DEPTH=fps: each frame's deepest hand and forearm point inside the body, per hand.
     if let Some(fps) = std::env::var("DEPTH")
