@@ -2820,6 +2820,15 @@ impl<'a> Resolver<'a> {
                 let (t0, t1, halt) = (s.t0, s.t1, s.halt);
                 let base = s.bulge.map_or(0.0, |b| b.1);
                 let mut need = base;
+                // At most half the way's length (a half circle): a short way between two
+                // places the hand is pushed out of the body at as it is solved (a
+                // repetition's return to where a touch had put the wrist's goal, 5 cm
+                // in the chest) would otherwise bulge 40 cm forward, for the planned way's
+                // depth that the ends have too.
+                let cap = {
+                    let world = self.world_for(side, t1);
+                    (s.to.world(self.body, &world) - s.from.world(self.body, &world)).length() * 0.5
+                };
                 for f in [0.25f32, 0.5, 0.75] {
                     let t = t0 + (t1 - t0) * f;
                     let world = self.world_for(side, t);
@@ -2834,7 +2843,11 @@ impl<'a> Resolver<'a> {
                         need = need.max(base + (d + BULGE_CLEAR) / sin);
                     }
                 }
+                let need = need.min(base.max(cap));
                 if need > base {
+                    if std::env::var_os("GEBAAR_BULGE").is_some() {
+                        eprintln!("BULGE {base:.3} -> {need:.3} at {t0:.2}");
+                    }
                     self.hands[side.index()].loc[i].bulge = Some((hanim::Vec3::Z, need));
                 }
             }
