@@ -697,7 +697,9 @@ pub fn deepest(
 /// its deepest point ([`deepest`]) is inside, the upper arm turns about the shoulder by the
 /// angle that carries that point out along its way out, a few rounds.  The turn shrinks
 /// to nothing as the point comes out, so a move corrected this way stays continuous from
-/// sample to sample.  Near a touch a point may be `allowance` deep.
+/// sample to sample.  Near a touch a point may be `allowance` deep.  With the rotations,
+/// the deepest point's depth where it is known to be within the allowance (`None`: it may
+/// still be deeper).
 #[allow(clippy::too_many_arguments)]
 pub fn keep_out(
     rig: &ArmRig,
@@ -710,7 +712,7 @@ pub fn keep_out(
     allowance: f32,
     vols: &PosedVolumes<'_>,
     world_rot: impl Fn(usize) -> Quat,
-) -> [Quat; 4] {
+) -> ([Quat; 4], Option<f32>) {
     /// Taken out this far past the surface, so that rounding leaves it out.
     const MARGIN: f32 = 0.002;
     const ROUNDS: usize = 4;
@@ -726,7 +728,7 @@ pub fn keep_out(
             &world_rot,
         );
         let Some((d, dir, p)) = worst.filter(|w| w.0 > allowance) else {
-            break;
+            return (rots, Some(worst.map_or(0.0, |w| w.0)));
         };
         // Out by a margin where nothing may be inside; to the allowance where it may.
         let d = if allowance > 0.0 {
@@ -760,7 +762,7 @@ pub fn keep_out(
         }
         rots[1] = q;
     }
-    rots
+    (rots, None)
 }
 
 /// A way out of the body `dir` without its part backward (along `-fwd`): a point in front

@@ -1098,7 +1098,7 @@ impl<'a> Resolver<'a> {
     ) -> [Quat; 4] {
         let centres = self.body.skeleton.centres();
         let world = frame.world;
-        let rots = ik::keep_out(
+        let (rots, within) = ik::keep_out(
             &ctx.arm,
             frame,
             centres,
@@ -1137,6 +1137,10 @@ impl<'a> Resolver<'a> {
             }
             worst
         };
+        // (Known to be within the allowance: nothing to refine.)
+        if within.is_some() {
+            return rots;
+        }
         let at = ik::arm_points(&ctx.arm, frame, centres, &rots, ctx.clavicle_free);
         let d0 = depth(&at);
         let slack = if allowance > 0.0 {
