@@ -137,7 +137,7 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (25; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (24; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 26;
 
@@ -205,7 +205,8 @@ struct Bounds {
     jumpy: Option<usize>,
 }
 
-/// The targets: median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane.
+/// The targets (median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane) and
+/// ours for the elbows (no jump between two frames).
 const TARGET: Bounds = Bounds {
     median: 0.005,
     p95: 0.02,
@@ -214,12 +215,13 @@ const TARGET: Bounds = Bounds {
     jumpy: Some(0),
 };
 
-/// What the realiser reaches today on the default avatar (p95 0.60 cm, 1 of 2,199 signs
-/// failing pose sanity, a fingertip or the wrist 1–5 mm inside the body): a guard against regressions while the targets are open.
+/// What the realiser reaches today on the default avatar: the contact targets with
+/// room to spare (p95 0.60 cm), every frame of every sign sane (the target, held
+/// from here on), and a guard against more elbow jumps while ours is open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
-    insane: Some(1),
+    insane: Some(0),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
 };
@@ -356,7 +358,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 34 signs fail pose sanity and 46 have an elbow jump (targets 0); the contacts reach theirs (median 0.00 cm, p95 0.90 cm)"]
+#[ignore = "open: 24 signs have an elbow jump (our target 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

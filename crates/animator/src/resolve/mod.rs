@@ -865,7 +865,10 @@ impl<'a> Resolver<'a> {
             } else {
                 touch_allowance(s, &ctx.paths, t)
             };
-            let blend = joint_blend(&from, via, to, e);
+            // Within the joints' limits before it is kept out of the body, as the keys
+            // will have it (a clamped key moved the hand into the body the keep-out had
+            // taken it out of).
+            let blend = ik::within_limits(&ctx.arm, self.limits, joint_blend(&from, via, to, e));
             let rots =
                 self.keep_out_of_body(ctx, pose, world, &fingers, blend, near_touch.unwrap_or(0.0));
             ctx.plain_joint.set(near_touch.is_none() && rots == blend);
