@@ -3430,6 +3430,10 @@ fn decimate(keys: &[(f32, Quat)], keep: &[f32], tolerance: f32) -> Vec<(f32, Qua
 /// Keys with clamped ones inserted where the interpolation between two keys (each within
 /// `limit`) would leave it: a swing–twist bound is not convex in the quaternions, so a
 /// slerp between two rotations at the bound can pass outside it.
+/// An arc between two keys longer than this (radians) is probed more finely for where it
+/// leaves a joint's limit.
+const LONG_ARC: f32 = 0.5;
+
 fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
     fn split(
         a: (f32, Quat),
@@ -3451,9 +3455,18 @@ fn within_limit(keys: &[(f32, Quat)], limit: &JointLimit) -> Vec<(f32, Quat)> {
                 return;
             }
         }
-        // The worst of three interior points.
+        // The worst of three interior points (of seven on a long arc: JinLOA4's wrist,
+        // turned 150° between two samples in APPELMOES, left its limit by 70° near one end
+        // of the arc, between the probes).
         let mut worst: Option<(f32, f32, Quat)> = None;
-        for f in [0.25f32, 0.5, 0.75] {
+        const SHORT: [f32; 3] = [0.25, 0.5, 0.75];
+        const LONG: [f32; 7] = [0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875];
+        let probes: &[f32] = if a.1.angle_between(b.1) > LONG_ARC {
+            &LONG
+        } else {
+            &SHORT
+        };
+        for &f in probes {
             let q = a.1.slerp(b.1, f);
             if let Some((c, v)) = limit.clamp(q) {
                 let over = (v.value - v.bound).abs();
