@@ -263,6 +263,9 @@ fn census_of_body_penetration() {
     let (mut frames_bad, mut signs_bad, mut excess) = ([0usize; 2], [0usize; 2], [0.0f32; 2]);
     // Frames and signs with an elbow over 10 cm behind its shoulder.
     let (mut behind_frames, mut behind_signs) = (0usize, 0usize);
+    // Signs whose hand turns more than 90° (in the world) between two frames: a flip of the
+    // forearm's twist or of the wrist.
+    let mut flip_signs = 0usize;
     for f in &files {
         let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
             continue;
@@ -273,9 +276,23 @@ fn census_of_body_penetration() {
         let mut bad_here = [false; 2];
         let mut behind_here = false;
         let mut worst = (0.0f32, 0.0f64, false);
+        let mut last_hand: Option<[hanim::Quat; 2]> = None;
+        let mut flip = (0.0f32, 0.0f64);
         for t in tl.frame_times(30.0) {
             tl.sample(t, &mut pose);
             sk.world_transforms(&pose, &mut world);
+            let hand_rot = [0, 1].map(|i| {
+                hanim::Quat::from_mat3a(&world[body.hands[i].chain.wrist].matrix3).normalize()
+            });
+            if let Some(l) = last_hand {
+                for i in 0..2 {
+                    let a = l[i].angle_between(hand_rot[i]);
+                    if a > flip.0 {
+                        flip = (a, t);
+                    }
+                }
+            }
+            last_hand = Some(hand_rot);
             let touching = common::near_touch(&spans, t);
             let allowance = if touching { 0.005 } else { 0.0005 };
             let mut deepest = 0.0f32;
@@ -305,6 +322,17 @@ fn census_of_body_penetration() {
             signs_bad[k] += usize::from(bad_here[k]);
         }
         behind_signs += usize::from(behind_here);
+        if flip.0 > std::f32::consts::FRAC_PI_2 {
+            flip_signs += 1;
+            if list {
+                eprintln!(
+                    "{}	hand turned {:.0}° in a frame at t={:.3}",
+                    f.file_name().unwrap().to_string_lossy(),
+                    flip.0.to_degrees(),
+                    flip.1
+                );
+            }
+        }
         if list && behind_here {
             eprintln!("{}\telbow behind", f.file_name().unwrap().to_string_lossy());
         }
@@ -329,4 +357,5 @@ fn census_of_body_penetration() {
     eprintln!(
         "elbow over 10 cm behind its shoulder: {behind_frames} frames in {behind_signs} signs"
     );
+    eprintln!("a hand turning over 90° between two frames: {flip_signs} signs");
 }
