@@ -271,7 +271,12 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let med = percentile(&mut touch, 0.5);
     let p95 = percentile(&mut touch, 0.95);
     let close_med = percentile(&mut close, 0.5);
-    eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {} signs fail pose sanity", med * 100.0, p95 * 100.0, close_med, insane.len());
+    let sanity_said = if sanity {
+        format!("{} signs fail pose sanity", insane.len())
+    } else {
+        "pose sanity not checked".to_string()
+    };
+    eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {sanity_said}", med * 100.0, p95 * 100.0, close_med);
     jumpy.sort_by(|a, b| b.0.total_cmp(&a.0));
     eprintln!(
         "{name}: {} signs with an elbow jump over {:.0} cm between frames at 30 fps{}",
@@ -385,8 +390,16 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Contacts on avatars of other proportions (§5.1.2 of the thesis: a sign made on one
 /// avatar misses its contacts on another): JinLOA4 (X3D, a cartoon figure with a short
 /// neck and large head), the H-Anim 1.1 dork figure (VRML), and a VRM bone rig brought to
-/// the neutral pose on load.  Floors at today's figures; the targets are the default
+/// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
+/// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
+/// Signs failing pose sanity on JinLOA4 today (14: mostly a fingertip 5–15 mm past the
+/// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
+/// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
+/// (23): guards while the default avatar's target (0) is open there.
+const JIN_INSANE: usize = 14;
+const VRM_INSANE: usize = 23;
+
 #[test]
 fn contacts_on_other_avatars_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -400,7 +413,7 @@ fn contacts_on_other_avatars_do_not_regress() {
             Bounds {
                 median: 0.005,
                 p95: JIN_P95,
-                insane: None,
+                insane: Some(JIN_INSANE),
                 close: 0.05,
                 jumpy: None,
             },
@@ -420,7 +433,7 @@ fn contacts_on_other_avatars_do_not_regress() {
             Bounds {
                 median: 0.005,
                 p95: VRM_P95,
-                insane: None,
+                insane: Some(VRM_INSANE),
                 close: 0.05,
                 jumpy: None,
             },
