@@ -668,6 +668,18 @@ pub fn deepest(
     world_rot: impl Fn(usize) -> Quat,
 ) -> (Option<(f32, Vec3, Vec3)>, ArmPoints) {
     let a = arm_points(rig, frame, centres, rots, clavicle_free);
+    let worst = deepest_at(&a, hand, vols).map(|(d, v, p)| (d, vols.exit_from(v, world_rot, p), p));
+    (worst, a)
+}
+
+/// The deepest of an arm's hand and forearm points (the arm's points `a`, as for
+/// [`deepest`]) inside the body: its depth, volume and position; `None` when all are out.
+/// The volumes out of reach of the hand's ball and of the forearm's are skipped.
+pub fn deepest_at(
+    a: &ArmPoints,
+    hand: &HandPoints,
+    vols: &PosedVolumes<'_>,
+) -> Option<(f32, Volume, Vec3)> {
     let mut worst: Option<(f32, Volume, Vec3)> = None;
     let mut consider = |reach: [bool; 3], p: Vec3| {
         if let Some((d, v)) = vols.deepest_in(reach, p) {
@@ -689,8 +701,7 @@ pub fn deepest(
             consider(reach, a.wrist_pos + a.hand_rot * *l);
         }
     }
-    let worst = worst.map(|(d, v, p)| (d, vols.exit_from(v, world_rot, p), p));
-    (worst, a)
+    worst
 }
 
 /// An arm posed in joint space (`rots`, as for [`arm_points`]) taken out of the body: while

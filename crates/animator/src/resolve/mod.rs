@@ -399,6 +399,8 @@ struct HandCtx<'b> {
     /// The buffers of the key being checked against the memo (recycled, so that checking
     /// allocates nothing).
     key_scratch: std::cell::RefCell<ArmKey>,
+    /// The fingers interpolated for a halfway check (a buffer reused).
+    finger_scratch: std::cell::RefCell<Vec<Quat>>,
     /// The hand's points for the last finger rotations they were asked for (a hand shape
     /// is mostly held from sample to sample).
     points_memo: std::cell::RefCell<Option<(Vec<Quat>, std::rc::Rc<ik::HandPoints>)>>,
@@ -940,21 +942,21 @@ impl<'a> Resolver<'a> {
                 let nf = ctx.rig.joints.len();
                 // (A joint held still is as keyed, not slerped: the hand's points are
                 // remembered for the fingers they were posed with.)
-                let fingers: Vec<Quat> = (off..off + nf)
-                    .map(|i| {
-                        if fwas[i] == fnow[i] {
-                            fwas[i]
-                        } else {
-                            fwas[i].slerp(fnow[i], f)
-                        }
-                    })
-                    .collect();
+                let mut fingers = ctx.finger_scratch.take();
+                fingers.clear();
+                fingers.extend((off..off + nf).map(|i| {
+                    if fwas[i] == fnow[i] {
+                        fwas[i]
+                    } else {
+                        fwas[i].slerp(fnow[i], f)
+                    }
+                }));
                 let points = self.hand_points(ctx, &fingers);
+                ctx.finger_scratch.replace(fingers);
                 let allowed = governing_loc(&ctx.loc, t)
                     .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
                     .unwrap_or(0.0);
-                let d = self.arm_depth(ctx, &frame, &vols, &rots, &points);
-                d > allowed + HALFWAY_SLACK
+                self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
             })
     }
 
@@ -1118,32 +1120,11 @@ impl<'a> Resolver<'a> {
         // touching hand has (VOLDAAN's thumb, on its way to the shoulders, 8 mm in them).
         // A free hand the turn leaves in the body (RIJK's fingertip, leaving the shoulder it
         // touched, where turning the upper arm hardly moves it) is refined as well.
-        // (The volumes out of reach of the hand's ball and of the forearm's are skipped.)
-        let depth = |a: &ik::ArmPoints| {
-            let mut worst = 0.0f32;
-            let reach = vols.reach(a.wrist_pos + a.hand_rot * points.centre, points.radius);
-            if reach != [false; 3] {
-                for l in &points.points {
-                    if let Some((d, _)) = vols.deepest_in(reach, a.wrist_pos + a.hand_rot * *l) {
-                        worst = worst.max(d);
-                    }
-                }
-            }
-            let fc = a.elbow_pos.lerp(a.wrist_pos, 0.625);
-            let reach = vols.reach(fc, (a.wrist_pos - a.elbow_pos).length() * 0.3);
-            if reach != [false; 3] {
-                for f in [0.35f32, 0.65, 0.9] {
-                    if let Some((d, _)) = vols.deepest_in(reach, a.elbow_pos.lerp(a.wrist_pos, f)) {
-                        worst = worst.max(d);
-                    }
-                }
-            }
-            worst
-        };
         // (Known to be within the allowance: nothing to refine.)
         if within.is_some() {
             return rots;
         }
+        let depth = |a: &ik::ArmPoints| ik::deepest_at(a, points, vols).map_or(0.0, |w| w.0);
         let at = ik::arm_points(&ctx.arm, frame, centres, &rots, ctx.clavicle_free);
         let d0 = depth(&at);
         let slack = if allowance > 0.0 {
@@ -3531,6 +3512,7 @@ fn prepare<'a>(
             return_from: std::cell::Cell::new(None),
             memo: std::cell::RefCell::new(None),
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
+            finger_scratch: std::cell::RefCell::new(Vec::new()),
             points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
             contact_held: std::cell::Cell::new(None),
