@@ -648,7 +648,8 @@ fn wrist_path(
         .collect()
 }
 
-/// Movement sizes (straight lengths and circle radii against the documented fractions of
+/// Movement sizes (straight moves against the chord the notation writes, the moves a hand
+/// makes over the same time added up; circle radii against the documented fractions of
 /// the arm), repetition counts, and mirrored paths of lr-symmetric signs.
 #[test]
 fn movements_have_their_sizes_repetitions_and_symmetry() {
@@ -669,8 +670,39 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
             let path = wrist_path(&tl, &a, &body, p.hand, p.start, p.end);
             match p.kind {
                 "straight" => {
+                    // Moves of one hand over the same window add up (a diagonal written
+                    // as two directions, a straight move under a circle): the hand does
+                    // their sum, measured once for the first of them.
+                    let window = |q: &&animator::resolve::PathCheck| {
+                        q.hand == p.hand
+                            && (q.start - p.start).abs() < 1e-4
+                            && (q.end - p.end).abs() < 1e-4
+                    };
+                    let first = report
+                        .paths
+                        .iter()
+                        .find(|q| window(q) && q.kind == "straight");
+                    if !first.is_some_and(|q| std::ptr::eq(q, p)) {
+                        continue;
+                    }
+                    let together: Vec<_> = report.paths.iter().filter(window).collect();
+                    let want: hanim::Vec3 = together.iter().map(|q| q.chord).sum();
+                    if want.length() < 0.25 * p.size {
+                        continue;
+                    }
                     let got = (*path.last().unwrap() - path[0]).length();
-                    straight.push(got / p.size);
+                    let ratio = got / want.length();
+                    straight.push(ratio);
+                    if std::env::var_os("REALISER_ALL").is_some() && (ratio - 1.0).abs() > 0.2 {
+                        eprintln!(
+                            "  straight {ratio:.2}: {} {:.2} {:?} chord {:.1} cm ({} together)",
+                            s.file.file_name().unwrap().to_string_lossy(),
+                            p.start,
+                            p.hand,
+                            want.length() * 100.0,
+                            together.len(),
+                        );
+                    }
                 }
                 "circle" => {
                     let c = path.iter().copied().sum::<hanim::Vec3>() / path.len() as f32;
@@ -788,8 +820,11 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // tolerance; the rest are moves the body or a joint limit cut short, and 2 of 175
     // lr-symmetric signs whose second hand is written with its own handshape or
     // orientation: KOPTELEFOON, BEZOEKEN).
+    // (93.2 % since a repetition's return within a longer movement keeps that movement
+    // going, and a hand that touched the other one no longer rides along with the other
+    // hand's own movement: 92.2 % before, with parallel moves measured one by one.)
     assert!(
-        s20 >= 0.91,
+        s20 >= 0.93,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );

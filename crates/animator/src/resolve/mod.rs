@@ -102,6 +102,10 @@ pub struct PathCheck {
     pub kind: &'static str,
     /// Straight: the length; circle: the radius.
     pub size: f32,
+    /// Where the written path takes the hand from its start to its end, in the torso's
+    /// axes (metres): a straight move's direction times its length (along the chord of
+    /// its arc), a circle's chord from its start to its end angle.
+    pub chord: Vec3,
     pub span: Span,
 }
 
@@ -305,6 +309,15 @@ struct LocSeg {
     /// the first half of the way the hand turns about it, so that it leaves one contact
     /// before it turns about the next.
     leave: Option<Pivot>,
+    /// The movements running when the segment begins go on over it (a repetition's
+    /// return within a longer movement made at the same time: VROEGER's circles along a
+    /// move forward); its ends then leave their offsets out.
+    carry: bool,
+    /// The place is on this hand of the other arm: from the segment's end on, the other
+    /// hand's own movements do not carry this hand along (STEKEND's hands part, each its
+    /// own way, from a touch; a pair moving together from a touch moved the hand on the
+    /// other one twice as far).
+    follows: Option<BodySide>,
     mode: Mode,
 }
 
@@ -787,7 +800,30 @@ impl<'a> Resolver<'a> {
                 p += rot * path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm);
             }
         }
+        if s.carry {
+            p += rot * self.carried(side, s.t0, t);
+        }
+        if let Some(o) = s.follows.filter(|_| t > s.t1) {
+            for ps in &self.hc(o).paths {
+                if ps.t0 >= s.t1 - 1e-4 && ps.t0 <= t {
+                    p -=
+                        rot * path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm);
+                }
+            }
+        }
         p
+    }
+
+    /// The offset at `t` (torso axes) of the movements of `side` that began before `t0`
+    /// and run on past it.
+    fn carried(&self, side: BodySide, t0: f32, t: f32) -> Vec3 {
+        let arm = self.body.measures.arm_length;
+        self.hc(side)
+            .paths
+            .iter()
+            .filter(|ps| ps.t0 < t0 - 1e-4 && ps.t1 > t0 + 1e-4)
+            .map(|ps| path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm))
+            .sum()
     }
 
     /// The arm and finger rotations of a hand at `t` in the body pose `world` (which has
@@ -2703,10 +2739,14 @@ impl<'a> Resolver<'a> {
         halt: bool,
         touch: bool,
         pivot: Option<Pivot>,
+        carry: bool,
     ) {
         let body = self.body;
         let world0 = self.world_for(side, t0);
-        let from_world = self.wrist_at(side, t0, &world0);
+        let mut from_world = self.wrist_at(side, t0, &world0);
+        if carry {
+            from_world -= self.torso_rot(&world0) * self.carried(side, t0, t0);
+        }
         let from = Anchor::at(body, &world0, body.torso_joint, from_world);
         let to = Anchor::at(body, world_t1, joint, to_world);
         let dist = (to_world - from_world).length();
@@ -2777,6 +2817,10 @@ impl<'a> Resolver<'a> {
             })
             .and_then(|s| s.pivot.or(s.leave))
             .map(|p| Pivot { leaving: true, ..p });
+        let o = self.hc(side.other());
+        let follows = (joint == o.hand.chain.wrist
+            || o.rig.joints.iter().any(|&(j, _)| j == joint))
+        .then_some(side.other());
         let ctx = &mut self.hands[side.index()];
         ctx.loc.push(LocSeg {
             t0,
@@ -2789,6 +2833,8 @@ impl<'a> Resolver<'a> {
             touch,
             pivot,
             leave,
+            carry,
+            follows,
             mode,
         });
         ctx.used = true;
@@ -3000,6 +3046,8 @@ impl<'a> Resolver<'a> {
                                 touch: false,
                                 pivot: None,
                                 leave: None,
+                                carry: false,
+                                follows: None,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -3016,9 +3064,11 @@ impl<'a> Resolver<'a> {
                         Place::Earlier { seconds } => {
                             let back = (t0 - seconds).max(0.0);
                             let world_b = self.world_for(side, back);
-                            let w = self.wrist_at(side, back, &world_b);
+                            // Back to the same place relative to the torso, less the
+                            // movements that go on over the return.
+                            let w = self.wrist_at(side, back, &world_b)
+                                - self.torso_rot(&world_b) * self.carried(side, t0, back);
                             let (_, world1) = self.base_sample(t1);
-                            // Back to the same place relative to the torso.
                             let a = Anchor::at(body, &world_b, body.torso_joint, w);
                             let to_world = a.world(body, &world1);
                             self.push_loc(
@@ -3032,6 +3082,7 @@ impl<'a> Resolver<'a> {
                                 r.halt,
                                 false,
                                 None,
+                                true,
                             );
                         }
                         place => {
@@ -3130,6 +3181,7 @@ impl<'a> Resolver<'a> {
                                 r.halt,
                                 r.proximity == Proximity::Touch,
                                 pivot,
+                                false,
                             );
                             if matches!(r.proximity, Proximity::Touch | Proximity::Close)
                                 && !sites.is_empty()
@@ -3169,12 +3221,14 @@ impl<'a> Resolver<'a> {
                             phase: p.phase,
                             halt: p.halt,
                         });
+                        let at = |f: f32| path::offset(&p.kind, p.phase, p.halt, f, arm);
                         self.report.paths.push(PathCheck {
                             start: t0,
                             end: t1,
                             hand: p.hand,
                             kind,
                             size: size * arm,
+                            chord: at(1.0) - at(0.0),
                             span,
                         });
                     }
@@ -3279,8 +3333,12 @@ impl<'a> Resolver<'a> {
                 let over = (w - s_pos).length() - self.hc(side).arm.reach();
                 self.warn_reach(side, over, "the other hand", span);
             }
-            self.push_loc(other, t0, t1, wo, joint, &world1, None, false, touch, po);
-            self.push_loc(dom, t0, t1, wd, joint, &world1, None, false, touch, pd);
+            self.push_loc(
+                other, t0, t1, wo, joint, &world1, None, false, touch, po, false,
+            );
+            self.push_loc(
+                dom, t0, t1, wd, joint, &world1, None, false, touch, pd, false,
+            );
         } else {
             // The other hand stays; the dominant one comes to it.
             let wo = Vec3::from(world1[self.hc(other).hand.chain.wrist].translation);
@@ -3308,6 +3366,7 @@ impl<'a> Resolver<'a> {
                 false,
                 touch,
                 pd,
+                false,
             );
         }
         if !sd.is_empty() && !so.is_empty() {
