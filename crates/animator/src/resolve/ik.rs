@@ -236,12 +236,28 @@ pub struct Reach {
     d_vec: Vec3,
     d: f32,
     out_of_reach: f32,
+    /// Swivels turn the elbow the other way (see [`Reach::mirrored`]).
+    mirror: bool,
 }
 
 impl Reach {
     /// The wrist target it was prepared for.
     pub fn target(&self) -> Vec3 {
         self.target
+    }
+
+    /// The same goal with the swivel's sense reversed.  A positive swivel turns the elbow
+    /// outward, judged for each goal by whether the direction it turns to points out of
+    /// the body; for a wrist in the shoulder's frontal plane that direction points neither
+    /// out nor in, and the sense flips from one side of the plane to the other (for a
+    /// hand on top of the head, the same swivel put the elbow in front on one sample and
+    /// behind the back on the next).  Solved with the reversed sense, the previous
+    /// sample's swivel puts the elbow where it was.
+    pub fn mirrored(self) -> Reach {
+        Reach {
+            mirror: !self.mirror,
+            ..self
+        }
     }
 }
 
@@ -366,6 +382,7 @@ pub fn prepare(
         d_vec,
         d,
         out_of_reach,
+        mirror: false,
     }
 }
 
@@ -393,6 +410,7 @@ pub fn solve_prepared(
         d_vec,
         d,
         out_of_reach,
+        mirror,
     } = reach;
     let uh = d_vec / d;
     let down = -up;
@@ -402,7 +420,7 @@ pub fn solve_prepared(
     }
     let a = a.normalize();
     let mut c = uh.cross(a);
-    if c.dot(out) < 0.0 {
+    if (c.dot(out) < 0.0) != mirror {
         c = -c;
     }
     let e_dir = a * swivel.cos() + c * swivel.sin();

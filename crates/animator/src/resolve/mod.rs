@@ -166,6 +166,9 @@ const CONTINUITY: f32 = 0.25;
 const SWITCH_PER_RAD: f32 = 0.02;
 /// Samples without a whole-range swivel scan after one that kept the local branch.
 const SCAN_REST: u8 = 2;
+/// A free wrist missing its goal by more than this (metres, beyond the arm's reach) is
+/// solved again with the swivel's sense reversed.
+const FLIP_MISS: f32 = 0.05;
 /// An arm joint that turns more than this between two samples may get a sample halfway
 /// (when the keys interpolated there put the hand in the body).
 const HALFWAY_TURN: f32 = 0.5 * DEG;
@@ -499,6 +502,9 @@ struct ArmKey {
     touch: Option<f32>,
     pivot: Option<Pivot>,
     prev: Option<f32>,
+    /// The previous sample's arm (a swivel solved with its sense reversed is judged by
+    /// where it puts the elbow against that arm's).
+    last_arm: Option<[Quat; 4]>,
     cont: Continuity,
     scan_rest: u8,
     world: [Affine3A; 6],
@@ -1407,6 +1413,7 @@ impl<'a> Resolver<'a> {
         key.touch = touch;
         key.pivot = pivot;
         key.prev = ctx.last_swivel.get();
+        key.last_arm = ctx.last_arm.get();
         key.cont = cont;
         key.scan_rest = ctx.scan_rest.get();
         key.world = joints.map(|j| frame.world[j]);
@@ -1520,6 +1527,8 @@ impl<'a> Resolver<'a> {
         // Most solves repeat the last wrist goal with another swivel or hand rotation: the
         // goal's swivel-independent part is prepared once.
         let prepared: std::cell::Cell<Option<ik::Reach>> = std::cell::Cell::new(None);
+        // Swivels turn the elbow the other way (set only for a free hand, below).
+        let mirrored = std::cell::Cell::new(false);
         let solve_with = |goal: Vec3, rot: Quat, sw: f32| {
             let reach = match prepared.get() {
                 Some(r) if r.target() == goal => r,
@@ -1535,6 +1544,11 @@ impl<'a> Resolver<'a> {
                     prepared.set(Some(r));
                     r
                 }
+            };
+            let reach = if mirrored.get() {
+                reach.mirrored()
+            } else {
+                reach
             };
             ik::solve_prepared(
                 &ctx.arm,
@@ -1666,6 +1680,32 @@ impl<'a> Resolver<'a> {
                     let kept = (best_sw - before).abs() < 7.0 * DEG;
                     ctx.scan_rest
                         .set(if kept && prev.is_some() { SCAN_REST } else { 0 });
+                }
+            }
+            // A free wrist far from its goal where the previous sample's reached it: the
+            // swivel's sense may have flipped between the two (`ik::Reach::mirrored`, a
+            // wrist crossing the shoulder's frontal plane), and with the sense reversed the
+            // previous swivel keeps the elbow where it was.  (BERG's hand, rising to the
+            // top of the head, missed its goal by 46 cm at every swivel the search tries,
+            // the elbow thrown behind the back for three frames.)
+            // It must put the elbow nearer where the previous sample had it (VERKLEDEN's
+            // elbow, behind the shoulder as the hand circled beside it, jumped forward),
+            // and the arm no deeper in the body.
+            if let (Some(p), false, Some(last)) = (prev, touch, ctx.last_arm.get()) {
+                if best.miss > best.out_of_reach + FLIP_MISS {
+                    mirrored.set(true);
+                    let ap = solve(goal, p);
+                    let was = ik::arm_points(&ctx.arm, frame, centres, &last, ctx.clavicle_free)
+                        .elbow_pos;
+                    if ap.miss + FLIP_MISS < best.miss
+                        && (ap.elbow_pos - was).length() < (best.elbow_pos - was).length()
+                        && forearm_in(&ap) <= forearm_in(&best) + 1e-4
+                        && hand_depth(&ap).0 <= hand_depth(&best).0 + 1e-4
+                    {
+                        (best, best_sw) = (ap, p);
+                    } else {
+                        mirrored.set(false);
+                    }
                 }
             }
             // The hand inside the body while a part of it touches: turn the hand about that
