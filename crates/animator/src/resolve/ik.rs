@@ -658,16 +658,30 @@ pub struct HandPoints {
 
 impl HandPoints {
     pub fn new(points: Vec<Vec3>) -> HandPoints {
+        let mut h = HandPoints {
+            points,
+            centre: Vec3::ZERO,
+            radius: 0.0,
+        };
+        h.bound();
+        h
+    }
+
+    /// The same hand's points again, in the buffer it has (no allocation).
+    pub fn refill(&mut self, points: impl Iterator<Item = Vec3>) {
+        self.points.clear();
+        self.points.extend(points);
+        self.bound();
+    }
+
+    fn bound(&mut self) {
+        let points = &self.points;
         let centre = points.iter().copied().sum::<Vec3>() / points.len().max(1) as f32;
-        let radius = points
+        self.radius = points
             .iter()
             .map(|p| (*p - centre).length())
             .fold(0.0f32, f32::max);
-        HandPoints {
-            points,
-            centre,
-            radius,
-        }
+        self.centre = centre;
     }
 }
 

@@ -417,6 +417,8 @@ struct HandCtx<'b> {
     key_scratch: std::cell::RefCell<ArmKey>,
     /// The fingers interpolated for a halfway check (a buffer reused).
     finger_scratch: std::cell::RefCell<Vec<Quat>>,
+    /// The digits' forward kinematics for a hand-points miss (a buffer reused).
+    fk_scratch: std::cell::RefCell<Vec<(Vec3, Quat)>>,
     /// The hand's points for the last finger rotations they were asked for (a hand shape
     /// is mostly held from sample to sample).
     points_memo: std::cell::RefCell<Option<(Vec<Quat>, std::rc::Rc<ik::HandPoints>)>>,
@@ -597,8 +599,15 @@ fn governing_loc(segs: &[LocSeg], t: f32) -> Option<usize> {
 /// Hand-local forward kinematics of the digits: each rig joint's position and rotation
 /// with the wrist at its neutral centre, unrotated.
 fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
+    let mut out = Vec::with_capacity(ctx.rig.joints.len());
+    hand_fk_into(body, ctx, rot, &mut out);
+    out
+}
+
+/// [`hand_fk`] into `out` (cleared first).
+fn hand_fk_into(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat], out: &mut Vec<(Vec3, Quat)>) {
     let c = body.skeleton.centres();
-    let mut out: Vec<(Vec3, Quat)> = Vec::with_capacity(ctx.rig.joints.len());
+    out.clear();
     for (i, &(j, _)) in ctx.rig.joints.iter().enumerate() {
         let (link, parent) = ctx.fk_links[i];
         let (pp, pr) = match link {
@@ -611,7 +620,6 @@ fn hand_fk(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat]) -> Vec<(Vec3, Quat)> {
         let pos = pp + pr * (c[j] - c[parent]);
         out.push((pos, pr * rot[i]));
     }
-    out
 }
 
 /// Moves a wrist target and hand rotation toward where and as a touch held the hand
@@ -1076,7 +1084,15 @@ impl<'a> Resolver<'a> {
         }
         match fk {
             Some(fk) => self.remember_points(ctx, fingers, fk),
-            None => self.remember_points(ctx, fingers, &hand_fk(self.body, ctx, fingers)),
+            None => {
+                // (The fingers' poses in a buffer the hand keeps: an allocation per miss
+                // before.)
+                let mut fk = ctx.fk_scratch.take();
+                hand_fk_into(self.body, ctx, fingers, &mut fk);
+                let p = self.remember_points(ctx, fingers, &fk);
+                ctx.fk_scratch.replace(fk);
+                p
+            }
         }
     }
 
@@ -1087,17 +1103,29 @@ impl<'a> Resolver<'a> {
         fingers: &[Quat],
         fk: &[(Vec3, Quat)],
     ) -> std::rc::Rc<ik::HandPoints> {
-        let p = std::rc::Rc::new(hand_points_of(self.body, ctx, fk));
         let mut memo = ctx.points_memo.borrow_mut();
         match &mut *memo {
             Some((f, old)) => {
                 f.clear();
                 f.extend_from_slice(fingers);
-                *old = p.clone();
+                // The points remembered before are refilled in place where nothing else
+                // holds them (an allocation per miss before).
+                match std::rc::Rc::get_mut(old) {
+                    Some(hp) => hp.refill(
+                        ctx.points
+                            .iter()
+                            .map(|&(k, off)| hand_local(self.body, ctx, fk, k, off)),
+                    ),
+                    None => *old = std::rc::Rc::new(hand_points_of(self.body, ctx, fk)),
+                }
+                old.clone()
             }
-            None => *memo = Some((fingers.to_vec(), p.clone())),
+            None => {
+                let p = std::rc::Rc::new(hand_points_of(self.body, ctx, fk));
+                *memo = Some((fingers.to_vec(), p.clone()));
+                p
+            }
         }
-        p
     }
 
     fn remembered_points(
@@ -3612,6 +3640,7 @@ fn prepare<'a>(
             memo: std::cell::RefCell::new(None),
             key_scratch: std::cell::RefCell::new(ArmKey::default()),
             finger_scratch: std::cell::RefCell::new(Vec::new()),
+            fk_scratch: std::cell::RefCell::new(Vec::new()),
             points_memo: std::cell::RefCell::new(None),
             held: std::cell::Cell::new(None),
             contact_held: std::cell::Cell::new(None),
