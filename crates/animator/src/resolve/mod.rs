@@ -316,10 +316,10 @@ struct LocSeg {
     /// return within a longer movement made at the same time: VROEGER's circles along a
     /// move forward); its ends then leave their offsets out.
     carry: bool,
-    /// The place is on this hand of the other arm: from the segment's end on, the other
-    /// hand's own movements do not carry this hand along (STEKEND's hands part, each its
-    /// own way, from a touch; a pair moving together from a touch moved the hand on the
-    /// other one twice as far).
+    /// `Some(side)`: the place is on that hand, the other one.  From the segment's end on,
+    /// that hand's own movements do not carry this hand along (STEKEND's hands part, each
+    /// its own way, from a touch; a pair moving together from a touch moved the hand on
+    /// the other one twice as far).
     follows: Option<BodySide>,
     mode: Mode,
 }
@@ -1710,8 +1710,8 @@ impl<'a> Resolver<'a> {
                         .set(if kept && prev.is_some() { SCAN_REST } else { 0 });
                 }
             }
-            // A free wrist far from its goal where the previous sample's reached it: the
-            // swivel's sense may have flipped between the two (`ik::Reach::mirrored`, a
+            // A free wrist far from its goal (beyond what its reach explains): the
+            // swivel's sense may have flipped since the previous sample (`ik::Reach::mirrored`, a
             // wrist crossing the shoulder's frontal plane), and with the sense reversed the
             // previous swivel keeps the elbow where it was.  (BERG's hand, rising to the
             // top of the head, missed its goal by 46 cm at every swivel the search tries,
