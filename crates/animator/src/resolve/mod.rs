@@ -349,6 +349,19 @@ struct PathSeg {
     halt: bool,
 }
 
+impl PathSeg {
+    /// Where the path has taken the hand at `t` (torso axes; `arm`: the arm's length).
+    fn offset_at(&self, t: f32, arm: f32) -> Vec3 {
+        path::offset(
+            &self.kind,
+            self.phase,
+            self.halt,
+            frac(self.t0, self.t1, t),
+            arm,
+        )
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct OscSeg {
     t0: f32,
@@ -811,7 +824,7 @@ impl<'a> Resolver<'a> {
         let arm = body.measures.arm_length;
         for ps in &ctx.paths {
             if ps.t0 >= s.t0 && ps.t0 <= t {
-                p += rot * path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm);
+                p += rot * ps.offset_at(t, arm);
             }
         }
         if s.carry {
@@ -820,8 +833,7 @@ impl<'a> Resolver<'a> {
         if let Some(o) = s.follows.filter(|_| t > s.t1) {
             for ps in &self.hc(o).paths {
                 if ps.t0 >= s.t1 - 1e-4 && ps.t0 <= t {
-                    p -=
-                        rot * path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm);
+                    p -= rot * ps.offset_at(t, arm);
                 }
             }
         }
@@ -836,7 +848,7 @@ impl<'a> Resolver<'a> {
             .paths
             .iter()
             .filter(|ps| ps.t0 < t0 - 1e-4 && ps.t1 > t0 + 1e-4)
-            .map(|ps| path::offset(&ps.kind, ps.phase, ps.halt, frac(ps.t0, ps.t1, t), arm))
+            .map(|ps| ps.offset_at(t, arm))
             .sum()
     }
 
@@ -3282,21 +3294,24 @@ impl<'a> Resolver<'a> {
                         _ => None,
                     };
                     if let Some((kind, size)) = checked {
-                        ctx.paths.push(PathSeg {
+                        let seg = PathSeg {
                             t0,
                             t1,
                             kind: p.kind.clone(),
                             phase: p.phase,
                             halt: p.halt,
-                        });
-                        let at = |f: f32| path::offset(&p.kind, p.phase, p.halt, f, arm);
+                        };
+                        // (The whole path's chord, whatever its duration.)
+                        let at = |f: f32| path::offset(&seg.kind, seg.phase, seg.halt, f, arm);
+                        let chord = at(1.0) - at(0.0);
+                        ctx.paths.push(seg);
                         self.report.paths.push(PathCheck {
                             start: t0,
                             end: t1,
                             hand: p.hand,
                             kind,
                             size: size * arm,
-                            chord: at(1.0) - at(0.0),
+                            chord,
                             span,
                         });
                     }
