@@ -366,6 +366,44 @@ impl Capped {
     }
 }
 
+/// Diagnostics each kept once per place: a second one with the same place and message
+/// (an action compiled as part of another reports its warnings again) is dropped.
+/// Messages are hashed with a fast keyed hash (foldhash, seeded per process) and compared
+/// on a hash match, so a file with many warnings at one place stays linear.
+#[derive(Debug, Default)]
+pub struct Unique {
+    kept: Vec<Diagnostic>,
+    /// (place, hash of the message) → the indices in `kept` with it.
+    seen: std::collections::HashMap<(Option<Span>, u64), Vec<usize>, foldhash::fast::RandomState>,
+    hasher: foldhash::fast::RandomState,
+}
+
+impl Unique {
+    /// Keeps `d` unless one with its place and message is kept already.
+    pub fn push(&mut self, d: Diagnostic) {
+        use std::hash::BuildHasher;
+        let h = self.hasher.hash_one(d.message.as_str());
+        let kept = self.seen.entry((d.span, h)).or_default();
+        if !kept.iter().any(|&k| self.kept[k].message == d.message) {
+            kept.push(self.kept.len());
+            self.kept.push(d);
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.kept.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.kept.is_empty()
+    }
+
+    /// The kept diagnostics, in the order they were first pushed.
+    pub fn into_vec(self) -> Vec<Diagnostic> {
+        self.kept
+    }
+}
+
 /// Diagnostics printed in full by [`render_report`] before the rest are summarised.
 pub const MAX_PRINTED: usize = 100;
 
@@ -383,7 +421,8 @@ pub fn render_report<'a>(
     use std::collections::HashMap;
     let diags: Vec<&Diagnostic> = diags.into_iter().collect();
     // Group identical messages (severity, message, help) under their first occurrence.
-    let mut first: HashMap<(Severity, &str, &[String]), usize> = HashMap::new();
+    let mut first: HashMap<(Severity, &str, &[String]), usize, foldhash::fast::RandomState> =
+        HashMap::default();
     let mut groups: Vec<(&Diagnostic, Vec<Span>)> = Vec::new();
     for d in &diags {
         let key = (d.severity, d.message.as_str(), d.help.as_slice());
@@ -456,6 +495,33 @@ pub fn render_report<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unique_keeps_each_message_once_per_place() {
+        let at = |o| Some(Span::new(o, 1, o as u32 + 1));
+        let mut u = Unique::default();
+        u.push(Diagnostic::warning(at(3), "too far"));
+        u.push(Diagnostic::warning(at(3), "too far"));
+        u.push(Diagnostic::warning(at(3), "too near"));
+        u.push(Diagnostic::warning(at(4), "too far"));
+        u.push(Diagnostic::warning(None, "too far"));
+        u.push(Diagnostic::warning(None, "too far"));
+        let kept: Vec<_> = u
+            .into_vec()
+            .into_iter()
+            .map(|d| (d.span.map(|s| s.offset), d.message))
+            .collect();
+        let want = [
+            (Some(3), "too far"),
+            (Some(3), "too near"),
+            (Some(4), "too far"),
+            (None, "too far"),
+        ];
+        assert_eq!(kept.len(), want.len());
+        for ((o, m), (wo, wm)) in kept.iter().zip(want) {
+            assert_eq!((*o, m.as_str()), (wo, wm));
+        }
+    }
 
     #[test]
     fn renders_headline_snippet_and_caret() {

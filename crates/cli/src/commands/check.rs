@@ -70,11 +70,8 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             compiled[at] = Compiled::of(r);
         }
     }
-    let mut warnings: Vec<Diagnostic> = Vec::new();
-    // Each warning once per place: (place, hash of the message) → the kept warnings with
-    // it (their messages compared), so that messages are neither copied nor hashed twice.
-    let mut seen: std::collections::HashMap<(Option<diag::Span>, u64), Vec<usize>> =
-        std::collections::HashMap::new();
+    // Each warning once per place.
+    let mut warnings = diag::Unique::default();
     let mut more = diag::Overflow::default();
     let actions = list.len();
     let mut failed = false;
@@ -90,14 +87,7 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
                 durations.insert(at, duration);
                 total += duration;
                 for w in ws {
-                    use std::hash::{Hash, Hasher};
-                    let mut h = std::collections::hash_map::DefaultHasher::new();
-                    w.message.hash(&mut h);
-                    let kept = seen.entry((w.span, h.finish())).or_default();
-                    if !kept.iter().any(|&k| warnings[k].message == w.message) {
-                        kept.push(warnings.len());
-                        warnings.push(w);
-                    }
+                    warnings.push(w);
                 }
                 more.merge(&m);
             }
@@ -107,6 +97,7 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
             }
         }
     }
+    let warnings = warnings.into_vec();
     print_report(&mut out, &loaded.name, &loaded.text, &warnings, &more);
     if failed {
         return Err(Failure);
@@ -125,6 +116,10 @@ pub(crate) fn run(args: &CheckArgs) -> Result<ExitCode, Failure> {
         if n_warn == 1 { "" } else { "s" }
     );
     let _ = out.flush();
+    drop(out);
+    // The process ends when this returns, and its memory goes back with it: the script's
+    // text and tree, the avatar and the warnings are not freed one allocation at a time.
+    std::mem::forget((loaded, warnings, avatar, body));
     Ok(ExitCode::SUCCESS)
 }
 
