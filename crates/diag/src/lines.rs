@@ -38,7 +38,7 @@ impl LineCursor {
         }
         let chunk = &text[self.pos..offset];
         if chunk.len() <= 256 {
-            let (lines, last_nl, ascii) = newlines_short(chunk);
+            let (lines, last_nl, ascii) = newlines_short(text, self.pos, offset);
             match last_nl {
                 Some(nl) => {
                     self.line = self.line.saturating_add(lines);
@@ -111,10 +111,66 @@ fn count_chars(bytes: &[u8]) -> u32 {
 const ONES: u64 = 0x0101_0101_0101_0101;
 const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
 
-/// The newlines of a short chunk (the usual distance between two spans asked for), eight
-/// bytes at a time: their number, the index of the last, and whether the chunk is ASCII.
-/// A call of `memchr` costs more than the whole count at these lengths.
-fn newlines_short(b: &[u8]) -> (u32, Option<usize>, bool) {
+/// The newlines of a short chunk `text[from..to]` (the usual distance between two spans
+/// asked for): their number, the index of the last within the chunk, and whether the chunk
+/// is ASCII.  A call of `memchr` costs more than the whole count at these lengths.
+fn newlines_short(text: &[u8], from: usize, to: usize) -> (u32, Option<usize>, bool) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        newlines_sse2(text, from, to)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        newlines_words(&text[from..to])
+    }
+}
+
+/// [`newlines_short`] sixteen bytes at a time (SSE2, which every x86-64 processor has).
+/// The last, partial block is read as the sixteen bytes that end the chunk, the bytes
+/// before the chunk masked off, so nothing past the chunk is read; a chunk that ends in
+/// the text's first sixteen bytes is counted eight bytes at a time instead.
+#[cfg(target_arch = "x86_64")]
+fn newlines_sse2(text: &[u8], from: usize, to: usize) -> (u32, Option<usize>, bool) {
+    use std::arch::x86_64::{
+        __m128i, _mm_cmpeq_epi8, _mm_loadu_si128, _mm_movemask_epi8, _mm_set1_epi8,
+    };
+    assert!(from <= to && to <= text.len());
+    if to < 16 {
+        return newlines_words(&text[from..to]);
+    }
+    let (mut n, mut last, mut high) = (0u32, None, 0u32);
+    // The newlines and high bits of the sixteen bytes from `at`, masked by `keep`.
+    let mut count = |at: usize, keep: u32| {
+        let block = &text[at..at + 16];
+        // SAFETY: SSE2 is part of the x86-64 baseline; `block` is sixteen readable bytes
+        // and the unaligned load has no alignment requirement.
+        let (nl, hi) = unsafe {
+            let v = _mm_loadu_si128(block.as_ptr().cast::<__m128i>());
+            let nl = _mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_set1_epi8(b'\n' as i8)));
+            (nl as u32 & keep, _mm_movemask_epi8(v) as u32 & keep)
+        };
+        high |= hi;
+        if nl != 0 {
+            n += nl.count_ones();
+            last = Some(at + 31 - nl.leading_zeros() as usize - from);
+        }
+    };
+    let mut at = from;
+    while at + 16 <= to {
+        count(at, 0xffff);
+        at += 16;
+    }
+    let rest = to - at;
+    if rest > 0 {
+        // The block that ends at `to`; its first 16 - rest bytes were counted or are
+        // before the chunk.
+        count(to - 16, (0xffff << (16 - rest)) & 0xffff);
+    }
+    (n, last, high == 0)
+}
+
+/// [`newlines_short`] eight bytes at a time, on any processor.
+fn newlines_words(b: &[u8]) -> (u32, Option<usize>, bool) {
     let (mut n, mut last, mut high) = (0u32, None, 0u64);
     let mut at = 0;
     let mut count = |word: u64, at: usize| {
@@ -182,6 +238,32 @@ mod tests {
         let mut jump = LineTracker::new(&text);
         let end = *offsets.last().unwrap();
         assert_eq!(jump.span(end), t.span(end));
+    }
+
+    #[test]
+    fn short_counts_agree_with_a_plain_count() {
+        // Every chunk of up to 40 bytes at every start, newlines and non-ASCII bytes at
+        // every distance from the block boundaries.
+        let mut text = Vec::new();
+        for i in 0..120u32 {
+            text.push(match i % 13 {
+                0 | 5 => b'\n',
+                9 => 0xc3,
+                _ => b'a' + (i % 26) as u8,
+            });
+        }
+        for from in 0..text.len() {
+            for to in from..(from + 40).min(text.len()) {
+                let chunk = &text[from..to];
+                let want = (
+                    chunk.iter().filter(|&&b| b == b'\n').count() as u32,
+                    chunk.iter().rposition(|&b| b == b'\n'),
+                    chunk.is_ascii(),
+                );
+                assert_eq!(newlines_short(&text, from, to), want, "{from}..{to}");
+                assert_eq!(newlines_words(chunk), want, "{from}..{to}");
+            }
+        }
     }
 
     #[test]

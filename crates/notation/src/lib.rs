@@ -19,7 +19,9 @@ pub mod target;
 
 pub use diag::{Diagnostic, Diagnostics, Severity, Span};
 pub use hanim::{JointId, Vec3};
-pub use score::{Action, ActionKind, Block, Library, NamedAction, Node, Score, Turn, TurnMode};
+pub use score::{
+    Action, ActionKind, Block, KindRef, Library, NamedAction, Node, Score, Turn, TurnMode,
+};
 
 use std::path::Path;
 

@@ -78,15 +78,18 @@ pub enum ActionKind {
     /// Keep still (the joint, or everything when `joint` is `None`) for the duration.
     Hold,
     /// A hand reaches a place (goal; resolved against the avatar's body by the animator).
-    Reach(Reach),
+    ///
+    /// The goals are boxed: they are several times the size of a turn, and a script of
+    /// joint turns should not pay for them in every node of its tree.
+    Reach(Box<Reach>),
     /// A hand takes a handshape.
-    HandShape(HandShape),
+    HandShape(Box<HandShape>),
     /// A hand takes an orientation.
-    Orient(Orient),
+    Orient(Box<Orient>),
     /// A hand follows a path from where it is.
-    Path(Path),
+    Path(Box<Path>),
     /// The two hands are brought together.
-    Constellation(Constellation),
+    Constellation(Box<Constellation>),
 }
 
 impl ActionKind {
@@ -107,6 +110,35 @@ impl ActionKind {
     pub fn is_goal(&self) -> bool {
         self.hand().is_some()
     }
+
+    /// The kind borrowed with its goal out of its box, for matching nested patterns
+    /// (`KindRef::Path(Path { kind: PathKind::Wrist { .. }, .. })`).
+    pub fn view(&self) -> KindRef<'_> {
+        match self {
+            ActionKind::Turn(t) => KindRef::Turn(t),
+            ActionKind::Trans { displacement } => KindRef::Trans(displacement),
+            ActionKind::Hold => KindRef::Hold,
+            ActionKind::Reach(r) => KindRef::Reach(r),
+            ActionKind::HandShape(h) => KindRef::HandShape(h),
+            ActionKind::Orient(o) => KindRef::Orient(o),
+            ActionKind::Path(p) => KindRef::Path(p),
+            ActionKind::Constellation(c) => KindRef::Constellation(c),
+        }
+    }
+}
+
+/// [`ActionKind`] borrowed, its variants in the same order ([`ActionKind::view`]).
+#[derive(Clone, Copy, Debug)]
+pub enum KindRef<'a> {
+    Turn(&'a Turn),
+    /// The displacement of [`ActionKind::Trans`].
+    Trans(&'a Vec3),
+    Hold,
+    Reach(&'a Reach),
+    HandShape(&'a HandShape),
+    Orient(&'a Orient),
+    Path(&'a Path),
+    Constellation(&'a Constellation),
 }
 
 /// A rotation about `axis` (unit, in the parent joint's axes) by `angle` radians.

@@ -28,7 +28,7 @@ use ik::{ArmPose, ArmRig, Frame};
 use notation::target::{
     Constellation, HandSpot, Path, PathKind, Place, Proximity, Reach, ShapeSpec, WristMotion,
 };
-use notation::{Action, ActionKind};
+use notation::{Action, ActionKind, KindRef};
 use place::Spot;
 
 /// A goal action with its place on the global clock.
@@ -2503,12 +2503,12 @@ impl<'a> Resolver<'a> {
     fn build_shape_and_orientation(&mut self, goals: &[GoalEvent<'_>]) {
         for g in goals {
             let (t0, t1) = (g.start, g.end);
-            match &g.action.kind {
-                ActionKind::HandShape(h) => {
+            match g.action.kind.view() {
+                KindRef::HandShape(h) => {
                     let to = self.shape_pose(h.hand, &h.shape);
                     self.push_shape(h.hand, t0, t1, to);
                 }
-                ActionKind::Orient(o) => {
+                KindRef::Orient(o) => {
                     let q = self.orientation_rel(o.hand, o.finger, o.palm);
                     self.push_orient(o.hand, t0, t1, q);
                     self.report.orientations.push(OrientCheck {
@@ -2519,7 +2519,7 @@ impl<'a> Resolver<'a> {
                         span: g.action.span,
                     });
                 }
-                ActionKind::Reach(Reach {
+                KindRef::Reach(Reach {
                     hand,
                     place: Place::Earlier { seconds },
                     ..
@@ -2530,7 +2530,7 @@ impl<'a> Resolver<'a> {
                     self.push_shape(*hand, t0, t1, shape);
                     self.push_orient(*hand, t0, t1, q);
                 }
-                ActionKind::Reach(Reach {
+                KindRef::Reach(Reach {
                     hand,
                     place: Place::Rest,
                     ..
@@ -2539,7 +2539,7 @@ impl<'a> Resolver<'a> {
                     self.push_shape(*hand, t0, t1, n);
                     self.push_orient(*hand, t0, t1, Quat::IDENTITY);
                 }
-                ActionKind::Path(Path {
+                KindRef::Path(Path {
                     hand,
                     kind:
                         PathKind::Wrist {
@@ -2561,7 +2561,7 @@ impl<'a> Resolver<'a> {
                     });
                     ctx.used = true;
                 }
-                ActionKind::Path(Path {
+                KindRef::Path(Path {
                     hand,
                     kind: PathKind::FingerPlay { digits, cycles },
                     ..
@@ -3806,15 +3806,15 @@ pub(crate) fn resolve(
         boundaries.push(g.start);
         boundaries.push(g.end);
         // Oscillations and circles need more samples than straight movements.
-        let rate = match &g.action.kind {
-            ActionKind::Path(Path {
+        let rate = match g.action.kind.view() {
+            KindRef::Path(Path {
                 kind: PathKind::Straight { wave: None, .. },
                 ..
             })
-            | ActionKind::Reach(_)
-            | ActionKind::Constellation(_)
-            | ActionKind::Orient(_)
-            | ActionKind::HandShape(_) => RATE * 0.5,
+            | KindRef::Reach(_)
+            | KindRef::Constellation(_)
+            | KindRef::Orient(_)
+            | KindRef::HandShape(_) => RATE * 0.5,
             _ => RATE,
         };
         let n = ((g.end - g.start) * rate).ceil().max(1.0) as usize;
@@ -4130,18 +4130,18 @@ pub(crate) fn resolve(
         };
         let ctx = r.hc(side);
         let mut js: Vec<usize> = Vec::new();
-        match &g.action.kind {
-            ActionKind::HandShape(_)
-            | ActionKind::Path(Path {
+        match g.action.kind.view() {
+            KindRef::HandShape(_)
+            | KindRef::Path(Path {
                 kind: PathKind::FingerPlay { .. },
                 ..
             }) => js.extend(ctx.rig.joints.iter().map(|&(j, _)| j)),
-            ActionKind::Orient(_)
-            | ActionKind::Path(Path {
+            KindRef::Orient(_)
+            | KindRef::Path(Path {
                 kind: PathKind::Wrist { .. },
                 ..
             }) => js.extend([ctx.arm.elbow, ctx.arm.wrist]),
-            ActionKind::Constellation(_) => {
+            KindRef::Constellation(_) => {
                 for s in [BodySide::Right, BodySide::Left] {
                     let c = r.hc(s);
                     js.extend(c.arm.clavicle.filter(|_| c.clavicle_free));

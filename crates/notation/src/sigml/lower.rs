@@ -270,12 +270,10 @@ pub fn stretch(n: &mut Node, f: f32) {
         Node::Seq(b) | Node::Par(b) => b.children.iter_mut().for_each(|c| stretch(c, f)),
         Node::Action(a) => {
             a.duration = seconds((a.duration * f64::from(f)) as f32);
-            if let ActionKind::Reach(Reach {
-                place: Place::Earlier { seconds },
-                ..
-            }) = &mut a.kind
-            {
-                *seconds *= f;
+            if let ActionKind::Reach(r) = &mut a.kind {
+                if let Place::Earlier { seconds } = &mut r.place {
+                    *seconds *= f;
+                }
             }
         }
     }
@@ -512,14 +510,14 @@ fn own_side(g: &Goal, hand: Hand) -> Goal {
 fn reach(hand: Hand, g: &Goal, arc: Option<Arc>, halt: bool, d: f32, span: Span) -> Node {
     action(
         None,
-        ActionKind::Reach(Reach {
+        ActionKind::Reach(Box::new(Reach {
             hand,
             place: g.place.clone(),
             proximity: g.proximity,
             effector: g.effector.clone(),
             arc,
             halt,
-        }),
+        })),
         d,
         span,
     )
@@ -742,10 +740,10 @@ fn posture_actions(
         if ch.shape[i] {
             out.push(action(
                 None,
-                ActionKind::HandShape(HandShape {
+                ActionKind::HandShape(Box::new(HandShape {
                     hand: h,
                     shape: st.hand(h).shape.clone(),
-                }),
+                })),
                 d,
                 span,
             ));
@@ -754,11 +752,11 @@ fn posture_actions(
             let hs = st.hand(h);
             out.push(action(
                 None,
-                ActionKind::Orient(Orient {
+                ActionKind::Orient(Box::new(Orient {
                     hand: h,
                     finger: hs.finger,
                     palm: hs.palm,
-                }),
+                })),
                 d,
                 span,
             ));
@@ -814,14 +812,14 @@ fn posture_actions(
         });
         out.push(action(
             None,
-            ActionKind::Constellation(Constellation {
+            ActionKind::Constellation(Box::new(Constellation {
                 dominant: st.dom,
                 dominant_spot: dspot,
                 other_spot: ospot,
                 proximity: c.contact.unwrap_or(Proximity::Touch),
                 place,
                 both_move: *both_move,
-            }),
+            })),
             d,
             span,
         ));
@@ -869,12 +867,12 @@ fn arc_of(curve: &Option<(Dir, Size)>, dir: Vec3) -> Option<Arc> {
 fn path_node(hand: Hand, kind: PathKind, phase: f32, halt: bool, d: f32, span: Span) -> Node {
     action(
         None,
-        ActionKind::Path(Path {
+        ActionKind::Path(Box::new(Path {
             hand,
             kind,
             phase,
             halt,
-        }),
+        })),
         d,
         span,
     )
