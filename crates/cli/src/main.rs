@@ -116,7 +116,6 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    keep_freed_memory();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check(a) => check::run(&a),
@@ -132,28 +131,5 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(Failure) => ExitCode::from(1),
-    }
-}
-
-/// Keeps memory the process frees for its own later use instead of handing it back to the
-/// system at once.  glibc's allocator gives blocks of 128 KiB and more (a frame, a mesh's
-/// arrays) their own mapping and unmaps it on free, and trims a thread's heap when its top
-/// is free: a render that draws frame after frame on two threads then has every new frame
-/// buffer's pages faulted in and zeroed again by the kernel (19,000 page faults for a
-/// 3.5 s GIF).  With fixed thresholds, blocks up to 32 MiB come from the heap and freed
-/// heap memory stays mapped until the process ends (it is reused, so the peak does not
-/// grow).  Only glibc has these settings; elsewhere this does nothing.
-fn keep_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        // glibc's largest mmap threshold on 64-bit targets (HEAP_MAX_SIZE / 2).
-        const MMAP_THRESHOLD: libc::c_int = 32 << 20;
-        const TRIM_THRESHOLD: libc::c_int = 1 << 30;
-        // SAFETY: mallopt only changes the allocator's parameters; it is called before
-        // any other thread exists.
-        unsafe {
-            libc::mallopt(libc::M_MMAP_THRESHOLD, MMAP_THRESHOLD);
-            libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD);
-        }
     }
 }
