@@ -148,19 +148,27 @@ fn compile_or_probe(
             .then(a.span.offset.cmp(&b.span.offset))
     });
 
-    let mut per_joint: Vec<Vec<Segment>> = vec![Vec::new(); skeleton.len()];
+    // Every joint's segments in one list, joint after joint (a long script's are not
+    // built per joint and then copied).
+    let mut per_joint = PerJoint {
+        segments: Vec::with_capacity(by_joint.iter().map(Vec::len).sum()),
+        ranges: vec![0..0; skeleton.len()],
+    };
     for (joint, list) in by_joint.iter().enumerate() {
         if list.is_empty() {
             continue;
         }
-        per_joint[joint] = joint_segments(
+        let first = per_joint.segments.len() as u32;
+        joint_segments(
             skeleton,
             joint,
             list,
             &pending,
             options.limits,
             &mut warnings,
+            &mut per_joint.segments,
         );
+        per_joint.ranges[joint] = first..per_joint.segments.len() as u32;
     }
 
     // Goals: resolved against the body, sampling the rest of the animation for its pose.
@@ -225,12 +233,12 @@ fn compile_or_probe(
             duration,
             skeleton.len(),
             Vec::new(),
-            &per_joint,
+            per_joint.clone(),
             Vec::new(),
             Capped::new(0),
             GoalReport::default(),
         );
-        let moved: Vec<bool> = per_joint.iter().map(|v| !v.is_empty()).collect();
+        let moved: Vec<bool> = per_joint.ranges.iter().map(|r| !r.is_empty()).collect();
         if let Some(times) = probe {
             return Ok(Compiled::Probed(resolve::probe(
                 &goals,
@@ -242,6 +250,7 @@ fn compile_or_probe(
             )));
         }
         let resolved = resolve::resolve(&goals, &base, body_model, options.limits, &|j| moved[j]);
+        let mut curves: Vec<Vec<Segment>> = vec![Vec::new(); skeleton.len()];
         for (joint, k) in resolved.curves {
             if k.is_empty() {
                 continue;
@@ -250,11 +259,12 @@ fn compile_or_probe(
             let (start, end) = (k[0].0, k[k.len() - 1].0);
             let last_rot = k[k.len() - 1].1;
             keys.extend(k.iter().copied());
-            let trans = per_joint[joint]
+            let trans = curves[joint]
                 .last()
+                .or_else(|| per_joint.of(joint).last())
                 .map_or(Vec3::ZERO, |s| s.translation_after);
             let (start, end) = (f64::from(start), f64::from(end));
-            per_joint[joint].push(Segment {
+            curves[joint].push(Segment {
                 start,
                 end: end.max(start),
                 inv_duration: 1.0 / (end - start).max(1e-6),
@@ -268,6 +278,7 @@ fn compile_or_probe(
                 translation_after: trans,
             });
         }
+        per_joint = per_joint.with(curves);
         for (joint, start, end, span) in resolved.listing {
             out_schedule.push(Scheduled {
                 joint: skeleton.joint_ids()[joint],
@@ -294,11 +305,44 @@ fn compile_or_probe(
         duration,
         skeleton.len(),
         out_schedule,
-        &per_joint,
+        per_joint,
         keys,
         warnings,
         report,
     )))
+}
+
+/// The segments of every joint's track, joint after joint, and each joint's range of them.
+#[derive(Clone)]
+struct PerJoint {
+    segments: Vec<Segment>,
+    ranges: Vec<std::ops::Range<u32>>,
+}
+
+impl PerJoint {
+    fn of(&self, joint: usize) -> &[Segment] {
+        let r = &self.ranges[joint];
+        &self.segments[r.start as usize..r.end as usize]
+    }
+
+    /// These segments with `extra[joint]` after each joint's own.
+    fn with(self, extra: Vec<Vec<Segment>>) -> PerJoint {
+        if extra.iter().all(Vec::is_empty) {
+            return self;
+        }
+        let n = self.segments.len() + extra.iter().map(Vec::len).sum::<usize>();
+        let mut out = PerJoint {
+            segments: Vec::with_capacity(n),
+            ranges: Vec::with_capacity(self.ranges.len()),
+        };
+        for (joint, more) in extra.iter().enumerate() {
+            let first = out.segments.len() as u32;
+            out.segments.extend_from_slice(self.of(joint));
+            out.segments.extend_from_slice(more);
+            out.ranges.push(first..out.segments.len() as u32);
+        }
+        out
+    }
 }
 
 /// Flattens per-joint segment lists into a timeline.
@@ -306,33 +350,34 @@ fn assemble(
     duration: f64,
     joints: usize,
     schedule: Vec<Scheduled>,
-    per_joint: &[Vec<Segment>],
+    per_joint: PerJoint,
     keys: Vec<(f32, Quat)>,
     warnings: Capped,
     report: GoalReport,
 ) -> Timeline {
-    let mut tracks = Vec::new();
-    let mut segments = Vec::new();
-    for (joint, list) in per_joint.iter().enumerate() {
-        if list.is_empty() {
+    let PerJoint {
+        mut segments,
+        ranges,
+    } = per_joint;
+    let mut tracks = Vec::with_capacity(ranges.iter().filter(|r| !r.is_empty()).count());
+    for (joint, range) in ranges.into_iter().enumerate() {
+        if range.is_empty() {
             continue;
         }
-        let first = segments.len();
+        let list = &mut segments[range.start as usize..range.end as usize];
         let mut max_end = f64::NEG_INFINITY;
-        for s in list {
+        for s in list.iter_mut() {
             max_end = max_end.max(s.end);
-            let mut s = *s;
             s.max_end_before = max_end;
-            segments.push(s);
         }
         let mut min_start = f64::INFINITY;
-        for s in segments[first..].iter_mut().rev() {
+        for s in list.iter_mut().rev() {
             min_start = min_start.min(s.start);
             s.min_start_after = min_start;
         }
         tracks.push(Track {
             joint: joint as u32,
-            segments: first as u32..segments.len() as u32,
+            segments: range,
         });
     }
     Timeline {
@@ -349,7 +394,7 @@ fn assemble(
     }
 }
 
-/// The segments of one joint's actions in document order, limit-checked.
+/// The segments of one joint's actions in document order, limit-checked, added to `out`.
 fn joint_segments(
     skeleton: &Skeleton,
     joint: usize,
@@ -357,8 +402,8 @@ fn joint_segments(
     pending: &[Pending<'_>],
     limits: Option<&LimitTable>,
     warnings: &mut Capped,
-) -> Vec<Segment> {
-    let mut out = Vec::with_capacity(list.len());
+    out: &mut Vec<Segment>,
+) {
     let mut rot = Quat::IDENTITY;
     let mut trans = Vec3::ZERO;
     let id = skeleton.joint_ids()[joint];
@@ -457,7 +502,6 @@ fn joint_segments(
             translation_after: trans,
         });
     }
-    out
 }
 
 /// Places `node` starting at `start` on its block's local clock; returns when it ends.
