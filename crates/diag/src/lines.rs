@@ -253,7 +253,7 @@ mod tests {
             });
         }
         for from in 0..text.len() {
-            for to in from..(from + 40).min(text.len()) {
+            for to in from..=(from + 40).min(text.len()) {
                 let chunk = &text[from..to];
                 let want = (
                     chunk.iter().filter(|&&b| b == b'\n').count() as u32,
