@@ -48,7 +48,16 @@ pub trait AvatarLoader: Sync {
     /// Whether the (decompressed) start of a file looks like this format.
     fn recognises(&self, head: &[u8]) -> bool;
     /// Loads a whole (decompressed, UTF-8) file.
-    fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics>;
+    fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
+        self.load_shared(std::rc::Rc::new(text.to_owned()), ctx)
+    }
+    /// [`AvatarLoader::load`] of a text the loader may keep a share of while it loads
+    /// (field values are slices of it): the file's text is not copied.
+    fn load_shared(
+        &self,
+        text: std::rc::Rc<String>,
+        ctx: &LoadContext<'_>,
+    ) -> Result<Avatar, Diagnostics>;
 }
 
 /// Every text loader of this build, in detection order.
@@ -268,7 +277,16 @@ pub fn load_bytes(
         );
         return Err((d.into(), Some(file)));
     };
-    match loader.load(&file.text, &ctx) {
+    // The text is lent to the loader and taken back (the scene holding shares of it is
+    // gone when the loader returns): a 57 MB avatar is not copied once more.
+    let ReadFile { text, gzip } = file;
+    let shared = std::rc::Rc::new(text);
+    let loaded = loader.load_shared(shared.clone(), &ctx);
+    let file = ReadFile {
+        text: std::rc::Rc::try_unwrap(shared).unwrap_or_else(|rc| (*rc).clone()),
+        gzip,
+    };
+    match loaded {
         Ok(mut a) => {
             rest_pose::normalise(&mut a);
             warnings.append(&mut a.warnings);
@@ -362,9 +380,9 @@ pub(crate) fn inline_file(
     stack.push(canon);
     scene.enter_file(&name);
     let result = if X3dXml.recognises(head) {
-        x3d_xml::feed(scene, &file.text, base.as_deref(), stack)
+        x3d_xml::feed(scene, std::rc::Rc::new(file.text), base.as_deref(), stack)
     } else if vrml::VRML97.recognises(head) || vrml::X3D_CLASSIC.recognises(head) {
-        vrml::feed(scene, &file.text, &name, base, stack)
+        vrml::feed(scene, std::rc::Rc::new(file.text), &name, base, stack)
     } else {
         Err(Diagnostic::error(None, "not a VRML97 or X3D file"))
     };

@@ -187,7 +187,7 @@ impl Fragment {
 /// (decoded XML attribute values).
 #[derive(Clone, Debug)]
 pub(crate) enum FieldText {
-    Shared(Rc<str>, usize, usize),
+    Shared(Rc<String>, usize, usize),
     Owned(String),
 }
 

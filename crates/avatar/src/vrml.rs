@@ -40,7 +40,7 @@ impl AvatarLoader for Classic {
         }
     }
 
-    fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
+    fn load_shared(&self, text: Rc<String>, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
         let mut scene = Scene::new(ctx.source_name, self.format, ctx.limits);
         scene.set_base_dir(ctx.base_dir.as_deref());
         let mut inline_stack = vec![PathBuf::from(ctx.source_name)];
@@ -61,13 +61,13 @@ impl AvatarLoader for Classic {
 /// scene's current node; `inline_stack` holds the files being read, for cycle detection.
 pub(crate) fn feed(
     scene: &mut Scene,
-    text: &str,
+    text: Rc<String>,
     name: &str,
     base_dir: Option<PathBuf>,
     inline_stack: &mut Vec<PathBuf>,
 ) -> Result<(), Diagnostic> {
     let file = Rc::new(SourceFile {
-        text: Rc::from(text),
+        text,
         name: name.to_string(),
         cursor: Default::default(),
     });
@@ -94,7 +94,7 @@ pub(crate) fn feed(
 /// A text being parsed (the main file, an Inline, an EXTERNPROTO's file).
 #[derive(Debug)]
 struct SourceFile {
-    text: Rc<str>,
+    text: Rc<String>,
     name: String,
     /// Line/column state for spans into this text.
     cursor: std::cell::RefCell<LineCursor>,
@@ -735,7 +735,7 @@ impl Parser<'_> {
         let mut w = Vec::new();
         let f = crate::read_file(path, &mut w).ok()?;
         Some(Rc::new(SourceFile {
-            text: Rc::from(f.text),
+            text: Rc::new(f.text),
             name: path.display().to_string(),
             cursor: Default::default(),
         }))

@@ -36,7 +36,11 @@ impl AvatarLoader for X3dXml {
         s.contains("<X3D") || (s.trim_start().starts_with("<?xml") && s.contains("HAnim"))
     }
 
-    fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
+    fn load_shared(
+        &self,
+        text: std::rc::Rc<String>,
+        ctx: &LoadContext<'_>,
+    ) -> Result<Avatar, Diagnostics> {
         let mut scene = Scene::new(ctx.source_name, Format::X3dXml, ctx.limits);
         scene.set_base_dir(ctx.base_dir.as_deref());
         let main = std::path::Path::new(ctx.source_name);
@@ -49,13 +53,13 @@ impl AvatarLoader for X3dXml {
 /// Reads X3D XML `text` into `scene`, its nodes attaching to the scene's current node.
 pub(crate) fn feed(
     scene: &mut Scene,
-    text: &str,
+    text: std::rc::Rc<String>,
     base_dir: Option<&std::path::Path>,
     inline_stack: &mut Vec<std::path::PathBuf>,
 ) -> Result<(), Diagnostic> {
     let limits = scene.limits();
-    // One shared copy of the text: field values are slices of it, not copies.
-    let shared: std::rc::Rc<str> = std::rc::Rc::from(text);
+    // Field values are slices of the shared text, not copies.
+    let shared = text;
     let text: &str = &shared;
     let mut lines = LineTracker::new(text);
     let limits = xml::Limits {
