@@ -370,6 +370,8 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         // normals come out equal share a vertex.  Compressed rows of the faces around each
         // coordinate, with the vertex each (coordinate, face) pair uses.
         let cos_crease = fs.crease_angle.cos();
+        // The cosine of half the crease angle (a little less than half, for rounding).
+        let cos_half = ((1.0 + cos_crease) * 0.5).max(0.0).sqrt() + 1e-5;
         let mut row = vec![0u32; n_coords + 1];
         for &c in &corners {
             row[c as usize + 1] += 1;
@@ -388,7 +390,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         let mut vert = vec![u32::MAX; corners.len()];
         for coord in 0..n_coords {
             let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
-            if let Some(n) = one_normal(&adj[r0..r1], &face_normals, cos_crease - 1e-6) {
+            if let Some(n) = one_normal(&adj[r0..r1], &face_normals, cos_crease - 1e-6, cos_half) {
                 // Every face here is within the crease angle of every other: one vertex
                 // (what the general loop below finds, with fewer products).
                 out.positions.push(fs.coords[coord]);
@@ -512,7 +514,29 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
 /// normal every one of them gets there: their normals' sum, normalised, summed in the
 /// same order as the general crease loop sums it (so the result is the same to the bit).
 /// `None` when some pair is not, when there are no faces, or when the sum is zero.
-fn one_normal(around: &[u32], face_normals: &[Vec3], min_dot: f32) -> Option<Vec3> {
+///
+/// Faces all within half the crease angle of their normals' mean (`min_dot_half`, the
+/// cosine of a little less than half) are pairwise within it (angles between directions
+/// obey the triangle inequality): a smooth surface's vertices are decided with one product
+/// a face instead of one a pair; the others are checked pair by pair.
+fn one_normal(
+    around: &[u32],
+    face_normals: &[Vec3],
+    min_dot: f32,
+    min_dot_half: f32,
+) -> Option<Vec3> {
+    let mut sum = Vec3::ZERO;
+    for &f in around {
+        sum += face_normals[f as usize];
+    }
+    let n = sum.try_normalize()?;
+    if min_dot_half < 1.0
+        && around
+            .iter()
+            .all(|&f| face_normals[f as usize].dot(n) >= min_dot_half)
+    {
+        return Some(n);
+    }
     for (k, &a) in around.iter().enumerate() {
         let na = face_normals[a as usize];
         for &b in &around[k..] {
@@ -521,11 +545,7 @@ fn one_normal(around: &[u32], face_normals: &[Vec3], min_dot: f32) -> Option<Vec
             }
         }
     }
-    let mut sum = Vec3::ZERO;
-    for &f in around {
-        sum += face_normals[f as usize];
-    }
-    sum.try_normalize()
+    Some(n)
 }
 
 /// Default texture coordinates of a face set without any (VRML97 §6.24, X3D §13.3.6):
