@@ -868,6 +868,42 @@ pub fn tapered_capsule(
 mod tests {
     use super::*;
 
+    #[test]
+    fn one_normal_decides_as_the_pairwise_test() {
+        // Normals scattered by small and large amounts about a direction, crease angles
+        // from tight to wide: the shortcut must decide as comparing every pair does.
+        let mut seed = 7u32;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        let mut decided = [0usize; 2];
+        for case in 0..4000 {
+            let spread = [0.05f32, 0.3, 0.8, 1.5][case % 4];
+            let crease = [0.2f32, 0.6, 1.0, 2.0, 3.0][case % 5];
+            let k = 1 + case % 9;
+            let normals: Vec<Vec3> = (0..k)
+                .map(|_| (Vec3::Z + Vec3::new(rnd(), rnd(), rnd()) * spread).normalize())
+                .collect();
+            let around: Vec<u32> = (0..k as u32).collect();
+            let cos_crease = crease.cos();
+            let min_dot = cos_crease - 1e-6;
+            let cos_half = ((1.0 + cos_crease) * 0.5).max(0.0).sqrt() + 1e-5;
+            let pairwise = around.iter().enumerate().all(|(i, &a)| {
+                around[i..]
+                    .iter()
+                    .all(|&b| normals[b as usize].dot(normals[a as usize]) >= min_dot)
+            });
+            let sum: Vec3 = normals.iter().copied().sum();
+            let want = if pairwise { sum.try_normalize() } else { None };
+            let got = one_normal(&around, &normals, min_dot, cos_half);
+            assert_eq!(got, want, "case {case}: {normals:?}, crease {crease}");
+            decided[usize::from(got.is_some())] += 1;
+        }
+        // Both outcomes were tried.
+        assert!(decided[0] > 100 && decided[1] > 100, "{decided:?}");
+    }
+
     fn area_normal(m: &MeshData, t: [u32; 3]) -> Vec3 {
         let p = |i: u32| m.positions[i as usize];
         (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]))
