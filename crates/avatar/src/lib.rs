@@ -10,6 +10,7 @@ pub mod geometry;
 mod gltf_check;
 pub mod gltf_loader;
 mod model;
+mod prefetch;
 pub mod proportions;
 pub mod rest_pose;
 mod scene;
@@ -49,13 +50,13 @@ pub trait AvatarLoader: Sync {
     fn recognises(&self, head: &[u8]) -> bool;
     /// Loads a whole (decompressed, UTF-8) file.
     fn load(&self, text: &str, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
-        self.load_shared(std::rc::Rc::new(text.to_owned()), ctx)
+        self.load_shared(std::sync::Arc::new(text.to_owned()), ctx)
     }
     /// [`AvatarLoader::load`] of a text the loader may keep a share of while it loads
     /// (field values are slices of it): the file's text is not copied.
     fn load_shared(
         &self,
-        text: std::rc::Rc<String>,
+        text: std::sync::Arc<String>,
         ctx: &LoadContext<'_>,
     ) -> Result<Avatar, Diagnostics>;
 }
@@ -280,10 +281,10 @@ pub fn load_bytes(
     // The text is lent to the loader and taken back (the scene holding shares of it is
     // gone when the loader returns): a 57 MB avatar is not copied once more.
     let ReadFile { text, gzip } = file;
-    let shared = std::rc::Rc::new(text);
+    let shared = std::sync::Arc::new(text);
     let loaded = loader.load_shared(shared.clone(), &ctx);
     let file = ReadFile {
-        text: std::rc::Rc::try_unwrap(shared).unwrap_or_else(|rc| (*rc).clone()),
+        text: std::sync::Arc::try_unwrap(shared).unwrap_or_else(|rc| (*rc).clone()),
         gzip,
     };
     match loaded {
@@ -380,9 +381,14 @@ pub(crate) fn inline_file(
     stack.push(canon);
     scene.enter_file(&name);
     let result = if X3dXml.recognises(head) {
-        x3d_xml::feed(scene, std::rc::Rc::new(file.text), base.as_deref(), stack)
+        x3d_xml::feed(
+            scene,
+            std::sync::Arc::new(file.text),
+            base.as_deref(),
+            stack,
+        )
     } else if vrml::VRML97.recognises(head) || vrml::X3D_CLASSIC.recognises(head) {
-        vrml::feed(scene, std::rc::Rc::new(file.text), &name, base, stack)
+        vrml::feed(scene, std::sync::Arc::new(file.text), &name, base, stack)
     } else {
         Err(Diagnostic::error(None, "not a VRML97 or X3D file"))
     };

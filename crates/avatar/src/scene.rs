@@ -9,12 +9,14 @@
 
 use crate::geometry::{self, FaceSet, MeshData};
 use crate::model::{Avatar, FileLimit, Format, Material, Mesh, Site, Skin, Texture, Viewpoint};
+use crate::prefetch::{self, Prefetch};
 use crate::values::{self, ValueError};
 use diag::{Diagnostic, Diagnostics, Span};
 use hanim::{Affine3A, JointId, Quat, SkeletonBuilder, Vec3};
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 use std::rc::Rc;
+use std::sync::Arc;
 
 /// Resource limits for loading.
 #[derive(Clone, Copy, Debug)]
@@ -187,7 +189,7 @@ impl Fragment {
 /// (decoded XML attribute values).
 #[derive(Clone, Debug)]
 pub(crate) enum FieldText {
-    Shared(Rc<String>, usize, usize),
+    Shared(Arc<String>, usize, usize),
     Owned(String),
 }
 
@@ -353,6 +355,8 @@ pub(crate) struct Scene {
     textures: Vec<Texture>,
     /// Loaded texture files (path, repeatS, repeatT) → texture, `None` when it failed.
     texture_files: HashMap<(PathBuf, bool, bool), Option<u32>>,
+    /// Long number fields read ahead on another thread (big files only).
+    prefetch: Option<Prefetch>,
 }
 
 /// An X3D TextureTransform: `Tc' = −C × S × R × C × T × Tc`.
@@ -396,7 +400,13 @@ impl Scene {
             base_dirs: Vec::new(),
             textures: Vec::new(),
             texture_files: HashMap::new(),
+            prefetch: None,
         }
+    }
+
+    /// Reads long number fields ahead with `p` from now on.
+    pub(crate) fn set_prefetch(&mut self, p: Option<Prefetch>) {
+        self.prefetch = p;
     }
 
     /// The folder the main file's texture URLs resolve against.
@@ -733,7 +743,15 @@ impl Scene {
 
     fn floats(&mut self, frame: &Frame, name: &str) -> Option<Vec<f32>> {
         let (text, span) = frame.fields.get(name)?;
-        match values::floats(text, self.limits.max_field_values) {
+        let read = match (&self.prefetch, text) {
+            (Some(p), FieldText::Shared(t, a, b)) => p.take(t, *a, *b, prefetch::Kind::Floats),
+            _ => None,
+        };
+        let read = match read {
+            Some(prefetch::Read::Floats(r)) => r,
+            _ => values::floats(text, self.limits.max_field_values),
+        };
+        match read {
             Ok(v) => Some(v),
             Err(e) => {
                 self.value_error(*span, &frame.type_name, name, e);
@@ -744,7 +762,15 @@ impl Scene {
 
     fn ints(&mut self, frame: &Frame, name: &str) -> Option<Vec<i32>> {
         let (text, span) = frame.fields.get(name)?;
-        match values::ints(text, self.limits.max_field_values) {
+        let read = match (&self.prefetch, text) {
+            (Some(p), FieldText::Shared(t, a, b)) => p.take(t, *a, *b, prefetch::Kind::Ints),
+            _ => None,
+        };
+        let read = match read {
+            Some(prefetch::Read::Ints(r)) => r,
+            _ => values::ints(text, self.limits.max_field_values),
+        };
+        match read {
             Ok(v) => Some(v),
             Err(e) => {
                 self.value_error(*span, &frame.type_name, name, e);

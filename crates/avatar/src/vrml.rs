@@ -15,6 +15,7 @@ use diag::{Diagnostic, Diagnostics, LineCursor, Span};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
+use std::sync::Arc;
 
 /// VRML97 `.wrl` and X3D classic `.x3dv`.
 pub struct Classic {
@@ -40,20 +41,30 @@ impl AvatarLoader for Classic {
         }
     }
 
-    fn load_shared(&self, text: Rc<String>, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
-        let mut scene = Scene::new(ctx.source_name, self.format, ctx.limits);
-        scene.set_base_dir(ctx.base_dir.as_deref());
-        let mut inline_stack = vec![PathBuf::from(ctx.source_name)];
-        if let Err(e) = feed(
-            &mut scene,
-            text,
-            ctx.source_name,
-            ctx.base_dir.clone(),
-            &mut inline_stack,
-        ) {
-            return Err(e.into());
-        }
-        scene.finish(ctx.default_name)
+    fn load_shared(&self, text: Arc<String>, ctx: &LoadContext<'_>) -> Result<Avatar, Diagnostics> {
+        // A big file's number fields are read ahead on a second thread, which ends with
+        // the scene (at the end of this scope).
+        std::thread::scope(|s| {
+            let mut scene = Scene::new(ctx.source_name, self.format, ctx.limits);
+            scene.set_prefetch(crate::prefetch::Prefetch::start(
+                s,
+                &text,
+                crate::prefetch::Syntax::Classic,
+                ctx.limits.max_field_values,
+            ));
+            scene.set_base_dir(ctx.base_dir.as_deref());
+            let mut inline_stack = vec![PathBuf::from(ctx.source_name)];
+            if let Err(e) = feed(
+                &mut scene,
+                text,
+                ctx.source_name,
+                ctx.base_dir.clone(),
+                &mut inline_stack,
+            ) {
+                return Err(e.into());
+            }
+            scene.finish(ctx.default_name)
+        })
     }
 }
 
@@ -61,7 +72,7 @@ impl AvatarLoader for Classic {
 /// scene's current node; `inline_stack` holds the files being read, for cycle detection.
 pub(crate) fn feed(
     scene: &mut Scene,
-    text: Rc<String>,
+    text: Arc<String>,
     name: &str,
     base_dir: Option<PathBuf>,
     inline_stack: &mut Vec<PathBuf>,
@@ -94,7 +105,7 @@ pub(crate) fn feed(
 /// A text being parsed (the main file, an Inline, an EXTERNPROTO's file).
 #[derive(Debug)]
 struct SourceFile {
-    text: Rc<String>,
+    text: Arc<String>,
     name: String,
     /// Line/column state for spans into this text.
     cursor: std::cell::RefCell<LineCursor>,
@@ -735,7 +746,7 @@ impl Parser<'_> {
         let mut w = Vec::new();
         let f = crate::read_file(path, &mut w).ok()?;
         Some(Rc::new(SourceFile {
-            text: Rc::new(f.text),
+            text: Arc::new(f.text),
             name: path.display().to_string(),
             cursor: Default::default(),
         }))

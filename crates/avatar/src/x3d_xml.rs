@@ -38,22 +38,33 @@ impl AvatarLoader for X3dXml {
 
     fn load_shared(
         &self,
-        text: std::rc::Rc<String>,
+        text: std::sync::Arc<String>,
         ctx: &LoadContext<'_>,
     ) -> Result<Avatar, Diagnostics> {
-        let mut scene = Scene::new(ctx.source_name, Format::X3dXml, ctx.limits);
-        scene.set_base_dir(ctx.base_dir.as_deref());
-        let main = std::path::Path::new(ctx.source_name);
-        let mut stack = vec![main.canonicalize().unwrap_or_else(|_| main.to_path_buf())];
-        feed(&mut scene, text, ctx.base_dir.as_deref(), &mut stack).map_err(Diagnostics::from)?;
-        scene.finish(ctx.default_name)
+        // As the classic encoding's loader: long number fields read ahead on a second
+        // thread, which ends with the scene.
+        std::thread::scope(|s| {
+            let mut scene = Scene::new(ctx.source_name, Format::X3dXml, ctx.limits);
+            scene.set_prefetch(crate::prefetch::Prefetch::start(
+                s,
+                &text,
+                crate::prefetch::Syntax::Xml,
+                ctx.limits.max_field_values,
+            ));
+            scene.set_base_dir(ctx.base_dir.as_deref());
+            let main = std::path::Path::new(ctx.source_name);
+            let mut stack = vec![main.canonicalize().unwrap_or_else(|_| main.to_path_buf())];
+            feed(&mut scene, text, ctx.base_dir.as_deref(), &mut stack)
+                .map_err(Diagnostics::from)?;
+            scene.finish(ctx.default_name)
+        })
     }
 }
 
 /// Reads X3D XML `text` into `scene`, its nodes attaching to the scene's current node.
 pub(crate) fn feed(
     scene: &mut Scene,
-    text: std::rc::Rc<String>,
+    text: std::sync::Arc<String>,
     base_dir: Option<&std::path::Path>,
     inline_stack: &mut Vec<std::path::PathBuf>,
 ) -> Result<(), Diagnostic> {
