@@ -56,10 +56,11 @@ pub(crate) enum Read {
 }
 
 impl Read {
+    /// The memory it holds (what was reserved, not only what was filled).
     fn bytes(&self) -> usize {
         match self {
-            Read::Ints(Ok(v)) => v.len() * 4,
-            Read::Floats(Ok(v)) => v.len() * 4,
+            Read::Ints(Ok(v)) => v.capacity() * 4,
+            Read::Floats(Ok(v)) => v.capacity() * 4,
             _ => 0,
         }
     }
@@ -245,9 +246,15 @@ fn next_list<'a>(
                 let rest = &b[s + 1..];
                 let k = memchr::memchr3(b']', b'"', b'#', rest)?;
                 *from = s + 1 + k + 1;
+                if let Some(inner) = memchr::memrchr(b'[', &rest[..k]) {
+                    // A list inside this one (`children [ Shape { … point [` …): go on
+                    // from the innermost `[`, which ends at the same place.
+                    *from = s + 1 + inner;
+                    continue;
+                }
                 if rest[k] == b']'
                     && k + 2 >= FROM_BYTES
-                    && memchr::memchr2(b'[', b'{', &rest[..k]).is_none()
+                    && memchr::memchr(b'{', &rest[..k]).is_none()
                 {
                     return Some((name_before(b, s), s, s + k + 2));
                 }
@@ -265,8 +272,13 @@ fn next_list<'a>(
                 let s = q + 1;
                 let len = memchr::memchr(quote, &b[s..])?;
                 *from = s + len + 1;
-                // A value with a reference is decoded into a copy, not read from the file.
-                if len >= FROM_BYTES && memchr::memchr2(b'&', b'<', &b[s..s + len]).is_none() {
+                // A value with a reference or a tab or line break is decoded into a copy
+                // (attribute-value normalisation), not read from the file.
+                let v = &b[s..s + len];
+                if len >= FROM_BYTES
+                    && memchr::memchr3(b'&', b'<', b'\t', v).is_none()
+                    && memchr::memchr2(b'\n', b'\r', v).is_none()
+                {
                     return Some((name_before(b, eq), s, s + len));
                 }
             }
@@ -379,7 +391,9 @@ mod tests {
         let long = "1 2 3 ".repeat(FROM_BYTES / 4);
         // Classic: brackets included; a list with a comment or a nested bracket is left
         // to the parser; short lists are skipped.
-        let classic = format!("a [ 1 ] point [{long}] b [ # c\n {long}] coordIndex\n[{long}]");
+        let classic = format!(
+            "a [ 1 ] point [{long}] b [ # c\n {long}] children [ S {{ c C {{ vector [{long}] }} }} ] coordIndex\n[{long}]"
+        );
         let mut from = 0;
         let mut found = Vec::new();
         while let Some((name, s, e)) = next_list(classic.as_bytes(), Syntax::Classic, &mut from) {
@@ -388,18 +402,19 @@ mod tests {
         let want = format!("[{long}]");
         assert_eq!(
             found.len(),
-            2,
+            3,
             "{:?}",
             found.iter().map(|f| &f.0).collect::<Vec<_>>()
         );
         assert_eq!((found[0].0.as_str(), found[0].1), ("point", want.as_str()));
+        assert_eq!((found[1].0.as_str(), found[1].1), ("vector", want.as_str()));
         assert_eq!(
-            (found[1].0.as_str(), found[1].1),
+            (found[2].0.as_str(), found[2].1),
             ("coordIndex", want.as_str())
         );
         // XML: the value without its quotes; one with a reference is left to the parser.
         let xml = format!(
-            "<Coordinate point = '{long}'/><IndexedFaceSet coordIndex=\"{long}&#32;\" index=\"{long}\"/>"
+            "<Coordinate point = '{long}'/><IndexedFaceSet coordIndex=\"{long}&#32;\" normalIndex=\"{long}\n{long}\" index=\"{long}\"/>"
         );
         let mut from = 0;
         let mut found = Vec::new();

@@ -1528,6 +1528,8 @@ impl Scene {
         while !self.stack.is_empty() {
             self.end();
         }
+        // Nothing more to read: the worker reading ahead stops.
+        self.prefetch = None;
         if self.failed() {
             let mut all = self.errors;
             all.extend(self.warnings);
