@@ -386,6 +386,16 @@ mod tests {
         assert_eq!(taken, fields.len() - 2);
     }
 
+    /// Every list [`next_list`] finds: (field name, the list's text).
+    fn all_lists(text: &str, syntax: Syntax) -> Vec<(String, &str)> {
+        let mut from = 0;
+        let mut found = Vec::new();
+        while let Some((name, s, e)) = next_list(text.as_bytes(), syntax, &mut from) {
+            found.push((String::from_utf8_lossy(name).into_owned(), &text[s..e]));
+        }
+        found
+    }
+
     #[test]
     fn lists_are_found_where_the_parsers_end_them() {
         let long = "1 2 3 ".repeat(FROM_BYTES / 4);
@@ -394,11 +404,7 @@ mod tests {
         let classic = format!(
             "a [ 1 ] point [{long}] b [ # c\n {long}] children [ S {{ c C {{ vector [{long}] }} }} ] coordIndex\n[{long}]"
         );
-        let mut from = 0;
-        let mut found = Vec::new();
-        while let Some((name, s, e)) = next_list(classic.as_bytes(), Syntax::Classic, &mut from) {
-            found.push((String::from_utf8_lossy(name).into_owned(), &classic[s..e]));
-        }
+        let found = all_lists(&classic, Syntax::Classic);
         let want = format!("[{long}]");
         assert_eq!(
             found.len(),
@@ -416,11 +422,7 @@ mod tests {
         let xml = format!(
             "<Coordinate point = '{long}'/><IndexedFaceSet coordIndex=\"{long}&#32;\" normalIndex=\"{long}\n{long}\" index=\"{long}\"/>"
         );
-        let mut from = 0;
-        let mut found = Vec::new();
-        while let Some((name, s, e)) = next_list(xml.as_bytes(), Syntax::Xml, &mut from) {
-            found.push((String::from_utf8_lossy(name).into_owned(), &xml[s..e]));
-        }
+        let found = all_lists(&xml, Syntax::Xml);
         assert_eq!(found.len(), 2);
         assert_eq!((found[0].0.as_str(), found[0].1), ("point", long.as_str()));
         assert_eq!((found[1].0.as_str(), found[1].1), ("index", long.as_str()));

@@ -743,11 +743,7 @@ impl Scene {
 
     fn floats(&mut self, frame: &Frame, name: &str) -> Option<Vec<f32>> {
         let (text, span) = frame.fields.get(name)?;
-        let read = match (&self.prefetch, text) {
-            (Some(p), FieldText::Shared(t, a, b)) => p.take(t, *a, *b, prefetch::Kind::Floats),
-            _ => None,
-        };
-        let read = match read {
+        let read = match self.read_ahead(text, prefetch::Kind::Floats) {
             Some(prefetch::Read::Floats(r)) => r,
             _ => values::floats(text, self.limits.max_field_values),
         };
@@ -762,11 +758,7 @@ impl Scene {
 
     fn ints(&mut self, frame: &Frame, name: &str) -> Option<Vec<i32>> {
         let (text, span) = frame.fields.get(name)?;
-        let read = match (&self.prefetch, text) {
-            (Some(p), FieldText::Shared(t, a, b)) => p.take(t, *a, *b, prefetch::Kind::Ints),
-            _ => None,
-        };
-        let read = match read {
+        let read = match self.read_ahead(text, prefetch::Kind::Ints) {
             Some(prefetch::Read::Ints(r)) => r,
             _ => values::ints(text, self.limits.max_field_values),
         };
@@ -776,6 +768,14 @@ impl Scene {
                 self.value_error(*span, &frame.type_name, name, e);
                 None
             }
+        }
+    }
+
+    /// What the worker reading ahead read of this field, if it did.
+    fn read_ahead(&self, text: &FieldText, kind: prefetch::Kind) -> Option<prefetch::Read> {
+        match (&self.prefetch, text) {
+            (Some(p), FieldText::Shared(t, a, b)) => p.take(t, *a, *b, kind),
+            _ => None,
         }
     }
 
