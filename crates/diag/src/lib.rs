@@ -367,7 +367,7 @@ impl Capped {
 }
 
 /// Diagnostics each kept once per place: a second one with the same place and message
-/// (an action compiled as part of another reports its warnings again) is dropped.
+/// (several actions of a script can warn about the same place) is dropped.
 /// Messages are hashed with a fast keyed hash (foldhash, seeded per process) and compared
 /// on a hash match, so a file with many warnings at one place stays linear.
 #[derive(Debug, Default)]
@@ -388,14 +388,6 @@ impl Unique {
             kept.push(self.kept.len());
             self.kept.push(d);
         }
-    }
-
-    pub fn len(&self) -> usize {
-        self.kept.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.kept.is_empty()
     }
 
     /// The kept diagnostics, in the order they were first pushed.
