@@ -695,12 +695,13 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                     straight.push(ratio);
                     if std::env::var_os("REALISER_ALL").is_some() && (ratio - 1.0).abs() > 0.2 {
                         eprintln!(
-                            "  straight {ratio:.2}: {} {:.2} {:?} chord {:.1} cm ({} together)",
+                            "  straight {ratio:.2}: {} {:.2} {:?} chord {:.1} cm ({} together) line {}",
                             s.file.file_name().unwrap().to_string_lossy(),
                             p.start,
                             p.hand,
                             want.length() * 100.0,
                             together.len(),
+                            p.span.line,
                         );
                     }
                 }
@@ -823,8 +824,11 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // (93.2 % since a repetition's return within a longer movement keeps that movement
     // going, and a hand that touched the other one no longer rides along with the other
     // hand's own movement: 92.2 % before, with parallel moves measured one by one.)
+    // (94.5 % since a location held near the body leaves room for the movements made
+    // there: VERKIEZING's hands, close to the shoulders, moved in and out by 5 mm of
+    // 6.5 cm.)
     assert!(
-        s20 >= 0.93,
+        s20 >= 0.944,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );

@@ -3008,6 +3008,67 @@ impl<'a> Resolver<'a> {
         d
     }
 
+    /// Where the written movements that follow a location reached at `t1` take the wrist
+    /// (placed at `wrist` there): placements `(side, wrist, time)` for
+    /// [`Self::clear_distance`], a few along each straight or circular movement of the
+    /// hand up to its next location, added to `out`.  Returns how far those movements
+    /// reach from the location at most (what moving the location out for them may cost).
+    /// (A location held close to the body with a movement toward it left no room for the
+    /// movement: VERKIEZING's hands, close to the shoulders, moved in and out by 5 mm of
+    /// the 6.5 cm written, and a signer moves the hands out to make it.)
+    fn movement_probes(
+        &self,
+        goals: &[GoalEvent<'_>],
+        side: BodySide,
+        t1: f32,
+        wrist: Vec3,
+        world: &[Affine3A],
+        out: &mut Vec<(BodySide, Vec3, f32)>,
+    ) -> f32 {
+        let arm = self.body.measures.arm_length;
+        let places_hand = |g: &GoalEvent| match &g.action.kind {
+            ActionKind::Reach(r) => r.hand == side,
+            ActionKind::Constellation(c) => {
+                c.dominant == side || (c.both_move && c.dominant.other() == side)
+            }
+            _ => false,
+        };
+        let next = goals
+            .iter()
+            .filter(|g| g.start >= t1 - 1e-4 && places_hand(g))
+            .map(|g| g.start)
+            .fold(f32::INFINITY, f32::min);
+        let mut moves: Vec<(f32, f32, &Path)> = Vec::new();
+        for g in goals {
+            if let ActionKind::Path(p) = &g.action.kind {
+                if p.hand == side
+                    && g.start >= t1 - 1e-4
+                    && g.start < next - 1e-4
+                    && matches!(p.kind, PathKind::Straight { .. } | PathKind::Circle { .. })
+                {
+                    moves.push((g.start, g.end, &**p));
+                }
+            }
+        }
+        let rot = self.torso_rot(world);
+        let mut extent = 0.0f32;
+        for &(m0, m1, _) in &moves {
+            for k in 1..=4 {
+                let t = m0 + (m1 - m0) * k as f32 * 0.25;
+                let off: Vec3 = moves
+                    .iter()
+                    .filter(|(q0, ..)| *q0 <= t + 1e-6)
+                    .map(|&(q0, q1, q)| {
+                        path::offset(&q.kind, q.phase, q.halt, frac(q0, q1, t), arm)
+                    })
+                    .sum();
+                extent = extent.max(off.length());
+                out.push((side, wrist + rot * off, t));
+            }
+        }
+        extent
+    }
+
     /// A hand site as a pivot for contact: its rig joint and offset.
     /// A hand site as a pivot for contact (`out`: the target's outward direction, world,
     /// in the pose `world`).
@@ -3233,8 +3294,24 @@ impl<'a> Resolver<'a> {
                             let p = spot.point + spot.away * g_m;
                             let mut wrist = p - e;
                             if !two_hands && r.proximity != Proximity::Touch {
-                                wrist += spot.away
-                                    * self.clear_distance(&world1, &[(side, wrist, t1)], spot.away);
+                                // Out of the body, with room for the movements made there.
+                                let mut probes = vec![(side, wrist, t1)];
+                                let reach = self.movement_probes(
+                                    goals,
+                                    side,
+                                    t1,
+                                    wrist,
+                                    &world1,
+                                    &mut probes,
+                                );
+                                let own = self.clear_distance(&world1, &probes[..1], spot.away);
+                                let room = if probes.len() > 1 {
+                                    self.clear_distance(&world1, &probes, spot.away)
+                                        .min(own + reach)
+                                } else {
+                                    own
+                                };
+                                wrist += spot.away * room.max(own);
                             }
                             let anchor_joint = spot.joint;
                             // Reach check.
@@ -3283,7 +3360,7 @@ impl<'a> Resolver<'a> {
                         }
                     }
                 }
-                ActionKind::Constellation(c) => self.constellation(c, t0, t1, span),
+                ActionKind::Constellation(c) => self.constellation(goals, c, t0, t1, span),
                 ActionKind::Path(p) => {
                     let ctx = &mut self.hands[p.hand.index()];
                     // Straight and circular paths move the wrist channel (and are checked
@@ -3322,7 +3399,14 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    fn constellation(&mut self, c: &Constellation, t0: f32, t1: f32, span: Span) {
+    fn constellation(
+        &mut self,
+        goals: &[GoalEvent<'_>],
+        c: &Constellation,
+        t0: f32,
+        t1: f32,
+        span: Span,
+    ) {
         let body = self.body;
         let arm = body.measures.arm_length;
         let dom = c.dominant;
@@ -3384,7 +3468,24 @@ impl<'a> Resolver<'a> {
             // The pair is held in front of the body: move it out of the body if a hand would
             // be inside.
             let away = placed_away.unwrap_or(rot * Vec3::Z);
-            let shift = self.clear_distance(&world1, &[(dom, wd, t1), (other, wo, t1)], away);
+            let mut probes = vec![(dom, wd, t1), (other, wo, t1)];
+            let own = self.clear_distance(&world1, &probes, away);
+            // With room for the movements made there (see `movement_probes`), unless the
+            // pair touches a body part.
+            let reach = if placed_spot.is_some_and(|(_, p)| p == Proximity::Touch) {
+                0.0
+            } else {
+                let a = self.movement_probes(goals, dom, t1, wd, &world1, &mut probes);
+                let b = self.movement_probes(goals, other, t1, wo, &world1, &mut probes);
+                a.max(b)
+            };
+            let shift = if probes.len() > 2 {
+                self.clear_distance(&world1, &probes, away)
+                    .min(own + reach)
+                    .max(own)
+            } else {
+                own
+            };
             let (mut wd, mut wo) = (wd + away * shift, wo + away * shift);
             let po = so.first().map(|s| self.pivot_of(other, s, away, &world1));
             let pd = sd.first().map(|s| self.pivot_of(dom, s, away, &world1));
