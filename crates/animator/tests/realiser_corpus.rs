@@ -818,9 +818,9 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     }
     assert!(straight.len() > 500 && circle.len() > 100);
     // Today's figures as the floor (the issue asks for every movement within its
-    // tolerance; the rest are moves the body or a joint limit cut short, and 2 of 175
-    // lr-symmetric signs whose second hand is written with its own handshape or
-    // orientation: KOPTELEFOON, BEZOEKEN).
+    // tolerance; the rest are moves the body or a joint limit cut short or a turn of the
+    // hand lengthened at the wrist, and 1 of 175 lr-symmetric signs, KOPTELEFOON, whose
+    // hands part on the way back to rest: docs/sigml.md).
     // (93.2 % since a repetition's return within a longer movement keeps that movement
     // going, and a hand that touched the other one no longer rides along with the other
     // hand's own movement: 92.2 % before, with parallel moves measured one by one.)
