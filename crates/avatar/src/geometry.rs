@@ -128,6 +128,8 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
     let mut start = 0usize;
     let mut first = 0usize;
     let mut face_no = 0u32;
+    // (Checked once for the whole list, not at every corner, when every one is finite.)
+    let all_finite = fs.coords.iter().all(|c| c.is_finite());
     let end_face = |corners: &mut Vec<u32>,
                     faces: &mut Vec<(u32, u32, u32, u32)>,
                     issues: &mut FaceSetIssues,
@@ -171,7 +173,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         let iu = i as usize;
         if iu >= n_coords {
             out_of_range = true;
-        } else if !fs.coords[iu].is_finite() {
+        } else if !all_finite && !fs.coords[iu].is_finite() {
             non_finite = true;
         } else {
             corners.push(iu as u32);
@@ -388,6 +390,8 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
         }
         let mut vert = vec![u32::MAX; corners.len()];
+        // Coordinates whose faces all share one vertex (found with `one_normal`).
+        let mut single = vec![false; n_coords];
         for coord in 0..n_coords {
             let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
             if let Some(n) = one_normal(&adj[r0..r1], &face_normals, cos_crease - 1e-6, cos_half) {
@@ -397,6 +401,7 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 out.normals.push(n);
                 out.source_index.push(coord as u32);
                 vert[r0..r1].fill((out.positions.len() - 1) as u32);
+                single[coord] = true;
                 continue;
             }
             let first_vertex = out.positions.len();
@@ -430,7 +435,11 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             for (k, &c) in t.iter().enumerate() {
                 let coord = corners[c as usize] as usize;
                 let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
-                let slot = (r0..r1).find(|&sl| adj[sl] == fi).unwrap_or(r0);
+                let slot = if single[coord] {
+                    r0
+                } else {
+                    (r0..r1).find(|&sl| adj[sl] == fi).unwrap_or(r0)
+                };
                 tri[k] = vert[slot];
             }
             out.triangles.push(tri);
@@ -577,8 +586,12 @@ pub fn box_texture_coordinates(positions: &[Vec3]) -> Vec<[f32; 2]> {
 /// Newell's polygon normal (length = twice the area); robust for concave polygons.
 fn newell(pts: &[Vec3]) -> Vec3 {
     let mut n = Vec3::ZERO;
-    for i in 0..pts.len() {
-        let (a, b) = (pts[i], pts[(i + 1) % pts.len()]);
+    if pts.is_empty() {
+        return n;
+    }
+    // Each edge (a, b) in order, the last one closing the polygon.
+    let next = pts.iter().skip(1).chain(std::iter::once(&pts[0]));
+    for (&a, &b) in pts.iter().zip(next) {
         n.x += (a.y - b.y) * (a.z + b.z);
         n.y += (a.z - b.z) * (a.x + b.x);
         n.z += (a.x - b.x) * (a.y + b.y);
