@@ -16,7 +16,7 @@ use std::process::ExitCode;
     name = "gebaar",
     version,
     about = "Gebaar: a generic signing-avatar animator (sign-language notation in, H-Anim animation out)",
-    long_about = "Gebaar turns sign-language notation (SignSTEP) into animation of an H-Anim humanoid.\n\n\
+    long_about = "Gebaar turns sign-language notation (SignSTEP joint scripts, gestural and HamNoSys SiGML, HamNoSys text, glossed sentences) into animation of any H-Anim humanoid (VRML97, X3D, glTF/VRM avatars, or the embedded signer).\n\n\
         Diagnostics are printed as FILE:LINE:COL: error|warning: message, followed by the source line.\n\
         Exit status: 0 success, 1 the input has errors (or cannot be read), 2 bad command line."
 )]
