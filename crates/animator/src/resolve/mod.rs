@@ -172,6 +172,11 @@ const FLIP_MISS: f32 = 0.05;
 /// An arm joint that turns more than this between two samples may get a sample halfway
 /// (when the keys interpolated there put the hand in the body).
 const HALFWAY_TURN: f32 = 0.5 * DEG;
+/// A way between two touches bulges clear of the body when the hand would be this deep in
+/// it halfway.
+const DEEP_WAY: f32 = 0.02;
+/// Touches nearer each other than this are at one place (no way between them to bulge).
+const SAME_PLACE: f32 = 0.03;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// A free hand's wrist goal pushed out of the body by more than this (metres) has a way
@@ -304,6 +309,8 @@ struct LocSeg {
     halt: bool,
     /// Whether the way may bulge forward farther to pass clear of the body (no arc written).
     may_bulge: bool,
+    /// No arc written for the way.
+    arc_free: bool,
     touch: bool,
     /// The hand part in contact (rig joint index or `None` for the wrist, offset from that
     /// joint's neutral centre): a hand that would be inside the body turns about it.
@@ -2910,6 +2917,7 @@ impl<'a> Resolver<'a> {
             bulge,
             halt,
             may_bulge: arc.is_none() && !touch && matches!(mode, Mode::Cartesian),
+            arc_free: arc.is_none(),
             touch,
             pivot,
             leave,
@@ -2928,11 +2936,51 @@ impl<'a> Resolver<'a> {
         for side in [BodySide::Right, BodySide::Left] {
             for i in 0..self.hc(side).loc.len() {
                 let s = &self.hc(side).loc[i];
-                if !s.may_bulge || s.t1 - s.t0 < 1e-3 {
+                // A way from one touch to another on the body (ZAT: the chest to under the
+                // chin) bulges too where its middle is deep in the body (not one to or
+                // from the other arm or hand, which moves too).
+                let o = self.hc(side.other());
+                let on_other = |j: usize| {
+                    [
+                        o.hand.chain.shoulder,
+                        o.hand.chain.elbow,
+                        o.hand.chain.wrist,
+                    ]
+                    .contains(&j)
+                        || o.rig.joints.iter().any(|&(r, _)| r == j)
+                };
+                let between_touches = s.touch
+                    && i > 0
+                    && self.hc(side).loc[i - 1].touch
+                    && s.arc_free
+                    && matches!(s.mode, Mode::Cartesian)
+                    && !on_other(s.to.joint)
+                    && !on_other(self.hc(side).loc[i - 1].to.joint);
+                if !(s.may_bulge || between_touches) || s.t1 - s.t0 < 1e-3 {
                     continue;
                 }
                 let (t0, t1, halt) = (s.t0, s.t1, s.halt);
                 let base = s.bulge.map_or(0.0, |b| b.1);
+                if between_touches && !s.may_bulge {
+                    // (Not where the hand stays at one place and changes its shape or
+                    // orientation there: RIJK's thumbnail on the shoulder.)
+                    let prev_t1 = self.hc(side).loc[i - 1].t1;
+                    if let (Some(a), Some(b)) = (
+                        self.touch_target(side, prev_t1),
+                        self.touch_target(side, t1),
+                    ) {
+                        if (a - b).length() < SAME_PLACE {
+                            continue;
+                        }
+                    }
+                    let t = (t0 + t1) * 0.5;
+                    let world = self.world_for(side, t);
+                    let fwd = self.torso_rot(&world) * Vec3::Z;
+                    let p = self.wrist_at(side, t, &world);
+                    if self.clear_distance(&world, &[(side, p, t)], fwd) < DEEP_WAY {
+                        continue;
+                    }
+                }
                 let mut need = base;
                 // At most half the way's length (a half circle): a short way between two
                 // places the hand is pushed out of the body at as it is solved (a
@@ -2962,10 +3010,43 @@ impl<'a> Resolver<'a> {
                     if std::env::var_os("GEBAAR_BULGE").is_some() {
                         eprintln!("BULGE {base:.3} -> {need:.3} at {t0:.2}");
                     }
+                    // (Between touches: kept where no part of the way goes deeper for it,
+                    // judged at tenths.)
+                    let depths = |r: &Self| -> Vec<f32> {
+                        (1..10)
+                            .map(|k| {
+                                let t = t0 + (t1 - t0) * k as f32 * 0.1;
+                                let world = r.world_for(side, t);
+                                let fwd = r.torso_rot(&world) * Vec3::Z;
+                                let p = r.wrist_at(side, t, &world);
+                                r.clear_distance(&world, &[(side, p, t)], fwd)
+                            })
+                            .collect()
+                    };
+                    let before =
+                        (between_touches && !self.hc(side).loc[i].may_bulge).then(|| depths(self));
+                    let old = self.hands[side.index()].loc[i].bulge;
                     self.hands[side.index()].loc[i].bulge = Some((hanim::Vec3::Z, need));
+                    if let Some(before) = before {
+                        let after = depths(self);
+                        if after.iter().zip(&before).any(|(a, b)| *a > b + 1e-3) {
+                            self.hands[side.index()].loc[i].bulge = old;
+                        }
+                    }
                 }
             }
         }
+    }
+
+    /// Where the touch `side` makes at `t` touches (the contact's target in the neutral
+    /// pose), if it makes one then.
+    fn touch_target(&self, side: BodySide, t: f32) -> Option<Vec3> {
+        let c = self
+            .report
+            .contacts
+            .iter()
+            .find(|c| c.hand == side && (c.time - t).abs() < 1e-4)?;
+        Some(c.target_at(self.body, &self.neutral_world))
     }
 
     /// How far hands (each `(side, wrist, time)`, with its orientation and shape then)
@@ -3184,6 +3265,7 @@ impl<'a> Resolver<'a> {
                                 bulge: None,
                                 halt: false,
                                 may_bulge: false,
+                                arc_free: true,
                                 touch: false,
                                 pivot: None,
                                 leave: None,
