@@ -137,9 +137,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (20; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (15; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 22;
+const TODAY_JUMPY: usize = 17;
 
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -363,7 +363,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 20 signs have an elbow jump (our target 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
+#[ignore = "open: 15 signs have an elbow jump (our target 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

@@ -177,6 +177,12 @@ const HALFWAY_TURN: f32 = 0.5 * DEG;
 const DEEP_WAY: f32 = 0.02;
 /// Touches nearer each other than this are at one place (no way between them to bulge).
 const SAME_PLACE: f32 = 0.03;
+/// How fast an elbow may move (metres a second): 8 cm a frame at 30 fps.
+const ELBOW_RATE: f32 = 2.4;
+/// Swivels tried for an elbow that would move faster (a full turn in this many steps).
+const ELBOW_SCAN: usize = 72;
+/// How much farther from its goal the wrist may be at a swivel tried for the elbow's rate.
+const ELBOW_MISS: f32 = 0.01;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// A free hand's wrist goal pushed out of the body by more than this (metres) has a way
@@ -2373,6 +2379,49 @@ impl<'a> Resolver<'a> {
                 }
             }
         }
+        // The swivel's rate does not bound the elbow's where the wrist passes near the
+        // shoulder: the swivel turns about the line from the shoulder to the wrist, which
+        // then turns fast (SLAGER's fist, brought down from beside the ear, swung the
+        // elbow 18 cm in one frame at 18° of swivel).  An elbow that would move faster
+        // than ELBOW_RATE from the previous sample's takes, of the swivels no worse for
+        // the body and the wrist, the nearest to the one chosen whose elbow keeps to the
+        // rate, else the one whose elbow moves least.
+        if let (Some(last), Some(m), false) =
+            (ctx.last_arm.get(), cont.max_step, touch && !cont.approach)
+        {
+            let was = ik::arm_points(&ctx.arm, frame, centres, &last, ctx.clavicle_free).elbow_pos;
+            let limit = ELBOW_RATE * m / SWIVEL_RATE;
+            let step = (best.elbow_pos - was).length();
+            if step > limit {
+                let (d0, f0) = (hand_depth(&best).0.max(allowance), forearm_in(&best));
+                let mut within: Option<(f32, f32, ArmPose)> = None;
+                let mut least: Option<(f32, f32, ArmPose)> = None;
+                for k in 1..ELBOW_SCAN {
+                    let off = (k as f32 / ELBOW_SCAN as f32 - 0.5) * std::f32::consts::TAU;
+                    let sw = best_sw + off;
+                    let ap = solve_with(goal, rot, sw);
+                    if ap.miss > best.miss + ELBOW_MISS
+                        || hand_depth(&ap).0 > d0 + 1e-4
+                        || forearm_in(&ap) > f0 + 1e-4
+                    {
+                        continue;
+                    }
+                    let e = (ap.elbow_pos - was).length();
+                    if e <= limit {
+                        if within.as_ref().is_none_or(|w| off.abs() < w.0) {
+                            within = Some((off.abs(), sw, ap));
+                        }
+                    } else if least.as_ref().is_none_or(|l| e < l.0) {
+                        least = Some((e, sw, ap));
+                    }
+                }
+                match (within, least) {
+                    (Some((_, sw, ap)), _) => (best, best_sw) = (ap, sw),
+                    (None, Some((e, sw, ap))) if e < step - 0.01 => (best, best_sw) = (ap, sw),
+                    _ => {}
+                }
+            }
+        }
         // A sample between two others keeps to the swivels reachable from both.  (Keeping
         // to them only where that puts the hand no deeper in the body was tried: NADEEL's
         // elbow jumped again, and BROODTROMMEL's fingers stayed 2 cm in the chest.)
@@ -4223,7 +4272,13 @@ pub(crate) fn resolve(
                             .any(|s| s.touch && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
                     })
                 };
-                if !(turned && (inside(0.5) || (approach() && (inside(0.25) || inside(0.75))))) {
+                // So across a hold between two parts (NADEEL's ring finger, 0.8 mm in the
+                // chest at three quarters of the 0.12 s between one part's end and the
+                // next one's start, out of it halfway).
+                let long = tb - ta > 3.0 / RATE;
+                if !(turned
+                    && (inside(0.5) || ((long || approach()) && (inside(0.25) || inside(0.75)))))
+                {
                     continue;
                 }
                 let saved = r.save_state();
