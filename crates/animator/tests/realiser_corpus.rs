@@ -819,8 +819,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     assert!(straight.len() > 500 && circle.len() > 100);
     // Today's figures as the floor (the issue asks for every movement within its
     // tolerance; the rest are moves the body or a joint limit cut short or a turn of the
-    // hand lengthened at the wrist, and 1 of 175 lr-symmetric signs, KOPTELEFOON, whose
-    // hands part on the way back to rest: docs/sigml.md).
+    // hand lengthened at the wrist: docs/sigml.md).
     // (93.2 % since a repetition's return within a longer movement keeps that movement
     // going, and a hand that touched the other one no longer rides along with the other
     // hand's own movement: 92.2 % before, with parallel moves measured one by one.)
@@ -838,8 +837,10 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     assert!(c25 >= 0.91, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the issue's target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
+    // Every lr-symmetric sign mirrored (the issue's target; KOPTELEFOON was the last one
+    // out, until both hands' returns to rest were planned from one sample).
     assert!(
-        mirror.len() > 100 && mirrored as f32 >= 0.97 * mirror.len() as f32,
+        mirror.len() > 100 && mirrored == mirror.len(),
         "{} of {} lr-symmetric signs mirrored within 1 cm",
         mirrored,
         mirror.len()

@@ -2775,6 +2775,20 @@ impl<'a> Resolver<'a> {
     }
 
     /// The arm rotations at `t` as currently resolved.
+    /// Both hands' arm rotations at `t` as currently resolved (one sample), by side index.
+    fn arms_locals_at(&self, t: f32) -> [[Quat; 4]; 2] {
+        let (pose, _, _) = self.sample(t);
+        self.hands.each_ref().map(|h| {
+            let a = &h.arm;
+            [
+                a.clavicle.map_or(Quat::IDENTITY, |c| pose.rotations[c]),
+                pose.rotations[a.shoulder],
+                pose.rotations[a.elbow],
+                pose.rotations[a.wrist],
+            ]
+        })
+    }
+
     fn arm_locals_at(&self, side: BodySide, t: f32) -> [Quat; 4] {
         let (pose, _, _) = self.sample(t);
         let a = &self.hc(side).arm;
@@ -3270,6 +3284,11 @@ impl<'a> Resolver<'a> {
                 .total_cmp(&b.start)
                 .then(depends(a).cmp(&depends(b)))
         });
+        // Both hands' arms where returns to rest begin, sampled once for both hands (the
+        // second hand's sample, taken after the first hand's return was planned, began
+        // from another state: KOPTELEFOON's hands, leaving their touches by the ears
+        // together, went back to rest 1.3 cm from mirror images).
+        let mut rest_from: Vec<(f32, [[Quat; 4]; 2])> = Vec::new();
         for g in order {
             let (t0, t1) = (g.start, g.end);
             let span = g.action.span;
@@ -3278,7 +3297,14 @@ impl<'a> Resolver<'a> {
                     let side = r.hand;
                     match &r.place {
                         Place::Rest => {
-                            let from = self.arm_locals_at(side, t0);
+                            let from = match rest_from.iter().find(|(t, _)| (t - t0).abs() < 1e-4) {
+                                Some((_, both)) => both[side.index()],
+                                None => {
+                                    let both = self.arms_locals_at(t0);
+                                    rest_from.push((t0, both));
+                                    both[side.index()]
+                                }
+                            };
                             let world0 = self.world_for(side, t0);
                             let fw = self.wrist_at(side, t0, &world0);
                             let a = Anchor::at(body, &world0, body.torso_joint, fw);
