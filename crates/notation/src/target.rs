@@ -319,6 +319,10 @@ pub enum PathKind {
         /// An ellipse: its long axis (a unit vector perpendicular to `axis`) and the length
         /// of its short axis relative to the long one.
         ellipse: Option<(Vec3, f32)>,
+        /// Whether `start` is only the default (no start or end written): a realiser may
+        /// then turn the circle about its axis, so that a circle made at a touch passes in
+        /// front of the body instead of through it.
+        start_free: bool,
     },
     /// The wrist oscillates `cycles` times by `amplitude` radians.
     Wrist {

@@ -172,6 +172,9 @@ const FLIP_MISS: f32 = 0.05;
 /// An arm joint that turns more than this between two samples may get a sample halfway
 /// (when the keys interpolated there put the hand in the body).
 const HALFWAY_TURN: f32 = 0.5 * DEG;
+/// A circle at the body is turned to pass in front of it when the body's outward direction
+/// lies this much (its sine) in the circle's plane.
+const CIRCLE_ACROSS: f32 = 0.5;
 /// A way between two touches bulges clear of the body when the hand would be this deep in
 /// it halfway.
 const DEEP_WAY: f32 = 0.02;
@@ -3152,6 +3155,47 @@ impl<'a> Resolver<'a> {
         d
     }
 
+    /// `kind`, a circle whose start was not written made from a touch or a place close
+    /// to the body at `t0`, turned about its axis so that it starts at its point nearest
+    /// the body and passes in front of it; other paths as they are.  (GEDULD's fist,
+    /// touching the chest and circling about an axis to the right from the bottom of its
+    /// circle, went half its way through the chest: flattened to 0.56 of its radius.)
+    fn clear_circle(&self, side: BodySide, kind: &PathKind, t0: f32) -> PathKind {
+        let PathKind::Circle {
+            axis,
+            start_free: true,
+            ..
+        } = kind
+        else {
+            return kind.clone();
+        };
+        let ctx = self.hc(side);
+        // (A repetition's circle starts where a return took the hand back to: the place
+        // of the first.)
+        let mut at = governing_loc(&ctx.loc, t0);
+        while let Some(i) = at.filter(|&i| ctx.loc[i].pivot.is_none() && ctx.loc[i].carry) {
+            at = i.checked_sub(1);
+        }
+        let out = at
+            .and_then(|i| ctx.loc[i].pivot)
+            .filter(|p| p.on_body)
+            .map(|p| p.out);
+        let Some(out) = out else {
+            return kind.clone();
+        };
+        // (Not a circle in the plane of the surface: it passes along the body whatever
+        // its start.)
+        let inward = -(out - *axis * out.dot(*axis));
+        if inward.length() < CIRCLE_ACROSS {
+            return kind.clone();
+        }
+        let mut k = kind.clone();
+        if let PathKind::Circle { start, .. } = &mut k {
+            *start = inward.normalize();
+        }
+        k
+    }
+
     /// Where the written movements that follow a location reached at `t1` take the wrist
     /// (placed at `wrist` there): placements `(side, wrist, time)` for
     /// [`Self::clear_distance`], a few along each straight or circular movement of the
@@ -3519,7 +3563,6 @@ impl<'a> Resolver<'a> {
                 }
                 ActionKind::Constellation(c) => self.constellation(goals, c, t0, t1, span),
                 ActionKind::Path(p) => {
-                    let ctx = &mut self.hands[p.hand.index()];
                     // Straight and circular paths move the wrist channel (and are checked
                     // for their size); wrist motions and finger play are oscillations.
                     let checked = match &p.kind {
@@ -3528,10 +3571,12 @@ impl<'a> Resolver<'a> {
                         _ => None,
                     };
                     if let Some((kind, size)) = checked {
+                        let path_kind = self.clear_circle(p.hand, &p.kind, t0);
+                        let ctx = &mut self.hands[p.hand.index()];
                         let seg = PathSeg {
                             t0,
                             t1,
-                            kind: p.kind.clone(),
+                            kind: path_kind,
                             phase: p.phase,
                             halt: p.halt,
                         };
@@ -3549,7 +3594,7 @@ impl<'a> Resolver<'a> {
                             span,
                         });
                     }
-                    ctx.used = true;
+                    self.hands[p.hand.index()].used = true;
                 }
                 _ => {}
             }

@@ -81,6 +81,7 @@ pub fn offset(kind: &PathKind, phase: f32, halt: bool, f: f32, arm: f32) -> Vec3
             start,
             sweep,
             ellipse,
+            ..
         } => {
             let r = radius * arm;
             let th0 = phase * std::f32::consts::TAU;
@@ -150,6 +151,7 @@ mod tests {
             start: Vec3::NEG_Y,
             sweep: std::f32::consts::TAU,
             ellipse: None,
+            start_free: false,
         };
         assert!(offset(&k, 0.0, false, 1.0, 0.6).length() < 1e-5);
         // Half way round the hand is a diameter away.

@@ -903,12 +903,14 @@ fn mirror_kind(k: &PathKind, sym: &Sym) -> PathKind {
             start,
             sweep,
             ellipse,
+            start_free,
         } => PathKind::Circle {
             axis: m(*axis),
             radius: *radius,
             start: m(*start),
             sweep: if flips { -*sweep } else { *sweep },
             ellipse: ellipse.map(|(e, r)| (m(e), r)),
+            start_free: *start_free,
         },
         PathKind::Wrist {
             motion,
@@ -1070,6 +1072,7 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
                 start: s0,
                 sweep,
                 ellipse: el,
+                start_free: start.is_none() && end.is_none(),
             };
             let d = (timing::CIRCLE * (sweep / std::f32::consts::TAU)).max(0.3)
                 * manner_factor(manner)
