@@ -827,14 +827,16 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // there: VERKIEZING's hands, close to the shoulders, moved in and out by 5 mm of
     // 6.5 cm.)
     assert!(
-        s20 >= 0.944,
+        s20 >= 0.945,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );
     // (91.4 % since the torso's way out is the shortest one, not straight out from its
     // axis: a circle made against the chest is flattened there, GEDULD's to 0.66 of its
     // radius, where the hand used to be pushed out sideways across the chest.)
-    assert!(c25 >= 0.91, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    // (95.0 % since a circle made at the body with no start written passes in front of
+    // it instead of through it.)
+    assert!(c25 >= 0.945, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     // Every lr-symmetric sign mirrored (the target; KOPTELEFOON was the last one
