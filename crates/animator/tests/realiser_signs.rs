@@ -1,0 +1,146 @@
+//! Single NGT signs whose realisation was wrong in a way a signer sees, each held to what
+//! the fix made of it (the corpus test holds the figures over all signs; these say which
+//! sign and why).  They need the shared test data and say so when it is missing.
+
+use animator::{LimitTable, Timeline};
+use hanim::{Affine3A, Body, BodySide, Vec3};
+use notation::NotationParser;
+
+mod common;
+
+struct Realised {
+    avatar: avatar::Avatar,
+    body: Body,
+    tl: Timeline,
+}
+
+fn realise(gloss: &str) -> Option<Realised> {
+    let dir = common::testdata(gloss)?;
+    let path = dir.join(format!("notation/sigml/performs_NGT/{gloss}.sigml"));
+    let text = std::fs::read_to_string(&path).expect("the corpus sign");
+    let score = notation::sigml::Sigml
+        .parse(&path.to_string_lossy(), &text)
+        .expect("it parses");
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let tl = common::realise(&score, &avatar.skeleton, &body, &LimitTable::anatomical())
+        .expect("it realises");
+    Some(Realised { avatar, body, tl })
+}
+
+impl Realised {
+    /// A joint's positions at `fps` between `t0` and `t1`, in the torso's frame.
+    fn track(&self, joint: usize, (t0, t1): (f32, f32), fps: f32) -> Vec<Vec3> {
+        let sk = &self.avatar.skeleton;
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        let n = (((t1 - t0) * fps).ceil() as usize).max(1);
+        (0..=n)
+            .map(|k| {
+                let t = t0 + (t1 - t0) * k as f32 / n as f32;
+                self.tl.sample(f64::from(t), &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                let torso = world[self.body.torso_joint];
+                torso
+                    .inverse()
+                    .transform_point3(Vec3::from(world[joint].translation))
+            })
+            .collect()
+    }
+
+    fn wrist(&self, side: BodySide) -> usize {
+        self.body.hand(side).chain.wrist
+    }
+}
+
+/// VERKIEZING's hands, close to the shoulders, move in and out by 6.5 cm four times; the
+/// first move in ran into the chest after 5 mm and the sign showed hands held still.  Room
+/// is now left for the movements made at a place near the body.
+#[test]
+fn verkiezing_moves_in_and_out_as_written() {
+    let Some(r) = realise("VERKIEZING") else {
+        return;
+    };
+    let report = r.tl.goal_report();
+    let straight: Vec<_> = report
+        .paths
+        .iter()
+        .filter(|p| p.kind == "straight")
+        .collect();
+    assert!(straight.len() >= 8, "{} moves", straight.len());
+    for p in straight {
+        let path = r.track(r.wrist(p.hand), (p.start, p.end), 60.0);
+        let moved = (*path.last().unwrap() - path[0]).length();
+        assert!(
+            moved >= 0.8 * p.chord.length(),
+            "{:?} hand at {:.2} s moved {:.1} cm of {:.1}",
+            p.hand,
+            p.start,
+            moved * 100.0,
+            p.chord.length() * 100.0
+        );
+    }
+}
+
+/// PLAS's wrist touches the chest and circles about an axis to the side; started at the
+/// bottom of its circle, half of it went through the chest (0.73 of its radius).  A circle
+/// made at the body with no start written now starts nearest the body and passes in front.
+#[test]
+fn plas_circles_in_front_of_the_chest() {
+    let Some(r) = realise("PLAS") else {
+        return;
+    };
+    let report = r.tl.goal_report();
+    let first = report
+        .paths
+        .iter()
+        .find(|p| p.kind == "circle")
+        .expect("a circle");
+    let path = r.track(r.wrist(first.hand), (first.start, first.end), 60.0);
+    let c = path.iter().copied().sum::<Vec3>() / path.len() as f32;
+    let radius = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
+    assert!(
+        radius >= 0.75 * first.size,
+        "radius {:.1} cm of {:.1}",
+        radius * 100.0,
+        first.size * 100.0
+    );
+}
+
+/// SLAGER's fist comes down from beside the ear to the chest; near the shoulder the
+/// swivel's rate did not bound the elbow, which swung 18 cm in a frame.
+#[test]
+fn slager_elbow_moves_smoothly() {
+    let Some(r) = realise("SLAGER") else {
+        return;
+    };
+    let elbow = r.body.hand(BodySide::Right).chain.elbow;
+    let path = r.track(elbow, (0.0, r.tl.duration() as f32), 30.0);
+    let worst = path
+        .windows(2)
+        .map(|w| (w[1] - w[0]).length())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 0.15,
+        "the elbow moved {:.1} cm in a frame",
+        worst * 100.0
+    );
+}
+
+/// KOPTELEFOON's hands leave their touches by the ears together and go back to rest; the
+/// second hand's return was planned from another state and the paths parted by 1.3 cm.
+#[test]
+fn koptelefoon_hands_mirror_each_other() {
+    let Some(r) = realise("KOPTELEFOON") else {
+        return;
+    };
+    let span = (0.0, r.tl.duration() as f32);
+    let right = r.track(r.wrist(BodySide::Right), span, 60.0);
+    let left = r.track(r.wrist(BodySide::Left), span, 60.0);
+    let worst = right
+        .iter()
+        .zip(&left)
+        .map(|(p, q)| (Vec3::new(-p.x, p.y, p.z) - *q).length())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
+}
