@@ -2777,7 +2777,6 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    /// The arm rotations at `t` as currently resolved.
     /// Both hands' arm rotations at `t` as currently resolved (one sample), by side index.
     fn arms_locals_at(&self, t: f32) -> [[Quat; 4]; 2] {
         let (pose, _, _) = self.sample(t);
@@ -2792,15 +2791,9 @@ impl<'a> Resolver<'a> {
         })
     }
 
+    /// The arm rotations at `t` as currently resolved.
     fn arm_locals_at(&self, side: BodySide, t: f32) -> [Quat; 4] {
-        let (pose, _, _) = self.sample(t);
-        let a = &self.hc(side).arm;
-        [
-            a.clavicle.map_or(Quat::IDENTITY, |c| pose.rotations[c]),
-            pose.rotations[a.shoulder],
-            pose.rotations[a.elbow],
-            pose.rotations[a.wrist],
-        ]
+        self.arms_locals_at(t)[side.index()]
     }
 
     /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
@@ -3027,7 +3020,7 @@ impl<'a> Resolver<'a> {
                 }
                 let (t0, t1, halt) = (s.t0, s.t1, s.halt);
                 let base = s.bulge.map_or(0.0, |b| b.1);
-                if between_touches && !s.may_bulge {
+                if between_touches {
                     // (Not where the hand stays at one place and changes its shape or
                     // orientation there: RIJK's thumbnail on the shoulder.)
                     let prev_t1 = self.hc(side).loc[i - 1].t1;
@@ -3089,8 +3082,7 @@ impl<'a> Resolver<'a> {
                             })
                             .collect()
                     };
-                    let before =
-                        (between_touches && !self.hc(side).loc[i].may_bulge).then(|| depths(self));
+                    let before = between_touches.then(|| depths(self));
                     let old = self.hands[side.index()].loc[i].bulge;
                     self.hands[side.index()].loc[i].bulge = Some((hanim::Vec3::Z, need));
                     if let Some(before) = before {
@@ -3153,6 +3145,30 @@ impl<'a> Resolver<'a> {
             d += worst.max(0.005) + 0.005;
         }
         d
+    }
+
+    /// [`Self::clear_distance`] for `hands`, with room for the written movements each makes
+    /// there ([`Self::movement_probes`]): out farther by at most as far as those movements
+    /// reach.
+    fn clear_with_room(
+        &self,
+        goals: &[GoalEvent<'_>],
+        world: &[Affine3A],
+        hands: &[(BodySide, Vec3, f32)],
+        away: Vec3,
+    ) -> f32 {
+        let own = self.clear_distance(world, hands, away);
+        let mut probes = hands.to_vec();
+        let mut reach = 0.0f32;
+        for &(side, wrist, t) in hands {
+            reach = reach.max(self.movement_probes(goals, side, t, wrist, world, &mut probes));
+        }
+        if probes.len() == hands.len() {
+            return own;
+        }
+        self.clear_distance(world, &probes, away)
+            .min(own + reach)
+            .max(own)
     }
 
     /// `kind`, a circle whose start was not written made from a touch or a place close
@@ -3496,23 +3512,13 @@ impl<'a> Resolver<'a> {
                             let mut wrist = p - e;
                             if !two_hands && r.proximity != Proximity::Touch {
                                 // Out of the body, with room for the movements made there.
-                                let mut probes = vec![(side, wrist, t1)];
-                                let reach = self.movement_probes(
-                                    goals,
-                                    side,
-                                    t1,
-                                    wrist,
-                                    &world1,
-                                    &mut probes,
-                                );
-                                let own = self.clear_distance(&world1, &probes[..1], spot.away);
-                                let room = if probes.len() > 1 {
-                                    self.clear_distance(&world1, &probes, spot.away)
-                                        .min(own + reach)
-                                } else {
-                                    own
-                                };
-                                wrist += spot.away * room.max(own);
+                                wrist += spot.away
+                                    * self.clear_with_room(
+                                        goals,
+                                        &world1,
+                                        &[(side, wrist, t1)],
+                                        spot.away,
+                                    );
                             }
                             let anchor_joint = spot.joint;
                             // Reach check.
@@ -3670,23 +3676,12 @@ impl<'a> Resolver<'a> {
             // The pair is held in front of the body: move it out of the body if a hand would
             // be inside.
             let away = placed_away.unwrap_or(rot * Vec3::Z);
-            let mut probes = vec![(dom, wd, t1), (other, wo, t1)];
-            let own = self.clear_distance(&world1, &probes, away);
-            // With room for the movements made there (see `movement_probes`), unless the
-            // pair touches a body part.
-            let reach = if placed_spot.is_some_and(|(_, p)| p == Proximity::Touch) {
-                0.0
+            // With room for the movements made there, unless the pair touches a body part.
+            let pair = [(dom, wd, t1), (other, wo, t1)];
+            let shift = if placed_spot.is_some_and(|(_, p)| p == Proximity::Touch) {
+                self.clear_distance(&world1, &pair, away)
             } else {
-                let a = self.movement_probes(goals, dom, t1, wd, &world1, &mut probes);
-                let b = self.movement_probes(goals, other, t1, wo, &world1, &mut probes);
-                a.max(b)
-            };
-            let shift = if probes.len() > 2 {
-                self.clear_distance(&world1, &probes, away)
-                    .min(own + reach)
-                    .max(own)
-            } else {
-                own
+                self.clear_with_room(goals, &world1, &pair, away)
             };
             let (mut wd, mut wo) = (wd + away * shift, wo + away * shift);
             let po = so.first().map(|s| self.pivot_of(other, s, away, &world1));
