@@ -648,6 +648,70 @@ fn wrist_path(
         .collect()
 }
 
+/// The written way of a move made by the hand as it is at `t0`, carried along `chord`
+/// (torso axes): how deep the hand's deepest point would go into the body on it
+/// (metres), and how far the wrist's end would be from the shoulder, in arm lengths.
+fn written_way(
+    tl: &Timeline,
+    a: &avatar::Avatar,
+    body: &Body,
+    side: hanim::BodySide,
+    t0: f32,
+    chord: hanim::Vec3,
+) -> (f32, f32) {
+    let sk = &a.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    tl.sample(f64::from(t0), &mut pose);
+    sk.world_transforms(&pose, &mut world);
+    let hand = body.hand(side);
+    let along = world[body.torso_joint].transform_vector3(chord);
+    let points: Vec<hanim::Vec3> = hand
+        .collision_points()
+        .iter()
+        .map(|&(j, p)| body.posed(&world, j, p))
+        .collect();
+    let mut deepest = 0.0f32;
+    for k in 0..=10 {
+        let off = along * (k as f32 / 10.0);
+        for p in &points {
+            deepest = deepest.max(body.penetration(&world, *p + off));
+        }
+    }
+    let wrist = hanim::Vec3::from(world[hand.chain.wrist].translation) + along;
+    let shoulder = hanim::Vec3::from(world[hand.chain.shoulder].translation);
+    (
+        deepest,
+        (wrist - shoulder).length() / body.measures.arm_length,
+    )
+}
+
+/// How far the hand turns (degrees, in the torso's frame) from `t0` to `t1`.
+fn hand_turn(
+    tl: &Timeline,
+    a: &avatar::Avatar,
+    body: &Body,
+    side: hanim::BodySide,
+    t0: f32,
+    t1: f32,
+) -> f32 {
+    let sk = &a.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let mut at = |t: f32| {
+        pose.reset();
+        tl.sample(f64::from(t), &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        let torso = world[body.torso_joint].to_scale_rotation_translation().1;
+        let w = world[body.hand(side).chain.wrist]
+            .to_scale_rotation_translation()
+            .1;
+        (torso.inverse() * w).normalize()
+    };
+    let (q0, q1) = (at(t0), at(t1));
+    q0.angle_between(q1).to_degrees()
+}
+
 /// Movement sizes (straight moves against the chord the notation writes, the moves a hand
 /// makes over the same time added up; circle radii against the documented fractions of
 /// the arm), repetition counts, and mirrored paths of lr-symmetric signs.
@@ -659,6 +723,12 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     let body = avatar::body::body(&a);
     let limits = LimitTable::anatomical();
     let (mut straight, mut circle) = (Vec::new(), Vec::new());
+    // Straight moves outside ±20 %, by what their written way meets: the body (its hand
+    // carried along the chord from where the move starts would go 1 cm or more into it),
+    // the arm's reach (the wrist's end 0.95 of the arm from the shoulder or farther),
+    // another movement of the hand over part of the same time, a turn of the hand over
+    // the move (more than 15°), none of these.
+    let mut missed = [0usize; 5];
     let (mut reps_ok, mut reps_bad) = (0usize, Vec::new());
     let mut mirror = Vec::new();
     for s in &signs {
@@ -693,9 +763,37 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                     let got = (*path.last().unwrap() - path[0]).length();
                     let ratio = got / want.length();
                     straight.push(ratio);
-                    if std::env::var_os("REALISER_ALL").is_some() && (ratio - 1.0).abs() > 0.2 {
+                    if (ratio - 1.0).abs() > 0.2 {
+                        let (depth, reach) = written_way(&tl, &a, &body, p.hand, p.start, want);
+                        let overlap = report
+                            .paths
+                            .iter()
+                            .filter(|q| {
+                                q.hand == p.hand
+                                    && q.start < p.end - 1e-4
+                                    && q.end > p.start + 1e-4
+                                    && !window(q)
+                            })
+                            .count();
+                        let turn = hand_turn(&tl, &a, &body, p.hand, p.start, p.end);
+                        let cause = if depth >= 0.01 {
+                            0
+                        } else if reach >= 0.95 {
+                            1
+                        } else if overlap > 0 {
+                            2
+                        } else if turn > 15.0 {
+                            3
+                        } else {
+                            4
+                        };
+                        missed[cause] += 1;
+                        if std::env::var_os("REALISER_ALL").is_none() {
+                            continue;
+                        }
                         eprintln!(
-                            "  straight {ratio:.2}: {} {:.2} {:?} chord {:.1} cm ({} together) line {}",
+                            "  straight {ratio:.2}: depth {:.1} reach {reach:.2} overlap {overlap} turn {turn:.0} {} {:.2} {:?} chord {:.1} cm ({} together) line {}",
+                            depth * 100.0,
                             s.file.file_name().unwrap().to_string_lossy(),
                             p.start,
                             p.hand,
@@ -804,6 +902,10 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
         mirrored,
         mirror.len()
     );
+    eprintln!(
+        "  straight moves outside ±20 %: {} where the written way goes into the body, {} out of reach, {} under another movement, {} with the hand turning, {} other",
+        missed[0], missed[1], missed[2], missed[3], missed[4]
+    );
     for r in reps_bad.iter().take(5) {
         eprintln!("  {r}");
     }
@@ -826,8 +928,11 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // (94.5 % since a location held near the body leaves room for the movements made
     // there: VERKIEZING's hands, close to the shoulders, moved in and out by 5 mm of
     // 6.5 cm.)
+    // (95.5 % since a touch's corrections are carried over the movements made from it:
+    // ONGEHOORZAAM's fingers, held out of the cheek by a turn about the nail, moved out
+    // and in by 2 cm of 6.5, every move in planned back into the face.)
     assert!(
-        s20 >= 0.945,
+        s20 >= 0.955,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );
@@ -836,7 +941,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // radius, where the hand used to be pushed out sideways across the chest.)
     // (95.0 % since a circle made at the body with no start written passes in front of
     // it instead of through it.)
-    assert!(c25 >= 0.945, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    assert!(c25 >= 0.95, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     // Every lr-symmetric sign mirrored (the target; KOPTELEFOON was the last one

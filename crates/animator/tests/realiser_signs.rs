@@ -144,3 +144,34 @@ fn koptelefoon_hands_mirror_each_other() {
         .fold(0.0f32, f32::max);
     assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
 }
+
+/// ONGEHOORZAAM's fingers, their nail at the cheek, move out and in by 6.5 cm seven times.
+/// The touch held the hand 4.8 cm out of the cheek by a turn about the nail, and that
+/// correction faded over the first move: every move in was planned back into the face,
+/// and the hand moved out by 2 cm of the 6.5 written.  The correction is now carried over
+/// the movements made from the touch.
+#[test]
+fn ongehoorzaam_moves_out_from_the_cheek_as_written() {
+    let Some(r) = realise("ONGEHOORZAAM") else {
+        return;
+    };
+    let report = r.tl.goal_report();
+    let straight: Vec<_> = report
+        .paths
+        .iter()
+        .filter(|p| p.kind == "straight")
+        .collect();
+    assert_eq!(straight.len(), 7, "seven moves");
+    for p in straight {
+        let path = r.track(r.wrist(p.hand), (p.start, p.end), 60.0);
+        let moved = (*path.last().unwrap() - path[0]).length();
+        let want = p.chord.length();
+        assert!(
+            (moved - want).abs() <= 0.2 * want,
+            "the move at {:.2} s moved {:.1} cm of {:.1}",
+            p.start,
+            moved * 100.0,
+            want * 100.0
+        );
+    }
+}

@@ -186,6 +186,12 @@ const ELBOW_RATE: f32 = 2.4;
 const ELBOW_SCAN: usize = 72;
 /// How much farther from its goal the wrist may be at a swivel tried for the elbow's rate.
 const ELBOW_MISS: f32 = 0.01;
+/// The written turn of the hand (radians) over the movements made from a touch within
+/// which the touch's corrections are carried whole (`Resolver::carried_weight`).
+const CARRY_TURN: f32 = 5.0 * DEG;
+/// ... and how far (metres) the movements may take the hand into the body from the
+/// touch, against its outward direction, for them to be carried.
+const CARRY_INTO: f32 = 0.01;
 /// How fast the elbow's swivel may turn (radians a second): 20° a frame at 30 fps.
 const SWIVEL_RATE: f32 = 600.0 * DEG;
 /// A free hand's wrist goal pushed out of the body by more than this (metres) has a way
@@ -868,6 +874,62 @@ impl<'a> Resolver<'a> {
             .sum()
     }
 
+    /// How much of a touch's corrections (location segment `gi`, a touch) the hand keeps
+    /// at `t` after it, when movements are made there (`None` when none are): all of
+    /// them over the movements and the hold after them while the written orientation
+    /// stays as it was at the touch; where the movements turn the hand, faded over the
+    /// first movement (the turn that kept the hand out of the body belongs to the
+    /// orientation it was found for: BLIJ's hands, turning palm up and back as they
+    /// leave the shoulders, no longer mirrored each other with it carried).
+    fn carried_weight(&self, side: BodySide, gi: Option<usize>, t: f32) -> Option<(f32, f32)> {
+        let ctx = self.hc(side);
+        let s = &ctx.loc[gi?];
+        let first = ctx.paths.iter().find(|p| (p.t0 - s.t1).abs() < 1e-4)?;
+        let next = ctx
+            .loc
+            .iter()
+            .map(|l| l.t0)
+            .find(|&t0| t0 > s.t1 + 1e-4)
+            .unwrap_or(f32::INFINITY);
+        let chain = || {
+            ctx.paths
+                .iter()
+                .filter(move |p| p.t0 >= s.t1 - 1e-4 && p.t0 < next - 1e-4)
+        };
+        // Movements into the body from the touch (NIEREN's hand, touching below the
+        // stomach and moving in): the corrections are faded over the first, as the hand
+        // is taken out of the body on its way anyway.
+        let arm = self.body.measures.arm_length;
+        let into = s.pivot.is_some_and(|pv| {
+            chain().any(|p| {
+                let off: Vec3 = chain()
+                    .filter(|q| q.t0 <= p.t1 - 1e-4)
+                    .map(|q| q.offset_at(p.t1, arm))
+                    .sum();
+                off.dot(pv.out) < -CARRY_INTO
+            })
+        });
+        if into {
+            return (t <= first.t1 + 1e-4).then(|| {
+                let w = 1.0 - frac(first.t0, first.t1, t);
+                (w, w)
+            });
+        }
+        let at = self.orient_rel_at(side, s.t1);
+        let still = chain().all(|p| {
+            [(p.t0 + p.t1) * 0.5, p.t1]
+                .iter()
+                .all(|&u| self.orient_rel_at(side, u).angle_between(at) < CARRY_TURN)
+        });
+        if still {
+            Some((1.0, 1.0))
+        } else if t <= first.t1 + 1e-4 {
+            Some((1.0, 1.0 - frac(first.t0, first.t1, t)))
+        } else {
+            Some((1.0, 0.0))
+        }
+    }
+
     /// The arm and finger rotations of a hand at `t` in the body pose `world` (which has
     /// the other hand already placed when this hand depends on it).
     fn solve_hand(
@@ -1328,23 +1390,23 @@ impl<'a> Resolver<'a> {
             }
         }
         // A movement made from a touch starts where and as the touch held the hand (its
-        // contact's corrections, a turn about the touching part), the difference fading
-        // over the movement: planned from where the touch was planned, HEER's hand, held
-        // beside the shoulder by a turn about its fingertip, was sent into the shoulder
-        // and pushed out 21 cm above it, then below it, as the movement began.
+        // contact's corrections, a turn about the touching part): planned from where the
+        // touch was planned, HEER's hand, held beside the shoulder by a turn about its
+        // fingertip, was sent into the shoulder and pushed out 21 cm above it, then below
+        // it, as the movement began.
+        // The corrections are carried whole, not faded, over all the movements made there
+        // and the hold after them, up to the hand's next location (which starts from where
+        // they held the hand, as a leaving touch does), so that the hand moves as written
+        // from where it touched (`Self::carried_weight` says how much).  (Faded over the
+        // first movement, they were lost to the movements after it: ONGEHOORZAAM's
+        // fingers, held 4.8 cm out of the cheek by a turn about the nail, moved out and in
+        // by 2 cm of the 6.5 written, every move in planned back into the face.)
+        let (planned, planned_rot) = (target, hand_rot);
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.contact_held.get()) {
             if s.touch && t > s.t1 && (th - s.t1).abs() <= 0.05 {
-                if let Some(p) = ctx
-                    .paths
-                    .iter()
-                    .find(|p| (p.t0 - s.t1).abs() < 1e-4 && t <= p.t1 + 1e-4)
-                {
-                    held_from(
-                        &mut target,
-                        &mut hand_rot,
-                        (off, turn),
-                        1.0 - frac(p.t0, p.t1, t),
-                    );
+                if let Some((w_off, w_turn)) = self.carried_weight(side, gi, t) {
+                    held_from(&mut target, &mut hand_rot, (off, Quat::IDENTITY), w_off);
+                    held_from(&mut target, &mut hand_rot, (Vec3::ZERO, turn), w_turn);
                 }
             }
         }
@@ -1427,6 +1489,12 @@ impl<'a> Resolver<'a> {
             }
         };
         if let Some(s) = seg.filter(|s| s.touch) {
+            // (Against the place and turn planned, before any carried correction.)
+            let (target, hand_rot) = if t > s.t1 {
+                (planned, planned_rot)
+            } else {
+                (target, hand_rot)
+            };
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             let held = Some((t, ap.wrist_pos - target, turn));
             ctx.held.set(held);
@@ -4308,9 +4376,11 @@ pub(crate) fn resolve(
                 pending[0] = (a, b, pt, t, sw_was, sw_now, (0, nf));
                 held = 1;
             }
+            let pt_span = t - pt;
             while held > 0 {
                 held -= 1;
                 let (a, b, ta, tb, swa, swb, (fa, fb)) = pending[held];
+                let split = tb - ta < pt_span - 1e-6;
                 // (Or the fingers change shape or play between the two: a finger closing
                 // beside the head sweeps through it between two samples it is out of at,
                 // DRAMA's ring finger 1.7 mm in the ear as the flat hand closes leaving it.)
@@ -4341,7 +4411,10 @@ pub(crate) fn resolve(
                 // So across a hold between two parts (NADEEL's ring finger, 0.8 mm in the
                 // chest at three quarters of the 0.12 s between one part's end and the
                 // next one's start, out of it halfway).
-                let long = tb - ta > 3.0 / RATE;
+                // And between the samples a dip split found: the dip may lie off the new
+                // halves' middles (LAND's little finger base, 1.2 mm in the shoulder a
+                // third of the way between a halfway sample and the next, leaving a touch).
+                let long = tb - ta > 3.0 / RATE || split;
                 if !(turned
                     && (inside(0.5) || ((long || approach()) && (inside(0.25) || inside(0.75)))))
                 {
