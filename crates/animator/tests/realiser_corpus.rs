@@ -393,12 +393,12 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
 /// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
-/// Signs failing pose sanity on JinLOA4 today (14: mostly a fingertip 5–15 mm past the
+/// Signs failing pose sanity on JinLOA4 today (11: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
 /// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (23): guards while the default avatar's target (0) is open there.
-const JIN_INSANE: usize = 14;
-const VRM_INSANE: usize = 23;
+/// (18): guards while the default avatar's target (0) is open there.
+const JIN_INSANE: usize = 11;
+const VRM_INSANE: usize = 18;
 
 #[test]
 fn contacts_on_other_avatars_do_not_regress() {
