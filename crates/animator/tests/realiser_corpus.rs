@@ -726,7 +726,8 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // Straight moves outside ±20 %, by what their written way meets: the body (its hand
     // carried along the chord from where the move starts would go 1 cm or more into it),
     // the arm's reach (the wrist's end 0.95 of the arm from the shoulder or farther),
-    // another movement of the hand over part of the same time, a turn of the hand over
+    // another movement of the hand over part of the same time (neither within the
+    // other's window), a turn of the hand over
     // the move (more than 15°), none of these.
     let mut missed = [0usize; 5];
     let (mut reps_ok, mut reps_bad) = (0usize, Vec::new());
@@ -742,20 +743,32 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                 "straight" => {
                     // Moves of one hand over the same window add up (a diagonal written
                     // as two directions, a straight move under a circle): the hand does
-                    // their sum, measured once for the first of them.
+                    // their sum, measured once for the first of them.  So do the moves
+                    // made within the window (BOS's hand moving right while it goes down
+                    // and up five times: it ends down and right), which are then not
+                    // measured on their own (part of the longer move is made over each).
                     let window = |q: &&animator::resolve::PathCheck| {
                         q.hand == p.hand
                             && (q.start - p.start).abs() < 1e-4
                             && (q.end - p.end).abs() < 1e-4
                     };
+                    let within = |q: &&animator::resolve::PathCheck| {
+                        q.hand == p.hand && q.start >= p.start - 1e-4 && q.end <= p.end + 1e-4
+                    };
+                    let inside_another = report.paths.iter().any(|q| {
+                        q.hand == p.hand
+                            && q.start <= p.start + 1e-4
+                            && q.end >= p.end - 1e-4
+                            && !window(&q)
+                    });
                     let first = report
                         .paths
                         .iter()
                         .find(|q| window(q) && q.kind == "straight");
-                    if !first.is_some_and(|q| std::ptr::eq(q, p)) {
+                    if inside_another || !first.is_some_and(|q| std::ptr::eq(q, p)) {
                         continue;
                     }
-                    let together: Vec<_> = report.paths.iter().filter(window).collect();
+                    let together: Vec<_> = report.paths.iter().filter(within).collect();
                     let want: hanim::Vec3 = together.iter().map(|q| q.chord).sum();
                     if want.length() < 0.25 * p.size {
                         continue;
@@ -772,7 +785,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                                 q.hand == p.hand
                                     && q.start < p.end - 1e-4
                                     && q.end > p.start + 1e-4
-                                    && !window(q)
+                                    && !within(q)
                             })
                             .count();
                         let turn = hand_turn(&tl, &a, &body, p.hand, p.start, p.end);
