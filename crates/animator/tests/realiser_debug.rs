@@ -266,6 +266,9 @@ fn census_of_body_penetration() {
     // Signs whose hand turns more than 90° (in the world) between two frames: a flip of the
     // forearm's twist or of the wrist.
     let mut flip_signs = 0usize;
+    // Frames and signs with an upper arm (the elbow, or halfway or three quarters of the
+    // way to it from the shoulder) over 1 cm inside the torso or head.
+    let (mut upper_frames, mut upper_signs) = (0usize, 0usize);
     for f in &files {
         let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
             continue;
@@ -275,6 +278,7 @@ fn census_of_body_penetration() {
         let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
         let mut bad_here = [false; 2];
         let mut behind_here = false;
+        let mut upper_here = (0.0f32, 0.0f64);
         let mut worst = (0.0f32, 0.0f64, false);
         let mut last_hand: Option<[hanim::Quat; 2]> = None;
         let mut flip = (0.0f32, 0.0f64);
@@ -304,6 +308,16 @@ fn census_of_body_penetration() {
                     behind_frames += 1;
                     behind_here = true;
                 }
+                let upper = [0.5f32, 0.75, 1.0]
+                    .iter()
+                    .map(|&k| body.penetration(&world, s.lerp(e, k)))
+                    .fold(0.0f32, f32::max);
+                if upper > 0.01 {
+                    upper_frames += 1;
+                    if upper > upper_here.0 {
+                        upper_here = (upper, t);
+                    }
+                }
                 for (j, p) in common::hand_and_forearm_points(h, sk) {
                     deepest = deepest.max(body.penetration(&world, body.posed(&world, j, p)));
                 }
@@ -322,6 +336,15 @@ fn census_of_body_penetration() {
             signs_bad[k] += usize::from(bad_here[k]);
         }
         behind_signs += usize::from(behind_here);
+        upper_signs += usize::from(upper_here.0 > 0.0);
+        if list && upper_here.0 > 0.0 {
+            eprintln!(
+                "{}\tupper arm {:.1} cm in the body at t={:.3}",
+                f.file_name().unwrap().to_string_lossy(),
+                upper_here.0 * 100.0,
+                upper_here.1
+            );
+        }
         if flip.0 > std::f32::consts::FRAC_PI_2 {
             flip_signs += 1;
             if list {
@@ -358,4 +381,5 @@ fn census_of_body_penetration() {
         "elbow over 10 cm behind its shoulder: {behind_frames} frames in {behind_signs} signs"
     );
     eprintln!("a hand turning over 90° between two frames: {flip_signs} signs");
+    eprintln!("an upper arm over 1 cm in the body: {upper_frames} frames in {upper_signs} signs");
 }
