@@ -599,7 +599,12 @@ fn orientations_at_the_holds_follow_the_notation() {
             if contact && (ef > 15.0 || ep > 20.0) {
                 turned += 1;
                 if std::env::var_os("REALISER_TURNED").is_some() {
-                    eprintln!("  turned {}: t={:.2} {:?} finger {ef:.0}° palm {ep:.0}°", s.file.file_name().unwrap().to_string_lossy(), o.time, o.hand);
+                    eprintln!(
+                        "  turned {}: t={:.2} {:?} finger {ef:.0}° palm {ep:.0}°",
+                        s.file.file_name().unwrap().to_string_lossy(),
+                        o.time,
+                        o.hand
+                    );
                 }
                 continue;
             }
