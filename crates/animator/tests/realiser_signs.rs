@@ -51,6 +51,20 @@ impl Realised {
     fn wrist(&self, side: BodySide) -> usize {
         self.body.hand(side).chain.wrist
     }
+
+    /// Each straight move, with how far its wrist moved from the move's start to its end.
+    fn straight_moves(&self) -> Vec<(animator::resolve::PathCheck, f32)> {
+        self.tl
+            .goal_report()
+            .paths
+            .iter()
+            .filter(|p| p.kind == "straight")
+            .map(|p| {
+                let path = self.track(self.wrist(p.hand), (p.start, p.end), 60.0);
+                (p.clone(), (*path.last().unwrap() - path[0]).length())
+            })
+            .collect()
+    }
 }
 
 /// VERKIEZING's hands, close to the shoulders, move in and out by 6.5 cm four times; the
@@ -61,16 +75,9 @@ fn verkiezing_moves_in_and_out_as_written() {
     let Some(r) = realise("VERKIEZING") else {
         return;
     };
-    let report = r.tl.goal_report();
-    let straight: Vec<_> = report
-        .paths
-        .iter()
-        .filter(|p| p.kind == "straight")
-        .collect();
+    let straight = r.straight_moves();
     assert!(straight.len() >= 8, "{} moves", straight.len());
-    for p in straight {
-        let path = r.track(r.wrist(p.hand), (p.start, p.end), 60.0);
-        let moved = (*path.last().unwrap() - path[0]).length();
+    for (p, moved) in straight {
         assert!(
             moved >= 0.8 * p.chord.length(),
             "{:?} hand at {:.2} s moved {:.1} cm of {:.1}",
@@ -155,16 +162,9 @@ fn ongehoorzaam_moves_out_from_the_cheek_as_written() {
     let Some(r) = realise("ONGEHOORZAAM") else {
         return;
     };
-    let report = r.tl.goal_report();
-    let straight: Vec<_> = report
-        .paths
-        .iter()
-        .filter(|p| p.kind == "straight")
-        .collect();
+    let straight = r.straight_moves();
     assert_eq!(straight.len(), 7, "seven moves");
-    for p in straight {
-        let path = r.track(r.wrist(p.hand), (p.start, p.end), 60.0);
-        let moved = (*path.last().unwrap() - path[0]).length();
+    for (p, moved) in straight {
         let want = p.chord.length();
         assert!(
             (moved - want).abs() <= 0.2 * want,
