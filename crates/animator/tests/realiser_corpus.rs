@@ -137,7 +137,7 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (15; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (16; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 17;
 
@@ -952,8 +952,11 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // (95.5 % since a touch's corrections are carried over the movements made from it:
     // ONGEHOORZAAM's fingers, held out of the cheek by a turn about the nail, moved out
     // and in by 2 cm of 6.5, every move in planned back into the face.)
+    // (96.5 % since a close place's corrections are carried over its movements too, and
+    // the moves made within a longer one's window are counted with it: TEST's hands,
+    // close together at the chest, moved up 4.3 cm of 6.5.)
     assert!(
-        s20 >= 0.955,
+        s20 >= 0.96,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );
@@ -962,7 +965,9 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // radius, where the hand used to be pushed out sideways across the chest.)
     // (95.0 % since a circle made at the body with no start written passes in front of
     // it instead of through it.)
-    assert!(c25 >= 0.95, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    // (95.9 % since a close place's corrections are carried: ZORGEN's circles at the
+    // shoulders, 0.74 of their radius.)
+    assert!(c25 >= 0.955, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     // Every lr-symmetric sign mirrored (the target; KOPTELEFOON was the last one

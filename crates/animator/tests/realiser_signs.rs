@@ -175,3 +175,28 @@ fn ongehoorzaam_moves_out_from_the_cheek_as_written() {
         );
     }
 }
+
+/// TEST's hands, close together in front of the chest, go up and down by 6.5 cm out of
+/// phase, like a pair of scales.  The left hand's moves up were 4.3 cm: its wrist's limit
+/// kept the hand 8° short of its written turn, and the correction about the close part,
+/// made again at every sample for the turn then, held the fingertip on its path and the
+/// wrist short of it.  The place's corrections are now carried over its movements.
+#[test]
+fn test_scales_move_up_and_down_as_written() {
+    let Some(r) = realise("TEST") else {
+        return;
+    };
+    let straight = r.straight_moves();
+    assert_eq!(straight.len(), 8, "four moves a hand");
+    for (p, moved) in straight {
+        let want = p.chord.length();
+        assert!(
+            (moved - want).abs() <= 0.2 * want,
+            "the {:?} hand's move at {:.2} s moved {:.1} cm of {:.1}",
+            p.hand,
+            p.start,
+            moved * 100.0,
+            want * 100.0
+        );
+    }
+}

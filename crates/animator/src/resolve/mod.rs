@@ -975,7 +975,9 @@ impl<'a> Resolver<'a> {
                 return self.solve_cartesian(side, t, pose, world, fingers);
             }
             if let Some((off, turn)) = to_held {
-                ctx.held.set(Some((s.t1, *off, *turn)));
+                if s.touch {
+                    ctx.held.set(Some((s.t1, *off, *turn)));
+                }
                 ctx.contact_held.set(Some((s.t1, *off, *turn)));
             }
             // The solved arm goes on from the swivel of the pose this move ends in (not from
@@ -1401,12 +1403,19 @@ impl<'a> Resolver<'a> {
         // first movement, they were lost to the movements after it: ONGEHOORZAAM's
         // fingers, held 4.8 cm out of the cheek by a turn about the nail, moved out and in
         // by 2 cm of the 6.5 written, every move in planned back into the face.)
+        // So after a place `close` to the body or the other hand, whose corrections (a turn
+        // about the close part) were kept up at every sample of its movements instead,
+        // each for the hand's orientation then: where a limit kept the hand from it, the
+        // wrist moved less than written (TEST's hands, close together at the chest, moved
+        // up 4.3 cm of 6.5 with the wrist 8° short of its turn).
         let (planned, planned_rot) = (target, hand_rot);
+        let mut carried_close = false;
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.contact_held.get()) {
-            if s.touch && t > s.t1 && (th - s.t1).abs() <= 0.05 {
+            if (s.touch || s.pivot.is_some()) && t > s.t1 && (th - s.t1).abs() <= 0.05 {
                 if let Some((w_off, w_turn)) = self.carried_weight(side, gi, t) {
                     held_from(&mut target, &mut hand_rot, (off, Quat::IDENTITY), w_off);
                     held_from(&mut target, &mut hand_rot, (Vec3::ZERO, turn), w_turn);
+                    carried_close = !s.touch;
                 }
             }
         }
@@ -1420,7 +1429,12 @@ impl<'a> Resolver<'a> {
         // the way, or the whole way when the segment has no contact of its own.
         let pivot = seg.and_then(|s| match (s.leave, s.pivot) {
             (Some(l), own) if own.is_none() || frac(s.t0, s.t1, t) < 0.5 => Some(l),
-            (_, own) => own,
+            // (After a close place, with its corrections carried: only where the hand is
+            // in the body, as a leaving touch's.)
+            (_, own) => own.map(|p| Pivot {
+                leaving: p.leaving || carried_close,
+                ..p
+            }),
         });
         // The previous sample's arm: the swivel turns at most SWIVEL_RATE from it, the
         // forearm's roll stays on its side.
@@ -1488,7 +1502,7 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
-        if let Some(s) = seg.filter(|s| s.touch) {
+        if let Some(s) = seg.filter(|s| s.touch || (s.pivot.is_some() && t <= s.t1 + 1e-4)) {
             // (Against the place and turn planned, before any carried correction.)
             let (target, hand_rot) = if t > s.t1 {
                 (planned, planned_rot)
@@ -1497,7 +1511,9 @@ impl<'a> Resolver<'a> {
             };
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             let held = Some((t, ap.wrist_pos - target, turn));
-            ctx.held.set(held);
+            if s.touch {
+                ctx.held.set(held);
+            }
             if t <= s.t1 + 1e-4 {
                 ctx.contact_held.set(held);
             }
@@ -2995,7 +3011,7 @@ impl<'a> Resolver<'a> {
             self.hc(side).last_swivel.set(to_swivel);
             // Where the touch put the wrist and how it turned the hand, against what was
             // asked: the segment after it starts from there (as after a solved touch).
-            let to_held = touch.then(|| {
+            let to_held = (touch || pivot.is_some()).then(|| {
                 let asked = self.torso_rot(world_t1) * self.orient_rel_at(side, t1);
                 (
                     to_ap.wrist_pos - to_world,
