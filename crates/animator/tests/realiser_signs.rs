@@ -52,6 +52,24 @@ impl Realised {
         self.body.hand(side).chain.wrist
     }
 
+    /// That the sign has `n` straight moves and each moves its wrist within ±20 % of the
+    /// written chord (the corpus test's tolerance).
+    fn straight_moves_as_written(&self, n: usize) {
+        let straight = self.straight_moves();
+        assert_eq!(straight.len(), n, "straight moves");
+        for (p, moved) in straight {
+            let want = p.chord.length();
+            assert!(
+                (moved - want).abs() <= 0.2 * want,
+                "the {:?} hand's move at {:.2} s moved {:.1} cm of {:.1}",
+                p.hand,
+                p.start,
+                moved * 100.0,
+                want * 100.0
+            );
+        }
+    }
+
     /// Each straight move, with how far its wrist moved from the move's start to its end.
     fn straight_moves(&self) -> Vec<(animator::resolve::PathCheck, f32)> {
         self.tl
@@ -162,18 +180,7 @@ fn ongehoorzaam_moves_out_from_the_cheek_as_written() {
     let Some(r) = realise("ONGEHOORZAAM") else {
         return;
     };
-    let straight = r.straight_moves();
-    assert_eq!(straight.len(), 7, "seven moves");
-    for (p, moved) in straight {
-        let want = p.chord.length();
-        assert!(
-            (moved - want).abs() <= 0.2 * want,
-            "the move at {:.2} s moved {:.1} cm of {:.1}",
-            p.start,
-            moved * 100.0,
-            want * 100.0
-        );
-    }
+    r.straight_moves_as_written(7);
 }
 
 /// TEST's hands, close together in front of the chest, go up and down by 6.5 cm out of
@@ -186,17 +193,5 @@ fn test_scales_move_up_and_down_as_written() {
     let Some(r) = realise("TEST") else {
         return;
     };
-    let straight = r.straight_moves();
-    assert_eq!(straight.len(), 8, "four moves a hand");
-    for (p, moved) in straight {
-        let want = p.chord.length();
-        assert!(
-            (moved - want).abs() <= 0.2 * want,
-            "the {:?} hand's move at {:.2} s moved {:.1} cm of {:.1}",
-            p.hand,
-            p.start,
-            moved * 100.0,
-            want * 100.0
-        );
-    }
+    r.straight_moves_as_written(8);
 }
