@@ -187,7 +187,7 @@ const ELBOW_SCAN: usize = 72;
 /// How much farther from its goal the wrist may be at a swivel tried for the elbow's rate.
 const ELBOW_MISS: f32 = 0.01;
 /// The written turn of the hand (radians) over the movements made from a touch within
-/// which the touch's corrections are carried whole (`Resolver::carried_weight`).
+/// which the touch's corrections are carried whole (`Resolver::plan_kept`).
 const CARRY_TURN: f32 = 5.0 * DEG;
 /// ... and how far (metres) the movements may take the hand into the body from the
 /// touch, against its outward direction, for them to be carried.
@@ -343,7 +343,34 @@ struct LocSeg {
     /// its own way, from a touch; a pair moving together from a touch moved the hand on
     /// the other one twice as far).
     follows: Option<BodySide>,
+    /// How the corrections of a touch or a close place are kept over the movements made
+    /// there (`Resolver::plan_kept`; `None` where none are made).
+    kept: Option<Kept>,
     mode: Mode,
+}
+
+/// How much of a touch's or close place's corrections (its wrist shift, its turn about
+/// the touching part) the hand keeps over the movements made there and the hold after
+/// them, up to its next location; `first` is the first movement's time span.
+#[derive(Clone, Copy, Debug)]
+struct Kept {
+    first: (f32, f32),
+    how: KeptHow,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum KeptHow {
+    /// Both, whole: the written orientation stays as it was at the place.
+    Whole,
+    /// The shift whole, the turn faded over the first movement: the movements turn the
+    /// hand (the turn belongs to the orientation it was found for: BLIJ's hands, turning
+    /// palm up and back as they leave the shoulders, no longer mirrored each other with it
+    /// carried).
+    Shift,
+    /// Both faded over the first movement: the movements go into the body from the place
+    /// (NIEREN's hand, touching below the stomach and moving in, is taken out of the body
+    /// on its way anyway).
+    Faded,
 }
 
 #[derive(Clone, Debug)]
@@ -874,59 +901,82 @@ impl<'a> Resolver<'a> {
             .sum()
     }
 
-    /// How much of a touch's corrections (location segment `gi`, a touch) the hand keeps
-    /// at `t` after it, when movements are made there (`None` when none are): all of
-    /// them over the movements and the hold after them while the written orientation
-    /// stays as it was at the touch; where the movements turn the hand, faded over the
-    /// first movement (the turn that kept the hand out of the body belongs to the
-    /// orientation it was found for: BLIJ's hands, turning palm up and back as they
-    /// leave the shoulders, no longer mirrored each other with it carried).
+    /// How much of the corrections of location segment `gi` (a touch or a close place)
+    /// the hand keeps at `t` after it, as `(shift, turn)` weights ([`Kept`]; `None` when
+    /// no movements are made there, or once faded ones are gone).
     fn carried_weight(&self, side: BodySide, gi: Option<usize>, t: f32) -> Option<(f32, f32)> {
-        let ctx = self.hc(side);
-        let s = &ctx.loc[gi?];
-        let first = ctx.paths.iter().find(|p| (p.t0 - s.t1).abs() < 1e-4)?;
-        let next = ctx
-            .loc
-            .iter()
-            .map(|l| l.t0)
-            .find(|&t0| t0 > s.t1 + 1e-4)
-            .unwrap_or(f32::INFINITY);
-        let chain = || {
-            ctx.paths
-                .iter()
-                .filter(move |p| p.t0 >= s.t1 - 1e-4 && p.t0 < next - 1e-4)
-        };
-        // Movements into the body from the touch (NIEREN's hand, touching below the
-        // stomach and moving in): the corrections are faded over the first, as the hand
-        // is taken out of the body on its way anyway.
-        let arm = self.body.measures.arm_length;
-        let into = s.pivot.is_some_and(|pv| {
-            chain().any(|p| {
-                let off: Vec3 = chain()
-                    .filter(|q| q.t0 <= p.t1 - 1e-4)
-                    .map(|q| q.offset_at(p.t1, arm))
-                    .sum();
-                off.dot(pv.out) < -CARRY_INTO
-            })
-        });
-        if into {
-            return (t <= first.t1 + 1e-4).then(|| {
-                let w = 1.0 - frac(first.t0, first.t1, t);
-                (w, w)
-            });
+        let k = self.hc(side).loc[gi?].kept?;
+        let (f0, f1) = k.first;
+        let within = t <= f1 + 1e-4;
+        let w = 1.0 - frac(f0, f1, t);
+        match k.how {
+            KeptHow::Whole => Some((1.0, 1.0)),
+            KeptHow::Shift => Some((1.0, if within { w } else { 0.0 })),
+            KeptHow::Faded => within.then_some((w, w)),
         }
-        let at = self.orient_rel_at(side, s.t1);
-        let still = chain().all(|p| {
-            [(p.t0 + p.t1) * 0.5, p.t1]
+    }
+
+    /// For each touch or close place that movements are made at, how its corrections are
+    /// kept over them ([`LocSeg::kept`]): planned as the locations and paths are built
+    /// (before each goal and at the end), not at every sample.
+    fn plan_kept(&mut self) {
+        let arm = self.body.measures.arm_length;
+        for side in [BodySide::Right, BodySide::Left] {
+            let ctx = self.hc(side);
+            let kept: Vec<Option<Kept>> = ctx
+                .loc
                 .iter()
-                .all(|&u| self.orient_rel_at(side, u).angle_between(at) < CARRY_TURN)
-        });
-        if still {
-            Some((1.0, 1.0))
-        } else if t <= first.t1 + 1e-4 {
-            Some((1.0, 1.0 - frac(first.t0, first.t1, t)))
-        } else {
-            Some((1.0, 0.0))
+                .map(|s| {
+                    if !(s.touch || s.pivot.is_some()) {
+                        return None;
+                    }
+                    let first = ctx.paths.iter().find(|p| (p.t0 - s.t1).abs() < 1e-4)?;
+                    let next = ctx
+                        .loc
+                        .iter()
+                        .map(|l| l.t0)
+                        .find(|&t0| t0 > s.t1 + 1e-4)
+                        .unwrap_or(f32::INFINITY);
+                    let chain = || {
+                        ctx.paths
+                            .iter()
+                            .filter(move |p| p.t0 >= s.t1 - 1e-4 && p.t0 < next - 1e-4)
+                    };
+                    // Where the movements have taken the hand at each one's end, against
+                    // the place's outward direction.
+                    let into = s.pivot.is_some_and(|pv| {
+                        chain().any(|p| {
+                            let off: Vec3 = chain()
+                                .filter(|q| q.t0 <= p.t1 - 1e-4)
+                                .map(|q| q.offset_at(p.t1, arm))
+                                .sum();
+                            off.dot(pv.out) < -CARRY_INTO
+                        })
+                    });
+                    let at = self.orient_rel_at(side, s.t1);
+                    let still = || {
+                        chain().all(|p| {
+                            [(p.t0 + p.t1) * 0.5, p.t1].iter().all(|&u| {
+                                self.orient_rel_at(side, u).angle_between(at) < CARRY_TURN
+                            })
+                        })
+                    };
+                    let how = if into {
+                        KeptHow::Faded
+                    } else if still() {
+                        KeptHow::Whole
+                    } else {
+                        KeptHow::Shift
+                    };
+                    Some(Kept {
+                        first: (first.t0, first.t1),
+                        how,
+                    })
+                })
+                .collect();
+            for (s, k) in self.hands[side.index()].loc.iter_mut().zip(kept) {
+                s.kept = k;
+            }
         }
     }
 
@@ -3066,6 +3116,7 @@ impl<'a> Resolver<'a> {
             leave,
             carry,
             follows,
+            kept: None,
             mode,
         });
         ctx.used = true;
@@ -3434,6 +3485,10 @@ impl<'a> Resolver<'a> {
         // together, went back to rest 1.3 cm from mirror images).
         let mut rest_from: Vec<(f32, [[Quat; 4]; 2])> = Vec::new();
         for g in order {
+            // How the places so far keep their corrections, for the samples this goal
+            // takes (a move starting at a time in a carried chain starts from the pose the
+            // timeline has there).
+            self.plan_kept();
             let (t0, t1) = (g.start, g.end);
             let span = g.action.span;
             match &g.action.kind {
@@ -3490,6 +3545,7 @@ impl<'a> Resolver<'a> {
                                 leave: None,
                                 carry: false,
                                 follows: None,
+                                kept: None,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -4104,6 +4160,7 @@ fn prepare<'a>(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
+    r.plan_kept();
     r.clear_ways();
     // GEBAAR_SEGS=1: each hand's location and path segments, for debugging a sign.
     if std::env::var_os("GEBAAR_SEGS").is_some() {
