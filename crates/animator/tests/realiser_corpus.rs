@@ -141,6 +141,36 @@ const ELBOW_JUMP: f32 = 0.15;
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 17;
 
+/// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
+/// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
+/// passes through the body: its skin is some centimetres farther in.
+const UPPER_ARM_IN: f32 = 0.01;
+/// Signs with an upper arm in the body on the default avatar today (11; 193 before the
+/// swivel search weighed the upper arm), with a little room.
+const TODAY_UPPER: usize = 12;
+/// The same on JinLOA4 (29; 226 before).
+const JIN_UPPER: usize = 32;
+
+/// How deep a sign's upper arm goes into the body, when deeper than [`UPPER_ARM_IN`].
+fn upper_arm_in(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
+    let sk = &avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let mut worst = 0.0f32;
+    for t in tl.frame_times(30.0) {
+        tl.sample(t, &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        for h in &body.hands {
+            let s = hanim::Vec3::from(world[h.chain.shoulder].translation);
+            let e = hanim::Vec3::from(world[h.chain.elbow].translation);
+            for f in [0.5, 0.75, 1.0] {
+                worst = worst.max(body.penetration(&world, s.lerp(e, f)));
+            }
+        }
+    }
+    (worst > UPPER_ARM_IN).then_some(worst)
+}
+
 /// The largest elbow jump of a sign, when it has one.
 fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
     let sk = &avatar.skeleton;
@@ -203,6 +233,8 @@ struct Bounds {
     close: f32,
     /// Most signs allowed an elbow jump ([`ELBOW_JUMP`]; `None`: not checked).
     jumpy: Option<usize>,
+    /// Most signs allowed an upper arm in the body ([`UPPER_ARM_IN`]; `None`: not checked).
+    upper: Option<usize>,
 }
 
 /// The targets (median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane) and
@@ -213,6 +245,7 @@ const TARGET: Bounds = Bounds {
     insane: Some(0),
     close: 0.05,
     jumpy: Some(0),
+    upper: Some(0),
 };
 
 /// What the realiser reaches today on the default avatar: the contact targets with
@@ -224,6 +257,7 @@ const TODAY: Bounds = Bounds {
     insane: Some(0),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
+    upper: Some(TODAY_UPPER),
 };
 
 fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Bounds) {
@@ -236,6 +270,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let mut compiled = 0;
     let mut worst: Vec<(f32, String)> = Vec::new();
     let mut jumpy = Vec::new();
+    let mut upper = Vec::new();
     for s in signs {
         let Ok(tl) = compile_sign(s, avatar, &body, &limits) else {
             continue;
@@ -244,6 +279,12 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         if let Some(j) = elbow_jump(&tl, avatar, &body) {
             jumpy.push((
                 j,
+                s.file.file_name().unwrap().to_string_lossy().into_owned(),
+            ));
+        }
+        if let Some(d) = upper_arm_in(&tl, avatar, &body) {
+            upper.push((
+                d,
                 s.file.file_name().unwrap().to_string_lossy().into_owned(),
             ));
         }
@@ -290,6 +331,17 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
                 8
             })
             .map(|(j, f)| format!(" {f} {:.1}", j * 100.0))
+            .collect::<String>()
+    );
+    upper.sort_by(|a, b| b.0.total_cmp(&a.0));
+    eprintln!(
+        "{name}: {} signs with an upper arm over {:.0} cm in the body{}",
+        upper.len(),
+        UPPER_ARM_IN * 100.0,
+        upper
+            .iter()
+            .take(8)
+            .map(|(d, f)| format!(" {f} {:.1}", d * 100.0))
             .collect::<String>()
     );
     let shown = if std::env::var_os("REALISER_ALL").is_some() {
@@ -353,6 +405,13 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             jumpy.len()
         );
     }
+    if let Some(most) = bounds.upper {
+        assert!(
+            upper.len() <= most,
+            "{name}: {} signs have an upper arm in the body (at most {most} allowed)",
+            upper.len()
+        );
+    }
     if let Some(most) = bounds.insane {
         assert!(
             insane.len() <= most,
@@ -393,11 +452,11 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
 /// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
-/// Signs failing pose sanity on JinLOA4 today (11: mostly a fingertip 5–15 mm past the
+/// Signs failing pose sanity on JinLOA4 today (9: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
 /// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (18): guards while the default avatar's target (0) is open there.
-const JIN_INSANE: usize = 11;
+/// (17): guards while the default avatar's target (0) is open there.
+const JIN_INSANE: usize = 10;
 const VRM_INSANE: usize = 18;
 
 #[test]
@@ -416,6 +475,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 insane: Some(JIN_INSANE),
                 close: 0.05,
                 jumpy: None,
+                upper: Some(JIN_UPPER),
             },
         ),
         (
@@ -426,6 +486,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 insane: None,
                 close: 0.06,
                 jumpy: None,
+                upper: None,
             },
         ),
         (
@@ -436,6 +497,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 insane: Some(VRM_INSANE),
                 close: 0.05,
                 jumpy: None,
+                upper: None,
             },
         ),
     ] {
@@ -500,6 +562,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
                     insane: None,
                     close: *close,
                     jumpy: None,
+                    upper: None,
                 },
             );
         }

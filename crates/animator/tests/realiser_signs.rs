@@ -70,6 +70,27 @@ impl Realised {
         }
     }
 
+    /// How deep either upper arm's axis (halfway and three quarters of the way from the
+    /// shoulder to the elbow, and the elbow) goes into the body, at 30 fps.
+    fn upper_arm_depth(&self) -> f32 {
+        let sk = &self.avatar.skeleton;
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        let mut worst = 0.0f32;
+        for t in self.tl.frame_times(30.0) {
+            self.tl.sample(t, &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            for h in &self.body.hands {
+                let s = Vec3::from(world[h.chain.shoulder].translation);
+                let e = Vec3::from(world[h.chain.elbow].translation);
+                for f in [0.5, 0.75, 1.0] {
+                    worst = worst.max(self.body.penetration(&world, s.lerp(e, f)));
+                }
+            }
+        }
+        worst
+    }
+
     /// Each straight move, with how far its wrist moved from the move's start to its end.
     fn straight_moves(&self) -> Vec<(animator::resolve::PathCheck, f32)> {
         self.tl
@@ -194,4 +215,24 @@ fn test_scales_move_up_and_down_as_written() {
         return;
     };
     r.straight_moves_as_written(8);
+}
+
+/// WATER's fingers tap the lips and WEEK's hand moves across in front of the chest.  The
+/// swivel search weighed the forearm's depth in the body but not the upper arm's: WATER's
+/// elbow was drawn in in front of the breastbone, the upper arm 4.7 cm inside the chest, and
+/// WEEK's 6.1 cm, its forearm hanging down the middle of the chest.  The upper arm is now
+/// weighed too.
+#[test]
+fn water_and_week_keep_the_upper_arm_out_of_the_chest() {
+    for gloss in ["WATER", "WEEK"] {
+        let Some(r) = realise(gloss) else {
+            return;
+        };
+        let deepest = r.upper_arm_depth();
+        assert!(
+            deepest < 0.01,
+            "{gloss}: the upper arm is {:.1} cm inside the body",
+            deepest * 100.0
+        );
+    }
 }

@@ -121,7 +121,8 @@ pub struct ArmPose {
     pub shoulder: Quat,
     pub elbow: Quat,
     pub wrist: Quat,
-    /// Where the elbow and the wrist ended up, and the hand's world rotation.
+    /// Where the shoulder, the elbow and the wrist ended up, and the hand's world rotation.
+    pub shoulder_pos: Vec3,
     pub elbow_pos: Vec3,
     pub wrist_pos: Vec3,
     pub hand_rot: Quat,
@@ -509,13 +510,19 @@ pub fn solve_prepared(
         &[clav, shoulder, elbow, Quat::IDENTITY],
         true,
     );
-    let (ep, wp, elbow_parent_rot) = (walked.elbow_pos, walked.wrist_pos, walked.hand_rot);
+    let (sp, ep, wp, elbow_parent_rot) = (
+        walked.shoulder_pos,
+        walked.elbow_pos,
+        walked.wrist_pos,
+        walked.hand_rot,
+    );
     let mut wrist = (elbow_parent_rot.inverse() * hand_rot).normalize();
     let (q, cl) = clamp_to(limits, rig.ids[3], wrist);
     wrist = q;
     clamped |= cl;
     let wr = elbow_parent_rot * wrist;
     ArmPose {
+        shoulder_pos: sp,
         elbow_pos: ep,
         clavicle: clav,
         shoulder,

@@ -138,6 +138,10 @@ const APPROACH_TOUCH: f32 = 0.2;
 const LEAVE_TOUCH: f32 = 0.04;
 /// Seconds over which a touch's allowance sets in at the start of its approach.
 const RAMP_TOUCH: f32 = 0.05;
+/// How deep (metres) the upper arm's axis may be in the torso or head before the swivel
+/// search weighs it: the shoulder's joint centre lies within the torso's volume, and the
+/// axis's first half grazes it in many natural poses.
+const UPPER_SLACK: f32 = 0.005;
 /// How much deeper than allowed keys interpolated halfway between two samples may put a
 /// hand in the body before a sample is solved there.
 const HALFWAY_SLACK: f32 = 0.0004;
@@ -1000,6 +1004,7 @@ impl<'a> Resolver<'a> {
                 shoulder: r(Some(ctx.arm.shoulder)),
                 elbow: r(Some(ctx.arm.elbow)),
                 wrist: r(Some(ctx.arm.wrist)),
+                shoulder_pos: Vec3::ZERO,
                 elbow_pos: Vec3::ZERO,
                 wrist_pos: Vec3::ZERO,
                 hand_rot: Quat::IDENTITY,
@@ -1071,6 +1076,7 @@ impl<'a> Resolver<'a> {
                 shoulder: rots[1],
                 elbow: rots[2],
                 wrist: rots[3],
+                shoulder_pos: Vec3::ZERO,
                 elbow_pos: Vec3::ZERO,
                 wrist_pos: Vec3::ZERO,
                 hand_rot: Quat::IDENTITY,
@@ -1679,6 +1685,19 @@ impl<'a> Resolver<'a> {
             depth_seen.set(Some((ap.wrist_pos, ap.hand_rot, d)));
             d
         };
+        // The upper arm's axis deeper than UPPER_SLACK in the torso or head: an elbow drawn in
+        // across the chest (WATER's fingers at the lips with the elbow in front of the
+        // breastbone, the upper arm 4.7 cm inside the chest; 193 signs had an upper arm over
+        // 1 cm in the body).  (The slack keeps out the shoulder's own graze of the torso:
+        // weighed from 0 the search moved elsewhere and BROODTROMMEL's fast swing of the
+        // hand about a fingertip contact grazed the chin.)
+        let upper_depth = |ap: &ArmPose| -> f32 {
+            let mut worst = 0.0f32;
+            for f in [0.5, 0.75, 1.0] {
+                worst = worst.max(vols.depth(ap.shoulder_pos.lerp(ap.elbow_pos, f)));
+            }
+            (worst - UPPER_SLACK).max(0.0)
+        };
         let forearm_depth = |ap: &ArmPose| -> f32 {
             let mut worst = 0.0f32;
             for f in [0.35, 0.65] {
@@ -1709,7 +1728,7 @@ impl<'a> Resolver<'a> {
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
                 + ap.turn_miss * 0.5
-                + (forearm_depth(ap) * 60.0)
+                + ((forearm_depth(ap) + upper_depth(ap)) * 60.0)
                 + behind(ap) * BEHIND_COST
                 + (swivel - nat).abs() * 0.08
         };
@@ -1760,6 +1779,7 @@ impl<'a> Resolver<'a> {
                 shoulder: rots[1],
                 elbow: rots[2],
                 wrist: rots[3],
+                shoulder_pos: a.shoulder_pos,
                 elbow_pos: a.elbow_pos,
                 wrist_pos: a.wrist_pos,
                 hand_rot: a.hand_rot,
@@ -1787,7 +1807,11 @@ impl<'a> Resolver<'a> {
         let attempt = |prev: Option<f32>| -> (ArmPose, f32, Vec3, Quat) {
             let mut goal = target;
             let bad = |ap: &ArmPose| {
-                ap.clamped || ap.miss > 0.003 || forearm_depth(ap) > 0.0 || behind(ap) > 0.0
+                ap.clamped
+                    || ap.miss > 0.003
+                    || forearm_depth(ap) > 0.0
+                    || upper_depth(ap) > 0.0
+                    || behind(ap) > 0.0
             };
             // The relaxed swivel first: when it has no fault the previous one need not be
             // solved at all.
