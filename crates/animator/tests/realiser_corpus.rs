@@ -148,8 +148,10 @@ const UPPER_ARM_IN: f32 = 0.01;
 /// Signs with an upper arm in the body on the default avatar today (11; 193 before the
 /// swivel search weighed the upper arm), with a little room.
 const TODAY_UPPER: usize = 12;
-/// The same on JinLOA4 (29; 226 before).
+/// The same on JinLOA4 (29; 226 before) and on the VRM rig (58; 2,065 before its flat
+/// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 32;
+const VRM_UPPER: usize = 64;
 
 /// How deep a sign's upper arm goes into the body, when deeper than [`UPPER_ARM_IN`].
 fn upper_arm_in(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
@@ -455,9 +457,9 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Signs failing pose sanity on JinLOA4 today (9: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
 /// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (17): guards while the default avatar's target (0) is open there.
+/// (14): guards while the default avatar's target (0) is open there.
 const JIN_INSANE: usize = 10;
-const VRM_INSANE: usize = 18;
+const VRM_INSANE: usize = 15;
 
 #[test]
 fn contacts_on_other_avatars_do_not_regress() {
@@ -497,7 +499,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 insane: Some(VRM_INSANE),
                 close: 0.05,
                 jumpy: None,
-                upper: None,
+                upper: Some(VRM_UPPER),
             },
         ),
     ] {

@@ -211,6 +211,36 @@ impl Bvh {
     }
 }
 
+/// Whether all of a mesh's points lie within a millimetre of one plane: a card, a floor or
+/// a backdrop (the VRM sample rig's three quads at z = 0, bound to its root), which is no
+/// body's skin however near the spine it lies.  (Taken as the torso's, a ray toward the
+/// torso's axis from behind met it and gave the torso lobes that swallowed the upper arms.)
+fn flat(points: &[Vec3]) -> bool {
+    let Some(&a) = points.first() else {
+        return true;
+    };
+    let far = points
+        .iter()
+        .copied()
+        .max_by(|p, q| {
+            (*p - a)
+                .length_squared()
+                .total_cmp(&(*q - a).length_squared())
+        })
+        .unwrap_or(a);
+    let e1 = far - a;
+    let normal = points
+        .iter()
+        .map(|&p| e1.cross(p - a))
+        .max_by(|m, n| m.length_squared().total_cmp(&n.length_squared()))
+        .unwrap_or(Vec3::ZERO)
+        .normalize_or_zero();
+    if normal == Vec3::ZERO {
+        return true;
+    }
+    points.iter().all(|&p| (p - a).dot(normal).abs() < 1e-3)
+}
+
 /// Ray queries on an avatar's neutral-pose meshes and skins, grouped by body part.
 pub struct MeshProbe {
     parts: Vec<(ProbePart, Bvh)>,
@@ -237,13 +267,16 @@ impl MeshProbe {
         };
         let part_cache: Vec<Option<ProbePart>> = (0..sk.len()).map(|j| part_of(sk, j)).collect();
         for m in &avatar.meshes {
+            if flat(&m.positions) {
+                continue;
+            }
             let part = part_cache.get(m.joint).copied().flatten();
             for t in &m.triangles {
                 let p = |i: u32| m.positions.get(i as usize).copied().unwrap_or(Vec3::NAN);
                 push(part, p(t[0]), p(t[1]), p(t[2]));
             }
         }
-        for s in &avatar.skins {
+        for s in avatar.skins.iter().filter(|s| !flat(&s.positions)) {
             for t in &s.triangles {
                 let inf = s.influences.get(t[0] as usize);
                 let joint = inf
@@ -281,6 +314,30 @@ impl SurfaceProbe for MeshProbe {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_card_is_flat_and_a_body_is_not() {
+        let card = [
+            Vec3::new(-0.2, 0.0, 0.0),
+            Vec3::new(0.2, 0.0, 0.0),
+            Vec3::new(0.2, 0.4, 0.0),
+            Vec3::new(-0.2, 0.4, 0.0),
+        ];
+        assert!(flat(&card));
+        // Tilted, the same.
+        let q = hanim::Quat::from_rotation_x(0.7) * hanim::Quat::from_rotation_y(0.3);
+        assert!(flat(&card.map(|p| q * p + Vec3::new(1.0, 2.0, 3.0))));
+        let mut bent = card;
+        bent[2].z = 0.01;
+        assert!(!flat(&bent));
+        let avatar = crate::default_avatar::default_avatar();
+        assert!(avatar.skins.iter().all(|s| !flat(&s.positions)));
+        // The pupils are discs on the eyeballs; every other part has depth.
+        for m in avatar.meshes.iter().filter(|m| flat(&m.positions)) {
+            let joint = avatar.skeleton.name(m.joint);
+            assert!(joint.ends_with("eyeball_joint"), "{joint}'s mesh is flat");
+        }
+    }
 
     #[test]
     fn default_avatar_body_sits_on_its_skin() {
