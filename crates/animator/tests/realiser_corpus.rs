@@ -137,9 +137,9 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (16; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (13; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 17;
+const TODAY_JUMPY: usize = 14;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
@@ -445,6 +445,111 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
         "default avatar",
         &signs,
         &TODAY,
+    );
+}
+
+/// A wrist whose velocity changes by more than this (metres a frame) between two frames at
+/// 30 fps (the second difference of its positions) snaps: a move that changes direction
+/// at speed, or starts or stops at once.
+const WRIST_SNAP: f32 = 0.05;
+/// Signs with a wrist snap on the default avatar today (167; 1,404 before the moves in
+/// joint space, from and back to rest, became curves about their middle pose), with room.
+const TODAY_SNAPPY: usize = 180;
+/// A hand that swings out to the side on its way up from rest by more than this (metres)
+/// beyond where it starts and where it arrives winds up like a throw.
+const RISE_SWING: f32 = 0.10;
+/// Signs with such a swing on the default avatar today (36; 138 before the pose halfway up
+/// was solved with a natural elbow), with room.
+const TODAY_SWINGING: usize = 40;
+
+/// A sign's largest change of wrist velocity between frames at 30 fps, and how far its
+/// hands swing out to the side on the way up from rest (the reach that starts at 0)
+/// beyond where they start and arrive.
+fn snap_and_swing(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> (f32, f32) {
+    let sk = &avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let rise = tl
+        .schedule()
+        .iter()
+        .filter(|s| s.joint.is_none() && s.kind == "reach" && s.start < 1e-3)
+        .map(|s| s.end)
+        .fold(0.0f64, f64::max);
+    let (mut snap, mut seen) = (0.0f32, Vec::new());
+    // The lateral distances from the body's middle at the frames of the rise.
+    let mut out: Vec<[f32; 2]> = Vec::new();
+    for t in tl.frame_times(30.0) {
+        tl.sample(t, &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        let w = [0, 1].map(|i| hanim::Vec3::from(world[body.hands[i].chain.wrist].translation));
+        if seen.len() == 2 {
+            let (a, b): ([hanim::Vec3; 2], [hanim::Vec3; 2]) = (seen[0], seen[1]);
+            for i in 0..2 {
+                snap = snap.max((w[i] - b[i] * 2.0 + a[i]).length());
+            }
+            seen.remove(0);
+        }
+        seen.push(w);
+        if t <= rise + 1e-6 {
+            out.push(w.map(|p| p.x.abs()));
+        }
+    }
+    let mut swing = 0.0f32;
+    if let (Some(first), Some(last)) = (out.first(), out.last()) {
+        for i in 0..2 {
+            let far = out.iter().map(|x| x[i]).fold(0.0f32, f32::max);
+            swing = swing.max(far - first[i].max(last[i]));
+        }
+    }
+    (snap, swing)
+}
+
+/// The default avatar's hands rise from rest in front of the body, not swung out to the
+/// side, and no wrist snaps ([`WRIST_SNAP`], [`RISE_SWING`]): floors at today's counts.
+#[test]
+fn wrists_rise_in_front_and_move_without_snapping() {
+    let Some(files) = ngt_files() else { return };
+    let (signs, _) = parse_all(&files);
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let (mut snappy, mut swinging) = (Vec::new(), Vec::new());
+    for s in &signs {
+        let Ok(tl) = compile_sign(s, &avatar, &body, &limits) else {
+            continue;
+        };
+        let (snap, swing) = snap_and_swing(&tl, &avatar, &body);
+        let name = s.file.file_name().unwrap().to_string_lossy().into_owned();
+        if snap > WRIST_SNAP {
+            snappy.push((snap, name.clone()));
+        }
+        if swing > RISE_SWING {
+            swinging.push((swing, name));
+        }
+    }
+    for (what, list) in [
+        ("a wrist snap", &mut snappy),
+        ("a swing out on the way up", &mut swinging),
+    ] {
+        list.sort_by(|a, b| b.0.total_cmp(&a.0));
+        eprintln!(
+            "default avatar: {} signs with {what}:{}",
+            list.len(),
+            list.iter()
+                .take(8)
+                .map(|(d, n)| format!(" {n} {:.1}", d * 100.0))
+                .collect::<String>()
+        );
+    }
+    assert!(
+        snappy.len() <= TODAY_SNAPPY,
+        "{} signs have a wrist snap (at most {TODAY_SNAPPY} allowed)",
+        snappy.len()
+    );
+    assert!(
+        swinging.len() <= TODAY_SWINGING,
+        "{} signs swing a hand out on the way up (at most {TODAY_SWINGING} allowed)",
+        swinging.len()
     );
 }
 

@@ -383,3 +383,135 @@ fn census_of_body_penetration() {
     eprintln!("a hand turning over 90° between two frames: {flip_signs} signs");
     eprintln!("an upper arm over 1 cm in the body: {upper_frames} frames in {upper_signs} signs");
 }
+
+/// The jerkiest wrist of every NGT sign on the default avatar: its largest change of
+/// velocity between frames at 30 fps (the second difference of its positions: a swing out
+/// and back, or a hard start or stop), how many signs pass each size, and the worst 40.
+/// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored wrist_jerk --nocapture`
+#[test]
+#[ignore]
+fn wrist_jerk_census() {
+    let Some(files) = common::ngt_files() else {
+        return;
+    };
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let sk = &avatar.skeleton;
+    let mut all = Vec::new();
+    for f in &files {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
+            continue;
+        };
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        let mut last: Option<[hanim::Vec3; 2]> = None;
+        let mut last2: Option<[hanim::Vec3; 2]> = None;
+        let mut worst = (0.0f32, 0.0f64);
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            let now =
+                [0, 1].map(|k| hanim::Vec3::from(world[body.hands[k].chain.wrist].translation));
+            if let (Some(l), Some(l2)) = (last, last2) {
+                for k in 0..2 {
+                    let d = (now[k] - l[k] * 2.0 + l2[k]).length();
+                    if d > worst.0 {
+                        worst = (d, t - 1.0 / 30.0);
+                    }
+                }
+            }
+            last2 = last;
+            last = Some(now);
+        }
+        let end = tl.duration();
+        let at = if worst.1 <= 0.45 {
+            "rise"
+        } else if worst.1 >= end - 0.5 {
+            "return"
+        } else {
+            "sign"
+        };
+        all.push((
+            worst.0,
+            worst.1,
+            format!("{} ({at})", f.file_name().unwrap().to_string_lossy()),
+        ));
+    }
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for part in ["rise", "return", "sign"] {
+        eprintln!(
+            "worst over 5 cm in the {part}: {}",
+            all.iter()
+                .filter(|a| a.0 > 0.05 && a.2.ends_with(&format!("({part})")))
+                .count()
+        );
+    }
+    for cm in [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0] {
+        eprintln!(
+            "wrist turning by over {cm} cm a frame: {} signs",
+            all.iter().filter(|a| a.0 * 100.0 > cm).count()
+        );
+    }
+    for (d, t, n) in all.iter().take(40) {
+        eprintln!("{n}\t{:.1} cm at t={t:.3}", d * 100.0);
+    }
+}
+
+/// How far each NGT sign's hands swing out to the side on their way up from rest (the
+/// first 0.45 s), beyond where they start and where they arrive, on the default avatar.
+/// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored rise_swing --nocapture`
+#[test]
+#[ignore]
+fn rise_swing_census() {
+    let Some(files) = common::ngt_files() else {
+        return;
+    };
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let sk = &avatar.skeleton;
+    let mut all = Vec::new();
+    for f in &files {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
+            continue;
+        };
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        let rise = tl
+            .schedule()
+            .iter()
+            .filter(|s| s.joint.is_none() && s.kind == "reach" && s.start < 1e-3)
+            .map(|s| s.end as f32)
+            .fold(0.0f32, f32::max);
+        if rise <= 0.0 {
+            continue;
+        }
+        let n = (rise * 60.0).ceil() as usize;
+        let xs: Vec<[f32; 2]> = (0..=n)
+            .map(|k| {
+                tl.sample(f64::from(rise * k as f32 / n as f32), &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                [0, 1].map(|h| world[body.hands[h].chain.wrist].translation.x.abs())
+            })
+            .collect();
+        let mut worst = 0.0f32;
+        for h in 0..2 {
+            let ends = xs[0][h].max(xs[n][h]);
+            let far = xs.iter().map(|x| x[h]).fold(0.0f32, f32::max);
+            worst = worst.max(far - ends);
+        }
+        all.push((worst, f.file_name().unwrap().to_string_lossy().into_owned()));
+    }
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    for cm in [2.0f32, 5.0, 10.0, 15.0, 20.0] {
+        eprintln!(
+            "out to the side over {cm} cm on the way up: {} of {} signs",
+            all.iter().filter(|a| a.0 * 100.0 > cm).count(),
+            all.len()
+        );
+    }
+    for (d, n) in all.iter().take(25) {
+        eprintln!("{n}\t{:.1} cm", d * 100.0);
+    }
+}

@@ -160,8 +160,19 @@ fn slager_elbow_moves_smoothly() {
     let Some(r) = realise("SLAGER") else {
         return;
     };
+    // At the frames a 30 fps video shows (the corpus test's elbow-jump measure).
     let elbow = r.body.hand(BodySide::Right).chain.elbow;
-    let path = r.track(elbow, (0.0, r.tl.duration() as f32), 30.0);
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let path: Vec<Vec3> =
+        r.tl.frame_times(30.0)
+            .map(|t| {
+                r.tl.sample(t, &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                Vec3::from(world[elbow].translation)
+            })
+            .collect();
     let worst = path
         .windows(2)
         .map(|w| (w[1] - w[0]).length())
@@ -235,4 +246,57 @@ fn water_and_week_keep_the_upper_arm_out_of_the_chest() {
             deepest * 100.0
         );
     }
+}
+
+/// DENKEN's index finger goes up to the forehead from rest.  The pose halfway up was solved
+/// for the hand's turn there, which the wrist could only take with the elbow raised out to
+/// the side: the wrist swung 23 cm out beyond where it started and arrived, like a throw.
+/// It is now solved with a natural elbow, and the move bends smoothly about it (11 cm out,
+/// as an arm lifted forward from the hip goes).
+#[test]
+fn denken_rises_in_front_of_the_body() {
+    let Some(r) = realise("DENKEN") else {
+        return;
+    };
+    let path = r.track(r.wrist(BodySide::Right), (0.0, 0.45), 60.0);
+    let ends = path[0].x.abs().max(path.last().unwrap().x.abs());
+    let far = path.iter().map(|p| p.x.abs()).fold(0.0f32, f32::max);
+    assert!(
+        far - ends < 0.15,
+        "the wrist swung {:.1} cm out to the side on the way up",
+        (far - ends) * 100.0
+    );
+}
+
+/// VORIG's index finger points back over the shoulder; on its way back to rest the elbow
+/// jumped 21 cm in a frame, where the move in joint space turned from one half to the other
+/// at its fastest and the keep-out pass turned the upper arm out of the head differently at
+/// each sample.  The move is now one curve.
+#[test]
+fn vorig_elbow_comes_down_smoothly() {
+    let Some(r) = realise("VORIG") else {
+        return;
+    };
+    // At the frames a 30 fps video shows (the corpus test's elbow-jump measure).
+    let elbow = r.body.hand(BodySide::Right).chain.elbow;
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let path: Vec<Vec3> =
+        r.tl.frame_times(30.0)
+            .map(|t| {
+                r.tl.sample(t, &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                Vec3::from(world[elbow].translation)
+            })
+            .collect();
+    let worst = path
+        .windows(2)
+        .map(|w| (w[1] - w[0]).length())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 0.15,
+        "the elbow moved {:.1} cm in a frame",
+        worst * 100.0
+    );
 }

@@ -138,6 +138,11 @@ const APPROACH_TOUCH: f32 = 0.2;
 const LEAVE_TOUCH: f32 = 0.04;
 /// Seconds over which a touch's allowance sets in at the start of its approach.
 const RAMP_TOUCH: f32 = 0.05;
+/// What a radian of the hand's turn missed costs in the pose halfway along a move in joint
+/// space, against 0.5 elsewhere: that pose is passed through, not seen held, and fitting
+/// its hand's turn raised the elbow out to the side (DENKEN's, at a swivel of 106° with the
+/// hand at the chest on its way up to the forehead), so that the arm swung out on the way.
+const VIA_TURN_COST: f32 = 0.02;
 /// How deep (metres) the upper arm's axis may be in the torso or head before the swivel
 /// search weighs it: the shoulder's joint centre lies within the torso's volume, and the
 /// axis's first half grazes it in many natural poses.
@@ -279,9 +284,9 @@ impl Anchor {
 enum Mode {
     /// The wrist follows the location channel; the arm is solved at each sample.
     Cartesian,
-    /// From rest and back to rest: the arm's joints turn from one pose through a pose
-    /// with the hand in front of the body (`via`, solved at the middle of the way) to the
-    /// next, so that the hands rise and fall in front of the body (turning straight from
+    /// From rest and back to rest: the arm's joints turn from one pose toward a pose
+    /// with the hand in front of the body (`via`, solved at the middle of the way, the
+    /// control point of the curve `joint_blend` takes) to the next, so that the hands rise and fall in front of the body (turning straight from
     /// rest to the end pose swings them out to the sides; solving the arm all the way
     /// from a straight arm leaves its swivel and twist undetermined).
     Joint {
@@ -540,6 +545,20 @@ struct Continuity {
     /// The previous sample's push of a free hand's wrist goal out of the body (world),
     /// when that sample was a moment ago.
     push_near: Option<Vec3>,
+    /// The pose halfway along a move in joint space (from or back to rest): its hand's
+    /// turn weighs less against a natural elbow (VIA_TURN_COST).
+    via: bool,
+}
+
+/// How a pose solved apart from the samples is solved: a place's own pose, or the pose
+/// halfway along a move in joint space (see [`Resolver::solve_via_at`]).
+#[derive(Clone, Copy)]
+enum Fresh {
+    Place,
+    Halfway {
+        twist_near: Option<f32>,
+        natural_elbow: bool,
+    },
 }
 
 /// What a hand carries from one sample to the next.
@@ -1522,6 +1541,7 @@ impl<'a> Resolver<'a> {
                         .is_some_and(|lt| (t - lt).abs() <= PUSH_NEAR)
                 })
                 .map(|p| self.torso_rot(world) * p),
+            via: false,
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
@@ -1727,7 +1747,7 @@ impl<'a> Resolver<'a> {
         let in_front = (target - s_pos).dot(fwd) > 0.0 || vols.depth(target) > INTO_BODY;
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
-                + ap.turn_miss * 0.5
+                + ap.turn_miss * if cont.via { VIA_TURN_COST } else { 0.5 }
                 + ((forearm_depth(ap) + upper_depth(ap)) * 60.0)
                 + behind(ap) * BEHIND_COST
                 + (swivel - nat).abs() * 0.08
@@ -2954,24 +2974,37 @@ impl<'a> Resolver<'a> {
         self.arms_locals_at(t)[side.index()]
     }
 
-    /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
-    /// hand's orientation and shape at `t`: clavicle, shoulder, elbow, wrist.
-    fn solve_at(
+    /// The pose halfway along a move in joint space: the arm solved for the wrist at
+    /// `wrist` (world, in the base pose at `t`) with the hand's orientation and shape at
+    /// `t`, its forearm twist near `twist_near`; with `natural_elbow` the hand's turn weighs
+    /// little against a natural elbow (VIA_TURN_COST): clavicle, shoulder, elbow, wrist.
+    fn solve_via_at(
         &self,
         side: BodySide,
         t: f32,
         wrist: Vec3,
-        touch: bool,
-        pivot: Option<Pivot>,
         twist_near: Option<f32>,
+        natural_elbow: bool,
     ) -> [Quat; 4] {
-        let ap = self.solve_pose_at(side, t, wrist, touch, pivot, twist_near);
+        let ap = self.solve_pose_at(
+            side,
+            t,
+            wrist,
+            false,
+            None,
+            Fresh::Halfway {
+                twist_near,
+                natural_elbow,
+            },
+        );
         [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
     }
 
-    /// [`Self::solve_at`], the whole solution (where the wrist ended up, what missed).
-    /// Solved apart from the samples, it keeps no sample's forearm twist: only
-    /// `twist_near`, the twist of the arm a planned move starts from or goes to.
+    /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
+    /// hand's orientation and shape at `t`, the whole solution (where the wrist ended up,
+    /// what missed).  Solved apart from the samples, it keeps no sample's forearm twist:
+    /// only a halfway pose's `twist_near`, the twist of the arm a planned move starts from
+    /// or goes to.
     fn solve_pose_at(
         &self,
         side: BodySide,
@@ -2979,8 +3012,15 @@ impl<'a> Resolver<'a> {
         wrist: Vec3,
         touch: bool,
         pivot: Option<Pivot>,
-        twist_near: Option<f32>,
+        fresh: Fresh,
     ) -> ArmPose {
+        let (twist_near, via) = match fresh {
+            Fresh::Place => (None, false),
+            Fresh::Halfway {
+                twist_near,
+                natural_elbow,
+            } => (twist_near, natural_elbow),
+        };
         let (pose, world) = self.base_sample(t);
         let ctx = self.hc(side);
         let frame = Frame {
@@ -3009,6 +3049,7 @@ impl<'a> Resolver<'a> {
                 approach: false,
                 contact: touch,
                 push_near: None,
+                via,
             },
         )
     }
@@ -3067,20 +3108,20 @@ impl<'a> Resolver<'a> {
             // The end pose first, solved afresh (the whole range of swivels), as the arm
             // would be solved there with nothing before it.
             self.hc(side).last_swivel.set(None);
-            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot, None);
+            let to_ap = self.solve_pose_at(side, t1, to_world, touch, pivot, Fresh::Place);
             let to = [to_ap.clavicle, to_ap.shoulder, to_ap.elbow, to_ap.wrist];
             let to_swivel = self.hc(side).last_swivel.get();
             // Then the pose halfway, its forearm twist on the end pose's side: the move
             // turns the joints from one pose to the next, and a via pose whose twist lay at
             // the other bound rolled the forearm 150° on the way and swung the hand through
             // the chest (HOPEN, INDIVIDU).
-            let via = self.solve_at(
+            self.hc(side).last_swivel.set(None);
+            let via = self.solve_via_at(
                 side,
                 (t0 + t1) * 0.5,
                 self.via_point(side, from_world, to_world, t0, t1),
-                false,
-                None,
                 Some(ik::forearm_twist(&self.hc(side).arm, to[2])),
+                true,
             );
             self.hc(side).last_swivel.set(to_swivel);
             // Where the touch put the wrist and how it turned the hand, against what was
@@ -3536,13 +3577,12 @@ impl<'a> Resolver<'a> {
                             let rest_w = Vec3::from(world1[wrist].translation);
                             // The pose halfway down keeps the forearm's twist on the side
                             // the arm leaves from (see `push_loc`).
-                            let via = self.solve_at(
+                            let via = self.solve_via_at(
                                 side,
                                 (t0 + t1) * 0.5,
                                 self.via_point(side, fw, rest_w, t0, t1),
-                                false,
-                                None,
                                 Some(ik::forearm_twist(&self.hc(side).arm, from[2])),
+                                false,
                             );
                             let dense = self.joint_move_collides(
                                 side,
@@ -3855,8 +3895,14 @@ impl<'a> Resolver<'a> {
             // move by what that arm missed, so that they still meet.
             if touch {
                 let apart = |wd: Vec3, wo: Vec3| {
-                    let md = self.solve_pose_at(dom, t1, wd, touch, pd, None).wrist_pos - wd;
-                    let mo = self.solve_pose_at(other, t1, wo, touch, po, None).wrist_pos - wo;
+                    let md = self
+                        .solve_pose_at(dom, t1, wd, touch, pd, Fresh::Place)
+                        .wrist_pos
+                        - wd;
+                    let mo = self
+                        .solve_pose_at(other, t1, wo, touch, po, Fresh::Place)
+                        .wrist_pos
+                        - wo;
                     (md, mo)
                 };
                 let (md, mo) = apart(wd, wo);
@@ -3935,15 +3981,24 @@ fn play_flex(rig: &HandRig, i: usize, amount: f32) -> Quat {
     Quat::from_axis_angle(rig.flex_axis(i), amount * handshape::KNUCKLE)
 }
 
-/// The arm's rotations at `e` (0–1) of a move in joint space from `from` through `via` to
-/// `to` (each half a slerp).
+/// The arm's rotations at `e` (0–1) of a move in joint space from `from` toward `via` to
+/// `to`: a quadratic curve with `via` as its control point, evaluated by slerps (De
+/// Casteljau's construction on the sphere of rotations), so that the move turns smoothly
+/// from one direction to the other.  (Each half a slerp, the arm changed direction at
+/// `via` at its fastest: 1,092 signs' wrists changed speed by over 5 cm a frame on the way
+/// up from rest, at 30 fps, and the elbow jumped as VORIG's hand came down from over the
+/// shoulder; with the curve, 29 and none.  The curve passes a quarter of the way from
+/// `via` to the two ends' middle instead of through `via`.)
 fn joint_blend(from: &[Quat; 4], via: &[Quat; 4], to: &[Quat; 4], e: f32) -> [Quat; 4] {
     std::array::from_fn(|k| {
-        if e < 0.5 {
-            from[k].slerp(via[k], e * 2.0).normalize()
-        } else {
-            via[k].slerp(to[k], e * 2.0 - 1.0).normalize()
+        let (a, mut v, mut b) = (from[k], via[k], to[k]);
+        if v.dot(a) < 0.0 {
+            v = -v;
         }
+        if b.dot(v) < 0.0 {
+            b = -b;
+        }
+        a.slerp(v, e).slerp(v.slerp(b, e), e).normalize()
     })
 }
 
