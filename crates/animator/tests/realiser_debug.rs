@@ -515,3 +515,55 @@ fn rise_swing_census() {
         eprintln!("{n}\t{:.1} cm", d * 100.0);
     }
 }
+
+/// Signs whose elbow rises more than 10 cm above its shoulder at some frame (30 fps) on the
+/// default avatar, with the hand's height then: an elbow raised over the shoulder for a hand
+/// below the top of the head is seldom a signer's.
+/// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored raised_elbow --nocapture`
+#[test]
+#[ignore]
+fn raised_elbow_census() {
+    let Some(files) = common::ngt_files() else {
+        return;
+    };
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let sk = &avatar.skeleton;
+    let mut all = Vec::new();
+    for f in &files {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
+            continue;
+        };
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        let mut worst = (0.0f32, 0.0f64, 0.0f32);
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, &mut pose);
+            sk.world_transforms(&pose, &mut world);
+            for h in &body.hands {
+                let y = |j: usize| world[j].translation.y;
+                let up = y(h.chain.elbow) - y(h.chain.shoulder);
+                if up > worst.0 {
+                    worst = (up, t, y(h.chain.wrist) - y(h.chain.shoulder));
+                }
+            }
+        }
+        if worst.0 > 0.10 {
+            all.push((worst, f.file_name().unwrap().to_string_lossy().into_owned()));
+        }
+    }
+    all.sort_by(|a, b| b.0 .0.total_cmp(&a.0 .0));
+    eprintln!("elbow over 10 cm above the shoulder: {} signs", all.len());
+    eprintln!(
+        "  of which the wrist below the elbow then: {}",
+        all.iter().filter(|a| a.0 .2 < a.0 .0).count()
+    );
+    for ((up, t, wrist), n) in all.iter().take(30) {
+        eprintln!(
+            "{n}\t{:.1} cm up at t={t:.3}, wrist {:.1} cm over the shoulder",
+            up * 100.0,
+            wrist * 100.0
+        );
+    }
+}
