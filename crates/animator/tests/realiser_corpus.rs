@@ -424,7 +424,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 15 signs have an elbow jump (our target 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
+#[ignore = "open: 13 signs have an elbow jump and 11 an upper arm in the body (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

@@ -386,7 +386,9 @@ fn census_of_body_penetration() {
 
 /// The jerkiest wrist of every NGT sign on the default avatar: its largest change of
 /// velocity between frames at 30 fps (the second difference of its positions: a swing out
-/// and back, or a hard start or stop), how many signs pass each size, and the worst 40.
+/// and back, or a hard start or stop), how many signs pass each size, and the worst 40;
+/// each sign's worst classed by the default timing (docs/sigml.md): in the rise (the first
+/// 0.45 s), the return (the last 0.5 s) or the sign.
 /// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored wrist_jerk --nocapture`
 #[test]
 #[ignore]
@@ -459,7 +461,8 @@ fn wrist_jerk_census() {
 }
 
 /// How far each NGT sign's hands swing out to the side on their way up from rest (the
-/// first 0.45 s), beyond where they start and where they arrive, on the default avatar.
+/// reach that starts at 0), beyond where they start and where they arrive, on the default
+/// avatar.
 /// `cargo test --release -p gebaar-animator --test realiser_debug -- --ignored rise_swing --nocapture`
 #[test]
 #[ignore]

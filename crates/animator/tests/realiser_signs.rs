@@ -70,6 +70,36 @@ impl Realised {
         }
     }
 
+    /// A joint's largest move between two of the frames a 30 fps video shows (the corpus
+    /// test's elbow-jump measure).
+    fn largest_frame_step(&self, joint: usize) -> f32 {
+        let sk = &self.avatar.skeleton;
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        let path: Vec<Vec3> = self
+            .tl
+            .frame_times(30.0)
+            .map(|t| {
+                self.tl.sample(t, &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                Vec3::from(world[joint].translation)
+            })
+            .collect();
+        path.windows(2)
+            .map(|w| (w[1] - w[0]).length())
+            .fold(0.0f32, f32::max)
+    }
+
+    /// When the hands' rise from rest (the reach that starts at 0) ends.
+    fn rise_end(&self) -> f32 {
+        self.tl
+            .schedule()
+            .iter()
+            .filter(|s| s.joint.is_none() && s.kind == "reach" && s.start < 1e-3)
+            .map(|s| s.end as f32)
+            .fold(0.0f32, f32::max)
+    }
+
     /// How deep either upper arm's axis (halfway and three quarters of the way from the
     /// shoulder to the elbow, and the elbow) goes into the body, at 30 fps.
     fn upper_arm_depth(&self) -> f32 {
@@ -160,23 +190,7 @@ fn slager_elbow_moves_smoothly() {
     let Some(r) = realise("SLAGER") else {
         return;
     };
-    // At the frames a 30 fps video shows (the corpus test's elbow-jump measure).
-    let elbow = r.body.hand(BodySide::Right).chain.elbow;
-    let sk = &r.avatar.skeleton;
-    let mut pose = sk.neutral_pose();
-    let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let path: Vec<Vec3> =
-        r.tl.frame_times(30.0)
-            .map(|t| {
-                r.tl.sample(t, &mut pose);
-                sk.world_transforms(&pose, &mut world);
-                Vec3::from(world[elbow].translation)
-            })
-            .collect();
-    let worst = path
-        .windows(2)
-        .map(|w| (w[1] - w[0]).length())
-        .fold(0.0f32, f32::max);
+    let worst = r.largest_frame_step(r.body.hand(BodySide::Right).chain.elbow);
     assert!(
         worst < 0.15,
         "the elbow moved {:.1} cm in a frame",
@@ -237,7 +251,7 @@ fn test_scales_move_up_and_down_as_written() {
 fn water_and_week_keep_the_upper_arm_out_of_the_chest() {
     for gloss in ["WATER", "WEEK"] {
         let Some(r) = realise(gloss) else {
-            return;
+            continue;
         };
         let deepest = r.upper_arm_depth();
         assert!(
@@ -258,7 +272,9 @@ fn denken_rises_in_front_of_the_body() {
     let Some(r) = realise("DENKEN") else {
         return;
     };
-    let path = r.track(r.wrist(BodySide::Right), (0.0, 0.45), 60.0);
+    let rise = r.rise_end();
+    assert!(rise > 0.0, "DENKEN rises from rest");
+    let path = r.track(r.wrist(BodySide::Right), (0.0, rise), 60.0);
     let ends = path[0].x.abs().max(path.last().unwrap().x.abs());
     let far = path.iter().map(|p| p.x.abs()).fold(0.0f32, f32::max);
     assert!(
@@ -277,23 +293,7 @@ fn vorig_elbow_comes_down_smoothly() {
     let Some(r) = realise("VORIG") else {
         return;
     };
-    // At the frames a 30 fps video shows (the corpus test's elbow-jump measure).
-    let elbow = r.body.hand(BodySide::Right).chain.elbow;
-    let sk = &r.avatar.skeleton;
-    let mut pose = sk.neutral_pose();
-    let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let path: Vec<Vec3> =
-        r.tl.frame_times(30.0)
-            .map(|t| {
-                r.tl.sample(t, &mut pose);
-                sk.world_transforms(&pose, &mut world);
-                Vec3::from(world[elbow].translation)
-            })
-            .collect();
-    let worst = path
-        .windows(2)
-        .map(|w| (w[1] - w[0]).length())
-        .fold(0.0f32, f32::max);
+    let worst = r.largest_frame_step(r.body.hand(BodySide::Right).chain.elbow);
     assert!(
         worst < 0.15,
         "the elbow moved {:.1} cm in a frame",

@@ -215,13 +215,14 @@ impl Bvh {
 /// a backdrop (the VRM sample rig's three quads at z = 0, bound to its root), which is no
 /// body's skin however near the spine it lies.  (Taken as the torso's, a ray toward the
 /// torso's axis from behind met it and gave the torso lobes that swallowed the upper arms.)
+/// (Points that are not finite are left out, as the probe leaves out their triangles; a
+/// mesh with no area at all, fewer than three points or all on a line, is flat.  Metres.)
 fn flat(points: &[Vec3]) -> bool {
-    let Some(&a) = points.first() else {
+    let finite = || points.iter().copied().filter(|p| p.is_finite());
+    let Some(a) = finite().next() else {
         return true;
     };
-    let far = points
-        .iter()
-        .copied()
+    let far = finite()
         .max_by(|p, q| {
             (*p - a)
                 .length_squared()
@@ -229,16 +230,15 @@ fn flat(points: &[Vec3]) -> bool {
         })
         .unwrap_or(a);
     let e1 = far - a;
-    let normal = points
-        .iter()
-        .map(|&p| e1.cross(p - a))
+    let normal = finite()
+        .map(|p| e1.cross(p - a))
         .max_by(|m, n| m.length_squared().total_cmp(&n.length_squared()))
         .unwrap_or(Vec3::ZERO)
         .normalize_or_zero();
     if normal == Vec3::ZERO {
         return true;
     }
-    points.iter().all(|&p| (p - a).dot(normal).abs() < 1e-3)
+    finite().all(|p| (p - a).dot(normal).abs() < 1e-3)
 }
 
 /// Ray queries on an avatar's neutral-pose meshes and skins, grouped by body part.
@@ -330,6 +330,17 @@ mod tests {
         let mut bent = card;
         bent[2].z = 0.01;
         assert!(!flat(&bent));
+        // A point that is not finite does not make a body flat, nor a card not flat.
+        let mut spoilt = bent.to_vec();
+        spoilt.push(Vec3::NAN);
+        assert!(!flat(&spoilt));
+        assert!(flat(&[
+            card[0],
+            Vec3::splat(f32::INFINITY),
+            card[1],
+            card[2]
+        ]));
+        assert!(flat(&[]) && flat(&card[..2]));
         let avatar = crate::default_avatar::default_avatar();
         assert!(avatar.skins.iter().all(|s| !flat(&s.positions)));
         // The pupils are discs on the eyeballs; every other part has depth.

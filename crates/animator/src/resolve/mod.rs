@@ -138,10 +138,13 @@ const APPROACH_TOUCH: f32 = 0.2;
 const LEAVE_TOUCH: f32 = 0.04;
 /// Seconds over which a touch's allowance sets in at the start of its approach.
 const RAMP_TOUCH: f32 = 0.05;
-/// What a radian of the hand's turn missed costs in the pose halfway along a move in joint
-/// space, against 0.5 elsewhere: that pose is passed through, not seen held, and fitting
-/// its hand's turn raised the elbow out to the side (DENKEN's, at a swivel of 106° with the
-/// hand at the chest on its way up to the forehead), so that the arm swung out on the way.
+/// What a radian of the hand's turn missed costs in the swivel search.
+const TURN_COST: f32 = 0.5;
+/// The same in the pose halfway up from rest (the control point of the move's curve): that
+/// pose is never held, and fitting its hand's turn raised the elbow out to the side
+/// (DENKEN's, at a swivel of 106° with the hand at the chest on its way up to the
+/// forehead), so that the arm swung out on the way.  (Not on the way back to rest: there,
+/// solved with the natural elbow, KOPTELEFOON's elbows came down in front of the face.)
 const VIA_TURN_COST: f32 = 0.02;
 /// How deep (metres) the upper arm's axis may be in the torso or head before the swivel
 /// search weighs it: the shoulder's joint centre lies within the torso's volume, and the
@@ -286,9 +289,10 @@ enum Mode {
     Cartesian,
     /// From rest and back to rest: the arm's joints turn from one pose toward a pose
     /// with the hand in front of the body (`via`, solved at the middle of the way, the
-    /// control point of the curve `joint_blend` takes) to the next, so that the hands rise and fall in front of the body (turning straight from
-    /// rest to the end pose swings them out to the sides; solving the arm all the way
-    /// from a straight arm leaves its swivel and twist undetermined).
+    /// control point of the curve `joint_blend` takes) to the next, so that the hands
+    /// rise and fall in front of the body (turning straight from rest to the end pose
+    /// swings them out to the sides; solving the arm all the way from a straight arm
+    /// leaves its swivel and twist undetermined).
     Joint {
         from: [Quat; 4],
         via: [Quat; 4],
@@ -545,9 +549,9 @@ struct Continuity {
     /// The previous sample's push of a free hand's wrist goal out of the body (world),
     /// when that sample was a moment ago.
     push_near: Option<Vec3>,
-    /// The pose halfway along a move in joint space (from or back to rest): its hand's
-    /// turn weighs less against a natural elbow (VIA_TURN_COST).
-    via: bool,
+    /// The pose halfway up from rest: its hand's turn weighs less against a natural elbow
+    /// (VIA_TURN_COST).
+    natural_elbow: bool,
 }
 
 /// How a pose solved apart from the samples is solved: a place's own pose, or the pose
@@ -1391,7 +1395,7 @@ impl<'a> Resolver<'a> {
         rots
     }
 
-    /// Whether a move in joint space over `t0..t1` (from `from` through `via` to `to`)
+    /// Whether a move in joint space over `t0..t1` (from `from` about `via` to `to`)
     /// passes through the body anywhere, probed at the location channel's sample rate
     /// with the body posed as at the middle of the move: such a move is sampled densely,
     /// so that the turns that take it out ([`Self::keep_out_of_body`]) are followed.
@@ -1541,7 +1545,7 @@ impl<'a> Resolver<'a> {
                         .is_some_and(|lt| (t - lt).abs() <= PUSH_NEAR)
                 })
                 .map(|p| self.torso_rot(world) * p),
-            via: false,
+            natural_elbow: false,
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
@@ -1747,7 +1751,12 @@ impl<'a> Resolver<'a> {
         let in_front = (target - s_pos).dot(fwd) > 0.0 || vols.depth(target) > INTO_BODY;
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
-                + ap.turn_miss * if cont.via { VIA_TURN_COST } else { 0.5 }
+                + ap.turn_miss
+                    * if cont.natural_elbow {
+                        VIA_TURN_COST
+                    } else {
+                        TURN_COST
+                    }
                 + ((forearm_depth(ap) + upper_depth(ap)) * 60.0)
                 + behind(ap) * BEHIND_COST
                 + (swivel - nat).abs() * 0.08
@@ -1895,6 +1904,9 @@ impl<'a> Resolver<'a> {
                 }
                 if !resting && (prev.is_none() || bad(&best)) {
                     let before = best_sw;
+                    // (An upper arm in the body alone gets the coarser scan: its way out
+                    // is a wide swivel, which the coarse steps find; the figures in
+                    // docs/sigml.md were measured so.)
                     let fault = prev.is_none() || best.miss > 0.003 || forearm_depth(&best) > 0.0;
                     let (step, ks) = if fault {
                         (12.0, -4..=9)
@@ -3014,7 +3026,7 @@ impl<'a> Resolver<'a> {
         pivot: Option<Pivot>,
         fresh: Fresh,
     ) -> ArmPose {
-        let (twist_near, via) = match fresh {
+        let (twist_near, natural_elbow) = match fresh {
             Fresh::Place => (None, false),
             Fresh::Halfway {
                 twist_near,
@@ -3049,14 +3061,15 @@ impl<'a> Resolver<'a> {
                 approach: false,
                 contact: touch,
                 push_near: None,
-                via,
+                natural_elbow,
             },
         )
     }
 
-    /// Where the wrist passes on its way between rest (`a`) and a place (`b`): halfway up,
-    /// still near the rest position's side (so that the forearm comes forward before it
-    /// turns inward), and 0.3 of the arm's length in front of the nearer of the two.
+    /// Where the pose halfway between rest (`a`) and a place (`b`) puts the wrist (the
+    /// control point the move's curve bends toward, `joint_blend`): halfway up, still near
+    /// the rest position's side (so that the forearm comes forward before it turns inward),
+    /// and 0.3 of the arm's length in front of the nearer of the two.
     fn via_point(&self, side: BodySide, a: Vec3, b: Vec3, t0: f32, t1: f32) -> Vec3 {
         let (_, world) = self.base_sample((t0 + t1) * 0.5);
         let _ = side;
@@ -3985,10 +3998,11 @@ fn play_flex(rig: &HandRig, i: usize, amount: f32) -> Quat {
 /// `to`: a quadratic curve with `via` as its control point, evaluated by slerps (De
 /// Casteljau's construction on the sphere of rotations), so that the move turns smoothly
 /// from one direction to the other.  (Each half a slerp, the arm changed direction at
-/// `via` at its fastest: 1,092 signs' wrists changed speed by over 5 cm a frame on the way
-/// up from rest, at 30 fps, and the elbow jumped as VORIG's hand came down from over the
-/// shoulder; with the curve, 29 and none.  The curve passes a quarter of the way from
-/// `via` to the two ends' middle instead of through `via`.)
+/// `via` at its fastest: in 1,092 signs the largest change of wrist velocity between two
+/// frames at 30 fps was over 5 cm and on the way up from rest, and the elbow jumped as
+/// VORIG's hand came down from over the shoulder; with the curve, 29 and none (over the
+/// whole sign, 1,360 signs and 167; `realiser_debug`'s `wrist_jerk` census).  At the middle
+/// the curve passes halfway from `via` to the two ends' middle, not through `via`.)
 fn joint_blend(from: &[Quat; 4], via: &[Quat; 4], to: &[Quat; 4], e: f32) -> [Quat; 4] {
     std::array::from_fn(|k| {
         let (a, mut v, mut b) = (from[k], via[k], to[k]);
