@@ -393,26 +393,14 @@ fn census_of_body_penetration() {
 #[test]
 #[ignore]
 fn wrist_jerk_census() {
-    let Some(files) = common::ngt_files() else {
-        return;
-    };
-    let avatar = avatar::default_avatar::default_avatar();
-    let body = avatar::body::body(&avatar);
-    let limits = LimitTable::anatomical();
-    let sk = &avatar.skeleton;
     let mut all = Vec::new();
-    for f in &files {
-        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
-            continue;
-        };
-        let mut pose = sk.neutral_pose();
-        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+    each_default_sign(|name, tl, sk, body, pose, world| {
         let mut last: Option<[hanim::Vec3; 2]> = None;
         let mut last2: Option<[hanim::Vec3; 2]> = None;
         let mut worst = (0.0f32, 0.0f64);
         for t in tl.frame_times(30.0) {
-            tl.sample(t, &mut pose);
-            sk.world_transforms(&pose, &mut world);
+            tl.sample(t, pose);
+            sk.world_transforms(pose, world);
             let now =
                 [0, 1].map(|k| hanim::Vec3::from(world[body.hands[k].chain.wrist].translation));
             if let (Some(l), Some(l2)) = (last, last2) {
@@ -434,12 +422,8 @@ fn wrist_jerk_census() {
         } else {
             "sign"
         };
-        all.push((
-            worst.0,
-            worst.1,
-            format!("{} ({at})", f.file_name().unwrap().to_string_lossy()),
-        ));
-    }
+        all.push((worst.0, worst.1, format!("{} ({at})", name)));
+    });
     all.sort_by(|a, b| b.0.total_cmp(&a.0));
     for part in ["rise", "return", "sign"] {
         eprintln!(
@@ -467,20 +451,8 @@ fn wrist_jerk_census() {
 #[test]
 #[ignore]
 fn rise_swing_census() {
-    let Some(files) = common::ngt_files() else {
-        return;
-    };
-    let avatar = avatar::default_avatar::default_avatar();
-    let body = avatar::body::body(&avatar);
-    let limits = LimitTable::anatomical();
-    let sk = &avatar.skeleton;
     let mut all = Vec::new();
-    for f in &files {
-        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
-            continue;
-        };
-        let mut pose = sk.neutral_pose();
-        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+    each_default_sign(|name, tl, sk, body, pose, world| {
         let rise = tl
             .schedule()
             .iter()
@@ -488,13 +460,13 @@ fn rise_swing_census() {
             .map(|s| s.end as f32)
             .fold(0.0f32, f32::max);
         if rise <= 0.0 {
-            continue;
+            return;
         }
         let n = (rise * 60.0).ceil() as usize;
         let xs: Vec<[f32; 2]> = (0..=n)
             .map(|k| {
-                tl.sample(f64::from(rise * k as f32 / n as f32), &mut pose);
-                sk.world_transforms(&pose, &mut world);
+                tl.sample(f64::from(rise * k as f32 / n as f32), pose);
+                sk.world_transforms(pose, world);
                 [0, 1].map(|h| world[body.hands[h].chain.wrist].translation.x.abs())
             })
             .collect();
@@ -504,8 +476,8 @@ fn rise_swing_census() {
             let far = xs.iter().map(|x| x[h]).fold(0.0f32, f32::max);
             worst = worst.max(far - ends);
         }
-        all.push((worst, f.file_name().unwrap().to_string_lossy().into_owned()));
-    }
+        all.push((worst, name.to_owned()));
+    });
     all.sort_by(|a, b| b.0.total_cmp(&a.0));
     for cm in [2.0f32, 5.0, 10.0, 15.0, 20.0] {
         eprintln!(
@@ -526,24 +498,12 @@ fn rise_swing_census() {
 #[test]
 #[ignore]
 fn raised_elbow_census() {
-    let Some(files) = common::ngt_files() else {
-        return;
-    };
-    let avatar = avatar::default_avatar::default_avatar();
-    let body = avatar::body::body(&avatar);
-    let limits = LimitTable::anatomical();
-    let sk = &avatar.skeleton;
     let mut all = Vec::new();
-    for f in &files {
-        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
-            continue;
-        };
-        let mut pose = sk.neutral_pose();
-        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+    each_default_sign(|name, tl, sk, body, pose, world| {
         let mut worst = (0.0f32, 0.0f64, 0.0f32);
         for t in tl.frame_times(30.0) {
-            tl.sample(t, &mut pose);
-            sk.world_transforms(&pose, &mut world);
+            tl.sample(t, pose);
+            sk.world_transforms(pose, world);
             for h in &body.hands {
                 let y = |j: usize| world[j].translation.y;
                 let up = y(h.chain.elbow) - y(h.chain.shoulder);
@@ -553,9 +513,9 @@ fn raised_elbow_census() {
             }
         }
         if worst.0 > 0.10 {
-            all.push((worst, f.file_name().unwrap().to_string_lossy().into_owned()));
+            all.push((worst, name.to_owned()));
         }
-    }
+    });
     all.sort_by(|a, b| b.0 .0.total_cmp(&a.0 .0));
     eprintln!("elbow over 10 cm above the shoulder: {} signs", all.len());
     eprintln!(
@@ -568,5 +528,36 @@ fn raised_elbow_census() {
             up * 100.0,
             wrist * 100.0
         );
+    }
+}
+
+/// Every NGT sign that compiles on the default avatar: `each(name, timeline, skeleton, body,
+/// pose, world)`, with a pose and world transforms to sample into (nothing when the corpus
+/// is missing).
+fn each_default_sign(
+    mut each: impl FnMut(
+        &str,
+        &animator::Timeline,
+        &hanim::Skeleton,
+        &hanim::Body,
+        &mut hanim::Pose,
+        &mut [hanim::Affine3A],
+    ),
+) {
+    let Some(files) = common::ngt_files() else {
+        return;
+    };
+    let avatar = avatar::default_avatar::default_avatar();
+    let body = avatar::body::body(&avatar);
+    let limits = LimitTable::anatomical();
+    let sk = &avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+    for f in &files {
+        let Some(tl) = compile_file(f, &avatar, &body, &limits) else {
+            continue;
+        };
+        let name = f.file_name().unwrap().to_string_lossy();
+        each(&name, &tl, sk, &body, &mut pose, &mut world);
     }
 }

@@ -187,15 +187,7 @@ fn plas_circles_in_front_of_the_chest() {
 /// swivel's rate did not bound the elbow, which swung 18 cm in a frame.
 #[test]
 fn slager_elbow_moves_smoothly() {
-    let Some(r) = realise("SLAGER") else {
-        return;
-    };
-    let worst = r.largest_frame_step(r.body.hand(BodySide::Right).chain.elbow);
-    assert!(
-        worst < 0.15,
-        "the elbow moved {:.1} cm in a frame",
-        worst * 100.0
-    );
+    right_elbow_moves_smoothly("SLAGER");
 }
 
 /// KOPTELEFOON's hands leave their touches by the ears together and go back to rest; the
@@ -290,13 +282,19 @@ fn denken_rises_in_front_of_the_body() {
 /// each sample.  The move is now one curve.
 #[test]
 fn vorig_elbow_comes_down_smoothly() {
-    let Some(r) = realise("VORIG") else {
+    right_elbow_moves_smoothly("VORIG");
+}
+
+/// That a sign's right elbow moves less than 15 cm between frames at 30 fps (the corpus
+/// test's elbow jump).
+fn right_elbow_moves_smoothly(gloss: &str) {
+    let Some(r) = realise(gloss) else {
         return;
     };
     let worst = r.largest_frame_step(r.body.hand(BodySide::Right).chain.elbow);
     assert!(
         worst < 0.15,
-        "the elbow moved {:.1} cm in a frame",
+        "{gloss}: the elbow moved {:.1} cm in a frame",
         worst * 100.0
     );
 }
