@@ -153,45 +153,85 @@ const TODAY_UPPER: usize = 12;
 const JIN_UPPER: usize = 32;
 const VRM_UPPER: usize = 64;
 
-/// How deep a sign's upper arm goes into the body, when deeper than [`UPPER_ARM_IN`].
-fn upper_arm_in(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
-    let sk = &avatar.skeleton;
-    let mut pose = sk.neutral_pose();
-    let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let mut worst = 0.0f32;
-    for t in tl.frame_times(30.0) {
-        tl.sample(t, &mut pose);
-        sk.world_transforms(&pose, &mut world);
-        for h in &body.hands {
-            let s = hanim::Vec3::from(world[h.chain.shoulder].translation);
-            let e = hanim::Vec3::from(world[h.chain.elbow].translation);
-            for f in [0.5, 0.75, 1.0] {
-                worst = worst.max(body.penetration(&world, s.lerp(e, f)));
-            }
-        }
-    }
-    (worst > UPPER_ARM_IN).then_some(worst)
+/// A wrist whose velocity changes by more than this (metres a frame) between two frames at
+/// 30 fps (the second difference of its positions) snaps: a move that changes direction
+/// at speed, or starts or stops at once.
+const WRIST_SNAP: f32 = 0.05;
+/// Signs with a wrist snap on the default avatar today (167; 1,404 before the moves in
+/// joint space, from and back to rest, became curves about their middle pose), with room.
+const TODAY_SNAPPY: usize = 180;
+/// A hand that swings out to the side on its way up from rest by more than this (metres)
+/// beyond where it starts and where it arrives winds up like a throw.
+const RISE_SWING: f32 = 0.10;
+/// Signs with such a swing on the default avatar today (36; 138 before the pose halfway up
+/// was solved with a natural elbow), with room.
+const TODAY_SWINGING: usize = 40;
+
+/// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
+/// jump between two frames, the upper arm's deepest point in the body, the largest change
+/// of wrist velocity ([`WRIST_SNAP`]), and how far the hands swing out to the side on the
+/// way up from rest (the reach that starts at 0) beyond where they start and arrive.
+struct FrameMeasures {
+    elbow_jump: f32,
+    upper_in: f32,
+    snap: f32,
+    swing: f32,
 }
 
-/// The largest elbow jump of a sign, when it has one.
-fn elbow_jump(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Option<f32> {
+fn frame_measures(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> FrameMeasures {
     let sk = &avatar.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let mut last: Option<[hanim::Vec3; 2]> = None;
-    let mut worst = 0.0f32;
+    let rise = tl
+        .schedule()
+        .iter()
+        .filter(|s| s.joint.is_none() && s.kind == "reach" && s.start < 1e-3)
+        .map(|s| s.end)
+        .fold(0.0f64, f64::max);
+    let mut m = FrameMeasures {
+        elbow_jump: 0.0,
+        upper_in: 0.0,
+        snap: 0.0,
+        swing: 0.0,
+    };
+    let at = |world: &[Affine3A], j: usize| hanim::Vec3::from(world[j].translation);
+    // The two frames before this one: elbows and wrists.
+    let mut last: Option<([hanim::Vec3; 2], [hanim::Vec3; 2])> = None;
+    let mut wrist_before: Option<[hanim::Vec3; 2]> = None;
+    // The wrists' lateral distances from the body's middle at the frames of the rise.
+    let mut out: Vec<[f32; 2]> = Vec::new();
     for t in tl.frame_times(30.0) {
         tl.sample(t, &mut pose);
         sk.world_transforms(&pose, &mut world);
-        let e = [0, 1].map(|i| hanim::Vec3::from(world[body.hands[i].chain.elbow].translation));
-        if let Some(l) = last {
-            for i in 0..2 {
-                worst = worst.max((e[i] - l[i]).length());
+        let e = [0, 1].map(|i| at(&world, body.hands[i].chain.elbow));
+        let w = [0, 1].map(|i| at(&world, body.hands[i].chain.wrist));
+        for h in &body.hands {
+            let (s, el) = (at(&world, h.chain.shoulder), at(&world, h.chain.elbow));
+            for f in [0.5, 0.75, 1.0] {
+                m.upper_in = m.upper_in.max(body.penetration(&world, s.lerp(el, f)));
             }
         }
-        last = Some(e);
+        if let Some((le, lw)) = last {
+            for i in 0..2 {
+                m.elbow_jump = m.elbow_jump.max((e[i] - le[i]).length());
+                if let Some(b) = wrist_before {
+                    m.snap = m.snap.max((w[i] - lw[i] * 2.0 + b[i]).length());
+                }
+            }
+            wrist_before = Some(lw);
+        }
+        last = Some((e, w));
+        if t <= rise + 1e-6 {
+            out.push(w.map(|p| p.x.abs()));
+        }
     }
-    (worst > ELBOW_JUMP).then_some(worst)
+    if let (Some(first), Some(end)) = (out.first(), out.last()) {
+        for i in 0..2 {
+            let far = out.iter().map(|x| x[i]).fold(0.0f32, f32::max);
+            m.swing = m.swing.max(far - first[i].max(end[i]));
+        }
+    }
+    m
 }
 
 fn contact_errors(
@@ -237,6 +277,10 @@ struct Bounds {
     jumpy: Option<usize>,
     /// Most signs allowed an upper arm in the body ([`UPPER_ARM_IN`]; `None`: not checked).
     upper: Option<usize>,
+    /// Most signs allowed a wrist snap ([`WRIST_SNAP`]) and a swing out on the way up
+    /// ([`RISE_SWING`]; `None`: not checked).
+    snappy: Option<usize>,
+    swinging: Option<usize>,
 }
 
 /// The targets (median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane) and
@@ -248,6 +292,8 @@ const TARGET: Bounds = Bounds {
     close: 0.05,
     jumpy: Some(0),
     upper: Some(0),
+    snappy: Some(0),
+    swinging: Some(0),
 };
 
 /// What the realiser reaches today on the default avatar: the contact targets with
@@ -260,6 +306,8 @@ const TODAY: Bounds = Bounds {
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
     upper: Some(TODAY_UPPER),
+    snappy: Some(TODAY_SNAPPY),
+    swinging: Some(TODAY_SWINGING),
 };
 
 fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Bounds) {
@@ -273,22 +321,23 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let mut worst: Vec<(f32, String)> = Vec::new();
     let mut jumpy = Vec::new();
     let mut upper = Vec::new();
+    let (mut snappy, mut swinging) = (Vec::new(), Vec::new());
     for s in signs {
         let Ok(tl) = compile_sign(s, avatar, &body, &limits) else {
             continue;
         };
         compiled += 1;
-        if let Some(j) = elbow_jump(&tl, avatar, &body) {
-            jumpy.push((
-                j,
-                s.file.file_name().unwrap().to_string_lossy().into_owned(),
-            ));
-        }
-        if let Some(d) = upper_arm_in(&tl, avatar, &body) {
-            upper.push((
-                d,
-                s.file.file_name().unwrap().to_string_lossy().into_owned(),
-            ));
+        let m = frame_measures(&tl, avatar, &body);
+        let file = || s.file.file_name().unwrap().to_string_lossy().into_owned();
+        for (v, over, list) in [
+            (m.elbow_jump, ELBOW_JUMP, &mut jumpy),
+            (m.upper_in, UPPER_ARM_IN, &mut upper),
+            (m.snap, WRIST_SNAP, &mut snappy),
+            (m.swing, RISE_SWING, &mut swinging),
+        ] {
+            if v > over {
+                list.push((v, file()));
+            }
         }
         if sanity {
             if let Err(e) = pose_sanity(&tl, avatar, &body, &limits) {
@@ -346,6 +395,22 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             .map(|(d, f)| format!(" {f} {:.1}", d * 100.0))
             .collect::<String>()
     );
+    for (what, list, bound) in [
+        ("a wrist snap", &mut snappy, bounds.snappy),
+        ("a swing out on the way up", &mut swinging, bounds.swinging),
+    ] {
+        if bound.is_some() {
+            list.sort_by(|a, b| b.0.total_cmp(&a.0));
+            eprintln!(
+                "{name}: {} signs with {what}:{}",
+                list.len(),
+                list.iter()
+                    .take(8)
+                    .map(|(d, n)| format!(" {n} {:.1}", d * 100.0))
+                    .collect::<String>()
+            );
+        }
+    }
     let shown = if std::env::var_os("REALISER_ALL").is_some() {
         insane.len()
     } else {
@@ -414,6 +479,20 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             upper.len()
         );
     }
+    if let Some(most) = bounds.snappy {
+        assert!(
+            snappy.len() <= most,
+            "{name}: {} signs have a wrist snap (at most {most} allowed)",
+            snappy.len()
+        );
+    }
+    if let Some(most) = bounds.swinging {
+        assert!(
+            swinging.len() <= most,
+            "{name}: {} signs swing a hand out on the way up (at most {most} allowed)",
+            swinging.len()
+        );
+    }
     if let Some(most) = bounds.insane {
         assert!(
             insane.len() <= most,
@@ -424,7 +503,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 13 signs have an elbow jump and 11 an upper arm in the body (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
+#[ignore = "open: 13 signs have an elbow jump, 11 an upper arm in the body, 167 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -445,111 +524,6 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
         "default avatar",
         &signs,
         &TODAY,
-    );
-}
-
-/// A wrist whose velocity changes by more than this (metres a frame) between two frames at
-/// 30 fps (the second difference of its positions) snaps: a move that changes direction
-/// at speed, or starts or stops at once.
-const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (167; 1,404 before the moves in
-/// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 180;
-/// A hand that swings out to the side on its way up from rest by more than this (metres)
-/// beyond where it starts and where it arrives winds up like a throw.
-const RISE_SWING: f32 = 0.10;
-/// Signs with such a swing on the default avatar today (36; 138 before the pose halfway up
-/// was solved with a natural elbow), with room.
-const TODAY_SWINGING: usize = 40;
-
-/// A sign's largest change of wrist velocity between frames at 30 fps, and how far its
-/// hands swing out to the side on the way up from rest (the reach that starts at 0)
-/// beyond where they start and arrive.
-fn snap_and_swing(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> (f32, f32) {
-    let sk = &avatar.skeleton;
-    let mut pose = sk.neutral_pose();
-    let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let rise = tl
-        .schedule()
-        .iter()
-        .filter(|s| s.joint.is_none() && s.kind == "reach" && s.start < 1e-3)
-        .map(|s| s.end)
-        .fold(0.0f64, f64::max);
-    let (mut snap, mut seen) = (0.0f32, Vec::new());
-    // The lateral distances from the body's middle at the frames of the rise.
-    let mut out: Vec<[f32; 2]> = Vec::new();
-    for t in tl.frame_times(30.0) {
-        tl.sample(t, &mut pose);
-        sk.world_transforms(&pose, &mut world);
-        let w = [0, 1].map(|i| hanim::Vec3::from(world[body.hands[i].chain.wrist].translation));
-        if seen.len() == 2 {
-            let (a, b): ([hanim::Vec3; 2], [hanim::Vec3; 2]) = (seen[0], seen[1]);
-            for i in 0..2 {
-                snap = snap.max((w[i] - b[i] * 2.0 + a[i]).length());
-            }
-            seen.remove(0);
-        }
-        seen.push(w);
-        if t <= rise + 1e-6 {
-            out.push(w.map(|p| p.x.abs()));
-        }
-    }
-    let mut swing = 0.0f32;
-    if let (Some(first), Some(last)) = (out.first(), out.last()) {
-        for i in 0..2 {
-            let far = out.iter().map(|x| x[i]).fold(0.0f32, f32::max);
-            swing = swing.max(far - first[i].max(last[i]));
-        }
-    }
-    (snap, swing)
-}
-
-/// The default avatar's hands rise from rest in front of the body, not swung out to the
-/// side, and no wrist snaps ([`WRIST_SNAP`], [`RISE_SWING`]): floors at today's counts.
-#[test]
-fn wrists_rise_in_front_and_move_without_snapping() {
-    let Some(files) = ngt_files() else { return };
-    let (signs, _) = parse_all(&files);
-    let avatar = avatar::default_avatar::default_avatar();
-    let body = avatar::body::body(&avatar);
-    let limits = LimitTable::anatomical();
-    let (mut snappy, mut swinging) = (Vec::new(), Vec::new());
-    for s in &signs {
-        let Ok(tl) = compile_sign(s, &avatar, &body, &limits) else {
-            continue;
-        };
-        let (snap, swing) = snap_and_swing(&tl, &avatar, &body);
-        let name = s.file.file_name().unwrap().to_string_lossy().into_owned();
-        if snap > WRIST_SNAP {
-            snappy.push((snap, name.clone()));
-        }
-        if swing > RISE_SWING {
-            swinging.push((swing, name));
-        }
-    }
-    for (what, list) in [
-        ("a wrist snap", &mut snappy),
-        ("a swing out on the way up", &mut swinging),
-    ] {
-        list.sort_by(|a, b| b.0.total_cmp(&a.0));
-        eprintln!(
-            "default avatar: {} signs with {what}:{}",
-            list.len(),
-            list.iter()
-                .take(8)
-                .map(|(d, n)| format!(" {n} {:.1}", d * 100.0))
-                .collect::<String>()
-        );
-    }
-    assert!(
-        snappy.len() <= TODAY_SNAPPY,
-        "{} signs have a wrist snap (at most {TODAY_SNAPPY} allowed)",
-        snappy.len()
-    );
-    assert!(
-        swinging.len() <= TODAY_SWINGING,
-        "{} signs swing a hand out on the way up (at most {TODAY_SWINGING} allowed)",
-        swinging.len()
     );
 }
 
@@ -583,6 +557,8 @@ fn contacts_on_other_avatars_do_not_regress() {
                 close: 0.05,
                 jumpy: None,
                 upper: Some(JIN_UPPER),
+                snappy: None,
+                swinging: None,
             },
         ),
         (
@@ -594,6 +570,8 @@ fn contacts_on_other_avatars_do_not_regress() {
                 close: 0.06,
                 jumpy: None,
                 upper: None,
+                snappy: None,
+                swinging: None,
             },
         ),
         (
@@ -605,6 +583,8 @@ fn contacts_on_other_avatars_do_not_regress() {
                 close: 0.05,
                 jumpy: None,
                 upper: Some(VRM_UPPER),
+                snappy: None,
+                swinging: None,
             },
         ),
     ] {
@@ -670,6 +650,8 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
                     close: *close,
                     jumpy: None,
                     upper: None,
+                    snappy: None,
+                    swinging: None,
                 },
             );
         }
