@@ -1749,14 +1749,14 @@ impl<'a> Resolver<'a> {
         // big movement in from the chest ends behind the shoulders' plane, and its way
         // out through the back took the hand behind the body).
         let in_front = (target - s_pos).dot(fwd) > 0.0 || vols.depth(target) > INTO_BODY;
+        let turn_cost = if cont.natural_elbow {
+            VIA_TURN_COST
+        } else {
+            TURN_COST
+        };
         let cost = |ap: &ArmPose, swivel: f32| -> f32 {
             ap.miss * 40.0
-                + ap.turn_miss
-                    * if cont.natural_elbow {
-                        VIA_TURN_COST
-                    } else {
-                        TURN_COST
-                    }
+                + ap.turn_miss * turn_cost
                 + ((forearm_depth(ap) + upper_depth(ap)) * 60.0)
                 + behind(ap) * BEHIND_COST
                 + (swivel - nat).abs() * 0.08
