@@ -64,6 +64,9 @@ fn xvfb(offset: u32) -> Option<(Server, u32)> {
             "640x480x24".into(),
             "-nolisten".into(),
             "tcp".into(),
+            // Without it the server resets when its last client leaves, and a viewer
+            // started just after another has ended finds no server to connect to.
+            "-noreset".into(),
         ])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -378,7 +381,9 @@ fn viewer_hud_shows_and_a_click_on_the_timeline_scrubs() {
             let _ = self.0.wait();
         }
     }
-    let _viewer = Kill(
+    let viewer_err =
+        std::env::temp_dir().join(format!("gebaar-view-hud-{}.err", std::process::id()));
+    let mut viewer = Kill(
         Command::new(env!("CARGO_BIN_EXE_gebaar"))
             .args([
                 "view",
@@ -392,7 +397,9 @@ fn viewer_hud_shows_and_a_click_on_the_timeline_scrubs() {
             ])
             .env("DISPLAY", format!(":{display}"))
             .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-            .stderr(Stdio::null())
+            .stderr(Stdio::from(
+                std::fs::File::create(&viewer_err).expect("a file for the viewer's errors"),
+            ))
             .spawn()
             .unwrap(),
     );
@@ -401,9 +408,23 @@ fn viewer_hud_shows_and_a_click_on_the_timeline_scrubs() {
     while window.is_none() && start.elapsed() < Duration::from_secs(60) {
         window = xdotool(display, &["search", "--name", "gebaar view"])
             .and_then(|s| s.lines().next().map(str::to_string));
+        if window.is_none() {
+            // A viewer that has ended will not open its window: say how it ended.
+            if let Ok(Some(status)) = viewer.0.try_wait() {
+                let err = std::fs::read_to_string(&viewer_err).unwrap_or_default();
+                panic!("the viewer ended ({status}) before its window appeared: {err}");
+            }
+        }
         std::thread::sleep(Duration::from_millis(200));
     }
-    let window = window.expect("the viewer window did not appear");
+    let Some(window) = window else {
+        let err = std::fs::read_to_string(&viewer_err).unwrap_or_default();
+        let windows = xdotool(display, &["search", "--name", ""]).unwrap_or_default();
+        panic!(
+            "the viewer window did not appear in 60 s; windows on the display: {windows:?}; \
+             the viewer's errors: {err}"
+        );
+    };
     let title = || xdotool(display, &["getwindowname", &window]).unwrap_or_default();
     // "gebaar view home.signstep.xml — T/D s ×1 paused ..."
     let time_of = |t: &str| -> Option<(f32, f32)> {
@@ -437,4 +458,6 @@ fn viewer_hud_shows_and_a_click_on_the_timeline_scrubs() {
         (t - 0.75 * duration).abs() < 0.05 * duration,
         "clicked at 75 % of {duration} s, the time is {t}"
     );
+    drop(viewer);
+    let _ = std::fs::remove_file(&viewer_err);
 }
