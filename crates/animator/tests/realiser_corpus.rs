@@ -791,6 +791,33 @@ fn wrist_path(
     t0: f32,
     t1: f32,
 ) -> Vec<hanim::Vec3> {
+    joint_path(tl, a, body, body.hand(side).chain.wrist, t0, t1)
+}
+
+/// The outermost joint of `side`'s middle finger (the wrist on a hand without one),
+/// like [`wrist_path`]: a hand's turns show in it, which the wrist's path does not.
+fn finger_path(
+    tl: &Timeline,
+    a: &avatar::Avatar,
+    body: &Body,
+    side: hanim::BodySide,
+    t0: f32,
+    t1: f32,
+) -> Vec<hanim::Vec3> {
+    let h = body.hand(side);
+    let j = h.digits[2].joints.last().copied().unwrap_or(h.chain.wrist);
+    joint_path(tl, a, body, j, t0, t1)
+}
+
+/// `joint`'s positions in the torso's frame at 60 samples a second from `t0` to `t1`.
+fn joint_path(
+    tl: &Timeline,
+    a: &avatar::Avatar,
+    body: &Body,
+    joint: usize,
+    t0: f32,
+    t1: f32,
+) -> Vec<hanim::Vec3> {
     let sk = &a.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
@@ -802,7 +829,7 @@ fn wrist_path(
             tl.sample(f64::from(t), &mut pose);
             sk.world_transforms(&pose, &mut world);
             let torso = &world[body.torso_joint];
-            let w = hanim::Vec3::from(world[body.hand(side).chain.wrist].translation);
+            let w = hanim::Vec3::from(world[joint].translation);
             torso.inverse().transform_point3(w)
         })
         .collect()
@@ -1043,16 +1070,28 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
             && !text.contains("nondominant")
         {
             let d = tl.duration() as f32;
-            let r = wrist_path(&tl, &a, &body, hanim::BodySide::Right, 0.0, d);
-            let l = wrist_path(&tl, &a, &body, hanim::BodySide::Left, 0.0, d);
-            let ms = r
-                .iter()
-                .zip(&l)
-                .map(|(p, q)| (hanim::Vec3::new(-p.x, p.y, p.z) - *q).length_squared())
-                .sum::<f32>()
-                / r.len() as f32;
+            // The wrists' paths, and the middle fingers' (the hands' turns: a symmetric
+            // nodding made the right wrist flex while the left one extended).
+            let rms = |path: fn(
+                &Timeline,
+                &avatar::Avatar,
+                &Body,
+                hanim::BodySide,
+                f32,
+                f32,
+            ) -> Vec<hanim::Vec3>| {
+                let r = path(&tl, &a, &body, hanim::BodySide::Right, 0.0, d);
+                let l = path(&tl, &a, &body, hanim::BodySide::Left, 0.0, d);
+                let ms = r
+                    .iter()
+                    .zip(&l)
+                    .map(|(p, q)| (hanim::Vec3::new(-p.x, p.y, p.z) - *q).length_squared())
+                    .sum::<f32>()
+                    / r.len() as f32;
+                ms.sqrt()
+            };
             mirror.push((
-                ms.sqrt(),
+                rms(wrist_path).max(rms(finger_path)),
                 s.file.file_name().unwrap().to_string_lossy().into_owned(),
             ));
         }
@@ -1066,7 +1105,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     mirror.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mirrored = mirror.iter().filter(|m| m.0 <= 0.01).count();
     eprintln!(
-        "movements: {} straight (median {sm:.2} of the written length, {:.1} % within ±20 %); {} circles (median radius {cm:.2}, {:.1} % within ±25 %); repetitions {reps_ok} right, {} wrong; lr-symmetric {} of {} within 1 cm RMS",
+        "movements: {} straight (median {sm:.2} of the written length, {:.1} % within ±20 %); {} circles (median radius {cm:.2}, {:.1} % within ±25 %); repetitions {reps_ok} right, {} wrong; lr-symmetric {} of {} within 1 cm RMS (wrists and middle fingers)",
         straight.len(),
         s20 * 100.0,
         circle.len(),

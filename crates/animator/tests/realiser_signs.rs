@@ -208,6 +208,27 @@ fn koptelefoon_hands_mirror_each_other() {
     assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
 }
 
+/// CORONA's two hands nod at the wrists, lr-symmetric.  The same turn about each hand's
+/// own axes flexed the right wrist while the left one extended (the left hand's frame is
+/// the right's mirror image): the fingertips were up to 14 cm from each other's mirror
+/// image, though the wrists mirrored.  Each hand now makes the same movement of its own.
+#[test]
+fn corona_nods_both_hands_as_mirror_images() {
+    let Some(r) = realise("CORONA") else {
+        return;
+    };
+    let span = (0.0, r.tl.duration() as f32);
+    let tip = |side| *r.body.hand(side).digits[2].joints.last().unwrap();
+    let right = r.track(tip(BodySide::Right), span, 60.0);
+    let left = r.track(tip(BodySide::Left), span, 60.0);
+    let worst = right
+        .iter()
+        .zip(&left)
+        .map(|(p, q)| (Vec3::new(-p.x, p.y, p.z) - *q).length())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
+}
+
 /// ONGEHOORZAAM's fingers, their nail at the cheek, move out and in by 6.5 cm seven times.
 /// The touch held the hand 4.8 cm out of the cheek by a turn about the nail, and that
 /// correction faded over the first move: every move in was planned back into the face,

@@ -866,11 +866,17 @@ impl<'a> Resolver<'a> {
             }
         };
         let f = ctx.hand.frame;
+        // The left hand's frame is the right's mirror image, so the same turn about its
+        // axes goes the other way: flexion on the right, extension on the left.  Its
+        // angles are negated, so that a written nodding, swinging, twisting or stirring is
+        // the same movement of either hand's wrist, and a symmetric sign's two hands mirror
+        // each other (CORONA's fingertips were 14 cm from each other's mirror image).
+        let handed = if side == BodySide::Left { -1.0 } else { 1.0 };
         for o in &ctx.osc {
             if t > o.t0 && t < o.t1 {
                 q *= path::wrist_turn(
                     o.motion,
-                    o.amplitude,
+                    o.amplitude * handed,
                     o.cycles,
                     o.phase,
                     frac(o.t0, o.t1, t),

@@ -882,6 +882,7 @@ fn mirror_kind(k: &PathKind, sym: &Sym) -> PathKind {
     let m = |v: Vec3| if sym.any() { sym.mirror(v) } else { v };
     // A mirror image turns a circle the other way round.
     let flips = sym.any() && ((sym.lr as u8 + sym.ud as u8 + sym.oi as u8) % 2 == 1);
+    let stir_flips = !sym.any() || (sym.lr as u8 + sym.ud as u8 + sym.oi as u8) % 2 == 0;
     match k {
         PathKind::Straight {
             direction,
@@ -917,7 +918,11 @@ fn mirror_kind(k: &PathKind, sym: &Sym) -> PathKind {
             amplitude,
             cycles,
         } => PathKind::Wrist {
-            motion: match (motion, flips) {
+            // A wrist motion is the hand's own (the other hand, a mirror image of this
+            // one, making the same one mirrors it, as docs/sigml.md says): a mirror in
+            // one plane keeps the stirring's sense, one in two planes, or none (the hands
+            // parallel), turns it the other way round.
+            motion: match (motion, stir_flips) {
                 (WristMotion::StirCw, true) => WristMotion::StirCcw,
                 (WristMotion::StirCcw, true) => WristMotion::StirCw,
                 (m, _) => *m,
