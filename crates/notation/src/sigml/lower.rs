@@ -882,7 +882,7 @@ fn mirror_kind(k: &PathKind, sym: &Sym) -> PathKind {
     let m = |v: Vec3| if sym.any() { sym.mirror(v) } else { v };
     // A mirror image turns a circle the other way round.
     let flips = sym.any() && ((sym.lr as u8 + sym.ud as u8 + sym.oi as u8) % 2 == 1);
-    let stir_flips = !sym.any() || (sym.lr as u8 + sym.ud as u8 + sym.oi as u8) % 2 == 0;
+    let stir_flips = !flips;
     match k {
         PathKind::Straight {
             direction,
