@@ -794,19 +794,11 @@ fn wrist_path(
     joint_path(tl, a, body, body.hand(side).chain.wrist, t0, t1)
 }
 
-/// The outermost joint of `side`'s middle finger (the wrist on a hand without one),
-/// like [`wrist_path`]: a hand's turns show in it, which the wrist's path does not.
-fn finger_path(
-    tl: &Timeline,
-    a: &avatar::Avatar,
-    body: &Body,
-    side: hanim::BodySide,
-    t0: f32,
-    t1: f32,
-) -> Vec<hanim::Vec3> {
+/// The outermost joint of `side`'s middle finger (the wrist on a hand without one): a
+/// hand's turns show in its path, which the wrist's does not.
+fn middle_tip(body: &Body, side: hanim::BodySide) -> usize {
     let h = body.hand(side);
-    let j = h.digits[2].joints.last().copied().unwrap_or(h.chain.wrist);
-    joint_path(tl, a, body, j, t0, t1)
+    h.digits[2].joints.last().copied().unwrap_or(h.chain.wrist)
 }
 
 /// `joint`'s positions in the torso's frame at 60 samples a second from `t0` to `t1`.
@@ -1072,16 +1064,9 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
             let d = tl.duration() as f32;
             // The wrists' paths, and the middle fingers' (the hands' turns: a symmetric
             // nodding made the right wrist flex while the left one extended).
-            let rms = |path: fn(
-                &Timeline,
-                &avatar::Avatar,
-                &Body,
-                hanim::BodySide,
-                f32,
-                f32,
-            ) -> Vec<hanim::Vec3>| {
-                let r = path(&tl, &a, &body, hanim::BodySide::Right, 0.0, d);
-                let l = path(&tl, &a, &body, hanim::BodySide::Left, 0.0, d);
+            let rms = |joint: &dyn Fn(hanim::BodySide) -> usize| {
+                let r = joint_path(&tl, &a, &body, joint(hanim::BodySide::Right), 0.0, d);
+                let l = joint_path(&tl, &a, &body, joint(hanim::BodySide::Left), 0.0, d);
                 let ms = r
                     .iter()
                     .zip(&l)
@@ -1091,7 +1076,7 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                 ms.sqrt()
             };
             mirror.push((
-                rms(wrist_path).max(rms(finger_path)),
+                rms(&|side| body.hand(side).chain.wrist).max(rms(&|side| middle_tip(&body, side))),
                 s.file.file_name().unwrap().to_string_lossy().into_owned(),
             ));
         }

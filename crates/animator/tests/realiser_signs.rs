@@ -52,6 +52,19 @@ impl Realised {
         self.body.hand(side).chain.wrist
     }
 
+    /// The greatest distance over the sign (60 samples a second) between the left hand's
+    /// `joint` and the mirror image of the right hand's.
+    fn mirror_error(&self, joint: impl Fn(BodySide) -> usize) -> f32 {
+        let span = (0.0, self.tl.duration() as f32);
+        let right = self.track(joint(BodySide::Right), span, 60.0);
+        let left = self.track(joint(BodySide::Left), span, 60.0);
+        right
+            .iter()
+            .zip(&left)
+            .map(|(p, q)| (Vec3::new(-p.x, p.y, p.z) - *q).length())
+            .fold(0.0f32, f32::max)
+    }
+
     /// That the sign has `n` straight moves and each moves its wrist within ±20 % of the
     /// written chord (the corpus test's tolerance).
     fn straight_moves_as_written(&self, n: usize) {
@@ -197,14 +210,7 @@ fn koptelefoon_hands_mirror_each_other() {
     let Some(r) = realise("KOPTELEFOON") else {
         return;
     };
-    let span = (0.0, r.tl.duration() as f32);
-    let right = r.track(r.wrist(BodySide::Right), span, 60.0);
-    let left = r.track(r.wrist(BodySide::Left), span, 60.0);
-    let worst = right
-        .iter()
-        .zip(&left)
-        .map(|(p, q)| (Vec3::new(-p.x, p.y, p.z) - *q).length())
-        .fold(0.0f32, f32::max);
+    let worst = r.mirror_error(|side| r.wrist(side));
     assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
 }
 
@@ -217,15 +223,7 @@ fn corona_nods_both_hands_as_mirror_images() {
     let Some(r) = realise("CORONA") else {
         return;
     };
-    let span = (0.0, r.tl.duration() as f32);
-    let tip = |side| *r.body.hand(side).digits[2].joints.last().unwrap();
-    let right = r.track(tip(BodySide::Right), span, 60.0);
-    let left = r.track(tip(BodySide::Left), span, 60.0);
-    let worst = right
-        .iter()
-        .zip(&left)
-        .map(|(p, q)| (Vec3::new(-p.x, p.y, p.z) - *q).length())
-        .fold(0.0f32, f32::max);
+    let worst = r.mirror_error(|side| *r.body.hand(side).digits[2].joints.last().unwrap());
     assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
 }
 
