@@ -227,6 +227,40 @@ fn corona_nods_both_hands_as_mirror_images() {
     assert!(worst < 0.005, "{:.1} mm from mirror images", worst * 1000.0);
 }
 
+/// KLETSEN's two hands, side by side at the left shoulder with their palms facing left
+/// (both hands, no symmetry), twist at the wrists together.  Parallel hands point their
+/// fingers the same way, so the same twist of each hand's own turned them opposite ways in
+/// the room: the left wrist's turn was 21° from the right one's (now 3.6°).
+#[test]
+fn kletsen_twists_both_hands_the_same_way() {
+    let Some(r) = realise("KLETSEN-AM{GEBARENTAAL}") else {
+        return;
+    };
+    let twist =
+        r.tl.schedule()
+            .iter()
+            .find(|s| s.joint.is_none() && s.kind == "path")
+            .map(|s| (s.start as f32, s.end as f32))
+            .expect("the twisting is a path");
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let mut turns = |t: f32| {
+        r.tl.sample(f64::from(t), &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        [BodySide::Right, BodySide::Left]
+            .map(|side| hanim::Quat::from_mat3a(&world[r.wrist(side)].matrix3).normalize())
+    };
+    let start = turns(twist.0);
+    let mut worst = 0.0f32;
+    for k in 0..=30 {
+        let now = turns(twist.0 + (twist.1 - twist.0) * k as f32 / 30.0);
+        let [right, left] = [0, 1].map(|i| (now[i] * start[i].inverse()).normalize());
+        worst = worst.max(right.angle_between(left).to_degrees());
+    }
+    assert!(worst < 10.0, "the hands' turns are {worst:.1}° apart");
+}
+
 /// ONGEHOORZAAM's fingers, their nail at the cheek, move out and in by 6.5 cm seven times.
 /// The touch held the hand 4.8 cm out of the cheek by a turn about the nail, and that
 /// correction faded over the first move: every move in was planned back into the face,

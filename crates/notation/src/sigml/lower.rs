@@ -927,7 +927,14 @@ fn mirror_kind(k: &PathKind, sym: &Sym) -> PathKind {
                 (WristMotion::StirCcw, true) => WristMotion::StirCw,
                 (m, _) => *m,
             },
-            amplitude: *amplitude,
+            // Parallel hands (no symmetry) point their fingers and palms the same way and
+            // their thumbs opposite ways, so to turn as this hand does in the room the
+            // other twists and swings the other way round of its own (and nods, about the
+            // thumb side, the same way).
+            amplitude: match motion {
+                WristMotion::Twisting | WristMotion::Swinging if !sym.any() => -*amplitude,
+                _ => *amplitude,
+            },
             cycles: *cycles,
         },
         other => other.clone(),
