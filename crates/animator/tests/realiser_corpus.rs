@@ -465,40 +465,23 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         close_med < bounds.close,
         "{name}: close gaps off by {close_med} arm lengths (median)"
     );
-    if let Some(most) = bounds.jumpy {
-        assert!(
-            jumpy.len() <= most,
-            "{name}: {} signs have an elbow jump (at most {most} allowed)",
-            jumpy.len()
-        );
-    }
-    if let Some(most) = bounds.upper {
-        assert!(
-            upper.len() <= most,
-            "{name}: {} signs have an upper arm in the body (at most {most} allowed)",
-            upper.len()
-        );
-    }
-    if let Some(most) = bounds.snappy {
-        assert!(
-            snappy.len() <= most,
-            "{name}: {} signs have a wrist snap (at most {most} allowed)",
-            snappy.len()
-        );
-    }
-    if let Some(most) = bounds.swinging {
-        assert!(
-            swinging.len() <= most,
-            "{name}: {} signs swing a hand out on the way up (at most {most} allowed)",
-            swinging.len()
-        );
-    }
-    if let Some(most) = bounds.insane {
-        assert!(
-            insane.len() <= most,
-            "{name}: {} signs fail pose sanity (at most {most} allowed)",
-            insane.len()
-        );
+    for (most, count, what) in [
+        (bounds.jumpy, jumpy.len(), "have an elbow jump"),
+        (bounds.upper, upper.len(), "have an upper arm in the body"),
+        (bounds.snappy, snappy.len(), "have a wrist snap"),
+        (
+            bounds.swinging,
+            swinging.len(),
+            "swing a hand out on the way up",
+        ),
+        (bounds.insane, insane.len(), "fail pose sanity"),
+    ] {
+        if let Some(most) = most {
+            assert!(
+                count <= most,
+                "{name}: {count} signs {what} (at most {most} allowed)"
+            );
+        }
     }
 }
 
