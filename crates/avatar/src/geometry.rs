@@ -199,15 +199,42 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
     let mut pts: Vec<Vec3> = Vec::new();
     for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
         let idx = &corners[s0 as usize..(s0 + len) as usize];
+        let push = |t: [usize; 3], tris: &mut Vec<([u32; 3], u32)>| {
+            let t = if fs.ccw { t } else { [t[0], t[2], t[1]] };
+            tris.push((
+                [s0 + t[0] as u32, s0 + t[1] as u32, s0 + t[2] as u32],
+                fi as u32,
+            ));
+        };
+        if let &[a, b, c, d] = idx {
+            // A quad (nearly every face of a big mesh), without the corner list: the same
+            // sums as `newell`'s, in its order.
+            let q = [a, b, c, d].map(|i| fs.coords[i as usize]);
+            let n = newell_quad(&q);
+            let nn = if fs.ccw { n } else { -n };
+            face_normals.push(nn.try_normalize().unwrap_or(Vec3::Y));
+            if n.length_squared() == 0.0 {
+                issues.degenerate += 1;
+                push([0, 1, 2], &mut tris);
+                push([0, 2, 3], &mut tris);
+                continue;
+            }
+            // Split along the diagonal that keeps both halves facing the normal.
+            let ok = |a: usize, b: usize, c: usize| (q[b] - q[a]).cross(q[c] - q[a]).dot(n) > 0.0;
+            if ok(0, 1, 2) && ok(0, 2, 3) {
+                push([0, 1, 2], &mut tris);
+                push([0, 2, 3], &mut tris);
+            } else {
+                push([1, 2, 3], &mut tris);
+                push([1, 3, 0], &mut tris);
+            }
+            continue;
+        }
         pts.clear();
         pts.extend(idx.iter().map(|&i| fs.coords[i as usize]));
         let n = newell(&pts);
         let nn = if fs.ccw { n } else { -n };
         face_normals.push(nn.try_normalize().unwrap_or(Vec3::Y));
-        let push = |t: [usize; 3], tris: &mut Vec<([u32; 3], u32)>| {
-            let t = if fs.ccw { t } else { [t[0], t[2], t[1]] };
-            tris.push((t.map(|c| s0 + c as u32), fi as u32));
-        };
         if len == 3 || n.length_squared() == 0.0 {
             // Triangles, and zero-area faces kept as fans so counts match the file.
             if n.length_squared() == 0.0 {
@@ -215,18 +242,6 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
             for i in 1..len as usize - 1 {
                 push([0, i, i + 1], &mut tris);
-            }
-        } else if len == 4 {
-            // A quad: split along the diagonal that keeps both halves facing the normal.
-            let ok = |a: usize, b: usize, c: usize| {
-                (pts[b] - pts[a]).cross(pts[c] - pts[a]).dot(n) > 0.0
-            };
-            if ok(0, 1, 2) && ok(0, 2, 3) {
-                push([0, 1, 2], &mut tris);
-                push([0, 2, 3], &mut tris);
-            } else {
-                push([1, 2, 3], &mut tris);
-                push([1, 3, 0], &mut tris);
             }
         } else {
             for t in triangulate(&pts, n) {
@@ -381,17 +396,20 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         for i in 0..n_coords {
             row[i + 1] += row[i];
         }
+        // The faces around each coordinate, and each corner's place among them.
         let mut adj = vec![0u32; corners.len()];
+        let mut slot_of = vec![0u32; corners.len()];
         let mut fill = row[..n_coords].to_vec();
         for (fi, &(s0, len, _, _)) in faces.iter().enumerate() {
-            for &c in &corners[s0 as usize..(s0 + len) as usize] {
-                adj[fill[c as usize] as usize] = fi as u32;
-                fill[c as usize] += 1;
+            let (s0, s1) = (s0 as usize, (s0 + len) as usize);
+            for (&c, slot) in corners[s0..s1].iter().zip(&mut slot_of[s0..s1]) {
+                let f = &mut fill[c as usize];
+                adj[*f as usize] = fi as u32;
+                *slot = *f;
+                *f += 1;
             }
         }
         let mut vert = vec![u32::MAX; corners.len()];
-        // Coordinates whose faces all share one vertex (found with `one_normal`).
-        let mut single = vec![false; n_coords];
         for coord in 0..n_coords {
             let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
             if let Some(n) = one_normal(&adj[r0..r1], &face_normals, cos_crease - 1e-6, cos_half) {
@@ -401,7 +419,6 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 out.normals.push(n);
                 out.source_index.push(coord as u32);
                 vert[r0..r1].fill((out.positions.len() - 1) as u32);
-                single[coord] = true;
                 continue;
             }
             let first_vertex = out.positions.len();
@@ -430,20 +447,10 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 };
             }
         }
-        for &(t, fi) in &tris {
-            let mut tri = [0u32; 3];
-            for (k, &c) in t.iter().enumerate() {
-                let coord = corners[c as usize] as usize;
-                let (r0, r1) = (row[coord] as usize, row[coord + 1] as usize);
-                let slot = if single[coord] {
-                    r0
-                } else {
-                    (r0..r1).find(|&sl| adj[sl] == fi).unwrap_or(r0)
-                };
-                tri[k] = vert[slot];
-            }
-            out.triangles.push(tri);
-        }
+        // A corner's vertex is its (coordinate, face) pair's.
+        let v = |c: u32| vert[slot_of[c as usize] as usize];
+        out.triangles
+            .extend(tris.iter().map(|&(t, _)| [v(t[0]), v(t[1]), v(t[2])]));
     } else {
         // General case: crease angles, indexed normals or colours.
         let cos_crease = fs.crease_angle.clamp(0.0, std::f32::consts::PI).cos();
@@ -592,6 +599,18 @@ fn newell(pts: &[Vec3]) -> Vec3 {
     // Each edge (a, b) in order, the last one closing the polygon.
     let next = pts.iter().skip(1).chain(std::iter::once(&pts[0]));
     for (&a, &b) in pts.iter().zip(next) {
+        n.x += (a.y - b.y) * (a.z + b.z);
+        n.y += (a.z - b.z) * (a.x + b.x);
+        n.z += (a.x - b.x) * (a.y + b.y);
+    }
+    n
+}
+
+/// [`newell`] of a quad, the same sums in the same order.
+#[inline]
+fn newell_quad(q: &[Vec3; 4]) -> Vec3 {
+    let mut n = Vec3::ZERO;
+    for (a, b) in [(q[0], q[1]), (q[1], q[2]), (q[2], q[3]), (q[3], q[0])] {
         n.x += (a.y - b.y) * (a.z + b.z);
         n.y += (a.z - b.z) * (a.x + b.x);
         n.z += (a.x - b.x) * (a.y + b.y);
