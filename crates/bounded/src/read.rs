@@ -139,7 +139,65 @@ pub fn read(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
     } else {
         0
     };
+    #[cfg(unix)]
+    if meta.is_file() && hint >= SPLIT_FROM_BYTES {
+        if let Some(buf) = read_split(&file, hint)? {
+            return Ok(buf);
+        }
+        // The file changed size while it was read: read it again as a stream.
+        let mut file = file;
+        io::Seek::seek(&mut file, io::SeekFrom::Start(0)).map_err(ReadError::Io)?;
+        return read_from(file, limit, hint);
+    }
     read_from(file, limit, hint)
+}
+
+/// Regular files at least this long are read in two halves at once.
+#[cfg(unix)]
+const SPLIT_FROM_BYTES: u64 = 8 << 20;
+
+/// A regular file of `size` bytes read in two halves, one on a second thread: the copy
+/// out of the page cache and the faults of fresh memory it takes are a tenth of a big
+/// avatar's load.  `None` when the file turns out shorter or longer than `size`.
+#[cfg(unix)]
+fn read_split(file: &File, size: u64) -> Result<Option<Vec<u8>>, ReadError> {
+    use std::os::unix::fs::FileExt;
+    let n = to_usize(size);
+    // Whether the memory can be had, asked without aborting; then taken zeroed, so that
+    // its pages are first touched by the thread that reads into them (zeroing it here
+    // would fault them all in on this one).
+    Vec::<u8>::new()
+        .try_reserve_exact(n)
+        .map_err(|_| ReadError::OutOfMemory { bytes: size })?;
+    let mut buf = vec![0u8; n];
+    let (a, b) = buf.split_at_mut(n / 2);
+    let whole = |part: &mut [u8], at: u64| -> io::Result<bool> {
+        match file.read_exact_at(part, at) {
+            Ok(()) => Ok(true),
+            Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => Ok(false),
+            Err(e) => Err(e),
+        }
+    };
+    let (first, second) = std::thread::scope(|s| {
+        let Ok(other) = std::thread::Builder::new()
+            .name("read".into())
+            .spawn_scoped(s, || whole(b, (n / 2) as u64))
+        else {
+            // No thread to be had: read as a stream.
+            return (Ok(false), Ok(false));
+        };
+        let first = whole(a, 0);
+        (first, other.join().unwrap_or(Ok(false)))
+    });
+    if !(first.map_err(ReadError::Io)? && second.map_err(ReadError::Io)?) {
+        return Ok(None);
+    }
+    let mut probe = [0u8; 1];
+    match file.read_at(&mut probe, size) {
+        Ok(0) => Ok(Some(buf)),
+        Ok(_) => Ok(None),
+        Err(e) => Err(ReadError::Io(e)),
+    }
 }
 
 /// Standard input: when it is a regular file (`< file`), its size decides at once as for a
@@ -255,6 +313,35 @@ mod tests {
             "{e}"
         );
         assert_eq!(read_from(&b""[..], 0, 0).unwrap(), b"");
+    }
+
+    /// A big file is read in two halves; a file that is not the size it was said to be
+    /// (grown or shrunk since its size was asked) is not taken from the halves, and
+    /// `read` then reads it as a stream.
+    #[cfg(unix)]
+    #[test]
+    fn big_files_are_read_in_halves_and_a_changed_size_is_seen() {
+        let d = scratch("split");
+        let p = d.join("big");
+        let data: Vec<u8> = (0..SPLIT_FROM_BYTES as usize + 12_345)
+            .map(|i| (i * 7 % 251) as u8)
+            .collect();
+        std::fs::write(&p, &data).unwrap();
+        assert!(read(&p, u64::MAX).unwrap() == data);
+        let f = File::open(&p).unwrap();
+        let n = data.len() as u64;
+        assert!(read_split(&f, n).unwrap().is_some_and(|b| b == data));
+        assert!(read_split(&f, n - 1).unwrap().is_none(), "longer than said");
+        assert!(
+            read_split(&f, n + 1).unwrap().is_none(),
+            "shorter than said"
+        );
+        // Over the limit by its size: refused before it is read.
+        assert!(matches!(
+            read(&p, n - 1),
+            Err(ReadError::TooLarge { size: Some(_), .. })
+        ));
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     /// A reader that never ends stops at the limit, holding at most limit + 1 bytes.
