@@ -418,6 +418,9 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                 out.positions.push(fs.coords[coord]);
                 out.normals.push(n);
                 out.source_index.push(coord as u32);
+                if let Some(tc) = fs.tex_coords {
+                    uvs.push(tc.get(coord).copied().unwrap_or([0.0; 2]));
+                }
                 vert[r0..r1].fill((out.positions.len() - 1) as u32);
                 continue;
             }
@@ -962,6 +965,40 @@ mod tests {
         assert!(t
             .iter()
             .all(|t| (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z > 0.0));
+    }
+
+    /// Texture coordinates given per coordinate stay with their vertices on a creased
+    /// surface, where some coordinates keep one vertex and others are split.
+    #[test]
+    fn texture_coordinates_follow_their_coordinates_across_a_crease() {
+        // Two quads meeting at a right angle (the shared edge split at 0.5 rad), the
+        // corners away from it kept whole.
+        let coords = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 0.0, -1.0),
+            Vec3::new(1.0, 1.0, -1.0),
+        ];
+        let uv: Vec<[f32; 2]> = (0..coords.len())
+            .map(|i| [i as f32, 10.0 + i as f32])
+            .collect();
+        let idx = [0, 1, 2, 3, -1, 1, 4, 5, 2, -1];
+        let fs = FaceSet {
+            coords: &coords,
+            coord_index: &idx,
+            ccw: true,
+            crease_angle: 0.5,
+            tex_coords: Some(&uv),
+            ..Default::default()
+        };
+        let (m, _) = face_set(&fs);
+        let uvs = m.uvs.as_ref().expect("texture coordinates");
+        assert_eq!(uvs.len(), m.positions.len());
+        for (v, &c) in m.source_index.iter().enumerate() {
+            assert_eq!(uvs[v], uv[c as usize], "vertex {v} of coordinate {c}");
+        }
     }
 
     #[test]
