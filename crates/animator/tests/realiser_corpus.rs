@@ -522,6 +522,11 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// (14): guards while the default avatar's target (0) is open there.
 const JIN_INSANE: usize = 10;
 const VRM_INSANE: usize = 15;
+/// The same on dork (130 since its arms are brought down on load and its hands reach the
+/// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
+/// short), and its upper arms in the body (17; 83 before).
+const DORK_INSANE: usize = 135;
+const DORK_UPPER: usize = 20;
 
 #[test]
 fn contacts_on_other_avatars_do_not_regress() {
@@ -547,12 +552,12 @@ fn contacts_on_other_avatars_do_not_regress() {
         (
             "avatars/vrml/freewrl_hanim/dork-proto.wrl",
             Bounds {
-                median: DORK_MEDIAN,
+                median: 0.005,
                 p95: DORK_P95,
-                insane: None,
-                close: 0.06,
+                insane: Some(DORK_INSANE),
+                close: 0.05,
                 jumpy: None,
-                upper: None,
+                upper: Some(DORK_UPPER),
                 snappy: None,
                 swinging: None,
             },
@@ -579,14 +584,15 @@ fn contacts_on_other_avatars_do_not_regress() {
 /// Today: JinLOA4 median 0.01 cm, p95 0.69 cm (the target; 11.7 cm before its head
 /// was fitted: its face sites lay in its neck); the VRM rig median 0.01 cm, p95 1.61 cm
 /// (the target too; the sample has no body mesh, so its sites are estimates); dork
-/// median 0.2 cm, p95 7.3 cm (its shoulders are at chin height and it has no clavicles:
-/// face contacts are out of the arm's reach without bending the neck or shrugging, which
-/// the realiser does not do).  With the arms scaled to 0.8× and 1.2×
-/// (`avatar::proportions::with_arms_scaled`), on each avatar.  Today (p95 at ×0.8 / ×1.2):
-/// default 0.48 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 / 1.82 cm (medians ≤ 0.02 cm);
-/// dork median 0.09 / 0.30 cm, p95 3.1 / 10.1 cm.  The floors below are those figures (the
-/// VRM rig's, the target itself); long arms overshoot contacts near the body most
-/// (the elbow cannot fold far enough and the body pushes the hand out).
+/// median 0.00 cm, p95 1.61 cm (the target since its arms, held 20° out with the
+/// elbows bent sideways, are brought down on load: 0.18 / 7.2 cm before, its elbows'
+/// flexion held by their sideways limits a hand's length from the face).  With the arms
+/// scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on each avatar.
+/// Today (p95 at ×0.8 / ×1.2): default 0.48 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 /
+/// 1.82 cm, dork 1.85 / 2.05 cm (3.1 / 9.8 cm before; medians ≤ 0.02 cm).  The floors
+/// below are those figures (the VRM rig's, the target itself); long arms overshoot
+/// contacts near the body most (the elbow cannot fold far enough and the body pushes the
+/// hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -609,7 +615,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
             (
                 "dork".to_string(),
                 load(&data.join("avatars/vrml/freewrl_hanim/dork-proto.wrl")),
-                (SCALED_DORK_MEDIAN, SCALED_DORK_P95, 0.30),
+                (0.005, SCALED_DORK_P95, 0.05),
             ),
             (
                 "VRM".to_string(),
@@ -643,13 +649,12 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
 
 const SCALED_DEFAULT_P95: f32 = 0.009;
 const SCALED_JIN_P95: f32 = 0.0095;
-const SCALED_DORK_MEDIAN: f32 = 0.004;
-const SCALED_DORK_P95: f32 = 0.11;
+const SCALED_DORK_P95: f32 = 0.022;
 const SCALED_VRM_P95: f32 = 0.02;
 
 const JIN_P95: f32 = 0.008;
-const DORK_MEDIAN: f32 = 0.003;
-const DORK_P95: f32 = 0.08;
+/// The target itself (1.61 cm today).
+const DORK_P95: f32 = 0.02;
 /// The target itself (1.61 cm today).
 const VRM_P95: f32 = 0.02;
 

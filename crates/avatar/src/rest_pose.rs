@@ -1,4 +1,5 @@
-//! Bringing a T- or A-pose avatar to the H-Anim neutral pose.
+//! Bringing a T- or A-pose avatar (or one whose arms stand out from the body) to the
+//! H-Anim neutral pose.
 //!
 //! H-Anim's neutral pose stands with the arms hanging at the sides, the palms facing the
 //! thighs and the fingers straight; scripts are written against it.  Most glTF humanoids
@@ -14,8 +15,14 @@ use crate::model::{Avatar, RestPose};
 use diag::Diagnostic;
 use hanim::{Affine3A, Mat4, Quat, SkeletonBuilder, Vec3};
 
-/// Upper arms closer to vertical than this count as hanging down already.
-pub const MIN_ARM_ANGLE: f32 = 25.0;
+/// Upper arms closer to vertical than this count as hanging down already.  The avatars
+/// that stand with their arms down are within 6° of vertical (the default avatar 5.2°,
+/// JinLOA4 3.9°, the H-Anim LOA-3 figure 5.6°, joe 3.3°, nancy 5.0°).  The H-Anim 1.1 dork
+/// figure holds its upper arms 20° out with the forearms hanging straight down (its
+/// elbows bent 20° sideways): left so (at 25°, the bound until 2026-12-25), half of every
+/// elbow flexion fell on the elbow's twist and sideways axes, whose limits held the hand a
+/// hand's length short of the face (its touch contacts' p95 7.2 cm; 1.6 cm normalised).
+pub const MIN_ARM_ANGLE: f32 = 15.0;
 /// The hanging arm's angle out from the body, degrees.
 const ABDUCTION: f32 = 4.0;
 

@@ -1,5 +1,5 @@
 //! Textures on real avatars, missing textures as one warning, rest-pose normalisation of
-//! VRM avatars, and the signing camera's framing.
+//! VRM avatars and of arms held out, and the signing camera's framing.
 
 mod common;
 use common::*;
@@ -77,6 +77,51 @@ fn every_vrm_avatar_stands_in_the_neutral_pose() {
         }
     }
     assert!(checked >= 3, "{checked} VRM files checked");
+}
+
+/// An H-Anim figure whose arms stand out (dork: the upper arms 20° from vertical, the
+/// elbows bent 20° sideways) is brought to the neutral pose: arms hanging, elbows
+/// straight; figures that hang their arms already are left as they are.
+#[test]
+fn arms_held_out_are_brought_down_and_hanging_arms_are_left() {
+    let Some(data) = testdata("rest_pose_arms_out") else {
+        return;
+    };
+    let dork = data.join("avatars/vrml/freewrl_hanim/dork-proto.wrl");
+    let (a, _) = avatar::load_path(&dork, avatar::Limits::default())
+        .unwrap_or_else(|(d, _)| panic!("{}: {d}", dork.display()));
+    let (Some(l), Some(r)) = avatar::rest_pose::arm_angles(&a) else {
+        panic!("dork has both arms");
+    };
+    assert!(
+        l < 6.0 && r < 6.0,
+        "upper arms {l:.1}° {r:.1}° from vertical"
+    );
+    let s = &a.skeleton;
+    for side in ["l", "r"] {
+        let at = |n: &str| s.centres()[s.find(&format!("{side}_{n}")).unwrap()];
+        let (u, f) = (
+            at("elbow") - at("shoulder"),
+            at("radiocarpal") - at("elbow"),
+        );
+        let bend = u.angle_between(f).to_degrees();
+        assert!(bend < 2.0, "{side} elbow bent {bend:.1}°");
+    }
+    let j = json(&gebaar(&["avatar", "info", "--json", path_str(&dork)]));
+    assert_eq!(j["rest_pose"], "normalised");
+    for hanging in [
+        "avatars/x3d/jin/JinLOA4.x3d",
+        "avatars/x3d/HAnimSpecificationLOA3Illustrated.x3d",
+        "avatars/vrml/freewrl_hanim/nancy_h-anim.wrl",
+    ] {
+        let j = json(&gebaar(&[
+            "avatar",
+            "info",
+            "--json",
+            path_str(&data.join(hanging)),
+        ]));
+        assert_eq!(j["rest_pose"], "neutral", "{hanging}");
+    }
 }
 
 #[test]
