@@ -230,6 +230,17 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
             continue;
         }
+        if let &[a, b, c] = idx {
+            // A triangle, the same way.
+            let n = newell_tri(&[a, b, c].map(|i| fs.coords[i as usize]));
+            let nn = if fs.ccw { n } else { -n };
+            face_normals.push(nn.try_normalize().unwrap_or(Vec3::Y));
+            if n.length_squared() == 0.0 {
+                issues.degenerate += 1;
+            }
+            push([0, 1, 2], &mut tris);
+            continue;
+        }
         pts.clear();
         pts.extend(idx.iter().map(|&i| fs.coords[i as usize]));
         let n = newell(&pts);
@@ -614,6 +625,18 @@ fn newell(pts: &[Vec3]) -> Vec3 {
 fn newell_quad(q: &[Vec3; 4]) -> Vec3 {
     let mut n = Vec3::ZERO;
     for (a, b) in [(q[0], q[1]), (q[1], q[2]), (q[2], q[3]), (q[3], q[0])] {
+        n.x += (a.y - b.y) * (a.z + b.z);
+        n.y += (a.z - b.z) * (a.x + b.x);
+        n.z += (a.x - b.x) * (a.y + b.y);
+    }
+    n
+}
+
+/// [`newell`] of a triangle, the same sums in the same order.
+#[inline]
+fn newell_tri(q: &[Vec3; 3]) -> Vec3 {
+    let mut n = Vec3::ZERO;
+    for (a, b) in [(q[0], q[1]), (q[1], q[2]), (q[2], q[0])] {
         n.x += (a.y - b.y) * (a.z + b.z);
         n.y += (a.z - b.z) * (a.x + b.x);
         n.z += (a.x - b.x) * (a.y + b.y);
