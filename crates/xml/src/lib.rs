@@ -100,9 +100,11 @@ impl<'a> Attr<'a> {
     /// Fails on an unknown entity or a malformed reference, at its offset.
     pub fn value(&self) -> Result<Cow<'a, str>, Error> {
         let raw = self.raw_value;
-        let needs = raw
-            .bytes()
-            .any(|b| matches!(b, b'&' | b'\t' | b'\n' | b'\r'));
+        // (Searched a few bytes at a time: a big avatar's number lists are megabytes of
+        // attribute values, read byte by byte a tenth of its load.)
+        let b = raw.as_bytes();
+        let needs =
+            memchr::memchr3(b'&', b'\t', b'\n', b).is_some() || memchr::memchr(b'\r', b).is_some();
         if !needs {
             return Ok(Cow::Borrowed(raw));
         }
