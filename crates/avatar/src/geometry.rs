@@ -358,8 +358,12 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                         normal_given(fi as usize, c)
                     });
                     out.source_index.push(coord);
-                    colors.push(colour_of(fi as usize, c).unwrap_or([0.8; 3]));
-                    uvs.push(tex_of(fi as usize, c));
+                    if fs.colors.is_some() {
+                        colors.push(colour_of(fi as usize, c).unwrap_or([0.8; 3]));
+                    }
+                    if fs.tex_coords.is_some() {
+                        uvs.push(tex_of(fi as usize, c));
+                    }
                 }
                 tri[k] = map[coord as usize];
             }
@@ -384,7 +388,9 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                         out.positions.push(fs.coords[coord as usize]);
                         out.normals.push(face_normals[fi as usize]);
                         out.source_index.push(coord);
-                        uvs.push(tex_of(fi as usize, c));
+                        if fs.tex_coords.is_some() {
+                            uvs.push(tex_of(fi as usize, c));
+                        }
                         local.push((coord, v));
                         v
                     }
@@ -522,8 +528,12 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
                     out.positions.push(fs.coords[coord as usize]);
                     out.normals.push(n);
                     out.source_index.push(coord);
-                    colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
-                    uvs.push(uv);
+                    if fs.colors.is_some() {
+                        colors.push(color.unwrap_or([0.8, 0.8, 0.8]));
+                    }
+                    if fs.tex_coords.is_some() {
+                        uvs.push(uv);
+                    }
                     (out.positions.len() - 1) as u32
                 });
                 tri[k] = v;
