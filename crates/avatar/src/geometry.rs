@@ -399,13 +399,28 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
             }
             out.triangles.push(tri);
         }
+    } else if !given_normals
+        && !flat
+        && fs.colors.is_none()
+        && tex_per_coord
+        && one_vertex_each(
+            fs,
+            &corners,
+            &faces,
+            &face_normals,
+            &tris,
+            crease_half_cos(fs.crease_angle),
+            &mut out,
+            &mut uvs,
+        )
+    {
+        // A creased surface without a seam: every coordinate made one vertex.
     } else if !given_normals && !flat && fs.colors.is_none() && tex_per_coord {
         // Crease angle between 0 and π, no colours: per coordinate, faces whose averaged
         // normals come out equal share a vertex.  Compressed rows of the faces around each
         // coordinate, with the vertex each (coordinate, face) pair uses.
         let cos_crease = fs.crease_angle.cos();
-        // The cosine of half the crease angle (a little less than half, for rounding).
-        let cos_half = ((1.0 + cos_crease) * 0.5).max(0.0).sqrt() + 1e-5;
+        let cos_half = crease_half_cos(fs.crease_angle);
         let mut row = vec![0u32; n_coords + 1];
         for &c in &corners {
             row[c as usize + 1] += 1;
@@ -548,6 +563,77 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         out.uvs = Some(uvs);
     }
     (out, issues)
+}
+
+/// The cosine of half the crease angle, a little less than half (for rounding): faces
+/// within it of their normals' mean are pairwise within the crease angle.
+fn crease_half_cos(crease_angle: f32) -> f32 {
+    ((1.0 + crease_angle.cos()) * 0.5).max(0.0).sqrt() + 1e-5
+}
+
+/// The creased face set's vertices when every used coordinate keeps one vertex (its faces
+/// all within half the crease angle of their normals' mean, the test [`one_normal`] makes
+/// first): one vertex per used coordinate, in coordinate order, with the normals `one_normal`
+/// gives, the sums made in the same order (faces in order, corners in order).  Found with
+/// two passes over the corners, without the faces around each coordinate (a smooth
+/// surface's common case); `false`, with `out` and `uvs` untouched, when some coordinate
+/// needs the full test (its faces spread wider, or their normals cancel).
+#[allow(clippy::too_many_arguments)]
+fn one_vertex_each(
+    fs: &FaceSet<'_>,
+    corners: &[u32],
+    faces: &[(u32, u32, u32, u32)],
+    face_normals: &[Vec3],
+    tris: &[([u32; 3], u32)],
+    min_dot_half: f32,
+    out: &mut MeshData,
+    uvs: &mut Vec<[f32; 2]>,
+) -> bool {
+    if min_dot_half >= 1.0 {
+        return false;
+    }
+    let n_coords = fs.coords.len();
+    let face_corners =
+        |&(s0, len, _, _): &(u32, u32, u32, u32)| &corners[s0 as usize..(s0 + len) as usize];
+    // Each coordinate's faces' normals summed, then normalised in place.
+    let mut mean = vec![Vec3::ZERO; n_coords];
+    let mut used = vec![false; n_coords];
+    for (face, &fnorm) in faces.iter().zip(face_normals) {
+        for &c in face_corners(face) {
+            mean[c as usize] += fnorm;
+            used[c as usize] = true;
+        }
+    }
+    for (m, &u) in mean.iter_mut().zip(&used) {
+        if u {
+            match m.try_normalize() {
+                Some(n) => *m = n,
+                None => return false,
+            }
+        }
+    }
+    for (face, &fnorm) in faces.iter().zip(face_normals) {
+        for &c in face_corners(face) {
+            if fnorm.dot(mean[c as usize]) < min_dot_half {
+                return false;
+            }
+        }
+    }
+    let mut vertex = vec![u32::MAX; n_coords];
+    out.positions.reserve(n_coords);
+    for coord in (0..n_coords).filter(|&c| used[c]) {
+        vertex[coord] = out.positions.len() as u32;
+        out.positions.push(fs.coords[coord]);
+        out.normals.push(mean[coord]);
+        out.source_index.push(coord as u32);
+        if let Some(tc) = fs.tex_coords {
+            uvs.push(tc.get(coord).copied().unwrap_or([0.0; 2]));
+        }
+    }
+    let v = |c: u32| vertex[corners[c as usize] as usize];
+    out.triangles
+        .extend(tris.iter().map(|&(t, _)| [v(t[0]), v(t[1]), v(t[2])]));
+    true
 }
 
 /// When the faces `around` a coordinate are all pairwise within the crease (`min_dot`), the
@@ -1032,6 +1118,66 @@ mod tests {
         for (v, &c) in m.source_index.iter().enumerate() {
             assert_eq!(uvs[v], uv[c as usize], "vertex {v} of coordinate {c}");
         }
+    }
+
+    /// A smooth creased surface (a grid bent round a cylinder, no seam): one vertex per
+    /// coordinate, in order, whose normal is its faces' normals summed in face order and
+    /// normalised (what the per-coordinate test of the full crease walk gives), and its
+    /// texture coordinates; bent past the crease angle, its coordinates split again.
+    #[test]
+    fn a_smooth_creased_surface_keeps_one_vertex_per_coordinate() {
+        let n = 5;
+        let grid = |bend: f32| -> Vec<Vec3> {
+            (0..n * n)
+                .map(|k| {
+                    let (a, b) = ((k / n) as f32, (k % n) as f32);
+                    let t = b * bend;
+                    Vec3::new(t.sin(), a * 0.3, t.cos())
+                })
+                .collect()
+        };
+        let mut idx = Vec::new();
+        for a in 0..n - 1 {
+            for b in 0..n - 1 {
+                let k = (a * n + b) as i32;
+                idx.extend([k, k + n as i32, k + n as i32 + 1, k + 1, -1]);
+            }
+        }
+        let coords = grid(0.2);
+        let uv: Vec<[f32; 2]> = (0..coords.len()).map(|i| [i as f32, 0.5]).collect();
+        let fs = FaceSet {
+            coords: &coords,
+            coord_index: &idx,
+            ccw: true,
+            crease_angle: 1.0,
+            tex_coords: Some(&uv),
+            ..Default::default()
+        };
+        let (m, _) = face_set(&fs);
+        assert_eq!(m.positions, coords);
+        assert_eq!(m.source_index, (0..coords.len() as u32).collect::<Vec<_>>());
+        assert_eq!(m.uvs.as_deref(), Some(uv.as_slice()));
+        // Each coordinate's faces' normals (Newell, normalised) summed in face order.
+        let mut sums = vec![Vec3::ZERO; coords.len()];
+        for f in idx.split(|&i| i < 0).filter(|f| !f.is_empty()) {
+            let pts: Vec<Vec3> = f.iter().map(|&i| coords[i as usize]).collect();
+            let fnorm = newell(&pts).normalize();
+            for &i in f {
+                sums[i as usize] += fnorm;
+            }
+        }
+        for (v, s) in m.normals.iter().zip(&sums) {
+            assert_eq!(v.to_array(), s.normalize().to_array());
+        }
+        // Bent 1.2 rad a face: neighbouring faces past the crease angle, the coordinates
+        // between them split.
+        let sharp = grid(1.2);
+        let (m, _) = face_set(&FaceSet {
+            coords: &sharp,
+            ..fs
+        });
+        assert!(m.positions.len() > sharp.len(), "{}", m.positions.len());
+        assert_eq!(m.uvs.as_ref().map(Vec::len), Some(m.positions.len()));
     }
 
     #[test]
