@@ -1126,7 +1126,7 @@ mod tests {
     /// texture coordinates; bent past the crease angle, its coordinates split again.
     #[test]
     fn a_smooth_creased_surface_keeps_one_vertex_per_coordinate() {
-        let n = 5;
+        let n: usize = 5;
         let grid = |bend: f32| -> Vec<Vec3> {
             (0..n * n)
                 .map(|k| {
