@@ -238,20 +238,48 @@ fn contact_errors(
     tl: &Timeline,
     avatar: &avatar::Avatar,
     body: &Body,
-) -> Vec<(f32, f32, notation::target::Proximity, bool, u32)> {
+) -> Vec<(
+    f32,
+    f32,
+    notation::target::Proximity,
+    bool,
+    u32,
+    Option<f32>,
+)> {
     let sk = &avatar.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
-    let mut out = Vec::new();
-    for c in &tl.goal_report().contacts {
+    let contacts = &tl.goal_report().contacts;
+    let mut out: Vec<(
+        f32,
+        f32,
+        notation::target::Proximity,
+        bool,
+        u32,
+        Option<f32>,
+    )> = Vec::new();
+    for c in contacts {
         tl.sample(f64::from(c.time), &mut pose);
         sk.world_transforms(&pose, &mut world);
+        // A contact made again: with the distance of the written one it copies.
+        let written = c.again.then(|| {
+            contacts
+                .iter()
+                .zip(&out)
+                .filter(|(w, _)| {
+                    !w.again && w.hand == c.hand && w.span == c.span && w.effector == c.effector
+                })
+                .map(|(_, o)| o.0)
+                .next_back()
+                .unwrap_or(f32::NAN)
+        });
         out.push((
             c.distance(body, &world),
             c.gap,
             c.proximity,
             c.two_hands,
             c.span.line,
+            written,
         ));
     }
     out
@@ -269,6 +297,8 @@ fn percentile(v: &mut [f32], p: f32) -> f32 {
 struct Bounds {
     median: f32,
     p95: f32,
+    /// The p95 of the contacts made again by repetitions' returns to them.
+    again_p95: f32,
     /// Most signs allowed to fail pose sanity (`None`: not checked).
     insane: Option<usize>,
     /// `close` gaps: median error, arm lengths.
@@ -288,6 +318,7 @@ struct Bounds {
 const TARGET: Bounds = Bounds {
     median: 0.005,
     p95: 0.02,
+    again_p95: 0.02,
     insane: Some(0),
     close: 0.05,
     jumpy: Some(0),
@@ -302,6 +333,7 @@ const TARGET: Bounds = Bounds {
 const TODAY: Bounds = Bounds {
     median: 0.005,
     p95: 0.01,
+    again_p95: 0.02,
     insane: Some(0),
     close: 0.05,
     jumpy: Some(TODAY_JUMPY),
@@ -315,6 +347,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let body = avatar::body::body(avatar);
     let limits = LimitTable::anatomical();
     let mut touch = Vec::new();
+    let (mut touch_again, mut again_off) = (Vec::new(), Vec::new());
     let mut close = Vec::new();
     let mut insane = Vec::new();
     let mut compiled = 0;
@@ -347,7 +380,22 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
                 ));
             }
         }
-        for (d, gap, p, two, line) in contact_errors(&tl, avatar, &body) {
+        for (d, gap, p, two, line, again) in contact_errors(&tl, avatar, &body) {
+            // A repetition's return to a touch makes it again: measured apart (the
+            // written contacts are the figure).
+            if let Some(written) = again {
+                if (d - written).abs() > 0.01 && std::env::var_os("REALISER_ALL").is_some() {
+                    eprintln!(
+                        "  again {:.1} cm (written {:.1} cm): {}",
+                        d * 100.0,
+                        written * 100.0,
+                        s.file.display()
+                    );
+                }
+                touch_again.push(d);
+                again_off.push((d - written).abs());
+                continue;
+            }
             if p == notation::target::Proximity::Touch {
                 let file = s.file.file_name().unwrap().to_string_lossy();
                 let kind = if two { "two hands" } else { "body" };
@@ -368,7 +416,11 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     } else {
         "pose sanity not checked".to_string()
     };
-    eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; close gap error median {:.3} arm lengths; {sanity_said}", med * 100.0, p95 * 100.0, close_med);
+    let n_again = touch_again.len();
+    let again_med = percentile(&mut touch_again, 0.5);
+    let again_p95 = percentile(&mut touch_again, 0.95);
+    let off_p95 = percentile(&mut again_off, 0.95);
+    eprintln!("{name}: {compiled} signs; {n_touch} touch contacts: median {:.2} cm, p95 {:.2} cm; {n_again} made again by repetitions: median {:.2} cm, p95 {:.2} cm (off the written ones' by p95 {:.2} cm); close gap error median {:.3} arm lengths; {sanity_said}", med * 100.0, p95 * 100.0, again_med * 100.0, again_p95 * 100.0, off_p95 * 100.0, close_med);
     jumpy.sort_by(|a, b| b.0.total_cmp(&a.0));
     eprintln!(
         "{name}: {} signs with an elbow jump over {:.0} cm between frames at 30 fps{}",
@@ -461,6 +513,15 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
         "{name}: p95 contact error {:.2} cm",
         p95 * 100.0
     );
+    // (The contacts made again to the issue's own targets: they land where the written
+    // ones did, so what misses there misses again.)
+    assert!(n_again > 100, "{name}: only {n_again} contacts made again");
+    assert!(
+        again_med <= TARGET.median && again_p95 <= bounds.again_p95,
+        "{name}: contacts made again by repetitions: median {:.2} cm, p95 {:.2} cm",
+        again_med * 100.0,
+        again_p95 * 100.0
+    );
     assert!(
         close_med < bounds.close,
         "{name}: close gaps off by {close_med} arm lengths (median)"
@@ -541,6 +602,7 @@ fn contacts_on_other_avatars_do_not_regress() {
             Bounds {
                 median: 0.005,
                 p95: JIN_P95,
+                again_p95: AGAIN_P95,
                 insane: Some(JIN_INSANE),
                 close: 0.05,
                 jumpy: None,
@@ -554,6 +616,7 @@ fn contacts_on_other_avatars_do_not_regress() {
             Bounds {
                 median: 0.005,
                 p95: DORK_P95,
+                again_p95: AGAIN_P95,
                 insane: Some(DORK_INSANE),
                 close: 0.05,
                 jumpy: None,
@@ -567,6 +630,7 @@ fn contacts_on_other_avatars_do_not_regress() {
             Bounds {
                 median: 0.005,
                 p95: VRM_P95,
+                again_p95: AGAIN_P95,
                 insane: Some(VRM_INSANE),
                 close: 0.05,
                 jumpy: None,
@@ -635,6 +699,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
                 &Bounds {
                     median: *median,
                     p95: *p95,
+                    again_p95: AGAIN_P95,
                     insane: None,
                     close: *close,
                     jumpy: None,
@@ -646,6 +711,11 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
         }
     }
 }
+
+/// Contacts made again by repetitions' returns on the other avatars and with the arms
+/// scaled: p95 1.34–2.60 cm today (the VRM rig's arms ×1.2 the most), a guard; the default
+/// avatar's (1.45 cm) is held to the target.
+const AGAIN_P95: f32 = 0.027;
 
 const SCALED_DEFAULT_P95: f32 = 0.009;
 const SCALED_JIN_P95: f32 = 0.0095;
@@ -1119,8 +1189,10 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // (96.5 % since a close place's corrections are carried over its movements too, and
     // the moves made within a longer one's window are counted with it: TEST's hands,
     // close together at the chest, moved up 4.3 cm of 6.5.)
+    // (97.0 % since a repetition's return to a touch or close place goes back to where the
+    // place held the hand, with its corrections.)
     assert!(
-        s20 >= 0.96,
+        s20 >= 0.965,
         "straight moves within ±20 %: {:.1} %",
         s20 * 100.0
     );
@@ -1131,7 +1203,10 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // it instead of through it.)
     // (95.9 % since a close place's corrections are carried: ZORGEN's circles at the
     // shoulders, 0.74 of their radius.)
-    assert!(c25 >= 0.955, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    // (98.5 % since a repetition's return goes back to where the place held the hand:
+    // GEDULD's repeated circles, made 3 cm below and in front of where its fist had
+    // touched the shoulder, 0.72 of their radius.)
+    assert!(c25 >= 0.98, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     // Every lr-symmetric sign mirrored (the target; KOPTELEFOON was the last one

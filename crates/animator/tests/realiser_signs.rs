@@ -351,3 +351,54 @@ fn right_elbow_moves_smoothly(gloss: &str) {
         worst * 100.0
     );
 }
+
+/// GEDULD's fist touches the shoulders and circles three times from there
+/// (`fromstart_several`).  The return before each repetition went back to where the touch
+/// was planned, not to where its corrections had held the fist: 3 cm below and in front of
+/// it, where the chest flattened the repeated circles to 0.72 of their radius.  Each
+/// repetition now starts where the first did and makes the same circle; the contact is
+/// made again each time and lands where the written one did.
+#[test]
+fn geduld_repeats_its_circle_from_where_it_touched() {
+    let Some(r) = realise("GEDULD") else {
+        return;
+    };
+    let report = r.tl.goal_report();
+    let circles: Vec<_> = report.paths.iter().filter(|p| p.kind == "circle").collect();
+    assert_eq!(circles.len(), 3);
+    let paths: Vec<Vec<Vec3>> = circles
+        .iter()
+        .map(|p| r.track(r.wrist(p.hand), (p.start, p.end), 60.0))
+        .collect();
+    for (p, path) in circles.iter().zip(&paths) {
+        let c = path.iter().copied().sum::<Vec3>() / path.len() as f32;
+        let radius = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
+        assert!(
+            (radius / p.size - 1.0).abs() <= 0.25,
+            "circle at {:.2}: radius {:.1} cm of {:.1}",
+            p.start,
+            radius * 100.0,
+            p.size * 100.0
+        );
+    }
+    for (k, path) in paths.iter().enumerate().skip(1) {
+        let off = (path[0] - paths[0][0]).length();
+        assert!(
+            off < 0.01,
+            "repetition {k} starts {:.1} cm from the first",
+            off * 100.0
+        );
+    }
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let written: Vec<_> = report.contacts.iter().filter(|c| !c.again).collect();
+    let again: Vec<_> = report.contacts.iter().filter(|c| c.again).collect();
+    assert_eq!((written.len(), again.len()), (1, 2));
+    for c in written.iter().chain(&again) {
+        r.tl.sample(f64::from(c.time), &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        let d = c.distance(&r.body, &world);
+        assert!(d < 0.005, "contact at {:.2}: {:.1} cm", c.time, d * 100.0);
+    }
+}

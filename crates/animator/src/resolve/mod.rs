@@ -57,6 +57,9 @@ pub struct ContactCheck {
     /// Until when the contact is held: the start of the hand's next location or movement
     /// (or of its return to rest); infinite when nothing follows.
     pub until: f32,
+    /// The contact made again by a repetition's return to it (a copy of the written
+    /// contact's check at the time of the return's arrival).
+    pub again: bool,
 }
 
 impl ContactCheck {
@@ -359,7 +362,29 @@ struct LocSeg {
     /// How the corrections of a touch or a close place are kept over the movements made
     /// there (`Resolver::plan_kept`; `None` where none are made).
     kept: Option<Kept>,
+    /// A repetition's return to a touch or close place: the hand goes back to where that
+    /// place held it, with its corrections, and the repeated movements keep them as the
+    /// first one did.
+    source: Option<BackTo>,
     mode: Mode,
+}
+
+impl LocSeg {
+    /// The segment ends touching: a touch, or a repetition's return to one.
+    fn touches(&self) -> bool {
+        self.touch || self.source.is_some_and(|b| b.touch)
+    }
+}
+
+/// Where a repetition's return goes back to ([`LocSeg::source`]).
+#[derive(Clone, Copy, Debug)]
+struct BackTo {
+    /// The touch or close place's location segment.
+    loc: usize,
+    /// The time it returns to (where the repeated movement began).
+    at: f32,
+    /// The place is a touch: the hand touches again as it arrives.
+    touch: bool,
 }
 
 /// How much of a touch's or close place's corrections (its wrist shift, its turn about
@@ -615,6 +640,8 @@ struct Resolver<'a> {
     hands: [HandCtx<'a>; 2],
     warnings: Vec<Diagnostic>,
     report: GoalReport,
+    /// A contact is being solved again out of order ([`Resolver::contact_held_at`]).
+    resolving_contact: std::cell::Cell<bool>,
 }
 
 /// Each hand's arm solution and finger rotations at a sample (`None`: not moved).
@@ -626,16 +653,18 @@ type HandSolutions = [Option<(ArmPose, Vec<Quat>)>; 2];
 /// with the allowance and one without it stay out of the body by as much.
 fn touch_allowance(s: &LocSeg, paths: &[PathSeg], t: f32) -> Option<f32> {
     let left = |since: f32| leaving_allowance(t - since);
+    // (A repetition's return to a touch touches again.)
+    let touch = s.touches();
     // A movement after the touch takes the hand off it (GEBOUW's forearms went 2 cm into
     // the chest moving down from the fingertips' touch above the head, the body kept out
     // of the way of the hand alone): the touch lasts as long after the movement starts as
     // after a next location's.
-    if s.touch && t > s.t1 {
+    if touch && t > s.t1 {
         if let Some(p) = paths.iter().find(|p| p.t0 >= s.t1 - 1e-4 && p.t0 <= t) {
             return left(p.t0);
         }
     }
-    if s.touch && s.t1 - t <= APPROACH_TOUCH {
+    if touch && s.t1 - t <= APPROACH_TOUCH {
         let w = ((APPROACH_TOUCH - (s.t1 - t)) / RAMP_TOUCH).clamp(0.0, 1.0);
         Some(TOUCH_ALLOWANCE * w)
     } else if s.leave.is_some() {
@@ -680,7 +709,7 @@ fn governing<T>(segs: &[T], t: f32, t0: impl Fn(&T) -> f32) -> Option<usize> {
 fn governing_loc(segs: &[LocSeg], t: f32) -> Option<usize> {
     let i = governing(segs, t, |s| s.t0)?;
     match i.checked_sub(1) {
-        Some(p) if segs[p].touch && (t - segs[p].t1).abs() <= 1e-5 => Some(p),
+        Some(p) if segs[p].touches() && (t - segs[p].t1).abs() <= 1e-5 => Some(p),
         _ => Some(i),
     }
 }
@@ -1210,6 +1239,21 @@ impl<'a> Resolver<'a> {
         worst.map_or(0.0, |w| w.0)
     }
 
+    /// The corrections `side`'s contact at `t` held the hand by (see
+    /// [`HandCtx::contact_held`]), solved out of order with the sampling state kept.
+    fn contact_held_at(&self, side: BodySide, t: f32) -> Option<(f32, Vec3, Quat)> {
+        // (Not again within: the other hand may be returning to a contact of its own.)
+        if self.resolving_contact.replace(true) {
+            return None;
+        }
+        let saved = self.save_state();
+        let _ = self.sample(t);
+        let held = self.hc(side).contact_held.get();
+        self.restore_state(saved);
+        self.resolving_contact.set(false);
+        held.filter(|&(th, ..)| (th - t).abs() <= 0.05)
+    }
+
     /// The hands' sampling state (see [`HandCtx`]), to solve a sample out of order.
     fn save_state(&self) -> [HandState; 2] {
         self.hands.each_ref().map(|h| HandState {
@@ -1466,7 +1510,7 @@ impl<'a> Resolver<'a> {
         // after the hold that followed its movement, and swung behind it.
         let before = gi.and_then(|i| i.checked_sub(1)).map(|p| &ctx.loc[p]);
         let touched_until = before.map(|p| p.t1);
-        let after_touch = before.is_some_and(|p| p.touch);
+        let after_touch = before.is_some_and(|p| p.touch || p.source.is_some());
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
             if (s.leave.is_some() || after_touch)
                 && th <= s.t0 + 1e-4
@@ -1502,6 +1546,53 @@ impl<'a> Resolver<'a> {
                     held_from(&mut target, &mut hand_rot, (Vec3::ZERO, turn), w_turn);
                     carried_close = !s.touch;
                 }
+            }
+        }
+        // A repetition's return to a touch or close place goes back to where that place
+        // held the hand (its corrections taken in over the way), and the movement repeated
+        // from there keeps them as the first one did.  (Back to where the place was planned,
+        // GEDULD's fist repeated its circles 3 cm below and in front of the shoulder it had
+        // touched, and the chest flattened them to 0.72 of their size.)
+        if let Some((
+            s,
+            BackTo {
+                loc: si, at: back, ..
+            },
+        )) = seg.and_then(|s| Some((s, s.source?)))
+        {
+            let src = &ctx.loc[si];
+            // (Sampled in order, the place's contact was the last one solved; planning, out
+            // of order, it is solved again.)
+            let held = ctx
+                .contact_held
+                .get()
+                .filter(|&(th, ..)| (th - src.t1).abs() <= 0.05)
+                .or_else(|| self.contact_held_at(side, src.t1));
+            // (Taken in as the leaving hand's hold fades out, over the first half.)
+            let (at, ramp) = if t <= s.t1 {
+                (back, (frac(s.t0, s.t1, t) * 2.0).min(1.0))
+            } else {
+                (back + (t - s.t1), 1.0)
+            };
+            // (Where no movement was made at the place, the hand stayed as it touched.)
+            let weight = match src.kept {
+                Some(_) => self.carried_weight(side, Some(si), at),
+                None => Some((1.0, 1.0)),
+            };
+            if let (Some((_, off, turn)), Some((w_off, w_turn))) = (held, weight) {
+                held_from(
+                    &mut target,
+                    &mut hand_rot,
+                    (off, Quat::IDENTITY),
+                    w_off * ramp,
+                );
+                held_from(
+                    &mut target,
+                    &mut hand_rot,
+                    (Vec3::ZERO, turn),
+                    w_turn * ramp,
+                );
+                carried_close = !src.touch;
             }
         }
         // Just after a touch the hand is still at the contact: it leaves as it touched
@@ -1588,19 +1679,23 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
-        if let Some(s) = seg.filter(|s| s.touch || (s.pivot.is_some() && t <= s.t1 + 1e-4)) {
+        if let Some(s) =
+            seg.filter(|s| s.touch || (s.pivot.is_some() && t <= s.t1 + 1e-4) || s.source.is_some())
+        {
             // (Against the place and turn planned, before any carried correction.)
-            let (target, hand_rot) = if t > s.t1 {
+            let (target, hand_rot) = if t > s.t1 || s.source.is_some() {
                 (planned, planned_rot)
             } else {
                 (target, hand_rot)
             };
             let turn = (ap.hand_rot * hand_rot.conjugate()).normalize();
             let held = Some((t, ap.wrist_pos - target, turn));
-            if s.touch {
+            // (A return's own from its end on: over the way the hand still leaves from
+            // what the movement before it held.)
+            if s.touch || (s.source.is_some() && t >= s.t1 - 1e-4) {
                 ctx.held.set(held);
             }
-            if t <= s.t1 + 1e-4 {
+            if t <= s.t1 + 1e-4 && s.source.is_none() {
                 ctx.contact_held.set(held);
             }
         }
@@ -3175,7 +3270,7 @@ impl<'a> Resolver<'a> {
             .loc
             .last()
             .filter(|s| {
-                s.touch
+                s.touches()
                     && (s.t1 >= t0 - 1e-4
                         || !hc.paths.iter().any(|p| p.t1 > s.t1 + 1e-4 && p.t0 < t0))
             })
@@ -3201,6 +3296,7 @@ impl<'a> Resolver<'a> {
             carry,
             follows,
             kept: None,
+            source: None,
             mode,
         });
         ctx.used = true;
@@ -3629,6 +3725,7 @@ impl<'a> Resolver<'a> {
                                 carry: false,
                                 follows: None,
                                 kept: None,
+                                source: None,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -3644,27 +3741,74 @@ impl<'a> Resolver<'a> {
                         }
                         Place::Earlier { seconds } => {
                             let back = (t0 - seconds).max(0.0);
+                            // Back to a touch or close place (or to an earlier return to
+                            // one): its corrections are taken again.  (The place the hand
+                            // was at then: the location reached by then, not one that
+                            // starts then.)
+                            let ctx = self.hc(side);
+                            let at_back = governing(&ctx.loc, back - 1e-3, |s| s.t0)
+                                .filter(|&i| ctx.loc[i].t1 <= back + 1e-3);
+                            let source = at_back.and_then(|i| {
+                                let s = &ctx.loc[i];
+                                // (Touching again where no movement took the hand off
+                                // the touch before the time it returns to.)
+                                let still = !ctx
+                                    .paths
+                                    .iter()
+                                    .any(|p| p.t0 >= s.t1 - 1e-4 && p.t0 < back - 1e-3);
+                                match s.source {
+                                    Some(src) => Some(BackTo {
+                                        touch: src.touch && still,
+                                        ..src
+                                    }),
+                                    None => (s.touch || s.pivot.is_some()).then_some(BackTo {
+                                        loc: i,
+                                        at: back,
+                                        touch: s.touch && still,
+                                    }),
+                                }
+                            });
+                            // Touching the body again, the place moves with the part touched
+                            // (HERSENEN's fingertips went back to where the top of the head
+                            // had been before it moved: 3.5 cm off it); else it stays with
+                            // the torso.
+                            let other = &self.hc(side.other()).subtree;
+                            let joint = source
+                                .filter(|b| b.touch)
+                                .map(|b| ctx.loc[b.loc].to.joint)
+                                .filter(|&j| !other.iter().any(|&o| o as usize == j))
+                                .unwrap_or(body.torso_joint);
                             let world_b = self.world_for(side, back);
-                            // Back to the same place relative to the torso, less the
-                            // movements that go on over the return.
+                            // Back to the same place relative to it, less the movements
+                            // that go on over the return.
                             let w = self.wrist_at(side, back, &world_b)
                                 - self.torso_rot(&world_b) * self.carried(side, t0, back);
                             let (_, world1) = self.base_sample(t1);
-                            let a = Anchor::at(body, &world_b, body.torso_joint, w);
+                            let a = Anchor::at(body, &world_b, joint, w);
                             let to_world = a.world(body, &world1);
                             self.push_loc(
-                                side,
-                                t0,
-                                t1,
-                                to_world,
-                                body.torso_joint,
-                                &world1,
-                                r.arc,
-                                r.halt,
-                                false,
-                                None,
+                                side, t0, t1, to_world, joint, &world1, r.arc, r.halt, false, None,
                                 true,
                             );
+                            let ctx = &mut self.hands[side.index()];
+                            let n = ctx.loc.len() - 1;
+                            ctx.loc[n].source = source;
+                            // Touching again, the contact is checked again.
+                            if let Some(b) = source.filter(|b| b.touch) {
+                                let src_t1 = ctx.loc[b.loc].t1;
+                                let again: Vec<ContactCheck> = self
+                                    .report
+                                    .contacts
+                                    .iter()
+                                    .filter(|c| c.hand == side && (c.time - src_t1).abs() < 1e-4)
+                                    .map(|c| ContactCheck {
+                                        time: t1,
+                                        again: true,
+                                        ..c.clone()
+                                    })
+                                    .collect();
+                                self.report.contacts.extend(again);
+                            }
                         }
                         place => {
                             let world1 = if matches!(
@@ -3785,6 +3929,7 @@ impl<'a> Resolver<'a> {
                                     span,
                                     two_hands,
                                     until: f32::INFINITY,
+                                    again: false,
                                 });
                             }
                         }
@@ -3990,6 +4135,7 @@ impl<'a> Resolver<'a> {
                 span,
                 two_hands: true,
                 until: f32::INFINITY,
+                again: false,
             });
         }
     }
@@ -4240,6 +4386,7 @@ fn prepare<'a>(
         hands,
         warnings: Vec::new(),
         report: GoalReport::default(),
+        resolving_contact: std::cell::Cell::new(false),
     };
     // Hands without finger joints cannot show shapes: say so once.
     for g in goals {
@@ -4577,7 +4724,7 @@ pub(crate) fn resolve(
                     r.hands.iter().filter(|h| h.used).any(|h| {
                         h.loc
                             .iter()
-                            .any(|s| s.touch && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
+                            .any(|s| s.touches() && tb > s.t1 - APPROACH_TOUCH && ta < s.t1)
                     })
                 };
                 // So across a hold between two parts (NADEEL's ring finger, 0.8 mm in the
