@@ -561,3 +561,22 @@ fn each_default_sign(
         each(&name, &tl, sk, &body, &mut pose, &mut world);
     }
 }
+
+/// Each sign's highest elbow against its shoulder (cm, either hand) over its frames at
+/// 30 fps, a line a sign, for comparing two builds.
+#[test]
+#[ignore]
+fn elbow_height_census() {
+    each_default_sign(|name, tl, sk, body, pose, world| {
+        let mut worst = f32::MIN;
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, pose);
+            sk.world_transforms(pose, world);
+            for h in &body.hands {
+                let y = |j: usize| world[j].translation.y;
+                worst = worst.max(y(h.chain.elbow) - y(h.chain.shoulder));
+            }
+        }
+        eprintln!("elbow\t{name}\t{:.1}", worst * 100.0);
+    });
+}
