@@ -137,7 +137,7 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (13; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (12; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 14;
 
@@ -145,10 +145,10 @@ const TODAY_JUMPY: usize = 14;
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (11; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (10; 193 before the
 /// swivel search weighed the upper arm), with a little room.
 const TODAY_UPPER: usize = 12;
-/// The same on JinLOA4 (29; 226 before) and on the VRM rig (58; 2,065 before its flat
+/// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 32;
 const VRM_UPPER: usize = 64;
@@ -157,7 +157,7 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (167; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (162; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
 const TODAY_SNAPPY: usize = 180;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
@@ -583,7 +583,7 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// (14): guards while the default avatar's target (0) is open there.
 const JIN_INSANE: usize = 10;
 const VRM_INSANE: usize = 15;
-/// The same on dork (130 since its arms are brought down on load and its hands reach the
+/// The same on dork (122 since its arms are brought down on load and its hands reach the
 /// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (17; 83 before).
 const DORK_INSANE: usize = 135;
