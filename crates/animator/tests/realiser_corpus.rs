@@ -234,30 +234,23 @@ fn frame_measures(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> FrameM
     m
 }
 
-fn contact_errors(
-    tl: &Timeline,
-    avatar: &avatar::Avatar,
-    body: &Body,
-) -> Vec<(
+/// A contact's measure: its distance, the gap written, its proximity, whether it is
+/// between the hands, its line, and for a contact made again the written one's distance.
+type ContactError = (
     f32,
     f32,
     notation::target::Proximity,
     bool,
     u32,
     Option<f32>,
-)> {
+);
+
+fn contact_errors(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> Vec<ContactError> {
     let sk = &avatar.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];
     let contacts = &tl.goal_report().contacts;
-    let mut out: Vec<(
-        f32,
-        f32,
-        notation::target::Proximity,
-        bool,
-        u32,
-        Option<f32>,
-    )> = Vec::new();
+    let mut out: Vec<ContactError> = Vec::new();
     for c in contacts {
         tl.sample(f64::from(c.time), &mut pose);
         sk.world_transforms(&pose, &mut world);

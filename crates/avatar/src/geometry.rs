@@ -709,11 +709,17 @@ fn newell(pts: &[Vec3]) -> Vec3 {
     // Each edge (a, b) in order, the last one closing the polygon.
     let next = pts.iter().skip(1).chain(std::iter::once(&pts[0]));
     for (&a, &b) in pts.iter().zip(next) {
-        n.x += (a.y - b.y) * (a.z + b.z);
-        n.y += (a.z - b.z) * (a.x + b.x);
-        n.z += (a.x - b.x) * (a.y + b.y);
+        newell_edge(&mut n, a, b);
     }
     n
+}
+
+/// One edge's terms of [`newell`]'s sums.
+#[inline(always)]
+fn newell_edge(n: &mut Vec3, a: Vec3, b: Vec3) {
+    n.x += (a.y - b.y) * (a.z + b.z);
+    n.y += (a.z - b.z) * (a.x + b.x);
+    n.z += (a.x - b.x) * (a.y + b.y);
 }
 
 /// [`newell`] of a quad, the same sums in the same order.
@@ -721,9 +727,7 @@ fn newell(pts: &[Vec3]) -> Vec3 {
 fn newell_quad(q: &[Vec3; 4]) -> Vec3 {
     let mut n = Vec3::ZERO;
     for (a, b) in [(q[0], q[1]), (q[1], q[2]), (q[2], q[3]), (q[3], q[0])] {
-        n.x += (a.y - b.y) * (a.z + b.z);
-        n.y += (a.z - b.z) * (a.x + b.x);
-        n.z += (a.x - b.x) * (a.y + b.y);
+        newell_edge(&mut n, a, b);
     }
     n
 }
@@ -733,9 +737,7 @@ fn newell_quad(q: &[Vec3; 4]) -> Vec3 {
 fn newell_tri(q: &[Vec3; 3]) -> Vec3 {
     let mut n = Vec3::ZERO;
     for (a, b) in [(q[0], q[1]), (q[1], q[2]), (q[2], q[0])] {
-        n.x += (a.y - b.y) * (a.z + b.z);
-        n.y += (a.z - b.z) * (a.x + b.x);
-        n.z += (a.x - b.x) * (a.y + b.y);
+        newell_edge(&mut n, a, b);
     }
     n
 }
@@ -1086,20 +1088,24 @@ mod tests {
             .all(|t| (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z > 0.0));
     }
 
+    /// Two quads meeting at a right angle along the edge from 1 to 2 (faces `0 1 2 3` and
+    /// `1 4 5 2`).
+    const TWO_QUADS: [Vec3; 6] = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 0.0, -1.0),
+        Vec3::new(1.0, 1.0, -1.0),
+    ];
+
     /// Texture coordinates given per coordinate stay with their vertices on a creased
     /// surface, where some coordinates keep one vertex and others are split.
     #[test]
     fn texture_coordinates_follow_their_coordinates_across_a_crease() {
         // Two quads meeting at a right angle (the shared edge split at 0.5 rad), the
         // corners away from it kept whole.
-        let coords = [
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(1.0, 0.0, -1.0),
-            Vec3::new(1.0, 1.0, -1.0),
-        ];
+        let coords = TWO_QUADS;
         let uv: Vec<[f32; 2]> = (0..coords.len())
             .map(|i| [i as f32, 10.0 + i as f32])
             .collect();
@@ -1183,14 +1189,7 @@ mod tests {
     #[test]
     fn face_set_with_crease_angle_and_bad_indices() {
         // Two quads meeting at a right angle, plus a face with a bad index.
-        let coords = [
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(1.0, 0.0, -1.0),
-            Vec3::new(1.0, 1.0, -1.0),
-        ];
+        let coords = TWO_QUADS;
         let idx = [0, 1, 2, 3, -1, 1, 4, 5, 2, -1, 0, 9, 1, -1];
         let fs = FaceSet {
             coords: &coords,
