@@ -1047,6 +1047,32 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                     }
                 }
                 "circle" => {
+                    // Less the straight moves made over the same time, as written (a
+                    // circle made moving forward is a helix: KONINGIN's, measured with its
+                    // move out, were 1.3 of their radius).
+                    let n = path.len() - 1;
+                    let path: Vec<hanim::Vec3> = path
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &w)| {
+                            let t = p.start + (p.end - p.start) * k as f32 / n as f32;
+                            let along: hanim::Vec3 = report
+                                .paths
+                                .iter()
+                                .filter(|q| {
+                                    q.kind == "straight"
+                                        && q.hand == p.hand
+                                        && q.start < p.end - 1e-4
+                                        && q.end > p.start + 1e-4
+                                })
+                                .map(|q| {
+                                    let f = ((t - q.start) / (q.end - q.start)).clamp(0.0, 1.0);
+                                    q.chord * animator::resolve::path::progress(f, q.halt)
+                                })
+                                .sum();
+                            w - along
+                        })
+                        .collect();
                     let c = path.iter().copied().sum::<hanim::Vec3>() / path.len() as f32;
                     let r = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
                     circle.push(r / p.size);
@@ -1199,7 +1225,8 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     // (98.5 % since a repetition's return goes back to where the place held the hand:
     // GEDULD's repeated circles, made 3 cm below and in front of where its fist had
     // touched the shoulder, 0.72 of their radius.)
-    assert!(c25 >= 0.98, "circles within ±25 %: {:.1} %", c25 * 100.0);
+    // (99.1 % since a circle is measured less the straight moves made over its time.)
+    assert!(c25 >= 0.99, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
     // Every lr-symmetric sign mirrored (the target; KOPTELEFOON was the last one

@@ -109,6 +109,8 @@ pub struct PathCheck {
     /// axes (metres): a straight move's direction times its length (along the chord of
     /// its arc), a circle's chord from its start to its end angle.
     pub chord: Vec3,
+    /// It stops abruptly (its progress as [`path::progress`] has it).
+    pub halt: bool,
     pub span: Span,
 }
 
@@ -3965,6 +3967,7 @@ impl<'a> Resolver<'a> {
                             kind,
                             size: size * arm,
                             chord,
+                            halt: p.halt,
                             span,
                         });
                     }
