@@ -540,7 +540,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 13 signs have an elbow jump, 11 an upper arm in the body, 167 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm; no sign fails)"]
+#[ignore = "open: 12 signs have an elbow jump, 10 an upper arm in the body, 162 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
