@@ -1541,45 +1541,41 @@ impl<'a> Resolver<'a> {
         // up 4.3 cm of 6.5 with the wrist 8° short of its turn).
         let (planned, planned_rot) = (target, hand_rot);
         let mut carried_close = false;
-        if let (Some(s), Some((th, off, turn))) = (seg, ctx.contact_held.get()) {
-            if (s.touch || s.pivot.is_some()) && t > s.t1 && (th - s.t1).abs() <= 0.05 {
-                if let Some((w_off, w_turn)) = self.carried_weight(side, gi, t) {
-                    held_from(&mut target, &mut hand_rot, (off, Quat::IDENTITY), w_off);
-                    held_from(&mut target, &mut hand_rot, (Vec3::ZERO, turn), w_turn);
-                    carried_close = !s.touch;
-                }
-            }
-        }
-        // A repetition's return to a touch or close place goes back to where that place
-        // held the hand (its corrections taken in over the way), and the movement repeated
-        // from there keeps them as the first one did.  (Back to where the place was planned,
-        // GEDULD's fist repeated its circles 3 cm below and in front of the shoulder it had
-        // touched, and the chest flattened them to 0.72 of their size.)
-        if let Some((
-            s,
-            BackTo {
-                loc: si, at: back, ..
-            },
-        )) = seg.and_then(|s| Some((s, s.source?)))
-        {
+        // Which place's corrections are carried at `t`, at what time of its own, and how
+        // much of them: the governing touch or close place's after its contact; or, on a
+        // repetition's return to one, that place's.  A return goes back to where the place
+        // held the hand (its corrections taken in over the first half of the way, as the
+        // leaving hand's hold fades out), and the movement repeated from there keeps them
+        // as the first one did.  (Back to where the place was planned, GEDULD's fist
+        // repeated its circles 3 cm below and in front of the shoulder it had touched, and
+        // the chest flattened them to 0.72 of their size.)
+        let carry = seg.and_then(|s| match s.source {
+            Some(BackTo { loc, at: back, .. }) => Some(if t <= s.t1 {
+                (loc, back, (frac(s.t0, s.t1, t) * 2.0).min(1.0), true)
+            } else {
+                (loc, back + (t - s.t1), 1.0, true)
+            }),
+            None if (s.touch || s.pivot.is_some()) && t > s.t1 => Some((gi?, t, 1.0, false)),
+            None => None,
+        });
+        if let Some((si, at, ramp, returning)) = carry {
             let src = &ctx.loc[si];
-            // (Sampled in order, the place's contact was the last one solved; planning, out
-            // of order, it is solved again.)
+            // (Sampled in order, the place's contact was the last one solved; planning a
+            // return, out of order, it is solved again.)
             let held = ctx
                 .contact_held
                 .get()
                 .filter(|&(th, ..)| (th - src.t1).abs() <= 0.05)
-                .or_else(|| self.contact_held_at(side, src.t1));
-            // (Taken in as the leaving hand's hold fades out, over the first half.)
-            let (at, ramp) = if t <= s.t1 {
-                (back, (frac(s.t0, s.t1, t) * 2.0).min(1.0))
-            } else {
-                (back + (t - s.t1), 1.0)
-            };
-            // (Where no movement was made at the place, the hand stayed as it touched.)
+                .or_else(|| {
+                    returning
+                        .then(|| self.contact_held_at(side, src.t1))
+                        .flatten()
+                });
+            // (Returning where no movement was made at the place: the hand stayed as it
+            // touched.)
             let weight = match src.kept {
-                Some(_) => self.carried_weight(side, Some(si), at),
-                None => Some((1.0, 1.0)),
+                None if returning => Some((1.0, 1.0)),
+                _ => self.carried_weight(side, Some(si), at),
             };
             if let (Some((_, off, turn)), Some((w_off, w_turn))) = (held, weight) {
                 held_from(
