@@ -246,11 +246,9 @@ pub fn face_set(fs: &FaceSet<'_>) -> (MeshData, FaceSetIssues) {
         let n = newell(&pts);
         let nn = if fs.ccw { n } else { -n };
         face_normals.push(nn.try_normalize().unwrap_or(Vec3::Y));
-        if len == 3 || n.length_squared() == 0.0 {
-            // Triangles, and zero-area faces kept as fans so counts match the file.
-            if n.length_squared() == 0.0 {
-                issues.degenerate += 1;
-            }
+        if n.length_squared() == 0.0 {
+            // Zero-area faces kept as fans so counts match the file.
+            issues.degenerate += 1;
             for i in 1..len as usize - 1 {
                 push([0, i, i + 1], &mut tris);
             }
