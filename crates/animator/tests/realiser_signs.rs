@@ -14,6 +14,12 @@ struct Realised {
     tl: Timeline,
 }
 
+/// A path's mean distance from its centroid (the corpus test's circle radius).
+fn mean_radius(path: &[Vec3]) -> f32 {
+    let c = path.iter().copied().sum::<Vec3>() / path.len() as f32;
+    path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32
+}
+
 fn realise(gloss: &str) -> Option<Realised> {
     let dir = common::testdata(gloss)?;
     let path = dir.join(format!("notation/sigml/performs_NGT/{gloss}.sigml"));
@@ -186,8 +192,7 @@ fn plas_circles_in_front_of_the_chest() {
         .find(|p| p.kind == "circle")
         .expect("a circle");
     let path = r.track(r.wrist(first.hand), (first.start, first.end), 60.0);
-    let c = path.iter().copied().sum::<Vec3>() / path.len() as f32;
-    let radius = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
+    let radius = mean_radius(&path);
     assert!(
         radius >= 0.75 * first.size,
         "radius {:.1} cm of {:.1}",
@@ -371,8 +376,7 @@ fn geduld_repeats_its_circle_from_where_it_touched() {
         .map(|p| r.track(r.wrist(p.hand), (p.start, p.end), 60.0))
         .collect();
     for (p, path) in circles.iter().zip(&paths) {
-        let c = path.iter().copied().sum::<Vec3>() / path.len() as f32;
-        let radius = path.iter().map(|q| (*q - c).length()).sum::<f32>() / path.len() as f32;
+        let radius = mean_radius(path);
         assert!(
             (radius / p.size - 1.0).abs() <= 0.25,
             "circle at {:.2}: radius {:.1} cm of {:.1}",
