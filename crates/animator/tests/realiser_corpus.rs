@@ -137,17 +137,17 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (12; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (8; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 14;
+const TODAY_JUMPY: usize = 10;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (10; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
 /// swivel search weighed the upper arm), with a little room.
-const TODAY_UPPER: usize = 12;
+const TODAY_UPPER: usize = 11;
 /// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 32;
@@ -157,9 +157,9 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (162; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (157; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 180;
+const TODAY_SNAPPY: usize = 170;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;
@@ -450,7 +450,11 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
                 "{name}: {} signs with {what}:{}",
                 list.len(),
                 list.iter()
-                    .take(8)
+                    .take(if std::env::var_os("REALISER_ALL").is_some() {
+                        list.len()
+                    } else {
+                        8
+                    })
                     .map(|(d, n)| format!(" {n} {:.1}", d * 100.0))
                     .collect::<String>()
             );
@@ -540,7 +544,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 12 signs have an elbow jump, 10 an upper arm in the body, 162 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 8 signs have an elbow jump, 9 an upper arm in the body, 157 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -573,10 +577,10 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Signs failing pose sanity on JinLOA4 today (9: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
 /// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (14): guards while the default avatar's target (0) is open there.
+/// (11): guards while the default avatar's target (0) is open there.
 const JIN_INSANE: usize = 10;
-const VRM_INSANE: usize = 15;
-/// The same on dork (122 since its arms are brought down on load and its hands reach the
+const VRM_INSANE: usize = 12;
+/// The same on dork (123 since its arms are brought down on load and its hands reach the
 /// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (17; 83 before).
 const DORK_INSANE: usize = 135;

@@ -109,6 +109,26 @@ impl Realised {
             .fold(0.0f32, f32::max)
     }
 
+    /// A joint's largest change of velocity between two frames at 30 fps (the second
+    /// difference of its positions: the corpus test's wrist-snap measure), in metres a frame.
+    fn largest_frame_snap(&self, joint: usize) -> f32 {
+        let sk = &self.avatar.skeleton;
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![Affine3A::IDENTITY; sk.len()];
+        let path: Vec<Vec3> = self
+            .tl
+            .frame_times(30.0)
+            .map(|t| {
+                self.tl.sample(t, &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                Vec3::from(world[joint].translation)
+            })
+            .collect();
+        path.windows(3)
+            .map(|w| (w[2] - w[1] * 2.0 + w[0]).length())
+            .fold(0.0f32, f32::max)
+    }
+
     /// When the hands' rise from rest (the reach that starts at 0) ends.
     fn rise_end(&self) -> f32 {
         self.tl
@@ -404,5 +424,29 @@ fn geduld_repeats_its_circle_from_where_it_touched() {
         sk.world_transforms(&pose, &mut world);
         let d = c.distance(&r.body, &world);
         assert!(d < 0.005, "contact at {:.2}: {:.1} cm", c.time, d * 100.0);
+    }
+}
+
+/// WOEDEND's fingertips leave the chest moving up and out.  Between two samples of that
+/// move the keys put a finger a millimetre into the chest, so a sample was solved halfway,
+/// and it turned the hand another way about the fingertip than the samples either side:
+/// both wrists flicked 9 cm up for a frame (a snap of 16 cm a frame).  A halfway sample
+/// that far off the two samples' wrists is now keyed as they interpolate, kept out of the
+/// body; NIEREN's right hand (a snap of 23 cm, the wrist 10 cm out to the side for a
+/// frame) is the same case.
+#[test]
+fn woedend_and_nieren_leave_the_body_without_a_flick() {
+    for (gloss, most) in [("WOEDEND", 0.10), ("NIEREN", 0.12)] {
+        let Some(r) = realise(gloss) else {
+            return;
+        };
+        for side in [BodySide::Right, BodySide::Left] {
+            let snap = r.largest_frame_snap(r.wrist(side));
+            assert!(
+                snap < most,
+                "{gloss}: the {side:?} wrist's velocity changed by {:.1} cm a frame",
+                snap * 100.0
+            );
+        }
     }
 }

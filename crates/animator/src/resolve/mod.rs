@@ -163,6 +163,12 @@ const HALFWAY_SLACK: f32 = 0.0004;
 const PLAIN_CLEARANCE: f32 = 0.03;
 /// The shortest interval between two samples that is subdivided again (seconds).
 const HALFWAY_FINEST: f32 = 0.008;
+/// How far (metres) a halfway sample's wrist may lie from the middle of the wrists of the
+/// two samples either side before it counts as a spike, not a correction: the keys
+/// between samples 1/30 s apart bend off their chord by millimetres, a halfway solve that
+/// turned the hand another way about a touching part moved the wrist 9 to 12 cm
+/// (WOEDEND's hands flicked up for a frame leaving the chest).
+const HALFWAY_JUMP: f32 = 0.03;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 /// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
@@ -1216,6 +1222,87 @@ impl<'a> Resolver<'a> {
                     .unwrap_or(0.0);
                 self.arm_depth(ctx, &frame, &vols, &rots, &points) > allowed + HALFWAY_SLACK
             })
+    }
+
+    /// A halfway sample at `t` (solved into `pose` and `world`) between two samples'
+    /// arm rotations `was` and `now` (as for [`Self::halfway_inside`]) whose solve put a
+    /// hand's wrist more than HALFWAY_JUMP off the middle of the two samples' wrists: that
+    /// arm is keyed as the two samples interpolate it instead, taken out of the body as a
+    /// move in joint space is, when that leaves its wrist nearer the middle.
+    fn keep_halfway_near(
+        &self,
+        t: f32,
+        (was, now): (&[Quat], &[Quat]),
+        pose: &mut Pose,
+        world: &mut [Affine3A],
+    ) {
+        let centres = self.body.skeleton.centres();
+        for (k, ctx) in self.hands.iter().filter(|h| h.used).enumerate() {
+            let a = &ctx.arm;
+            let (mid, solved) = {
+                let frame = Frame {
+                    world,
+                    local: &pose.rotations,
+                };
+                let wrist = |rots: &[Quat; 4]| {
+                    ik::arm_points(a, &frame, centres, rots, ctx.clavicle_free).wrist_pos
+                };
+                let ends = [was, now].map(|r| wrist(&std::array::from_fn(|i| r[4 * k + i])));
+                let solved = [
+                    a.clavicle.unwrap_or(a.shoulder),
+                    a.shoulder,
+                    a.elbow,
+                    a.wrist,
+                ]
+                .map(|j| pose.rotations[j]);
+                ((ends[0] + ends[1]) * 0.5, wrist(&solved))
+            };
+            let off = (solved - mid).length();
+            if off <= HALFWAY_JUMP {
+                continue;
+            }
+            let interp = ik::within_limits(
+                a,
+                self.limits,
+                std::array::from_fn(|i| was[4 * k + i].slerp(now[4 * k + i], 0.5)),
+            );
+            let fingers: Vec<Quat> = ctx
+                .rig
+                .joints
+                .iter()
+                .map(|&(j, _)| pose.rotations[j])
+                .collect();
+            let allowance = governing_loc(&ctx.loc, t)
+                .and_then(|gi| touch_allowance(&ctx.loc[gi], &ctx.paths, t))
+                .unwrap_or(0.0);
+            let rots = self.keep_out_of_body(ctx, pose, world, &fingers, interp, allowance);
+            let near = {
+                let frame = Frame {
+                    world,
+                    local: &pose.rotations,
+                };
+                (ik::arm_points(a, &frame, centres, &rots, ctx.clavicle_free).wrist_pos - mid)
+                    .length()
+            };
+            if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                eprintln!(
+                    "halfway {:?} t={t:.4}: wrist {off:.3} off the middle, interpolated {near:.3}",
+                    ctx.side
+                );
+            }
+            if near >= off {
+                continue;
+            }
+            if let (Some(c), true) = (a.clavicle, ctx.clavicle_free) {
+                pose.rotations[c] = rots[0];
+            }
+            pose.rotations[a.shoulder] = rots[1];
+            pose.rotations[a.elbow] = rots[2];
+            pose.rotations[a.wrist] = rots[3];
+            self.body
+                .skeleton
+                .update_world_transforms(pose, world, &ctx.subtree);
+        }
     }
 
     /// How deep the deepest hand or forearm point of `ctx`'s arm posed with `rots` (as for
@@ -4761,6 +4848,7 @@ pub(crate) fn resolve(
                     eprintln!("sample t={m:.4} (halfway)");
                 }
                 r.pose_at(m, &mut pose, &mut world);
+                r.keep_halfway_near(m, (&a[..n], &b[..n]), &mut pose, &mut world);
                 let swm = swivels(&r);
                 for h in &r.hands {
                     h.swivel_window.set(None);
