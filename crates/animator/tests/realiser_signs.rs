@@ -450,3 +450,38 @@ fn woedend_and_nieren_leave_the_body_without_a_flick() {
         }
     }
 }
+
+/// CORONA_B places the left fist at the right thumb, then moves the right hand to the left
+/// index finger while the left does not move.  Each hand's place was solved from the
+/// other's: the right hand reached for the left index finger where the left arm hung at
+/// rest, the left followed the right thumb, and both hands went down behind the hips in
+/// two frames.  The hand whose place was reached first now holds while the other moves to
+/// it.
+#[test]
+fn corona_b_keeps_its_fists_together_in_front_of_the_chest() {
+    let Some(r) = realise("CORONA_B") else {
+        return;
+    };
+    let back_to_rest =
+        r.tl.schedule()
+            .iter()
+            .filter(|s| s.joint.is_none() && s.kind == "reach")
+            .map(|s| s.start as f32)
+            .fold(0.0f32, f32::max);
+    let span = (r.rise_end(), back_to_rest);
+    for side in [BodySide::Right, BodySide::Left] {
+        let path = r.track(r.wrist(side), span, 30.0);
+        let behind = path.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
+        assert!(
+            behind > 0.1,
+            "the {side:?} wrist came within {:.1} cm of the torso's centre, front to back",
+            behind * 100.0
+        );
+        let snap = r.largest_frame_snap(r.wrist(side));
+        assert!(
+            snap < 0.1,
+            "the {side:?} wrist's velocity changed by {:.1} cm a frame",
+            snap * 100.0
+        );
+    }
+}

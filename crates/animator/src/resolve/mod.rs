@@ -2875,17 +2875,74 @@ impl<'a> Resolver<'a> {
                 arm_of_other.contains(&a) || other.rig.joints.iter().any(|&(j, _)| j == a)
             })
         };
-        let order = if depends(&self.hands[1], &self.hands[0]) {
-            [0usize, 1]
-        } else {
-            [1usize, 0]
+        let (left_after, right_after) = (
+            depends(&self.hands[1], &self.hands[0]),
+            depends(&self.hands[0], &self.hands[1]),
+        );
+        // Each hand placed at the other's (CORONA's left fist at the right thumb, the
+        // right hand then moving to the left index finger while the left does not move):
+        // the hand whose place was reached first and is held holds its arm as the last
+        // sample had it, and goes first.  (Solved each from the other, the right hand
+        // reached for the left index finger where the left arm hung at rest, the left
+        // followed it, and both hands went down behind the hips.)
+        let holder = (left_after && right_after)
+            .then(|| {
+                let seg = |i: usize| {
+                    let ctx = &self.hands[i];
+                    governing_loc(&ctx.loc, t).map(|g| &ctx.loc[g])
+                };
+                let (Some(a), Some(b)) = (seg(0), seg(1)) else {
+                    return None;
+                };
+                // (The hand whose place was reached before the other's began.)
+                if a.t1 <= b.t0 && t > a.t1 {
+                    Some(0usize)
+                } else if b.t1 <= a.t0 && t > b.t1 {
+                    Some(1)
+                } else {
+                    None
+                }
+            })
+            .flatten()
+            .filter(|&i| self.hands[i].last_arm.get().is_some());
+        let order = match holder {
+            Some(i) => [i, 1 - i],
+            None if left_after => [0usize, 1],
+            None => [1usize, 0],
         };
         for i in order {
             let ctx = &self.hands[i];
             if !ctx.used {
                 continue;
             }
-            let (ap, fingers) = self.solve_hand(ctx.side, t, pose, world);
+            let (ap, fingers) = match (holder, ctx.last_arm.get()) {
+                (Some(h), Some(last)) if h == i => {
+                    let (frame, centres) = (
+                        Frame {
+                            world,
+                            local: &pose.rotations,
+                        },
+                        self.body.skeleton.centres(),
+                    );
+                    let at = ik::arm_points(&ctx.arm, &frame, centres, &last, ctx.clavicle_free);
+                    let ap = ArmPose {
+                        clavicle: last[0],
+                        shoulder: last[1],
+                        elbow: last[2],
+                        wrist: last[3],
+                        shoulder_pos: at.shoulder_pos,
+                        elbow_pos: at.elbow_pos,
+                        wrist_pos: at.wrist_pos,
+                        hand_rot: at.hand_rot,
+                        miss: 0.0,
+                        turn_miss: 0.0,
+                        clamped: false,
+                        out_of_reach: 0.0,
+                    };
+                    (ap, self.shape_at(ctx.side, t))
+                }
+                _ => self.solve_hand(ctx.side, t, pose, world),
+            };
             ctx.last_t.set(Some(t));
             ctx.last_arm
                 .set(Some([ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]));
