@@ -137,7 +137,7 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (7; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (6; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 10;
 
@@ -145,7 +145,7 @@ const TODAY_JUMPY: usize = 10;
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (8; 193 before the
 /// swivel search weighed the upper arm), with a little room.
 const TODAY_UPPER: usize = 11;
 /// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
@@ -157,7 +157,7 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (155; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (154; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
 const TODAY_SNAPPY: usize = 170;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
@@ -544,7 +544,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 7 signs have an elbow jump, 9 an upper arm in the body, 155 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 6 signs have an elbow jump, 8 an upper arm in the body, 154 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

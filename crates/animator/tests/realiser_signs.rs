@@ -413,6 +413,27 @@ fn geduld_repeats_its_circle_from_where_it_touched() {
             off * 100.0
         );
     }
+    // And with the elbow where the first circle had it: a clamp that cost the hand
+    // nothing it could see swivelled the elbow 2° a sample away from the natural one, so
+    // that the repetitions were made with it out at shoulder height (25 cm from the first
+    // circle's; now within 5 cm, where the circle's lower back pushes the fist out of the
+    // chest).
+    let elbows: Vec<Vec<Vec3>> = circles
+        .iter()
+        .map(|p| r.track(r.body.hand(p.hand).chain.elbow, (p.start, p.end), 60.0))
+        .collect();
+    for (k, path) in elbows.iter().enumerate().skip(1) {
+        let off = path
+            .iter()
+            .zip(&elbows[0])
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0f32, f32::max);
+        assert!(
+            off < 0.06,
+            "repetition {k}'s elbow goes {:.1} cm from the first circle's",
+            off * 100.0
+        );
+    }
     let sk = &r.avatar.skeleton;
     let mut pose = sk.neutral_pose();
     let mut world = vec![Affine3A::IDENTITY; sk.len()];

@@ -181,6 +181,12 @@ const DEG: f32 = std::f32::consts::PI / 180.0;
 const EFFECTOR_TIE: f32 = 0.002;
 /// How far the elbow's swivel relaxes toward the natural one between samples.
 const RELAX: f32 = 4.0 * DEG;
+/// A solve the joints' limits clamped by so little that the hand turns less than this
+/// from the rotation asked (and the wrist misses by under 3 mm) has no fault for the
+/// swivel search: searched as one, GEDULD's elbow climbed 2° a sample for a tenth of a
+/// millimetre of the wrist's miss, from 37° to 88° over a circle, so that every
+/// repetition was made with the elbow out at shoulder height.
+const CLAMP_TURN_SEEN: f32 = 1.0 * DEG;
 /// Cost of a swivel in a whole-range search, per radian from the previous sample's (a
 /// 50° jump costs as much as a 5 mm miss).
 const CONTINUITY: f32 = 0.25;
@@ -2065,9 +2071,21 @@ impl<'a> Resolver<'a> {
                     }
                     better
                 };
+                // A clamp that costs the hand less than CLAMP_TURN_SEEN of its turn (and
+                // the wrist under 3 mm) is no reason to swivel away from the natural elbow.
+                let minor = !touch
+                    && best.clamped
+                    && best.turn_miss <= CLAMP_TURN_SEEN
+                    && best.miss <= 0.003
+                    && forearm_depth(&best) <= 0.0
+                    && upper_depth(&best) <= 0.0
+                    && behind(&best) <= 0.0;
                 if prev.is_some() {
                     // Local: step 6° each way while it improves.
                     for dir in [-1.0f32, 1.0] {
+                        if minor && dir * (best_sw - nat) >= 0.0 {
+                            continue;
+                        }
                         let mut sw = best_sw;
                         for _ in 0..4 {
                             sw += dir * 6.0 * DEG;
