@@ -139,7 +139,7 @@ struct Vec3A(hanim::Vec3);
 const ELBOW_JUMP: f32 = 0.15;
 /// Signs with an elbow jump on the default avatar today (6; 283 before the swivel search
 /// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 10;
+const TODAY_JUMPY: usize = 8;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
@@ -147,7 +147,7 @@ const TODAY_JUMPY: usize = 10;
 const UPPER_ARM_IN: f32 = 0.01;
 /// Signs with an upper arm in the body on the default avatar today (8; 193 before the
 /// swivel search weighed the upper arm), with a little room.
-const TODAY_UPPER: usize = 11;
+const TODAY_UPPER: usize = 10;
 /// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 32;
@@ -159,7 +159,7 @@ const VRM_UPPER: usize = 64;
 const WRIST_SNAP: f32 = 0.05;
 /// Signs with a wrist snap on the default avatar today (154; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 170;
+const TODAY_SNAPPY: usize = 165;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;
