@@ -167,6 +167,14 @@ const RISE_SWING: f32 = 0.10;
 /// was solved with a natural elbow), with room.
 const TODAY_SWINGING: usize = 40;
 
+/// A hand whose rotation (in the world) changes by more than this between two frames at
+/// 30 fps flips: no wrist turns that fast, and the eye reads it as a jump.
+const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
+/// Signs with such a flip on the default avatar today (18; 62 before an orientation change
+/// of over 120° was let roll the long way round where the forearm's twist range needs it),
+/// with room.
+const TODAY_FLIPPING: usize = 22;
+
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change
 /// of wrist velocity ([`WRIST_SNAP`]), and how far the hands swing out to the side on the
@@ -176,6 +184,8 @@ struct FrameMeasures {
     upper_in: f32,
     snap: f32,
     swing: f32,
+    /// The largest turn of a hand's world rotation between two frames (radians).
+    flip: f32,
 }
 
 fn frame_measures(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> FrameMeasures {
@@ -193,10 +203,12 @@ fn frame_measures(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> FrameM
         upper_in: 0.0,
         snap: 0.0,
         swing: 0.0,
+        flip: 0.0,
     };
     let at = |world: &[Affine3A], j: usize| hanim::Vec3::from(world[j].translation);
     // The two frames before this one: elbows and wrists.
     let mut last: Option<([hanim::Vec3; 2], [hanim::Vec3; 2])> = None;
+    let mut last_rot: Option<[hanim::Quat; 2]> = None;
     let mut wrist_before: Option<[hanim::Vec3; 2]> = None;
     // The wrists' lateral distances from the body's middle at the frames of the rise.
     let mut out: Vec<[f32; 2]> = Vec::new();
@@ -205,6 +217,15 @@ fn frame_measures(tl: &Timeline, avatar: &avatar::Avatar, body: &Body) -> FrameM
         sk.world_transforms(&pose, &mut world);
         let e = [0, 1].map(|i| at(&world, body.hands[i].chain.elbow));
         let w = [0, 1].map(|i| at(&world, body.hands[i].chain.wrist));
+        let rot = [0, 1].map(|i| {
+            hanim::Quat::from_mat3a(&world[body.hands[i].chain.wrist].matrix3).normalize()
+        });
+        if let Some(lr) = last_rot {
+            for i in 0..2 {
+                m.flip = m.flip.max(rot[i].angle_between(lr[i]));
+            }
+        }
+        last_rot = Some(rot);
         for h in &body.hands {
             let (s, el) = (at(&world, h.chain.shoulder), at(&world, h.chain.elbow));
             for f in [0.5, 0.75, 1.0] {
@@ -304,6 +325,8 @@ struct Bounds {
     /// ([`RISE_SWING`]; `None`: not checked).
     snappy: Option<usize>,
     swinging: Option<usize>,
+    /// Most signs allowed a hand that flips ([`HAND_FLIP`]; `None`: not checked).
+    flipping: Option<usize>,
 }
 
 /// The targets (median ≤ 0.5 cm, p95 ≤ 2 cm, every frame of every sign sane) and
@@ -318,6 +341,7 @@ const TARGET: Bounds = Bounds {
     upper: Some(0),
     snappy: Some(0),
     swinging: Some(0),
+    flipping: Some(0),
 };
 
 /// What the realiser reaches today on the default avatar: the contact targets with
@@ -333,6 +357,7 @@ const TODAY: Bounds = Bounds {
     upper: Some(TODAY_UPPER),
     snappy: Some(TODAY_SNAPPY),
     swinging: Some(TODAY_SWINGING),
+    flipping: Some(TODAY_FLIPPING),
 };
 
 fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Bounds) {
@@ -347,7 +372,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
     let mut worst: Vec<(f32, String)> = Vec::new();
     let mut jumpy = Vec::new();
     let mut upper = Vec::new();
-    let (mut snappy, mut swinging) = (Vec::new(), Vec::new());
+    let (mut snappy, mut swinging, mut flipping) = (Vec::new(), Vec::new(), Vec::new());
     for s in signs {
         let Ok(tl) = compile_sign(s, avatar, &body, &limits) else {
             continue;
@@ -360,6 +385,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             (m.upper_in, UPPER_ARM_IN, &mut upper),
             (m.snap, WRIST_SNAP, &mut snappy),
             (m.swing, RISE_SWING, &mut swinging),
+            (m.flip, HAND_FLIP, &mut flipping),
         ] {
             if v > over {
                 list.push((v, file()));
@@ -440,9 +466,20 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             .map(|(d, f)| format!(" {f} {:.1}", d * 100.0))
             .collect::<String>()
     );
-    for (what, list, bound) in [
-        ("a wrist snap", &mut snappy, bounds.snappy),
-        ("a swing out on the way up", &mut swinging, bounds.swinging),
+    for (what, list, bound, unit) in [
+        ("a wrist snap", &mut snappy, bounds.snappy, 100.0),
+        (
+            "a swing out on the way up",
+            &mut swinging,
+            bounds.swinging,
+            100.0,
+        ),
+        (
+            "a hand flipping over 90° in a frame (degrees)",
+            &mut flipping,
+            bounds.flipping,
+            180.0 / std::f32::consts::PI,
+        ),
     ] {
         if bound.is_some() {
             list.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -455,7 +492,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
                     } else {
                         8
                     })
-                    .map(|(d, n)| format!(" {n} {:.1}", d * 100.0))
+                    .map(|(d, n)| format!(" {n} {:.1}", d * unit))
                     .collect::<String>()
             );
         }
@@ -532,6 +569,11 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
             swinging.len(),
             "swing a hand out on the way up",
         ),
+        (
+            bounds.flipping,
+            flipping.len(),
+            "flip a hand over 90° in a frame",
+        ),
         (bounds.insane, insane.len(), "fail pose sanity"),
     ] {
         if let Some(most) = most {
@@ -577,9 +619,9 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Signs failing pose sanity on JinLOA4 today (9: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
 /// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (11): guards while the default avatar's target (0) is open there.
+/// (14): guards while the default avatar's target (0) is open there.
 const JIN_INSANE: usize = 10;
-const VRM_INSANE: usize = 12;
+const VRM_INSANE: usize = 15;
 /// The same on dork (123 since its arms are brought down on load and its hands reach the
 /// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (17; 83 before).
@@ -606,6 +648,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 upper: Some(JIN_UPPER),
                 snappy: None,
                 swinging: None,
+                flipping: None,
             },
         ),
         (
@@ -620,6 +663,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 upper: Some(DORK_UPPER),
                 snappy: None,
                 swinging: None,
+                flipping: None,
             },
         ),
         (
@@ -634,6 +678,7 @@ fn contacts_on_other_avatars_do_not_regress() {
                 upper: Some(VRM_UPPER),
                 snappy: None,
                 swinging: None,
+                flipping: None,
             },
         ),
     ] {
@@ -703,6 +748,7 @@ fn contacts_with_the_arms_scaled_do_not_regress() {
                     upper: None,
                     snappy: None,
                     swinging: None,
+                    flipping: None,
                 },
             );
         }

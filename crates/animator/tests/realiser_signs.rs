@@ -506,3 +506,36 @@ fn corona_b_keeps_its_fists_together_in_front_of_the_chest() {
         );
     }
 }
+
+/// DOCHTER's flat hand, its palm facing right at the shoulders, closes to a pinch with the
+/// palm facing left: a roll of 180°, which the short way round takes past the forearm's
+/// twist range.  The forearm stayed at its bound while the hand fell 79° behind its
+/// orientation, then turned through 180° between two frames, at each of the sign's three
+/// executions.  The hand now rolls the other way round, within the range.
+#[test]
+fn dochter_rolls_its_palm_over_without_a_flip() {
+    let Some(r) = realise("DOCHTER") else {
+        return;
+    };
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let wrist = r.wrist(BodySide::Right);
+    let rots: Vec<hanim::Quat> =
+        r.tl.frame_times(30.0)
+            .map(|t| {
+                r.tl.sample(t, &mut pose);
+                sk.world_transforms(&pose, &mut world);
+                hanim::Quat::from_mat3a(&world[wrist].matrix3).normalize()
+            })
+            .collect();
+    let worst = rots
+        .windows(2)
+        .map(|w| w[1].angle_between(w[0]))
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 60f32.to_radians(),
+        "the hand turned {:.0}° in a frame",
+        worst.to_degrees()
+    );
+}

@@ -439,7 +439,45 @@ struct OrientSeg {
     t1: f32,
     from: Quat,
     to: Quat,
+    /// The hand rolls the long way round from `from` to `to` (see
+    /// [`Resolver::choose_roll_ways`]).
+    long: bool,
 }
+
+impl OrientSeg {
+    /// The rotation at the fraction `e` of the way (eased).
+    fn at(&self, e: f32) -> Quat {
+        if self.long {
+            slerp_long(self.from, self.to, e)
+        } else {
+            self.from.slerp(self.to, e)
+        }
+    }
+}
+
+/// The rotation the fraction `t` of the way from `a` to `b` the long way round (through
+/// more than 180°), where [`Quat::slerp`] takes the short one.
+fn slerp_long(a: Quat, b: Quat, t: f32) -> Quat {
+    // (The other end than the one `slerp` takes, also for a turn of exactly 180°.)
+    let b = if a.dot(b) < 0.0 { b } else { -b };
+    let d = a.dot(b).clamp(-1.0, 1.0);
+    let theta = d.acos();
+    let s = theta.sin();
+    if s < 1e-4 {
+        return a.slerp(b, t);
+    }
+    let (wa, wb) = (((1.0 - t) * theta).sin() / s, (t * theta).sin() / s);
+    Quat::from_xyzw(
+        a.x * wa + b.x * wb,
+        a.y * wa + b.y * wb,
+        a.z * wa + b.z * wb,
+        a.w * wa + b.w * wb,
+    )
+    .normalize()
+}
+
+/// An orientation change of more than this may roll the hand either way round.
+const ROLL_EITHER_WAY: f32 = 120.0 * DEG;
 
 #[derive(Clone, Debug)]
 struct PathSeg {
@@ -904,8 +942,7 @@ impl<'a> Resolver<'a> {
             None => Quat::IDENTITY,
             Some(i) => {
                 let s = ctx.orient[i];
-                s.from
-                    .slerp(s.to, path::progress(frac(s.t0, s.t1, t), false))
+                s.at(path::progress(frac(s.t0, s.t1, t), false))
             }
         };
         let f = ctx.hand.frame;
@@ -2993,7 +3030,13 @@ impl<'a> Resolver<'a> {
     fn push_orient(&mut self, side: BodySide, t0: f32, t1: f32, to: Quat) {
         let from = self.orient_rel_at_base(side, t0);
         let ctx = &mut self.hands[side.index()];
-        ctx.orient.push(OrientSeg { t0, t1, from, to });
+        ctx.orient.push(OrientSeg {
+            t0,
+            t1,
+            from,
+            to,
+            long: false,
+        });
         ctx.used = true;
     }
 
@@ -3003,8 +3046,82 @@ impl<'a> Resolver<'a> {
             None => Quat::IDENTITY,
             Some(i) => {
                 let s = ctx.orient[i];
-                s.from
-                    .slerp(s.to, path::progress(frac(s.t0, s.t1, t), false))
+                s.at(path::progress(frac(s.t0, s.t1, t), false))
+            }
+        }
+    }
+
+    /// Pass 3, after the places: an orientation change of more than ROLL_EITHER_WAY rolls
+    /// the hand the short way round unless the long way keeps the forearm's roll within its
+    /// range where the short way does not.  The forearm takes the hand's roll about it up
+    /// to the bound of its twist; past it, the hand fell behind its orientation (by 79° in
+    /// DOCHTER, its palm turning from right to left) until a sample found the roll at the
+    /// other bound, and the forearm turned through 180° between two frames.  Each way is
+    /// followed as the samples will be (the arm solved at the natural swivel, its twist
+    /// continuous from sample to sample), and the one that leaves the hand nearer its
+    /// orientation is kept.
+    fn choose_roll_ways(&mut self) {
+        for side in [BodySide::Right, BodySide::Left] {
+            for i in 0..self.hc(side).orient.len() {
+                let s = self.hc(side).orient[i];
+                if s.t1 - s.t0 < 1e-3 || s.from.angle_between(s.to) < ROLL_EITHER_WAY {
+                    continue;
+                }
+                let missed = |long: bool| -> f32 {
+                    let ctx = self.hc(side);
+                    let seg = OrientSeg { long, ..s };
+                    let centres = self.body.skeleton.centres();
+                    let mut near: Option<f32> = None;
+                    let mut total = 0.0;
+                    for k in 0..=8 {
+                        let f = k as f32 / 8.0;
+                        let t = s.t0 + (s.t1 - s.t0) * f;
+                        let (pose, world) = self.base_sample(t);
+                        let frame = Frame {
+                            world: &world,
+                            local: &pose.rotations,
+                        };
+                        let target = self.wrist_at(side, t, &world);
+                        let hand_rot = self.torso_rot(&world) * seg.at(path::progress(f, false));
+                        let reach = ik::prepare(
+                            &ctx.arm,
+                            &frame,
+                            centres,
+                            target,
+                            self.limits,
+                            ctx.clavicle_free,
+                        );
+                        let nat =
+                            ik::natural_swivel(ik::relative(&ctx.arm, &frame, centres, target));
+                        let ap = ik::solve_prepared(
+                            &ctx.arm,
+                            &frame,
+                            centres,
+                            &reach,
+                            hand_rot,
+                            nat,
+                            self.limits,
+                            near,
+                        );
+                        near = Some(ik::forearm_twist(&ctx.arm, ap.elbow));
+                        total += ap.turn_miss;
+                    }
+                    total / 9.0
+                };
+                let (short, long) = (missed(false), missed(true));
+                if std::env::var_os("GEBAAR_DEBUG").is_some() {
+                    eprintln!(
+                        "roll {side:?} {:.3}-{:.3}: {:.0}°, missed the short way {:.0}°, the long way {:.0}°",
+                        s.t0,
+                        s.t1,
+                        s.from.angle_between(s.to).to_degrees(),
+                        short.to_degrees(),
+                        long.to_degrees()
+                    );
+                }
+                if long + 5.0 * DEG < short {
+                    self.hands[side.index()].orient[i].long = true;
+                }
             }
         }
     }
@@ -4567,6 +4684,7 @@ fn prepare<'a>(
     }
     r.build_shape_and_orientation(goals);
     r.build_locations(goals);
+    r.choose_roll_ways();
     r.plan_kept();
     r.clear_ways();
     // GEBAAR_SEGS=1: each hand's location and path segments, for debugging a sign.
