@@ -3067,32 +3067,48 @@ impl<'a> Resolver<'a> {
                 if s.t1 - s.t0 < 1e-3 || s.from.angle_between(s.to) < ROLL_EITHER_WAY {
                     continue;
                 }
+                // (A move in joint space, from or back to rest, turns the joints from one
+                // pose to the other: the orientation between is not solved for.)
+                let tm = 0.5 * (s.t0 + s.t1);
+                let ctx = self.hc(side);
+                if governing_loc(&ctx.loc, tm).is_some_and(|g| {
+                    matches!(ctx.loc[g].mode, Mode::Joint { .. }) && tm <= ctx.loc[g].t1
+                }) {
+                    continue;
+                }
+                // The body and the wrist's target at nine samples of the change, then
+                // each way followed over them.
+                let samples: Vec<(Pose, Vec<Affine3A>, Vec3)> = (0..=8)
+                    .map(|k| {
+                        let t = s.t0 + (s.t1 - s.t0) * k as f32 / 8.0;
+                        let (pose, world) = self.base_sample(t);
+                        let target = self.wrist_at(side, t, &world);
+                        (pose, world, target)
+                    })
+                    .collect();
                 let missed = |long: bool| -> f32 {
                     let ctx = self.hc(side);
                     let seg = OrientSeg { long, ..s };
                     let centres = self.body.skeleton.centres();
                     let mut near: Option<f32> = None;
                     let mut total = 0.0;
-                    for k in 0..=8 {
+                    for (k, (pose, world, target)) in samples.iter().enumerate() {
                         let f = k as f32 / 8.0;
-                        let t = s.t0 + (s.t1 - s.t0) * f;
-                        let (pose, world) = self.base_sample(t);
                         let frame = Frame {
-                            world: &world,
+                            world,
                             local: &pose.rotations,
                         };
-                        let target = self.wrist_at(side, t, &world);
-                        let hand_rot = self.torso_rot(&world) * seg.at(path::progress(f, false));
+                        let hand_rot = self.torso_rot(world) * seg.at(path::progress(f, false));
                         let reach = ik::prepare(
                             &ctx.arm,
                             &frame,
                             centres,
-                            target,
+                            *target,
                             self.limits,
                             ctx.clavicle_free,
                         );
                         let nat =
-                            ik::natural_swivel(ik::relative(&ctx.arm, &frame, centres, target));
+                            ik::natural_swivel(ik::relative(&ctx.arm, &frame, centres, *target));
                         let ap = ik::solve_prepared(
                             &ctx.arm,
                             &frame,
@@ -3106,7 +3122,7 @@ impl<'a> Resolver<'a> {
                         near = Some(ik::forearm_twist(&ctx.arm, ap.elbow));
                         total += ap.turn_miss;
                     }
-                    total / 9.0
+                    total / samples.len() as f32
                 };
                 let (short, long) = (missed(false), missed(true));
                 if std::env::var_os("GEBAAR_DEBUG").is_some() {
