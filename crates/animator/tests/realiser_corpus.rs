@@ -616,13 +616,14 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
 /// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
-/// Signs failing pose sanity on JinLOA4 today (9: mostly a fingertip 5–15 mm past the
-/// touch allowance beside the touching part; APPELMOES's and VUURTOREN's wrists twisted
-/// from one bound to the other between two keys, the arc through 180°) and on the VRM rig
-/// (14): guards while the default avatar's target (0) is open there.
-const JIN_INSANE: usize = 10;
+/// Signs failing pose sanity on JinLOA4 today (6: mostly a fingertip 5–15 mm past the
+/// touch allowance beside the touching part; 10 before a roll could go the long way round,
+/// when APPELMOES's and VUURTOREN's wrists twisted from one bound to the other between two
+/// keys) and on the VRM rig (14): guards while the default avatar's target (0) is open
+/// there.
+const JIN_INSANE: usize = 8;
 const VRM_INSANE: usize = 15;
-/// The same on dork (123 since its arms are brought down on load and its hands reach the
+/// The same on dork (122 since its arms are brought down on load and its hands reach the
 /// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (17; 83 before).
 const DORK_INSANE: usize = 135;
