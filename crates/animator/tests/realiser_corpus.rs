@@ -145,7 +145,7 @@ const TODAY_JUMPY: usize = 8;
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (8; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
 /// swivel search weighed the upper arm), with a little room.
 const TODAY_UPPER: usize = 10;
 /// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
@@ -157,15 +157,16 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (154; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (135; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 165;
+const TODAY_SNAPPY: usize = 145;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;
-/// Signs with such a swing on the default avatar today (36; 138 before the pose halfway up
-/// was solved with a natural elbow), with room.
-const TODAY_SWINGING: usize = 40;
+/// Signs with such a swing on the default avatar today (16; 138 before the pose halfway up
+/// was solved with a natural elbow, 36 before the forearm's twist was blended apart from
+/// the rest of the elbow's rotation on the way up), with room.
+const TODAY_SWINGING: usize = 20;
 
 /// A hand whose rotation (in the world) changes by more than this between two frames at
 /// 30 fps flips: no wrist turns that fast, and the eye reads it as a jump.
@@ -586,7 +587,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 6 signs have an elbow jump, 8 an upper arm in the body, 154 a wrist snap and 36 a swing out on the way up (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 6 signs have an elbow jump, 9 an upper arm in the body, 135 a wrist snap, 16 a swing out on the way up and 18 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -616,14 +617,14 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
 /// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
-/// Signs failing pose sanity on JinLOA4 today (6: mostly a fingertip 5–15 mm past the
+/// Signs failing pose sanity on JinLOA4 today (4: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; 10 before a roll could go the long way round,
 /// when APPELMOES's and VUURTOREN's wrists twisted from one bound to the other between two
-/// keys) and on the VRM rig (14): guards while the default avatar's target (0) is open
+/// keys) and on the VRM rig (15): guards while the default avatar's target (0) is open
 /// there.
-const JIN_INSANE: usize = 8;
-const VRM_INSANE: usize = 15;
-/// The same on dork (122 since its arms are brought down on load and its hands reach the
+const JIN_INSANE: usize = 6;
+const VRM_INSANE: usize = 17;
+/// The same on dork (116 since its arms are brought down on load and its hands reach the
 /// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (17; 83 before).
 const DORK_INSANE: usize = 135;

@@ -35,7 +35,7 @@ pub struct ArmRig {
     /// The neutral forearm's tilt out of the hinge's plane (sine).
     sin_alpha: f32,
     fp: Vec3,
-    ids: [Option<JointId>; 4],
+    pub(crate) ids: [Option<JointId>; 4],
 }
 
 fn signed_angle(a: Vec3, b: Vec3, axis: Vec3) -> f32 {

@@ -1167,16 +1167,35 @@ impl<'a> Resolver<'a> {
             // Near a touch at either end (solved with the body, the touch's allowance
             // kept) a touch's allowance holds, so that the contact is not lost.
             let near_touch = if *settle {
-                (gi > 0 && ctx.loc[gi - 1].touch)
-                    .then(|| leaving_allowance(t - s.t0))
-                    .flatten()
+                // (Only from a touch still held: a movement after it took the hand off it,
+                // and BLIJ's fingertips, back to rest after eight movements, went 1 mm into
+                // the chest within the touch's allowance.)
+                let held = gi > 0 && ctx.loc[gi - 1].touch && {
+                    let left = ctx.loc[gi - 1].t1;
+                    !ctx.paths.iter().any(|p| p.t0 >= left - 1e-4 && p.t0 < s.t0)
+                };
+                held.then(|| leaving_allowance(t - s.t0)).flatten()
             } else {
                 touch_allowance(s, &ctx.paths, t)
             };
             // Within the joints' limits before it is kept out of the body, as the keys
             // will have it (a clamped key moved the hand into the body the keep-out had
             // taken it out of).
-            let blend = ik::within_limits(&ctx.arm, self.limits, joint_blend(&from, via, to, e));
+            let blend = ik::within_limits(
+                &ctx.arm,
+                self.limits,
+                joint_blend(
+                    &from,
+                    via,
+                    to,
+                    e,
+                    if *settle {
+                        [false; 4]
+                    } else {
+                        self.twist_limited(ctx)
+                    },
+                ),
+            );
             let rots =
                 self.keep_out_of_body(ctx, pose, world, &fingers, blend, near_touch.unwrap_or(0.0));
             ctx.plain_joint.set(near_touch.is_none() && rots == blend);
@@ -1492,6 +1511,17 @@ impl<'a> Resolver<'a> {
         }
     }
 
+    /// Which of the arm's joints (clavicle, shoulder, elbow, wrist) have a limit that bounds
+    /// their twist ([`swing_twist_blend`]).
+    fn twist_limited(&self, ctx: &HandCtx<'_>) -> [bool; 4] {
+        std::array::from_fn(|i| {
+            self.limits
+                .zip(ctx.arm.ids[i])
+                .and_then(|(l, id)| l.get(id))
+                .is_some_and(|l| l.twist.is_some())
+        })
+    }
+
     /// An arm posed in joint space (`rots`) with its forearm and hand taken out of the body
     /// ([`ik::keep_out`]).
     fn keep_out_of_body(
@@ -1603,7 +1633,7 @@ impl<'a> Resolver<'a> {
         (0..=n).any(|k| {
             let t = t0 + (t1 - t0) * k as f32 / n as f32;
             let e = path::progress(frac(t0, t1, t), false);
-            let rots = joint_blend(from, via, to, e);
+            let rots = joint_blend(from, via, to, e, self.twist_limited(ctx));
             ends.iter()
                 .any(|points| self.arm_depth(ctx, &frame, &vols, &rots, points) > 0.0)
         })
@@ -4449,9 +4479,18 @@ fn play_flex(rig: &HandRig, i: usize, amount: f32) -> Quat {
 /// VORIG's hand came down from over the shoulder; with the curve, 29 and none (over the
 /// whole sign, 1,360 signs and 167; `realiser_debug`'s `wrist_jerk` census).  At the middle
 /// the curve passes halfway from `via` to the two ends' middle, not through `via`.)
-fn joint_blend(from: &[Quat; 4], via: &[Quat; 4], to: &[Quat; 4], e: f32) -> [Quat; 4] {
+fn joint_blend(
+    from: &[Quat; 4],
+    via: &[Quat; 4],
+    to: &[Quat; 4],
+    e: f32,
+    twists: [bool; 4],
+) -> [Quat; 4] {
     std::array::from_fn(|k| {
         let (a, mut v, mut b) = (from[k], via[k], to[k]);
+        if twists[k] {
+            return swing_twist_blend((a, v, b), e);
+        }
         if v.dot(a) < 0.0 {
             v = -v;
         }
@@ -4460,6 +4499,37 @@ fn joint_blend(from: &[Quat; 4], via: &[Quat; 4], to: &[Quat; 4], e: f32) -> [Qu
         }
         a.slerp(v, e).slerp(v.slerp(b, e), e).normalize()
     })
+}
+
+/// A rotation split as its limit splits it: swing · twist, the twist about +y (its angle
+/// in (−π, π]).
+fn swing_twist_y(q: Quat) -> (Quat, f32) {
+    let q = if q.w < 0.0 { -q } else { q };
+    let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
+    if t.length_squared() < 1e-12 {
+        return (q, 0.0);
+    }
+    let t = t.normalize();
+    let mut angle = 2.0 * t.y.atan2(t.w);
+    if angle > std::f32::consts::PI {
+        angle -= std::f32::consts::TAU;
+    }
+    ((q * t.inverse()).normalize(), angle)
+}
+
+/// [`joint_blend`]'s curve for a joint whose limit bounds its twist (the elbow's roll of
+/// the forearm): the swings on the curve of rotations, the twist angles on the same curve
+/// of numbers.  So the twist goes from the one end's to the other's (both within the
+/// range) the way the range allows; blended as whole rotations it could pass ±180°, where
+/// the limit's clamp took it from one bound to the other (OF's forearms turned through
+/// 174° in a frame on their way back to rest).
+fn swing_twist_blend((a, v, b): (Quat, Quat, Quat), e: f32) -> Quat {
+    let ((sa, ta), (sv, tv), (sb, tb)) = (swing_twist_y(a), swing_twist_y(v), swing_twist_y(b));
+    let sv = if sv.dot(sa) < 0.0 { -sv } else { sv };
+    let sb = if sb.dot(sv) < 0.0 { -sb } else { sb };
+    let swing = sa.slerp(sv, e).slerp(sv.slerp(sb, e), e);
+    let twist = (1.0 - e) * (1.0 - e) * ta + 2.0 * e * (1.0 - e) * tv + e * e * tb;
+    (swing * Quat::from_rotation_y(twist)).normalize()
 }
 
 /// Writes a hand's solved rotations into a pose.
