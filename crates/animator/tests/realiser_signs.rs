@@ -89,21 +89,25 @@ impl Realised {
         }
     }
 
-    /// A joint's largest move between two of the frames a 30 fps video shows (the corpus
-    /// test's elbow-jump measure).
-    fn largest_frame_step(&self, joint: usize) -> f32 {
+    /// `of` the body's world transforms at each of the frames a 30 fps video shows.
+    fn at_frames<T>(&self, of: impl Fn(&[Affine3A]) -> T) -> Vec<T> {
         let sk = &self.avatar.skeleton;
         let mut pose = sk.neutral_pose();
         let mut world = vec![Affine3A::IDENTITY; sk.len()];
-        let path: Vec<Vec3> = self
-            .tl
+        self.tl
             .frame_times(30.0)
             .map(|t| {
                 self.tl.sample(t, &mut pose);
                 sk.world_transforms(&pose, &mut world);
-                Vec3::from(world[joint].translation)
+                of(&world)
             })
-            .collect();
+            .collect()
+    }
+
+    /// A joint's largest move between two of the frames a 30 fps video shows (the corpus
+    /// test's elbow-jump measure).
+    fn largest_frame_step(&self, joint: usize) -> f32 {
+        let path = self.at_frames(|world| Vec3::from(world[joint].translation));
         path.windows(2)
             .map(|w| (w[1] - w[0]).length())
             .fold(0.0f32, f32::max)
@@ -112,18 +116,7 @@ impl Realised {
     /// A joint's largest change of velocity between two frames at 30 fps (the second
     /// difference of its positions: the corpus test's wrist-snap measure), in metres a frame.
     fn largest_frame_snap(&self, joint: usize) -> f32 {
-        let sk = &self.avatar.skeleton;
-        let mut pose = sk.neutral_pose();
-        let mut world = vec![Affine3A::IDENTITY; sk.len()];
-        let path: Vec<Vec3> = self
-            .tl
-            .frame_times(30.0)
-            .map(|t| {
-                self.tl.sample(t, &mut pose);
-                sk.world_transforms(&pose, &mut world);
-                Vec3::from(world[joint].translation)
-            })
-            .collect();
+        let path = self.at_frames(|world| Vec3::from(world[joint].translation));
         path.windows(3)
             .map(|w| (w[2] - w[1] * 2.0 + w[0]).length())
             .fold(0.0f32, f32::max)
@@ -517,18 +510,8 @@ fn dochter_rolls_its_palm_over_without_a_flip() {
     let Some(r) = realise("DOCHTER") else {
         return;
     };
-    let sk = &r.avatar.skeleton;
-    let mut pose = sk.neutral_pose();
-    let mut world = vec![Affine3A::IDENTITY; sk.len()];
     let wrist = r.wrist(BodySide::Right);
-    let rots: Vec<hanim::Quat> =
-        r.tl.frame_times(30.0)
-            .map(|t| {
-                r.tl.sample(t, &mut pose);
-                sk.world_transforms(&pose, &mut world);
-                hanim::Quat::from_mat3a(&world[wrist].matrix3).normalize()
-            })
-            .collect();
+    let rots = r.at_frames(|world| hanim::Quat::from_mat3a(&world[wrist].matrix3).normalize());
     let worst = rots
         .windows(2)
         .map(|w| w[1].angle_between(w[0]))
