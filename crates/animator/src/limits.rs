@@ -86,6 +86,23 @@ impl JointLimit {
         (m >= 0.0).then_some(m)
     }
 
+    /// The twist of `q` about +y (radians, in (−π, π]) as this limit splits a rotation
+    /// (swing · twist), for a limit that bounds its twist; `None` for one that does not.
+    pub fn twist_of(&self, q: Quat) -> Option<f32> {
+        self.twist?;
+        let q = if q.w < 0.0 { -q } else { q };
+        let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
+        if t.length_squared() < 1e-12 {
+            return Some(0.0);
+        }
+        let t = t.normalize();
+        let mut angle = 2.0 * hanim::math::fast_atan2(t.y, t.w);
+        if angle > std::f32::consts::PI {
+            angle -= std::f32::consts::TAU;
+        }
+        Some(angle)
+    }
+
     /// Clamps `q` into the limit.  Returns the clamped rotation and the worst violation, or
     /// `None` when `q` is within the limit (a small tolerance absorbs rounding).
     pub fn clamp(&self, q: Quat) -> Option<(Quat, Violation)> {

@@ -157,7 +157,7 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (135; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (134; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
 const TODAY_SNAPPY: usize = 145;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
@@ -171,10 +171,10 @@ const TODAY_SWINGING: usize = 20;
 /// A hand whose rotation (in the world) changes by more than this between two frames at
 /// 30 fps flips: no wrist turns that fast, and the eye reads it as a jump.
 const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
-/// Signs with such a flip on the default avatar today (18; 62 before an orientation change
-/// of over 120° was let roll the long way round where the forearm's twist range needs it),
-/// with room.
-const TODAY_FLIPPING: usize = 22;
+/// Signs with such a flip on the default avatar today (15; 62 before an orientation change
+/// of over 120° was let roll the long way round where the forearm's twist range needs it,
+/// 18 before a way back to rest whose twist passed 180° was blended apart), with room.
+const TODAY_FLIPPING: usize = 18;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change
@@ -587,7 +587,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 6 signs have an elbow jump, 9 an upper arm in the body, 135 a wrist snap, 16 a swing out on the way up and 18 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 6 signs have an elbow jump, 9 an upper arm in the body, 134 a wrist snap, 16 a swing out on the way up and 15 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

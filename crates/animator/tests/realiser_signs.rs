@@ -122,6 +122,15 @@ impl Realised {
             .fold(0.0f32, f32::max)
     }
 
+    /// A joint's largest turn (of its world rotation) between two frames at 30 fps.
+    fn largest_frame_turn(&self, joint: usize) -> f32 {
+        let rots =
+            self.at_frames(|world| hanim::Quat::from_mat3a(&world[joint].matrix3).normalize());
+        rots.windows(2)
+            .map(|w| w[1].angle_between(w[0]))
+            .fold(0.0f32, f32::max)
+    }
+
     /// When the hands' rise from rest (the reach that starts at 0) ends.
     fn rise_end(&self) -> f32 {
         self.tl
@@ -510,15 +519,29 @@ fn dochter_rolls_its_palm_over_without_a_flip() {
     let Some(r) = realise("DOCHTER") else {
         return;
     };
-    let wrist = r.wrist(BodySide::Right);
-    let rots = r.at_frames(|world| hanim::Quat::from_mat3a(&world[wrist].matrix3).normalize());
-    let worst = rots
-        .windows(2)
-        .map(|w| w[1].angle_between(w[0]))
-        .fold(0.0f32, f32::max);
+    let worst = r.largest_frame_turn(r.wrist(BodySide::Right));
     assert!(
         worst < 60f32.to_radians(),
         "the hand turned {:.0}° in a frame",
         worst.to_degrees()
     );
+}
+
+/// OF's flat hands go back to rest from the chest.  Blended as whole rotations, their
+/// elbows' twist passed 180° on the way, where the limit's clamp takes it from one bound
+/// to the other: both forearms turned through 174° in a frame.  Such a way back blends the
+/// twist apart, from the one end's to the other's.
+#[test]
+fn of_goes_back_to_rest_without_a_flip() {
+    let Some(r) = realise("OF") else {
+        return;
+    };
+    for side in [BodySide::Right, BodySide::Left] {
+        let worst = r.largest_frame_turn(r.wrist(side));
+        assert!(
+            worst < 90f32.to_radians(),
+            "the {side:?} hand turned {:.0}° in a frame",
+            worst.to_degrees()
+        );
+    }
 }

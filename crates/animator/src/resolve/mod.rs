@@ -559,7 +559,7 @@ struct HandCtx<'b> {
     /// a pose solved apart while the goals were prepared (which could be on another
     /// branch of the swivel, so that a held posture drifted toward it).
     last_arm: std::cell::Cell<Option<[Quat; 4]>>,
-    return_from: std::cell::Cell<Option<(usize, [Quat; 4])>>,
+    return_from: std::cell::Cell<Option<(usize, [Quat; 4], bool)>>,
     /// The last body-aware arm solve: everything it read and what it gave (the swivel
     /// too).  A sample whose inputs are all equal to it (a held posture, once the swivel
     /// has settled) takes its result instead of solving again: the same result.
@@ -650,7 +650,7 @@ struct HandState {
     last_t: Option<f32>,
     scan_rest: u8,
     last_arm: Option<[Quat; 4]>,
-    return_from: Option<(usize, [Quat; 4])>,
+    return_from: Option<(usize, [Quat; 4], bool)>,
     held: Option<(f32, Vec3, Quat)>,
     contact_held: Option<(f32, Vec3, Quat)>,
 }
@@ -1149,17 +1149,21 @@ impl<'a> Resolver<'a> {
             ctx.last_swivel.set(*to_swivel);
             ctx.scan_rest.set(0);
             let e = path::progress(frac(s.t0, s.t1, t), false);
-            let from = if *settle {
+            // (The way back to rest from where the hand is, and whether its forearm's twist
+            // is blended apart: only where the blend of whole rotations would take the twist
+            // past ±180°, see `twist_wraps`.)
+            let (from, apart) = if *settle {
                 match ctx.return_from.get() {
-                    Some((seg, f)) if seg == gi => f,
+                    Some((seg, f, apart)) if seg == gi => (f, apart),
                     _ => {
                         let f = ctx.last_arm.get().unwrap_or(*from);
-                        ctx.return_from.set(Some((gi, f)));
-                        f
+                        let apart = self.twist_wraps(ctx, (&f, via, to));
+                        ctx.return_from.set(Some((gi, f, apart)));
+                        (f, apart)
                     }
                 }
             } else {
-                *from
+                (*from, true)
             };
             // Joint-space moves do not see the body: taken out of it where they pass
             // through (the forearm through the hip on the way up, the thumb through the
@@ -1189,10 +1193,10 @@ impl<'a> Resolver<'a> {
                     via,
                     to,
                     e,
-                    if *settle {
-                        [false; 4]
-                    } else {
+                    if apart {
                         self.twist_limited(ctx)
+                    } else {
+                        [false; 4]
                     },
                 ),
             );
@@ -1509,6 +1513,36 @@ impl<'a> Resolver<'a> {
             Some((f, p)) if f.as_slice() == fingers => Some(p.clone()),
             _ => None,
         }
+    }
+
+    /// Whether the move in joint space `from` about `via` to `to`, blended as whole
+    /// rotations, takes a joint's twist past ±180° (where its limit's clamp would take it
+    /// from one bound to the other: OF's forearms turned through 174° in a frame on their
+    /// way back to rest), probed at 32 points.
+    fn twist_wraps(
+        &self,
+        ctx: &HandCtx<'_>,
+        (from, via, to): (&[Quat; 4], &[Quat; 4], &[Quat; 4]),
+    ) -> bool {
+        let Some(limits) = self.limits else {
+            return false;
+        };
+        (0..4).any(|i| {
+            let Some(l) = ctx.arm.ids[i].and_then(|id| limits.get(id)) else {
+                return false;
+            };
+            let mut last: Option<f32> = None;
+            (0..=32).any(|k| {
+                let e = path::progress(k as f32 / 32.0, false);
+                let q = joint_blend(from, via, to, e, [false; 4])[i];
+                let Some(tw) = l.twist_of(q) else {
+                    return false;
+                };
+                let wrapped = last.is_some_and(|p| (tw - p).abs() > std::f32::consts::PI);
+                last = Some(tw);
+                wrapped
+            })
+        })
     }
 
     /// Which of the arm's joints (clavicle, shoulder, elbow, wrist) have a limit that bounds
