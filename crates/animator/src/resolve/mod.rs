@@ -1528,13 +1528,16 @@ impl<'a> Resolver<'a> {
             return false;
         };
         (0..4).any(|i| {
-            let Some(l) = ctx.arm.ids[i].and_then(|id| limits.get(id)) else {
+            let Some(l) = ctx.arm.ids[i]
+                .and_then(|id| limits.get(id))
+                .filter(|l| l.twist.is_some())
+            else {
                 return false;
             };
             let mut last: Option<f32> = None;
             (0..=32).any(|k| {
                 let e = path::progress(k as f32 / 32.0, false);
-                let q = joint_blend(from, via, to, e, [false; 4])[i];
+                let q = whole_blend((from[i], via[i], to[i]), e);
                 let Some(tw) = l.twist_of(q) else {
                     return false;
                 };
@@ -4521,18 +4524,23 @@ fn joint_blend(
     twists: [bool; 4],
 ) -> [Quat; 4] {
     std::array::from_fn(|k| {
-        let (a, mut v, mut b) = (from[k], via[k], to[k]);
         if twists[k] {
-            return swing_twist_blend((a, v, b), e);
+            swing_twist_blend((from[k], via[k], to[k]), e)
+        } else {
+            whole_blend((from[k], via[k], to[k]), e)
         }
-        if v.dot(a) < 0.0 {
-            v = -v;
-        }
-        if b.dot(v) < 0.0 {
-            b = -b;
-        }
-        a.slerp(v, e).slerp(v.slerp(b, e), e).normalize()
     })
+}
+
+/// One joint's rotation on [`joint_blend`]'s curve, blended as a whole rotation.
+fn whole_blend((a, mut v, mut b): (Quat, Quat, Quat), e: f32) -> Quat {
+    if v.dot(a) < 0.0 {
+        v = -v;
+    }
+    if b.dot(v) < 0.0 {
+        b = -b;
+    }
+    a.slerp(v, e).slerp(v.slerp(b, e), e).normalize()
 }
 
 /// A rotation split as its limit splits it: swing · twist, the twist about +y (its angle
