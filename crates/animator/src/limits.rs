@@ -39,6 +39,25 @@ pub struct Violation {
     pub bound: f32,
 }
 
+/// `q` split as a swing–twist limit splits it: swing · twist, the twist about +y.  Returns
+/// the swing (the one with w ≥ 0) and the twist's angle in (−π, π].
+pub(crate) fn swing_twist_y(q: Quat) -> (Quat, f32) {
+    let q = if q.w < 0.0 { -q } else { q };
+    let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
+    let t = if t.length_squared() < 1e-12 {
+        Quat::IDENTITY
+    } else {
+        t.normalize()
+    };
+    let swing = (q * t.inverse()).normalize();
+    let swing = if swing.w < 0.0 { -swing } else { swing };
+    let mut angle = 2.0 * hanim::math::fast_atan2(t.y, t.w);
+    if angle > std::f32::consts::PI {
+        angle -= std::f32::consts::TAU;
+    }
+    (swing, angle)
+}
+
 impl JointLimit {
     pub const fn new(lower: [f32; 3], upper: [f32; 3]) -> Self {
         JointLimit {
@@ -89,18 +108,7 @@ impl JointLimit {
     /// The twist of `q` about +y (radians, in (−π, π]) as this limit splits a rotation
     /// (swing · twist), for a limit that bounds its twist; `None` for one that does not.
     pub fn twist_of(&self, q: Quat) -> Option<f32> {
-        self.twist?;
-        let q = if q.w < 0.0 { -q } else { q };
-        let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
-        if t.length_squared() < 1e-12 {
-            return Some(0.0);
-        }
-        let t = t.normalize();
-        let mut angle = 2.0 * hanim::math::fast_atan2(t.y, t.w);
-        if angle > std::f32::consts::PI {
-            angle -= std::f32::consts::TAU;
-        }
-        Some(angle)
+        self.twist.map(|_| swing_twist_y(q).1)
     }
 
     /// Clamps `q` into the limit.  Returns the clamped rotation and the worst violation, or
@@ -111,19 +119,7 @@ impl JointLimit {
         // at most π.
         let q = if q.w < 0.0 { -q } else { q };
         if let Some((tlo, thi)) = self.twist {
-            // q = swing · twist, the twist about +y.
-            let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
-            let t = if t.length_squared() < 1e-12 {
-                Quat::IDENTITY
-            } else {
-                t.normalize()
-            };
-            let swing = (q * t.inverse()).normalize();
-            let swing = if swing.w < 0.0 { -swing } else { swing };
-            let mut angle = 2.0 * hanim::math::fast_atan2(t.y, t.w);
-            if angle > std::f32::consts::PI {
-                angle -= std::f32::consts::TAU;
-            }
+            let (swing, angle) = swing_twist_y(q);
             let sv = hanim::math::fast_scaled_axis(swing);
             let lo = Vec3::new(self.lower.x, f32::NEG_INFINITY, self.lower.z);
             let hi = Vec3::new(self.upper.x, f32::INFINITY, self.upper.z);

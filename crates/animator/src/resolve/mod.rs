@@ -4543,22 +4543,6 @@ fn whole_blend((a, mut v, mut b): (Quat, Quat, Quat), e: f32) -> Quat {
     a.slerp(v, e).slerp(v.slerp(b, e), e).normalize()
 }
 
-/// A rotation split as its limit splits it: swing · twist, the twist about +y (its angle
-/// in (−π, π]).
-fn swing_twist_y(q: Quat) -> (Quat, f32) {
-    let q = if q.w < 0.0 { -q } else { q };
-    let t = Quat::from_xyzw(0.0, q.y, 0.0, q.w);
-    if t.length_squared() < 1e-12 {
-        return (q, 0.0);
-    }
-    let t = t.normalize();
-    let mut angle = 2.0 * t.y.atan2(t.w);
-    if angle > std::f32::consts::PI {
-        angle -= std::f32::consts::TAU;
-    }
-    ((q * t.inverse()).normalize(), angle)
-}
-
 /// [`joint_blend`]'s curve for a joint whose limit bounds its twist (the elbow's roll of
 /// the forearm): the swings on the curve of rotations, the twist angles on the same curve
 /// of numbers.  So the twist goes from the one end's to the other's (both within the
@@ -4566,6 +4550,7 @@ fn swing_twist_y(q: Quat) -> (Quat, f32) {
 /// the limit's clamp took it from one bound to the other (OF's forearms turned through
 /// 174° in a frame on their way back to rest).
 fn swing_twist_blend((a, v, b): (Quat, Quat, Quat), e: f32) -> Quat {
+    use crate::limits::swing_twist_y;
     let ((sa, ta), (sv, tv), (sb, tb)) = (swing_twist_y(a), swing_twist_y(v), swing_twist_y(b));
     let sv = if sv.dot(sa) < 0.0 { -sv } else { sv };
     let sb = if sb.dot(sv) < 0.0 { -sb } else { sb };
