@@ -689,18 +689,19 @@ fn contacts_on_other_avatars_do_not_regress() {
     }
 }
 
-/// Today: JinLOA4 median 0.01 cm, p95 0.69 cm (the target; 11.7 cm before its head
-/// was fitted: its face sites lay in its neck); the VRM rig median 0.01 cm, p95 1.61 cm
+/// Today: JinLOA4 median 0.01 cm, p95 0.74 cm (the target; 11.7 cm before its head
+/// was fitted: its face sites lay in its neck); the VRM rig median 0.01 cm, p95 1.42 cm
 /// (the target too; the sample has no body mesh, so its sites are estimates); dork
-/// median 0.00 cm, p95 1.61 cm (the target since its arms, held 20° out with the
+/// median 0.00 cm, p95 1.55 cm (the target since its arms, held 20° out with the
 /// elbows bent sideways, are brought down on load: 0.18 / 7.2 cm before, its elbows'
 /// flexion held by their sideways limits a hand's length from the face).  With the arms
 /// scaled to 0.8× and 1.2× (`avatar::proportions::with_arms_scaled`), on each avatar.
-/// Today (p95 at ×0.8 / ×1.2): default 0.48 / 0.77 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.17 /
-/// 1.82 cm, dork 1.85 / 2.05 cm (3.1 / 9.8 cm before; medians ≤ 0.02 cm).  The floors
-/// below are those figures (the VRM rig's, the target itself); long arms overshoot
-/// contacts near the body most (the elbow cannot fold far enough and the body pushes the
-/// hand out).
+/// Today (p95 at ×0.8 / ×1.2): default 0.49 / 0.76 cm, JinLOA4 0.54 / 0.88 cm, VRM 1.14 /
+/// 1.72 cm, dork 1.60 / 1.86 cm (3.1 / 9.8 cm before; 1.85 / 2.03 cm before a touch far
+/// off its contact was solved again at other elbow swivels; medians ≤ 0.02 cm).  The
+/// floors below are the default avatar's and JinLOA4's figures and, for dork and the VRM
+/// rig, the target itself; long arms overshoot contacts near the body most (the
+/// elbow cannot fold far enough and the body pushes the hand out).
 #[test]
 fn contacts_with_the_arms_scaled_do_not_regress() {
     let Some(files) = ngt_files() else { return };
@@ -764,13 +765,13 @@ const AGAIN_P95: f32 = 0.027;
 
 const SCALED_DEFAULT_P95: f32 = 0.009;
 const SCALED_JIN_P95: f32 = 0.0095;
-const SCALED_DORK_P95: f32 = 0.022;
+const SCALED_DORK_P95: f32 = 0.02;
 const SCALED_VRM_P95: f32 = 0.02;
 
 const JIN_P95: f32 = 0.008;
-/// The target itself (1.61 cm today).
+/// The target itself (1.55 cm today).
 const DORK_P95: f32 = 0.02;
-/// The target itself (1.61 cm today).
+/// The target itself (1.42 cm today).
 const VRM_P95: f32 = 0.02;
 
 fn load(p: &Path) -> avatar::Avatar {

@@ -545,3 +545,30 @@ fn of_goes_back_to_rest_without_a_flip() {
         );
     }
 }
+
+/// BLAAS's hooked middle fingertip touches the belly below the navel, the fingers written
+/// pointing down and to the left.  The wrist's limits keep the hand from that turn; turned
+/// about the fingertip to bring the hand out of the body, it stayed in at the elbow swivel
+/// the search was tried at, and was pushed out with the fingertip 8.8 cm in front of its
+/// place.  Such a contact is solved again with the turns tried at other swivels.
+#[test]
+fn blaas_touches_the_belly() {
+    let Some(r) = realise("BLAAS") else {
+        return;
+    };
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let contacts = &r.tl.goal_report().contacts;
+    assert!(!contacts.is_empty(), "a contact");
+    for c in contacts {
+        r.tl.sample(f64::from(c.time), &mut pose);
+        sk.world_transforms(&pose, &mut world);
+        let d = c.distance(&r.body, &world);
+        assert!(
+            d < 0.01,
+            "the fingertip is {:.1} cm off the belly",
+            d * 100.0
+        );
+    }
+}

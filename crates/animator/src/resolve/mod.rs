@@ -169,6 +169,11 @@ const HALFWAY_FINEST: f32 = 0.008;
 /// turned the hand another way about a touching part moved the wrist 9 to 12 cm
 /// (WOEDEND's hands flicked up for a frame leaving the chest).
 const HALFWAY_JUMP: f32 = 0.03;
+/// A touching part farther than this off its contact after the arm's solve is solved
+/// again with more elbow swivels (metres), and the retry kept if it brings the part
+/// RETRY_GAIN nearer.
+const RETRY_MISS: f32 = 0.015;
+const RETRY_GAIN: f32 = 0.005;
 /// Greatest rotation error kept out of decimated curves (radians).
 pub const TOLERANCE: f32 = 0.0025;
 /// The same for the arm's joints (clavicle to elbow), whose errors the arm's length
@@ -1955,6 +1960,82 @@ impl<'a> Resolver<'a> {
         pivot: Option<Pivot>,
         cont: Continuity,
     ) -> ArmPose {
+        let solve = |wide| {
+            self.arm_with_body_once(
+                ctx,
+                frame,
+                centres,
+                target,
+                hand_rot,
+                fk,
+                hand_points,
+                touch,
+                pivot,
+                cont,
+                wide,
+            )
+        };
+        let ap = solve(false);
+        // A touching part still far off its contact (the hand turned about it could not
+        // come out of the body at the elbow swivel it was tried at): solved again with
+        // every turn tried at other swivels too, kept where that brings the part nearer
+        // and the hand and forearm no deeper.
+        let Some(pv) = pivot.filter(|pv| touch.is_some() && cont.contact && !pv.leaving) else {
+            return ap;
+        };
+        let pl = hand_local(self.body, ctx, fk, pv.joint, pv.offset);
+        let contact = target + hand_rot * pl;
+        let part_miss = |ap: &ArmPose| (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
+        let first = part_miss(&ap);
+        if first <= RETRY_MISS {
+            return ap;
+        }
+        let kept = (
+            ctx.last_swivel.get(),
+            ctx.last_push.get(),
+            ctx.scan_rest.get(),
+        );
+        let again = solve(true);
+        let vols = self.volumes_in(frame.world);
+        let depth = |ap: &ArmPose| {
+            let hand = hand_points
+                .points
+                .iter()
+                .map(|l| vols.depth(ap.wrist_pos + ap.hand_rot * *l))
+                .fold(0.0f32, f32::max);
+            let forearm = [0.35, 0.65, 0.9]
+                .iter()
+                .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
+                .fold(0.0f32, f32::max);
+            (hand - touch.unwrap_or(0.0)).max(0.0) + forearm
+        };
+        if part_miss(&again) + RETRY_GAIN < first && depth(&again) <= depth(&ap) + 1e-3 {
+            return again;
+        }
+        ctx.last_swivel.set(kept.0);
+        ctx.last_push.set(kept.1);
+        ctx.scan_rest.set(kept.2);
+        ap
+    }
+
+    /// [`Self::arm_with_body`]'s one solve; `wide`: a hand turned about its touching part
+    /// tries each turn at other elbow swivels too, even where one turn takes it out of the
+    /// body at this swivel (the limits may not let the arm take that turn here).
+    #[allow(clippy::too_many_arguments)]
+    fn arm_with_body_once(
+        &self,
+        ctx: &HandCtx<'_>,
+        frame: &Frame<'_>,
+        centres: &[Vec3],
+        target: Vec3,
+        hand_rot: Quat,
+        fk: &[(Vec3, Quat)],
+        hand_points: &ik::HandPoints,
+        touch: Option<f32>,
+        pivot: Option<Pivot>,
+        cont: Continuity,
+        wide: bool,
+    ) -> ArmPose {
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
@@ -2495,9 +2576,10 @@ impl<'a> Resolver<'a> {
                         (hand_depth(ap).0 - allowance).max(0.0) + miss
                     };
                     let mut pick = (judge(&best), best, goal, rot, best_sw);
-                    // Where no single turn took the hand out, the arm may need another
-                    // elbow swivel to take the turn (the wrist's limits): a few are tried.
-                    let swivels: &[f32] = if out_found {
+                    // Where no single turn took the hand out (or in a wide solve), the
+                    // arm may need another elbow swivel to take the turn (the wrist's
+                    // limits): a few are tried.
+                    let swivels: &[f32] = if out_found && !wide {
                         &[0.0]
                     } else {
                         &[0.0, -20.0 * DEG, 20.0 * DEG, 40.0 * DEG]
