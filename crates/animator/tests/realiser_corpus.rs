@@ -137,17 +137,18 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (6; 283 before the swivel search
-/// kept continuity between samples; docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 8;
+/// Signs with an elbow jump on the default avatar today (4; 283 before the swivel search
+/// kept continuity between samples, 6 before the back of an arm was found on the arm;
+/// docs/sigml.md says what remains), with a little room.
+const TODAY_JUMPY: usize = 6;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (8; 193 before the
 /// swivel search weighed the upper arm), with a little room.
-const TODAY_UPPER: usize = 10;
+const TODAY_UPPER: usize = 9;
 /// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 32;
@@ -157,9 +158,9 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (134; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (133; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 145;
+const TODAY_SNAPPY: usize = 142;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;

@@ -572,3 +572,48 @@ fn blaas_touches_the_belly() {
         );
     }
 }
+
+/// JEUK scratches the back of the left forearm, held across the chest, with the right
+/// hand's clawed fingertips.  The forearm's back (`side="dorsal"`) was taken as a torso's
+/// back is, through the middle of the body part to the other side: 20 cm behind the
+/// forearm, where the right hand reached in between it and the chest, its wrist 40 cm in a
+/// frame on the way.  An arm's back is where its sites are, on the arm.
+#[test]
+fn jeuk_scratches_the_top_of_the_forearm() {
+    let Some(r) = realise("JEUK") else {
+        return;
+    };
+    let sk = &r.avatar.skeleton;
+    let mut pose = sk.neutral_pose();
+    let mut world = vec![Affine3A::IDENTITY; sk.len()];
+    let c = &r.tl.goal_report().contacts[0];
+    r.tl.sample(f64::from(c.time), &mut pose);
+    sk.world_transforms(&pose, &mut world);
+    let left = &r.body.hand(BodySide::Left).chain;
+    let (e, w) = (
+        Vec3::from(world[left.elbow].translation),
+        Vec3::from(world[left.wrist].translation),
+    );
+    let target = c.target_at(&r.body, &world);
+    let along = ((target - e).dot(w - e) / (w - e).length_squared()).clamp(0.0, 1.0);
+    let off = (target - e.lerp(w, along)).length();
+    assert!(
+        off < 0.06,
+        "the forearm's back is {:.1} cm off its axis",
+        off * 100.0
+    );
+    assert!(
+        target.y > e.lerp(w, along).y,
+        "the forearm's back is under it"
+    );
+    assert!(
+        c.distance(&r.body, &world) < 0.01,
+        "the fingertips touch it"
+    );
+    let step = r.largest_frame_step(r.wrist(BodySide::Right));
+    assert!(
+        step < 0.15,
+        "the right wrist moved {:.1} cm in a frame",
+        step * 100.0
+    );
+}

@@ -132,6 +132,11 @@ pub fn body_point(body: &Body, world: &[Affine3A], p: &BodyPoint, hand: BodySide
                 s.away = (s.away + outward).normalize();
             }
         }
+        // The back (dorsal side) of an arm: where its sites are already, on the outside of
+        // the upper arm and the forearm's back (taken through the arm's middle like the
+        // torso's back, it lay 20 cm behind a forearm held across the chest, and JEUK's
+        // hand reached in behind it).
+        Some(Lateral::Behind) if p.location.is_arm() => {}
         Some(Lateral::Behind) => {
             // The back of the body part: through its middle to the other side.
             let fwd = rot * Vec3::Z;
