@@ -906,6 +906,17 @@ fn middle_tip(body: &Body, side: hanim::BodySide) -> usize {
     h.digits[2].joints.last().copied().unwrap_or(h.chain.wrist)
 }
 
+/// Whether a sign's hand constellation brings two named parts of the hands together (the
+/// right palm to the left fingertip): such a pair is placed as the parts meet, not as
+/// mirror images.
+fn hands_meet_unlike(text: &str) -> bool {
+    text.match_indices("<handconstellation").any(|(i, _)| {
+        let rest = &text[i..];
+        let open = rest.find('>').map_or(rest.len(), |k| k + 1);
+        rest[open..].trim_start().starts_with("<location_hand")
+    })
+}
+
 /// `joint`'s positions in the torso's frame at 60 samples a second from `t0` to `t1`.
 fn joint_path(
     tl: &Timeline,
@@ -1016,6 +1027,9 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     let mut missed = [0usize; 5];
     let (mut reps_ok, mut reps_bad) = (0usize, Vec::new());
     let mut mirror = Vec::new();
+    // Out-of-phase circles of lr-symmetric signs: how far each hand's circle is from the
+    // mirror image of the other's (metres), and the sign.
+    let mut phased: Vec<(f32, String)> = Vec::new();
     for s in &signs {
         let Ok(tl) = compile_sign(s, &a, &body, &limits) else {
             continue;
@@ -1184,6 +1198,62 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
                 ));
             }
         }
+        // Out of phase: each circle of the right hand and the left hand's made with it
+        // are one circle mirrored, the hands half a turn apart on it: every point of the
+        // one is near the other's mirrored path (RMS, both ways).
+        if text.contains("lr_symm=\"true\"")
+            && text.contains("outofphase=\"true\"")
+            && text.matches("<sign_manual").count() == 1
+            && !text.contains("split_")
+            && !text.contains("nondominant")
+            && !hands_meet_unlike(&text)
+        {
+            let paths = &tl.goal_report().paths;
+            let mut worst = None::<f32>;
+            for p in paths
+                .iter()
+                .filter(|p| p.kind == "circle" && p.hand == hanim::BodySide::Right)
+            {
+                let Some(q) = paths.iter().find(|q| {
+                    q.kind == "circle"
+                        && q.hand == hanim::BodySide::Left
+                        && (q.start - p.start).abs() < 1e-4
+                }) else {
+                    continue;
+                };
+                let wrist = |side| body.hand(side).chain.wrist;
+                let r = joint_path(
+                    &tl,
+                    &a,
+                    &body,
+                    wrist(hanim::BodySide::Right),
+                    p.start,
+                    p.end,
+                );
+                let l = joint_path(&tl, &a, &body, wrist(hanim::BodySide::Left), q.start, q.end);
+                let mirror_of = |v: hanim::Vec3| hanim::Vec3::new(-v.x, v.y, v.z);
+                let one_way = |from: &[hanim::Vec3], to: &[hanim::Vec3]| {
+                    let ms = from
+                        .iter()
+                        .map(|&v| {
+                            to.iter()
+                                .map(|&w| (mirror_of(v) - w).length_squared())
+                                .fold(f32::INFINITY, f32::min)
+                        })
+                        .sum::<f32>()
+                        / from.len() as f32;
+                    ms.sqrt()
+                };
+                let d = one_way(&r, &l).max(one_way(&l, &r));
+                worst = Some(worst.map_or(d, |w| w.max(d)));
+            }
+            if let Some(d) = worst {
+                phased.push((
+                    d,
+                    s.file.file_name().unwrap().to_string_lossy().into_owned(),
+                ));
+            }
+        }
         // lr symmetry: both hands moving, in phase, not split.
         if text.contains("lr_symm=\"true\"")
             && text.matches("<sign_manual").count() == 1
@@ -1246,6 +1316,15 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     for (d, f) in mirror.iter().take(shown).filter(|m| m.0 > 0.01) {
         eprintln!("  mirror {:.1} cm: {f}", d * 100.0);
     }
+    phased.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let phased_ok = phased.iter().filter(|m| m.0 <= 0.01).count();
+    eprintln!(
+        "out-of-phase circles: {phased_ok} of {} lr-symmetric signs mirrored within 1 cm RMS",
+        phased.len()
+    );
+    for (d, f) in phased.iter().take(shown).filter(|m| m.0 > 0.01) {
+        eprintln!("  out of phase {:.1} cm: {f}", d * 100.0);
+    }
     assert!(straight.len() > 500 && circle.len() > 100);
     // Today's figures as the floor (the issue asks for every movement within its
     // tolerance; the rest are moves the body or a joint limit cut short or a turn of the
@@ -1283,6 +1362,16 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     assert!(c25 >= 0.99, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the issue's target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
+    // Out-of-phase circles on one mirrored circle each (17 of 19 today, none before the
+    // hand ahead started its circle half a turn along it; GROEIEN's left hand moves down
+    // as its right one moves up, the straight move in parallel with the circle reversed
+    // for the phase too, and VERKLEDEN's touching right hand is held 1.5 cm out by its
+    // touch as the left one passes its shoulder free).
+    assert!(
+        phased.len() > 15 && phased_ok >= 17,
+        "{phased_ok} of {} out-of-phase circles mirrored within 1 cm",
+        phased.len()
+    );
     // Every lr-symmetric sign mirrored (the issue's target; KOPTELEFOON was the last one
     // out, until both hands' returns to rest were planned from one sample).
     assert!(

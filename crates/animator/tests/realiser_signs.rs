@@ -617,3 +617,51 @@ fn jeuk_scratches_the_top_of_the_forearm() {
         step * 100.0
     );
 }
+
+/// VERKLEDEN's fingertips touch the shoulders and circle there, the hands out of phase.
+/// The left hand started its circle at the shoulder half a turn along, so that its circle
+/// lay on the far side of its place, inside the shoulder: kept out of it, the wrist went
+/// 21 cm in a frame.  The hand ahead now starts half a turn along one circle with the
+/// right hand's mirrored, away from the shoulder, and passes it halfway round.
+#[test]
+fn verkleden_circles_both_hands_in_front_of_the_shoulders() {
+    let Some(r) = realise("VERKLEDEN") else {
+        return;
+    };
+    for side in [BodySide::Right, BodySide::Left] {
+        let step = r.largest_frame_step(r.wrist(side));
+        assert!(
+            step < 0.15,
+            "the {side:?} wrist moved {:.1} cm in a frame",
+            step * 100.0
+        );
+    }
+    let circles: Vec<_> = r
+        .tl
+        .goal_report()
+        .paths
+        .iter()
+        .filter(|p| p.kind == "circle")
+        .cloned()
+        .collect();
+    assert_eq!(circles.len(), 4, "two circles a hand");
+    // Each circle's wrist path at its front: both hands' as far forward (torso frame).
+    let front = |p: &animator::resolve::PathCheck| {
+        r.track(r.wrist(p.hand), (p.start, p.end), 60.0)
+            .iter()
+            .map(|q| q.z)
+            .fold(f32::NEG_INFINITY, f32::max)
+    };
+    for p in circles.iter().filter(|p| p.hand == BodySide::Left) {
+        let q = circles
+            .iter()
+            .find(|q| q.hand == BodySide::Right && (q.start - p.start).abs() < 1e-4)
+            .expect("the right hand's circle");
+        let (l, rt) = (front(p), front(q));
+        assert!(
+            (l - rt).abs() < 0.02,
+            "the left circle's front is {:.1} cm from the right one's",
+            (l - rt).abs() * 100.0
+        );
+    }
+}

@@ -385,6 +385,11 @@ struct LocSeg {
     /// place held it, with its corrections, and the repeated movements keep them as the
     /// first one did.
     source: Option<BackTo>,
+    /// The place is an out-of-phase circle's start, moved by the circle's lead away from
+    /// the written place on the body (no longer touching it): that place's outward
+    /// direction (torso frame), which turns the circle out of the body as its contact
+    /// would.
+    led: Option<Vec3>,
     mode: Mode,
 }
 
@@ -537,6 +542,9 @@ struct HandCtx<'b> {
     play: Vec<PlaySeg>,
     loc: Vec<LocSeg>,
     paths: Vec<PathSeg>,
+    /// The hand's circles made out of phase: their start times, kinds and phases (a place
+    /// reached as one begins is moved by its lead, [`path::phase_lead`]).
+    phase_circles: Vec<(f32, PathKind, f32)>,
     /// The digit rotations of each shape seen, to avoid recomputing.
     shapes: Vec<(ShapeSpec, Vec<Quat>)>,
     /// Collision points: `(rig joint index or None for the wrist, offset from that joint's
@@ -3641,8 +3649,40 @@ impl<'a> Resolver<'a> {
         touch: bool,
         pivot: Option<Pivot>,
         carry: bool,
-    ) {
+    ) -> bool {
         let body = self.body;
+        // An out-of-phase circle made from here: the hand starts it as far along as its
+        // phase, away from the written place, so that the two hands' circles are mirror
+        // images half a turn apart (started at the place, the circle of the hand ahead lay
+        // on the far side of it: VERKLEDEN's left hand circled inside the shoulder it
+        // touched, FIETS's hands pedalled 4 cm apart in height).  A return to an earlier
+        // place (`carry`) is back where that one's lead took it.
+        let out = pivot.filter(|p| p.on_body).map(|p| p.out);
+        let lead = (!carry)
+            .then(|| {
+                self.hc(side)
+                    .phase_circles
+                    .iter()
+                    .find(|(t, ..)| (t - t1).abs() < 1e-4)
+            })
+            .flatten()
+            .map(|(_, kind, phase)| {
+                let kind = circle_out_of_body(kind, out);
+                self.torso_rot(world_t1) * path::phase_lead(&kind, *phase, body.measures.arm_length)
+            });
+        let led = lead.and(out);
+        let (to_world, touch, pivot) = match lead {
+            // With the correction the written place's solve makes (a touch's, or the body
+            // pushing the hand out), which that place would carry over its movements:
+            // the hand in phase has it, and the circles stay mirror images.
+            Some(l) => {
+                let at = self
+                    .solve_pose_at(side, t1, to_world, touch, pivot, Fresh::Place)
+                    .wrist_pos;
+                (at + l, false, None)
+            }
+            None => (to_world, touch, pivot),
+        };
         let world0 = self.world_for(side, t0);
         let mut from_world = self.wrist_at(side, t0, &world0);
         if carry {
@@ -3739,9 +3779,11 @@ impl<'a> Resolver<'a> {
             follows,
             kept: None,
             source: None,
+            led,
             mode,
         });
         ctx.used = true;
+        lead.is_some()
     }
 
     /// Ways between two places that pass through the body (from the ear down to the chest
@@ -3934,14 +3976,15 @@ impl<'a> Resolver<'a> {
     /// touching the chest and circling about an axis to the right from the bottom of its
     /// circle, went half its way through the chest: flattened to 0.56 of its radius.)
     fn clear_circle(&self, side: BodySide, kind: &PathKind, t0: f32) -> PathKind {
-        let PathKind::Circle {
-            axis,
-            start_free: true,
-            ..
-        } = kind
-        else {
+        if !matches!(
+            kind,
+            PathKind::Circle {
+                start_free: true,
+                ..
+            }
+        ) {
             return kind.clone();
-        };
+        }
         let ctx = self.hc(side);
         // (A repetition's circle starts where a return took the hand back to: the place
         // of the first.)
@@ -3949,24 +3992,11 @@ impl<'a> Resolver<'a> {
         while let Some(i) = at.filter(|&i| ctx.loc[i].pivot.is_none() && ctx.loc[i].carry) {
             at = i.checked_sub(1);
         }
-        let out = at
-            .and_then(|i| ctx.loc[i].pivot)
-            .filter(|p| p.on_body)
-            .map(|p| p.out);
-        let Some(out) = out else {
-            return kind.clone();
-        };
-        // (Not a circle in the plane of the surface: it passes along the body whatever
-        // its start.)
-        let inward = -(out - *axis * out.dot(*axis));
-        if inward.length() < CIRCLE_ACROSS {
-            return kind.clone();
-        }
-        let mut k = kind.clone();
-        if let PathKind::Circle { start, .. } = &mut k {
-            *start = inward.normalize();
-        }
-        k
+        let out = at.and_then(|i| {
+            let s = &ctx.loc[i];
+            s.pivot.filter(|p| p.on_body).map(|p| p.out).or(s.led)
+        });
+        circle_out_of_body(kind, out)
     }
 
     /// Where the written movements that follow a location reached at `t1` take the wrist
@@ -4095,6 +4125,17 @@ impl<'a> Resolver<'a> {
             ActionKind::Constellation(c) => !c.both_move,
             _ => false,
         };
+        for g in goals {
+            if let ActionKind::Path(p) = &g.action.kind {
+                if matches!(p.kind, PathKind::Circle { .. }) && p.phase != 0.0 {
+                    self.hands[p.hand.index()].phase_circles.push((
+                        g.start,
+                        p.kind.clone(),
+                        p.phase,
+                    ));
+                }
+            }
+        }
         let mut order: Vec<&GoalEvent> = goals.iter().collect();
         order.sort_by(|a, b| {
             a.start
@@ -4168,6 +4209,7 @@ impl<'a> Resolver<'a> {
                                 follows: None,
                                 kept: None,
                                 source: None,
+                                led: None,
                                 mode: Mode::Joint {
                                     from,
                                     via,
@@ -4343,7 +4385,7 @@ impl<'a> Resolver<'a> {
                                     on_body: !matches!(place, Place::OtherHand { .. }),
                                     ..self.pivot_of(side, s, spot.away, &world1)
                                 });
-                            self.push_loc(
+                            let led = self.push_loc(
                                 side,
                                 t0,
                                 t1,
@@ -4356,7 +4398,10 @@ impl<'a> Resolver<'a> {
                                 pivot,
                                 false,
                             );
-                            if matches!(r.proximity, Proximity::Touch | Proximity::Close)
+                            // (A place moved by an out-of-phase circle's lead is not
+                            // reached.)
+                            if !led
+                                && matches!(r.proximity, Proximity::Touch | Proximity::Close)
                                 && !sites.is_empty()
                             {
                                 let target_anchor =
@@ -4474,6 +4519,9 @@ impl<'a> Resolver<'a> {
             (s.point + s.away * d, s.joint)
         });
         let touch = c.proximity == Proximity::Touch;
+        // (A hand moved away from the pair by an out-of-phase circle's lead does not meet
+        // the other.)
+        let mut led = false;
         if c.both_move || !self.hc(other).used {
             let (centre, joint) = placed.unwrap_or_else(|| {
                 let s = place::neutral(body, &world1, dom, true);
@@ -4531,10 +4579,10 @@ impl<'a> Resolver<'a> {
                 let over = (w - s_pos).length() - self.hc(side).arm.reach();
                 self.warn_reach(side, over, "the other hand", span);
             }
-            self.push_loc(
+            led |= self.push_loc(
                 other, t0, t1, wo, joint, &world1, None, false, touch, po, false,
             );
-            self.push_loc(
+            led |= self.push_loc(
                 dom, t0, t1, wd, joint, &world1, None, false, touch, pd, false,
             );
         } else {
@@ -4553,7 +4601,7 @@ impl<'a> Resolver<'a> {
             let pd = sd
                 .first()
                 .map(|s| self.pivot_of(dom, s, rot * Vec3::Z, &world1));
-            self.push_loc(
+            led |= self.push_loc(
                 dom,
                 t0,
                 t1,
@@ -4567,7 +4615,7 @@ impl<'a> Resolver<'a> {
                 false,
             );
         }
-        if !sd.is_empty() && !so.is_empty() {
+        if !sd.is_empty() && !so.is_empty() && !led {
             self.report.contacts.push(ContactCheck {
                 time: t1,
                 hand: dom,
@@ -4582,6 +4630,33 @@ impl<'a> Resolver<'a> {
             });
         }
     }
+}
+
+/// A circle with no written start turned about its axis so that it starts at its point
+/// nearest the body: made from a contact on the body whose outward direction (torso
+/// frame) is `out`, it passes in front of the body instead of through it.  (Not a circle
+/// in the plane of the surface: that passes along the body whatever its start.)
+fn circle_out_of_body(kind: &PathKind, out: Option<Vec3>) -> PathKind {
+    let (
+        PathKind::Circle {
+            axis,
+            start_free: true,
+            ..
+        },
+        Some(out),
+    ) = (kind, out)
+    else {
+        return kind.clone();
+    };
+    let inward = -(out - *axis * out.dot(*axis));
+    if inward.length() < CIRCLE_ACROSS {
+        return kind.clone();
+    }
+    let mut k = kind.clone();
+    if let PathKind::Circle { start, .. } = &mut k {
+        *start = inward.normalize();
+    }
+    k
 }
 
 /// Finger play flexes a joint by `amount` of the knuckle's range.
@@ -4798,6 +4873,7 @@ fn prepare<'a>(
             play: Vec::new(),
             loc: Vec::new(),
             paths: Vec::new(),
+            phase_circles: Vec::new(),
             shapes: Vec::new(),
             points: Vec::new(),
             fk_links: Vec::new(),

@@ -93,6 +93,28 @@ pub fn offset(kind: &PathKind, phase: f32, halt: bool, f: f32, arm: f32) -> Vec3
     }
 }
 
+/// Where a circle made out of phase (`phase` of a turn ahead) has its hand at its start,
+/// from the point at which the circle would start in phase (body frame, metres): the two
+/// hands of an out-of-phase circle are on one (mirrored) circle each, half a turn apart,
+/// so the hand that is ahead starts away from its written place.  Zero for other paths.
+pub fn phase_lead(kind: &PathKind, phase: f32, arm: f32) -> Vec3 {
+    match kind {
+        PathKind::Circle {
+            axis,
+            radius,
+            start,
+            ellipse,
+            ..
+        } if phase != 0.0 => {
+            let th0 = phase * std::f32::consts::TAU;
+            (ellipse_point(*axis, *start, th0, *ellipse)
+                - ellipse_point(*axis, *start, 0.0, *ellipse))
+                * (radius * arm)
+        }
+        _ => Vec3::ZERO,
+    }
+}
+
 /// The wrist's oscillation at fraction `f`: a rotation in the hand's own neutral frame
 /// (`finger`, `palm`, `radial` axes).
 pub fn wrist_turn(
