@@ -1362,13 +1362,13 @@ fn movements_have_their_sizes_repetitions_and_symmetry() {
     assert!(c25 >= 0.99, "circles within ±25 %: {:.1} %", c25 * 100.0);
     // Every repetition has its executions (the target).
     assert!(reps_ok > 200 && reps_bad.is_empty(), "{reps_bad:?}");
-    // Out-of-phase circles on one mirrored circle each (17 of 19 today, none before the
-    // hand ahead started its circle half a turn along it; GROEIEN's left hand moves down
-    // as its right one moves up, the straight move in parallel with the circle reversed
-    // for the phase too, and VERKLEDEN's touching right hand is held 1.5 cm out by its
+    // Out-of-phase circles on one mirrored circle each (18 of 19 today, none before the
+    // hand ahead started its circle half a turn along it, 17 before a straight move made
+    // with a circle stopped being reversed for the phase: GROEIEN's left hand moved down as
+    // its right one moved up; VERKLEDEN's touching right hand is held 1.5 cm out by its
     // touch as the left one passes its shoulder free).
     assert!(
-        phased.len() > 15 && phased_ok >= 17,
+        phased.len() > 15 && phased_ok >= 18,
         "{phased_ok} of {} out-of-phase circles mirrored within 1 cm",
         phased.len()
     );

@@ -636,14 +636,13 @@ fn verkleden_circles_both_hands_in_front_of_the_shoulders() {
             step * 100.0
         );
     }
-    let circles: Vec<_> = r
-        .tl
-        .goal_report()
-        .paths
-        .iter()
-        .filter(|p| p.kind == "circle")
-        .cloned()
-        .collect();
+    let circles: Vec<_> =
+        r.tl.goal_report()
+            .paths
+            .iter()
+            .filter(|p| p.kind == "circle")
+            .cloned()
+            .collect();
     assert_eq!(circles.len(), 4, "two circles a hand");
     // Each circle's wrist path at its front: both hands' as far forward (torso frame).
     let front = |p: &animator::resolve::PathCheck| {

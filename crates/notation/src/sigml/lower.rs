@@ -178,6 +178,10 @@ struct St {
     last_goal: [Option<Goal>; 2],
     /// Durations are multiplied by this (the sign's `speed`).
     time_scale: f32,
+    /// Lowering the parts of a `par_motion` with a circle or a wrist motion in it: out of
+    /// phase, the hand behind is half a cycle behind in that, and a straight movement made
+    /// with it goes the same way for both hands (GROEIEN's hands rise as they circle).
+    cycling_par: bool,
 }
 
 impl St {
@@ -968,6 +972,20 @@ fn signed_angle(a: Vec3, b: Vec3, axis: Vec3) -> f32 {
     a.cross(b).dot(axis).atan2(a.dot(b))
 }
 
+/// Whether a movement circles or moves the wrist back and forth (what "out of phase" puts
+/// half a cycle apart), here or in a part of it.
+fn cycles(m: &Motion) -> bool {
+    match m {
+        Motion::Circular { .. } | Motion::Wrist { .. } => true,
+        Motion::Par { parts, .. } | Motion::Seq { parts, .. } => parts.iter().any(cycles),
+        Motion::Repeat { motion, .. } | Motion::Target { motion, .. } => cycles(motion),
+        Motion::Split {
+            dominant, other, ..
+        } => cycles(dominant) || cycles(other),
+        _ => false,
+    }
+}
+
 fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
     lw.work += 1;
     if lw.work > MAX_MOVEMENTS {
@@ -1034,7 +1052,7 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
                     } else {
                         kind.clone()
                     };
-                    if mirrored && st.sym.outofphase {
+                    if mirrored && st.sym.outofphase && !st.cycling_par {
                         if let PathKind::Straight { direction, .. } = &mut k {
                             *direction = -*direction;
                         }
@@ -1180,8 +1198,11 @@ fn lower_motion(m: &Motion, who: Who, st: &mut St, lw: &mut Lowerer) -> Node {
             parts,
             manner,
         } => {
+            let was = st.cycling_par;
+            st.cycling_par |= parts.iter().any(cycles);
             let mut children: Vec<Node> =
                 parts.iter().map(|p| lower_motion(p, who, st, lw)).collect();
+            st.cycling_par = was;
             // A movement made together with a `tgt_motion` that places the hand gives only
             // the manner and the time: the target says where the hand ends (a new location
             // cancels the running movement, as in a target's own movement).
@@ -1934,6 +1955,7 @@ pub fn lower_sign(sign: &GSign, lw: &mut Lowerer) -> Option<Node> {
         last_pair: None,
         last_goal: [None, None],
         time_scale,
+        cycling_par: false,
     };
     let manual = sign
         .manual
@@ -2026,6 +2048,51 @@ mod tests {
              <handconfig handshape=\"fist\"/></tgt_motion></par_motion>",
         );
         assert!(shape.iter().any(|k| k == "path Right"), "{shape:?}");
+    }
+
+    /// The straight directions of each hand's paths in a both-hands, lr-symmetric,
+    /// out-of-phase sign with `motion`.
+    fn out_of_phase_straights(motion: &str) -> Vec<(Hand, Vec3)> {
+        let text = format!(
+            "<sigml><hamgestural_sign gloss=\"T\"><sign_manual both_hands=\"true\" \
+             lr_symm=\"true\" outofphase=\"true\"><handconfig handshape=\"flat\"/>\
+             <handconfig extfidir=\"u\" palmor=\"l\"/><location_bodyarm location=\"chest\"/>\
+             {motion}</sign_manual></hamgestural_sign></sigml>"
+        );
+        let score = crate::NotationParser::parse(&crate::sigml::Sigml, "t.sigml", &text).unwrap();
+        fn walk(n: &Node, out: &mut Vec<(Hand, Vec3)>) {
+            match n {
+                Node::Seq(b) | Node::Par(b) => b.children.iter().for_each(|c| walk(c, out)),
+                Node::Action(a) => {
+                    if let ActionKind::Path(p) = &a.kind {
+                        if let PathKind::Straight { direction, .. } = &p.kind {
+                            out.push((p.hand, *direction));
+                        }
+                    }
+                }
+            }
+        }
+        let mut out = Vec::new();
+        for a in &score.libraries[0].actions {
+            walk(&a.body, &mut out);
+        }
+        out
+    }
+
+    /// Out of phase, a straight movement alone goes the other way for the hand behind
+    /// (the hands alternate); made together with a circle, which the phase puts half a turn
+    /// apart, it goes the same way for both (GROEIEN's hands rise as they circle).
+    #[test]
+    fn out_of_phase_reverses_a_straight_move_only_without_a_cycle() {
+        let alone = out_of_phase_straights("<directedmotion direction=\"u\"/>");
+        assert_eq!(alone.len(), 2, "{alone:?}");
+        assert!(alone[0].1.dot(alone[1].1) < -0.99, "{alone:?}");
+        let with = out_of_phase_straights(
+            "<par_motion><directedmotion direction=\"u\"/>\
+             <circularmotion axis=\"r\"/></par_motion>",
+        );
+        assert_eq!(with.len(), 2, "{with:?}");
+        assert!(with[0].1.dot(with[1].1) > 0.99, "{with:?}");
     }
 
     /// A one-handed sign placing the hand on the other arm raises that arm in front of
