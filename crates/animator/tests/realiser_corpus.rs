@@ -137,10 +137,10 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (4; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (3; 283 before the swivel search
 /// kept continuity between samples, 6 before the back of an arm was found on the arm;
 /// docs/sigml.md says what remains), with a little room.
-const TODAY_JUMPY: usize = 6;
+const TODAY_JUMPY: usize = 5;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
@@ -158,9 +158,9 @@ const VRM_UPPER: usize = 64;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (133; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (129; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 142;
+const TODAY_SNAPPY: usize = 138;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;
@@ -172,10 +172,11 @@ const TODAY_SWINGING: usize = 20;
 /// A hand whose rotation (in the world) changes by more than this between two frames at
 /// 30 fps flips: no wrist turns that fast, and the eye reads it as a jump.
 const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
-/// Signs with such a flip on the default avatar today (15; 62 before an orientation change
+/// Signs with such a flip on the default avatar today (13; 62 before an orientation change
 /// of over 120° was let roll the long way round where the forearm's twist range needs it,
-/// 18 before a way back to rest whose twist passed 180° was blended apart), with room.
-const TODAY_FLIPPING: usize = 18;
+/// 18 before a way back to rest whose twist passed 180° was blended apart, 15 before a
+/// touch's corrections were carried over a wrist motion made there), with room.
+const TODAY_FLIPPING: usize = 16;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change

@@ -664,3 +664,41 @@ fn verkleden_circles_both_hands_in_front_of_the_shoulders() {
         );
     }
 }
+
+/// LEKKER's flat hand touches the cheek and swings at the wrist there.  With no path
+/// made at the place, the touch's corrections (a turn about the finger's middle joint
+/// that takes the hand out of the face) were not carried over the swinging: solved afresh
+/// from the written orientation at each sample, the hand turned into and out of the face
+/// and the wrist wandered 14 cm, 18 cm in a frame as the swinging ended.  The hand now
+/// swings about where and as the touch held it.
+#[test]
+fn lekker_swings_at_the_cheek_where_it_touched() {
+    let Some(r) = realise("LEKKER") else {
+        return;
+    };
+    let c = &r.tl.goal_report().contacts[0];
+    let wrist = r.wrist(BodySide::Right);
+    let at = r.track(wrist, (c.time, c.time), 60.0)[0];
+    let swing =
+        r.tl.schedule()
+            .iter()
+            .find(|s| s.kind == "path")
+            .map(|s| (s.start as f32, s.end as f32))
+            .expect("the wrist motion");
+    let far = r
+        .track(wrist, swing, 60.0)
+        .iter()
+        .map(|q| (*q - at).length())
+        .fold(0.0f32, f32::max);
+    assert!(
+        far < 0.07,
+        "the wrist went {:.1} cm from where it touched",
+        far * 100.0
+    );
+    let step = r.largest_frame_step(wrist);
+    assert!(
+        step < 0.15,
+        "the wrist moved {:.1} cm in a frame",
+        step * 100.0
+    );
+}

@@ -1056,7 +1056,25 @@ impl<'a> Resolver<'a> {
                     if !(s.touch || s.pivot.is_some()) {
                         return None;
                     }
-                    let first = ctx.paths.iter().find(|p| (p.t0 - s.t1).abs() < 1e-4)?;
+                    let Some(first) = ctx.paths.iter().find(|p| (p.t0 - s.t1).abs() < 1e-4) else {
+                        // A wrist motion or finger play made there (no path): the hand
+                        // swings or plays about the orientation and place the touch held
+                        // it at, both kept whole.  (Solved afresh from the written
+                        // orientation at every sample, LEKKER's hand, swinging at the
+                        // cheek it touched, turned about its fingertip into and out of the
+                        // face and its wrist wandered 10 cm.)
+                        let starts = |t0: f32| (t0 - s.t1).abs() < 1e-4;
+                        return ctx
+                            .osc
+                            .iter()
+                            .map(|o| (o.t0, o.t1))
+                            .chain(ctx.play.iter().map(|p| (p.t0, p.t1)))
+                            .find(|&(t0, _)| starts(t0))
+                            .map(|first| Kept {
+                                first,
+                                how: KeptHow::Whole,
+                            });
+                    };
                     let next = ctx
                         .loc
                         .iter()
