@@ -101,6 +101,23 @@ fn debug_one_sign() {
             eprintln!("{j} t={t:.3} at {:.3}", world[ji].translation);
         }
     }
+    // TURN=joint: how far its world rotation turns between frames at 30 fps (degrees).
+    if let Ok(j) = std::env::var("TURN") {
+        let ji = avatar.skeleton.find(&j).unwrap();
+        let mut last: Option<hanim::Quat> = None;
+        for t in tl.frame_times(30.0) {
+            tl.sample(t, &mut pose);
+            avatar.skeleton.world_transforms(&pose, &mut world);
+            let q = hanim::Quat::from_mat3a(&world[ji].matrix3).normalize();
+            if let Some(p) = last {
+                eprintln!(
+                    "{j} t={t:.3} turned {:.1}°",
+                    q.angle_between(p).to_degrees()
+                );
+            }
+            last = Some(q);
+        }
+    }
     // POINTS_AT=t: the right hand's collision points' depths at `t` (tenths of millimetres).
     if let Some(t) = std::env::var("POINTS_AT")
         .ok()

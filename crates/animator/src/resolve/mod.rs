@@ -3069,7 +3069,9 @@ impl<'a> Resolver<'a> {
             [best.clavicle, best.shoulder, best.elbow, best.wrist] = rots;
         }
         if std::env::var_os("GEBAAR_DEBUG").is_some()
-            && ((goal - target).length() > 0.03 || best.miss > 0.03)
+            && ((goal - target).length() > 0.03
+                || best.miss > 0.03
+                || std::env::var_os("GEBAAR_ALL_IK").is_some())
         {
             eprintln!("ik {:?}: target {target} goal {goal} pushed {:.3} miss {:.3} turn {:.0}° sw {:.0}° nat {:.0}° forearm {:.3} touch {touch}", ctx.side, (goal - target).length(), best.miss, best.turn_miss.to_degrees(), best_sw.to_degrees(), nat.to_degrees(), forearm_depth(&best));
         }
