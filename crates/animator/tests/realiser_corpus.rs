@@ -175,8 +175,10 @@ const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
 /// Signs with such a flip on the default avatar today (13; 62 before an orientation change
 /// of over 120° was let roll the long way round where the forearm's twist range needs it,
 /// 18 before a way back to rest whose twist passed 180° was blended apart, 15 before a
-/// touch's corrections were carried over a wrist motion made there), with room.
-const TODAY_FLIPPING: usize = 16;
+/// touch's corrections were carried over a wrist motion made there, 13 before a change of
+/// over 90° could roll the long way where the short way leaves the hand far behind), with
+/// room.
+const TODAY_FLIPPING: usize = 13;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change

@@ -702,3 +702,20 @@ fn lekker_swings_at_the_cheek_where_it_touched() {
         step * 100.0
     );
 }
+
+/// HOREN's index finger goes up from the earlobe as its orientation turns by 116° to
+/// upright.  The short way round took the forearm to its twist bound: the hand fell 63°
+/// behind, then turned 155° in a frame when a sample found the twist at the other bound.
+/// Such a change may roll the long way round where the short way leaves the hand far behind.
+#[test]
+fn horen_turns_upright_without_a_flip() {
+    let Some(r) = realise("HOREN") else {
+        return;
+    };
+    let worst = r.largest_frame_turn(r.wrist(BodySide::Right));
+    assert!(
+        worst < 60f32.to_radians(),
+        "the hand turned {:.0}° in a frame",
+        worst.to_degrees()
+    );
+}

@@ -486,8 +486,15 @@ fn slerp_long(a: Quat, b: Quat, t: f32) -> Quat {
     .normalize()
 }
 
-/// An orientation change of more than this may roll the hand either way round.
+/// An orientation change of more than this may roll the hand either way round: the way
+/// that leaves the hand nearer its orientation on average.
 const ROLL_EITHER_WAY: f32 = 120.0 * DEG;
+/// One of more than this (and up to ROLL_EITHER_WAY) rolls the long way only where the
+/// short way leaves the hand over 45° behind at some sample and the long way at least 20°
+/// less (HOREN's finger, 116° from the earlobe to upright, fell 63° behind at the forearm's
+/// twist bound, then turned 155° in a frame).  (Chosen by the average from 60° or 90° on,
+/// the long way made more flips than it took away: 28 and 18 signs against 15.)
+const ROLL_TRIED: f32 = 90.0 * DEG;
 
 #[derive(Clone, Debug)]
 struct PathSeg {
@@ -3228,8 +3235,8 @@ impl<'a> Resolver<'a> {
         }
     }
 
-    /// Pass 3, after the places: an orientation change of more than ROLL_EITHER_WAY rolls
-    /// the hand the short way round unless the long way keeps the forearm's roll within its
+    /// Pass 3, after the places: an orientation change of more than ROLL_TRIED rolls the
+    /// hand the short way round unless the long way keeps the forearm's roll within its
     /// range where the short way does not.  The forearm takes the hand's roll about it up
     /// to the bound of its twist; past it, the hand fell behind its orientation (by 79° in
     /// DOCHTER, its palm turning from right to left) until a sample found the roll at the
@@ -3241,7 +3248,7 @@ impl<'a> Resolver<'a> {
         for side in [BodySide::Right, BodySide::Left] {
             for i in 0..self.hc(side).orient.len() {
                 let s = self.hc(side).orient[i];
-                if s.t1 - s.t0 < 1e-3 || s.from.angle_between(s.to) < ROLL_EITHER_WAY {
+                if s.t1 - s.t0 < 1e-3 || s.from.angle_between(s.to) < ROLL_TRIED {
                     continue;
                 }
                 // (A move in joint space, from or back to rest, turns the joints from one
@@ -3263,12 +3270,12 @@ impl<'a> Resolver<'a> {
                         (pose, world, target)
                     })
                     .collect();
-                let missed = |long: bool| -> f32 {
+                let missed = |long: bool| -> (f32, f32) {
                     let ctx = self.hc(side);
                     let seg = OrientSeg { long, ..s };
                     let centres = self.body.skeleton.centres();
                     let mut near: Option<f32> = None;
-                    let mut total = 0.0;
+                    let (mut total, mut worst) = (0.0, 0.0f32);
                     for (k, (pose, world, target)) in samples.iter().enumerate() {
                         let f = k as f32 / 8.0;
                         let frame = Frame {
@@ -3298,21 +3305,27 @@ impl<'a> Resolver<'a> {
                         );
                         near = Some(ik::forearm_twist(&ctx.arm, ap.elbow));
                         total += ap.turn_miss;
+                        worst = worst.max(ap.turn_miss);
                     }
-                    total / samples.len() as f32
+                    (total / samples.len() as f32, worst)
                 };
-                let (short, long) = (missed(false), missed(true));
+                let ((short, short_worst), (long, long_worst)) = (missed(false), missed(true));
                 if std::env::var_os("GEBAAR_DEBUG").is_some() {
                     eprintln!(
-                        "roll {side:?} {:.3}-{:.3}: {:.0}°, missed the short way {:.0}°, the long way {:.0}°",
+                        "roll {side:?} {:.3}-{:.3}: {:.0}°, missed the short way {:.0}° (at most {:.0}°), the long way {:.0}° (at most {:.0}°)",
                         s.t0,
                         s.t1,
                         s.from.angle_between(s.to).to_degrees(),
                         short.to_degrees(),
-                        long.to_degrees()
+                        short_worst.to_degrees(),
+                        long.to_degrees(),
+                        long_worst.to_degrees()
                     );
                 }
-                if long + 5.0 * DEG < short {
+                let wide = s.from.angle_between(s.to) >= ROLL_EITHER_WAY;
+                if (wide && long + 5.0 * DEG < short)
+                    || (!wide && short_worst > 45.0 * DEG && long_worst + 20.0 * DEG < short_worst)
+                {
                     self.hands[side.index()].orient[i].long = true;
                 }
             }
