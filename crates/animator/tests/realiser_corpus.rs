@@ -149,10 +149,10 @@ const UPPER_ARM_IN: f32 = 0.01;
 /// Signs with an upper arm in the body on the default avatar today (8; 193 before the
 /// swivel search weighed the upper arm), with a little room.
 const TODAY_UPPER: usize = 9;
-/// The same on JinLOA4 (24; 226 before) and on the VRM rig (51; 2,065 before its flat
+/// The same on JinLOA4 (21; 226 before) and on the VRM rig (48; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
-const JIN_UPPER: usize = 32;
-const VRM_UPPER: usize = 64;
+const JIN_UPPER: usize = 26;
+const VRM_UPPER: usize = 56;
 
 /// A wrist whose velocity changes by more than this (metres a frame) between two frames at
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
@@ -624,15 +624,15 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Signs failing pose sanity on JinLOA4 today (4: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; 10 before a roll could go the long way round,
 /// when APPELMOES's and VUURTOREN's wrists twisted from one bound to the other between two
-/// keys) and on the VRM rig (15): guards while the default avatar's target (0) is open
+/// keys) and on the VRM rig (14): guards while the default avatar's target (0) is open
 /// there.
 const JIN_INSANE: usize = 6;
-const VRM_INSANE: usize = 17;
-/// The same on dork (116 since its arms are brought down on load and its hands reach the
-/// face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
-/// short), and its upper arms in the body (17; 83 before).
-const DORK_INSANE: usize = 135;
-const DORK_UPPER: usize = 20;
+const VRM_INSANE: usize = 16;
+/// The same on dork (112; 116 since its arms are brought down on load and its hands reach
+/// the face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
+/// short), and its upper arms in the body (14; 83 before).
+const DORK_INSANE: usize = 125;
+const DORK_UPPER: usize = 17;
 
 #[test]
 fn contacts_on_other_avatars_do_not_regress() {
