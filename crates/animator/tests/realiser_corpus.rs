@@ -591,7 +591,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 6 signs have an elbow jump, 9 an upper arm in the body, 134 a wrist snap, 16 a swing out on the way up and 15 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 3 signs have an elbow jump, 8 an upper arm in the body, 129 a wrist snap, 16 a swing out on the way up and 11 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

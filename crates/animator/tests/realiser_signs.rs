@@ -131,6 +131,16 @@ impl Realised {
             .fold(0.0f32, f32::max)
     }
 
+    /// That the `side` hand never turns by `deg` or more between two frames at 30 fps.
+    fn turns_within(&self, side: BodySide, deg: f32) {
+        let worst = self.largest_frame_turn(self.wrist(side));
+        assert!(
+            worst < deg.to_radians(),
+            "the {side:?} hand turned {:.0}° in a frame",
+            worst.to_degrees()
+        );
+    }
+
     /// When the hands' rise from rest (the reach that starts at 0) ends.
     fn rise_end(&self) -> f32 {
         self.tl
@@ -519,12 +529,7 @@ fn dochter_rolls_its_palm_over_without_a_flip() {
     let Some(r) = realise("DOCHTER") else {
         return;
     };
-    let worst = r.largest_frame_turn(r.wrist(BodySide::Right));
-    assert!(
-        worst < 60f32.to_radians(),
-        "the hand turned {:.0}° in a frame",
-        worst.to_degrees()
-    );
+    r.turns_within(BodySide::Right, 60.0);
 }
 
 /// OF's flat hands go back to rest from the chest.  Blended as whole rotations, their
@@ -537,12 +542,7 @@ fn of_goes_back_to_rest_without_a_flip() {
         return;
     };
     for side in [BodySide::Right, BodySide::Left] {
-        let worst = r.largest_frame_turn(r.wrist(side));
-        assert!(
-            worst < 90f32.to_radians(),
-            "the {side:?} hand turned {:.0}° in a frame",
-            worst.to_degrees()
-        );
+        r.turns_within(side, 90.0);
     }
 }
 
@@ -712,10 +712,5 @@ fn horen_turns_upright_without_a_flip() {
     let Some(r) = realise("HOREN") else {
         return;
     };
-    let worst = r.largest_frame_turn(r.wrist(BodySide::Right));
-    assert!(
-        worst < 60f32.to_radians(),
-        "the hand turned {:.0}° in a frame",
-        worst.to_degrees()
-    );
+    r.turns_within(BodySide::Right, 60.0);
 }

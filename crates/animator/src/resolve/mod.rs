@@ -625,6 +625,24 @@ impl HandCtx<'_> {
     }
 }
 
+/// What an arm solve is asked for: the wrist at `target` with the hand turned to
+/// `hand_rot`, in the body pose `frame`, kept out of the body (see
+/// [`Resolver::arm_with_body`]).
+#[derive(Clone, Copy)]
+struct ArmAsk<'q> {
+    frame: &'q Frame<'q>,
+    centres: &'q [Vec3],
+    target: Vec3,
+    hand_rot: Quat,
+    /// The hand's digits as shaped ([`hand_fk`]).
+    fk: &'q [(Vec3, Quat)],
+    hand_points: &'q ik::HandPoints,
+    /// The touch's allowance of depth in the body (`None`: the hand does not touch).
+    touch: Option<f32>,
+    pivot: Option<Pivot>,
+    cont: Continuity,
+}
+
 /// What ties an arm solve to the pose before it: how far the elbow's swivel may turn from
 /// the previous one (none: as far as the search goes) and the forearm twist a roll past
 /// its range stays near (none: the bound nearest the roll); and how the previous sample
@@ -1897,7 +1915,18 @@ impl<'a> Resolver<'a> {
                 let fk = hand_fk(self.body, ctx, &fingers);
                 let points = self.hand_points_from(ctx, &fingers, Some(&fk));
                 let ap = self.arm_with_body(
-                    ctx, &frame, centres, target, hand_rot, &fk, &points, touch, pivot, cont,
+                    ctx,
+                    ArmAsk {
+                        frame: &frame,
+                        centres,
+                        target,
+                        hand_rot,
+                        fk: &fk,
+                        hand_points: &points,
+                        touch,
+                        pivot,
+                        cont,
+                    },
                 );
                 let memo = (
                     key,
@@ -1979,35 +2008,19 @@ impl<'a> Resolver<'a> {
     /// Arm IK that keeps the hand and forearm out of the body: the natural elbow swivel
     /// first, a search over the swivel when a limit or the body interferes, then the wrist
     /// moved out of the body if the hand would be inside it.
-    #[allow(clippy::too_many_arguments)]
-    fn arm_with_body(
-        &self,
-        ctx: &HandCtx<'_>,
-        frame: &Frame<'_>,
-        centres: &[Vec3],
-        target: Vec3,
-        hand_rot: Quat,
-        fk: &[(Vec3, Quat)],
-        hand_points: &ik::HandPoints,
-        touch: Option<f32>,
-        pivot: Option<Pivot>,
-        cont: Continuity,
-    ) -> ArmPose {
-        let solve = |wide| {
-            self.arm_with_body_once(
-                ctx,
-                frame,
-                centres,
-                target,
-                hand_rot,
-                fk,
-                hand_points,
-                touch,
-                pivot,
-                cont,
-                wide,
-            )
-        };
+    fn arm_with_body(&self, ctx: &HandCtx<'_>, ask: ArmAsk<'_>) -> ArmPose {
+        let ArmAsk {
+            frame,
+            target,
+            hand_rot,
+            fk,
+            hand_points,
+            touch,
+            pivot,
+            cont,
+            ..
+        } = ask;
+        let solve = |wide| self.arm_with_body_once(ctx, ask, wide);
         let ap = solve(false);
         // A touching part still far off its contact (the hand turned about it could not
         // come out of the body at the elbow swivel it was tried at): solved again with
@@ -2054,21 +2067,18 @@ impl<'a> Resolver<'a> {
     /// [`Self::arm_with_body`]'s one solve; `wide`: a hand turned about its touching part
     /// tries each turn at other elbow swivels too, even where one turn takes it out of the
     /// body at this swivel (the limits may not let the arm take that turn here).
-    #[allow(clippy::too_many_arguments)]
-    fn arm_with_body_once(
-        &self,
-        ctx: &HandCtx<'_>,
-        frame: &Frame<'_>,
-        centres: &[Vec3],
-        target: Vec3,
-        hand_rot: Quat,
-        fk: &[(Vec3, Quat)],
-        hand_points: &ik::HandPoints,
-        touch: Option<f32>,
-        pivot: Option<Pivot>,
-        cont: Continuity,
-        wide: bool,
-    ) -> ArmPose {
+    fn arm_with_body_once(&self, ctx: &HandCtx<'_>, ask: ArmAsk<'_>, wide: bool) -> ArmPose {
+        let ArmAsk {
+            frame,
+            centres,
+            target,
+            hand_rot,
+            fk,
+            hand_points,
+            touch,
+            pivot,
+            cont,
+        } = ask;
         let body = self.body;
         let rel = ik::relative(&ctx.arm, frame, centres, target);
         let nat = ik::natural_swivel(rel);
@@ -3629,23 +3639,25 @@ impl<'a> Resolver<'a> {
         let points = self.hand_points_from(ctx, &fingers, Some(&fk));
         self.arm_with_body(
             ctx,
-            &frame,
-            self.body.skeleton.centres(),
-            wrist,
-            hand_rot,
-            &fk,
-            &points,
-            touch.then_some(TOUCH_ALLOWANCE),
-            pivot,
-            Continuity {
-                max_step: None,
-                twist_near,
-                turn_near: None,
-                window: None,
-                approach: false,
-                contact: touch,
-                push_near: None,
-                natural_elbow,
+            ArmAsk {
+                frame: &frame,
+                centres: self.body.skeleton.centres(),
+                target: wrist,
+                hand_rot,
+                fk: &fk,
+                hand_points: &points,
+                touch: touch.then_some(TOUCH_ALLOWANCE),
+                pivot,
+                cont: Continuity {
+                    max_step: None,
+                    twist_near,
+                    turn_near: None,
+                    window: None,
+                    approach: false,
+                    contact: touch,
+                    push_near: None,
+                    natural_elbow,
+                },
             },
         )
     }
