@@ -2009,28 +2009,20 @@ impl<'a> Resolver<'a> {
     /// first, a search over the swivel when a limit or the body interferes, then the wrist
     /// moved out of the body if the hand would be inside it.
     fn arm_with_body(&self, ctx: &HandCtx<'_>, ask: ArmAsk<'_>) -> ArmPose {
-        let ArmAsk {
-            frame,
-            target,
-            hand_rot,
-            fk,
-            hand_points,
-            touch,
-            pivot,
-            cont,
-            ..
-        } = ask;
         let solve = |wide| self.arm_with_body_once(ctx, ask, wide);
         let ap = solve(false);
         // A touching part still far off its contact (the hand turned about it could not
         // come out of the body at the elbow swivel it was tried at): solved again with
         // every turn tried at other swivels too, kept where that brings the part nearer
         // and the hand and forearm no deeper.
-        let Some(pv) = pivot.filter(|pv| touch.is_some() && cont.contact && !pv.leaving) else {
+        let Some(pv) = ask
+            .pivot
+            .filter(|pv| ask.touch.is_some() && ask.cont.contact && !pv.leaving)
+        else {
             return ap;
         };
-        let pl = hand_local(self.body, ctx, fk, pv.joint, pv.offset);
-        let contact = target + hand_rot * pl;
+        let pl = hand_local(self.body, ctx, ask.fk, pv.joint, pv.offset);
+        let contact = ask.target + ask.hand_rot * pl;
         let part_miss = |ap: &ArmPose| (contact - (ap.wrist_pos + ap.hand_rot * pl)).length();
         let first = part_miss(&ap);
         if first <= RETRY_MISS {
@@ -2042,9 +2034,10 @@ impl<'a> Resolver<'a> {
             ctx.scan_rest.get(),
         );
         let again = solve(true);
-        let vols = self.volumes_in(frame.world);
+        let vols = self.volumes_in(ask.frame.world);
         let depth = |ap: &ArmPose| {
-            let hand = hand_points
+            let hand = ask
+                .hand_points
                 .points
                 .iter()
                 .map(|l| vols.depth(ap.wrist_pos + ap.hand_rot * *l))
@@ -2053,7 +2046,7 @@ impl<'a> Resolver<'a> {
                 .iter()
                 .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
                 .fold(0.0f32, f32::max);
-            (hand - touch.unwrap_or(0.0)).max(0.0) + forearm
+            (hand - ask.touch.unwrap_or(0.0)).max(0.0) + forearm
         };
         if part_miss(&again) + RETRY_GAIN < first && depth(&again) <= depth(&ap) + 1e-3 {
             return again;
