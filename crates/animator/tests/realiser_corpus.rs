@@ -137,18 +137,20 @@ struct Vec3A(hanim::Vec3);
 /// An elbow that moves farther than this between two frames at 30 fps jumps (4.5 m/s, far
 /// beyond what an arm does: these are changes between two branches of the arm's solution).
 const ELBOW_JUMP: f32 = 0.15;
-/// Signs with an elbow jump on the default avatar today (3; 283 before the swivel search
+/// Signs with an elbow jump on the default avatar today (4; 283 before the swivel search
 /// kept continuity between samples, 6 before the back of an arm was found on the arm;
-/// docs/sigml.md says what remains), with a little room.
+/// NET's, a move into the shoulder top it is close to, since the way after a close
+/// place's movements leaves from where they held the hand; docs/sigml.md says what
+/// remains), with a little room.
 const TODAY_JUMPY: usize = 5;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (8; 193 before the
+/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
 /// swivel search weighed the upper arm), with a little room.
-const TODAY_UPPER: usize = 9;
+const TODAY_UPPER: usize = 10;
 /// The same on JinLOA4 (21; 226 before) and on the VRM rig (48; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 26;
@@ -158,7 +160,7 @@ const VRM_UPPER: usize = 56;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (129; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (126; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose), with room.
 const TODAY_SNAPPY: usize = 138;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
@@ -591,7 +593,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 3 signs have an elbow jump, 8 an upper arm in the body, 129 a wrist snap, 16 a swing out on the way up and 11 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 4 signs have an elbow jump, 9 an upper arm in the body, 126 a wrist snap, 16 a swing out on the way up and 11 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

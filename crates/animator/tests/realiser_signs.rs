@@ -714,3 +714,25 @@ fn horen_turns_upright_without_a_flip() {
     };
     r.turns_within(BodySide::Right, 60.0);
 }
+
+/// BAKKER's flat hands, close together in front of the chest, move out twice.  The
+/// corrections of their close place (the hands held 3 cm farther apart and forward than
+/// planned) were carried over the move, but the return that follows it started from the
+/// place as planned: at the move's end the wrists jumped 4 cm back and inward, and the
+/// moves measured 0.71 of their length.  The return now leaves from where the move held
+/// the hands, as after a touch.
+#[test]
+fn bakker_moves_out_as_written() {
+    let Some(r) = realise("BAKKER") else {
+        return;
+    };
+    r.straight_moves_as_written(4);
+    for side in [BodySide::Right, BodySide::Left] {
+        let snap = r.largest_frame_snap(r.wrist(side));
+        assert!(
+            snap < 0.05,
+            "the {side:?} wrist's velocity changed by {:.1} cm a frame",
+            snap * 100.0
+        );
+    }
+}

@@ -1765,7 +1765,9 @@ impl<'a> Resolver<'a> {
         // after the hold that followed its movement, and swung behind it.
         let before = gi.and_then(|i| i.checked_sub(1)).map(|p| &ctx.loc[p]);
         let touched_until = before.map(|p| p.t1);
-        let after_touch = before.is_some_and(|p| p.touch || p.source.is_some());
+        let after_touch = before.is_some_and(|p| {
+            p.touch || p.source.is_some() || (p.pivot.is_some() && p.kept.is_some())
+        });
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
             if (s.leave.is_some() || after_touch)
                 && th <= s.t0 + 1e-4
@@ -1941,9 +1943,16 @@ impl<'a> Resolver<'a> {
                 ap
             }
         };
-        if let Some(s) =
-            seg.filter(|s| s.touch || (s.pivot.is_some() && t <= s.t1 + 1e-4) || s.source.is_some())
-        {
+        // (A close place whose corrections its movements carry holds the hand too: the
+        // segment after them leaves from where they held it.  Started from the place as
+        // planned, BAKKER's hands, held 3 cm farther apart and forward than planned as they
+        // moved out, jumped 4 cm back and inward at each move's end.)
+        let carried_close = |s: &LocSeg| s.pivot.is_some() && !s.touch && s.kept.is_some();
+        if let Some(s) = seg.filter(|s| {
+            s.touch
+                || (s.pivot.is_some() && (t <= s.t1 + 1e-4 || carried_close(s)))
+                || s.source.is_some()
+        }) {
             // (Against the place and turn planned, before any carried correction.)
             let (target, hand_rot) = if t > s.t1 || s.source.is_some() {
                 (planned, planned_rot)
@@ -1954,7 +1963,10 @@ impl<'a> Resolver<'a> {
             let held = Some((t, ap.wrist_pos - target, turn));
             // (A return's own from its end on: over the way the hand still leaves from
             // what the movement before it held.)
-            if s.touch || (s.source.is_some() && t >= s.t1 - 1e-4) {
+            if s.touch
+                || (s.source.is_some() && t >= s.t1 - 1e-4)
+                || (carried_close(s) && t > s.t1 + 1e-4)
+            {
                 ctx.held.set(held);
             }
             if t <= s.t1 + 1e-4 && s.source.is_none() {
