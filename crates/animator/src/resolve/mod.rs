@@ -2048,17 +2048,9 @@ impl<'a> Resolver<'a> {
         let again = solve(true);
         let vols = self.volumes_in(ask.frame.world);
         let depth = |ap: &ArmPose| {
-            let hand = ask
-                .hand_points
-                .points
-                .iter()
-                .map(|l| vols.depth(ap.wrist_pos + ap.hand_rot * *l))
-                .fold(0.0f32, f32::max);
-            let forearm = [0.35, 0.65, 0.9]
-                .iter()
-                .map(|&f| vols.depth(ap.elbow_pos.lerp(ap.wrist_pos, f)))
-                .fold(0.0f32, f32::max);
-            (hand - ask.touch.unwrap_or(0.0)).max(0.0) + forearm
+            let rots = [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist];
+            let d = self.arm_depth(ctx, ask.frame, &vols, &rots, ask.hand_points);
+            (d - ask.touch.unwrap_or(0.0)).max(0.0)
         };
         if part_miss(&again) + RETRY_GAIN < first && depth(&again) <= depth(&ap) + 1e-3 {
             return again;
