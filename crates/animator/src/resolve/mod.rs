@@ -394,6 +394,13 @@ struct LocSeg {
 }
 
 impl LocSeg {
+    /// A `close` place (not a touch) whose corrections its movements carry: it holds the
+    /// hand over them as a touch does, and the segment after them leaves from where they
+    /// held it.
+    fn holds_close(&self) -> bool {
+        self.pivot.is_some() && !self.touch && self.kept.is_some()
+    }
+
     /// The segment ends touching: a touch, or a repetition's return to one.
     fn touches(&self) -> bool {
         self.touch || self.source.is_some_and(|b| b.touch)
@@ -1087,7 +1094,7 @@ impl<'a> Resolver<'a> {
                         // it at, both kept whole.  (Solved afresh from the written
                         // orientation at every sample, LEKKER's hand, swinging at the
                         // cheek it touched, turned about its fingertip into and out of the
-                        // face and its wrist wandered 10 cm.)
+                        // face and its wrist wandered 14 cm.)
                         let starts = |t0: f32| (t0 - s.t1).abs() < 1e-4;
                         return ctx
                             .osc
@@ -1765,9 +1772,7 @@ impl<'a> Resolver<'a> {
         // after the hold that followed its movement, and swung behind it.
         let before = gi.and_then(|i| i.checked_sub(1)).map(|p| &ctx.loc[p]);
         let touched_until = before.map(|p| p.t1);
-        let after_touch = before.is_some_and(|p| {
-            p.touch || p.source.is_some() || (p.pivot.is_some() && p.kept.is_some())
-        });
+        let after_touch = before.is_some_and(|p| p.touch || p.source.is_some() || p.holds_close());
         if let (Some(s), Some((th, off, turn))) = (seg, ctx.held.get()) {
             if (s.leave.is_some() || after_touch)
                 && th <= s.t0 + 1e-4
@@ -1947,10 +1952,9 @@ impl<'a> Resolver<'a> {
         // segment after them leaves from where they held it.  Started from the place as
         // planned, BAKKER's hands, held 3 cm farther apart and forward than planned as they
         // moved out, jumped 4 cm back and inward at each move's end.)
-        let carried_close = |s: &LocSeg| s.pivot.is_some() && !s.touch && s.kept.is_some();
         if let Some(s) = seg.filter(|s| {
             s.touch
-                || (s.pivot.is_some() && (t <= s.t1 + 1e-4 || carried_close(s)))
+                || (s.pivot.is_some() && (t <= s.t1 + 1e-4 || s.holds_close()))
                 || s.source.is_some()
         }) {
             // (Against the place and turn planned, before any carried correction.)
@@ -1965,7 +1969,7 @@ impl<'a> Resolver<'a> {
             // what the movement before it held.)
             if s.touch
                 || (s.source.is_some() && t >= s.t1 - 1e-4)
-                || (carried_close(s) && t > s.t1 + 1e-4)
+                || (s.holds_close() && t > s.t1 + 1e-4)
             {
                 ctx.held.set(held);
             }
@@ -4018,15 +4022,6 @@ impl<'a> Resolver<'a> {
     /// touching the chest and circling about an axis to the right from the bottom of its
     /// circle, went half its way through the chest: flattened to 0.56 of its radius.)
     fn clear_circle(&self, side: BodySide, kind: &PathKind, t0: f32) -> PathKind {
-        if !matches!(
-            kind,
-            PathKind::Circle {
-                start_free: true,
-                ..
-            }
-        ) {
-            return kind.clone();
-        }
         let ctx = self.hc(side);
         // (A repetition's circle starts where a return took the hand back to: the place
         // of the first.)
