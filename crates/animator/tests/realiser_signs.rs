@@ -131,6 +131,27 @@ impl Realised {
             .fold(0.0f32, f32::max)
     }
 
+    /// That the `side` wrist never moves `most` metres or more between two frames at 30 fps.
+    fn steps_within(&self, side: BodySide, most: f32) {
+        let step = self.largest_frame_step(self.wrist(side));
+        assert!(
+            step < most,
+            "the {side:?} wrist moved {:.1} cm in a frame",
+            step * 100.0
+        );
+    }
+
+    /// That the `side` wrist's velocity never changes by `most` metres a frame or more
+    /// between two frames at 30 fps.
+    fn snaps_within(&self, side: BodySide, most: f32) {
+        let snap = self.largest_frame_snap(self.wrist(side));
+        assert!(
+            snap < most,
+            "the {side:?} wrist's velocity changed by {:.1} cm a frame",
+            snap * 100.0
+        );
+    }
+
     /// That the `side` hand never turns by `deg` or more between two frames at 30 fps.
     fn turns_within(&self, side: BodySide, deg: f32) {
         let worst = self.largest_frame_turn(self.wrist(side));
@@ -510,12 +531,7 @@ fn corona_b_keeps_its_fists_together_in_front_of_the_chest() {
             "the {side:?} wrist came within {:.1} cm of the torso's centre, front to back",
             behind * 100.0
         );
-        let snap = r.largest_frame_snap(r.wrist(side));
-        assert!(
-            snap < 0.1,
-            "the {side:?} wrist's velocity changed by {:.1} cm a frame",
-            snap * 100.0
-        );
+        r.snaps_within(side, 0.1);
     }
 }
 
@@ -610,12 +626,7 @@ fn jeuk_scratches_the_top_of_the_forearm() {
         c.distance(&r.body, &world) < 0.01,
         "the fingertips touch it"
     );
-    let step = r.largest_frame_step(r.wrist(BodySide::Right));
-    assert!(
-        step < 0.15,
-        "the right wrist moved {:.1} cm in a frame",
-        step * 100.0
-    );
+    r.steps_within(BodySide::Right, 0.15);
 }
 
 /// VERKLEDEN's fingertips touch the shoulders and circle there, the hands out of phase.
@@ -629,12 +640,7 @@ fn verkleden_circles_both_hands_in_front_of_the_shoulders() {
         return;
     };
     for side in [BodySide::Right, BodySide::Left] {
-        let step = r.largest_frame_step(r.wrist(side));
-        assert!(
-            step < 0.15,
-            "the {side:?} wrist moved {:.1} cm in a frame",
-            step * 100.0
-        );
+        r.steps_within(side, 0.15);
     }
     let circles: Vec<_> =
         r.tl.goal_report()
@@ -695,12 +701,7 @@ fn lekker_swings_at_the_cheek_where_it_touched() {
         "the wrist went {:.1} cm from where it touched",
         far * 100.0
     );
-    let step = r.largest_frame_step(wrist);
-    assert!(
-        step < 0.15,
-        "the wrist moved {:.1} cm in a frame",
-        step * 100.0
-    );
+    r.steps_within(BodySide::Right, 0.15);
 }
 
 /// HOREN's index finger goes up from the earlobe as its orientation turns by 116° to
@@ -728,11 +729,6 @@ fn bakker_moves_out_as_written() {
     };
     r.straight_moves_as_written(4);
     for side in [BodySide::Right, BodySide::Left] {
-        let snap = r.largest_frame_snap(r.wrist(side));
-        assert!(
-            snap < 0.05,
-            "the {side:?} wrist's velocity changed by {:.1} cm a frame",
-            snap * 100.0
-        );
+        r.snaps_within(side, 0.05);
     }
 }
