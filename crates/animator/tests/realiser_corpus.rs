@@ -140,17 +140,19 @@ const ELBOW_JUMP: f32 = 0.15;
 /// Signs with an elbow jump on the default avatar today (4; 283 before the swivel search
 /// kept continuity between samples, 6 before the back of an arm was found on the arm;
 /// NET's, a move into the shoulder top it is close to, since the way after a close
-/// place's movements leaves from where they held the hand; docs/sigml.md says what
-/// remains), with a little room.
+/// place's movements leaves from where they held the hand; since the way to a touch turns
+/// the hand into its contact's turn LIMONADE's is gone and HOE_LANG-AM{TIJD} has one, its
+/// hand sliding across the chest; docs/sigml.md says what remains), with a little room.
 const TODAY_JUMPY: usize = 5;
 
 /// An upper arm whose axis (halfway and three quarters of the way from the shoulder to the
 /// elbow, and the elbow) is deeper than this in the torso or head at a frame at 30 fps
 /// passes through the body: its skin is some centimetres farther in.
 const UPPER_ARM_IN: f32 = 0.01;
-/// Signs with an upper arm in the body on the default avatar today (9; 193 before the
-/// swivel search weighed the upper arm), with a little room.
-const TODAY_UPPER: usize = 10;
+/// Signs with an upper arm in the body on the default avatar today (7; 193 before the
+/// swivel search weighed the upper arm, 9 before the way to a touch turned the hand into
+/// its contact's turn), with a little room.
+const TODAY_UPPER: usize = 8;
 /// The same on JinLOA4 (21; 226 before) and on the VRM rig (48; 2,065 before its flat
 /// backdrop quads were taken out of its body's surface).
 const JIN_UPPER: usize = 26;
@@ -160,9 +162,10 @@ const VRM_UPPER: usize = 56;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (126; 1,404 before the moves in
-/// joint space, from and back to rest, became curves about their middle pose), with room.
-const TODAY_SNAPPY: usize = 138;
+/// Signs with a wrist snap on the default avatar today (119; 1,404 before the moves in
+/// joint space, from and back to rest, became curves about their middle pose, 126 before
+/// the way to a touch turned the hand into its contact's turn), with room.
+const TODAY_SNAPPY: usize = 128;
 /// A hand that swings out to the side on its way up from rest by more than this (metres)
 /// beyond where it starts and where it arrives winds up like a throw.
 const RISE_SWING: f32 = 0.10;
@@ -178,9 +181,9 @@ const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
 /// of over 120° was let roll the long way round where the forearm's twist range needs it,
 /// 18 before a way back to rest whose twist passed 180° was blended apart, 15 before a
 /// touch's corrections were carried over a wrist motion made there, 13 before a change of
-/// over 90° could roll the long way where the short way leaves the hand far behind), with
-/// room.
-const TODAY_FLIPPING: usize = 13;
+/// over 90° could roll the long way where the short way leaves the hand far behind, 11
+/// before the way to a touch turned the hand into its contact's turn), with room.
+const TODAY_FLIPPING: usize = 10;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change
@@ -352,7 +355,7 @@ const TARGET: Bounds = Bounds {
 };
 
 /// What the realiser reaches today on the default avatar: the contact targets with
-/// room to spare (p95 0.60 cm), every frame of every sign sane (the target, held
+/// room to spare (p95 0.56 cm), every frame of every sign sane (the target, held
 /// from here on), and a guard against more elbow jumps while ours is open.
 const TODAY: Bounds = Bounds {
     median: 0.005,
@@ -593,7 +596,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 4 signs have an elbow jump, 9 an upper arm in the body, 126 a wrist snap, 16 a swing out on the way up and 11 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.60 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 4 signs have an elbow jump, 7 an upper arm in the body, 119 a wrist snap, 16 a swing out on the way up and 9 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.56 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -623,13 +626,14 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// the neutral pose on load; and pose sanity on JinLOA4 and the VRM rig
 /// ([`JIN_INSANE`], [`VRM_INSANE`]).  Floors at today's figures; the targets are the default
 /// avatar's (median ≤ 0.5 cm, p95 ≤ 2 cm).
-/// Signs failing pose sanity on JinLOA4 today (4: mostly a fingertip 5–15 mm past the
+/// Signs failing pose sanity on JinLOA4 today (5: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; 10 before a roll could go the long way round,
 /// when APPELMOES's and VUURTOREN's wrists twisted from one bound to the other between two
-/// keys) and on the VRM rig (14): guards while the default avatar's target (0) is open
+/// keys) and on the VRM rig (11; 14 before the way to a touch turned the hand into its
+/// contact's turn): guards while the default avatar's target (0) is open
 /// there.
 const JIN_INSANE: usize = 6;
-const VRM_INSANE: usize = 16;
+const VRM_INSANE: usize = 13;
 /// The same on dork (112; 116 since its arms are brought down on load and its hands reach
 /// the face: mostly a finger 0.1–2.5 cm in the body at a touch; 63 before, when they fell
 /// short), and its upper arms in the body (14; 83 before).
@@ -775,9 +779,9 @@ const SCALED_DORK_P95: f32 = 0.02;
 const SCALED_VRM_P95: f32 = 0.02;
 
 const JIN_P95: f32 = 0.008;
-/// The target itself (1.55 cm today).
+/// The target itself (1.49 cm today).
 const DORK_P95: f32 = 0.02;
-/// The target itself (1.42 cm today).
+/// The target itself (1.40 cm today).
 const VRM_P95: f32 = 0.02;
 
 fn load(p: &Path) -> avatar::Avatar {

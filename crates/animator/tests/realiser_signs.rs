@@ -732,3 +732,17 @@ fn bakker_moves_out_as_written() {
         r.snaps_within(side, 0.05);
     }
 }
+
+/// PRIJS's pinch goes in to touch the neck with its fingers written pointing into it, so
+/// that the contact turns the hand about its thumb by 96°.  Each sample on the way found
+/// its own smallest turn out of the neck: about one axis, then another, then the
+/// contact's, the hand turning 104° in a frame and the wrist's velocity changing by 12 cm
+/// a frame.  The way now turns the hand into the contact's turn as it goes.
+#[test]
+fn prijs_turns_into_its_contact_on_the_way() {
+    let Some(r) = realise("PRIJS") else {
+        return;
+    };
+    r.turns_within(BodySide::Right, 60.0);
+    r.snaps_within(BodySide::Right, 0.07);
+}

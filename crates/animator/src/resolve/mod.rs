@@ -283,6 +283,19 @@ const TOUCH_SWIVEL_FREE: f32 = 20.0 * DEG;
 /// A touching hand's turn about its part at a sample this near (seconds) is one the next
 /// sample's turn stays near.
 const TURN_NEAR: f32 = 0.1;
+/// A contact's turn about its touching part at least this large is one the way to it turns
+/// toward (`Resolver::contact_aim`).
+const CONTACT_AIM_MIN: f32 = 10.0 * DEG;
+/// ... when it brings the touching part this near its contact (metres).
+const CONTACT_AIM_MISS: f32 = 0.01;
+/// What a turn about the touching part on the way to a contact costs (as depth, metres)
+/// per radian between it and the turn of the same size the contact's way (the axis of what
+/// is left of the contact's turn).
+const AIM_COST: f32 = 0.005;
+/// And one that turns the other way round (its axis more than 90° from the contact's),
+/// whatever its size: a small turn the other way grows as the hand goes in, until the
+/// contact's way takes over at once.
+const AIM_AGAINST: f32 = 0.01;
 
 /// A point attached to a joint (neutral-pose coordinates).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -390,6 +403,11 @@ struct LocSeg {
     /// direction (torso frame), which turns the circle out of the body as its contact
     /// would.
     led: Option<Vec3>,
+    /// A touch: the turn (world, against the rotation asked) that the contact's own solve
+    /// gives the hand, and the elbow's swivel there, once a sample of the way to it has
+    /// asked (`Resolver::contact_aim`; `None` within: no turn over CONTACT_AIM_MIN, or one
+    /// that misses the contact).
+    aim: std::cell::OnceCell<Option<(Quat, Option<f32>)>>,
     mode: Mode,
 }
 
@@ -660,6 +678,10 @@ struct Continuity {
     max_step: Option<f32>,
     twist_near: Option<f32>,
     turn_near: Option<Quat>,
+    /// On the way to a touch: the axis (world) of what is left of the turn its contact
+    /// takes (`Resolver::contact_aim`); a turn about the touching part about another axis
+    /// costs by how far it is from the turn of the same size about this one.
+    turn_aim: Option<Vec3>,
     /// A sample solved between two others: the swivels it may take, reachable at
     /// SWIVEL_RATE from both (see [`HandCtx::swivel_window`]).
     window: Option<(f32, f32)>,
@@ -1870,6 +1892,66 @@ impl<'a> Resolver<'a> {
                 ..p
             }),
         });
+        // On the way to a touch whose contact turns the hand (about its touching part, out
+        // of the body), the hand turns into that turn as the wrist goes (see
+        // `Self::contact_aim`), about the part that will touch; the solve is asked for the
+        // turned rotation and the wrist goal that keeps the part where it was, and what the
+        // hand holds (`HandCtx::held`) stays against the place and rotation planned.
+        let pre = gi
+            .filter(|&i| {
+                let s = &ctx.loc[i];
+                // (On the body: the other hand, solved at each sample, is not where a
+                // solve apart from the samples has it.)
+                s.touch
+                    && s.pivot.is_some_and(|p| p.on_body)
+                    && s.source.is_none()
+                    && matches!(s.mode, Mode::Cartesian)
+                    && t <= s.t1 + 1e-4
+                    && s.t1 - s.t0 > 1e-3
+            })
+            .and_then(|i| {
+                let s = &ctx.loc[i];
+                let e = path::progress(frac(s.t0, s.t1, t), s.halt);
+                let pv = s.pivot?;
+                self.contact_aim(side, i).map(|(turn, sw)| {
+                    (
+                        Quat::IDENTITY.slerp(turn, e),
+                        pv,
+                        turn,
+                        sw.map(|sw| (sw, s.t1)),
+                    )
+                })
+            });
+        let (ask_target, ask_rot) = match pre {
+            None => (target, hand_rot),
+            Some((p, pv, ..)) => {
+                let fk = hand_fk(self.body, ctx, &fingers);
+                let pl = hand_local(self.body, ctx, &fk, pv.joint, pv.offset);
+                let rot = (p * hand_rot).normalize();
+                (target + hand_rot * pl - rot * pl, rot)
+            }
+        };
+        // (What is left of the contact's turn: the way a turn about the part goes.)
+        let aim = pre.and_then(|(p, _, turn, _)| {
+            let (axis, angle) = (turn * p.conjugate()).normalize().to_axis_angle();
+            (angle > 1.0 * DEG).then_some(axis)
+        });
+        // (And the elbow's swivel goes where the contact's solve has it, at SWIVEL_RATE
+        // at most: the way there, solved from sample to sample, may come on another
+        // branch, and the contact's turn then takes the elbow over to the contact's at
+        // once.)
+        let window = match (
+            ctx.swivel_window.get(),
+            pre.and_then(|(.., sw)| sw).map(|(sw, t1)| {
+                let r = SWIVEL_RATE * (t1 - t).max(0.0);
+                (sw - r, sw + r)
+            }),
+        ) {
+            (Some((a, b)), Some((c, d))) if a.max(c) <= b.min(d) => Some((a.max(c), b.min(d))),
+            (w, None) => w,
+            (_, w) => w,
+        };
+        let pre = pre.map(|(p, ..)| p);
         // The previous sample's arm: the swivel turns at most SWIVEL_RATE from it, the
         // forearm's roll stays on its side.
         let cont = Continuity {
@@ -1886,8 +1968,9 @@ impl<'a> Resolver<'a> {
                 .held
                 .get()
                 .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
-                .map(|(.., turn)| turn),
-            window: ctx.swivel_window.get(),
+                .map(|(.., turn)| pre.map_or(turn, |p| (turn * p.conjugate()).normalize())),
+            turn_aim: aim,
+            window,
             approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
             contact: seg
                 .is_some_and(|s| s.touch && (s.t1 - REFINE_BEFORE..=s.t1 + 1e-4).contains(&t)),
@@ -1904,7 +1987,7 @@ impl<'a> Resolver<'a> {
         };
         let mut key = ctx.key_scratch.take();
         self.fill_arm_key(
-            &mut key, ctx, &frame, target, hand_rot, &fingers, touch, pivot, cont,
+            &mut key, ctx, &frame, ask_target, ask_rot, &fingers, touch, pivot, cont,
         );
         let remembered = match &*ctx.memo.borrow() {
             Some((k, ap, sw, rest, push)) if *k == key => Some((*ap, *sw, *rest, *push)),
@@ -1926,8 +2009,8 @@ impl<'a> Resolver<'a> {
                     ArmAsk {
                         frame: &frame,
                         centres,
-                        target,
-                        hand_rot,
+                        target: ask_target,
+                        hand_rot: ask_rot,
                         fk: &fk,
                         hand_points: &points,
                         touch,
@@ -2461,6 +2544,10 @@ impl<'a> Resolver<'a> {
                     let lever = best.wrist_pos - contact;
                     let swing = lever.cross(out).normalize_or_zero();
                     let mut axes = vec![swing, -swing];
+                    if let Some(ax) = cont.turn_aim {
+                        axes.insert(0, ax);
+                    }
+
                     // In mirrored order for the left hand (a turn about +y or +z mirrors to
                     // one about -y or -z), so that where two turns take the hand out equally
                     // both hands of a symmetric sign take the same one (SCHAAP's left hand
@@ -2482,6 +2569,19 @@ impl<'a> Resolver<'a> {
                     // the search below assumes.
                     let prev_rot = cont.turn_near.map(|turn| (turn * hand_rot).normalize());
                     let away = |rc: Quat| prev_rot.map_or(0.0, |p| 0.005 * rc.angle_between(p));
+                    let off_aim = |rc: Quat| {
+                        cont.turn_aim.map_or(0.0, |ax| {
+                            let turn = (rc * achieved.conjugate()).normalize();
+                            let along = Quat::from_axis_angle(ax, rc.angle_between(achieved));
+                            let against = if turn.xyz().dot(ax) < 0.0 {
+                                AIM_AGAINST
+                            } else {
+                                0.0
+                            };
+                            AIM_COST * rc.angle_between((along * achieved).normalize()) + against
+                        })
+                    };
+
                     // A turn that puts the wrist behind the touched site (through the body
                     // from it) costs by how far: VUIL's right hand, its fingertip on the
                     // left side of the neck, was turned out of the neck with the wrist 25
@@ -2494,7 +2594,11 @@ impl<'a> Resolver<'a> {
                         }
                     };
                     let score = |d: f32, angle: f32, rc: Quat| {
-                        (d - allowance).max(0.0) + 0.01 * angle + away(rc) + through(rc)
+                        (d - allowance).max(0.0)
+                            + 0.01 * angle
+                            + away(rc)
+                            + off_aim(rc)
+                            + through(rc)
                     };
                     let mut cands: Vec<(f32, Quat)> = Vec::new();
                     // Up to 60° in steps of 6°; when no turn that small takes the hand out,
@@ -2663,7 +2767,15 @@ impl<'a> Resolver<'a> {
                     cur_rot = pick.3;
                     best_sw = pick.4;
                     if std::env::var_os("GEBAAR_DEBUG").is_some() {
-                        eprintln!("pivot depth {depth0:.4} -> {:.4}", hand_depth(&best).0);
+                        let tr = (torso.conjugate() * (cur_rot * achieved.conjugate())).normalize();
+                        let (ax, an) = tr.to_axis_angle();
+                        eprintln!(
+                            "pivot depth {depth0:.4} -> {:.4} turn {:.0}° about {:.2?} prev {:?}",
+                            hand_depth(&best).0,
+                            an.to_degrees(),
+                            ax,
+                            prev_rot.map(|p| p.angle_between(cur_rot).to_degrees())
+                        );
                         for (k, l) in locals.iter().enumerate() {
                             let w = best.wrist_pos + best.hand_rot * *l;
                             let d = vols.depth(w);
@@ -3612,6 +3724,37 @@ impl<'a> Resolver<'a> {
     /// what missed).  Solved apart from the samples, it keeps no sample's forearm twist:
     /// only a halfway pose's `twist_near`, the twist of the arm a planned move starts from
     /// or goes to.
+    /// The turn (world, against the rotation asked) that touch segment `i`'s contact gives
+    /// the hand (about its touching part, to keep it out of the body; a wrist limit), and
+    /// the elbow's swivel there, solved at the contact's time apart from the samples, and
+    /// kept; `None` where it turns the hand less than CONTACT_AIM_MIN or leaves the part
+    /// over CONTACT_AIM_MISS from its contact.  The way to the contact turns the hand into it as
+    /// it goes: each sample solved alone, PRIJS's pinch, on its way to the neck with the
+    /// fingers written into it, turned out about one axis, then another, then the
+    /// contact's, its hand flipping 104° in a frame.
+    fn contact_aim(&self, side: BodySide, i: usize) -> Option<(Quat, Option<f32>)> {
+        let s = &self.hc(side).loc[i];
+        *s.aim.get_or_init(|| {
+            let saved = self.save_state();
+            let (_, world) = self.base_sample(s.t1);
+            let wrist = self.wrist_at(side, s.t1, &world);
+            let ap = self.solve_pose_at(side, s.t1, wrist, true, s.pivot, Fresh::Place);
+            let swivel = self.hc(side).last_swivel.get();
+            self.restore_state(saved);
+            let asked = self.torso_rot(&world) * self.orient_rel_at(side, s.t1);
+            let turn = (ap.hand_rot * asked.conjugate()).normalize();
+            // (Only a turn that lands the part: one that misses its contact is no way to
+            // go.)
+            let ctx = self.hc(side);
+            let pv = s.pivot?;
+            let fk = hand_fk(self.body, ctx, &self.shape_at(side, s.t1));
+            let pl = hand_local(self.body, ctx, &fk, pv.joint, pv.offset);
+            let miss = ((wrist + asked * pl) - (ap.wrist_pos + ap.hand_rot * pl)).length();
+            (turn.angle_between(Quat::IDENTITY) > CONTACT_AIM_MIN && miss <= CONTACT_AIM_MISS)
+                .then_some((turn, swivel))
+        })
+    }
+
     fn solve_pose_at(
         &self,
         side: BodySide,
@@ -3653,6 +3796,7 @@ impl<'a> Resolver<'a> {
                     max_step: None,
                     twist_near,
                     turn_near: None,
+                    turn_aim: None,
                     window: None,
                     approach: false,
                     contact: touch,
@@ -3826,6 +3970,7 @@ impl<'a> Resolver<'a> {
             kept: None,
             source: None,
             led,
+            aim: std::cell::OnceCell::new(),
             mode,
         });
         ctx.used = true;
@@ -4247,6 +4392,7 @@ impl<'a> Resolver<'a> {
                                 kept: None,
                                 source: None,
                                 led: None,
+                                aim: std::cell::OnceCell::new(),
                                 mode: Mode::Joint {
                                     from,
                                     via,
