@@ -746,3 +746,18 @@ fn prijs_turns_into_its_contact_on_the_way() {
     r.turns_within(BodySide::Right, 60.0);
     r.snaps_within(BodySide::Right, 0.07);
 }
+
+/// KNOPEN's pinch buttons down the chest, touching it at three buttons, each touch turning
+/// the hand about its thumb out of the chest (103° at the first).  Leaving one button, the
+/// turn faded out while the next button's came in, so that the hand, back near the
+/// rotation written into the chest, was turned out again about the thumb another way at
+/// each sample: its wrist went 14 cm out and back within three frames.  The way now turns
+/// the hand from the one button's turn to the next's.
+#[test]
+fn knopen_buttons_down_without_a_throw() {
+    let Some(r) = realise("KNOPEN") else {
+        return;
+    };
+    r.snaps_within(BodySide::Right, 0.07);
+    r.turns_within(BodySide::Right, 60.0);
+}

@@ -1792,6 +1792,29 @@ impl<'a> Resolver<'a> {
         // corrections), whether or not the hand still turns about the touching part:
         // AUDICIEN's hand, held out of the ear by 7 cm, was planned back into the head
         // after the hold that followed its movement, and swung behind it.
+        // On the way to a touch whose contact turns the hand (about its touching part, out
+        // of the body), the hand turns into that turn as the wrist goes (see
+        // `Self::contact_aim`; below).
+        let aim_here = gi
+            .filter(|&i| {
+                let s = &ctx.loc[i];
+                // (On the body: the other hand, solved at each sample, is not where a
+                // solve apart from the samples has it.)
+                s.touch
+                    && s.pivot.is_some_and(|p| p.on_body)
+                    && s.source.is_none()
+                    && matches!(s.mode, Mode::Cartesian)
+                    && t <= s.t1 + 1e-4
+                    && s.t1 - s.t0 > 1e-3
+            })
+            .and_then(|i| Some((i, self.contact_aim(side, i)?)));
+        // A way that leaves a touch for such a touch turns the hand from the turn the
+        // first touch held it by to the second's (not back to the rotation planned between
+        // them, which a hand written into the body leaves in it: KNOPEN's, buttoning down
+        // the chest, was turned about its thumb by 103° at one button; fading that out
+        // while the next button's turn came in, it was turned again about the thumb, other
+        // ways at each sample, its wrist 14 cm out and back in 3 frames).
+        let mut leave_turn: Option<(Vec3, Quat, f32)> = None;
         let before = gi.and_then(|i| i.checked_sub(1)).map(|p| &ctx.loc[p]);
         let touched_until = before.map(|p| p.t1);
         let after_touch = before.is_some_and(|p| p.touch || p.source.is_some() || p.holds_close());
@@ -1801,7 +1824,11 @@ impl<'a> Resolver<'a> {
                 && th >= touched_until.unwrap_or(s.t0) - 0.05
             {
                 let w = (1.0 - frac(s.t0, s.t1, t) * 2.0).clamp(0.0, 1.0);
-                held_from(&mut target, &mut hand_rot, (off, turn), w);
+                if aim_here.is_some() && s.leave.is_some() {
+                    leave_turn = Some((off, turn, w));
+                } else {
+                    held_from(&mut target, &mut hand_rot, (off, turn), w);
+                }
             }
         }
         // A movement made from a touch starts where and as the touch held the hand (its
@@ -1892,43 +1919,32 @@ impl<'a> Resolver<'a> {
                 ..p
             }),
         });
-        // On the way to a touch whose contact turns the hand (about its touching part, out
-        // of the body), the hand turns into that turn as the wrist goes (see
-        // `Self::contact_aim`), about the part that will touch; the solve is asked for the
-        // turned rotation and the wrist goal that keeps the part where it was, and what the
-        // hand holds (`HandCtx::held`) stays against the place and rotation planned.
-        let pre = gi
-            .filter(|&i| {
-                let s = &ctx.loc[i];
-                // (On the body: the other hand, solved at each sample, is not where a
-                // solve apart from the samples has it.)
-                s.touch
-                    && s.pivot.is_some_and(|p| p.on_body)
-                    && s.source.is_none()
-                    && matches!(s.mode, Mode::Cartesian)
-                    && t <= s.t1 + 1e-4
-                    && s.t1 - s.t0 > 1e-3
-            })
-            .and_then(|i| {
-                let s = &ctx.loc[i];
-                let e = path::progress(frac(s.t0, s.t1, t), s.halt);
-                let pv = s.pivot?;
-                self.contact_aim(side, i).map(|(turn, sw)| {
-                    (
-                        Quat::IDENTITY.slerp(turn, e),
-                        pv,
-                        turn,
-                        sw.map(|sw| (sw, s.t1)),
-                    )
-                })
-            });
+        // The way to such a touch: the hand turned about the part that will touch; the
+        // solve is asked for the turned rotation and the wrist goal that keeps the part
+        // where it was, and what the hand holds (`HandCtx::held`) stays against the place
+        // and rotation planned.  (Leaving a touch, from its turn, with the rest of where
+        // it held the wrist fading out over the first half of the way.)
+        let pre = aim_here.and_then(|(i, (turn, sw))| {
+            let s = &ctx.loc[i];
+            let e = path::progress(frac(s.t0, s.t1, t), s.halt);
+            let pv = s.pivot?;
+            let from = leave_turn.map_or(Quat::IDENTITY, |(_, held, _)| held);
+            Some((from.slerp(turn, e), pv, turn, sw.map(|sw| (sw, s.t1))))
+        });
         let (ask_target, ask_rot) = match pre {
             None => (target, hand_rot),
             Some((p, pv, ..)) => {
                 let fk = hand_fk(self.body, ctx, &fingers);
                 let pl = hand_local(self.body, ctx, &fk, pv.joint, pv.offset);
                 let rot = (p * hand_rot).normalize();
-                (target + hand_rot * pl - rot * pl, rot)
+                let mut goal = target + hand_rot * pl - rot * pl;
+                if let Some((off, held, w)) = leave_turn {
+                    // (What of the held wrist the held turn about the part does not
+                    // explain.)
+                    let rest = off - (hand_rot * pl - (held * hand_rot).normalize() * pl);
+                    goal += rest * (w * w * (3.0 - 2.0 * w));
+                }
+                (goal, rot)
             }
         };
         // (What is left of the contact's turn: the way a turn about the part goes.)
