@@ -101,6 +101,10 @@ pub struct Raster {
     moved: Vec<bool>,
     tris: Vec<Tri>,
     shading: Vec<TriShade>,
+    /// Per triangle of `tris`: the index in `prev_tris` it is a copy of (its set-up taken
+    /// from the previous frame), or `u32::MAX` (set up this frame, or with vertex colours,
+    /// which live outside it).
+    from_prev: Vec<u32>,
     meshes: Vec<MeshShade>,
     bins: Vec<Vec<u32>>,
     /// The previous frame: its triangles, bins, what else decides its pixels, and the
@@ -138,6 +142,7 @@ impl Default for Raster {
             moved: Vec::new(),
             tris: Vec::new(),
             shading: Vec::new(),
+            from_prev: Vec::new(),
             meshes: Vec::new(),
             bins: Vec::new(),
             prev_tris: Vec::new(),
@@ -462,6 +467,7 @@ impl Raster {
         }
         self.tris.clear();
         self.shading.clear();
+        self.from_prev.clear();
         self.reused_setups = 0;
         // Nearer meshes first, so that hidden samples fail the depth test early.
         let mut order: Vec<(f32, usize)> = meshes
@@ -488,6 +494,11 @@ impl Raster {
                 let (a, b) = self.prev_ranges[k];
                 self.tris.extend_from_slice(&self.prev_tris[a..b]);
                 self.shading.extend_from_slice(&self.prev_shading[a..b]);
+                if self.meshes[k].vertex_colours {
+                    self.from_prev.resize(self.tris.len(), u32::MAX);
+                } else {
+                    self.from_prev.extend(a as u32..b as u32);
+                }
                 for slot in &mut self.prev_meshes[k].slots {
                     if *slot != u32::MAX {
                         *slot = (*slot as usize - a + start) as u32;
@@ -625,8 +636,12 @@ impl Raster {
         let (Some(now), Some(before)) = (self.bins.get(i), self.prev_bins.get(i)) else {
             return false;
         };
+        // (A triangle copied from the one it is compared with is the same, bit for bit.)
         now.len() == before.len()
             && now.iter().zip(before).all(|(&a, &b)| {
+                if self.from_prev[a as usize] == b {
+                    return true;
+                }
                 let (a, b) = (a as usize, b as usize);
                 let (sa, sb) = (&self.shading[a], &self.prev_shading[b]);
                 !sa.vertex_colours
@@ -693,6 +708,11 @@ impl Raster {
                     copy.slots[ti] = self.tris.len() as u32;
                     self.tris.push(self.prev_tris[slot as usize]);
                     self.shading.push(self.prev_shading[slot as usize]);
+                    self.from_prev.push(if self.meshes[k].vertex_colours {
+                        u32::MAX
+                    } else {
+                        slot
+                    });
                 }
                 continue;
             }
@@ -760,6 +780,7 @@ impl Raster {
                 copy.slots[ti] = self.tris.len() as u32;
             }
             self.tris.push(tri);
+            self.from_prev.push(u32::MAX);
         }
         if track {
             std::mem::swap(&mut copy.screen, &mut self.screen);
