@@ -437,29 +437,27 @@ impl<'p> Mapper<'p> {
     /// same index whatever was mapped before; what was mapped before only makes it faster
     /// (unchanged pixels are copied).
     pub fn map(&mut self, img: &Image, dither: Dither, out: &mut Vec<u8>) {
-        let mut prev = self.prev.take();
+        // The image before, kept up to date where this one differs from it as the groups
+        // are compared (the groups found equal are already there): copying it whole took
+        // 1.5 MB a frame at 640×480.
+        let mut prev = self.prev.take().filter(|(rgba, _, w, d)| {
+            rgba.len() == img.rgba.len() && *w == img.width && *d == dither
+        });
         let same = prev
-            .as_ref()
-            .filter(|(rgba, _, w, d)| {
-                rgba.len() == img.rgba.len() && *w == img.width && *d == dither
-            })
-            .map(|(rgba, idx, _, _)| (rgba.as_slice(), idx.as_slice()));
+            .as_mut()
+            .map(|(rgba, idx, _, _)| (rgba.as_mut_slice(), idx.as_mut_slice()));
         match dither {
             Dither::None => self.map_with::<false>(img, same, out),
             Dither::Ordered => self.map_with::<true>(img, same, out),
         }
-        let (mut rgba, mut idx) = prev.take().map(|(a, b, _, _)| (a, b)).unwrap_or_default();
-        rgba.clear();
-        rgba.extend_from_slice(&img.rgba);
-        idx.clear();
-        idx.extend_from_slice(out);
-        self.prev = Some((rgba, idx, img.width, dither));
+        self.prev =
+            Some(prev.unwrap_or_else(|| (img.rgba.clone(), out.clone(), img.width, dither)));
     }
 
     fn map_with<const DITHER: bool>(
         &mut self,
         img: &Image,
-        prev: Option<(&[u8], &[u8])>,
+        mut prev: Option<(&mut [u8], &mut [u8])>,
         out: &mut Vec<u8>,
     ) {
         let w = img.width as usize;
@@ -480,8 +478,12 @@ impl<'p> Mapper<'p> {
             .zip(out.chunks_exact_mut(w))
             .enumerate()
         {
-            let before = prev
-                .map(|(rgba, idx)| (&rgba[4 * w * y..4 * w * (y + 1)], &idx[w * y..w * (y + 1)]));
+            let mut before = prev.as_mut().map(|(rgba, idx)| {
+                (
+                    &mut rgba[4 * w * y..4 * w * (y + 1)],
+                    &mut idx[w * y..w * (y + 1)],
+                )
+            });
             let o = &offsets[(y & 7) * 8..(y & 7) * 8 + 8];
             let (mut last, mut last_index) = ([u32::MAX; 8], [0u8; 8]);
             let mut x0 = 0;
@@ -489,7 +491,7 @@ impl<'p> Mapper<'p> {
                 let end = (x0 + 8).min(w);
                 if end == x0 + 8 {
                     let group = words(&row[4 * x0..4 * x0 + 32]);
-                    if let Some((prow, pidx)) = before {
+                    if let Some((prow, pidx)) = before.as_ref() {
                         if group == words(&prow[4 * x0..4 * x0 + 32]) {
                             let same: [u8; 8] = pidx[x0..x0 + 8].try_into().unwrap();
                             idx[x0..x0 + 8].copy_from_slice(&same);
@@ -500,6 +502,10 @@ impl<'p> Mapper<'p> {
                     if x0 >= 8 && group == words(&row[4 * x0 - 32..4 * x0]) {
                         let same: [u8; 8] = idx[x0 - 8..x0].try_into().unwrap();
                         idx[x0..x0 + 8].copy_from_slice(&same);
+                        if let Some((prow, pidx)) = before.as_mut() {
+                            prow[4 * x0..4 * end].copy_from_slice(&row[4 * x0..4 * end]);
+                            pidx[x0..end].copy_from_slice(&same);
+                        }
                         x0 = end;
                         continue;
                     }
@@ -520,6 +526,10 @@ impl<'p> Mapper<'p> {
                     }
                     let k = self.index(r, g, b);
                     (last[slot], last_index[slot], idx[x]) = (c, k, k);
+                }
+                if let Some((prow, pidx)) = before.as_mut() {
+                    prow[4 * x0..4 * end].copy_from_slice(&row[4 * x0..4 * end]);
+                    pidx[x0..end].copy_from_slice(&idx[x0..end]);
                 }
                 x0 = end;
             }
@@ -587,6 +597,47 @@ mod tests {
                     let c = [r as u8, g as u8, b as u8];
                     assert_eq!(m.index(c[0], c[1], c[2]), p.nearest(c), "{c:?}");
                 }
+            }
+        }
+    }
+
+    /// A mapper that kept the images before maps each image as a fresh one does: the
+    /// parts of the image before that it keeps up to date (where an image differs from
+    /// the one before) are the parts the next comparison reads.
+    #[test]
+    fn mapping_after_other_images_is_mapping_afresh() {
+        let colour = |x: u32, y: u32, k: u32| {
+            [
+                (x * 7 + k * 40) as u8,
+                (y * 5) as u8,
+                ((x / 9 + y / 5 + k) * 30) as u8,
+            ]
+        };
+        // Frames that differ in parts: a block moves, the rest stays (a width that is not
+        // a multiple of eight leaves a short group at each row's end).
+        let frames: Vec<Image> = (0..5)
+            .map(|k| {
+                image(61, 23, |x, y| {
+                    if (k * 9..k * 9 + 14).contains(&x) && y > 4 {
+                        colour(x, y, k + 1)
+                    } else {
+                        colour(x, y, 0)
+                    }
+                })
+            })
+            .collect();
+        let mut h = Histogram::default();
+        for f in &frames {
+            h.add(f);
+        }
+        let p = Palette::from_histogram(&h, 200);
+        for dither in [Dither::None, Dither::Ordered] {
+            let mut kept = Mapper::new(&p);
+            for f in frames.iter().chain(frames.iter().rev()) {
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                kept.map(f, dither, &mut a);
+                Mapper::new(&p).map(f, dither, &mut b);
+                assert_eq!(a, b, "{dither:?}");
             }
         }
     }
