@@ -182,8 +182,9 @@ const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
 /// 18 before a way back to rest whose twist passed 180° was blended apart, 15 before a
 /// touch's corrections were carried over a wrist motion made there, 13 before a change of
 /// over 90° could roll the long way where the short way leaves the hand far behind, 11
-/// before the way to a touch turned the hand into its contact's turn), with room.
-const TODAY_FLIPPING: usize = 10;
+/// before the way to a touch turned the hand into its contact's turn, 9 before a straight
+/// arm kept its swivel's sense), with room.
+const TODAY_FLIPPING: usize = 9;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change
@@ -596,7 +597,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 4 signs have an elbow jump, 7 an upper arm in the body, 118 a wrist snap, 16 a swing out on the way up and 9 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.56 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 4 signs have an elbow jump, 7 an upper arm in the body, 118 a wrist snap, 16 a swing out on the way up and 8 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.56 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);
@@ -629,7 +630,7 @@ fn contacts_and_sanity_on_the_default_avatar_do_not_regress() {
 /// Signs failing pose sanity on JinLOA4 today (5: mostly a fingertip 5–15 mm past the
 /// touch allowance beside the touching part; 10 before a roll could go the long way round,
 /// when APPELMOES's and VUURTOREN's wrists twisted from one bound to the other between two
-/// keys) and on the VRM rig (11; 14 before the way to a touch turned the hand into its
+/// keys) and on the VRM rig (12; 14 before the way to a touch turned the hand into its
 /// contact's turn): guards while the default avatar's target (0) is open
 /// there.
 const JIN_INSANE: usize = 6;

@@ -761,3 +761,15 @@ fn knopen_buttons_down_without_a_throw() {
     r.snaps_within(BodySide::Right, 0.07);
     r.turns_within(BodySide::Right, 60.0);
 }
+
+/// SCHIJNEN-CL{ZON}'s flat hand is held up above the head, the arm straight, as it moves
+/// in.  With the wrist in the shoulder's frontal plane the swivel's sense is undecided: two
+/// samples took the two senses, the upper arm rolled over and the forearm back, and the
+/// hand, the same at both, turned 179° and back between them.
+#[test]
+fn schijnen_holds_the_hand_up_without_a_flip() {
+    let Some(r) = realise("SCHIJNEN-CL{ZON}") else {
+        return;
+    };
+    r.turns_within(BodySide::Right, 60.0);
+}

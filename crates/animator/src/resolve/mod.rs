@@ -203,6 +203,12 @@ const SCAN_REST: u8 = 2;
 /// A free wrist missing its goal by more than this (metres, beyond the arm's reach) is
 /// solved again with the swivel's sense reversed.
 const FLIP_MISS: f32 = 0.05;
+/// An arm whose wrist is this far from the shoulder, of the arm's length, is straight:
+/// the swivel hardly moves its elbow.
+const STRAIGHT_ARM: f32 = 0.97;
+/// How much less (radians, shoulder and elbow together) a straight arm's other swivel
+/// sense must turn its joints from the previous sample's to be taken.
+const SENSE_TURN: f32 = 30.0 * DEG;
 /// An arm joint that turns more than this between two samples may get a sample halfway
 /// (when the keys interpolated there put the hand in the body).
 const HALFWAY_TURN: f32 = 0.5 * DEG;
@@ -3194,6 +3200,34 @@ impl<'a> Resolver<'a> {
                         && off(&ap, goal) <= off(&best, goal) + WINDOW_SLIP)
                 {
                     (best, best_sw) = (ap, sw);
+                }
+            }
+        }
+        // An arm (nearly) straight has its elbow on the line from the shoulder to the
+        // wrist whatever the swivel, and the swivel's sense is judged by a direction that,
+        // for a wrist in the shoulder's frontal plane, points neither out nor in (see
+        // `ik::Reach::mirrored`): two samples of a hand held up above the head took the two
+        // senses, the upper arm rolled over and the forearm back, and the hand, the same
+        // at both, turned 179° between them as the timeline interpolated the joints
+        // (SCHIJNEN-CL{ZON}).  A free hand's straight arm is solved with the other sense
+        // too, and that one is kept where it turns the shoulder and elbow far less from
+        // the previous sample's, no worse for the wrist and the body.
+        if let (Some(last), false) = (ctx.last_arm.get(), touch) {
+            let reach = ctx.arm.reach();
+            if (best.wrist_pos - best.shoulder_pos).length() > STRAIGHT_ARM * reach {
+                let turned = |ap: &ArmPose| {
+                    ap.shoulder.angle_between(last[1]) + ap.elbow.angle_between(last[2])
+                };
+                mirrored.set(!mirrored.get());
+                let alt = solve_with(goal, rot, best_sw);
+                if turned(&alt) + SENSE_TURN < turned(&best)
+                    && alt.miss <= best.miss + 0.005
+                    && hand_depth(&alt).0 <= hand_depth(&best).0 + 1e-4
+                    && forearm_in(&alt) <= forearm_in(&best) + 1e-4
+                {
+                    best = alt;
+                } else {
+                    mirrored.set(!mirrored.get());
                 }
             }
         }
