@@ -162,7 +162,7 @@ const VRM_UPPER: usize = 56;
 /// 30 fps (the second difference of its positions) snaps: a move that changes direction
 /// at speed, or starts or stops at once.
 const WRIST_SNAP: f32 = 0.05;
-/// Signs with a wrist snap on the default avatar today (118; 1,404 before the moves in
+/// Signs with a wrist snap on the default avatar today (117; 1,404 before the moves in
 /// joint space, from and back to rest, became curves about their middle pose, 126 before
 /// the way to a touch turned the hand into its contact's turn), with room.
 const TODAY_SNAPPY: usize = 128;
@@ -183,8 +183,9 @@ const HAND_FLIP: f32 = std::f32::consts::FRAC_PI_2;
 /// touch's corrections were carried over a wrist motion made there, 13 before a change of
 /// over 90° could roll the long way where the short way leaves the hand far behind, 11
 /// before the way to a touch turned the hand into its contact's turn, 9 before a straight
-/// arm kept its swivel's sense), with room.
-const TODAY_FLIPPING: usize = 9;
+/// arm kept its swivel's sense, 8 before a hand leaving a touch was turned back gradually),
+/// with room.
+const TODAY_FLIPPING: usize = 8;
 
 /// What one pass over a sign's frames at 30 fps measures of its arms: the largest elbow
 /// jump between two frames, the upper arm's deepest point in the body, the largest change
@@ -597,7 +598,7 @@ fn realise_on(avatar: &avatar::Avatar, name: &str, signs: &[Sign], bounds: &Boun
 }
 
 #[test]
-#[ignore = "open: 4 signs have an elbow jump, 7 an upper arm in the body, 118 a wrist snap, 16 a swing out on the way up and 8 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.56 cm, the contacts made again 1.45 cm; no sign fails)"]
+#[ignore = "open: 4 signs have an elbow jump, 7 an upper arm in the body, 117 a wrist snap, 16 a swing out on the way up and 7 a hand flipping in a frame (our targets 0); the issue's contacts and pose sanity reach theirs (p95 0.56 cm, the contacts made again 1.45 cm; no sign fails)"]
 fn contacts_and_sanity_on_the_default_avatar_reach_the_targets() {
     let Some(files) = ngt_files() else { return };
     let (signs, _) = parse_all(&files);

@@ -773,3 +773,15 @@ fn schijnen_holds_the_hand_up_without_a_flip() {
     };
     r.turns_within(BodySide::Right, 60.0);
 }
+
+/// PROFESSOR's hooked hand leaves the neck it touched with its thumb, turned out of the
+/// neck about the thumb.  Out of the body at one sample, it needed no turn any more and
+/// was given none: turned 84° at one sample and 5° at the next, it flipped 111° in a frame.
+/// It now turns back over a few samples.
+#[test]
+fn professor_leaves_the_neck_without_a_flip() {
+    let Some(r) = realise("PROFESSOR") else {
+        return;
+    };
+    r.turns_within(BodySide::Right, 60.0);
+}

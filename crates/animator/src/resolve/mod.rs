@@ -209,6 +209,9 @@ const STRAIGHT_ARM: f32 = 0.97;
 /// How much less (radians, shoulder and elbow together) a straight arm's other swivel
 /// sense must turn its joints from the previous sample's to be taken.
 const SENSE_TURN: f32 = 30.0 * DEG;
+/// How fast (radians a second) a hand leaving a touch, out of the body, is turned back from
+/// the turn about its touching part the previous sample gave it.
+const UNTURN_RATE: f32 = 360.0 * DEG;
 /// An arm joint that turns more than this between two samples may get a sample halfway
 /// (when the keys interpolated there put the hand in the body).
 const HALFWAY_TURN: f32 = 0.5 * DEG;
@@ -688,6 +691,10 @@ struct Continuity {
     /// takes (`Resolver::contact_aim`); a turn about the touching part about another axis
     /// costs by how far it is from the turn of the same size about this one.
     turn_aim: Option<Vec3>,
+    /// Leaving a touch, in the first half of the way, with the previous sample on the way
+    /// too: a turn about the part that touched that `turn_near` had is turned back
+    /// gradually (UNTURN_RATE).
+    unturn: bool,
     /// A sample solved between two others: the swivels it may take, reachable at
     /// SWIVEL_RATE from both (see [`HandCtx::swivel_window`]).
     window: Option<(f32, f32)>,
@@ -1992,6 +1999,14 @@ impl<'a> Resolver<'a> {
                 .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
                 .map(|(.., turn)| pre.map_or(turn, |p| (turn * p.conjugate()).normalize())),
             turn_aim: aim,
+            unturn: seg.is_some_and(|s| {
+                s.leave.is_some()
+                    && frac(s.t0, s.t1, t) < 0.5
+                    && ctx
+                        .held
+                        .get()
+                        .is_some_and(|(th, ..)| th > s.t0 + 1e-4 && th < t)
+            }),
             window,
             approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
             contact: seg
@@ -2498,6 +2513,34 @@ impl<'a> Resolver<'a> {
             // is (a wrist held at its limit turns the hand less than asked, which would move
             // the part off its target).
             let mut cur_rot = hand_rot;
+            // Leaving a touch, a hand that is out of the body needs no turn about the part
+            // that touched; but one the previous sample of the way turned far is turned
+            // back over a few samples, not at once, where that keeps it out (PROFESSOR's
+            // hooked hand, leaving the neck, was turned 84° about its thumb at one sample
+            // and 5° at the next, out of the body either way: it flipped 111° in a frame).
+            if let (Some(pv), Some(turn), Some(step), true) = (
+                pivot.filter(|pv| pv.leaving && hand_depth(&best).0 <= allowance + 1e-4),
+                cont.turn_near,
+                cont.max_step,
+                cont.unturn,
+            ) {
+                let angle = turn.angle_between(Quat::IDENTITY);
+                let back = UNTURN_RATE * step / SWIVEL_RATE;
+                if angle > back {
+                    let pl = part_of(&pv);
+                    let contact = target + hand_rot * pl;
+                    let rc =
+                        (Quat::IDENTITY.slerp(turn, 1.0 - back / angle) * hand_rot).normalize();
+                    let g = contact - rc * pl;
+                    let ap = solve_with(g, rc, best_sw);
+                    if hand_depth(&ap).0 <= allowance + 1e-4
+                        && forearm_in(&ap) <= forearm_in(&best) + 1e-4
+                        && ap.miss <= best.miss + 0.005
+                    {
+                        (best, goal, cur_rot) = (ap, g, rc);
+                    }
+                }
+            }
             let pivot = pivot.filter(|pv| !pv.leaving || hand_depth(&best).0 > allowance + 1e-4);
             if let Some(pv) = pivot {
                 let pl = part_of(&pv);
@@ -3847,6 +3890,7 @@ impl<'a> Resolver<'a> {
                     twist_near,
                     turn_near: None,
                     turn_aim: None,
+                    unturn: false,
                     window: None,
                     approach: false,
                     contact: touch,
