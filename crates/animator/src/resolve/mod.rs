@@ -692,9 +692,9 @@ struct Continuity {
     /// costs by how far it is from the turn of the same size about this one.
     turn_aim: Option<Vec3>,
     /// Leaving a touch, in the first half of the way, with the previous sample on the way
-    /// too: a turn about the part that touched that `turn_near` had is turned back
-    /// gradually (UNTURN_RATE).
-    unturn: bool,
+    /// too: the seconds since that sample, over which a turn about the part that touched
+    /// that `turn_near` had is turned back by UNTURN_RATE.
+    unturn: Option<f32>,
     /// A sample solved between two others: the swivels it may take, reachable at
     /// SWIVEL_RATE from both (see [`HandCtx::swivel_window`]).
     window: Option<(f32, f32)>,
@@ -876,7 +876,7 @@ fn hand_fk_into(body: &Body, ctx: &HandCtx<'_>, rot: &[Quat], out: &mut Vec<(Vec
 /// (`held`: the wrist's offset and the hand's turn against what was planned), by the
 /// weight `w` (0–1) eased in and out.
 fn held_from(target: &mut Vec3, hand_rot: &mut Quat, (off, turn): (Vec3, Quat), w: f32) {
-    let w = w * w * (3.0 - 2.0 * w);
+    let w = path::progress(w, false);
     *target += off * w;
     *hand_rot = (Quat::IDENTITY.slerp(turn, w) * *hand_rot).normalize();
 }
@@ -1955,7 +1955,7 @@ impl<'a> Resolver<'a> {
                     // (What of the held wrist the held turn about the part does not
                     // explain.)
                     let rest = off - (hand_rot * pl - (held * hand_rot).normalize() * pl);
-                    goal += rest * (w * w * (3.0 - 2.0 * w));
+                    goal += rest * path::progress(w, false);
                 }
                 (goal, rot)
             }
@@ -1976,9 +1976,10 @@ impl<'a> Resolver<'a> {
                 (sw - r, sw + r)
             }),
         ) {
+            // (Both: where they overlap, else the contact's.)
             (Some((a, b)), Some((c, d))) if a.max(c) <= b.min(d) => Some((a.max(c), b.min(d))),
             (w, None) => w,
-            (_, w) => w,
+            (_, aimed) => aimed,
         };
         let pre = pre.map(|(p, ..)| p);
         // The previous sample's arm: the swivel turns at most SWIVEL_RATE from it, the
@@ -1999,14 +2000,18 @@ impl<'a> Resolver<'a> {
                 .filter(|&(th, ..)| (t - th).abs() <= TURN_NEAR)
                 .map(|(.., turn)| pre.map_or(turn, |p| (turn * p.conjugate()).normalize())),
             turn_aim: aim,
-            unturn: seg.is_some_and(|s| {
-                s.leave.is_some()
-                    && frac(s.t0, s.t1, t) < 0.5
-                    && ctx
-                        .held
-                        .get()
-                        .is_some_and(|(th, ..)| th > s.t0 + 1e-4 && th < t)
-            }),
+            unturn: seg
+                .filter(|s| {
+                    s.leave.is_some()
+                        && frac(s.t0, s.t1, t) < 0.5
+                        && ctx
+                            .held
+                            .get()
+                            .is_some_and(|(th, ..)| th > s.t0 + 1e-4 && th < t)
+                })
+                .and(ctx.last_t.get())
+                .filter(|&lt| lt != t)
+                .map(|lt| (t - lt).abs()),
             window,
             approach: seg.is_some_and(|s| s.touch && t < s.t1 - 1e-4),
             contact: seg
@@ -2518,14 +2523,13 @@ impl<'a> Resolver<'a> {
             // back over a few samples, not at once, where that keeps it out (PROFESSOR's
             // hooked hand, leaving the neck, was turned 84° about its thumb at one sample
             // and 5° at the next, out of the body either way: it flipped 111° in a frame).
-            if let (Some(pv), Some(turn), Some(step), true) = (
+            if let (Some(pv), Some(turn), Some(dt)) = (
                 pivot.filter(|pv| pv.leaving && hand_depth(&best).0 <= allowance + 1e-4),
                 cont.turn_near,
-                cont.max_step,
                 cont.unturn,
             ) {
                 let angle = turn.angle_between(Quat::IDENTITY);
-                let back = UNTURN_RATE * step / SWIVEL_RATE;
+                let back = UNTURN_RATE * dt;
                 if angle > back {
                     let pl = part_of(&pv);
                     let contact = target + hand_rot * pl;
@@ -2612,7 +2616,6 @@ impl<'a> Resolver<'a> {
                     if let Some(ax) = cont.turn_aim {
                         axes.insert(0, ax);
                     }
-
                     // In mirrored order for the left hand (a turn about +y or +z mirrors to
                     // one about -y or -z), so that where two turns take the hand out equally
                     // both hands of a symmetric sign take the same one (SCHAAP's left hand
@@ -2646,7 +2649,6 @@ impl<'a> Resolver<'a> {
                             AIM_COST * rc.angle_between((along * achieved).normalize()) + against
                         })
                     };
-
                     // A turn that puts the wrist behind the touched site (through the body
                     // from it) costs by how far: VUIL's right hand, its fingertip on the
                     // left side of the neck, was turned out of the neck with the wrist 25
@@ -3812,18 +3814,13 @@ impl<'a> Resolver<'a> {
         [ap.clavicle, ap.shoulder, ap.elbow, ap.wrist]
     }
 
-    /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
-    /// hand's orientation and shape at `t`, the whole solution (where the wrist ended up,
-    /// what missed).  Solved apart from the samples, it keeps no sample's forearm twist:
-    /// only a halfway pose's `twist_near`, the twist of the arm a planned move starts from
-    /// or goes to.
     /// The turn (world, against the rotation asked) that touch segment `i`'s contact gives
     /// the hand (about its touching part, to keep it out of the body; a wrist limit), and
     /// the elbow's swivel there, solved at the contact's time apart from the samples, and
     /// kept; `None` where it turns the hand less than CONTACT_AIM_MIN or leaves the part
-    /// over CONTACT_AIM_MISS from its contact.  The way to the contact turns the hand into it as
-    /// it goes: each sample solved alone, PRIJS's pinch, on its way to the neck with the
-    /// fingers written into it, turned out about one axis, then another, then the
+    /// over CONTACT_AIM_MISS from its contact.  The way to the contact turns the hand into
+    /// it as it goes: each sample solved alone, PRIJS's pinch, on its way to the neck with
+    /// the fingers written into it, turned out about one axis, then another, then the
     /// contact's, its hand flipping 104° in a frame.
     fn contact_aim(&self, side: BodySide, i: usize) -> Option<(Quat, Option<f32>)> {
         let s = &self.hc(side).loc[i];
@@ -3848,6 +3845,11 @@ impl<'a> Resolver<'a> {
         })
     }
 
+    /// The arm solved for the wrist at `wrist` (world, in the base pose at `t`) with the
+    /// hand's orientation and shape at `t`, the whole solution (where the wrist ended up,
+    /// what missed).  Solved apart from the samples, it keeps no sample's forearm twist:
+    /// only a halfway pose's `twist_near`, the twist of the arm a planned move starts from
+    /// or goes to.
     fn solve_pose_at(
         &self,
         side: BodySide,
@@ -3890,7 +3892,7 @@ impl<'a> Resolver<'a> {
                     twist_near,
                     turn_near: None,
                     turn_aim: None,
-                    unturn: false,
+                    unturn: None,
                     window: None,
                     approach: false,
                     contact: touch,
