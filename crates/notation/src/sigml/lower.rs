@@ -2011,13 +2011,19 @@ mod tests {
         }
     }
 
-    fn lowered(manual: &str) -> Vec<String> {
+    /// A one-part sign with `flags` on its `sign_manual`: a flat hand, fingers up and palm
+    /// left, at the chest, then `manual`.
+    fn parsed(flags: &str, manual: &str) -> crate::Score {
         let text = format!(
-            "<sigml><hamgestural_sign gloss=\"T\"><sign_manual>\
+            "<sigml><hamgestural_sign gloss=\"T\"><sign_manual {flags}>\
              <handconfig handshape=\"flat\"/><handconfig extfidir=\"u\" palmor=\"l\"/>\
              <location_bodyarm location=\"chest\"/>{manual}</sign_manual></hamgestural_sign></sigml>"
         );
-        let score = crate::NotationParser::parse(&crate::sigml::Sigml, "t.sigml", &text).unwrap();
+        crate::NotationParser::parse(&crate::sigml::Sigml, "t.sigml", &text).unwrap()
+    }
+
+    fn lowered(manual: &str) -> Vec<String> {
+        let score = parsed("", manual);
         let mut out = Vec::new();
         for a in &score.libraries[0].actions {
             kinds(&a.body, &mut out);
@@ -2053,13 +2059,10 @@ mod tests {
     /// The straight directions of each hand's paths in a both-hands, lr-symmetric,
     /// out-of-phase sign with `motion`.
     fn out_of_phase_straights(motion: &str) -> Vec<(Hand, Vec3)> {
-        let text = format!(
-            "<sigml><hamgestural_sign gloss=\"T\"><sign_manual both_hands=\"true\" \
-             lr_symm=\"true\" outofphase=\"true\"><handconfig handshape=\"flat\"/>\
-             <handconfig extfidir=\"u\" palmor=\"l\"/><location_bodyarm location=\"chest\"/>\
-             {motion}</sign_manual></hamgestural_sign></sigml>"
+        let score = parsed(
+            "both_hands=\"true\" lr_symm=\"true\" outofphase=\"true\"",
+            motion,
         );
-        let score = crate::NotationParser::parse(&crate::sigml::Sigml, "t.sigml", &text).unwrap();
         fn walk(n: &Node, out: &mut Vec<(Hand, Vec3)>) {
             match n {
                 Node::Seq(b) | Node::Par(b) => b.children.iter().for_each(|c| walk(c, out)),
