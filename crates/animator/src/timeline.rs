@@ -190,6 +190,29 @@ impl Timeline {
         let n = (self.duration * fps - 1e-4).ceil().max(0.0) as usize;
         (0..=n).map(move |i| i as f64 / fps)
     }
+
+    /// `fps`, or fewer frames a second where the whole timeline would take more than
+    /// `most` of them.
+    pub fn pose_rate(&self, fps: f32, most: usize) -> f32 {
+        fps.min(most.max(2) as f32 / self.duration.max(1e-3) as f32)
+    }
+
+    /// Poses `skeleton` at `fps` frames a second over the whole timeline and gives each
+    /// pose's world transforms to `visit` (one pose and one set of transforms reused).
+    pub fn each_world_pose(
+        &self,
+        skeleton: &hanim::Skeleton,
+        fps: f32,
+        mut visit: impl FnMut(&[hanim::Affine3A]),
+    ) {
+        let mut pose = skeleton.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; skeleton.len()];
+        for t in self.frame_times(fps) {
+            self.sample(t, &mut pose);
+            skeleton.world_transforms(&pose, &mut world);
+            visit(&world);
+        }
+    }
 }
 
 #[inline]

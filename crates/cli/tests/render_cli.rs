@@ -204,3 +204,52 @@ fn bad_render_arguments() {
         assert!(!mp4.exists());
     }
 }
+
+/// A hand raised above the head stays in the frame of the default `--framing sign` (its
+/// top rows are background only) where the `signing` preset's own frame, `--framing
+/// preset`, cuts it off (the hand crosses the top row).
+#[test]
+fn a_raised_hand_stays_in_the_frame() {
+    let sign = tmp("raised.sigml");
+    std::fs::write(
+        &sign,
+        r#"<sigml><hamgestural_sign gloss="RAISED"><sign_manual>
+  <handconfig handshape="finger2345" thumbpos="out"/>
+  <handconfig extfidir="u"/>
+  <handconfig palmor="l"/>
+  <location_bodyarm location="headtop" side="right_at"/>
+</sign_manual></hamgestural_sign></sigml>"#,
+    )
+    .unwrap();
+    let top_row_is_background = |framing: &str| {
+        let png = tmp(&format!("raised-{framing}.png"));
+        ok(&gebaar(&[
+            "render",
+            sign.to_str().unwrap(),
+            "--at",
+            "0.6",
+            "--size",
+            "160x120",
+            "--framing",
+            framing,
+            "-o",
+            png.to_str().unwrap(),
+        ]));
+        let img = render::write::read_png(&png).unwrap();
+        // The background is a vertical gradient: a row of it is one colour.
+        (0..2).all(|y| (0..img.width).all(|x| img.pixel(x, y) == img.pixel(0, y)))
+    };
+    assert!(top_row_is_background("sign"));
+    assert!(!top_row_is_background("preset"));
+    // Not a framing.
+    let o = gebaar(&[
+        "render",
+        sign.to_str().unwrap(),
+        "--framing",
+        "wide",
+        "-o",
+        "x.png",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sign"));
+}

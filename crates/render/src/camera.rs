@@ -121,6 +121,201 @@ impl Camera {
     }
 }
 
+/// How far inside the frame's edges (a fraction of its half-height) [`Camera::keep_in_view`]
+/// keeps its points.
+pub const VIEW_MARGIN: f32 = 0.04;
+
+impl Camera {
+    /// This camera, backed off and raised just enough that every one of `points` is in
+    /// its frame, at least [`VIEW_MARGIN`] inside the top and side edges (the bottom edge
+    /// stays where it is: below the frame are the hands at rest).  The view direction and
+    /// field of view are kept; a frame that holds them all already is returned unchanged.
+    pub fn keep_in_view(&self, points: &[Vec3], aspect: f32) -> Camera {
+        let aspect = if aspect.is_finite() {
+            aspect.max(0.05)
+        } else {
+            1.0
+        };
+        let points: Vec<Vec3> = points.iter().copied().filter(|p| p.is_finite()).collect();
+        let mut cam = *self;
+        let tan_v = (self.fov_y * 0.5).tan();
+        if points.is_empty() || !(tan_v.is_finite() && tan_v > 0.0) {
+            return cam;
+        }
+        let tan_h = tan_v * aspect;
+        // A few rounds: backing off changes how points nearer than the target project.
+        for _ in 0..4 {
+            let d = (cam.target - cam.eye).length();
+            if !(d.is_finite() && d > 1e-6) {
+                return cam;
+            }
+            let f = (cam.target - cam.eye) / d;
+            let Some(s) = f.cross(cam.up).try_normalize() else {
+                return cam;
+            };
+            let u = s.cross(f);
+            // The frame in the plane through the target, and the points seen in it.
+            let (half_h, half_w) = (d * tan_v, d * tan_h);
+            let m = 1.0 - VIEW_MARGIN;
+            let (mut top, mut side) = (half_h * m, half_w - half_h * VIEW_MARGIN);
+            for p in &points {
+                let r = *p - cam.eye;
+                let z = r.dot(f);
+                if z <= 1e-3 {
+                    continue;
+                }
+                let k = d / z;
+                top = top.max(r.dot(u) * k);
+                side = side.max((r.dot(s) * k).abs());
+            }
+            let need_top = top / m;
+            let need_side = side + half_h * VIEW_MARGIN;
+            if need_top <= half_h * (1.0 + 1e-4) && need_side <= half_w * (1.0 + 1e-4) {
+                break;
+            }
+            // The new frame: from the same bottom edge up to the highest point, as wide as
+            // the widest, at the frame's aspect.
+            let h2 = ((need_top + half_h) * 0.5)
+                .max(need_side / aspect)
+                .max(half_h);
+            let target = cam.target + u * (h2 - half_h);
+            let d2 = d * h2 / half_h;
+            cam = Camera {
+                eye: target - f * d2,
+                target,
+                ..cam
+            };
+        }
+        cam
+    }
+}
+
+/// Where the hands are in `world` (one pose of `skeleton`): each wrist and every joint
+/// below it, and past each outermost joint one more bone's length (the fingertips lie
+/// beyond their last joints), added to `out`.  Nothing for a skeleton without wrists.
+pub fn hand_points(skeleton: &hanim::Skeleton, world: &[hanim::Affine3A], out: &mut Vec<Vec3>) {
+    let at = |j: usize| Vec3::from(world[j].translation);
+    let mut has_child = vec![false; skeleton.len()];
+    for j in 0..skeleton.len() {
+        if let Some(p) = skeleton.parent(j) {
+            has_child[p] = true;
+        }
+    }
+    for name in ["l_wrist", "r_wrist"] {
+        let Some(w) = skeleton.find(name) else {
+            continue;
+        };
+        out.push(at(w));
+        // Joints are parent-before-child: a joint is below the wrist when its parent is.
+        let mut below = vec![false; skeleton.len()];
+        below[w] = true;
+        for j in w + 1..skeleton.len() {
+            let Some(p) = skeleton.parent(j) else {
+                continue;
+            };
+            if below[p] {
+                below[j] = true;
+                out.push(at(j));
+            }
+        }
+        for j in w + 1..skeleton.len() {
+            if below[j] && !has_child[j] {
+                if let Some(p) = skeleton.parent(j) {
+                    out.push(at(j) * 2.0 - at(p));
+                }
+            }
+        }
+    }
+}
+
+/// How fast (arm lengths a second) a hand may move at a pose that [`HandsDwelling`]
+/// keeps: about 1 m/s, faster than a sign's own movements, slower than the middle of a
+/// move into or out of a sign.
+pub const DWELLING_SPEED: f32 = 1.8;
+
+/// Where the hands dwell over an animation: the points of the hands ([`hand_points`]) at
+/// the poses where both wrists move slower than [`DWELLING_SPEED`] — the holds and the
+/// sign's own movements, not the fast middle of a move into or out of the sign (which
+/// may leave the frame for a few frames).  What a camera keeps in view
+/// ([`Camera::keep_in_view`]).  Poses are given one at a time, `dt` seconds apart
+/// ([`HandsDwelling::push`]); only the one before is kept.
+pub struct HandsDwelling<'s> {
+    skeleton: &'s hanim::Skeleton,
+    wrists: Vec<usize>,
+    /// Metres between two poses a dwelling wrist moves less than.
+    limit: f32,
+    /// The pose before, and how far its wrists moved from the one before it.
+    prev: Option<(Vec<hanim::Affine3A>, f32)>,
+    points: Vec<Vec3>,
+}
+
+impl<'s> HandsDwelling<'s> {
+    pub fn new(skeleton: &'s hanim::Skeleton, dt: f32) -> HandsDwelling<'s> {
+        let wrists = ["l_wrist", "r_wrist"]
+            .iter()
+            .filter_map(|n| skeleton.find(n))
+            .collect();
+        let arm = skeleton
+            .find("r_shoulder")
+            .zip(skeleton.find("r_wrist"))
+            .map_or(0.6, |(a, b)| {
+                (skeleton.centres()[a] - skeleton.centres()[b]).length()
+            })
+            .max(0.05);
+        let dt = if dt.is_finite() {
+            dt.max(1e-3)
+        } else {
+            1.0 / 30.0
+        };
+        HandsDwelling {
+            skeleton,
+            wrists,
+            limit: DWELLING_SPEED * arm * dt,
+            prev: None,
+            points: Vec::new(),
+        }
+    }
+
+    /// The next pose (world transforms of the skeleton; others are skipped).
+    pub fn push(&mut self, world: &[hanim::Affine3A]) {
+        if world.len() != self.skeleton.len() {
+            return;
+        }
+        let at = |w: &[hanim::Affine3A], j: usize| Vec3::from(w[j].translation);
+        let step = match &self.prev {
+            Some((p, _)) => self
+                .wrists
+                .iter()
+                .map(|&j| at(p, j).distance(at(world, j)))
+                .fold(0.0f32, f32::max),
+            None => 0.0,
+        };
+        // The pose before is decided now that both its steps are known.
+        if let Some((p, before)) = &self.prev {
+            if before.max(step) < self.limit {
+                hand_points(self.skeleton, p, &mut self.points);
+            }
+        }
+        match &mut self.prev {
+            Some((p, before)) => {
+                p.copy_from_slice(world);
+                *before = step;
+            }
+            None => self.prev = Some((world.to_vec(), 0.0)),
+        }
+    }
+
+    /// The points of the dwelling poses.
+    pub fn finish(mut self) -> Vec<Vec3> {
+        if let Some((p, before)) = self.prev.take() {
+            if before < self.limit {
+                hand_points(self.skeleton, &p, &mut self.points);
+            }
+        }
+        self.points
+    }
+}
+
 /// Centre and half-extent of the signing space.
 pub fn signing_space(avatar: &Avatar) -> (Vec3, Vec3) {
     let s = &avatar.skeleton;
@@ -211,6 +406,109 @@ mod tests {
     fn inside(a: &Avatar, p: Vec3) -> bool {
         let (lo, hi) = a.bounds();
         p.cmpge(lo).all() && p.cmple(hi).all()
+    }
+
+    fn ndc(c: &Camera, p: Vec3, aspect: f32) -> (f32, f32) {
+        let q = c.projection(aspect) * c.view() * hanim::Vec4::from((p, 1.0));
+        (q.x / q.w, q.y / q.w)
+    }
+
+    /// A frame that holds its points already is kept as it is; one they leave grows just
+    /// enough to hold them, inside the margin, with its bottom edge where it was.
+    #[test]
+    fn keep_in_view_grows_the_frame_up_and_out_only_as_needed() {
+        let aspect = 4.0 / 3.0;
+        let cam = Camera {
+            eye: Vec3::new(0.0, 1.3, 2.5),
+            target: Vec3::new(0.0, 1.3, 0.1),
+            up: Vec3::Y,
+            fov_y: 24f32.to_radians(),
+        };
+        let inside = [Vec3::new(0.1, 1.4, 0.3), Vec3::new(-0.2, 1.0, 0.2)];
+        assert_eq!(cam.keep_in_view(&inside, aspect), cam);
+        assert_eq!(cam.keep_in_view(&[], aspect), cam);
+        // A hand above the head, one far out to the side, one below the frame (at rest),
+        // and one behind the camera (ignored).
+        let points = [
+            Vec3::new(-0.1, 2.05, 0.05),
+            Vec3::new(0.75, 1.5, 0.3),
+            Vec3::new(0.2, 0.2, 0.1),
+            Vec3::new(0.0, 1.3, 3.0),
+            Vec3::new(f32::NAN, 0.0, 0.0),
+        ];
+        let grown = cam.keep_in_view(&points, aspect);
+        assert_eq!(grown.fov_y, cam.fov_y);
+        let dir = |c: &Camera| (c.target - c.eye).normalize();
+        assert!(dir(&grown).abs_diff_eq(dir(&cam), 1e-5));
+        for p in &points[..2] {
+            let (x, y) = ndc(&grown, *p, aspect);
+            assert!(y <= 1.0 - VIEW_MARGIN + 1e-3, "{p}: {y}");
+            assert!(x.abs() <= 1.0 - VIEW_MARGIN / aspect + 1e-2, "{p}: {x}");
+        }
+        // Snug: the highest point is near the top edge, not far below it.
+        let (_, y) = ndc(&grown, points[0], aspect);
+        assert!(y > 0.85, "{y}");
+        // The bottom edge in the target's plane stays where it was.
+        let d = (cam.target - cam.eye).length();
+        let bottom = cam.target - Vec3::Y * d * (cam.fov_y * 0.5).tan();
+        let (_, yb) = ndc(&grown, bottom, aspect);
+        assert!((yb + 1.0).abs() < 1e-3, "{yb}");
+    }
+
+    /// The hands' points: each wrist, the joints below it and one bone past each
+    /// outermost joint.
+    #[test]
+    fn hand_points_reach_past_the_last_finger_joints() {
+        let a = avatar::default_avatar::default_avatar();
+        let sk = &a.skeleton;
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        sk.world_transforms(&sk.neutral_pose(), &mut world);
+        let mut pts = Vec::new();
+        hand_points(sk, &world, &mut pts);
+        let tip = sk.find("r_carpal_distal_interphalangeal_3").unwrap();
+        let wrist = sk.find("r_wrist").unwrap();
+        let at = |j: usize| Vec3::from(world[j].translation);
+        assert!(pts.contains(&at(wrist)) && pts.contains(&at(tip)));
+        // Some point lies beyond the middle finger's last joint, away from the wrist.
+        let reach = (at(tip) - at(wrist)).length();
+        assert!(pts.iter().any(|p| (*p - at(wrist)).length() > reach + 0.01));
+        // Nothing from a skeleton without wrists.
+        let b = avatar(0.5);
+        let mut w = vec![hanim::Affine3A::IDENTITY; b.skeleton.len()];
+        b.skeleton
+            .world_transforms(&b.skeleton.neutral_pose(), &mut w);
+        let mut none = Vec::new();
+        hand_points(&b.skeleton, &w, &mut none);
+        assert!(none.is_empty());
+    }
+
+    /// Poses where a wrist moves fast are left out; held ones are kept, the first and
+    /// last included.
+    #[test]
+    fn hands_dwelling_leaves_out_the_fast_poses() {
+        let a = avatar::default_avatar::default_avatar();
+        let sk = &a.skeleton;
+        let mut pose = sk.neutral_pose();
+        let mut world = vec![hanim::Affine3A::IDENTITY; sk.len()];
+        let shoulder = sk.find("r_shoulder").unwrap();
+        let per_pose = {
+            let mut w = Vec::new();
+            sk.world_transforms(&pose, &mut world);
+            hand_points(sk, &world, &mut w);
+            w.len()
+        };
+        // Held, then swung up fast over three poses, then held high.
+        let angles = [0.0f32, 0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0];
+        let mut d = HandsDwelling::new(sk, 1.0 / 30.0);
+        for a in angles {
+            pose.rotations[shoulder] = hanim::Quat::from_rotation_z(a);
+            sk.world_transforms(&pose, &mut world);
+            d.push(&world);
+        }
+        d.push(&world[..3]);
+        let pts = d.finish();
+        // Poses 0, 1 (held), 6, 7 (held high); 2 and 5 are next to a fast step.
+        assert_eq!(pts.len(), 4 * per_pose);
     }
 
     /// A camera that would stand inside the avatar's bounds backs off to frame them all.

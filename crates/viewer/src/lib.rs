@@ -139,14 +139,26 @@ fn stamps(paths: &[PathBuf]) -> Vec<Option<SystemTime>> {
         .collect()
 }
 
+/// Camera preset `name` for `scene`, grown where the hands would leave it (a hand raised
+/// above the head), as `gebaar render` frames a sign ([`render::Camera::keep_in_view`]).
+fn framed(name: &str, scene: &Scene, aspect: f32) -> Option<Camera> {
+    let cam = Camera::preset(name, &scene.avatar, aspect)?;
+    let (sk, tl) = (&scene.avatar.skeleton, &scene.timeline);
+    // At most a minute's poses at 30 a second.
+    let fps = tl.pose_rate(30.0, 1800);
+    let mut d = render::HandsDwelling::new(sk, 1.0 / fps);
+    tl.each_world_pose(sk, fps, |w| d.push(w));
+    Some(cam.keep_in_view(&d.finish(), aspect))
+}
+
 impl App {
     fn reload(&mut self) {
         match (self.loader)() {
             Ok(s) => {
                 if self.orbit.is_none() {
                     let (w, h) = self.opts.size;
-                    self.orbit = Camera::preset("signing", &s.avatar, w as f32 / h as f32)
-                        .map(|c| Orbit::from_camera(&c));
+                    self.orbit =
+                        framed("signing", &s, w as f32 / h as f32).map(|c| Orbit::from_camera(&c));
                 }
                 self.t = self.t.min(s.timeline.duration());
                 self.ticks = ticks(&s.timeline);
@@ -185,11 +197,7 @@ impl App {
     fn preset(&mut self, name: &str) {
         if let (Some(s), Some(w)) = (&self.scene, &self.window) {
             let size = w.inner_size();
-            if let Some(c) = Camera::preset(
-                name,
-                &s.avatar,
-                size.width as f32 / size.height.max(1) as f32,
-            ) {
+            if let Some(c) = framed(name, s, size.width as f32 / size.height.max(1) as f32) {
                 self.orbit = Some(Orbit::from_camera(&c));
             }
         }
@@ -603,7 +611,7 @@ pub fn run(mut loader: Loader, opts: Options) -> Result<(), String> {
     let (w, h) = opts.size;
     let orbit = first
         .as_ref()
-        .and_then(|f| Camera::preset("signing", &f.avatar, w as f32 / h as f32))
+        .and_then(|f| framed("signing", f, w as f32 / h as f32))
         .map(|c| Orbit::from_camera(&c));
     let stamps_now = stamps(&opts.watch);
     let paused_at = opts.paused_at;

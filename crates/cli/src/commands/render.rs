@@ -26,6 +26,12 @@ pub(crate) struct RenderArgs {
     /// three-quarter or top (these frame the whole signing space from the waist up).
     #[arg(long, default_value = "signing")]
     camera: String,
+    /// How a preset frames the sign: `sign` (the preset's frame, grown up and to the sides
+    /// just enough that the hands stay in it over the whole animation, as a hand raised
+    /// above the head needs) or `preset` (exactly the preset's frame, the same for every
+    /// sign on this avatar: videos of many signs that line up).
+    #[arg(long, default_value = "sign", value_parser = ["sign", "preset"], value_name = "sign|preset")]
+    framing: String,
     /// Explicit camera position x,y,z (metres); overrides --camera.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, requires = "look_at")]
     camera_pos: Option<[f32; 3]>,
@@ -97,6 +103,7 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
     avatar::figure::add_skeleton_figure(&mut avatar);
     let (w, h) = args.size;
     let aspect = w as f32 / h as f32;
+    let explicit = args.camera_pos.is_some() && args.look_at.is_some();
     let mut camera = match (args.camera_pos, args.look_at) {
         (Some(p), Some(t)) => render::Camera {
             eye: p.into(),
@@ -118,6 +125,9 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
     };
     if let Some(f) = args.fov {
         camera.fov_y = f.to_radians();
+    }
+    if !explicit && args.framing == "sign" {
+        camera = camera.keep_in_view(&hands_over(&avatar, &tl), aspect);
     }
     let times: Vec<f64> = match out_kind {
         Some(OutKind::Png) => vec![args
@@ -213,6 +223,20 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// Where the hands dwell over the whole animation ([`render::HandsDwelling`]), posed at
+/// 30 frames a second (at most [`FRAMING_POSES`] poses).
+fn hands_over(avatar: &Avatar, tl: &Timeline) -> Vec<hanim::Vec3> {
+    let sk = &avatar.skeleton;
+    let fps = tl.pose_rate(30.0, FRAMING_POSES);
+    let mut d = render::HandsDwelling::new(sk, 1.0 / fps);
+    tl.each_world_pose(sk, fps, |w| d.push(w));
+    d.finish()
+}
+
+/// The most poses `--framing sign` looks at (a minute at 30 frames a second; a longer
+/// animation is looked at sparser).
+const FRAMING_POSES: usize = 1800;
 
 /// Renders the frames at `times` on `threads` threads straight into `target` (bounded
 /// memory, encoding on the same threads); returns the frames `keep` asks for.
