@@ -71,10 +71,10 @@ type Done = (usize, std::io::Result<Prepared>, Image);
 
 /// Draws the job's frames on its threads with `draw(state, i, image)` (each
 /// thread's `state` made by `init`, so renderers and pose buffers are reused from frame to
-/// frame), writes them to `target` in order, calls `progress(n)` as frames complete, and
+/// frame; a GIF's palette pass hands its states on to the frames' threads), writes them to `target` in order, calls `progress(n)` as frames complete, and
 /// returns copies of the frames `keep` asks for (for contact sheets).  For a GIF, `draw`
 /// is also called for the palette's sample frames first (see the module's notes).
-pub fn animation<S>(
+pub fn animation<S: Send>(
     target: Target<'_>,
     job: Job,
     init: impl Fn() -> S + Sync,
@@ -98,13 +98,16 @@ pub fn animation<S>(
         )));
     }
     let threads = threads.clamp(1, frames);
-    let (palette, samples) = match target {
+    // (The palette's drawing states go on to draw the frames: what they kept of the
+    // frames they drew, set-ups and skinned vertices that did not change, is reused.)
+    let (palette, samples, states) = match target {
         Target::Gif { .. } => {
-            let (p, s) = palette_of(frames, size, threads, &init, &draw);
-            (Some(p), s)
+            let (p, s, st) = palette_of(frames, size, threads, &init, &draw);
+            (Some(p), s, st)
         }
-        _ => (None, BTreeMap::new()),
+        _ => (None, BTreeMap::new(), Vec::new()),
     };
+    let states = Mutex::new(states);
     // The sample frames, already drawn, are written without drawing them again.
     let samples = Mutex::new(samples);
     // Frames in flight: twice the threads, fewer for huge frames (about 512 MB at most,
@@ -130,13 +133,14 @@ pub fn animation<S>(
     std::thread::scope(|scope| {
         for _ in 0..threads {
             let tx = tx.clone();
-            let (next, shared, pool, samples) = (&next, &shared, &pool, &samples);
+            let (next, shared, pool, samples, states) = (&next, &shared, &pool, &samples, &states);
             let (init, draw, palette) = (&init, &draw, palette.as_ref());
             scope.spawn(move || {
                 // A panic in `draw` stops the others and the writer instead of leaving
                 // them waiting for this thread's frames.
                 let _stop = StopOnPanic(shared);
-                let mut state = init();
+                let kept_state = states.lock().unwrap_or_else(|p| p.into_inner()).pop();
+                let mut state = kept_state.unwrap_or_else(init);
                 let mut gif = palette.map(|p| (Mapper::new(p), Lzw::default(), Vec::new()));
                 // PNG frames' RGB rows, reused.
                 let mut rgb = Vec::new();
@@ -243,9 +247,6 @@ pub fn animation<S>(
 /// again).
 const SAMPLES_KEPT: usize = 24 << 20;
 
-/// The palette of an animation: up to [`PALETTE_SAMPLES`] frames spread over it are drawn
-/// on `threads` threads and their colours counted.  Returns the sample frames too, by
-/// index, when they fit in [`SAMPLES_KEPT`].
 /// A palette sample frame kept until it is written: without its alpha channel when it is
 /// all opaque (as rendered frames are), a quarter smaller.
 enum Kept {
@@ -280,13 +281,16 @@ impl Kept {
     }
 }
 
-fn palette_of<S>(
+/// The palette of an animation: up to [`PALETTE_SAMPLES`] frames spread over it are drawn
+/// on `threads` threads and their colours counted.  Returns the sample frames too, by
+/// index, when they fit in [`SAMPLES_KEPT`], and the threads' drawing states.
+fn palette_of<S: Send>(
     frames: usize,
     size: (u32, u32),
     threads: usize,
     init: &(impl Fn() -> S + Sync),
     draw: &(impl Fn(&mut S, usize, &mut Image) + Sync),
-) -> (Palette, BTreeMap<usize, Kept>) {
+) -> (Palette, BTreeMap<usize, Kept>, Vec<S>) {
     let n = frames.min(PALETTE_SAMPLES);
     let picks: Vec<usize> = (0..n)
         .map(|k| if n > 1 { k * (frames - 1) / (n - 1) } else { 0 })
@@ -294,35 +298,43 @@ fn palette_of<S>(
     let keep = n * size.0 as usize * size.1 as usize * 4 <= SAMPLES_KEPT;
     let next = Mutex::new(0usize);
     let counts = Mutex::new((Histogram::default(), BTreeMap::new()));
-    std::thread::scope(|scope| {
-        for _ in 0..threads.min(n) {
-            let (next, counts, picks) = (&next, &counts, &picks);
-            scope.spawn(move || {
-                let mut state = init();
-                let mut img = Image::new(size.0, size.1);
-                loop {
-                    let k = {
-                        let mut k = next.lock().unwrap_or_else(|p| p.into_inner());
-                        *k += 1;
-                        *k - 1
-                    };
-                    let Some(&i) = picks.get(k) else { break };
-                    draw(&mut state, i, &mut img);
-                    let mut c = counts.lock().unwrap_or_else(|p| p.into_inner());
-                    c.0.add(&img);
-                    if keep {
-                        let kept = Kept::of(&mut img);
-                        if img.rgba.is_empty() {
-                            img = Image::new(size.0, size.1);
+    let states = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads.min(n))
+            .map(|_| {
+                let (next, counts, picks) = (&next, &counts, &picks);
+                scope.spawn(move || {
+                    let mut state = init();
+                    let mut img = Image::new(size.0, size.1);
+                    loop {
+                        let k = {
+                            let mut k = next.lock().unwrap_or_else(|p| p.into_inner());
+                            *k += 1;
+                            *k - 1
+                        };
+                        let Some(&i) = picks.get(k) else { break };
+                        draw(&mut state, i, &mut img);
+                        let mut c = counts.lock().unwrap_or_else(|p| p.into_inner());
+                        c.0.add(&img);
+                        if keep {
+                            let kept = Kept::of(&mut img);
+                            if img.rgba.is_empty() {
+                                img = Image::new(size.0, size.1);
+                            }
+                            c.1.insert(i, kept);
                         }
-                        c.1.insert(i, kept);
                     }
-                }
-            });
-        }
+                    state
+                })
+            })
+            .collect();
+        // A panic in `draw` goes on as it would from the scope.
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect::<Vec<S>>()
     });
     let (counts, kept) = counts.into_inner().unwrap_or_else(|p| p.into_inner());
-    (Palette::from_histogram(&counts, MAX_COLOURS), kept)
+    (Palette::from_histogram(&counts, MAX_COLOURS), kept, states)
 }
 
 /// Publishes frame `i`'s palette indices and waits for frame `i − 1`'s (which the GIF
