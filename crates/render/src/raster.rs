@@ -932,10 +932,19 @@ impl Raster {
         }
         whole.write(frame, lut, out);
         shares.accumulate(frame, &mut acc);
-        for &(at, a) in &acc {
-            // Saturating casts: negative and NaN go to 0.
-            let b = |x: f32| lut[((x * 4095.0 + 0.5) as usize).min(4095)];
-            out.rgba[at..at + 4].copy_from_slice(&[b(a[0]), b(a[1]), b(a[2]), 255]);
+        // Four at a time through the table (as whole pixels are written).
+        for chunk in acc.chunks(4) {
+            let mut c = [[0.0f32; 4]; 3];
+            for (k, (_, a)) in chunk.iter().enumerate() {
+                for j in 0..3 {
+                    c[j][k] = a[j];
+                }
+            }
+            let lit = srgb_indices(&c);
+            for (k, &(at, _)) in chunk.iter().enumerate() {
+                let b = |j: usize| lut[lit[j][k] as usize & 4095];
+                out.rgba[at..at + 4].copy_from_slice(&[b(0), b(1), b(2), 255]);
+            }
         }
         self.acc = acc;
     }
