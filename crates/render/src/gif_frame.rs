@@ -20,6 +20,36 @@ pub(crate) struct GifFrame {
     pub data: Vec<u8>,
 }
 
+/// The first index where `a` and `b` (of one length) differ: eight bytes at a time.
+fn first_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let n = a.len().min(b.len());
+    let mut i = 0;
+    while i + 8 <= n {
+        let x = u64::from_le_bytes(a[i..i + 8].try_into().unwrap());
+        let y = u64::from_le_bytes(b[i..i + 8].try_into().unwrap());
+        if x != y {
+            return Some(i + ((x ^ y).trailing_zeros() / 8) as usize);
+        }
+        i += 8;
+    }
+    (i..n).find(|&k| a[k] != b[k])
+}
+
+/// The last index where `a` and `b` (of one length) differ: eight bytes at a time.
+fn last_difference(a: &[u8], b: &[u8]) -> Option<usize> {
+    let n = a.len().min(b.len());
+    let mut end = n;
+    while end >= 8 {
+        let x = u64::from_le_bytes(a[end - 8..end].try_into().unwrap());
+        let y = u64::from_le_bytes(b[end - 8..end].try_into().unwrap());
+        if x != y {
+            return Some(end - 1 - ((x ^ y).leading_zeros() / 8) as usize);
+        }
+        end -= 8;
+    }
+    (0..end).rev().find(|&k| a[k] != b[k])
+}
+
 /// The smallest rectangle `(x0, y0, x1, y1)` (inclusive) holding every pixel where `a`
 /// and `b` (images `w` wide) differ, or `None` when they are the same.
 fn changed(a: &[u8], b: &[u8], w: usize) -> Option<(usize, usize, usize, usize)> {
@@ -32,12 +62,12 @@ fn changed(a: &[u8], b: &[u8], w: usize) -> Option<(usize, usize, usize, usize)>
         let (x0, x1) = match found {
             // Only the columns outside the rectangle so far need looking at.
             Some((x0, _, x1, _)) => (
-                (0..x0).find(|&x| ra[x] != rb[x]).unwrap_or(x0),
-                (x1 + 1..w).rev().find(|&x| ra[x] != rb[x]).unwrap_or(x1),
+                first_difference(&ra[..x0], &rb[..x0]).unwrap_or(x0),
+                last_difference(&ra[x1 + 1..], &rb[x1 + 1..]).map_or(x1, |k| x1 + 1 + k),
             ),
             None => (
-                (0..w).find(|&x| ra[x] != rb[x]).unwrap_or(0),
-                (0..w).rev().find(|&x| ra[x] != rb[x]).unwrap_or(0),
+                first_difference(ra, rb).unwrap_or(0),
+                last_difference(ra, rb).unwrap_or(0),
             ),
         };
         found = Some(match found {
@@ -108,6 +138,31 @@ pub(crate) fn encode(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The eight-at-a-time searches find what a byte-by-byte one does.
+    #[test]
+    fn differences_are_found_as_byte_by_byte() {
+        let mut seed = 7u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            seed >> 16
+        };
+        for _ in 0..2000 {
+            let n = (next() % 40) as usize;
+            let a: Vec<u8> = (0..n).map(|_| (next() % 3) as u8).collect();
+            let mut b = a.clone();
+            for _ in 0..(next() % 3) {
+                if n > 0 {
+                    let k = next() as usize % n;
+                    b[k] = b[k].wrapping_add(1 + (next() % 2) as u8);
+                }
+            }
+            let first = (0..n).find(|&k| a[k] != b[k]);
+            let last = (0..n).rev().find(|&k| a[k] != b[k]);
+            assert_eq!(first_difference(&a, &b), first, "{a:?} {b:?}");
+            assert_eq!(last_difference(&a, &b), last, "{a:?} {b:?}");
+        }
+    }
 
     #[test]
     fn the_rectangle_is_the_smallest_one_holding_every_change() {
