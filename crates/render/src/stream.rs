@@ -254,26 +254,64 @@ enum Kept {
     Rgba(Vec<u8>),
 }
 
+/// Opaque alpha in a pixel read as a little-endian word (RGBA in memory).
+const OPAQUE: u32 = 0xff00_0000;
+
 impl Kept {
+    /// Four pixels at a time as words: four RGBA words become three RGB words.
     fn of(img: &mut Image) -> Kept {
-        if img.rgba.chunks_exact(4).all(|p| p[3] == 255) {
-            Kept::Rgb(
-                img.rgba
-                    .chunks_exact(4)
-                    .flat_map(|p| [p[0], p[1], p[2]])
-                    .collect(),
-            )
-        } else {
-            Kept::Rgba(std::mem::take(&mut img.rgba))
+        let rgba = &img.rgba;
+        let word = |b: &[u8], k: usize| u32::from_le_bytes(b[4 * k..4 * k + 4].try_into().unwrap());
+        let quads = rgba.chunks_exact(16);
+        let tail = quads.remainder();
+        let opaque = quads
+            .clone()
+            .all(|q| (word(q, 0) & word(q, 1) & word(q, 2) & word(q, 3)) >= OPAQUE)
+            && tail.chunks_exact(4).all(|p| p[3] == 255);
+        if !opaque {
+            return Kept::Rgba(std::mem::take(&mut img.rgba));
         }
+        let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+        for q in quads {
+            let (p0, p1, p2, p3) = (word(q, 0), word(q, 1), word(q, 2), word(q, 3));
+            rgb.extend_from_slice(&((p0 & 0xff_ffff) | (p1 << 24)).to_le_bytes());
+            rgb.extend_from_slice(&(((p1 >> 8) & 0xffff) | (p2 << 16)).to_le_bytes());
+            rgb.extend_from_slice(&(((p2 >> 16) & 0xff) | (p3 << 8)).to_le_bytes());
+        }
+        for p in tail.chunks_exact(4) {
+            rgb.extend_from_slice(&p[..3]);
+        }
+        Kept::Rgb(rgb)
     }
 
-    /// The frame again, into `img` (of the frame's size).
+    /// The frame again, into `img` (of the frame's size): three RGB words become four
+    /// RGBA words.
     fn restore(self, img: &mut Image) {
         match self {
             Kept::Rgb(rgb) => {
-                for (out, p) in img.rgba.chunks_exact_mut(4).zip(rgb.chunks_exact(3)) {
-                    out.copy_from_slice(&[p[0], p[1], p[2], 255]);
+                let word = |b: &[u8], k: usize| {
+                    u32::from_le_bytes(b[4 * k..4 * k + 4].try_into().unwrap())
+                };
+                let mut out = img.rgba.chunks_exact_mut(16);
+                let mut src = rgb.chunks_exact(12);
+                for (o, q) in (&mut out).zip(&mut src) {
+                    let (w0, w1, w2) = (word(q, 0), word(q, 1), word(q, 2));
+                    let px = [
+                        (w0 & 0xff_ffff) | OPAQUE,
+                        (w0 >> 24) | ((w1 & 0xffff) << 8) | OPAQUE,
+                        (w1 >> 16) | ((w2 & 0xff) << 16) | OPAQUE,
+                        (w2 >> 8) | OPAQUE,
+                    ];
+                    for (d, p) in o.chunks_exact_mut(4).zip(px) {
+                        d.copy_from_slice(&p.to_le_bytes());
+                    }
+                }
+                let rest = out.into_remainder();
+                for (d, p) in rest
+                    .chunks_exact_mut(4)
+                    .zip(src.remainder().chunks_exact(3))
+                {
+                    d.copy_from_slice(&[p[0], p[1], p[2], 255]);
                 }
             }
             Kept::Rgba(rgba) => img.rgba = rgba,
@@ -490,21 +528,39 @@ mod tests {
     /// A kept sample comes back as it was, opaque (stored without alpha) or not.
     #[test]
     fn kept_samples_come_back_unchanged() {
-        for alpha in [255u8, 7] {
-            let mut img = Image::new(5, 3);
-            for (k, b) in img.rgba.iter_mut().enumerate() {
-                *b = if k % 4 == 3 {
-                    alpha
-                } else {
-                    (k * 37 % 251) as u8
-                };
+        // Sizes with and without a part of four pixels left over; every pixel opaque, all
+        // translucent, or one translucent (in a group of four or in the rest).
+        for (w, h) in [(5, 3), (1, 1), (4, 2), (7, 1), (9, 2)] {
+            let n = (w * h) as usize;
+            for odd in [None, Some(usize::MAX), Some(0), Some(n - 1), Some(n / 2)] {
+                let mut img = Image::new(w, h);
+                for (k, b) in img.rgba.iter_mut().enumerate() {
+                    let translucent = match odd {
+                        None => false,
+                        Some(usize::MAX) => true,
+                        Some(p) => k / 4 == p,
+                    };
+                    *b = if k % 4 == 3 {
+                        if translucent {
+                            7
+                        } else {
+                            255
+                        }
+                    } else {
+                        (k * 37 % 251) as u8
+                    };
+                }
+                let want = img.clone();
+                let kept = Kept::of(&mut img);
+                assert_eq!(
+                    matches!(kept, Kept::Rgb(_)),
+                    odd.is_none(),
+                    "{w}x{h} {odd:?}"
+                );
+                let mut back = Image::new(w, h);
+                kept.restore(&mut back);
+                assert_eq!(back, want, "{w}x{h} {odd:?}");
             }
-            let want = img.clone();
-            let kept = Kept::of(&mut img);
-            assert_eq!(matches!(kept, Kept::Rgb(_)), alpha == 255);
-            let mut back = Image::new(5, 3);
-            kept.restore(&mut back);
-            assert_eq!(back, want);
         }
     }
 }
