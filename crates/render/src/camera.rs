@@ -228,6 +228,10 @@ pub fn hand_points(skeleton: &hanim::Skeleton, world: &[hanim::Affine3A], out: &
     }
 }
 
+/// The most poses of an animation worth giving [`HandsDwelling`]: a minute at 30 a
+/// second (a longer animation is posed sparser).
+pub const DWELLING_POSES: usize = 1800;
+
 /// How fast (arm lengths a second) a hand may move at a pose that [`HandsDwelling`]
 /// keeps: about 1 m/s, faster than a sign's own movements, slower than the middle of a
 /// move into or out of a sign.

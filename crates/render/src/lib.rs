@@ -16,7 +16,8 @@ pub mod text;
 pub mod write;
 
 pub use camera::{
-    hand_points, signing_space, Camera, HandsDwelling, DWELLING_SPEED, PRESETS, VIEW_MARGIN,
+    hand_points, signing_space, Camera, HandsDwelling, DWELLING_POSES, DWELLING_SPEED, PRESETS,
+    VIEW_MARGIN,
 };
 pub use raster::{linear_to_srgb, srgb_to_linear, DrawMesh, Image, Raster, Style};
 pub use shade::{camera_lights, Lights};

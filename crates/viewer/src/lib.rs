@@ -144,8 +144,7 @@ fn stamps(paths: &[PathBuf]) -> Vec<Option<SystemTime>> {
 fn framed(name: &str, scene: &Scene, aspect: f32) -> Option<Camera> {
     let cam = Camera::preset(name, &scene.avatar, aspect)?;
     let (sk, tl) = (&scene.avatar.skeleton, &scene.timeline);
-    // At most a minute's poses at 30 a second.
-    let fps = tl.pose_rate(30.0, 1800);
+    let fps = tl.pose_rate(30.0, render::DWELLING_POSES);
     let mut d = render::HandsDwelling::new(sk, 1.0 / fps);
     tl.each_world_pose(sk, fps, |w| d.push(w));
     Some(cam.keep_in_view(&d.finish(), aspect))

@@ -225,18 +225,14 @@ pub(crate) fn run(args: &RenderArgs) -> Result<ExitCode, Failure> {
 }
 
 /// Where the hands dwell over the whole animation ([`render::HandsDwelling`]), posed at
-/// 30 frames a second (at most [`FRAMING_POSES`] poses).
+/// 30 frames a second (at most [`render::DWELLING_POSES`] poses).
 fn hands_over(avatar: &Avatar, tl: &Timeline) -> Vec<hanim::Vec3> {
     let sk = &avatar.skeleton;
-    let fps = tl.pose_rate(30.0, FRAMING_POSES);
+    let fps = tl.pose_rate(30.0, render::DWELLING_POSES);
     let mut d = render::HandsDwelling::new(sk, 1.0 / fps);
     tl.each_world_pose(sk, fps, |w| d.push(w));
     d.finish()
 }
-
-/// The most poses `--framing sign` looks at (a minute at 30 frames a second; a longer
-/// animation is looked at sparser).
-const FRAMING_POSES: usize = 1800;
 
 /// Renders the frames at `times` on `threads` threads straight into `target` (bounded
 /// memory, encoding on the same threads); returns the frames `keep` asks for.
