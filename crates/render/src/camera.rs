@@ -190,42 +190,57 @@ impl Camera {
     }
 }
 
+/// Which joints stand for the hands of a skeleton: each wrist and every joint below it,
+/// and each outermost of those with its parent (the fingertips lie one more bone's length
+/// beyond their last joints).  Found once per skeleton, used at every pose.
+struct HandJoints {
+    joints: Vec<usize>,
+    tips: Vec<(usize, usize)>,
+}
+
+impl HandJoints {
+    fn of(skeleton: &hanim::Skeleton) -> HandJoints {
+        let n = skeleton.len();
+        let mut has_child = vec![false; n];
+        for j in 0..n {
+            if let Some(p) = skeleton.parent(j) {
+                has_child[p] = true;
+            }
+        }
+        let (mut joints, mut tips) = (Vec::new(), Vec::new());
+        for name in ["l_wrist", "r_wrist"] {
+            let Some(w) = skeleton.find(name) else {
+                continue;
+            };
+            joints.push(w);
+            // Joints are parent-before-child: a joint is below the wrist when its parent is.
+            let mut below = vec![false; n];
+            below[w] = true;
+            for j in w + 1..n {
+                if let Some(p) = skeleton.parent(j).filter(|&p| below[p]) {
+                    below[j] = true;
+                    joints.push(j);
+                    if !has_child[j] {
+                        tips.push((j, p));
+                    }
+                }
+            }
+        }
+        HandJoints { joints, tips }
+    }
+
+    fn points(&self, world: &[hanim::Affine3A], out: &mut Vec<Vec3>) {
+        let at = |j: usize| Vec3::from(world[j].translation);
+        out.extend(self.joints.iter().map(|&j| at(j)));
+        out.extend(self.tips.iter().map(|&(j, p)| at(j) * 2.0 - at(p)));
+    }
+}
+
 /// Where the hands are in `world` (one pose of `skeleton`): each wrist and every joint
 /// below it, and past each outermost joint one more bone's length (the fingertips lie
 /// beyond their last joints), added to `out`.  Nothing for a skeleton without wrists.
 pub fn hand_points(skeleton: &hanim::Skeleton, world: &[hanim::Affine3A], out: &mut Vec<Vec3>) {
-    let at = |j: usize| Vec3::from(world[j].translation);
-    let mut has_child = vec![false; skeleton.len()];
-    for j in 0..skeleton.len() {
-        if let Some(p) = skeleton.parent(j) {
-            has_child[p] = true;
-        }
-    }
-    for name in ["l_wrist", "r_wrist"] {
-        let Some(w) = skeleton.find(name) else {
-            continue;
-        };
-        out.push(at(w));
-        // Joints are parent-before-child: a joint is below the wrist when its parent is.
-        let mut below = vec![false; skeleton.len()];
-        below[w] = true;
-        for j in w + 1..skeleton.len() {
-            let Some(p) = skeleton.parent(j) else {
-                continue;
-            };
-            if below[p] {
-                below[j] = true;
-                out.push(at(j));
-            }
-        }
-        for j in w + 1..skeleton.len() {
-            if below[j] && !has_child[j] {
-                if let Some(p) = skeleton.parent(j) {
-                    out.push(at(j) * 2.0 - at(p));
-                }
-            }
-        }
-    }
+    HandJoints::of(skeleton).points(world, out);
 }
 
 /// The most poses of an animation worth giving [`HandsDwelling`]: a minute at 30 a
@@ -245,6 +260,7 @@ pub const DWELLING_SPEED: f32 = 1.8;
 /// ([`HandsDwelling::push`]); only the one before is kept.
 pub struct HandsDwelling<'s> {
     skeleton: &'s hanim::Skeleton,
+    hands: HandJoints,
     wrists: Vec<usize>,
     /// Metres between two poses a dwelling wrist moves less than.
     limit: f32,
@@ -273,6 +289,7 @@ impl<'s> HandsDwelling<'s> {
         };
         HandsDwelling {
             skeleton,
+            hands: HandJoints::of(skeleton),
             wrists,
             limit: DWELLING_SPEED * arm * dt,
             prev: None,
@@ -297,7 +314,7 @@ impl<'s> HandsDwelling<'s> {
         // The pose before is decided now that both its steps are known.
         if let Some((p, before)) = &self.prev {
             if before.max(step) < self.limit {
-                hand_points(self.skeleton, p, &mut self.points);
+                self.hands.points(p, &mut self.points);
             }
         }
         match &mut self.prev {
@@ -313,7 +330,7 @@ impl<'s> HandsDwelling<'s> {
     pub fn finish(mut self) -> Vec<Vec3> {
         if let Some((p, before)) = self.prev.take() {
             if before < self.limit {
-                hand_points(self.skeleton, &p, &mut self.points);
+                self.hands.points(&p, &mut self.points);
             }
         }
         self.points
